@@ -1,0 +1,357 @@
+"""Analysis of a Cartesian stiffness matrix: rank, principal stiffnesses, free motions, deflection.
+
+Rank and free motions are judged geometrically, not from the stiffness values: a chain's
+stiffness is singular exactly along the twists its passive joints allow (Remark 3), and a
+parallel robot's along the twists every leg allows. Both are decided on the wrenches the robot
+resists (``wrench_basis``) in scaled units, with translations divided by the characteristic
+length l, so that N/m and N·m/rad are compared on one scale and stiffness values from 1e-2 to
+1e12 do not blur the rank. See the README's conventions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from stiffpin import stiffness as sm
+from stiffpin.exceptions import ConfigurationError, SingularityError
+
+#: Relative tolerance on singular values of scaled, orthonormal-ish bases for rank decisions.
+RANK_RTOL = 1e-8
+
+
+def _readonly(a) -> np.ndarray:
+    a = np.array(a, dtype=float, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+def chain_wrench_basis(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray, characteristic_length: float) -> np.ndarray:
+    """The wrenches a serial chain resists: a basis of null(J_q^T), shape (6, 6 - rank J_q)."""
+    W = sm.wrench_basis(J_q, sm.scaling(characteristic_length))
+    keep = np.linalg.norm(W, axis=0) > 0
+    return W[:, keep]
+
+
+@dataclass(frozen=True)
+class Screw:
+    """A free motion read as a screw.
+
+    direction: unit axis (world-aligned or local axes, as the result).
+    point: a point on the axis [m], in the world frame (or the frame, for local axes).
+    pitch: [m/rad]; ``inf`` for a pure translation, 0 for a pure rotation.
+    twist: the twist (v, w) at the reference point.
+    """
+
+    direction: np.ndarray
+    point: np.ndarray
+    pitch: float
+    twist: np.ndarray
+
+    @property
+    def kind(self) -> str:
+        if np.isinf(self.pitch):
+            return "translation"
+        return "rotation" if abs(self.pitch) < 1e-9 else "screw"
+
+    def describe(self) -> str:
+        d = ", ".join(f"{x:.4g}" for x in _clean(self.direction))
+        if self.kind == "translation":
+            return f"free translation along ({d})"
+        p = ", ".join(f"{x:.4g}" for x in _clean(self.point))
+        if self.kind == "rotation":
+            return f"free rotation about ({d}) through ({p})"
+        return f"free screw motion about ({d}) through ({p}), pitch {self.pitch:.4g} m/rad"
+
+    def as_dict(self) -> dict:
+        return {"kind": self.kind, "direction": _clean(self.direction).tolist(), "point": _clean(self.point).tolist(),
+                "pitch": None if np.isinf(self.pitch) else float(self.pitch), "twist": _clean(self.twist).tolist()}
+
+
+def _clean(a: np.ndarray, tol: float = 1e-12) -> np.ndarray:
+    a = np.asarray(a, float)
+    scale = max(np.max(np.abs(a)), 1.0) if a.size else 1.0
+    return np.where(np.abs(a) < tol * scale, 0.0, a) + 0.0
+
+
+def screw_of_twist(twist: np.ndarray, origin: np.ndarray, characteristic_length: float) -> Screw:
+    """Read a twist (v, w) given at point ``origin`` as a screw axis."""
+    v, w = twist[:3], twist[3:]
+    if np.linalg.norm(w) * characteristic_length <= 1e-9 * np.linalg.norm(v):
+        return Screw(v / np.linalg.norm(v), np.asarray(origin, float), float("inf"), twist)
+    w2 = w @ w
+    return Screw(w / np.sqrt(w2), np.asarray(origin, float) + np.cross(w, v) / w2, float(w @ v / w2), twist)
+
+
+def free_motion_screws(free: np.ndarray, origin: np.ndarray, characteristic_length: float) -> list[Screw]:
+    """Screws for a basis of free twists, chosen to read well.
+
+    The basis is changed so that its rotational parts are orthonormal (world axes when they span
+    all three), and pure translations come apart from rotations: three free rotations about one
+    point read as rotations about x, y and z through that point.
+    """
+    k = free.shape[1]
+    if k == 0:
+        return []
+    Omega = free[3:]
+    U, S, Vt = np.linalg.svd(Omega, full_matrices=True)
+    rot_rank = int(np.sum(S > RANK_RTOL * max(S.max(initial=0.0), 1e-300) / characteristic_length)) if S.size else 0
+    rot_rank = min(rot_rank, k)
+    # Columns Vt[:rot_rank] carry rotation, the rest are pure translations.
+    V = Vt.T
+    rotational = free @ V[:, :rot_rank] / S[:rot_rank]  # rotation parts now orthonormal (= U[:, :r])
+    translational = free @ V[:, rot_rank:]
+    if rot_rank == 3:
+        rotational = rotational @ U[:, :3].T  # rotation parts = identity: about x, y, z
+    screws = []
+    if translational.shape[1]:
+        # Remove their rotational residue and orthonormalize the translations.
+        Q, _ = np.linalg.qr(translational[:3])
+        for i in range(Q.shape[1]):
+            t = np.concatenate([Q[:, i], np.zeros(3)])
+            screws.append(screw_of_twist(t, origin, characteristic_length))
+    for i in range(rotational.shape[1]):
+        twist = rotational[:, i].copy()
+        # A free rotation plus any free translation is free: drop translation along free ones.
+        if translational.shape[1]:
+            Q, _ = np.linalg.qr(translational[:3])
+            twist[:3] -= Q @ (Q.T @ twist[:3])
+        screws.append(screw_of_twist(twist, origin, characteristic_length))
+    return screws
+
+
+@dataclass(frozen=True)
+class StiffnessResult:
+    """The stiffness at one configuration and what it tells.
+
+    Attributes
+    ----------
+    stiffness: array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad]: the wrench (fx, fy, fz, mx,
+        my, mz) [N, N·m] per unit twist (dx, dy, dz, drx, dry, drz) [m, rad] of ``frame``, in
+        world-aligned axes at its origin (``axes="world"``) or in its own axes (``"local"``).
+    rank: number of independent wrenches the robot resists (6 = non-singular).
+    free_motions: array, shape (6, 6 - rank), twists the robot follows with no resistance.
+    wrench_basis: array, shape (6, rank), a basis of the wrenches the robot resists.
+    method: the method that computed ``stiffness``.
+    characteristic_length: the length l [m] used to scale rotations against translations.
+    placement: array, shape (4, 4), the frame in the world.
+    condition: condition number of the stiffness in scaled units over its non-singular part.
+    """
+
+    stiffness: np.ndarray
+    rank: int
+    free_motions: np.ndarray
+    wrench_basis: np.ndarray
+    frame: str
+    axes: str
+    method: str
+    characteristic_length: float
+    placement: np.ndarray
+    configuration: np.ndarray | None
+    condition: float
+    spring_labels: tuple = ()
+    J_theta: np.ndarray | None = None
+    J_q: np.ndarray | None = None
+    K_theta: np.ndarray | None = None
+    passive: tuple = ()
+    wrench: np.ndarray | None = None
+    extra: dict = field(default_factory=dict, compare=False)
+
+    @classmethod
+    def build(cls, *, stiffness, wrench_basis, frame, axes, method, characteristic_length, placement,
+              configuration=None, spring_labels=(), J_theta=None, J_q=None, K_theta=None, passive=(), wrench=None, extra=None):
+        """Compute rank, free motions and condition, then freeze."""
+        D = sm.scaling(characteristic_length)
+        W_scaled = wrench_basis * D[:, None]
+        if W_scaled.shape[1]:
+            U, S, _ = np.linalg.svd(W_scaled, full_matrices=True)
+            rank = int(np.sum(S > RANK_RTOL * S.max()))
+        else:
+            U, rank = np.eye(6), 0
+        W = U[:, :rank] / D[:, None]
+        free = U[:, rank:] * D[:, None]  # twists t = D t_scaled
+        free = free / np.linalg.norm(free, axis=0, keepdims=True) if free.shape[1] else free
+        K = np.asarray(stiffness, float)
+        Ks = D[:, None] * K * D[None, :]
+        if rank:
+            # Singular values of K on the wrench space it resists.
+            B = U[:, :rank]
+            sv = np.linalg.eigvalsh(B.T @ Ks @ B)
+            condition = float(sv[-1] / sv[0]) if sv[0] > 0 else float("inf")
+        else:
+            condition = float("inf")
+        if wrench is not None:
+            wrench = np.asarray(wrench, float)
+            if wrench.shape != (6,) or not np.all(np.isfinite(wrench)):
+                raise ConfigurationError("a wrench is 6 finite numbers: fx fy fz mx my mz [N, N·m]")
+        return cls(
+            stiffness=_readonly(K), rank=rank, free_motions=_readonly(free), wrench_basis=_readonly(W), frame=frame,
+            axes=axes, method=method, characteristic_length=float(characteristic_length), placement=_readonly(placement),
+            configuration=None if configuration is None else _readonly(configuration), condition=condition,
+            spring_labels=tuple(spring_labels), J_theta=None if J_theta is None else _readonly(J_theta),
+            J_q=None if J_q is None else _readonly(J_q), K_theta=None if K_theta is None else _readonly(K_theta),
+            passive=tuple(passive), wrench=None if wrench is None else _readonly(wrench), extra=extra or {},
+        )
+
+    # -- questions users ask ------------------------------------------------------------------
+
+    @property
+    def singular(self) -> bool:
+        return self.rank < 6
+
+    @property
+    def origin(self) -> np.ndarray:
+        """The reference point [m]: the frame's origin (in its own frame for local axes)."""
+        return self.placement[:3, 3] if self.axes == "world" else np.zeros(3)
+
+    def free_screws(self) -> list[Screw]:
+        """The free motions as screw axes (direction, a point on the axis, pitch)."""
+        return free_motion_screws(np.asarray(self.free_motions), self.origin, self.characteristic_length)
+
+    @property
+    def compliance(self) -> np.ndarray:
+        """C = K^-1 [m/N, rad/N, m/(N·m), rad/(N·m)], shape (6, 6).
+
+        Raises
+        ------
+        SingularityError: when the stiffness is singular (rank < 6).
+        """
+        if self.singular:
+            raise SingularityError(f"the stiffness has rank {self.rank}: no compliance exists ({'; '.join(s.describe() for s in self.free_screws())})")
+        C = np.linalg.inv(self.stiffness)
+        return _readonly(0.5 * (C + C.T))
+
+    def principal_stiffnesses(self):
+        """Eigen-decomposition of the stiffness in scaled units.
+
+        Returns
+        -------
+        values: array, shape (6,), ascending, in scaled units [N·m per rad^2] (a translational
+            stiffness k [N/m] appears as k l^2).
+        twists: array, shape (6, 6), column i the (unit, scaled-length) twist of value i in SI.
+        """
+        D = sm.scaling(self.characteristic_length)
+        values, vectors = np.linalg.eigh(D[:, None] * self.stiffness * D[None, :])
+        return values, vectors * D[:, None]
+
+    def _block_schur(self, block: str):
+        K = np.asarray(self.stiffness)
+        a, b = (slice(0, 3), slice(3, 6)) if block == "translational" else (slice(3, 6), slice(0, 3))
+        S = K[a, a] - K[a, b] @ np.linalg.pinv(K[b, b], rcond=1e-12, hermitian=True) @ K[b, a]
+        values, vectors = np.linalg.eigh(0.5 * (S + S.T))
+        scale = max(abs(values[-1]), 1e-300)
+        return np.where(np.abs(values) < 1e-9 * scale, 0.0, values), vectors
+
+    def translational_stiffness(self):
+        """Principal translational stiffnesses [N/m] and directions, with rotations free.
+
+        The stiffness felt by a pure force at the reference point: the Schur complement
+        K_tt - K_tr K_rr^+ K_rt, the inverse of the compliance's translational block when it
+        exists. Returns (values ascending, shape (3,); directions, shape (3, 3) as columns).
+        """
+        return self._block_schur("translational")
+
+    def rotational_stiffness(self):
+        """Principal rotational stiffnesses [N·m/rad] and axes, with translations free
+        (K_rr - K_rt K_tt^+ K_tr). Returns (values ascending, shape (3,); axes as columns)."""
+        return self._block_schur("rotational")
+
+    def deflection(self, wrench=None) -> np.ndarray:
+        """The twist [m, rad] under a wrench (fx, fy, fz, mx, my, mz) [N, N·m].
+
+        For a singular stiffness the wrench must be one the robot resists; the twist is then
+        defined up to the free motions and the one returned has no free-motion part.
+
+        Raises
+        ------
+        SingularityError: when the wrench pushes along a free motion (the deflection is
+            unbounded).
+        """
+        w = self._wrench(wrench)
+        if not self.singular:
+            return np.linalg.solve(self.stiffness, w)
+        D = sm.scaling(self.characteristic_length)
+        free_scaled = np.asarray(self.free_motions) / D[:, None]
+        Qf, _ = np.linalg.qr(free_scaled)
+        ws = w * D
+        along = Qf.T @ ws
+        if np.linalg.norm(along) > 1e-9 * max(np.linalg.norm(ws), 1e-300):
+            raise SingularityError("the wrench pushes along a free motion: the deflection is unbounded (" + "; ".join(s.describe() for s in self.free_screws()) + ")")
+        Ks = D[:, None] * self.stiffness * D[None, :]
+        t_scaled = np.linalg.pinv(Ks, rcond=1e-10, hermitian=True) @ ws
+        return D * t_scaled
+
+    def _wrench(self, wrench) -> np.ndarray:
+        w = self.wrench if wrench is None else np.asarray(wrench, float)
+        if w is None:
+            raise ConfigurationError("no wrench given: pass fx fy fz mx my mz [N, N·m]")
+        if w.shape != (6,) or not np.all(np.isfinite(w)):
+            raise ConfigurationError("a wrench is 6 finite numbers: fx fy fz mx my mz [N, N·m]")
+        return w
+
+    def spring_deflections(self, wrench=None) -> dict:
+        """Each spring coordinate's deflection theta = K_theta^-1 J_theta^T F (eq. (1)) and the
+        energy it stores [J], under a wrench at the reference point. Serial chains only."""
+        if self.J_theta is None:
+            raise ConfigurationError("spring deflections are available for serial chains")
+        w = self._wrench(wrench)
+        self.deflection(w)  # refuses wrenches along a free motion
+        theta = np.linalg.solve(self.K_theta, self.J_theta.T @ w)
+        energy = 0.5 * theta * (self.K_theta @ theta)
+        return {label: (float(t), float(e)) for label, t, e in zip(self.spring_labels, theta, energy)}
+
+    def spring_energy_shares(self, wrench=None) -> list[tuple[str, float]]:
+        """Springs ranked by their share of the stored energy under the wrench (sums to 1)."""
+        per = self.spring_deflections(wrench)
+        by_spring: dict[str, float] = {}
+        for label, (_, e) in per.items():
+            by_spring[label.split(".")[0]] = by_spring.get(label.split(".")[0], 0.0) + e
+        total = sum(by_spring.values())
+        if total <= 0:
+            return [(k, 0.0) for k in by_spring]
+        return sorted(((k, v / total) for k, v in by_spring.items()), key=lambda kv: -kv[1])
+
+    def at_point(self, point) -> np.ndarray:
+        """The stiffness re-expressed at another point (eq. (6)), world-aligned axes.
+
+        Parameters
+        ----------
+        point: array, shape (3,) [m], in the world frame.
+        """
+        if self.axes != "world":
+            raise ConfigurationError("at_point needs a result in world-aligned axes")
+        return sm.shift_reference(np.asarray(self.stiffness), self.origin, np.asarray(point, float))
+
+    def as_dict(self) -> dict:
+        """A JSON-ready summary (SI units)."""
+        tv, tdir = self.translational_stiffness()
+        rv, rdir = self.rotational_stiffness()
+        out = {
+            "frame": self.frame,
+            "axes": self.axes,
+            "method": self.method,
+            "stiffness": np.asarray(self.stiffness).tolist(),
+            "rank": self.rank,
+            "singular": self.singular,
+            "condition": self.condition if np.isfinite(self.condition) else None,
+            "characteristic_length": self.characteristic_length,
+            "position": self.placement[:3, 3].tolist(),
+            "rotation": self.placement[:3, :3].tolist(),
+            "translational_stiffness": {"values": tv.tolist(), "directions": tdir.T.tolist()},
+            "rotational_stiffness": {"values": rv.tolist(), "axes": rdir.T.tolist()},
+            "free_motions": [s.as_dict() for s in self.free_screws()],
+            "compliance": None if self.singular else np.asarray(self.compliance).tolist(),
+        }
+        if self.configuration is not None:
+            out["q"] = np.asarray(self.configuration).tolist()
+        if self.wrench is not None:
+            try:
+                out["deflection"] = self.deflection().tolist()
+            except SingularityError as exc:
+                out["deflection"] = None
+                out["deflection_error"] = str(exc)
+            if self.J_theta is not None and "deflection" in out and out["deflection"] is not None:
+                out["spring_energy_shares"] = dict(self.spring_energy_shares())
+        out.update(self.extra)
+        return out

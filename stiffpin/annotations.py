@@ -1,0 +1,364 @@
+"""The ``<stiffpin>`` annotation format, version 1: parsing and validation.
+
+A URDF's ``<robot>`` may hold a ``<stiffpin>`` block, or the same block may stand alone as the
+root of a separate file applied to a URDF that has none::
+
+    <stiffpin version="1">
+      <joint name="shoulder" stiffness="3.0e5"/>   <!-- 1-D spring [N·m/rad] or [N/m] -->
+      <joint name="wrist_a" passive="true"/>       <!-- passive joint, zero stiffness -->
+      <spring name="forearm_flex" link="forearm">  <!-- 6-D virtual spring in a link -->
+        <origin xyz="0 0 0.25" rpy="0 0 0"/>       <!-- spring frame in the link frame -->
+        <stiffness matrix="36 values"/>            <!-- or diagonal=, or <compliance .../> -->
+      </spring>
+      <endpoint frame="tool0"/>
+      <platform name="platform"> <leg tip="leg1_tip"/> ... </platform>
+    </stiffpin>
+
+Every joint not named is rigid. Errors are :class:`~stiffpin.exceptions.AnnotationError` naming
+the file, the line and the element.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from lxml import etree
+
+from stiffpin.exceptions import AnnotationError
+
+FORMAT_VERSION = "1"
+MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
+
+
+@dataclass(frozen=True)
+class JointSpring:
+    """A 1-D spring along an actuated joint's axis.
+
+    stiffness: [N·m/rad] for a revolute joint, [N/m] for a prismatic one.
+    """
+
+    name: str
+    stiffness: float
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class PassiveJoint:
+    """A joint with zero stiffness."""
+
+    name: str
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class LinkSpring:
+    """A 6-D virtual spring located in a link.
+
+    origin: array, shape (4, 4), the spring frame in the link frame [m].
+    stiffness: array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], in the spring frame's axes,
+        order (tx, ty, tz, rx, ry, rz), symmetric positive definite.
+    """
+
+    name: str
+    link: str
+    origin: np.ndarray
+    stiffness: np.ndarray
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class Platform:
+    """The closure of a parallel robot: the tip links of its legs meet at the platform frame."""
+
+    name: str
+    legs: tuple[str, ...]
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class Annotations:
+    """A parsed and validated ``<stiffpin>`` block."""
+
+    source: str
+    joint_springs: tuple[JointSpring, ...] = ()
+    passive_joints: tuple[PassiveJoint, ...] = ()
+    link_springs: tuple[LinkSpring, ...] = ()
+    endpoint: str | None = None
+    platform: Platform | None = None
+    robot: str | None = None
+    lines: dict = field(default_factory=dict, compare=False, repr=False)
+
+
+def _describe(element) -> str:
+    """``<joint name="elbow">``: a short rendering of an element for messages."""
+    attrs = "".join(f' {k}="{v}"' for k, v in element.attrib.items() if k in ("name", "link", "frame", "tip"))
+    return f"<{element.tag}{attrs}>"
+
+
+class _Context:
+    """Where the annotations come from, for error messages."""
+
+    def __init__(self, path: str):
+        self.path = path
+
+    def error(self, element, problem: str) -> AnnotationError:
+        if element is None:
+            return AnnotationError(self.path, None, None, problem)
+        return AnnotationError(self.path, _describe(element), element.sourceline, problem)
+
+
+def parse_xml(path: str | Path | None = None, text: str | bytes | None = None) -> etree._ElementTree:
+    """Parse an XML file or string with line numbers, turning syntax errors into AnnotationError."""
+    source = str(path) if path is not None else "<string>"
+    parser = etree.XMLParser(remove_comments=True, resolve_entities=False, no_network=True)
+    try:
+        if text is not None:
+            data = text.encode() if isinstance(text, str) else text
+            return etree.ElementTree(etree.fromstring(data, parser))
+        return etree.parse(str(path), parser)
+    except OSError as exc:
+        raise AnnotationError(source, None, None, f"cannot read the file ({exc.strerror or exc}); check the path") from None
+    except etree.XMLSyntaxError as exc:
+        line = exc.lineno if exc.lineno else None
+        raise AnnotationError(source, None, line, f"malformed XML: {exc.msg}; fix the XML syntax") from None
+
+
+def _floats(ctx: _Context, element, attr: str, count: int | None = None) -> list[float]:
+    raw = element.get(attr)
+    if raw is None:
+        raise ctx.error(element, f"missing attribute {attr!r}")
+    try:
+        values = [float(x) for x in raw.replace(",", " ").split()]
+    except ValueError:
+        raise ctx.error(element, f"{attr}={raw!r} is not a list of numbers") from None
+    if count is not None and len(values) != count:
+        raise ctx.error(element, f"{attr} has {len(values)} values, expected {count}")
+    if not all(math.isfinite(v) for v in values):
+        raise ctx.error(element, f"{attr}={raw!r} holds a non-finite value; give finite numbers")
+    return values
+
+
+def origin_matrix(ctx: _Context, element) -> np.ndarray:
+    """The 4x4 transform of a URDF ``<origin xyz= rpy=>`` (rpy: fixed-axis roll, pitch, yaw)."""
+    if element is None:
+        return np.eye(4)
+    xyz = _floats(ctx, element, "xyz", 3) if element.get("xyz") is not None else [0.0] * 3
+    rpy = _floats(ctx, element, "rpy", 3) if element.get("rpy") is not None else [0.0] * 3
+    return transform_from_xyz_rpy(xyz, rpy)
+
+
+def transform_from_xyz_rpy(xyz, rpy) -> np.ndarray:
+    """Homogeneous transform from a translation [m] and URDF roll-pitch-yaw [rad]:
+    R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    T = np.eye(4)
+    T[:3, :3] = [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+    T[:3, 3] = xyz
+    return T
+
+
+def _positive(ctx: _Context, element, attr: str) -> float:
+    (value,) = _floats(ctx, element, attr, 1)
+    if value <= 0:
+        raise ctx.error(element, f"{attr}={element.get(attr)!r} must be positive (a zero stiffness is a passive joint: passive=\"true\")")
+    return value
+
+
+def _symmetric_positive_definite(ctx: _Context, element, matrix: np.ndarray, what: str) -> np.ndarray:
+    scale = np.max(np.abs(matrix))
+    if not np.allclose(matrix, matrix.T, rtol=1e-9, atol=1e-12 * scale):
+        i, j = np.unravel_index(np.argmax(np.abs(matrix - matrix.T)), matrix.shape)
+        raise ctx.error(element, f"the {what} matrix is not symmetric (entry ({i + 1},{j + 1}) = {matrix[i, j]:g} but ({j + 1},{i + 1}) = {matrix[j, i]:g})")
+    matrix = 0.5 * (matrix + matrix.T)
+    eig = np.linalg.eigvalsh(matrix)
+    if eig[0] <= 1e-14 * max(eig[-1], 0.0) or eig[-1] <= 0:
+        raise ctx.error(element, f"the {what} matrix is not positive definite (smallest eigenvalue {eig[0]:g}); a spring must resist every deflection")
+    return matrix
+
+
+def _matrix_values(ctx: _Context, element, what: str) -> np.ndarray:
+    has_matrix, has_diag = element.get("matrix") is not None, element.get("diagonal") is not None
+    if has_matrix == has_diag:
+        raise ctx.error(element, "give exactly one of matrix=\"36 values\" or diagonal=\"6 values\"")
+    if has_diag:
+        diag = _floats(ctx, element, "diagonal", 6)
+        if min(diag) <= 0:
+            raise ctx.error(element, f"diagonal {what} values must all be positive")
+        return np.diag(diag)
+    return np.array(_floats(ctx, element, "matrix", 36)).reshape(6, 6)
+
+
+def spring_stiffness(ctx: _Context, spring) -> np.ndarray:
+    """The 6x6 stiffness of a ``<spring>`` from its ``<stiffness>`` or ``<compliance>`` child."""
+    children = [c for c in spring if c.tag in SPRING_SOURCES]
+    if len(children) != 1:
+        raise ctx.error(spring, f"needs exactly one of {', '.join('<' + t + '>' for t in SPRING_SOURCES)}, found {len(children)}")
+    child = children[0]
+    return SPRING_SOURCES[child.tag](ctx, child)
+
+
+def _stiffness_source(ctx: _Context, element) -> np.ndarray:
+    return _symmetric_positive_definite(ctx, element, _matrix_values(ctx, element, "stiffness"), "stiffness")
+
+
+def _compliance_source(ctx: _Context, element) -> np.ndarray:
+    compliance = _symmetric_positive_definite(ctx, element, _matrix_values(ctx, element, "compliance"), "compliance")
+    return 0.5 * (np.linalg.inv(compliance) + np.linalg.inv(compliance).T)
+
+
+#: How a ``<spring>``'s 6x6 stiffness may be given: child tag -> parser(ctx, element).
+SPRING_SOURCES = {"stiffness": _stiffness_source, "compliance": _compliance_source}
+
+
+@dataclass(frozen=True)
+class UrdfTree:
+    """What the annotations are checked against: the URDF's joints and links."""
+
+    path: str
+    joint_types: dict
+    joint_parent: dict
+    joint_child: dict
+    links: tuple
+    lines: dict
+
+    @classmethod
+    def from_xml(cls, tree: etree._ElementTree, path: str) -> UrdfTree:
+        root = tree.getroot()
+        ctx = _Context(path)
+        if root.tag != "robot":
+            raise AnnotationError(path, f"<{root.tag}>", root.sourceline, "the root element must be <robot> for a URDF")
+        joint_types, parent, child, lines = {}, {}, {}, {}
+        for j in root.findall("joint"):
+            name = j.get("name")
+            if name is None:
+                raise ctx.error(j, "a <joint> without name")
+            if name in joint_types:
+                raise ctx.error(j, f"duplicate joint name {name!r}")
+            joint_types[name] = j.get("type")
+            p, c = j.find("parent"), j.find("child")
+            if p is None or c is None or p.get("link") is None or c.get("link") is None:
+                raise ctx.error(j, "a joint needs <parent link=...> and <child link=...>")
+            parent[name], child[name] = p.get("link"), c.get("link")
+            lines[("joint", name)] = j.sourceline
+        links = []
+        for link in root.findall("link"):
+            if link.get("name") is None:
+                raise ctx.error(link, "a <link> without name")
+            links.append(link.get("name"))
+            lines[("link", link.get("name"))] = link.sourceline
+        for name in joint_types:
+            for end in (parent[name], child[name]):
+                if end not in links:
+                    raise AnnotationError(path, f'<joint name="{name}">', lines[("joint", name)], f"refers to link {end!r}, which is not defined")
+        return cls(path, joint_types, parent, child, tuple(links), lines)
+
+
+def find_block(tree: etree._ElementTree):
+    """The ``<stiffpin>`` element of a URDF or of a stand-alone annotation file, or None."""
+    root = tree.getroot()
+    if root.tag == "stiffpin":
+        return root
+    blocks = root.findall("stiffpin")
+    if len(blocks) > 1:
+        raise AnnotationError(str(tree.docinfo.URL), "<stiffpin>", blocks[1].sourceline, "more than one <stiffpin> block; merge them into one")
+    return blocks[0] if blocks else None
+
+
+def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
+    """Parse and validate a ``<stiffpin>`` element.
+
+    Parameters
+    ----------
+    block: the ``<stiffpin>`` lxml element.
+    path: the file it came from, for messages.
+    urdf: the robot it annotates; names are checked against it when given.
+    """
+    ctx = _Context(path)
+    version = block.get("version", FORMAT_VERSION)
+    if version != FORMAT_VERSION:
+        raise ctx.error(block, f"version {version!r} is not supported; this stiffpin reads version {FORMAT_VERSION}")
+    joint_springs, passive, link_springs, seen = [], [], [], {}
+    endpoint, platform = None, None
+    for el in block:
+        if not isinstance(el.tag, str):
+            continue
+        if el.tag == "joint":
+            name = el.get("name")
+            if not name:
+                raise ctx.error(el, "a <joint> needs name=")
+            if name in seen:
+                raise ctx.error(el, f"joint {name!r} is already annotated at line {seen[name]}; a joint is either passive or sprung, once")
+            seen[name] = el.sourceline
+            if urdf is not None:
+                if name not in urdf.joint_types:
+                    moving = [n for n, t in urdf.joint_types.items() if t in MOVING_JOINT_TYPES]
+                    raise ctx.error(el, f"unknown joint {name!r}; moving joints of {urdf.path}: {', '.join(moving) or 'none'}")
+                jtype = urdf.joint_types[name]
+                if jtype not in MOVING_JOINT_TYPES:
+                    raise ctx.error(el, f"joint {name!r} is of type {jtype!r}; only revolute, continuous and prismatic joints can be sprung or passive")
+            has_stiffness, is_passive = el.get("stiffness") is not None, el.get("passive") is not None
+            if is_passive and el.get("passive") not in ("true", "false", "1", "0"):
+                raise ctx.error(el, f"passive={el.get('passive')!r}; write passive=\"true\"")
+            if is_passive and el.get("passive") in ("true", "1"):
+                if has_stiffness:
+                    raise ctx.error(el, "a joint cannot be both passive and sprung; drop stiffness= or passive=")
+                passive.append(PassiveJoint(name, el.sourceline))
+            elif has_stiffness:
+                joint_springs.append(JointSpring(name, _positive(ctx, el, "stiffness"), el.sourceline))
+            else:
+                raise ctx.error(el, "give stiffness=\"value\" or passive=\"true\" (a joint not named is rigid)")
+        elif el.tag == "spring":
+            name, link = el.get("name"), el.get("link")
+            if not name or not link:
+                raise ctx.error(el, "a <spring> needs name= and link=")
+            if any(s.name == name for s in link_springs):
+                raise ctx.error(el, f"duplicate spring name {name!r}")
+            if urdf is not None and link not in urdf.links:
+                raise ctx.error(el, f"unknown link {link!r}; links of {urdf.path}: {', '.join(urdf.links)}")
+            origins = el.findall("origin")
+            if len(origins) > 1:
+                raise ctx.error(origins[1], "a <spring> has at most one <origin>")
+            origin = origin_matrix(ctx, origins[0] if origins else None)
+            link_springs.append(LinkSpring(name, link, origin, spring_stiffness(ctx, el), el.sourceline))
+        elif el.tag == "endpoint":
+            if endpoint is not None:
+                raise ctx.error(el, "more than one <endpoint>")
+            endpoint = el.get("frame")
+            if not endpoint:
+                raise ctx.error(el, "an <endpoint> needs frame=")
+        elif el.tag == "platform":
+            if platform is not None:
+                raise ctx.error(el, "more than one <platform>")
+            legs = []
+            for leg in el:
+                if not isinstance(leg.tag, str):
+                    continue
+                if leg.tag != "leg" or not leg.get("tip"):
+                    raise ctx.error(leg, "a <platform> holds only <leg tip=\"link\"/> elements")
+                if urdf is not None and leg.get("tip") not in urdf.links:
+                    raise ctx.error(leg, f"unknown link {leg.get('tip')!r}; links of {urdf.path}: {', '.join(urdf.links)}")
+                if leg.get("tip") in legs:
+                    raise ctx.error(leg, f"leg tip {leg.get('tip')!r} is listed twice")
+                legs.append(leg.get("tip"))
+            if len(legs) < 2:
+                raise ctx.error(el, "a <platform> needs at least two <leg tip=...> elements")
+            platform = Platform(el.get("name", "platform"), tuple(legs), el.sourceline)
+        else:
+            raise ctx.error(el, "unknown element in <stiffpin>; expected <joint>, <spring>, <endpoint> or <platform>")
+    return Annotations(
+        source=path,
+        joint_springs=tuple(joint_springs),
+        passive_joints=tuple(passive),
+        link_springs=tuple(link_springs),
+        endpoint=endpoint,
+        platform=platform,
+        robot=block.get("robot"),
+    )

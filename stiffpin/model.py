@@ -1,0 +1,538 @@
+"""The kinematic model: an annotated URDF turned into Pinocchio models and spring Jacobians.
+
+Each 6-D link spring becomes a Pinocchio free-flyer joint inserted where the spring sits, so a
+single frame Jacobian from Pinocchio gives every column of J_theta (joint springs and link
+springs) and of J_q (passive joints) at once. A free-flyer's velocity is (linear, angular) in
+its own frame, which is exactly a spring deflection in the spring frame's axes. The inserted
+joint moves the spring's link and its whole subtree; at zero deflection the geometry is the
+URDF's own.
+
+Two Pinocchio models are kept: ``model``, the URDF as written (the user's configuration vector
+q is in its order), and ``compliant_model``, with the spring joints inserted.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from lxml import etree
+
+from stiffpin import stiffness as sm
+from stiffpin.annotations import Annotations, UrdfTree, find_block, parse_annotations, parse_xml
+from stiffpin.exceptions import AnnotationError, ConfigurationError, MethodError, NameNotFound, SingularityError
+
+SPRING_JOINT_PREFIX = "stiffpin_spring__"
+AXES = ("world", "local")
+
+
+def _rpy_from_matrix(R: np.ndarray) -> np.ndarray:
+    return np.asarray(pin.rpy.matrixToRpy(R))
+
+
+def _fmt(values) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+def compliant_urdf(tree: etree._ElementTree, annotations: Annotations) -> bytes:
+    """The URDF with a floating joint inserted at every link spring (and no ``<stiffpin>``).
+
+    For a spring on link L at origin S (in L's frame): the joint whose child is L now ends at a
+    new massless link; a floating joint at S follows it; a fixed joint at S^-1 carries L. At zero
+    deflection every frame of L and below keeps its place.
+    """
+    root = copy.deepcopy(tree.getroot())
+    for block in root.findall("stiffpin"):
+        root.remove(block)
+    for spring in annotations.link_springs:
+        link = spring.link
+        pre = f"{SPRING_JOINT_PREFIX}{spring.name}__base"
+        mid = f"{SPRING_JOINT_PREFIX}{spring.name}__frame"
+        etree.SubElement(root, "link", name=pre)
+        etree.SubElement(root, "link", name=mid)
+        for joint in root.findall("joint"):
+            child = joint.find("child")
+            if child is not None and child.get("link") == link:
+                child.set("link", pre)
+        floating = etree.SubElement(root, "joint", name=f"{SPRING_JOINT_PREFIX}{spring.name}", type="floating")
+        etree.SubElement(floating, "parent", link=pre)
+        etree.SubElement(floating, "child", link=mid)
+        S = spring.origin
+        etree.SubElement(floating, "origin", xyz=_fmt(S[:3, 3]), rpy=_fmt(_rpy_from_matrix(S[:3, :3])))
+        fixed = etree.SubElement(root, "joint", name=f"{SPRING_JOINT_PREFIX}{spring.name}__fix", type="fixed")
+        etree.SubElement(fixed, "parent", link=mid)
+        etree.SubElement(fixed, "child", link=link)
+        S_inv = np.linalg.inv(S)
+        etree.SubElement(fixed, "origin", xyz=_fmt(S_inv[:3, 3]), rpy=_fmt(_rpy_from_matrix(S_inv[:3, :3])))
+    return etree.tostring(root)
+
+
+def _build_model(xml: bytes, path: str) -> pin.Model:
+    try:
+        return pin.buildModelFromXML(xml.decode())
+    except (RuntimeError, ValueError) as exc:
+        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise AnnotationError(path, "<robot>", None, f"Pinocchio cannot build the model: {message}") from None
+
+
+@dataclass(frozen=True)
+class SpringCoordinate:
+    """One column of J_theta: a joint spring, or one of the 6 coordinates of a link spring."""
+
+    label: str
+    spring: str
+    kind: str  # "joint" or "link"
+    index: int  # 0 for a joint spring, 0..5 (tx..rz) for a link spring
+
+
+class Chain:
+    """A serial chain from the robot's base to one frame: its springs, passive joints, K_theta.
+
+    Attributes
+    ----------
+    frame: the frame whose stiffness is computed (the endpoint, or a leg's tip).
+    coordinates: the spring coordinates, one per column of J_theta.
+    passive: the passive joints on the chain, one per column of J_q.
+    K_theta: array, shape (m, m), block-diagonal spring stiffness [N/m, N·m/rad ...].
+    C_theta: array, shape (m, m), its inverse.
+    """
+
+    def __init__(self, robot: Robot, frame: str):
+        self.robot = robot
+        cmodel = robot.compliant_model
+        if not cmodel.existFrame(frame):
+            raise NameNotFound("frame", frame, robot.frame_names, where=robot.path)
+        self.frame = frame
+        self.frame_id = cmodel.getFrameId(frame)
+        support = set(cmodel.supports[cmodel.frames[self.frame_id].parentJoint])
+        ann = robot.annotations
+        theta_cols, coords, blocks = [], [], []
+        for js in ann.joint_springs:
+            jid = cmodel.getJointId(js.name)
+            if jid in support:
+                theta_cols.append(cmodel.joints[jid].idx_v)
+                coords.append(SpringCoordinate(js.name, js.name, "joint", 0))
+                blocks.append(np.array([[js.stiffness]]))
+        for ls in ann.link_springs:
+            jid = cmodel.getJointId(SPRING_JOINT_PREFIX + ls.name)
+            if jid in support:
+                v = cmodel.joints[jid].idx_v
+                theta_cols.extend(range(v, v + 6))
+                coords.extend(SpringCoordinate(f"{ls.name}.{a}", ls.name, "link", i) for i, a in enumerate(("tx", "ty", "tz", "rx", "ry", "rz")))
+                blocks.append(ls.stiffness)
+        self.passive = tuple(p.name for p in ann.passive_joints if cmodel.getJointId(p.name) in support)
+        self.q_cols = np.array([cmodel.joints[cmodel.getJointId(n)].idx_v for n in self.passive], dtype=int)
+        self.theta_cols = np.array(theta_cols, dtype=int)
+        self.coordinates = tuple(coords)
+        m = len(coords)
+        self.K_theta = np.zeros((m, m))
+        self.C_theta = np.zeros((m, m))
+        at = 0
+        for block in blocks:
+            k = block.shape[0]
+            self.K_theta[at : at + k, at : at + k] = block
+            self.C_theta[at : at + k, at : at + k] = np.linalg.inv(block)
+            at += k
+        self.C_theta = 0.5 * (self.C_theta + self.C_theta.T)
+        self.moving_joints = tuple(cmodel.names[j] for j in sorted(support) if j > 0 and not cmodel.names[j].startswith(SPRING_JOINT_PREFIX))
+        self.characteristic_length = robot._reach(frame)
+
+    @property
+    def springs(self) -> tuple[str, ...]:
+        """Names of the springs on this chain, in column order."""
+        return tuple(dict.fromkeys(c.spring for c in self.coordinates))
+
+    def jacobians(self, Qc: np.ndarray, placements: bool = False):
+        """J_theta and J_q of the chain at a batch of compliant-model configurations.
+
+        Parameters
+        ----------
+        Qc: array, shape (N, compliant nq), configurations of the compliant model.
+        placements: also return the frame's placements.
+
+        Returns
+        -------
+        J_theta: array, shape (N, 6, m); J_q: array, shape (N, 6, n_q), both mapping to the
+        frame's twist in world-aligned axes at its origin (LOCAL_WORLD_ALIGNED, linear first);
+        and, with ``placements``, an array of shape (N, 4, 4), the frame in the world.
+        """
+        cmodel = self.robot.compliant_model
+        data = self.robot._compliant_data()
+        n = Qc.shape[0]
+        J = np.empty((n, 6, cmodel.nv))
+        T = np.empty((n, 4, 4)) if placements else None
+        fid = self.frame_id
+        lwa = pin.LOCAL_WORLD_ALIGNED
+        frame_jacobian = pin.computeFrameJacobian
+        for i in range(n):
+            J[i] = frame_jacobian(cmodel, data, Qc[i], fid, lwa)
+            if placements:
+                T[i] = data.oMf[fid].homogeneous
+        J_theta, J_q = J[:, :, self.theta_cols], J[:, :, self.q_cols]
+        return (J_theta, J_q, T) if placements else (J_theta, J_q)
+
+    def stiffness_from_jacobians(self, J_theta: np.ndarray, J_q: np.ndarray, method: str = "auto") -> tuple[np.ndarray, np.ndarray]:
+        """The chain's Cartesian stiffness from its Jacobians, batched.
+
+        Returns
+        -------
+        K: array, shape (N, 6, 6), world-aligned axes at the frame's origin.
+        used: array of str, shape (N,), the method that produced each matrix.
+        """
+        n = J_theta.shape[0]
+        scale = sm.scaling(self.characteristic_length)
+        if J_theta.shape[-1] == 0:
+            raise SingularityError(f"chain to {self.frame!r} has no spring: it is rigid, its stiffness is infinite")
+        if method == "naive":
+            return sm.naive(J_theta, self.K_theta, J_q, self.naive_released(J_theta[0], J_q[0])), np.full(n, "naive")
+        if method not in ("auto", *sm.EXACT_METHODS):
+            raise MethodError(f"unknown method {method!r}; choose one of auto, {', '.join(sm.METHODS)}")
+        if method == "auto":
+            # recursive (eqs. (4), (7)) where K_C^0 exists, nullspace elsewhere (Remark 1).
+            C0_scaled = sm.spring_compliance(J_theta / scale[:, None], self.C_theta)
+            diag = np.sqrt(np.einsum("...ii->...i", C0_scaled))
+            has_K0 = _well_conditioned_spd(C0_scaled / (diag[..., :, None] * diag[..., None, :]))
+            K = np.empty((n, 6, 6))
+            used = np.where(has_K0, "recursive", "nullspace")
+            if has_K0.any():
+                Jq = J_q[has_K0]
+                independent = _independent(Jq, scale)
+                K[has_K0] = sm.recursive(J_theta[has_K0], self.C_theta, Jq, independent=independent)
+            if (~has_K0).any():
+                K[~has_K0] = sm.nullspace(J_theta[~has_K0], self.C_theta, J_q[~has_K0], scale)
+            return K, used
+        if method == "recursive":
+            return sm.recursive(J_theta, self.C_theta, J_q, independent=_independent(J_q, scale)), np.full(n, method)
+        return sm.solve(method, J_theta, self.C_theta, J_q, scale), np.full(n, method)
+
+    def naive_released(self, J_theta: np.ndarray, J_q: np.ndarray) -> list[int]:
+        """For ``naive``: the spring coordinate each passive joint coincides with.
+
+        A passive joint coincides with a coordinate of a 6-D spring when its J_q column equals
+        that coordinate's J_theta column (same point, axis along an axis of the spring frame),
+        up to sign.
+        """
+        released = []
+        for i, name in enumerate(self.passive):
+            col = J_q[:, i]
+            match = None
+            for k, c in enumerate(self.coordinates):
+                if c.kind != "link" or k in released:
+                    continue
+                other = J_theta[:, k]
+                tol = 1e-9 * max(np.linalg.norm(col), 1e-300)
+                if np.linalg.norm(col - other) < tol or np.linalg.norm(col + other) < tol:
+                    match = k
+                    break
+            if match is None:
+                raise MethodError(
+                    f"method 'naive' (ref. [14]) is defined only where each passive joint coincides with a coordinate of a 6-D spring; "
+                    f"passive joint {name!r} does not: use an exact method (recursive, nullspace, frobenius, direct)"
+                )
+            released.append(match)
+        return released
+
+
+def _well_conditioned_spd(a: np.ndarray, max_condition: float = 1e12) -> np.ndarray:
+    """Per matrix of a batch: is this unit-diagonal symmetric matrix safely positive definite?
+
+    Judged by the Cholesky pivots (cheap): the smallest squared pivot bounds the smallest
+    eigenvalue from above, so a tiny pivot means a (near-)singular matrix.
+    """
+    try:
+        L = np.linalg.cholesky(a)
+        pivots = np.einsum("...ii->...i", L) ** 2
+        return pivots.min(axis=-1) > 1.0 / max_condition
+    except np.linalg.LinAlgError:
+        ok = np.zeros(a.shape[:-2], bool)
+        for i in np.ndindex(*a.shape[:-2]):
+            try:
+                pivots = np.diag(np.linalg.cholesky(a[i])) ** 2
+                ok[i] = pivots.min() > 1.0 / max_condition
+            except np.linalg.LinAlgError:
+                ok[i] = False
+        return ok
+
+
+def _independent(J_q: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Which passive columns add a new free motion (geometric test in scaled units)."""
+    if J_q.shape[-1] == 0:
+        return np.ones(J_q.shape[:-2] + (0,), bool)
+    A = J_q / scale[:, None]
+    R = np.linalg.qr(A, mode="r")
+    d = np.abs(np.einsum("...ii->...i", R))
+    return d > sm.GEOMETRIC_RTOL * np.maximum(np.linalg.norm(A, axis=-2), np.finfo(float).tiny)
+
+
+class Robot:
+    """A robot read from an annotated URDF.
+
+    Use :func:`stiffpin.load` to make one. The configuration vector q is in the order of
+    ``robot.model`` (Pinocchio's order for the URDF as written).
+    """
+
+    def __init__(self, path: str, tree: etree._ElementTree, annotations: Annotations, characteristic_length: float | None = None):
+        self.path = str(path)
+        self.urdf_tree = tree
+        self.annotations = annotations
+        self.model = _build_model(etree.tostring(tree.getroot()), self.path)
+        self.compliant_model = _build_model(compliant_urdf(tree, annotations), self.path)
+        self._data = None
+        self.frame_names = tuple(f.name for f in self.model.frames if not f.name.startswith(SPRING_JOINT_PREFIX) and f.name != "universe")
+        self.joint_names = tuple(self.model.names[1:])
+        # The compliant model's q from the user's q: copy joint by joint, springs at rest.
+        template = pin.neutral(self.compliant_model)
+        src, dst = [], []
+        for jid in range(1, self.model.njoints):
+            j = self.model.joints[jid]
+            cj = self.compliant_model.joints[self.compliant_model.getJointId(self.model.names[jid])]
+            src.extend(range(j.idx_q, j.idx_q + j.nq))
+            dst.extend(range(cj.idx_q, cj.idx_q + cj.nq))
+        self._q_template, self._q_src, self._q_dst = template, np.array(src, int), np.array(dst, int)
+        self._characteristic_length = characteristic_length
+        self._chains: dict[str, Chain] = {}
+        endpoint = annotations.endpoint
+        if endpoint is not None and not self.model.existFrame(endpoint):
+            raise NameNotFound("frame", endpoint, self.frame_names, where=f"{annotations.source}: <endpoint frame=\"{endpoint}\">")
+        self.endpoint = endpoint
+
+    # -- configurations ------------------------------------------------------------------------
+
+    def _compliant_data(self) -> pin.Data:
+        if self._data is None:
+            self._data = self.compliant_model.createData()
+        return self._data
+
+    @property
+    def nq(self) -> int:
+        """Size of the configuration vector q (Pinocchio's order)."""
+        return self.model.nq
+
+    def neutral(self) -> np.ndarray:
+        """The neutral configuration (all joints at zero), shape (nq,)."""
+        return pin.neutral(self.model)
+
+    def configuration(self, q=None) -> np.ndarray:
+        """A configuration vector from a mapping joint name -> value or an array.
+
+        Parameters
+        ----------
+        q: None (all joints at zero), a mapping {joint name: value [rad or m]} (joints not named
+            at zero; a continuous joint takes its angle), or an array, shape (nq,), in
+            Pinocchio's q order (a continuous joint as cos, sin).
+
+        Returns
+        -------
+        array, shape (nq,).
+        """
+        if q is None:
+            return self.neutral()
+        if isinstance(q, Mapping):
+            out = self.neutral()
+            for name, value in q.items():
+                if not self.model.existJointName(name) or name == "universe":
+                    raise NameNotFound("joint", name, self.joint_names, where=self.path)
+                try:
+                    value = float(value)
+                except (TypeError, ValueError):
+                    raise ConfigurationError(f"joint {name!r}: value {value!r} is not a number") from None
+                if not math.isfinite(value):
+                    raise ConfigurationError(f"joint {name!r}: value {value!r} is not finite")
+                j = self.model.joints[self.model.getJointId(name)]
+                if j.nq == 1:
+                    out[j.idx_q] = value
+                elif j.nq == 2 and j.nv == 1:
+                    out[j.idx_q : j.idx_q + 2] = (math.cos(value), math.sin(value))
+                else:
+                    raise ConfigurationError(f"joint {name!r} has {j.nq} coordinates; pass the whole q array instead")
+            return out
+        arr = np.asarray(q, dtype=float)
+        if arr.shape != (self.nq,):
+            raise ConfigurationError(f"q has shape {arr.shape}, expected ({self.nq},) in Pinocchio's order: {', '.join(self.joint_names)}")
+        if not np.all(np.isfinite(arr)):
+            raise ConfigurationError("q holds a non-finite value")
+        return arr
+
+    def _compliant_q(self, Q: np.ndarray) -> np.ndarray:
+        Qc = np.broadcast_to(self._q_template, (Q.shape[0], self._q_template.size)).copy()
+        Qc[:, self._q_dst] = Q[:, self._q_src]
+        return Qc
+
+    def _reach(self, frame: str) -> float:
+        """Sum of the joint offsets from the base to ``frame`` at the neutral configuration [m]."""
+        if self._characteristic_length is not None:
+            return float(self._characteristic_length)
+        model = self.model
+        fid = model.getFrameId(frame)
+        total = np.linalg.norm(model.frames[fid].placement.translation)
+        for jid in model.supports[model.frames[fid].parentJoint][1:]:
+            total += np.linalg.norm(model.jointPlacements[jid].translation)
+        return float(total) if total > 1e-6 else 1.0
+
+    # -- chains and stiffness ------------------------------------------------------------------
+
+    def chain(self, frame: str | None = None) -> Chain:
+        """The serial chain from the base to ``frame`` (default: the endpoint)."""
+        frame = frame or self.endpoint
+        if frame is None:
+            raise ConfigurationError(f"{self.path}: no endpoint; add <endpoint frame=\"LINK\"/> to the <stiffpin> block or pass frame=")
+        if frame not in self._chains:
+            self._chains[frame] = Chain(self, frame)
+        return self._chains[frame]
+
+    @property
+    def characteristic_length(self) -> float:
+        """The length [m] that puts translations and rotations on one scale for rank decisions."""
+        return self.chain().characteristic_length
+
+    def stiffness(self, q=None, *, frame: str | None = None, axes: str = "world", method: str = "auto") -> np.ndarray:
+        """The Cartesian stiffness at one configuration.
+
+        Parameters
+        ----------
+        q: see :meth:`configuration`.
+        frame: the frame whose stiffness is computed (default: the endpoint).
+        axes: ``"world"`` (world-aligned axes at the frame's origin) or ``"local"`` (the frame's
+            own axes).
+        method: ``"auto"`` or one of :data:`stiffpin.stiffness.METHODS`.
+
+        Returns
+        -------
+        array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], order (x, y, z, rx, ry, rz).
+        """
+        return self.stiffness_many(self.configuration(q)[None], frame=frame, axes=axes, method=method)[0]
+
+    def stiffness_many(self, Q: np.ndarray, *, frame: str | None = None, axes: str = "world", method: str = "auto") -> np.ndarray:
+        """The Cartesian stiffness at a batch of configurations.
+
+        Parameters
+        ----------
+        Q: array, shape (N, nq), configurations in Pinocchio's q order.
+
+        Returns
+        -------
+        array, shape (N, 6, 6).
+        """
+        Q = self._check_batch(Q)
+        if axes not in AXES:
+            raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
+        chain = self.chain(frame)
+        Qc = self._compliant_q(Q)
+        if axes == "local":
+            J_theta, J_q, T = chain.jacobians(Qc, placements=True)
+        else:
+            J_theta, J_q = chain.jacobians(Qc)
+        K, _ = chain.stiffness_from_jacobians(J_theta, J_q, method)
+        if axes == "local":
+            K = to_local_axes(K, T[:, :3, :3])
+        return K
+
+    def _check_batch(self, Q) -> np.ndarray:
+        Q = np.asarray(Q, dtype=float)
+        if Q.ndim != 2 or Q.shape[1] != self.nq:
+            raise ConfigurationError(f"Q has shape {Q.shape}, expected (N, {self.nq}) in Pinocchio's order: {', '.join(self.joint_names)}")
+        if not np.all(np.isfinite(Q)):
+            raise ConfigurationError("Q holds a non-finite value")
+        return Q
+
+    def analyze(self, q=None, *, frame: str | None = None, axes: str = "world", method: str = "auto", wrench=None):
+        """Stiffness and its analysis at one configuration.
+
+        Returns
+        -------
+        :class:`stiffpin.analysis.StiffnessResult`.
+        """
+        from stiffpin.analysis import StiffnessResult, chain_wrench_basis
+
+        if axes not in AXES:
+            raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
+        chain = self.chain(frame)
+        qv = self.configuration(q)
+        J_theta, J_q, T = chain.jacobians(self._compliant_q(qv[None]), placements=True)
+        K, used = chain.stiffness_from_jacobians(J_theta, J_q, method)
+        K, J_theta, J_q, T = K[0], J_theta[0], J_q[0], T[0]
+        W = chain_wrench_basis(J_theta, chain.C_theta, J_q, chain.characteristic_length)
+        if axes == "local":
+            B = _axes_block(T[:3, :3])
+            K, J_theta, J_q, W = B.T @ K @ B, B.T @ J_theta, B.T @ J_q, B.T @ W
+        return StiffnessResult.build(
+            stiffness=K,
+            wrench_basis=W,
+            frame=chain.frame,
+            axes=axes,
+            method=str(used[0]),
+            characteristic_length=chain.characteristic_length,
+            placement=T,
+            configuration=qv,
+            spring_labels=tuple(c.label for c in chain.coordinates),
+            J_theta=J_theta,
+            J_q=J_q,
+            K_theta=chain.K_theta,
+            passive=chain.passive,
+            wrench=wrench,
+        )
+
+    def describe(self) -> dict:
+        """What the annotations declare: springs, passive joints, endpoint and chains."""
+        ann = self.annotations
+        out = {
+            "file": self.path,
+            "annotations": ann.source,
+            "joint_springs": [{"joint": s.name, "stiffness": s.stiffness, "type": _joint_kind(self.model, s.name)} for s in ann.joint_springs],
+            "link_springs": [{"name": s.name, "link": s.link, "diagonal": np.diag(s.stiffness).tolist(), "coupled": bool(np.count_nonzero(s.stiffness - np.diag(np.diag(s.stiffness))))} for s in ann.link_springs],
+            "passive_joints": [p.name for p in ann.passive_joints],
+            "endpoint": self.endpoint,
+            "chains": [],
+        }
+        for frame in self.chain_frames():
+            c = self.chain(frame)
+            out["chains"].append({"frame": frame, "springs": list(c.springs), "passive": list(c.passive), "spring_coordinates": len(c.coordinates), "characteristic_length": c.characteristic_length})
+        return out
+
+    def chain_frames(self) -> tuple[str, ...]:
+        """The frames whose chains this robot analyzes."""
+        return (self.endpoint,) if self.endpoint else ()
+
+
+def _joint_kind(model: pin.Model, name: str) -> str:
+    short = model.joints[model.getJointId(name)].shortname()
+    return "prismatic" if "P" in short.replace("JointModel", "")[:2] else "revolute"
+
+
+def _axes_block(R: np.ndarray) -> np.ndarray:
+    """blockdiag(R, R): twists and wrenches in a frame's axes to world-aligned axes."""
+    B = np.zeros(R.shape[:-2] + (6, 6))
+    B[..., :3, :3] = R
+    B[..., 3:, 3:] = R
+    return B
+
+
+def to_local_axes(K: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """Stiffness in world-aligned axes -> in the frame's own axes (R: frame to world), batched."""
+    B = _axes_block(R)
+    return np.swapaxes(B, -1, -2) @ K @ B
+
+
+def read_robot(path: str | Path, annotations: str | Path | None = None):
+    """Parse a URDF (and an optional separate annotation file): the XML tree and Annotations."""
+    path = str(path)
+    tree = parse_xml(path)
+    urdf = UrdfTree.from_xml(tree, path)
+    inline = find_block(tree)
+    if annotations is not None:
+        ann_path = str(annotations)
+        ann_tree = parse_xml(ann_path)
+        block = ann_tree.getroot()
+        if block.tag != "stiffpin":
+            raise AnnotationError(ann_path, f"<{block.tag}>", block.sourceline, "an annotation file's root element must be <stiffpin>")
+        if inline is not None:
+            raise AnnotationError(ann_path, "<stiffpin>", block.sourceline, f"{path} already has a <stiffpin> block (line {inline.sourceline}); use one or the other")
+        return tree, parse_annotations(block, ann_path, urdf)
+    if inline is None:
+        raise AnnotationError(path, "<robot>", tree.getroot().sourceline, "no <stiffpin> block; add one or pass an annotation file (--annotations)")
+    return tree, parse_annotations(inline, path, urdf)

@@ -1,0 +1,387 @@
+"""The linear algebra of the reference paper, apart from kinematics and I/O.
+
+Klimchik, Pashkevich, Caro, Chablat (2012), "Stiffness matrix of manipulators with passive
+joints: computational aspects". Every function here is pure NumPy and batched: arrays carry any
+number of leading batch dimensions, so one call serves one configuration or a million.
+
+Shapes and conventions (see the README's conventions section):
+
+- ``J_theta``: array, shape (..., 6, m), the spring Jacobian: column k maps a unit deflection of
+  spring coordinate k to the endpoint twist (linear then angular, world-aligned axes at the
+  endpoint) [m or 1 per unit of the coordinate].
+- ``C_theta``: array, shape (m, m) or (..., m, m), the spring compliance K_theta^-1, block
+  diagonal [m/N, rad/(N·m), ...].
+- ``J_q``: array, shape (..., 6, n_q), the passive-joint Jacobian.
+- Stiffness ``K``: array, shape (..., 6, 6) [N/m, N/rad, N·m/m, N·m/rad], mapping the twist
+  (dx, dy, dz, drx, dry, drz) to the wrench (fx, fy, fz, mx, my, mz).
+
+Every exact method returns the same matrix; they differ in cost and in what they need:
+
+========== ================= ==============================================================
+method     equation          needs
+========== ================= ==============================================================
+direct     (2)               the bordered matrix to be invertible (no redundant passive joint)
+frobenius  (3)               rank J_theta = 6 and no redundant passive joint
+recursive  (4), (7), (8)     rank J_theta = 6; redundant passive joints are skipped exactly
+nullspace  N (N^T C0 N)^-1 N^T   only that springs and passive joints span every twist
+naive      ref. [14]         not exact; see :func:`naive`
+========== ================= ==============================================================
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from stiffpin.exceptions import MethodError, SingularityError
+
+#: Relative tolerance under which a scaled Jacobian column counts as dependent on the previous.
+GEOMETRIC_RTOL = 1e-9
+
+EXACT_METHODS = ("recursive", "nullspace", "frobenius", "direct")
+METHODS = (*EXACT_METHODS, "naive")
+
+
+def _t(a: np.ndarray) -> np.ndarray:
+    """Transpose the last two axes."""
+    return np.swapaxes(a, -1, -2)
+
+
+def _sym(a: np.ndarray) -> np.ndarray:
+    """Symmetric part; removes the round-off asymmetry of products like A B A^T."""
+    return 0.5 * (a + _t(a))
+
+
+def spring_compliance(J_theta: np.ndarray, C_theta: np.ndarray) -> np.ndarray:
+    """Cartesian compliance of the springs alone, C0 = J_theta K_theta^-1 J_theta^T (eq. (2)).
+
+    Returns
+    -------
+    array, shape (..., 6, 6) [m/N, rad/N, m/(N·m), rad/(N·m)], symmetric positive semidefinite.
+    """
+    return _sym(J_theta @ C_theta @ _t(J_theta))
+
+
+def _inv_spd(a: np.ndarray, what: str) -> np.ndarray:
+    """Inverse of a batch of symmetric positive definite matrices via Cholesky."""
+    try:
+        L = np.linalg.cholesky(a)
+    except np.linalg.LinAlgError as exc:
+        raise SingularityError(f"{what} is singular or not positive definite") from exc
+    eye = np.broadcast_to(np.eye(a.shape[-1]), a.shape)
+    Linv = np.linalg.solve(L, eye)
+    return _t(Linv) @ Linv
+
+
+def stiffness_without_passive(J_theta: np.ndarray, C_theta: np.ndarray) -> np.ndarray:
+    """K_C^0 = (J_theta K_theta^-1 J_theta^T)^-1, the chain's stiffness with its passive joints
+    locked (first term of eq. (3)). Exists only where rank J_theta = 6 (Remark 1).
+
+    Raises
+    ------
+    SingularityError: where rank J_theta < 6.
+    """
+    return _sym(_inv_spd(spring_compliance(J_theta, C_theta), "J_theta K_theta^-1 J_theta^T"))
+
+
+def direct(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray) -> np.ndarray:
+    """Eq. (2): the upper-left 6x6 block of the inverse of the bordered matrix
+
+    [[J_theta K_theta^-1 J_theta^T, J_q], [J_q^T, 0]].
+
+    Raises
+    ------
+    SingularityError: where the bordered matrix is singular (redundant passive joints, or
+        springs and passive joints that do not span every twist).
+    """
+    C0 = spring_compliance(J_theta, C_theta)
+    n_q = J_q.shape[-1]
+    batch = np.broadcast_shapes(C0.shape[:-2], J_q.shape[:-2])
+    bordered = np.zeros((*batch, 6 + n_q, 6 + n_q))
+    bordered[..., :6, :6] = C0
+    bordered[..., :6, 6:] = J_q
+    bordered[..., 6:, :6] = _t(J_q)
+    try:
+        inverse = np.linalg.inv(bordered)
+    except np.linalg.LinAlgError as exc:
+        raise SingularityError("the bordered matrix of eq. (2) is singular") from exc
+    return _sym(inverse[..., :6, :6])
+
+
+def frobenius(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray) -> np.ndarray:
+    """Eq. (3): K_C = K0 - K0 J_q (J_q^T K0 J_q)^-1 J_q^T K0, all passive joints at once."""
+    K0 = stiffness_without_passive(J_theta, C_theta)
+    if J_q.shape[-1] == 0:
+        return K0
+    K0_Jq = K0 @ J_q
+    reduced = _t(J_q) @ K0_Jq
+    try:
+        correction = K0_Jq @ np.linalg.solve(reduced, _t(K0_Jq))
+    except np.linalg.LinAlgError as exc:
+        raise SingularityError("J_q^T K0 J_q of eq. (3) is singular (redundant passive joints)") from exc
+    return _sym(K0 - correction)
+
+
+def _gram_schmidt(A: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Modified Gram-Schmidt with one re-orthogonalisation, batched over leading axes.
+
+    Returns the orthonormal basis (dependent columns left zero) and which columns were kept.
+    """
+    k = A.shape[-1]
+    basis = np.zeros(A.shape)
+    keep = np.zeros((*A.shape[:-2], k), dtype=bool)
+    for i in range(k):
+        col = A[..., :, i].copy()
+        norm0 = np.linalg.norm(col, axis=-1)
+        for _ in range(2):
+            if i:
+                coeff = np.einsum("...ni,...n->...i", basis[..., :, :i], col)
+                col -= np.einsum("...ni,...i->...n", basis[..., :, :i], coeff)
+        norm = np.linalg.norm(col, axis=-1)
+        ok = norm > rtol * np.maximum(norm0, np.finfo(float).tiny)
+        keep[..., i] = ok
+        basis[..., :, i] = np.where(ok[..., None], col / np.where(ok, norm, 1.0)[..., None], 0.0)
+    return basis, keep
+
+
+def independent_columns(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarray:
+    """Which columns of A add to the span of the columns before them.
+
+    Parameters
+    ----------
+    A: array, shape (..., n, k). Scale the columns first so that their entries are comparable
+        (see :func:`scaling`).
+    rtol: a column is dependent when its part orthogonal to the previous columns is shorter than
+        ``rtol`` times its own length.
+
+    Returns
+    -------
+    array of bool, shape (..., k).
+    """
+    return _gram_schmidt(A, rtol)[1]
+
+
+def passive_reduction_step(K: np.ndarray, J_q: np.ndarray) -> np.ndarray:
+    """One step of eq. (4): K - K J (J^T K J)^-1 J^T K for a group of passive columns J.
+
+    With a single column this is eq. (7): K - u u^T / mu with u = K J, mu = J^T K J; with a
+    column of the identity (a 'trivial' passive joint, section IV.B) it is eq. (8).
+
+    Parameters
+    ----------
+    K: array, shape (..., 6, 6).
+    J_q: array, shape (..., 6, g), the group's columns.
+    """
+    if J_q.shape[-1] == 1:
+        u = (K @ J_q)[..., 0]
+        mu = np.einsum("...i,...i->...", J_q[..., 0], u)
+        return K - u[..., :, None] * u[..., None, :] / mu[..., None, None]
+    KJ = K @ J_q
+    return K - KJ @ np.linalg.solve(_t(J_q) @ KJ, _t(KJ))
+
+
+def trivial_reduction_step(K: np.ndarray, p: int) -> np.ndarray:
+    """Eq. (8): K_jk - K_jp K_pk / K_pp, for a passive joint whose J_q column is e_p."""
+    col = K[..., :, p]
+    return K - col[..., :, None] * col[..., None, :] / K[..., p, p][..., None, None]
+
+
+def recursive(
+    J_theta: np.ndarray,
+    C_theta: np.ndarray,
+    J_q: np.ndarray,
+    groups: Sequence[Sequence[int]] | None = None,
+    independent: np.ndarray | None = None,
+) -> np.ndarray:
+    """Eq. (4) by groups of passive columns, or eq. (7) column by column (the default).
+
+    Parameters
+    ----------
+    groups: the passive columns taken together at each step, e.g. ``[[0, 1], [2]]``; default one
+        column a step (the Corollary). Order does not matter (the Proposition).
+    independent: array of bool, shape (..., n_q); columns marked False are redundant passive
+        joints (their motion is already free) and are skipped, which is exact. Only used when
+        stepping column by column. Default: all independent.
+
+    Raises
+    ------
+    SingularityError: where rank J_theta < 6 (use :func:`nullspace`).
+    """
+    K = stiffness_without_passive(J_theta, C_theta)
+    n_q = J_q.shape[-1]
+    if groups is None:
+        for i in range(n_q):
+            col = J_q[..., :, i : i + 1]
+            u = (K @ col)[..., 0]
+            mu = np.einsum("...i,...i->...", col[..., 0], u)
+            step = independent[..., i] if independent is not None else np.ones(mu.shape, bool)
+            step = step & (mu > 0)
+            mu = np.where(step, mu, 1.0)
+            update = u[..., :, None] * u[..., None, :] / mu[..., None, None]
+            K = K - np.where(step[..., None, None], update, 0.0)
+        return _sym(K)
+    for group in groups:
+        K = passive_reduction_step(K, J_q[..., :, list(group)])
+    return _sym(K)
+
+
+def nullspace(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray,
+              scale: np.ndarray | None = None) -> np.ndarray:
+    """K_C = N (N^T C0 N)^-1 N^T with N a basis of the wrenches the passive joints cannot move
+    (null(J_q^T)).
+
+    The formulation needs no K_C^0, so it is exact when rank J_theta < 6 (e.g. a leg whose only
+    springs are too few to hold it without its passive joints) and with redundant passive
+    joints. It needs only that springs and passive joints together span every twist.
+
+    Parameters
+    ----------
+    scale: array, shape (6,), the twist scaling used to judge which passive columns are
+        independent (default: ones). See :func:`scaling`.
+
+    Raises
+    ------
+    SingularityError: where N^T C0 N is singular: the chain is rigid along some twist.
+    """
+    C0 = spring_compliance(J_theta, C_theta)
+    N = wrench_basis(J_q, scale)
+    n_q = J_q.shape[-1]
+    if n_q == 0:
+        return _sym(_inv_spd(C0, "J_theta K_theta^-1 J_theta^T"))
+    inner = _t(N) @ C0 @ N
+    # Columns of N beyond its rank are zero; pad them with the identity so the inverse exists.
+    rank = np.count_nonzero(np.linalg.norm(N, axis=-2) > 0, axis=-1)
+    pad = np.arange(6) >= rank[..., None]
+    inner = inner + pad[..., :, None] * np.eye(6) * pad[..., None, :]
+    inner_inv = _inv_spd(_sym(inner), "N^T C0 N (springs and passive joints leave a rigid twist)")
+    inner_inv = np.where(pad[..., :, None] | pad[..., None, :], 0.0, inner_inv)
+    return _sym(N @ inner_inv @ _t(N))
+
+
+def wrench_basis(J_q: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
+    """An orthonormal-in-scaled-units basis of null(J_q^T), the wrenches a chain can resist.
+
+    Returns
+    -------
+    array, shape (..., 6, 6): the first 6 - rank(J_q) columns span null(J_q^T); the remaining
+    columns are zero. Wrenches are in SI units (the basis is unscaled back).
+    """
+    s = np.ones(6) if scale is None else np.asarray(scale, float)
+    n_q = J_q.shape[-1]
+    batch = J_q.shape[:-2]
+    # Gram-Schmidt over [scaled J_q, e_1..e_6]: what survives after J_q spans its complement.
+    stacked = np.concatenate([J_q / s[:, None], np.broadcast_to(np.eye(6), (*batch, 6, 6))], axis=-1)
+    basis, _ = _gram_schmidt(stacked, GEOMETRIC_RTOL)
+    complement = basis[..., :, n_q:]
+    # Move the non-zero columns first.
+    nonzero = np.linalg.norm(complement, axis=-2) > 0
+    order = np.argsort(~nonzero, axis=-1, kind="stable")
+    complement = np.take_along_axis(complement, order[..., None, :], axis=-1)
+    # A twist scaled by 1/s pairs with a wrench scaled by s: null(J_q^T) = s * null((J_q/s)^T).
+    return complement / s[:, None]
+
+
+def naive(J_theta: np.ndarray, K_theta: np.ndarray, J_q: np.ndarray,
+          released: Sequence[int]) -> np.ndarray:
+    """The method of the paper's ref. [14]: zero the passive rows and columns of K_theta.
+
+    For comparison only. It is exact only when K_theta is diagonal (section I): with coupled
+    springs it keeps the coupling terms of the released coordinates instead of the Schur
+    complement of eq. (8).
+
+    Each passive joint must coincide with a coordinate of a 6-D spring (same point, axis along an
+    axis of the spring frame); ``released`` lists those spring coordinates (indices into the
+    columns of J_theta). Zeroing their rows and columns makes them free, which the passive joint
+    already is, so the released coordinates leave J_theta and the remaining principal submatrix
+    of K_theta is used as it stands.
+
+    Parameters
+    ----------
+    K_theta: array, shape (m, m), the spring stiffness.
+    released: the spring coordinates replaced by passive joints, one per column of J_q.
+    """
+    released = list(released)
+    if len(released) != J_q.shape[-1]:
+        raise MethodError("naive needs one released spring coordinate per passive joint")
+    keep = [k for k in range(J_theta.shape[-1]) if k not in set(released)]
+    K_kept = K_theta[np.ix_(keep, keep)]
+    C_kept = np.linalg.inv(K_kept)
+    return nullspace(J_theta[..., :, keep], C_kept, J_q)
+
+
+def solve(method: str, J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray,
+          scale: np.ndarray | None = None, independent: np.ndarray | None = None) -> np.ndarray:
+    """Dispatch to one of the exact methods by name."""
+    if method == "recursive":
+        return recursive(J_theta, C_theta, J_q, independent=independent)
+    if method == "nullspace":
+        return nullspace(J_theta, C_theta, J_q, scale)
+    if method == "frobenius":
+        return frobenius(J_theta, C_theta, J_q)
+    if method == "direct":
+        return direct(J_theta, C_theta, J_q)
+    raise MethodError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+
+
+# -- Parallel robots (section III) -------------------------------------------------------------
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """(v x), the skew-symmetric matrix of v; shape (..., 3) -> (..., 3, 3)."""
+    v = np.asarray(v, float)
+    out = np.zeros((*v.shape[:-1], 3, 3))
+    out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
+    return out
+
+
+def point_transfer(v: np.ndarray) -> np.ndarray:
+    """Eq. (6): J_v = [[I, (v x)], [0, I]], the twist at a point O from the twist at P, where
+    ``v = P - O`` [m] (from the reference point to the leg's end point).
+
+    Returns
+    -------
+    array, shape (..., 6, 6).
+    """
+    v = np.asarray(v, float)
+    J = np.broadcast_to(np.eye(6), (*v.shape[:-1], 6, 6)).copy()
+    J[..., :3, 3:] = skew(v)
+    return J
+
+
+def shift_reference(K: np.ndarray, old_point: np.ndarray, new_point: np.ndarray) -> np.ndarray:
+    """Re-express a stiffness from one reference point to another (eqs. (5)-(6)), same axes.
+
+    K_new = J_v^-T K_old J_v^-1 with v = old_point - new_point; J_v^-1 is eq. (6) with -v.
+
+    Parameters
+    ----------
+    K: array, shape (..., 6, 6), stiffness at ``old_point``, world-aligned axes.
+    old_point, new_point: arrays, shape (..., 3) [m], in the same world frame.
+    """
+    v = np.asarray(old_point, float) - np.asarray(new_point, float)
+    Jv_inv = point_transfer(-v)
+    return _sym(_t(Jv_inv) @ K @ Jv_inv)
+
+
+def aggregate(K_legs: np.ndarray, v_legs: np.ndarray | None = None) -> np.ndarray:
+    """Eq. (5): K = sum_i J_v^(i)-T K_C^(i) J_v^(i)-1 over the legs.
+
+    Parameters
+    ----------
+    K_legs: array, shape (..., m, 6, 6), each leg's stiffness at its own end point.
+    v_legs: array, shape (..., m, 3) [m], from the platform reference point to each leg's end
+        point; None when the legs' stiffnesses are already at the reference point.
+    """
+    if v_legs is None:
+        return _sym(K_legs.sum(axis=-3))
+    Jv_inv = point_transfer(-np.asarray(v_legs, float))
+    return _sym((_t(Jv_inv) @ K_legs @ Jv_inv).sum(axis=-3))
+
+
+def scaling(characteristic_length: float) -> np.ndarray:
+    """The twist scaling D = diag(l, l, l, 1, 1, 1) [m, m, m, 1, 1, 1]: a twist t = D t_s with
+    t_s = (v / l, omega) dimensionless. Stiffness in scaled units is D K D [N·m]."""
+    return np.array([characteristic_length] * 3 + [1.0] * 3)
