@@ -104,6 +104,7 @@ def free_motion_screws(free: np.ndarray, origin: np.ndarray, characteristic_leng
     translational = free @ V[:, rot_rank:]
     if rot_rank == 3:
         rotational = rotational @ U[:, :3].T  # rotation parts = identity: about x, y, z
+    centre = common_centre(rotational, origin, characteristic_length) if rotational.shape[1] >= 2 and not translational.shape[1] else None
     screws = []
     if translational.shape[1]:
         # Remove their rotational residue and orthonormalize the translations.
@@ -117,8 +118,32 @@ def free_motion_screws(free: np.ndarray, origin: np.ndarray, characteristic_leng
         if translational.shape[1]:
             Q, _ = np.linalg.qr(translational[:3])
             twist[:3] -= Q @ (Q.T @ twist[:3])
-        screws.append(screw_of_twist(twist, origin, characteristic_length))
+        screw = screw_of_twist(twist, origin, characteristic_length)
+        if centre is not None:
+            screw = Screw(screw.direction, centre, screw.pitch, screw.twist)
+        screws.append(screw)
     return screws
+
+
+def common_centre(rotational: np.ndarray, origin: np.ndarray, characteristic_length: float) -> np.ndarray | None:
+    """The point all these free rotations pass through, if there is one.
+
+    Rotations (v_i, w_i) at O pass through p when v_i = (p - O) x w_i = -[w_i]x (p - O); p is
+    solved in least squares and kept only if it explains every v_i.
+
+    Returns
+    -------
+    array, shape (3,) [m], or None.
+    """
+    from stiffpin.stiffness import skew
+
+    k = rotational.shape[1]
+    A = np.vstack([-skew(rotational[3:, i]) for i in range(k)])
+    b = rotational[:3].T.reshape(-1)
+    d, *_ = np.linalg.lstsq(A, b, rcond=None)
+    if np.linalg.norm(A @ d - b) > 1e-9 * max(np.linalg.norm(b), characteristic_length * np.linalg.norm(rotational[3:])):
+        return None
+    return np.asarray(origin, float) + d
 
 
 @dataclass(frozen=True)
@@ -156,11 +181,12 @@ class StiffnessResult:
     K_theta: np.ndarray | None = None
     passive: tuple = ()
     wrench: np.ndarray | None = None
+    legs: tuple = ()
     extra: dict = field(default_factory=dict, compare=False)
 
     @classmethod
     def build(cls, *, stiffness, wrench_basis, frame, axes, method, characteristic_length, placement,
-              configuration=None, spring_labels=(), J_theta=None, J_q=None, K_theta=None, passive=(), wrench=None, extra=None):
+              configuration=None, spring_labels=(), J_theta=None, J_q=None, K_theta=None, passive=(), wrench=None, legs=(), extra=None):
         """Compute rank, free motions and condition, then freeze."""
         D = sm.scaling(characteristic_length)
         W_scaled = wrench_basis * D[:, None]
@@ -191,7 +217,7 @@ class StiffnessResult:
             configuration=None if configuration is None else _readonly(configuration), condition=condition,
             spring_labels=tuple(spring_labels), J_theta=None if J_theta is None else _readonly(J_theta),
             J_q=None if J_q is None else _readonly(J_q), K_theta=None if K_theta is None else _readonly(K_theta),
-            passive=tuple(passive), wrench=None if wrench is None else _readonly(wrench), extra=extra or {},
+            passive=tuple(passive), wrench=None if wrench is None else _readonly(wrench), legs=tuple(legs), extra=extra or {},
         )
 
     # -- questions users ask ------------------------------------------------------------------
@@ -240,7 +266,8 @@ class StiffnessResult:
         a, b = (slice(0, 3), slice(3, 6)) if block == "translational" else (slice(3, 6), slice(0, 3))
         S = K[a, a] - K[a, b] @ np.linalg.pinv(K[b, b], rcond=1e-12, hermitian=True) @ K[b, a]
         values, vectors = np.linalg.eigh(0.5 * (S + S.T))
-        scale = max(abs(values[-1]), 1e-300)
+        # Round-off below the block's own scale is a zero stiffness.
+        scale = max(np.max(np.abs(K[a, a])), 1e-300)
         return np.where(np.abs(values) < 1e-9 * scale, 0.0, values), vectors
 
     def translational_stiffness(self):
@@ -254,7 +281,8 @@ class StiffnessResult:
 
     def rotational_stiffness(self):
         """Principal rotational stiffnesses [N·m/rad] and axes, with translations free
-        (K_rr - K_rt K_tt^+ K_tr). Returns (values ascending, shape (3,); axes as columns)."""
+        (K_rr - K_rt K_tt^+ K_tr). Returns (values ascending, shape (3,); axes as columns).
+        """
         return self._block_schur("rotational")
 
     def deflection(self, wrench=None) -> np.ndarray:
@@ -292,7 +320,8 @@ class StiffnessResult:
 
     def spring_deflections(self, wrench=None) -> dict:
         """Each spring coordinate's deflection theta = K_theta^-1 J_theta^T F (eq. (1)) and the
-        energy it stores [J], under a wrench at the reference point. Serial chains only."""
+        energy it stores [J], under a wrench at the reference point. Serial chains only.
+        """
         if self.J_theta is None:
             raise ConfigurationError("spring deflections are available for serial chains")
         w = self._wrench(wrench)
@@ -353,5 +382,7 @@ class StiffnessResult:
                 out["deflection_error"] = str(exc)
             if self.J_theta is not None and "deflection" in out and out["deflection"] is not None:
                 out["spring_energy_shares"] = dict(self.spring_energy_shares())
+        if self.legs:
+            out["legs"] = [leg.as_dict() for leg in self.legs]
         out.update(self.extra)
         return out

@@ -152,7 +152,8 @@ def origin_matrix(ctx: _Context, element) -> np.ndarray:
 
 def transform_from_xyz_rpy(xyz, rpy) -> np.ndarray:
     """Homogeneous transform from a translation [m] and URDF roll-pitch-yaw [rad]:
-    R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    R = Rz(yaw) Ry(pitch) Rx(roll).
+    """
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
     T = np.eye(4)

@@ -383,5 +383,6 @@ def aggregate(K_legs: np.ndarray, v_legs: np.ndarray | None = None) -> np.ndarra
 
 def scaling(characteristic_length: float) -> np.ndarray:
     """The twist scaling D = diag(l, l, l, 1, 1, 1) [m, m, m, 1, 1, 1]: a twist t = D t_s with
-    t_s = (v / l, omega) dimensionless. Stiffness in scaled units is D K D [N·m]."""
+    t_s = (v / l, omega) dimensionless. Stiffness in scaled units is D K D [N·m].
+    """
     return np.array([characteristic_length] * 3 + [1.0] * 3)
