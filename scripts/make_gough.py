@@ -62,9 +62,9 @@ def _frame_along(u: np.ndarray) -> np.ndarray:
     return np.column_stack([x, np.cross(z, x), z])
 
 
-def _transform(R=np.eye(3), p=(0.0, 0.0, 0.0)) -> np.ndarray:
+def _transform(R=None, p=(0.0, 0.0, 0.0)) -> np.ndarray:
     T = np.eye(4)
-    T[:3, :3] = R
+    T[:3, :3] = np.eye(3) if R is None else R
     T[:3, 3] = p
     return T
 
