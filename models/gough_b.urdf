@@ -13,9 +13,9 @@
     </visual>
   </link>
   <link name="leg1_base"/>
-  <link name="leg1_u1"/>
-  <link name="leg1_rod">
-    <visual name="leg1_rod">
+  <link name="leg1_cross"/>
+  <link name="leg1_cylinder">
+    <visual name="leg1_cylinder">
       <geometry>
         <cylinder radius="0.012" length="0.9539392014169457"/>
       </geometry>
@@ -25,9 +25,9 @@
       </material>
     </visual>
   </link>
-  <link name="leg1_s1"/>
-  <link name="leg1_s2"/>
-  <link name="leg1_s3"/>
+  <link name="leg1_ball_a"/>
+  <link name="leg1_ball_b"/>
+  <link name="leg1_head"/>
   <link name="leg1_tip">
     <visual name="platform_plate">
       <geometry>
@@ -41,9 +41,9 @@
   </link>
   <link name="leg1_upper"/>
   <link name="leg2_base"/>
-  <link name="leg2_u1"/>
-  <link name="leg2_rod">
-    <visual name="leg2_rod">
+  <link name="leg2_cross"/>
+  <link name="leg2_cylinder">
+    <visual name="leg2_cylinder">
       <geometry>
         <cylinder radius="0.012" length="0.9539392014169457"/>
       </geometry>
@@ -53,15 +53,15 @@
       </material>
     </visual>
   </link>
-  <link name="leg2_s1"/>
-  <link name="leg2_s2"/>
-  <link name="leg2_s3"/>
+  <link name="leg2_ball_a"/>
+  <link name="leg2_ball_b"/>
+  <link name="leg2_head"/>
   <link name="leg2_tip"/>
   <link name="leg2_upper"/>
   <link name="leg3_base"/>
-  <link name="leg3_u1"/>
-  <link name="leg3_rod">
-    <visual name="leg3_rod">
+  <link name="leg3_cross"/>
+  <link name="leg3_cylinder">
+    <visual name="leg3_cylinder">
       <geometry>
         <cylinder radius="0.012" length="0.9539392014169457"/>
       </geometry>
@@ -71,15 +71,15 @@
       </material>
     </visual>
   </link>
-  <link name="leg3_s1"/>
-  <link name="leg3_s2"/>
-  <link name="leg3_s3"/>
+  <link name="leg3_ball_a"/>
+  <link name="leg3_ball_b"/>
+  <link name="leg3_head"/>
   <link name="leg3_tip"/>
   <link name="leg3_upper"/>
   <link name="leg4_base"/>
-  <link name="leg4_u1"/>
-  <link name="leg4_rod">
-    <visual name="leg4_rod">
+  <link name="leg4_cross"/>
+  <link name="leg4_cylinder">
+    <visual name="leg4_cylinder">
       <geometry>
         <cylinder radius="0.012" length="0.9539392014169458"/>
       </geometry>
@@ -89,15 +89,15 @@
       </material>
     </visual>
   </link>
-  <link name="leg4_s1"/>
-  <link name="leg4_s2"/>
-  <link name="leg4_s3"/>
+  <link name="leg4_ball_a"/>
+  <link name="leg4_ball_b"/>
+  <link name="leg4_head"/>
   <link name="leg4_tip"/>
   <link name="leg4_upper"/>
   <link name="leg5_base"/>
-  <link name="leg5_u1"/>
-  <link name="leg5_rod">
-    <visual name="leg5_rod">
+  <link name="leg5_cross"/>
+  <link name="leg5_cylinder">
+    <visual name="leg5_cylinder">
       <geometry>
         <cylinder radius="0.012" length="0.9539392014169457"/>
       </geometry>
@@ -107,15 +107,15 @@
       </material>
     </visual>
   </link>
-  <link name="leg5_s1"/>
-  <link name="leg5_s2"/>
-  <link name="leg5_s3"/>
+  <link name="leg5_ball_a"/>
+  <link name="leg5_ball_b"/>
+  <link name="leg5_head"/>
   <link name="leg5_tip"/>
   <link name="leg5_upper"/>
   <link name="leg6_base"/>
-  <link name="leg6_u1"/>
-  <link name="leg6_rod">
-    <visual name="leg6_rod">
+  <link name="leg6_cross"/>
+  <link name="leg6_cylinder">
+    <visual name="leg6_cylinder">
       <geometry>
         <cylinder radius="0.012" length="0.9539392014169457"/>
       </geometry>
@@ -125,9 +125,9 @@
       </material>
     </visual>
   </link>
-  <link name="leg6_s1"/>
-  <link name="leg6_s2"/>
-  <link name="leg6_s3"/>
+  <link name="leg6_ball_a"/>
+  <link name="leg6_ball_b"/>
+  <link name="leg6_head"/>
   <link name="leg6_tip"/>
   <link name="leg6_upper"/>
   <joint name="leg1_mount" type="fixed">
@@ -137,20 +137,20 @@
   </joint>
   <joint name="leg1_u1" type="revolute">
     <parent link="leg1_base"/>
-    <child link="leg1_u1"/>
+    <child link="leg1_cross"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg1_u2" type="revolute">
-    <parent link="leg1_u1"/>
-    <child link="leg1_rod"/>
+    <parent link="leg1_cross"/>
+    <child link="leg1_cylinder"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg1_act" type="prismatic">
-    <parent link="leg1_rod"/>
+    <parent link="leg1_cylinder"/>
     <child link="leg1_upper"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
@@ -158,27 +158,27 @@
   </joint>
   <joint name="leg1_s1" type="revolute">
     <parent link="leg1_upper"/>
-    <child link="leg1_s1"/>
+    <child link="leg1_ball_a"/>
     <origin xyz="0.0 0.0 0.9539392014169457" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg1_s2" type="revolute">
-    <parent link="leg1_s1"/>
-    <child link="leg1_s2"/>
+    <parent link="leg1_ball_a"/>
+    <child link="leg1_ball_b"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg1_s3" type="revolute">
-    <parent link="leg1_s2"/>
-    <child link="leg1_s3"/>
+    <parent link="leg1_ball_b"/>
+    <child link="leg1_head"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="0.0" velocity="10.0" lower="-3.2" upper="3.2"/>
   </joint>
   <joint name="leg1_tip_joint" type="fixed">
-    <parent link="leg1_s3"/>
+    <parent link="leg1_head"/>
     <child link="leg1_tip"/>
     <origin xyz="-0.3 -2.6778434884086294e-17 3.0004130926497575e-17" rpy="-0.3140143835824902 0.4912497054066426 0.9678666716361618"/>
   </joint>
@@ -189,20 +189,20 @@
   </joint>
   <joint name="leg2_u1" type="revolute">
     <parent link="leg2_base"/>
-    <child link="leg2_u1"/>
+    <child link="leg2_cross"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg2_u2" type="revolute">
-    <parent link="leg2_u1"/>
-    <child link="leg2_rod"/>
+    <parent link="leg2_cross"/>
+    <child link="leg2_cylinder"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg2_act" type="prismatic">
-    <parent link="leg2_rod"/>
+    <parent link="leg2_cylinder"/>
     <child link="leg2_upper"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
@@ -210,27 +210,27 @@
   </joint>
   <joint name="leg2_s1" type="revolute">
     <parent link="leg2_upper"/>
-    <child link="leg2_s1"/>
+    <child link="leg2_ball_a"/>
     <origin xyz="0.0 0.0 0.9539392014169457" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg2_s2" type="revolute">
-    <parent link="leg2_s1"/>
-    <child link="leg2_s2"/>
+    <parent link="leg2_ball_a"/>
+    <child link="leg2_ball_b"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg2_s3" type="revolute">
-    <parent link="leg2_s2"/>
-    <child link="leg2_s3"/>
+    <parent link="leg2_ball_b"/>
+    <child link="leg2_head"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="0.0" velocity="10.0" lower="-3.2" upper="3.2"/>
   </joint>
   <joint name="leg2_tip_joint" type="fixed">
-    <parent link="leg2_s3"/>
+    <parent link="leg2_head"/>
     <child link="leg2_tip"/>
     <origin xyz="0.3 -2.6778434884086294e-17 3.0004130926497575e-17" rpy="0.3140143835824902 0.4912497054066426 2.1737259819536314"/>
   </joint>
@@ -241,20 +241,20 @@
   </joint>
   <joint name="leg3_u1" type="revolute">
     <parent link="leg3_base"/>
-    <child link="leg3_u1"/>
+    <child link="leg3_cross"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg3_u2" type="revolute">
-    <parent link="leg3_u1"/>
-    <child link="leg3_rod"/>
+    <parent link="leg3_cross"/>
+    <child link="leg3_cylinder"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg3_act" type="prismatic">
-    <parent link="leg3_rod"/>
+    <parent link="leg3_cylinder"/>
     <child link="leg3_upper"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
@@ -262,27 +262,27 @@
   </joint>
   <joint name="leg3_s1" type="revolute">
     <parent link="leg3_upper"/>
-    <child link="leg3_s1"/>
+    <child link="leg3_ball_a"/>
     <origin xyz="0.0 0.0 0.9539392014169457" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg3_s2" type="revolute">
-    <parent link="leg3_s1"/>
-    <child link="leg3_s2"/>
+    <parent link="leg3_ball_a"/>
+    <child link="leg3_ball_b"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg3_s3" type="revolute">
-    <parent link="leg3_s2"/>
-    <child link="leg3_s3"/>
+    <parent link="leg3_ball_b"/>
+    <child link="leg3_head"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="0.0" velocity="10.0" lower="-3.2" upper="3.2"/>
   </joint>
   <joint name="leg3_tip_joint" type="fixed">
-    <parent link="leg3_s3"/>
+    <parent link="leg3_head"/>
     <child link="leg3_tip"/>
     <origin xyz="-0.3 -1.648822555954389e-17 1.2718097177070341e-17" rpy="-0.3140143835824903 -0.4912497054066424 -0.9678666716361616"/>
   </joint>
@@ -293,20 +293,20 @@
   </joint>
   <joint name="leg4_u1" type="revolute">
     <parent link="leg4_base"/>
-    <child link="leg4_u1"/>
+    <child link="leg4_cross"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg4_u2" type="revolute">
-    <parent link="leg4_u1"/>
-    <child link="leg4_rod"/>
+    <parent link="leg4_cross"/>
+    <child link="leg4_cylinder"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg4_act" type="prismatic">
-    <parent link="leg4_rod"/>
+    <parent link="leg4_cylinder"/>
     <child link="leg4_upper"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
@@ -314,27 +314,27 @@
   </joint>
   <joint name="leg4_s1" type="revolute">
     <parent link="leg4_upper"/>
-    <child link="leg4_s1"/>
+    <child link="leg4_ball_a"/>
     <origin xyz="0.0 0.0 0.9539392014169458" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg4_s2" type="revolute">
-    <parent link="leg4_s1"/>
-    <child link="leg4_s2"/>
+    <parent link="leg4_ball_a"/>
+    <child link="leg4_ball_b"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg4_s3" type="revolute">
-    <parent link="leg4_s2"/>
-    <child link="leg4_s3"/>
+    <parent link="leg4_ball_b"/>
+    <child link="leg4_head"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="0.0" velocity="10.0" lower="-3.2" upper="3.2"/>
   </joint>
   <joint name="leg4_tip_joint" type="fixed">
-    <parent link="leg4_s3"/>
+    <parent link="leg4_head"/>
     <child link="leg4_tip"/>
     <origin xyz="0.3 2.2944315275209395e-17 -1.4902769925578015e-17" rpy="-0.5760370463473174 1.1638299620940964e-16 1.791833445082609e-16"/>
   </joint>
@@ -345,20 +345,20 @@
   </joint>
   <joint name="leg5_u1" type="revolute">
     <parent link="leg5_base"/>
-    <child link="leg5_u1"/>
+    <child link="leg5_cross"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg5_u2" type="revolute">
-    <parent link="leg5_u1"/>
-    <child link="leg5_rod"/>
+    <parent link="leg5_cross"/>
+    <child link="leg5_cylinder"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg5_act" type="prismatic">
-    <parent link="leg5_rod"/>
+    <parent link="leg5_cylinder"/>
     <child link="leg5_upper"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
@@ -366,27 +366,27 @@
   </joint>
   <joint name="leg5_s1" type="revolute">
     <parent link="leg5_upper"/>
-    <child link="leg5_s1"/>
+    <child link="leg5_ball_a"/>
     <origin xyz="0.0 0.0 0.9539392014169457" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg5_s2" type="revolute">
-    <parent link="leg5_s1"/>
-    <child link="leg5_s2"/>
+    <parent link="leg5_ball_a"/>
+    <child link="leg5_ball_b"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg5_s3" type="revolute">
-    <parent link="leg5_s2"/>
-    <child link="leg5_s3"/>
+    <parent link="leg5_ball_b"/>
+    <child link="leg5_head"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="0.0" velocity="10.0" lower="-3.2" upper="3.2"/>
   </joint>
   <joint name="leg5_tip_joint" type="fixed">
-    <parent link="leg5_s3"/>
+    <parent link="leg5_head"/>
     <child link="leg5_tip"/>
     <origin xyz="-0.3 -1.035768203039269e-16 6.727511821981238e-17" rpy="0.5760370463473172 -2.9095749052352414e-16 -3.1415926535897927"/>
   </joint>
@@ -397,20 +397,20 @@
   </joint>
   <joint name="leg6_u1" type="revolute">
     <parent link="leg6_base"/>
-    <child link="leg6_u1"/>
+    <child link="leg6_cross"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg6_u2" type="revolute">
-    <parent link="leg6_u1"/>
-    <child link="leg6_rod"/>
+    <parent link="leg6_cross"/>
+    <child link="leg6_cylinder"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg6_act" type="prismatic">
-    <parent link="leg6_rod"/>
+    <parent link="leg6_cylinder"/>
     <child link="leg6_upper"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
@@ -418,27 +418,27 @@
   </joint>
   <joint name="leg6_s1" type="revolute">
     <parent link="leg6_upper"/>
-    <child link="leg6_s1"/>
+    <child link="leg6_ball_a"/>
     <origin xyz="0.0 0.0 0.9539392014169457" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg6_s2" type="revolute">
-    <parent link="leg6_s1"/>
-    <child link="leg6_s2"/>
+    <parent link="leg6_ball_a"/>
+    <child link="leg6_ball_b"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
     <limit effort="0.0" velocity="10.0" lower="-1.5" upper="1.5"/>
   </joint>
   <joint name="leg6_s3" type="revolute">
-    <parent link="leg6_s2"/>
-    <child link="leg6_s3"/>
+    <parent link="leg6_ball_b"/>
+    <child link="leg6_head"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="0.0" velocity="10.0" lower="-3.2" upper="3.2"/>
   </joint>
   <joint name="leg6_tip_joint" type="fixed">
-    <parent link="leg6_s3"/>
+    <parent link="leg6_head"/>
     <child link="leg6_tip"/>
     <origin xyz="0.3 -5.814153298274727e-17 3.968869252246572e-17" rpy="0.31401438358248995 -0.49124970540664276 -2.173725981953631"/>
   </joint>

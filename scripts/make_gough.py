@@ -99,11 +99,11 @@ def build(case: str = "B", R: float = 0.6, r: float = 0.3, h: float = 0.8, actua
         u = top[i] - base[i]
         L = float(np.linalg.norm(u))
         Rl = _frame_along(u)
-        chain = [f"leg{n}_base", f"leg{n}_u1", f"leg{n}_rod", f"leg{n}_s1", f"leg{n}_s2", f"leg{n}_s3", f"leg{n}_tip"]
+        chain = [f"leg{n}_base", f"leg{n}_cross", f"leg{n}_cylinder", f"leg{n}_ball_a", f"leg{n}_ball_b", f"leg{n}_head", f"leg{n}_tip"]
         for link in chain:
             links.append(yourdfpy.Link(name=link))
         # The rod carries its visual: a cylinder along the leg, from the base point to the platform point.
-        links[-5].visuals.append(yourdfpy.Visual(name=f"leg{n}_rod", origin=_transform(p=(0, 0, L / 2)),
+        links[-5].visuals.append(yourdfpy.Visual(name=f"leg{n}_cylinder", origin=_transform(p=(0, 0, L / 2)),
                                                  geometry=yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=0.012, length=L)), material=rod))
         def joint(jname, jtype, parent, child, origin, axis=None, limit=None):
             joints.append(yourdfpy.Joint(name=jname, type=jtype, parent=parent, child=child, origin=origin,

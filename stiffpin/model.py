@@ -72,6 +72,13 @@ def compliant_urdf(tree: etree._ElementTree, annotations: Annotations) -> bytes:
     return etree.tostring(root)
 
 
+def frame_id(model: pin.Model, name: str) -> int:
+    """The id of frame ``name``, preferring the link (BODY) frame where a joint shares the name."""
+    if model.existFrame(name, pin.BODY):
+        return model.getFrameId(name, pin.BODY)
+    return model.getFrameId(name)
+
+
 def _build_model(xml: bytes, path: str) -> pin.Model:
     try:
         return pin.buildModelFromXML(xml.decode())
@@ -108,7 +115,7 @@ class Chain:
         if not cmodel.existFrame(frame):
             raise NameNotFound("frame", frame, robot.frame_names, where=robot.path)
         self.frame = frame
-        self.frame_id = cmodel.getFrameId(frame)
+        self.frame_id = frame_id(cmodel, frame)
         support = set(cmodel.supports[cmodel.frames[self.frame_id].parentJoint])
         ann = robot.annotations
         theta_cols, coords, blocks = [], [], []
@@ -368,7 +375,7 @@ class Robot:
         if self._characteristic_length is not None:
             return float(self._characteristic_length)
         model = self.model
-        fid = model.getFrameId(frame)
+        fid = frame_id(model, frame)
         total = np.linalg.norm(model.frames[fid].placement.translation)
         for jid in model.supports[model.frames[fid].parentJoint][1:]:
             total += np.linalg.norm(model.jointPlacements[jid].translation)
