@@ -74,27 +74,78 @@ def _inv_spd(a: np.ndarray, what: str) -> np.ndarray:
     return _t(Linv) @ Linv
 
 
-def stiffness_without_passive(J_theta: np.ndarray, C_theta: np.ndarray) -> np.ndarray:
+def stiffness_without_passive(J_theta: np.ndarray, C_theta: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
     """K_C^0 = (J_theta K_theta^-1 J_theta^T)^-1, the chain's stiffness with its passive joints
     locked (first term of eq. (3)). Exists only where rank J_theta = 6 (Remark 1).
 
+    Parameters
+    ----------
+    scale: array, shape (6,), the twist scaling used to judge the rank (default ones).
+
     Raises
     ------
-    SingularityError: where rank J_theta < 6.
+    SingularityError: where rank J_theta < 6, judged geometrically (a Cholesky factorization
+        alone often succeeds on a singular matrix through round-off).
     """
+    if not np.all(spans_every_twist(J_theta, J_theta[..., :, :0], scale)):
+        raise SingularityError("rank J_theta < 6: the springs alone do not span every twist, so K_C^0 does not exist (Remark 1); use method 'nullspace'")
     return _sym(_inv_spd(spring_compliance(J_theta, C_theta), "J_theta K_theta^-1 J_theta^T"))
 
 
-def direct(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray) -> np.ndarray:
+def _require_independent_passive(J_q: np.ndarray, scale: np.ndarray | None, where: str) -> None:
+    """Raise SingularityError when some passive column depends on the others (rank J_q < n_q)."""
+    s = np.ones(6) if scale is None else np.asarray(scale, float)
+    if J_q.shape[-1] and not np.all(independent_columns(J_q / s[:, None])):
+        raise SingularityError(f"redundant passive joints (rank J_q < n_q): {where} is singular; use method 'recursive' or 'nullspace'")
+
+
+def spans_every_twist(J_theta: np.ndarray, J_q: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
+    """Whether springs and passive joints together span every twist: rank [J_theta, J_q] = 6.
+
+    Where they do not, the chain is rigid along some twist and its stiffness does not exist
+    (only the compliance does). Judged geometrically, in scaled units, not on stiffness values.
+
+    Parameters
+    ----------
+    scale: array, shape (6,), the twist scaling (see :func:`scaling`); default ones.
+
+    Returns
+    -------
+    array of bool, shape (...).
+    """
+    s = np.ones(6) if scale is None else np.asarray(scale, float)
+    batch = np.broadcast_shapes(J_theta.shape[:-2], J_q.shape[:-2])
+    stacked = np.concatenate(
+        [np.broadcast_to(J_q, (*batch, *J_q.shape[-2:])), np.broadcast_to(J_theta, (*batch, *J_theta.shape[-2:]))], axis=-1
+    )
+    return np.count_nonzero(independent_columns(stacked / s[:, None]), axis=-1) == 6
+
+
+def _require_spanning(J_theta: np.ndarray, J_q: np.ndarray, scale: np.ndarray | None) -> None:
+    if not np.all(spans_every_twist(J_theta, J_q, scale)):
+        raise SingularityError(
+            "springs and passive joints do not span every twist: the chain is rigid along some twist, "
+            "so its stiffness is infinite there (only the compliance exists)"
+        )
+
+
+def direct(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
     """Eq. (2): the upper-left 6x6 block of the inverse of the bordered matrix
 
     [[J_theta K_theta^-1 J_theta^T, J_q], [J_q^T, 0]].
 
+    Parameters
+    ----------
+    scale: array, shape (6,), the twist scaling used to judge redundancy and span (default ones).
+
     Raises
     ------
     SingularityError: where the bordered matrix is singular (redundant passive joints, or
-        springs and passive joints that do not span every twist).
+        springs and passive joints that do not span every twist). Judged geometrically before
+        inverting, so a numerically singular matrix is never inverted.
     """
+    _require_independent_passive(J_q, scale, "the bordered matrix of eq. (2)")
+    _require_spanning(J_theta, J_q, scale)
     C0 = spring_compliance(J_theta, C_theta)
     n_q = J_q.shape[-1]
     batch = np.broadcast_shapes(C0.shape[:-2], J_q.shape[:-2])
@@ -109,11 +160,18 @@ def direct(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray) -> np.ndar
     return _sym(inverse[..., :6, :6])
 
 
-def frobenius(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray) -> np.ndarray:
-    """Eq. (3): K_C = K0 - K0 J_q (J_q^T K0 J_q)^-1 J_q^T K0, all passive joints at once."""
-    K0 = stiffness_without_passive(J_theta, C_theta)
+def frobenius(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
+    """Eq. (3): K_C = K0 - K0 J_q (J_q^T K0 J_q)^-1 J_q^T K0, all passive joints at once.
+
+    Raises
+    ------
+    SingularityError: where rank J_theta < 6, or with redundant passive joints (judged
+        geometrically on J_q scaled by ``scale``, before any inverse).
+    """
+    K0 = stiffness_without_passive(J_theta, C_theta, scale)
     if J_q.shape[-1] == 0:
         return K0
+    _require_independent_passive(J_q, scale, "J_q^T K0 J_q of eq. (3)")
     K0_Jq = K0 @ J_q
     reduced = _t(J_q) @ K0_Jq
     try:
@@ -202,14 +260,19 @@ def recursive(
         column a step (the Corollary). Order does not matter (the Proposition).
     independent: array of bool, shape (..., n_q); columns marked False are redundant passive
         joints (their motion is already free) and are skipped, which is exact. Only used when
-        stepping column by column. Default: all independent.
+        stepping column by column. Default: :func:`independent_columns` of J_q as given (scale
+        J_q first when its units mix, or pass the flags).
 
     Raises
     ------
-    SingularityError: where rank J_theta < 6 (use :func:`nullspace`).
+    SingularityError: where rank J_theta < 6 (use :func:`nullspace`), or with ``groups`` and
+        redundant passive joints.
     """
     K = stiffness_without_passive(J_theta, C_theta)
     n_q = J_q.shape[-1]
+    if groups is None and independent is None and n_q:
+        # Never divide by a round-off mu: a dependent column's mu is zero in exact arithmetic.
+        independent = independent_columns(J_q)
     if groups is None:
         for i in range(n_q):
             col = J_q[..., :, i : i + 1]
@@ -221,6 +284,7 @@ def recursive(
             update = u[..., :, None] * u[..., None, :] / mu[..., None, None]
             K = K - np.where(step[..., None, None], update, 0.0)
         return _sym(K)
+    _require_independent_passive(J_q, None, "J_q^T K J_q of eq. (4)")
     for group in groups:
         K = passive_reduction_step(K, J_q[..., :, list(group)])
     return _sym(K)
@@ -242,8 +306,11 @@ def nullspace(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray,
 
     Raises
     ------
-    SingularityError: where N^T C0 N is singular: the chain is rigid along some twist.
+    SingularityError: where the chain is rigid along some twist (springs and passive joints do
+        not span every twist, judged geometrically by :func:`spans_every_twist`), so that
+        N^T C0 N is singular.
     """
+    _require_spanning(J_theta, J_q, scale)
     C0 = spring_compliance(J_theta, C_theta)
     N = wrench_basis(J_q, scale)
     n_q = J_q.shape[-1]
@@ -318,9 +385,9 @@ def solve(method: str, J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray
     if method == "nullspace":
         return nullspace(J_theta, C_theta, J_q, scale)
     if method == "frobenius":
-        return frobenius(J_theta, C_theta, J_q)
+        return frobenius(J_theta, C_theta, J_q, scale)
     if method == "direct":
-        return direct(J_theta, C_theta, J_q)
+        return direct(J_theta, C_theta, J_q, scale)
     raise MethodError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
 
 
