@@ -47,7 +47,9 @@ def load(path: str | Path, annotations: str | Path | None = None, *, characteris
 
     Parameters
     ----------
-    path: a URDF file holding a ``<stiffpin>`` block, or a plain URDF with ``annotations``.
+    path: a URDF file holding a ``<stiffpin>`` block, or a plain URDF with ``annotations``;
+        ``erd:NAME`` for a stock robot of example-robot-data (``erd:ur5``); or a stand-alone
+        annotation file whose root ``<stiffpin robot="...">`` names its robot.
     annotations: a separate file whose root element is ``<stiffpin>``.
     characteristic_length: the length l [m] that scales rotations against translations for
         rank decisions; default: the robot's reach at its neutral configuration.
@@ -57,9 +59,12 @@ def load(path: str | Path, annotations: str | Path | None = None, *, characteris
     :class:`stiffpin.model.Robot`, or :class:`stiffpin.closure.ParallelRobot` when the
     annotations declare a ``<platform>``.
     """
-    tree, ann = read_robot(path, annotations)
+    from stiffpin.sources import locate
+
+    source = locate(path, annotations)
+    tree, ann = read_robot(source.urdf, source.annotations)
     if ann.platform is not None:
         from stiffpin.closure import ParallelRobot
 
-        return ParallelRobot(str(path), tree, ann, characteristic_length)
-    return Robot(str(path), tree, ann, characteristic_length)
+        return ParallelRobot(source.label, tree, ann, characteristic_length)
+    return Robot(source.label, tree, ann, characteristic_length)

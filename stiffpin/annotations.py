@@ -8,7 +8,7 @@ root of a separate file applied to a URDF that has none::
       <joint name="wrist_a" passive="true"/>       <!-- passive joint, zero stiffness -->
       <spring name="forearm_flex" link="forearm">  <!-- 6-D virtual spring in a link -->
         <origin xyz="0 0 0.25" rpy="0 0 0"/>       <!-- spring frame in the link frame -->
-        <stiffness matrix="36 values"/>            <!-- or diagonal=, or <compliance .../> -->
+        <stiffness matrix="36 values"/>            <!-- or diagonal=, <compliance .../>, <beam .../> -->
       </spring>
       <endpoint frame="tool0"/>
       <platform name="platform"> <leg tip="leg1_tip"/> ... </platform>
@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
+from stiffpin.beam import beam_source
 from stiffpin.exceptions import AnnotationError
 
 FORMAT_VERSION = "1"
@@ -216,7 +217,7 @@ def _compliance_source(ctx: _Context, element) -> np.ndarray:
 
 
 #: How a ``<spring>``'s 6x6 stiffness may be given: child tag -> parser(ctx, element).
-SPRING_SOURCES = {"stiffness": _stiffness_source, "compliance": _compliance_source}
+SPRING_SOURCES = {"stiffness": _stiffness_source, "compliance": _compliance_source, "beam": beam_source}
 
 
 @dataclass(frozen=True)

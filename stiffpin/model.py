@@ -526,8 +526,15 @@ def to_local_axes(K: np.ndarray, R: np.ndarray) -> np.ndarray:
 
 
 def read_robot(path: str | Path, annotations: str | Path | None = None):
-    """Parse a URDF (and an optional separate annotation file): the XML tree and Annotations."""
-    path = str(path)
+    """Parse a URDF (and an optional separate annotation file): the XML tree and Annotations.
+
+    ``path`` may also be ``erd:NAME`` (a stock robot of example-robot-data) or a stand-alone
+    annotation file naming its robot (``<stiffpin robot="erd:ur5">``), see :mod:`stiffpin.sources`.
+    """
+    from stiffpin.sources import locate
+
+    source = locate(path, annotations)
+    path, annotations = str(source.urdf), source.annotations
     tree = parse_xml(path)
     urdf = UrdfTree.from_xml(tree, path)
     inline = find_block(tree)

@@ -1,0 +1,142 @@
+"""Where a robot's URDF comes from: a file, a stock robot by name, or an annotation file's robot=.
+
+- ``erd:NAME`` names a robot of `example-robot-data`_ (``erd:ur5``, ``erd:panda``, ...): its URDF
+  is found in the installed package, offline. Only the kinematic model is read; meshes named by
+  ``package://`` URIs are never opened, so a URDF whose meshes are missing still loads.
+- A stand-alone annotation file (root ``<stiffpin robot="...">``) may be given where a URDF is
+  expected: its ``robot=`` names the URDF (``erd:NAME``, or a path relative to the annotation
+  file), and the file's block annotates it.
+
+.. _example-robot-data: https://github.com/Gepetto/example-robot-data
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+
+from lxml import etree
+
+from stiffpin.exceptions import AnnotationError, NameNotFound
+
+ERD_PREFIX = "erd:"
+
+
+class RobotNotFound(NameNotFound):
+    """``erd:NAME`` names no robot of example-robot-data; ``available`` lists the valid names."""
+
+    def __init__(self, name: str, available):
+        super().__init__("example-robot-data robot", name, available)
+        self.args = (
+            f"unknown example-robot-data robot {name!r} ({ERD_PREFIX}{name}); available as {ERD_PREFIX}NAME: {', '.join(self.available)}",
+        )
+
+
+@dataclass(frozen=True)
+class RobotSource:
+    """A resolved robot: the URDF file, the separate annotation file (or None), a display name.
+
+    label: what the user called the robot (``erd:ur5``, or the URDF path as given).
+    """
+
+    urdf: Path
+    annotations: Path | None
+    label: str
+
+
+@functools.lru_cache(maxsize=1)
+def _erd_urdfs() -> dict:
+    """{name: URDF path} for every example-robot-data robot whose URDF is installed."""
+    try:
+        from example_robot_data.robots_loader import ROBOTS
+        from example_robot_data.utils import getModelPath
+    except ImportError:  # pragma: no cover - a declared dependency
+        return {}
+    found = {}
+    for name, loader in ROBOTS.items():
+        filename = getattr(loader, "urdf_filename", "")
+        if not filename:
+            continue  # SDF-only robots (e.g. cassie)
+        relative = Path(loader.path) / loader.urdf_subpath / filename
+        try:
+            root = getModelPath(str(relative))
+        except OSError:
+            continue
+        path = (Path(root) / relative).resolve()
+        if path.is_file():
+            found[name] = path
+    return found
+
+
+def available_robots() -> tuple[str, ...]:
+    """Names NAME usable as ``erd:NAME``, sorted."""
+    return tuple(sorted(_erd_urdfs()))
+
+
+def example_robot_data_urdf(name: str) -> Path:
+    """The installed URDF of example-robot-data's robot ``name`` (e.g. ``"ur5"``).
+
+    Raises
+    ------
+    RobotNotFound: (a NameNotFound) when ``name`` is unknown; its message lists the valid names.
+    """
+    urdfs = _erd_urdfs()
+    if name not in urdfs:
+        raise RobotNotFound(name, urdfs)
+    return urdfs[name]
+
+
+def resolve_urdf(source: str | Path, relative_to: Path | None = None) -> Path:
+    """A URDF file from ``erd:NAME`` or a path (relative to ``relative_to`` when given)."""
+    text = str(source)
+    if text.startswith(ERD_PREFIX):
+        return example_robot_data_urdf(text[len(ERD_PREFIX) :])
+    path = Path(text)
+    if relative_to is not None and not path.is_absolute():
+        path = relative_to / path
+    return path
+
+
+def _root_tag(path: Path):
+    """The root element's tag and its ``robot=`` and line, or None if the file cannot be read."""
+    try:
+        with open(path, "rb") as stream:
+            for _, element in etree.iterparse(stream, events=("start",), remove_comments=True, resolve_entities=False, no_network=True):
+                return element.tag, element.get("robot"), element.sourceline
+    except (OSError, etree.XMLSyntaxError):
+        return None  # read_robot reports it with the file and line
+    return None
+
+
+def locate(path: str | Path, annotations: str | Path | None = None) -> RobotSource:
+    """Resolve what the user passed as the robot (and as ``--annotations``).
+
+    Parameters
+    ----------
+    path: a URDF file, ``erd:NAME``, or a stand-alone annotation file with ``robot=``.
+    annotations: a separate annotation file, or None.
+
+    Raises
+    ------
+    RobotNotFound: for an unknown ``erd:NAME``.
+    AnnotationError: for an annotation file given alone that does not name its robot.
+    """
+    text = str(path)
+    ann = None if annotations is None else Path(annotations)
+    if text.startswith(ERD_PREFIX):
+        return RobotSource(resolve_urdf(text), ann, text)
+    file = Path(text)
+    head = _root_tag(file) if ann is None else None
+    if head is not None and head[0] == "stiffpin":
+        _, robot, line = head
+        if not robot:
+            raise AnnotationError(
+                text,
+                "<stiffpin>",
+                line,
+                'this is an annotation file: name its robot with <stiffpin robot="erd:NAME"> (or robot="path/to.urdf"), '
+                "or pass the URDF first and this file as --annotations",
+            )
+        return RobotSource(resolve_urdf(robot, relative_to=file.parent), file, robot)
+    return RobotSource(file, ann, text)

@@ -1,0 +1,108 @@
+"""Stock robots by name (erd:NAME), annotation files that name their robot, loads on real arms."""
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import stiffpin
+from stiffpin.cli import main
+from stiffpin.sources import RobotNotFound, available_robots, example_robot_data_urdf, locate
+
+MODELS = Path(__file__).resolve().parent.parent / "models"
+SHIPPED = {"ur5": MODELS / "ur5.stiffpin.xml", "panda": MODELS / "panda.stiffpin.xml"}
+UR5_Q = {"shoulder_lift_joint": -1.2, "elbow_joint": 1.6, "wrist_1_joint": -1.97, "wrist_2_joint": -1.5708}
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_erd_names_resolve_offline_to_an_installed_urdf(name):
+    path = example_robot_data_urdf(name)
+    assert path.is_file() and path.suffix == ".urdf"
+    assert name in available_robots()
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_erd_robot_with_annotations_equals_the_annotation_file_alone(name):
+    by_name = stiffpin.load(f"erd:{name}", annotations=SHIPPED[name])
+    alone = stiffpin.load(SHIPPED[name])
+    assert by_name.path == alone.path == f"erd:{name}"
+    rng = np.random.default_rng(7)
+    Q = rng.uniform(-1.0, 1.0, size=(5, alone.nq))
+    np.testing.assert_array_equal(by_name.stiffness_many(Q), alone.stiffness_many(Q))
+    K = alone.stiffness_many(Q)
+    np.testing.assert_allclose(K, np.swapaxes(K, 1, 2), rtol=0, atol=1e-9 * np.abs(K).max())
+    assert np.all(np.linalg.eigvalsh(K)[:, 0] > 0)
+
+
+def test_annotation_file_robot_attribute_names_its_robot():
+    assert stiffpin.load(SHIPPED["ur5"]).annotations.robot == "erd:ur5"
+    assert locate(SHIPPED["panda"]).urdf == example_robot_data_urdf("panda")
+
+
+def test_unknown_erd_name_lists_the_available_robots():
+    with pytest.raises(RobotNotFound) as info:
+        stiffpin.load("erd:ur42")
+    message = str(info.value)
+    assert "'ur42'" in message
+    for name in ("ur5", "panda", "ur10", "kinova"):
+        assert name in info.value.available and f" {name}," in message
+    assert isinstance(info.value, stiffpin.NameNotFound)
+
+
+def test_cli_unknown_erd_name_exits_2_with_one_line(capsys):
+    assert main(["analyze", "erd:ur42", "--annotations", str(SHIPPED["ur5"])]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unknown example-robot-data robot 'ur42'" in err and "ur5" in err
+
+
+def test_annotation_file_without_robot_attribute_explains_the_fix(tmp_path, capsys):
+    ann = tmp_path / "bare.stiffpin.xml"
+    ann.write_text('<stiffpin version="1"><joint name="elbow_joint" stiffness="1e4"/><endpoint frame="tool0"/></stiffpin>')
+    with pytest.raises(stiffpin.AnnotationError, match='robot="erd:NAME"'):
+        stiffpin.load(ann)
+    assert main(["check", str(ann)]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_robot_attribute_may_be_a_urdf_path_relative_to_the_annotation_file(tmp_path):
+    shutil.copy(example_robot_data_urdf("ur5"), tmp_path / "ur5.urdf")
+    (tmp_path / "ann").mkdir()
+    text = SHIPPED["ur5"].read_text().replace('robot="erd:ur5"', 'robot="../ur5.urdf"')
+    (tmp_path / "ann" / "ur5.xml").write_text(text)
+    robot = stiffpin.load(tmp_path / "ann" / "ur5.xml")
+    np.testing.assert_allclose(robot.stiffness(UR5_Q), stiffpin.load(SHIPPED["ur5"]).stiffness(UR5_Q), rtol=1e-12)
+
+
+def test_missing_meshes_do_not_break_loading(tmp_path):
+    # The URDF's package:// meshes point nowhere here: only the kinematic model is read.
+    text = example_robot_data_urdf("ur5").read_text().replace("package://example-robot-data/", "package://nowhere/")
+    (tmp_path / "ur5.urdf").write_text(text)
+    assert "package://nowhere/" in text
+    robot = stiffpin.load(tmp_path / "ur5.urdf", annotations=SHIPPED["ur5"])
+    np.testing.assert_allclose(robot.stiffness(UR5_Q), stiffpin.load(SHIPPED["ur5"]).stiffness(UR5_Q), rtol=1e-12)
+
+
+def test_cli_annotation_file_alone_reports_deflection_and_spring_shares(capsys):
+    args = ["analyze", str(SHIPPED["ur5"]), "--q", *(f"{k}={v}" for k, v in UR5_Q.items()), "--wrench", "0", "0", "-50", "0", "0", "0"]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "deflection" in out and "springs by share of stored energy: shoulder_lift_joint" in out
+    assert main(["analyze", "erd:ur5", "--annotations", str(SHIPPED["ur5"]), *args[2:]]) == 0
+    assert capsys.readouterr().out == out
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_wrench_deflection_is_the_compliance_times_the_wrench_and_shares_sum_to_one(name):
+    robot = stiffpin.load(SHIPPED[name])
+    rng = np.random.default_rng(11)
+    q = rng.uniform(-1.0, 1.0, size=robot.nq)
+    wrench = np.array([10.0, -20.0, -50.0, 1.0, 0.5, -2.0])
+    result = robot.analyze(q, wrench=wrench)
+    np.testing.assert_allclose(result.deflection(), np.linalg.solve(result.stiffness, wrench), rtol=1e-9)
+    # eq. (1): the endpoint twist is the sum of the springs' deflections mapped by J_theta
+    theta = np.array([t for t, _ in result.spring_deflections().values()])
+    np.testing.assert_allclose(result.J_theta @ theta, result.deflection(), rtol=1e-7, atol=1e-12)
+    shares = result.spring_energy_shares()
+    assert sum(v for _, v in shares) == pytest.approx(1.0, abs=1e-12)
+    assert {k for k, _ in shares} == set(robot.chain().springs)
