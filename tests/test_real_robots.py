@@ -1,6 +1,7 @@
 """Stock robots by name (erd:NAME), annotation files that name their robot, loads on real arms."""
 
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -106,3 +107,42 @@ def test_wrench_deflection_is_the_compliance_times_the_wrench_and_shares_sum_to_
     shares = result.spring_energy_shares()
     assert sum(v for _, v in shares) == pytest.approx(1.0, abs=1e-12)
     assert {k for k, _ in shares} == set(robot.chain().springs)
+
+
+def _planning_script():
+    import importlib.util
+
+    path = Path(__file__).resolve().parent.parent / "scripts" / "plan_min_deflection.py"
+    spec = importlib.util.spec_from_file_location("plan_min_deflection", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_planning_example_runs_in_quick_mode(capsys):
+    assert _planning_script().main(["--quick"]) == 0
+    out = capsys.readouterr().out
+    assert "least-deflection choice" in out and out.count("x\n") >= 4
+
+
+def test_planning_choices_reach_the_path_and_deflect_no_more_than_any_alternative():
+    script = _planning_script()
+    robot = stiffpin.load(SHIPPED["ur5"])
+    wrench = np.array(script.DEFAULT_WRENCH)
+    plans = script.plan(robot, script.tool_path(3), wrench, n_seeds=12, seed=3)
+    fid = robot.model.getFrameId(robot.endpoint)
+    data = robot.model.createData()
+    import pinocchio as pin
+
+    for p in plans:
+        assert len(p.configurations) >= 2  # several IK branches to choose from
+        # recomputed independently, one configuration at a time, through robot.analyze
+        d = np.array([np.linalg.norm(robot.analyze(q, wrench=wrench).deflection()[:3]) for q in p.configurations])
+        np.testing.assert_allclose(d, p.deflections, rtol=1e-9)
+        assert d[p.best] <= d.min() * (1 + 1e-12)
+        assert d[p.best] <= d[p.naive] and p.gain >= 1.0
+        for q in p.configurations:
+            pin.framesForwardKinematics(robot.model, data, q)
+            np.testing.assert_allclose(data.oMf[fid].translation, p.target, atol=1e-4)
+            np.testing.assert_allclose(data.oMf[fid].rotation, script.TOOL_DOWN, atol=1e-4)
