@@ -190,7 +190,10 @@ def random_chain(
 
 def random_configuration(rng: np.random.Generator, chain: RandomChain) -> dict:
     """Joint values [rad or m] for every joint of a random chain."""
-    return {name: float(rng.uniform(-1.5, 1.5) if t == "revolute" else rng.uniform(-0.2, 0.2)) for name, t in zip(chain.joint_names, chain.joint_types)}
+    return {
+        name: float(rng.uniform(-1.5, 1.5) if t == "revolute" else rng.uniform(-0.2, 0.2))
+        for name, t in zip(chain.joint_names, chain.joint_types)
+    }
 
 
 def relative_error(A: np.ndarray, B: np.ndarray) -> float:
