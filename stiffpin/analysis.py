@@ -341,6 +341,27 @@ class StiffnessResult:
             return [(k, 0.0) for k in by_spring]
         return sorted(((k, v / total) for k, v in by_spring.items()), key=lambda kv: -kv[1])
 
+    def spring_translation_shares(self, wrench=None) -> list[tuple[str, float]]:
+        """Springs ranked by their part of the reference point's translation under the wrench.
+
+        Spring s moves the point by d_s = J_theta[:3, s] theta_s (eq. (1)); its share is d_s's
+        projection on the total translation d, d_s . d / |d|^2, so the shares sum to 1 (the passive
+        joints' motion, the rest, is reported as ``"passive joints"``). A negative share is a
+        spring whose deflection pulls the point back. Serial chains only.
+        """
+        per = self.spring_deflections(wrench)
+        d = self.deflection(self._wrench(wrench))[:3]
+        dd = float(d @ d)
+        theta = np.array([t for t, _ in per.values()])
+        moved = np.asarray(self.J_theta)[:3] * theta  # (3, m): each coordinate's translation
+        by_spring: dict[str, float] = {}
+        for label, column in zip(self.spring_labels, moved.T):
+            name = label.split(".")[0]
+            by_spring[name] = by_spring.get(name, 0.0) + (float(column @ d) / dd if dd > 0 else 0.0)
+        if self.passive and dd > 0:
+            by_spring["passive joints"] = 1.0 - sum(by_spring.values())
+        return sorted(by_spring.items(), key=lambda kv: -kv[1])
+
     def at_point(self, point) -> np.ndarray:
         """The stiffness re-expressed at another point (eq. (6)), world-aligned axes.
 
@@ -382,6 +403,7 @@ class StiffnessResult:
                 out["deflection_error"] = str(exc)
             if self.J_theta is not None and "deflection" in out and out["deflection"] is not None:
                 out["spring_energy_shares"] = dict(self.spring_energy_shares())
+                out["spring_translation_shares"] = dict(self.spring_translation_shares())
         if self.legs:
             out["legs"] = [leg.as_dict() for leg in self.legs]
         out.update(self.extra)

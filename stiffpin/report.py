@@ -66,6 +66,8 @@ def format_result(result, robot=None) -> str:
             if result.J_theta is not None:
                 shares = result.spring_energy_shares()
                 lines.append("  springs by share of stored energy: " + ", ".join(f"{k} {100 * v:.1f}%" for k, v in shares[:8]))
+                moved = result.spring_translation_shares()
+                lines.append("  springs by share of the translation |d|: " + ", ".join(f"{k} {100 * v if abs(v) >= 5e-4 else 0.0:.1f}%" for k, v in moved[:8]))
         except SingularityError as exc:
             lines.append(f"  no finite deflection: {exc}")
     return "\n".join(lines)

@@ -146,3 +146,25 @@ def test_planning_choices_reach_the_path_and_deflect_no_more_than_any_alternativ
             pin.framesForwardKinematics(robot.model, data, q)
             np.testing.assert_allclose(data.oMf[fid].translation, p.target, atol=1e-4)
             np.testing.assert_allclose(data.oMf[fid].rotation, script.TOOL_DOWN, atol=1e-4)
+
+
+@pytest.mark.parametrize("spring", ["elbow_joint", "upper_arm_tube"])
+def test_translation_share_is_what_the_point_would_not_move_if_that_spring_were_rigid(tmp_path, spring):
+    # A serial chain without passive joints: theta = K_theta^-1 J_theta^T F does not depend on
+    # the other springs, so making one rigid removes exactly its own part of the translation.
+    text = SHIPPED["ur5"].read_text()
+    if spring == "elbow_joint":
+        rigid = text.replace('<joint name="elbow_joint" stiffness="3.0e4"/>', "")
+    else:
+        start = text.index('<spring name="upper_arm_tube"')
+        rigid = text[:start] + text[text.index("</spring>", start) + len("</spring>") :]
+    assert rigid != text
+    (tmp_path / "rigid.xml").write_text(rigid)
+    wrench = np.array([20.0, -10.0, -50.0, 0.0, 1.0, 0.0])
+    full = stiffpin.load(SHIPPED["ur5"]).analyze(UR5_Q, wrench=wrench)
+    without = stiffpin.load(tmp_path / "rigid.xml").analyze(UR5_Q, wrench=wrench)
+    d, d_without = full.deflection()[:3], without.deflection()[:3]
+    shares = dict(full.spring_translation_shares())
+    assert shares[spring] == pytest.approx((d - d_without) @ d / (d @ d), rel=1e-6)
+    assert sum(shares.values()) == pytest.approx(1.0, abs=1e-12)
+    assert next(iter(shares)) == "shoulder_lift_joint"  # the largest lever arm dominates here
