@@ -153,12 +153,12 @@ def format_plan(plans: list[PointPlan], wrench) -> str:
     lines = [
         f"tool wrench {tuple(float(w) for w in wrench)} [N, N·m], world axes at the tool",
         "",
-        f"{'point':>5} {'x':>7} {'y':>7} {'z':>7} {'solutions':>9} {'naive [mm]':>11} {'best [mm]':>10} {'gain':>6}",
+        f"{'point':>5} {'x':>7} {'y':>7} {'z':>7} {'solutions':>9} {'worst [mm]':>11} {'naive [mm]':>11} {'best [mm]':>10} {'gain':>6}",
     ]
     for i, p in enumerate(plans):
         lines.append(
             f"{i:>5} {p.target[0]:>7.3f} {p.target[1]:>7.3f} {p.target[2]:>7.3f} {len(p.configurations):>9} "
-            f"{1e3 * p.deflections[p.naive]:>11.4f} {1e3 * p.deflections[p.best]:>10.4f} {p.gain:>5.2f}x"
+            f"{1e3 * p.deflections.max():>11.4f} {1e3 * p.deflections[p.naive]:>11.4f} {1e3 * p.deflections[p.best]:>10.4f} {p.gain:>5.2f}x"
         )
     gains = np.array([p.gain for p in plans])
     naive_max = max(p.deflections[p.naive] for p in plans)

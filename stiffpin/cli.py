@@ -35,7 +35,8 @@ def _load(args):
 
 
 def _add_robot_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", help="an annotated URDF (or a plain URDF with --annotations)")
+    p.add_argument("file", help="an annotated URDF (or a plain URDF with --annotations); erd:NAME for a stock robot of example-robot-data; "
+                   "or an annotation file whose <stiffpin robot=...> names its robot")
     p.add_argument("--annotations", metavar="PATH", help="a separate <stiffpin> annotation file")
     p.add_argument("--characteristic-length", type=float, metavar="L", help="length [m] that scales rotations against translations for rank decisions (default: the robot's reach)")
 
