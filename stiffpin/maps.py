@@ -62,22 +62,43 @@ class Metric:
         return f"{self.name.replace('_', ' ')} [{self.unit}]"
 
 
-METRICS: Mapping[str, Metric] = MappingProxyType({m.name: m for m in (
-    Metric("min_translational", "N/m", "smallest principal translational stiffness, rotations free (Schur complement K_tt - K_tr K_rr^+ K_rt)"),
-    Metric("max_translational", "N/m", "largest principal translational stiffness, rotations free"),
-    Metric("min_rotational", "N·m/rad", "smallest principal rotational stiffness, translations free (K_rr - K_rt K_tt^+ K_tr)"),
-    Metric("max_rotational", "N·m/rad", "largest principal rotational stiffness, translations free"),
-    Metric("deflection", "m", "magnitude of the translational deflection under the wrench (inf: the wrench pushes along a free motion)", needs_wrench=True),
-    Metric("rotation", "rad", "magnitude of the rotational deflection under the wrench", needs_wrench=True),
-    Metric("condition", "1", "condition number of D K D on the wrenches the robot resists, D = diag(l, l, l, 1, 1, 1)", at_singular=True),
-    Metric("rank", "1", "number of independent wrenches the robot resists (6: not singular), judged geometrically", at_singular=True),
-)})
+METRICS: Mapping[str, Metric] = MappingProxyType(
+    {
+        m.name: m
+        for m in (
+            Metric(
+                "min_translational",
+                "N/m",
+                "smallest principal translational stiffness, rotations free (Schur complement K_tt - K_tr K_rr^+ K_rt)",
+            ),
+            Metric("max_translational", "N/m", "largest principal translational stiffness, rotations free"),
+            Metric("min_rotational", "N·m/rad", "smallest principal rotational stiffness, translations free (K_rr - K_rt K_tt^+ K_tr)"),
+            Metric("max_rotational", "N·m/rad", "largest principal rotational stiffness, translations free"),
+            Metric(
+                "deflection",
+                "m",
+                "magnitude of the translational deflection under the wrench (inf: the wrench pushes along a free motion)",
+                needs_wrench=True,
+            ),
+            Metric("rotation", "rad", "magnitude of the rotational deflection under the wrench", needs_wrench=True),
+            Metric(
+                "condition",
+                "1",
+                "condition number of D K D on the wrenches the robot resists, D = diag(l, l, l, 1, 1, 1)",
+                at_singular=True,
+            ),
+            Metric(
+                "rank", "1", "number of independent wrenches the robot resists (6: not singular), judged geometrically", at_singular=True
+            ),
+        )
+    }
+)
 
 
 # -- the grid ------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays inside: compare with numpy, not ==
 class GridAxis:
     """One axis of the grid.
 
@@ -415,8 +436,17 @@ def _run_dask(client, source, kind, chunks, wrench, bar):
     return results
 
 
-def stiffness_map(robot, grid, *, fixed: Mapping[str, float] | None = None, wrench=None, jobs: int = 1, client=None,
-                  chunk_size: int = DEFAULT_CHUNK_SIZE, progress: bool = False) -> StiffnessMap:
+def stiffness_map(
+    robot,
+    grid,
+    *,
+    fixed: Mapping[str, float] | None = None,
+    wrench=None,
+    jobs: int = 1,
+    client=None,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    progress: bool = False,
+) -> StiffnessMap:
     """The stiffness and its metrics at every point of a grid.
 
     Parameters
@@ -467,10 +497,20 @@ def stiffness_map(robot, grid, *, fixed: Mapping[str, float] | None = None, wren
     Q = merged.pop("q").reshape(*shape, -1)
     metrics = {name: merged[name].reshape(shape) for name in METRICS if name in merged}
     return StiffnessMap(
-        robot=robot.path, kind=kind, axes=axes, base=_readonly(base), fixed=dict(fixed or {}), frame=robot.chain().frame if kind == "joints" else robot.reference_frame,
-        characteristic_length=float(robot.characteristic_length), wrench=None if wrench is None else _readonly(wrench),
-        stiffness=_readonly(K), configurations=_readonly(Q), poses=_readonly(inputs.reshape(*shape, 6)) if kind == "pose" else None,
-        metrics=MappingProxyType({k: _readonly(v) for k, v in metrics.items()}), status=_readonly(status, np.int8), elapsed=elapsed,
+        robot=robot.path,
+        kind=kind,
+        axes=axes,
+        base=_readonly(base),
+        fixed=dict(fixed or {}),
+        frame=robot.chain().frame if kind == "joints" else robot.reference_frame,
+        characteristic_length=float(robot.characteristic_length),
+        wrench=None if wrench is None else _readonly(wrench),
+        stiffness=_readonly(K),
+        configurations=_readonly(Q),
+        poses=_readonly(inputs.reshape(*shape, 6)) if kind == "pose" else None,
+        metrics=MappingProxyType({k: _readonly(v) for k, v in metrics.items()}),
+        status=_readonly(status, np.int8),
+        elapsed=elapsed,
     )
 
 
@@ -483,7 +523,7 @@ def _readonly(a, dtype=float) -> np.ndarray:
 # -- the result ----------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays inside: compare .arrays() with numpy, not ==
 class StiffnessMap:
     """A stiffness map: the grid, the matrices and the metrics at every point.
 
@@ -567,8 +607,10 @@ class StiffnessMap:
         """A few lines for the command line."""
         grid = " x ".join(f"{a.name} {a.values[0]:.4g}..{a.values[-1]:.4g} ({a.values.size})" for a in self.axes)
         m = self.masked(metric)
-        lines = [f"stiffness map of {self.robot}, frame {self.frame!r}: {grid} = {m.size} points in {self.elapsed:.2f} s",
-                 f"  {self.n_unreachable} unreachable, {self.n_singular} singular"]
+        lines = [
+            f"stiffness map of {self.robot}, frame {self.frame!r}: {grid} = {m.size} points in {self.elapsed:.2f} s",
+            f"  {self.n_unreachable} unreachable, {self.n_singular} singular",
+        ]
         if m.count():
             lines.append(f"  {METRICS[metric].label}: min {m.min():.6g}, max {m.max():.6g} over {m.count()} points")
         else:
@@ -578,15 +620,24 @@ class StiffnessMap:
     def arrays(self) -> dict:
         """Everything as named arrays (the ``.npz`` content; no Python objects)."""
         out = {
-            "robot": np.array(self.robot), "kind": np.array(self.kind), "frame": np.array(self.frame),
-            "axis_names": np.array([a.name for a in self.axes]), "axis_units": np.array([a.unit for a in self.axes]),
-            "base": np.asarray(self.base), "fixed_names": np.array(list(self.fixed), dtype=str),
+            "robot": np.array(self.robot),
+            "kind": np.array(self.kind),
+            "frame": np.array(self.frame),
+            "axis_names": np.array([a.name for a in self.axes]),
+            "axis_units": np.array([a.unit for a in self.axes]),
+            "base": np.asarray(self.base),
+            "fixed_names": np.array(list(self.fixed), dtype=str),
             "fixed_values": np.array(list(self.fixed.values()), dtype=float),
             "characteristic_length": np.array(self.characteristic_length),
             "wrench": np.full(6, np.nan) if self.wrench is None else np.asarray(self.wrench),
-            "stiffness": np.asarray(self.stiffness), "configurations": np.asarray(self.configurations),
-            "status": np.asarray(self.status), "mask": self.mask, "unreachable": self.unreachable, "singular": self.singular,
-            "metric_names": np.array(list(self.metrics)), "metric_units": np.array([METRICS[k].unit for k in self.metrics]),
+            "stiffness": np.asarray(self.stiffness),
+            "configurations": np.asarray(self.configurations),
+            "status": np.asarray(self.status),
+            "mask": self.mask,
+            "unreachable": self.unreachable,
+            "singular": self.singular,
+            "metric_names": np.array(list(self.metrics)),
+            "metric_units": np.array([METRICS[k].unit for k in self.metrics]),
             "elapsed": np.array(self.elapsed),
         }
         for a in self.axes:
@@ -643,16 +694,35 @@ def load_map(path) -> StiffnessMap:
     shape = tuple(d[f"axis_{n}"].size for n in d["axis_names"])
     wrench = d["wrench"]
     return StiffnessMap(
-        robot=str(d["robot"]), kind=str(d["kind"]),
+        robot=str(d["robot"]),
+        kind=str(d["kind"]),
         axes=tuple(GridAxis(str(n), _readonly(d[f"axis_{n}"]), str(u)) for n, u in zip(d["axis_names"], d["axis_units"])),
-        base=_readonly(d["base"]), fixed={str(k): float(v) for k, v in zip(d["fixed_names"], d["fixed_values"])}, frame=str(d["frame"]),
-        characteristic_length=float(d["characteristic_length"]), wrench=None if np.isnan(wrench).all() else _readonly(wrench),
-        stiffness=_readonly(d["stiffness"]), configurations=_readonly(d["configurations"]),
+        base=_readonly(d["base"]),
+        fixed={str(k): float(v) for k, v in zip(d["fixed_names"], d["fixed_values"])},
+        frame=str(d["frame"]),
+        characteristic_length=float(d["characteristic_length"]),
+        wrench=None if np.isnan(wrench).all() else _readonly(wrench),
+        stiffness=_readonly(d["stiffness"]),
+        configurations=_readonly(d["configurations"]),
         poses=_readonly(d["poses"]) if "poses" in d else None,
         metrics=MappingProxyType({str(k): _readonly(d[str(k)]).reshape(shape) for k in d["metric_names"]}),
-        status=_readonly(d["status"], np.int8), elapsed=float(d["elapsed"]),
+        status=_readonly(d["status"], np.int8),
+        elapsed=float(d["elapsed"]),
     )
 
 
-__all__ = ["METRICS", "POSE_COORDINATES", "GridAxis", "Metric", "RobotSource", "StiffnessMap", "compute_chunk", "home_pose",
-           "load_map", "parse_fixed_spec", "parse_grid_spec", "run_chunk", "stiffness_map"]
+__all__ = [
+    "METRICS",
+    "POSE_COORDINATES",
+    "GridAxis",
+    "Metric",
+    "RobotSource",
+    "StiffnessMap",
+    "compute_chunk",
+    "home_pose",
+    "load_map",
+    "parse_fixed_spec",
+    "parse_grid_spec",
+    "run_chunk",
+    "stiffness_map",
+]

@@ -141,7 +141,9 @@ def _heatmap(fig, ax, result, metric, values):
         # Hatch the singular cells: one collection of their rectangles.
         from matplotlib.collections import PolyCollection
 
-        cells = [[(xe[i], ye[j]), (xe[i + 1], ye[j]), (xe[i + 1], ye[j + 1]), (xe[i], ye[j + 1])] for i, j in zip(*np.nonzero(result.singular))]
+        cells = [
+            [(xe[i], ye[j]), (xe[i + 1], ye[j]), (xe[i + 1], ye[j + 1]), (xe[i], ye[j + 1])] for i, j in zip(*np.nonzero(result.singular))
+        ]
         ax.add_collection(PolyCollection(cells, facecolors="none", edgecolors="black", hatch="///", linewidths=0, alpha=0.6))
     ax.set_xlabel(ax_x.label)
     ax.set_ylabel(ax_y.label)
