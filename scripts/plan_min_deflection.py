@@ -185,7 +185,9 @@ def plot_plan(plans: list[PointPlan], path: str) -> None:
     ax.set_ylabel("tool deflection [mm]")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    from stiffpin.io import atomic_write
+
+    atomic_write(path, writer=lambda tmp: fig.savefig(tmp, dpi=120))  # a reader never sees half a plot
     plt.close(fig)
 
 

@@ -20,7 +20,11 @@ the file, the line and the element.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import tempfile
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,6 +36,11 @@ from stiffpin.exceptions import AnnotationError
 
 FORMAT_VERSION = "1"
 MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
+#: Stiffness and compliance values stiffpin accepts [SI]: within this range a spring's inverse and
+#: the products of eq. (2) stay far from float64 overflow and underflow.
+STIFFNESS_RANGE = (1e-100, 1e100)
+#: Largest ratio of a 6-D spring's extreme eigenvalues: beyond it its inverse loses every digit.
+MAX_SPRING_CONDITION = 1e14
 
 
 @dataclass(frozen=True)
@@ -124,7 +133,43 @@ def parse_xml(path: str | Path | None = None, text: str | bytes | None = None) -
         raise AnnotationError(source, None, None, f"cannot read the file ({exc.strerror or exc}); check the path") from None
     except etree.XMLSyntaxError as exc:
         line = exc.lineno if exc.lineno else None
-        raise AnnotationError(source, None, line, f"malformed XML: {exc.msg}; fix the XML syntax") from None
+        reason = " ".join(str(exc.msg).split())  # libxml2 messages may hold newlines
+        raise AnnotationError(source, None, line, f"malformed XML: {reason}; fix the XML syntax") from None
+
+
+_NATIVE_STDERR_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def native_stderr_captured():
+    """Capture what native libraries (urdfdom, inside Pinocchio) print on file descriptor 2.
+
+    urdfdom reports why it rejects a URDF by printing several lines on the process's stderr;
+    captured, they become part of one :class:`AnnotationError` instead of reaching the user's
+    terminal. Yields a list that receives the ``Error:`` messages, one string each, when the
+    block ends. A lock serializes captures between threads; anything another thread writes to
+    fd 2 meanwhile is captured too (and dropped).
+    """
+    messages: list[str] = []
+    with _NATIVE_STDERR_LOCK, tempfile.TemporaryFile() as sink:
+        try:
+            saved = os.dup(2)
+        except OSError:  # no fd 2 to capture
+            yield messages
+            return
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield messages
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            for line in sink.read().decode(errors="replace").splitlines():
+                line = line.strip()
+                if line.startswith("Error:"):
+                    line = line[len("Error:") :].strip()
+                    if line and line not in messages:
+                        messages.append(line)
 
 
 def _floats(ctx: _Context, element, attr: str, count: int | None = None) -> list[float]:
@@ -171,7 +216,16 @@ def _positive(ctx: _Context, element, attr: str) -> float:
     (value,) = _floats(ctx, element, attr, 1)
     if value <= 0:
         raise ctx.error(element, f"{attr}={element.get(attr)!r} must be positive (a zero stiffness is a passive joint: passive=\"true\")")
+    _check_range(ctx, element, attr, value)
     return value
+
+
+def _check_range(ctx: _Context, element, what: str, value: float) -> None:
+    """Refuse a stiffness or compliance value outside :data:`STIFFNESS_RANGE` (float64 overflow)."""
+    low, high = STIFFNESS_RANGE
+    if not low <= abs(value) <= high:
+        raise ctx.error(element, f"{what} value {value:g} is outside [{low:g}, {high:g}] (SI); stiffpin cannot invert it in float64: "
+                                 "use a passive joint for a zero stiffness, leave the joint unannotated (rigid) for an infinite one")
 
 
 def _symmetric_positive_definite(ctx: _Context, element, matrix: np.ndarray, what: str) -> np.ndarray:
@@ -181,8 +235,13 @@ def _symmetric_positive_definite(ctx: _Context, element, matrix: np.ndarray, wha
         raise ctx.error(element, f"the {what} matrix is not symmetric (entry ({i + 1},{j + 1}) = {matrix[i, j]:g} but ({j + 1},{i + 1}) = {matrix[j, i]:g})")
     matrix = 0.5 * (matrix + matrix.T)
     eig = np.linalg.eigvalsh(matrix)
-    if eig[0] <= 1e-14 * max(eig[-1], 0.0) or eig[-1] <= 0:
+    if eig[0] <= 0 or eig[-1] <= 0:
         raise ctx.error(element, f"the {what} matrix is not positive definite (smallest eigenvalue {eig[0]:g}); a spring must resist every deflection")
+    if eig[0] <= MAX_SPRING_CONDITION**-1 * eig[-1]:
+        raise ctx.error(element, f"the {what} matrix is too ill-conditioned to invert in float64 (eigenvalues {eig[0]:g} to {eig[-1]:g}, "
+                                 f"ratio above {MAX_SPRING_CONDITION:g}); model the soft direction with a passive joint or stiffen it")
+    _check_range(ctx, element, f"the {what} matrix's eigenvalue", eig[0])
+    _check_range(ctx, element, f"the {what} matrix's eigenvalue", eig[-1])
     return matrix
 
 
@@ -194,8 +253,13 @@ def _matrix_values(ctx: _Context, element, what: str) -> np.ndarray:
         diag = _floats(ctx, element, "diagonal", 6)
         if min(diag) <= 0:
             raise ctx.error(element, f"diagonal {what} values must all be positive")
+        for value in diag:
+            _check_range(ctx, element, f"diagonal {what}", value)
         return np.diag(diag)
-    return np.array(_floats(ctx, element, "matrix", 36)).reshape(6, 6)
+    values = _floats(ctx, element, "matrix", 36)
+    if max(abs(v) for v in values) > STIFFNESS_RANGE[1]:
+        raise ctx.error(element, f"a {what} matrix entry exceeds {STIFFNESS_RANGE[1]:g} (SI); stiffpin cannot invert it in float64")
+    return np.array(values).reshape(6, 6)
 
 
 def spring_stiffness(ctx: _Context, spring) -> np.ndarray:
@@ -237,6 +301,8 @@ class UrdfTree:
         ctx = _Context(path)
         if root.tag != "robot":
             raise AnnotationError(path, f"<{root.tag}>", root.sourceline, "the root element must be <robot> for a URDF")
+        if not root.get("name"):
+            raise ctx.error(root, "a <robot> needs name=")
         joint_types, parent, child, lines = {}, {}, {}, {}
         for j in root.findall("joint"):
             name = j.get("name")
@@ -254,6 +320,8 @@ class UrdfTree:
         for link in root.findall("link"):
             if link.get("name") is None:
                 raise ctx.error(link, "a <link> without name")
+            if link.get("name") in links:
+                raise ctx.error(link, f"duplicate link name {link.get('name')!r} (first at line {lines[('link', link.get('name'))]})")
             links.append(link.get("name"))
             lines[("link", link.get("name"))] = link.sourceline
         for name in joint_types:
