@@ -53,8 +53,14 @@ def _erd_urdfs() -> dict:
         from example_robot_data.utils import getModelPath
     except ImportError:  # pragma: no cover - a declared dependency
         return {}
+    robots = dict(ROBOTS)
+    if getattr(robots.get("ur3"), "urdf_filename", "ur3_robot.urdf") != "ur3_robot.urdf":
+        # example-robot-data 5.0 maps "ur3" to the UR5's loader; erd:ur3 means the UR3.
+        from example_robot_data import robots_loader
+
+        robots["ur3"] = getattr(robots_loader, "UR3Loader", robots["ur3"])
     found = {}
-    for name, loader in ROBOTS.items():
+    for name, loader in robots.items():
         filename = getattr(loader, "urdf_filename", "")
         if not filename:
             continue  # SDF-only robots (e.g. cassie)

@@ -168,3 +168,9 @@ def test_translation_share_is_what_the_point_would_not_move_if_that_spring_were_
     assert shares[spring] == pytest.approx((d - d_without) @ d / (d @ d), rel=1e-6)
     assert sum(shares.values()) == pytest.approx(1.0, abs=1e-12)
     assert next(iter(shares)) == "shoulder_lift_joint"  # the largest lever arm dominates here
+
+
+def test_erd_ur3_is_the_ur3_not_the_ur5():
+    # example-robot-data 5.0 maps "ur3" to the UR5 loader; stiffpin corrects it.
+    assert example_robot_data_urdf("ur3").name == "ur3_robot.urdf"
+    assert example_robot_data_urdf("ur5").name == "ur5_robot.urdf"
