@@ -123,6 +123,11 @@ class LegResult:
     stiffness: np.ndarray
     rank: int
 
+    def __post_init__(self):
+        stiffness = np.array(self.stiffness, dtype=float)
+        stiffness.setflags(write=False)
+        object.__setattr__(self, "stiffness", stiffness)
+
     def as_dict(self) -> dict:
         return {"tip": self.tip, "q": self.q, "stiffness": np.asarray(self.stiffness).tolist(), "rank": self.rank}
 
@@ -141,7 +146,7 @@ class ParallelRobot(Robot):
         self.platform = platform
         cmodel = self.compliant_model
         sprung = {s.name for s in annotations.joint_springs}
-        legs, owner = [], {}
+        legs, owner, spring_owner = [], {}, {}
         for tip in platform.legs:
             chain = self.chain(tip)
             for joint in chain.moving_joints:
@@ -149,6 +154,12 @@ class ParallelRobot(Robot):
                     raise AnnotationError(annotations.source, f'<leg tip="{tip}">', platform.line,
                                           f"shares moving joint {joint!r} with leg {owner[joint]!r}; legs must branch from the base with joints of their own")
                 owner[joint] = tip
+            # A spring on a link two legs share would be counted once per leg by eq. (5).
+            for spring in chain.springs:
+                if spring in spring_owner:
+                    raise AnnotationError(annotations.source, f'<leg tip="{tip}">', platform.line,
+                                          f"shares spring {spring!r} with leg {spring_owner[spring]!r}; put each spring on a link of one leg only")
+                spring_owner[spring] = tip
             v_cols, q_cols = [], []
             for joint in chain.moving_joints:
                 j = cmodel.joints[cmodel.getJointId(joint)]
@@ -514,6 +525,8 @@ class ParallelRobot(Robot):
         """
         if axes not in AXES:
             raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
+        if frame is not None and frame != self.reference_frame:
+            raise ConfigurationError(f"a parallel robot's stiffness is at its platform frame {self.reference_frame!r}; use result.at_point() for another point")
         qv = self._resolve(q, pose, actuators, seed)
         Qc = self._compliant_q(qv[None])
         K = np.zeros((6, 6))

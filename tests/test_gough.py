@@ -233,7 +233,11 @@ def test_aggregation_equals_one_bordered_system_over_all_legs(tmp_path, case):
     k_act, spring = 7e5, (3e6, 8e6, 2e7, 4e3, 9e3, 2e3)
     robot = load_gough(tmp_path, case, 0.6, 0.3, 0.8, k_act, spring)
     rng = np.random.default_rng(3)
-    for pose in ([0, 0, 0.8, 0, 0, 0], [0.07, -0.04, 0.85, 0.15, -0.1, 0.25], [*rng.uniform(-0.1, 0.1, 2), 0.75, *rng.uniform(-0.3, 0.3, 3)]):
+    for pose in (
+        [0, 0, 0.8, 0, 0, 0],
+        [0.07, -0.04, 0.85, 0.15, -0.1, 0.25],
+        [*rng.uniform(-0.1, 0.1, 2), 0.75, *rng.uniform(-0.3, 0.3, 3)],
+    ):
         q = robot.inverse_kinematics(pose)
         M, t = bordered_system(robot, q, k_act, spring)
         K_kkt = stiffness_from_bordered(M, t)
@@ -310,7 +314,9 @@ def test_at_point_equals_shifted_leg_matrices_and_a_robot_with_moved_tips(tmp_pa
         K_moved = moved.stiffness(pose=pose_moved)
         np.testing.assert_allclose(K_point, K_moved, rtol=0, atol=1e-9 * np.abs(K_moved).max())
         # And back: eq. (6) composes.
-        np.testing.assert_allclose(moved.analyze(pose=pose_moved).at_point(T[:3, 3]), result.stiffness, rtol=0, atol=1e-9 * np.abs(K_moved).max())
+        np.testing.assert_allclose(
+            moved.analyze(pose=pose_moved).at_point(T[:3, 3]), result.stiffness, rtol=0, atol=1e-9 * np.abs(K_moved).max()
+        )
 
 
 # -- kinematics ------------------------------------------------------------------------------------
@@ -347,7 +353,9 @@ def test_a_pose_as_4x4_equals_the_same_pose_as_xyz_rpy():
     T[:3, :3] = pin.rpy.rpyToMatrix(*pose[3:])  # independent of stiffpin's rpy
     T[:3, 3] = pose[:3]
     np.testing.assert_allclose(robot.inverse_kinematics(T), robot.inverse_kinematics(pose), rtol=0, atol=1e-10)
-    np.testing.assert_allclose(robot.stiffness(pose=T), robot.stiffness(pose=pose), rtol=0, atol=1e-9 * np.abs(robot.stiffness(pose=pose)).max())
+    np.testing.assert_allclose(
+        robot.stiffness(pose=T), robot.stiffness(pose=pose), rtol=0, atol=1e-9 * np.abs(robot.stiffness(pose=pose)).max()
+    )
 
 
 def test_direct_kinematics_inverts_inverse_kinematics():
@@ -359,7 +367,12 @@ def test_direct_kinematics_inverts_inverse_kinematics():
         T, q_direct = fresh.forward_kinematics(actuators)
         np.testing.assert_allclose(T, pose_matrix(pose), rtol=0, atol=1e-10)
         np.testing.assert_allclose(q_direct, q, rtol=0, atol=1e-9)
-        np.testing.assert_allclose(fresh.stiffness(actuators=actuators), robot.stiffness(pose=pose), rtol=1e-9, atol=1e-9 * np.abs(robot.stiffness(pose=pose)).max())
+        np.testing.assert_allclose(
+            fresh.stiffness(actuators=actuators),
+            robot.stiffness(pose=pose),
+            rtol=1e-9,
+            atol=1e-9 * np.abs(robot.stiffness(pose=pose)).max(),
+        )
 
 
 def test_an_unreachable_pose_names_the_leg():
