@@ -7,8 +7,11 @@
   light arm), and the forearm as a 6-D spring at its middle: a steel tube of 40 mm outer and
   34 mm inner diameter, 0.4 m long, whose cantilever stiffness gives roughly the diagonal below
   (axial 1.3e8 N/m, bending 1.5e6 N/m, torsion 3.8e3 N·m/rad, bending rotations 5e3 N·m/rad).
-  At shoulder = elbow = 0 a vertical force at the tool bends the arm through
-  dz_joint = F (0.9^2/2e4 + 0.4^2/1e4) from the joints alone: 0.0565 mm per newton.
+  At shoulder = elbow = 0 (arm along x) a force F along y at the tool, in the arm's plane and
+  across it, bends the arm through dy_joint = F (0.9^2/2e4 + 0.4^2/1e4) from the joints alone:
+  0.0565 mm per newton; the forearm spring adds F (1/1.5e6 + 0.2^2/5e3), 0.0087 mm per newton.
+  A vertical force (along z) meets only the forearm spring, as the joints turn about z:
+  dz = F (1/1.5e6 + 0.2^2/5e3), 0.0087 mm per newton.
 -->
 <robot name="planar_arm">
   <link name="base">
