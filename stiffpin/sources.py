@@ -115,6 +115,16 @@ def _root_tag(path: Path):
     return None
 
 
+def _shipped_annotations(robot: str) -> list[str]:
+    """The annotation files of this checkout's models/ that name ``robot`` (e.g. ``erd:ur5``)."""
+    models = Path(__file__).resolve().parent.parent / "models"
+    if not models.is_dir():
+        return []
+    found = [p for p in sorted(models.glob("*.xml")) if (head := _root_tag(p)) and head[0] == "stiffpin" and head[1] == robot]
+    cwd = Path.cwd()
+    return [str(p.relative_to(cwd)) if p.is_relative_to(cwd) else str(p) for p in found]
+
+
 def locate(path: str | Path, annotations: str | Path | None = None) -> RobotSource:
     """Resolve what the user passed as the robot (and as ``--annotations``).
 
@@ -131,7 +141,14 @@ def locate(path: str | Path, annotations: str | Path | None = None) -> RobotSour
     text = str(path)
     ann = None if annotations is None else Path(annotations)
     if text.startswith(ERD_PREFIX):
-        return RobotSource(resolve_urdf(text), ann, text)
+        urdf = resolve_urdf(text)
+        if ann is None:
+            shipped = _shipped_annotations(text)
+            hint = f" (shipped: {', '.join(shipped)})" if shipped else ""
+            raise AnnotationError(
+                text, None, None, f"a stock URDF has no <stiffpin> block: pass an annotation file with --annotations{hint}"
+            )
+        return RobotSource(urdf, ann, text)
     file = Path(text)
     head = _root_tag(file) if ann is None else None
     if head is not None and head[0] == "stiffpin":

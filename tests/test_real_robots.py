@@ -174,3 +174,27 @@ def test_erd_ur3_is_the_ur3_not_the_ur5():
     # example-robot-data 5.0 maps "ur3" to the UR5 loader; stiffpin corrects it.
     assert example_robot_data_urdf("ur3").name == "ur3_robot.urdf"
     assert example_robot_data_urdf("ur5").name == "ur5_robot.urdf"
+
+
+def test_every_available_erd_robot_builds_its_kinematic_model_offline():
+    import pinocchio as pin
+
+    from stiffpin.annotations import Annotations, UrdfTree, parse_xml
+    from stiffpin.model import Robot
+
+    names = available_robots()
+    assert len(names) >= 30
+    for name in names:
+        path = example_robot_data_urdf(name)
+        tree = parse_xml(path)
+        UrdfTree.from_xml(tree, str(path))
+        robot = Robot(f"erd:{name}", tree, Annotations(source="none"))
+        assert robot.nq == pin.buildModelFromUrdf(str(path)).nq, name  # same model as Pinocchio's own parser
+
+
+def test_erd_robot_without_annotations_points_to_the_shipped_file(capsys):
+    with pytest.raises(stiffpin.AnnotationError, match=r"--annotations \(shipped: .*ur5\.stiffpin\.xml\)"):
+        stiffpin.load("erd:ur5")
+    assert main(["analyze", "erd:panda"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "panda.stiffpin.xml" in err
