@@ -22,16 +22,20 @@ import pinocchio as pin
 
 from stiffpin import stiffness as sm
 from stiffpin.analysis import StiffnessResult, chain_wrench_basis
+from stiffpin.batched import spd_solve
 from stiffpin.annotations import AnnotationError, transform_from_xyz_rpy
 from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound
-from stiffpin.model import AXES, Robot, to_local_axes
+from stiffpin.model import AXES, Robot, frame_id, to_local_axes
 
 #: Convergence of the kinematics: position [m, relative to the characteristic length] and
 #: orientation [rad] residuals.
 IK_TOLERANCE = 1e-13
 IK_MAX_ITERATIONS = 60
 #: Lanes of the warm-started batch: poses solved side by side.
-IK_LANES = 256
+IK_LANES = 512
+IK_RUN = 16
+#: Poses solved per chunk of a batch: memory stays flat in the batch size.
+CHUNK = 8192
 
 
 def pose_matrix(pose) -> np.ndarray:
@@ -97,16 +101,40 @@ def log3(R: np.ndarray) -> np.ndarray:
     return out
 
 
+def pose_error(T_target: np.ndarray, T_current: np.ndarray) -> np.ndarray:
+    """The twist-like error (p_target - p, log3(R_target R^T)) [m, rad], shape (N, 6)."""
+    e = np.empty((T_target.shape[0], 6))
+    e[:, :3] = T_target[:, :3, 3] - T_current[:, :3, 3]
+    e[:, 3:] = log3(T_target[:, :3, :3] @ np.swapaxes(T_current[:, :3, :3], 1, 2))
+    return e
+
+
+def _damped_solve(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
+    """Damped least squares dq = (A^T A + lambda^2 I)^-1 A^T e, batched."""
+    At = np.swapaxes(A, 1, 2)
+    lam = np.broadcast_to(np.asarray(damping, float), (A.shape[0],))
+    H = At @ A + (lam**2)[:, None, None] * np.eye(A.shape[2])
+    return spd_solve(H, np.einsum("nji,nj->ni", A, e))
+
+
 @dataclass(frozen=True)
 class Leg:
-    """One leg of a parallel robot: its chain to the tip and the joints it moves."""
+    """One leg of a parallel robot: its chain to the tip and the joints it moves.
+
+    ``v_cols``/``q_cols`` index the leg's joints in the compliant model's velocity and
+    configuration; ``ik_v``/``ik_q`` index them in the leg chain's own (reduced) model;
+    ``frame_id`` is the tip's frame in the compliant model.
+    """
 
     tip: str
     chain: object
     joints: tuple[str, ...]
     actuated: tuple[str, ...]
-    v_cols: np.ndarray  # the leg's joint columns in the compliant model's velocity
-    q_cols: np.ndarray  # their entries in the compliant configuration vector (1-dof joints)
+    v_cols: np.ndarray
+    q_cols: np.ndarray
+    ik_v: np.ndarray
+    ik_q: np.ndarray
+    frame_id: int
 
 
 @dataclass(frozen=True)
@@ -160,7 +188,7 @@ class ParallelRobot(Robot):
                     raise AnnotationError(annotations.source, f'<leg tip="{tip}">', platform.line,
                                           f"shares spring {spring!r} with leg {spring_owner[spring]!r}; put each spring on a link of one leg only")
                 spring_owner[spring] = tip
-            v_cols, q_cols = [], []
+            v_cols, q_cols, ik_v, ik_q = [], [], [], []
             for joint in chain.moving_joints:
                 j = cmodel.joints[cmodel.getJointId(joint)]
                 if j.nq != 1 or j.nv != 1:
@@ -168,7 +196,11 @@ class ParallelRobot(Robot):
                                           f"joint {joint!r} is not a 1-dof revolute or prismatic joint; legs need such joints for their kinematics")
                 v_cols.append(j.idx_v)
                 q_cols.append(j.idx_q)
-            legs.append(Leg(tip, chain, chain.moving_joints, tuple(j for j in chain.moving_joints if j in sprung), np.array(v_cols), np.array(q_cols)))
+                jm = chain.model.joints[chain.model.getJointId(joint)]
+                ik_v.append(jm.idx_v)
+                ik_q.append(jm.idx_q)
+            legs.append(Leg(tip, chain, chain.moving_joints, tuple(j for j in chain.moving_joints if j in sprung),
+                            np.array(v_cols), np.array(q_cols), np.array(ik_v), np.array(ik_q), frame_id(cmodel, tip)))
         self.legs = tuple(legs)
         self.reference_frame = platform.legs[0]
         if self.endpoint is None:
@@ -177,6 +209,7 @@ class ParallelRobot(Robot):
         self._limited = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
         self._lower, self._upper = lower, upper
         self._last_solution = None
+        self._evaluations = 0
 
     def chain_frames(self) -> tuple[str, ...]:
         return tuple(self.platform.legs)
@@ -258,91 +291,105 @@ class ParallelRobot(Robot):
         return self._lower[idx] - 1e-9 <= qc[idx] <= self._upper[idx] + 1e-9
 
     def _solve_ik(self, T: np.ndarray, seed: np.ndarray):
-        """Warm-started batched IK on the compliant model (springs at rest).
+        """Warm-started batched IK, leg by leg, on each leg's own model (springs at rest).
 
-        Returns Qc (N, nq_c), ok (N,), residual (N,), failed leg index (N,), and the leg
-        Jacobians at the solution, a list per leg of (N, 6, nv_c) arrays (for reuse by the
-        stiffness, since the last iterate's Jacobian is the solution's).
+        Returns Qc (N, nq_c), ok (N,), residual (N,), the index of the first failing leg (N,,
+        -1 where none), and per leg its chain-model Jacobians at the solution (N, 6, nv_leg):
+        the last iterate's Jacobian is the solution's, so the stiffness reuses it.
         """
         n = T.shape[0]
-        cmodel = self.compliant_model
-        Qc = np.empty((n, cmodel.nq))
-        J_out = [np.empty((n, 6, cmodel.nv)) for _ in self.legs]
-        ok = np.zeros(n, bool)
+        Qc = np.broadcast_to(seed, (n, seed.size)).copy()
+        ok = np.ones(n, bool)
         residual = np.zeros(n)
         failed_leg = np.full(n, -1)
-        lanes = min(IK_LANES, n)
+        Js = []
+        for k, leg in enumerate(self.legs):
+            q0 = leg.chain.chain_q(seed[None])[0]
+            q, J, err, good = self._solve_leg(leg, T, q0)
+            Qc[:, leg.chain._q_from_compliant] = q
+            Js.append(J)
+            failed_leg[~good & ok] = k
+            ok &= good
+            residual = np.maximum(residual, err)
+        return Qc, ok, residual, failed_leg, Js
+
+    def _solve_leg(self, leg: Leg, T: np.ndarray, q0: np.ndarray):
+        """One leg's IK over a batch of poses, in lanes, each pose predicted from the last.
+
+        The batch is cut into ``IK_LANES`` contiguous runs solved side by side; within a run the
+        next pose starts from the previous solution moved by its Jacobian towards the new pose
+        (a first-order predictor), so smooth batches converge in one or two Newton steps.
+        """
+        chain = leg.chain
+        n = T.shape[0]
+        q_out = np.empty((n, chain.model.nq))
+        J_out = np.empty((n, 6, chain.model.nv))
+        err_out = np.empty(n)
+        ok_out = np.zeros(n, bool)
+        # Runs of at least IK_RUN poses so that most poses are warm-started.
+        lanes = max(1, min(IK_LANES, n // IK_RUN))
         run = -(-n // lanes)
         starts = np.arange(lanes) * run
-        current = np.broadcast_to(seed, (lanes, cmodel.nq)).copy()
+        scale = sm.scaling(self.characteristic_length)
+        q_lane = np.broadcast_to(q0, (lanes, q0.size)).copy()
+        J_lane = np.zeros((lanes, 6, chain.model.nv))
+        T_lane = np.zeros((lanes, 4, 4))
+        warm = np.zeros(lanes, bool)
         for t in range(run):
             idx = starts + t
-            active = idx < n
-            idx = idx[active]
-            q, res, leg_fail, good, Js = self._newton(T[idx], current[active])
-            Qc[idx], residual[idx], failed_leg[idx], ok[idx] = q, res, leg_fail, good
-            for k in range(len(self.legs)):
-                J_out[k][idx] = Js[k]
-            # Warm start: a lane continues from its last good solution.
-            lane_good = np.zeros(lanes, bool)
-            lane_good[np.nonzero(active)[0][good]] = True
-            current[lane_good] = Qc[starts[lane_good] + t]
-        return Qc, ok, residual, failed_leg, J_out
+            lane = np.nonzero(idx < n)[0]
+            idx = idx[lane]
+            q_init = q_lane[lane].copy()
+            w = warm[lane]
+            if w.any():
+                A = J_lane[lane[w]][:, :, leg.ik_v] / scale[:, None]
+                delta = pose_error(T[idx[w]], T_lane[lane[w]]) / scale
+                q_init[np.ix_(np.nonzero(w)[0], leg.ik_q)] += _damped_solve(A, delta, 1e-9)
+            q, J, err, good = self._newton(leg, T[idx], q_init)
+            q_out[idx], J_out[idx], err_out[idx], ok_out[idx] = q, J, err, good
+            g = lane[good]
+            q_lane[g], J_lane[g], T_lane[g], warm[g] = q[good], J[good], T[idx[good]], True
+        return q_out, J_out, err_out, ok_out
 
-    def _newton(self, T: np.ndarray, q0: np.ndarray):
-        """Damped Gauss-Newton for every leg of a set of poses, batched over poses."""
-        cmodel, data = self.compliant_model, self._compliant_data()
+    def _newton(self, leg: Leg, T: np.ndarray, q0: np.ndarray):
+        """Damped Gauss-Newton on one leg's SE(3) error for a set of poses, batched."""
+        chain = leg.chain
+        model, data = chain.model, chain.data
         m = T.shape[0]
         q = q0.copy()
         scale = sm.scaling(self.characteristic_length)
         lwa = pin.LOCAL_WORLD_ALIGNED
         frame_jacobian = pin.computeFrameJacobian
-        Js = [np.empty((m, 6, cmodel.nv)) for _ in self.legs]
-        residual = np.zeros(m)
-        leg_fail = np.full(m, -1)
-        good = np.ones(m, bool)
-        for k, leg in enumerate(self.legs):
-            fid = leg.chain.frame_id
-            todo = np.arange(m)
-            J = Js[k]
-            P = np.empty((m, 3))
-            R = np.empty((m, 3, 3))
-            err_norm = np.full(m, np.inf)
-            for _iteration in range(IK_MAX_ITERATIONS + 1):
-                for i in todo:
-                    J[i] = frame_jacobian(cmodel, data, q[i], fid, lwa)
-                    oMf = data.oMf[fid]
-                    P[i] = oMf.translation
-                    R[i] = oMf.rotation
-                e = np.empty((todo.size, 6))
-                e[:, :3] = T[todo, :3, 3] - P[todo]
-                e[:, 3:] = log3(T[todo, :3, :3] @ np.swapaxes(R[todo], 1, 2))
-                e_scaled = e / scale
-                err_norm[todo] = np.linalg.norm(e_scaled, axis=1)
-                still = err_norm[todo] > IK_TOLERANCE
-                if not still.any() or _iteration == IK_MAX_ITERATIONS:
-                    break
-                todo, e_scaled = todo[still], e_scaled[still]
-                A = J[todo][:, :, leg.v_cols] / scale[:, None]
-                # Damped least squares; the damping fades as the error does.
-                lam = 1e-6 + 1e-3 * np.minimum(err_norm[todo], 1.0)
-                H = np.swapaxes(A, 1, 2) @ A + (lam**2)[:, None, None] * np.eye(A.shape[2])
-                dq = np.linalg.solve(H, (np.swapaxes(A, 1, 2) @ e_scaled[:, :, None]))[:, :, 0]
-                # Limit the step so a far seed does not throw the leg around [rad or m/l].
-                big = np.abs(dq).max(axis=1)
-                dq *= np.minimum(1.0, 0.5 / np.maximum(big, 1e-300))[:, None]
-                q[np.ix_(todo, leg.q_cols)] += dq
-            failed = err_norm > IK_TOLERANCE
-            within = np.ones(m, bool)
-            lim = self._limited[leg.q_cols]
-            if lim.any():
-                cols = leg.q_cols[lim]
-                within = np.all((q[:, cols] >= self._lower[cols] - 1e-9) & (q[:, cols] <= self._upper[cols] + 1e-9), axis=1)
-            bad = (failed | ~within) & good
-            leg_fail[bad] = k
-            residual = np.maximum(residual, np.where(np.isfinite(err_norm), err_norm, np.inf))
-            good &= ~failed & within
-        return q, residual, leg_fail, good, Js
+        fid = chain.frame_id
+        J = np.empty((m, 6, model.nv))
+        M = np.empty((m, 4, 4))
+        err_norm = np.full(m, np.inf)
+        todo = np.arange(m)
+        for iteration in range(IK_MAX_ITERATIONS + 1):
+            self._evaluations += todo.size
+            for i in todo:
+                J[i] = frame_jacobian(model, data, q[i], fid, lwa)
+                M[i] = data.oMf[fid].homogeneous
+            e_scaled = pose_error(T[todo], M[todo]) / scale
+            err_norm[todo] = np.linalg.norm(e_scaled, axis=1)
+            still = err_norm[todo] > IK_TOLERANCE
+            if not still.any() or iteration == IK_MAX_ITERATIONS:
+                break
+            todo, e_scaled = todo[still], e_scaled[still]
+            A = J[todo][:, :, leg.ik_v] / scale[:, None]
+            # Damped least squares; the damping fades with the error.
+            dq = _damped_solve(A, e_scaled, 1e-6 + 1e-3 * np.minimum(err_norm[todo], 1.0))
+            # Limit the step so a far seed does not throw the leg around [rad or m].
+            big = np.abs(dq).max(axis=1)
+            dq *= np.minimum(1.0, 0.5 / np.maximum(big, 1e-300))[:, None]
+            q[np.ix_(todo, leg.ik_q)] += dq
+        good = err_norm <= IK_TOLERANCE
+        lower, upper = model.lowerPositionLimit[leg.ik_q], model.upperPositionLimit[leg.ik_q]
+        limited = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
+        if limited.any():
+            vals = q[:, leg.ik_q[limited]]
+            good &= np.all((vals >= lower[limited] - 1e-9) & (vals <= upper[limited] + 1e-9), axis=1)
+        return q, J, err_norm, good
 
     def forward_kinematics(self, actuators: Mapping[str, float], *, seed=None):
         """The platform pose for given actuator values (the direct kinematics).
@@ -377,7 +424,7 @@ class ParallelRobot(Robot):
         free = [[c for c, j in zip(leg.q_cols, leg.joints) if j not in act] for leg in self.legs]
         free_v = [[c for c, j in zip(leg.v_cols, leg.joints) if j not in act] for leg in self.legs]
         n_unknown = 6 + sum(len(f) for f in free)
-        fid0 = self.legs[0].chain.frame_id
+        fid0 = self.legs[0].frame_id
         pin.framesForwardKinematics(cmodel, data, q)
         pose = data.oMf[fid0].homogeneous.copy()
         err_norm = np.inf
@@ -385,8 +432,8 @@ class ParallelRobot(Robot):
             residual_rows, jac_rows = [], []
             col = 6
             for k, leg in enumerate(self.legs):
-                J = pin.computeFrameJacobian(cmodel, data, q, leg.chain.frame_id, pin.LOCAL_WORLD_ALIGNED)
-                oMf = data.oMf[leg.chain.frame_id]
+                J = pin.computeFrameJacobian(cmodel, data, q, leg.frame_id, pin.LOCAL_WORLD_ALIGNED)
+                oMf = data.oMf[leg.frame_id]
                 e = np.concatenate([pose[:3, 3] - oMf.translation, log3(pose[:3, :3] @ oMf.rotation.T)]) / scale
                 rows = np.zeros((6, n_unknown))
                 rows[:, :6] = -np.eye(6)  # a platform twist (scaled) moves the target
@@ -424,11 +471,11 @@ class ParallelRobot(Robot):
         cmodel, data = self.compliant_model, self._compliant_data()
         qc = self._compliant_q(self.configuration(q)[None])[0]
         pin.framesForwardKinematics(cmodel, data, qc)
-        ref = data.oMf[self.legs[0].chain.frame_id]
+        ref = data.oMf[self.legs[0].frame_id]
         scale = sm.scaling(self.characteristic_length)
         worst = 0.0
         for leg in self.legs[1:]:
-            err = pin.log6(ref.actInv(data.oMf[leg.chain.frame_id])).vector / scale
+            err = pin.log6(ref.actInv(data.oMf[leg.frame_id])).vector / scale
             worst = max(worst, float(np.linalg.norm(err)))
         return worst
 
@@ -480,35 +527,62 @@ class ParallelRobot(Robot):
         """
         if axes not in AXES:
             raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
+        if on_failure not in ("raise", "nan"):
+            raise ConfigurationError(f"on_failure={on_failure!r}; choose 'raise' or 'nan'")
         if (Q is None) == (poses is None):
             raise ConfigurationError("give Q (closed configurations) or poses=, not both")
         if poses is not None:
-            _, ok, _, Qc, Js = self.inverse_kinematics_many(poses, seed=seed, on_failure="mask" if on_failure == "nan" else "raise", _jacobians=True)
+            poses = np.asarray(poses, dtype=float)
+            if poses.ndim not in (2, 3) or poses.shape[1:] not in ((6,), (4, 4)):
+                raise ConfigurationError(f"poses are an (N, 6) array of x y z roll pitch yaw or (N, 4, 4), got shape {poses.shape}")
+            n = poses.shape[0]
         else:
             Q = self._check_batch(Q)
-            Qc = self._compliant_q(Q)
-            ok = np.ones(Q.shape[0], bool)
-            Js = None
-        K = np.zeros((Qc.shape[0], 6, 6))
-        sel = np.nonzero(ok)[0]
-        for k, leg in enumerate(self.legs):
-            chain = leg.chain
-            if Js is None:
-                J_theta, J_q = chain.jacobians(Qc[sel])
+            n = Q.shape[0]
+        K = np.empty((n, 6, 6))
+        for start in range(0, n, CHUNK):
+            part = slice(start, min(start + CHUNK, n))
+            if poses is not None:
+                K[part] = self._stiffness_of_poses(pose_matrices(poses[part]), seed if start == 0 else None, on_failure, axes, method)
             else:
-                J = Js[k][sel]
-                J_theta, J_q = J[:, :, chain.theta_cols], J[:, :, chain.q_cols]
-            K[sel] += chain.stiffness_from_jacobians(J_theta, J_q, method)[0]  # eq. (5), tips at the reference point
-        K[sel] = 0.5 * (K[sel] + np.swapaxes(K[sel], 1, 2))
-        K[~ok] = np.nan
-        if axes == "local":
-            R = self._platform_rotations(Qc[sel])
-            K[sel] = to_local_axes(K[sel], R)
+                K[part] = self._stiffness_of_closed(Q[part], axes, method)
         return K
+
+    def _stiffness_of_poses(self, T, seed, on_failure, axes, method) -> np.ndarray:
+        """One chunk of poses: IK, then the legs' stiffness from the IK's last Jacobians."""
+        Qc, ok, residual, failed_leg, Js = self._solve_ik(T, self._seed_compliant(seed))
+        if on_failure == "raise" and not ok.all():
+            i = int(np.nonzero(~ok)[0][0])
+            raise self._ik_error(T[i], failed_leg[i], residual[i], Qc[i], len(T) > 1, i)
+        if ok.any():
+            self._last_solution = Qc[np.nonzero(ok)[0][-1]].copy()
+        K = np.full((T.shape[0], 6, 6), np.nan)
+        sel = np.nonzero(ok)[0]
+        if sel.size:
+            total = np.zeros((sel.size, 6, 6))
+            for k, leg in enumerate(self.legs):
+                chain = leg.chain
+                J = Js[k][sel]
+                total += chain.stiffness_from_jacobians(J[:, :, chain.theta_cols], J[:, :, chain.q_cols], method)[0]  # eq. (5)
+            if axes == "local":
+                total = to_local_axes(total, T[sel, :3, :3])
+            K[sel] = 0.5 * (total + np.swapaxes(total, 1, 2))
+        return K
+
+    def _stiffness_of_closed(self, Q, axes, method) -> np.ndarray:
+        """One chunk of closed configurations."""
+        Qc = self._compliant_q(Q)
+        total = np.zeros((Q.shape[0], 6, 6))
+        for leg in self.legs:
+            J_theta, J_q = leg.chain.jacobians(Qc)
+            total += leg.chain.stiffness_from_jacobians(J_theta, J_q, method)[0]  # eq. (5), tips at the reference point
+        if axes == "local":
+            total = to_local_axes(total, self._platform_rotations(Qc))
+        return 0.5 * (total + np.swapaxes(total, 1, 2))
 
     def _platform_rotations(self, Qc: np.ndarray) -> np.ndarray:
         cmodel, data = self.compliant_model, self._compliant_data()
-        fid = self.legs[0].chain.frame_id
+        fid = self.legs[0].frame_id
         R = np.empty((Qc.shape[0], 3, 3))
         for i, qc in enumerate(Qc):
             pin.framesForwardKinematics(cmodel, data, qc)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import math
+import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +25,8 @@ import pinocchio as pin
 from lxml import etree
 
 from stiffpin import stiffness as sm
-from stiffpin.annotations import Annotations, UrdfTree, find_block, parse_annotations, parse_xml
+from stiffpin.batched import spd_inverse
+from stiffpin.annotations import Annotations, UrdfTree, find_block, native_stderr_captured, parse_annotations, parse_xml
 from stiffpin.exceptions import AnnotationError, ConfigurationError, MethodError, NameNotFound, SingularityError
 
 SPRING_JOINT_PREFIX = "stiffpin_spring__"
@@ -79,12 +81,26 @@ def frame_id(model: pin.Model, name: str) -> int:
     return model.getFrameId(name)
 
 
-def _build_model(xml: bytes, path: str) -> pin.Model:
+def _reduced_model(model: pin.Model, keep: set) -> pin.Model:
+    """``model`` with every joint not in ``keep`` locked at zero (or ``model`` itself)."""
+    lock = [j for j in range(1, model.njoints) if j not in keep]
+    if not lock:
+        return model
     try:
-        return pin.buildModelFromXML(xml.decode())
-    except (RuntimeError, ValueError) as exc:
-        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise AnnotationError(path, "<robot>", None, f"Pinocchio cannot build the model: {message}") from None
+        return pin.buildReducedModel(model, lock, pin.neutral(model))
+    except (RuntimeError, ValueError):
+        # Pinocchio refuses some models (e.g. a joint and a link sharing a name): keep it whole.
+        return model
+
+
+def _build_model(xml: bytes, path: str) -> pin.Model:
+    with native_stderr_captured() as parser_messages:  # urdfdom prints its reasons on fd 2
+        try:
+            return pin.buildModelFromXML(xml.decode())
+        except (RuntimeError, ValueError) as exc:
+            failure = exc
+    message = "; ".join(parser_messages) or str(failure).strip().split("\n")[0] or type(failure).__name__
+    raise AnnotationError(path, "<robot>", None, f"Pinocchio cannot build the model: {message}")
 
 
 @dataclass(frozen=True)
@@ -115,25 +131,34 @@ class Chain:
         if not cmodel.existFrame(frame):
             raise NameNotFound("frame", frame, robot.frame_names, where=robot.path)
         self.frame = frame
-        self.frame_id = frame_id(cmodel, frame)
-        support = set(cmodel.supports[cmodel.frames[self.frame_id].parentJoint])
+        support = set(cmodel.supports[cmodel.frames[frame_id(cmodel, frame)].parentJoint])
+        # The chain's own Pinocchio model: the compliant model with every joint off the chain
+        # locked, so Jacobians are only as wide as the chain (a parallel robot's leg).
+        self.model = _reduced_model(cmodel, support)
+        model = self.model
+        self.frame_id = frame_id(model, frame)
+        src = []
+        for jid in range(1, model.njoints):
+            cj = cmodel.joints[cmodel.getJointId(model.names[jid])]
+            src.extend(range(cj.idx_q, cj.idx_q + cj.nq))
+        self._q_from_compliant = np.array(src, dtype=int)
+        self._local = threading.local()
         ann = robot.annotations
         theta_cols, coords, blocks = [], [], []
         for js in ann.joint_springs:
-            jid = cmodel.getJointId(js.name)
-            if jid in support:
-                theta_cols.append(cmodel.joints[jid].idx_v)
+            if model.existJointName(js.name) and cmodel.getJointId(js.name) in support:
+                theta_cols.append(model.joints[model.getJointId(js.name)].idx_v)
                 coords.append(SpringCoordinate(js.name, js.name, "joint", 0))
                 blocks.append(np.array([[js.stiffness]]))
         for ls in ann.link_springs:
-            jid = cmodel.getJointId(SPRING_JOINT_PREFIX + ls.name)
-            if jid in support:
-                v = cmodel.joints[jid].idx_v
+            name = SPRING_JOINT_PREFIX + ls.name
+            if model.existJointName(name) and cmodel.getJointId(name) in support:
+                v = model.joints[model.getJointId(name)].idx_v
                 theta_cols.extend(range(v, v + 6))
                 coords.extend(SpringCoordinate(f"{ls.name}.{a}", ls.name, "link", i) for i, a in enumerate(("tx", "ty", "tz", "rx", "ry", "rz")))
                 blocks.append(ls.stiffness)
-        self.passive = tuple(p.name for p in ann.passive_joints if cmodel.getJointId(p.name) in support)
-        self.q_cols = np.array([cmodel.joints[cmodel.getJointId(n)].idx_v for n in self.passive], dtype=int)
+        self.passive = tuple(p.name for p in ann.passive_joints if model.existJointName(p.name) and cmodel.getJointId(p.name) in support)
+        self.q_cols = np.array([model.joints[model.getJointId(n)].idx_v for n in self.passive], dtype=int)
         self.theta_cols = np.array(theta_cols, dtype=int)
         self.coordinates = tuple(coords)
         m = len(coords)
@@ -148,6 +173,31 @@ class Chain:
         self.C_theta = 0.5 * (self.C_theta + self.C_theta.T)
         self.moving_joints = tuple(cmodel.names[j] for j in sorted(support) if j > 0 and not cmodel.names[j].startswith(SPRING_JOINT_PREFIX))
         self.characteristic_length = robot._reach(frame)
+        self._scale_inverse = 1.0 / sm.scaling(self.characteristic_length)
+        # The chain model's q from the user's q, in one gather: user -> compliant -> chain.
+        full = np.full(robot.compliant_model.nq, -1)
+        full[robot._q_dst] = robot._q_src
+        self._user_index = full[self._q_from_compliant]
+        self._template = robot._q_template[self._q_from_compliant]
+        self._from_user = self._user_index >= 0
+
+    def q_from_user(self, q: np.ndarray) -> np.ndarray:
+        """The chain model's configuration from the user's q (Pinocchio order), shape (chain nq,)."""
+        qm = self._template.copy()
+        qm[self._from_user] = q[self._user_index[self._from_user]]
+        return qm
+
+    @property
+    def data(self) -> pin.Data:
+        """This thread's Pinocchio data for the chain's model (one per thread: thread safe)."""
+        data = getattr(self._local, "data", None)
+        if data is None:
+            data = self._local.data = self.model.createData()
+        return data
+
+    def chain_q(self, Qc: np.ndarray) -> np.ndarray:
+        """The chain model's configurations from the compliant model's, shape (N, chain nq)."""
+        return Qc[:, self._q_from_compliant]
 
     @property
     def springs(self) -> tuple[str, ...]:
@@ -168,20 +218,56 @@ class Chain:
         frame's twist in world-aligned axes at its origin (LOCAL_WORLD_ALIGNED, linear first);
         and, with ``placements``, an array of shape (N, 4, 4), the frame in the world.
         """
-        cmodel = self.robot.compliant_model
-        data = self.robot._compliant_data()
-        n = Qc.shape[0]
-        J = np.empty((n, 6, cmodel.nv))
+        model, data = self.model, self.data
+        Qm = self.chain_q(Qc)
+        n = Qm.shape[0]
+        J = np.empty((n, 6, model.nv))
         T = np.empty((n, 4, 4)) if placements else None
         fid = self.frame_id
         lwa = pin.LOCAL_WORLD_ALIGNED
         frame_jacobian = pin.computeFrameJacobian
         for i in range(n):
-            J[i] = frame_jacobian(cmodel, data, Qc[i], fid, lwa)
+            J[i] = frame_jacobian(model, data, Qm[i], fid, lwa).reshape(6, -1)  # a 1-dof chain's comes back 1-D
             if placements:
                 T[i] = data.oMf[fid].homogeneous
         J_theta, J_q = J[:, :, self.theta_cols], J[:, :, self.q_cols]
         return (J_theta, J_q, T) if placements else (J_theta, J_q)
+
+    def stiffness_one(self, qm: np.ndarray) -> np.ndarray | None:
+        """The stiffness at one configuration of the chain's model, by eq. (7), fast.
+
+        The single-configuration path of the default method: the same arithmetic as the batched
+        recursion without its batch machinery (a planner calls this in its inner loop). Returns
+        None where K_C^0 does not exist, so the caller takes the general path.
+        """
+        J = pin.computeFrameJacobian(self.model, self.data, qm, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        J_theta = J[:, self.theta_cols]
+        if J_theta.shape[1] == 0:
+            return None
+        C0 = J_theta @ self.C_theta @ J_theta.T
+        try:
+            L = np.linalg.cholesky(C0)
+        except np.linalg.LinAlgError:
+            return None
+        if np.min(np.diag(L) ** 2 / np.diag(C0)) <= MIN_RELATIVE_PIVOT:
+            return None
+        K = np.linalg.inv(C0)
+        if len(self.q_cols):
+            scale = self._scale_inverse
+            basis = np.zeros((6, 0))
+            for col in J[:, self.q_cols].T:
+                a = col * scale  # scaled twist
+                r = a - basis @ (basis.T @ a)
+                r = r - basis @ (basis.T @ r)
+                norm = math.sqrt(r @ r)
+                if norm <= sm.GEOMETRIC_RTOL * math.sqrt(a @ a):
+                    continue  # a redundant passive joint adds no free motion: skipping it is exact
+                basis = np.column_stack([basis, r / norm])
+                u = K @ col
+                mu = col @ u
+                if mu > 0:
+                    K = K - np.outer(u, u) / mu  # eq. (7)
+        return 0.5 * (K + K.T)
 
     def stiffness_from_jacobians(self, J_theta: np.ndarray, J_q: np.ndarray, method: str = "auto") -> tuple[np.ndarray, np.ndarray]:
         """The chain's Cartesian stiffness from its Jacobians, batched.
@@ -201,17 +287,15 @@ class Chain:
             raise MethodError(f"unknown method {method!r}; choose one of auto, {', '.join(sm.METHODS)}")
         if method == "auto":
             # recursive (eqs. (4), (7)) where K_C^0 exists, nullspace elsewhere (Remark 1).
-            C0_scaled = sm.spring_compliance(J_theta / scale[:, None], self.C_theta)
-            diag = np.sqrt(np.einsum("...ii->...i", C0_scaled))
-            has_K0 = _well_conditioned_spd(C0_scaled / (diag[..., :, None] * diag[..., None, :]))
-            K = np.empty((n, 6, 6))
+            K0, pivot = spd_inverse(sm.spring_compliance(J_theta, self.C_theta))
+            has_K0 = pivot > MIN_RELATIVE_PIVOT
             used = np.where(has_K0, "recursive", "nullspace")
+            if has_K0.all():
+                return sm.reduce_passive(K0, J_q, _independent(J_q, scale)), used
+            K = np.empty((n, 6, 6))
             if has_K0.any():
-                Jq = J_q[has_K0]
-                independent = _independent(Jq, scale)
-                K[has_K0] = sm.recursive(J_theta[has_K0], self.C_theta, Jq, independent=independent)
-            if (~has_K0).any():
-                K[~has_K0] = sm.nullspace(J_theta[~has_K0], self.C_theta, J_q[~has_K0], scale)
+                K[has_K0] = sm.reduce_passive(K0[has_K0], J_q[has_K0], _independent(J_q[has_K0], scale))
+            K[~has_K0] = sm.nullspace(J_theta[~has_K0], self.C_theta, J_q[~has_K0], scale)
             return K, used
         if method == "recursive":
             return sm.recursive(J_theta, self.C_theta, J_q, independent=_independent(J_q, scale)), np.full(n, method)
@@ -245,35 +329,14 @@ class Chain:
         return released
 
 
-def _well_conditioned_spd(a: np.ndarray, max_condition: float = 1e12) -> np.ndarray:
-    """Per matrix of a batch: is this unit-diagonal symmetric matrix safely positive definite?
-
-    Judged by the Cholesky pivots (cheap): the smallest squared pivot bounds the smallest
-    eigenvalue from above, so a tiny pivot means a (near-)singular matrix.
-    """
-    try:
-        L = np.linalg.cholesky(a)
-        pivots = np.einsum("...ii->...i", L) ** 2
-        return pivots.min(axis=-1) > 1.0 / max_condition
-    except np.linalg.LinAlgError:
-        ok = np.zeros(a.shape[:-2], bool)
-        for i in np.ndindex(*a.shape[:-2]):
-            try:
-                pivots = np.diag(np.linalg.cholesky(a[i])) ** 2
-                ok[i] = pivots.min() > 1.0 / max_condition
-            except np.linalg.LinAlgError:
-                ok[i] = False
-        return ok
+#: Where the Cholesky factorisation of J_theta K_theta^-1 J_theta^T meets a relative pivot below
+#: this (about 1/condition), K_C^0 is taken not to exist and the null-space form is used.
+MIN_RELATIVE_PIVOT = 1e-12
 
 
 def _independent(J_q: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """Which passive columns add a new free motion (geometric test in scaled units)."""
-    if J_q.shape[-1] == 0:
-        return np.ones(J_q.shape[:-2] + (0,), bool)
-    A = J_q / scale[:, None]
-    R = np.linalg.qr(A, mode="r")
-    d = np.abs(np.einsum("...ii->...i", R))
-    return d > sm.GEOMETRIC_RTOL * np.maximum(np.linalg.norm(A, axis=-2), np.finfo(float).tiny)
+    return sm.independent_columns(J_q / scale[:, None])
 
 
 class Robot:
@@ -289,7 +352,7 @@ class Robot:
         self.annotations = annotations
         self.model = _build_model(etree.tostring(tree.getroot()), self.path)
         self.compliant_model = _build_model(compliant_urdf(tree, annotations), self.path)
-        self._data = None
+        self._local = threading.local()
         self.frame_names = tuple(f.name for f in self.model.frames if not f.name.startswith(SPRING_JOINT_PREFIX) and f.name != "universe")
         self.joint_names = tuple(self.model.names[1:])
         # The compliant model's q from the user's q: copy joint by joint, springs at rest.
@@ -311,9 +374,11 @@ class Robot:
     # -- configurations ------------------------------------------------------------------------
 
     def _compliant_data(self) -> pin.Data:
-        if self._data is None:
-            self._data = self.compliant_model.createData()
-        return self._data
+        """This thread's Pinocchio data for the compliant model (one per thread: thread safe)."""
+        data = getattr(self._local, "data", None)
+        if data is None:
+            data = self._local.data = self.compliant_model.createData()
+        return data
 
     @property
     def nq(self) -> int:
@@ -412,7 +477,13 @@ class Robot:
         -------
         array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], order (x, y, z, rx, ry, rz).
         """
-        return self.stiffness_many(self.configuration(q)[None], frame=frame, axes=axes, method=method)[0]
+        qv = self.configuration(q)
+        if method == "auto" and axes == "world":
+            chain = self.chain(frame)
+            K = chain.stiffness_one(chain.q_from_user(qv))
+            if K is not None:
+                return K
+        return self.stiffness_many(qv[None], frame=frame, axes=axes, method=method)[0]
 
     def stiffness_many(self, Q: np.ndarray, *, frame: str | None = None, axes: str = "world", method: str = "auto") -> np.ndarray:
         """The Cartesian stiffness at a batch of configurations.

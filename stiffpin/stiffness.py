@@ -274,19 +274,31 @@ def recursive(
         # Never divide by a round-off mu: a dependent column's mu is zero in exact arithmetic.
         independent = independent_columns(J_q)
     if groups is None:
-        for i in range(n_q):
-            col = J_q[..., :, i : i + 1]
-            u = (K @ col)[..., 0]
-            mu = np.einsum("...i,...i->...", col[..., 0], u)
-            step = independent[..., i] if independent is not None else np.ones(mu.shape, bool)
-            step = step & (mu > 0)
-            mu = np.where(step, mu, 1.0)
-            update = u[..., :, None] * u[..., None, :] / mu[..., None, None]
-            K = K - np.where(step[..., None, None], update, 0.0)
-        return _sym(K)
+        return reduce_passive(K, J_q, independent)
     _require_independent_passive(J_q, None, "J_q^T K J_q of eq. (4)")
     for group in groups:
         K = passive_reduction_step(K, J_q[..., :, list(group)])
+    return _sym(K)
+
+
+def reduce_passive(K0: np.ndarray, J_q: np.ndarray, independent: np.ndarray | None = None) -> np.ndarray:
+    """Eq. (7) applied column by column to K_C^0: the passive-joint reduction of eq. (4).
+
+    Parameters
+    ----------
+    K0: array, shape (..., 6, 6), the stiffness with the passive joints locked.
+    independent: array of bool, shape (..., n_q); columns marked False (redundant passive
+        joints) are skipped, which is exact. Default: every column is applied.
+    """
+    K = K0
+    for i in range(J_q.shape[-1]):
+        col = J_q[..., :, i]
+        u = np.einsum("...ij,...j->...i", K, col)
+        mu = np.einsum("...i,...i->...", col, u)
+        step = independent[..., i] if independent is not None else np.ones(mu.shape, bool)
+        step = step & (mu > 0)
+        scale = np.where(step, 1.0 / np.where(step, mu, 1.0), 0.0)
+        K = K - (u * scale[..., None])[..., :, None] * u[..., None, :]
     return _sym(K)
 
 
@@ -324,6 +336,38 @@ def nullspace(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray,
     inner_inv = _inv_spd(_sym(inner), "N^T C0 N (springs and passive joints leave a rigid twist)")
     inner_inv = np.where(pad[..., :, None] | pad[..., None, :], 0.0, inner_inv)
     return _sym(N @ inner_inv @ _t(N))
+
+
+def nullspace_independent(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray,
+                          scale: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The null-space form for the common case of independent passive joints, batched and fast.
+
+    One complete QR of the scaled J_q (n_q <= 6) gives both the independence test (the diagonal
+    of R) and an orthonormal basis N of null(J_q^T) (the last 6 - n_q columns of Q); then
+    K_C = N (N^T C0 N)^-1 N^T with an inverse of size 6 - n_q only.
+
+    Returns
+    -------
+    K: array, shape (..., 6, 6); ok: array of bool, shape (...): where False (redundant passive
+    joints, or a rigid twist) K is NaN and the caller must use :func:`nullspace`.
+    """
+    from stiffpin.batched import spd_inverse
+
+    s = np.ones(6) if scale is None else np.asarray(scale, float)
+    n_q = J_q.shape[-1]
+    if n_q > 6:
+        raise ValueError("nullspace_independent needs n_q <= 6")
+    A = J_q / s[:, None]
+    Q, R = np.linalg.qr(A, mode="complete")
+    ok = np.all(np.abs(np.einsum("...ii->...i", R[..., :n_q, :])) > GEOMETRIC_RTOL * np.maximum(np.linalg.norm(A, axis=-2), np.finfo(float).tiny), axis=-1)
+    N = Q[..., :, n_q:] / s[:, None]
+    if n_q == 6:
+        return np.zeros(Q.shape), ok
+    C0 = spring_compliance(J_theta, C_theta)
+    inner_inv, pivot = spd_inverse(_sym(_t(N) @ C0 @ N))
+    ok &= pivot > 1e-12
+    K = N @ inner_inv @ _t(N)
+    return _sym(K), ok
 
 
 def wrench_basis(J_q: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
