@@ -218,11 +218,11 @@ def check_agreement(robot, batch_args, single, label):
 def memory_row(n: int) -> dict:
     """Peak memory of ``stiffness_many(poses)`` for n Gough poses, in a fresh process."""
     code = (
-        "import resource, sys, numpy as np; sys.path.insert(0, %r); import stiffpin; "
-        "from scripts.bench import gough_poses; r = stiffpin.load(%r); P = gough_poses(%d); "
+        f"import resource, sys; sys.path.insert(0, {str(ROOT)!r}); import stiffpin; "
+        f"from scripts.bench import gough_poses; r = stiffpin.load({str(ROOT / 'models' / 'gough_b.urdf')!r}); P = gough_poses({n}); "
         "before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss; K = r.stiffness_many(poses=P); "
         "peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss; "
-        "print(before, peak, K.nbytes)" % (str(ROOT), str(ROOT / "models" / "gough_b.urdf"), n)
+        "print(before, peak, K.nbytes)"
     )
     t = time.perf_counter()
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout.split()

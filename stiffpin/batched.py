@@ -68,7 +68,6 @@ def spd_inverse(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if count < ELEMENTWISE_MIN_BATCH:
         return _lapack_inverse(A)
     L, relative = cholesky_factor(A)
-    m = L.shape[-1]
     # Inverse of L by forward substitution, column by column of the identity.
     Linv = np.zeros_like(L)
     for j in range(n):
@@ -81,7 +80,7 @@ def spd_inverse(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def spd_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """x with A x = b for symmetric positive definite A, shape (..., n, n), b shape (..., n)."""
+    """Solve A x = b for symmetric positive definite A, shape (..., n, n), b shape (..., n)."""
     batch, n = A.shape[:-2], A.shape[-1]
     count = int(np.prod(batch)) if batch else 1
     if count < ELEMENTWISE_MIN_BATCH:

@@ -22,8 +22,8 @@ import pinocchio as pin
 
 from stiffpin import stiffness as sm
 from stiffpin.analysis import StiffnessResult, chain_wrench_basis
-from stiffpin.batched import spd_solve
 from stiffpin.annotations import AnnotationError, transform_from_xyz_rpy
+from stiffpin.batched import spd_solve
 from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound
 from stiffpin.model import AXES, Robot, frame_id, to_local_axes
 

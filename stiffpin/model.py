@@ -25,8 +25,8 @@ import pinocchio as pin
 from lxml import etree
 
 from stiffpin import stiffness as sm
-from stiffpin.batched import spd_inverse
 from stiffpin.annotations import Annotations, UrdfTree, find_block, native_stderr_captured, parse_annotations, parse_xml
+from stiffpin.batched import spd_inverse
 from stiffpin.exceptions import AnnotationError, ConfigurationError, MethodError, NameNotFound, SingularityError
 
 SPRING_JOINT_PREFIX = "stiffpin_spring__"
@@ -189,7 +189,7 @@ class Chain:
 
     @property
     def data(self) -> pin.Data:
-        """This thread's Pinocchio data for the chain's model (one per thread: thread safe)."""
+        """Pinocchio data for the chain's model, one per thread (thread safe)."""
         data = getattr(self._local, "data", None)
         if data is None:
             data = self._local.data = self.model.createData()
@@ -374,7 +374,7 @@ class Robot:
     # -- configurations ------------------------------------------------------------------------
 
     def _compliant_data(self) -> pin.Data:
-        """This thread's Pinocchio data for the compliant model (one per thread: thread safe)."""
+        """Pinocchio data for the compliant model, one per thread (thread safe)."""
         data = getattr(self._local, "data", None)
         if data is None:
             data = self._local.data = self.compliant_model.createData()
