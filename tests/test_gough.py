@@ -427,3 +427,8 @@ def test_cli_actuators_give_the_pose_they_assemble(capsys):
     np.testing.assert_allclose(np.array(data["stiffness"]), K, rtol=0, atol=1e-9 * np.abs(K).max())
     assert main(["analyze", str(ROOT / "models" / "gough_b.urdf"), "--actuators", "leg1_act=0.1"]) == 2
     assert "missing" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("case", ["A", "B"])
+def test_the_gough_models_are_what_the_generator_writes(case):
+    assert (ROOT / "models" / f"gough_{case.lower()}.urdf").read_bytes() == make_gough.build(case)

@@ -254,3 +254,103 @@ def test_leg_results_are_read_only():
     leg = stiffpin.load(MODEL).analyze(pose=[0] * 6).legs[0]
     with pytest.raises(ValueError):
         leg.stiffness[0, 0] = 1.0
+
+
+# -- the 3-RPR against a finite-difference energy Hessian with full nonlinear kinematics -------------
+
+
+def _rot_z(a: float) -> np.ndarray:
+    T = np.eye(4)
+    T[:2, :2] = [[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]
+    return T
+
+
+def _translation(p) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = p
+    return T
+
+
+def _frame(R, p) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, p
+    return T
+
+
+class NonlinearLeg:
+    """One 3-RPR leg built by hand from the generator's geometry, with finite spring deflection.
+
+    The spring's deflection D (in the spring frame) sits between the rod and the rest of the leg;
+    its energy is 1/2 xi^T K_spring xi with xi = (translation of D, rotation vector of D), the
+    actuator's 1/2 k_act (d - d_commanded)^2. Given the platform pose, the leg's joints take the
+    values that minimize the energy (Gauss-Newton on the three joints; D follows from closure).
+    """
+
+    def __init__(self, base, top_local, k_act, K_spring):
+        u0 = top_local - base
+        self.L0 = float(np.linalg.norm(u0))
+        self.mount = _frame(make_3rpr.leg_frame(u0), base)
+        self.spring = _translation((self.L0 / 2, 0, 0))
+        self.tip = np.linalg.inv(_frame(make_3rpr.leg_frame(u0), top_local))  # head -> platform centre, at home
+        self.base, self.top_local = base, top_local
+        self.sqrt_k_act = math.sqrt(k_act)
+        self.L_spring = np.linalg.cholesky(K_spring)
+
+    def rest(self, T_platform):
+        """Joint values (r1, d, r2) that assemble the leg with no spring deflection."""
+        a = T_platform[:3, :3] @ self.top_local + T_platform[:3, 3]
+        u0, u = self.top_local - self.base, a - self.base
+        r1 = math.atan2(u0[0] * u[1] - u0[1] * u[0], u0 @ u)
+        yaw = math.atan2(T_platform[1, 0], T_platform[0, 0])
+        return np.array([r1, np.linalg.norm(u) - self.L0, yaw - r1])
+
+    def residual(self, x, T_platform, d_commanded):
+        r1, d, r2 = x
+        rod = self.mount @ _rot_z(r1) @ _translation((d, 0, 0))
+        after = _translation((self.L0 / 2, 0, 0)) @ _rot_z(r2) @ self.tip  # spring frame -> platform centre
+        D = np.linalg.inv(rod @ self.spring) @ T_platform @ np.linalg.inv(after)
+        xi = np.concatenate([D[:3, 3], pin.log3(D[:3, :3])])
+        return np.concatenate([[self.sqrt_k_act * (d - d_commanded)], self.L_spring.T @ xi])
+
+    def energy(self, T_platform, x0, d_commanded):
+        x = x0.copy()
+        for _ in range(30):
+            res = self.residual(x, T_platform, d_commanded)
+            J = np.empty((7, 3))
+            for k in range(3):
+                dx = np.zeros(3)
+                dx[k] = 1e-7
+                J[:, k] = (self.residual(x + dx, T_platform, d_commanded) - self.residual(x - dx, T_platform, d_commanded)) / 2e-7
+            step = np.linalg.lstsq(J, -res, rcond=None)[0]
+            x += step
+            if np.abs(step).max() < 1e-14:
+                break
+        return 0.5 * float(self.residual(x, T_platform, d_commanded) @ self.residual(x, T_platform, d_commanded))
+
+
+def test_3rpr_stiffness_is_the_hessian_of_the_minimal_spring_energy(tmp_path):
+    rng = np.random.default_rng(8)
+    R, r, twist, k_act = 0.5, 0.15, math.radians(70), 1e6
+    K_spring = coupled_spring(rng)
+    robot = stiffpin.load(write_3rpr(tmp_path, R=R, r=r, twist=twist, actuator_stiffness=k_act, spring=K_spring))
+    base, top_local = make_3rpr.leg_points(R, r, twist)
+    legs = [NonlinearLeg(base[i], top_local[i], k_act, K_spring) for i in range(3)]
+    for pose in ([0, 0, 0, 0, 0, 0], [0.03, -0.02, 0, 0, 0, 0.2]):
+        T0 = pose_matrix(pose)
+        rest = [leg.rest(T0) for leg in legs]  # actuators commanded to the pose: no preload
+
+        def energy(twist6):
+            T = T0.copy()
+            T[:3, :3] = pin.exp3(twist6[3:]) @ T0[:3, :3]
+            T[:3, 3] += twist6[:3]
+            return sum(leg.energy(T, x0, x0[1]) for leg, x0 in zip(legs, rest))
+
+        assert energy(np.zeros(6)) < 1e-20
+        steps = np.array([1e-5] * 3 + [1e-5] * 3)  # [m, rad]
+        H = np.zeros((6, 6))
+        for i in range(6):
+            for j in range(i, 6):
+                ei, ej = np.eye(6)[i] * steps[i], np.eye(6)[j] * steps[j]
+                H[i, j] = H[j, i] = (energy(ei + ej) - energy(ei - ej) - energy(ej - ei) + energy(-ei - ej)) / (4 * steps[i] * steps[j])
+        K = robot.stiffness(pose=pose)
+        np.testing.assert_allclose(K, H, rtol=0, atol=1e-8 * np.abs(K).max())  # measured 1.3e-10
