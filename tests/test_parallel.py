@@ -328,6 +328,15 @@ class NonlinearLeg:
         return 0.5 * float(self.residual(x, T_platform, d_commanded) @ self.residual(x, T_platform, d_commanded))
 
 
+def platform_energy(legs, T0, rest, twist6) -> float:
+    """The legs' minimal energy [J] with the platform moved by the twist (v, w) [m, rad] from T0
+    (world-aligned axes at the platform centre), actuators held at their ``rest`` commands."""
+    T = T0.copy()
+    T[:3, :3] = pin.exp3(twist6[3:]) @ T0[:3, :3]
+    T[:3, 3] += twist6[:3]
+    return sum(leg.energy(T, x0, x0[1]) for leg, x0 in zip(legs, rest))
+
+
 def test_3rpr_stiffness_is_the_hessian_of_the_minimal_spring_energy(tmp_path):
     rng = np.random.default_rng(8)
     R, r, twist, k_act = 0.5, 0.15, math.radians(70), 1e6
@@ -339,11 +348,8 @@ def test_3rpr_stiffness_is_the_hessian_of_the_minimal_spring_energy(tmp_path):
         T0 = pose_matrix(pose)
         rest = [leg.rest(T0) for leg in legs]  # actuators commanded to the pose: no preload
 
-        def energy(twist6):
-            T = T0.copy()
-            T[:3, :3] = pin.exp3(twist6[3:]) @ T0[:3, :3]
-            T[:3, 3] += twist6[:3]
-            return sum(leg.energy(T, x0, x0[1]) for leg, x0 in zip(legs, rest))
+        def energy(twist6, T0=T0, rest=rest):
+            return platform_energy(legs, T0, rest, twist6)
 
         assert energy(np.zeros(6)) < 1e-20
         steps = np.array([1e-5] * 3 + [1e-5] * 3)  # [m, rad]
