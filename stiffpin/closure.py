@@ -208,11 +208,19 @@ class ParallelRobot(Robot):
         lower, upper = cmodel.lowerPositionLimit, cmodel.upperPositionLimit
         self._limited = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
         self._lower, self._upper = lower, upper
-        self._last_solution = None
         self._evaluations = 0
 
     def chain_frames(self) -> tuple[str, ...]:
         return tuple(self.platform.legs)
+
+    @property
+    def _last_solution(self):
+        """This thread's last kinematic solution (compliant q), the next default seed."""
+        return getattr(self._local, "last_solution", None)
+
+    @_last_solution.setter
+    def _last_solution(self, qc):
+        self._local.last_solution = qc
 
     @property
     def characteristic_length(self) -> float:

@@ -1,0 +1,85 @@
+"""The batched API equals the one-at-a-time API (issue: speed), and the batched SPD routines
+equal LAPACK."""
+
+import numpy as np
+import pytest
+from conftest import random_chain, random_configuration
+
+import stiffpin
+from stiffpin.batched import ELEMENTWISE_MIN_BATCH, spd_inverse, spd_solve
+
+RTOL = 1e-12
+
+
+def _rel(A, B):
+    return float(np.max(np.abs(A - B)) / np.max(np.abs(B)))
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_batched_equals_one_at_a_time_on_random_serial_chains(seed, load_urdf):
+    rng = np.random.default_rng(100 + seed)
+    spec = random_chain(rng)
+    robot = load_urdf(spec.urdf)
+    Q = np.stack([robot.configuration(random_configuration(rng, spec)) for _ in range(70)])  # above the elementwise threshold
+    K = robot.stiffness_many(Q)
+    for i in range(0, len(Q), 7):
+        np.testing.assert_array_less(_rel(K[i], robot.stiffness(Q[i])), RTOL)
+        np.testing.assert_array_less(_rel(K[i], robot.analyze(Q[i]).stiffness), RTOL)
+    # Local axes too.
+    KL = robot.stiffness_many(Q[:5], axes="local")
+    for i in range(5):
+        np.testing.assert_array_less(_rel(KL[i], robot.stiffness(Q[i], axes="local")), RTOL)
+
+
+def test_batched_equals_one_at_a_time_on_gough_poses():
+    robot = stiffpin.load("models/gough_b.urdf")
+    rng = np.random.default_rng(5)
+    P = np.zeros((300, 6))
+    P[:, :3] = rng.uniform([-0.08, -0.08, 0.72], [0.08, 0.08, 0.88], (300, 3))
+    P[:, 3:] = rng.uniform(-0.12, 0.12, (300, 3))
+    K = robot.stiffness_many(poses=P)
+    for i in range(0, 300, 23):
+        np.testing.assert_array_less(_rel(K[i], robot.stiffness(pose=P[i])), RTOL)
+    # A smooth path, where the lanes' predictor does the work, and 4x4 poses.
+    path = np.zeros((200, 6))
+    path[:, 0] = np.linspace(-0.08, 0.08, 200)
+    path[:, 2] = 0.8
+    path[:, 5] = np.linspace(-0.1, 0.1, 200)
+    Kp = robot.stiffness_many(poses=path)
+    from stiffpin.closure import pose_matrices
+
+    np.testing.assert_array_less(_rel(robot.stiffness_many(poses=pose_matrices(path)), Kp), RTOL)
+    for i in (0, 57, 199):
+        np.testing.assert_array_less(_rel(Kp[i], robot.stiffness(pose=path[i])), RTOL)
+
+
+def test_unreachable_poses_are_nan_in_the_batch_and_an_error_otherwise():
+    robot = stiffpin.load("models/gough_b.urdf")
+    P = np.tile([0.0, 0.0, 0.8, 0.0, 0.0, 0.0], (60, 1))
+    P[17, 2] = 3.0  # far beyond the actuators' stroke
+    K = robot.stiffness_many(poses=P, on_failure="nan")
+    assert np.isnan(K[17]).all()
+    assert np.isfinite(np.delete(K, 17, axis=0)).all()
+    with pytest.raises(stiffpin.KinematicsError, match="pose 17"):
+        robot.stiffness_many(poses=P)
+
+
+@pytest.mark.parametrize("count", [1, ELEMENTWISE_MIN_BATCH - 1, ELEMENTWISE_MIN_BATCH, 500])
+def test_batched_spd_routines_equal_lapack(count):
+    rng = np.random.default_rng(count)
+    X = rng.standard_normal((count, 6, 9))
+    A = X @ np.swapaxes(X, 1, 2) + 1e-3 * np.eye(6)
+    b = rng.standard_normal((count, 6))
+    inv, pivot = spd_inverse(A)
+    np.testing.assert_allclose(inv, np.linalg.inv(A), rtol=1e-9, atol=1e-9 * np.abs(np.linalg.inv(A)).max())
+    np.testing.assert_allclose(spd_solve(A, b), np.linalg.solve(A, b[..., None])[..., 0], rtol=1e-9, atol=1e-9)
+    assert np.all((pivot > 0) & (pivot <= 1.0 + 1e-12))
+
+
+def test_spd_inverse_flags_matrices_that_are_not_positive_definite():
+    A = np.tile(np.eye(6), (60, 1, 1))
+    A[3, 2, 2] = -1.0
+    A[7] = 0.0
+    inv, pivot = spd_inverse(A)
+    assert pivot[3] <= 0 and pivot[7] <= 0 and np.isnan(inv[3]).all() and np.isnan(inv[7]).all()
+    assert np.allclose(inv[0], np.eye(6)) and pivot[0] == pytest.approx(1.0)
