@@ -13,9 +13,10 @@ choice, the solution a stiffness-blind IK returns from a fixed home seed.
     python scripts/plan_min_deflection.py --quick              # 4 points, 16 seeds (a few seconds)
     python scripts/plan_min_deflection.py --robot models/panda.stiffpin.xml --plot gain.png
 
-Each point is chosen on its own: a real planner would also want the branch to stay the same
-between consecutive points (branch changes need a repositioning move); :func:`plan` returns every
-candidate so such a constraint can be added on top.
+Each point is first chosen on its own; a real planner also wants the branch to stay the same
+between consecutive points (a branch change needs a repositioning move), so the script then
+picks, with :func:`continuous_choice`, the path through the candidates whose joints move at most
+``--max-joint-step`` between points and whose worst deflection is least.
 """
 
 from __future__ import annotations
@@ -149,6 +150,62 @@ def plan(
     return out
 
 
+def joint_step(model: pin.Model, a: np.ndarray, b: np.ndarray) -> float:
+    """The largest joint motion [rad or m] from ``a`` to ``b``; joints free to turn a full turn
+    either way (limits spanning 4 pi, as the UR5's) go to the nearest 2-pi twin of the angle.
+    """
+    delta = pin.difference(model, a, b)
+    if model.nq == model.nv:
+        full_turn = (model.upperPositionLimit - model.lowerPositionLimit) >= 4 * np.pi - 1e-9
+        delta = np.where(full_turn, np.mod(delta + np.pi, 2 * np.pi) - np.pi, delta)
+    return float(np.max(np.abs(delta)))
+
+
+def tracked_choice(robot, plans: list[PointPlan], start: int) -> list[int]:
+    """A stiffness-blind continuous path: from candidate ``start`` at the first point, the
+    nearest candidate (smallest :func:`joint_step`) at every next point.
+    """
+    chosen = [start]
+    for prev, cur in zip(plans, plans[1:]):
+        q = prev.configurations[chosen[-1]]
+        chosen.append(int(np.argmin([joint_step(robot.model, q, b) for b in cur.configurations])))
+    return chosen
+
+
+def continuous_choice(robot, plans: list[PointPlan], max_joint_step: float = 0.5):
+    """One candidate per point, consecutive ones within ``max_joint_step`` [rad or m] of each
+    other in every joint (no branch change on the way), minimizing the worst deflection along the
+    path, then their sum (dynamic programming over the candidates).
+
+    Returns
+    -------
+    list of int, one candidate index per point, or None when the candidates hold no such path.
+    """
+    model = robot.model
+    cost = [(float(d), float(d)) for d in plans[0].deflections]  # (worst so far, sum so far)
+    back: list[list[int]] = []
+    for prev, cur in zip(plans, plans[1:]):
+        step = np.array([[joint_step(model, a, b) for b in cur.configurations] for a in prev.configurations])
+        new_cost, links = [], []
+        for j, d in enumerate(cur.deflections):
+            options = [
+                (max(cost[k][0], d), cost[k][1] + d, k)
+                for k in range(len(cost))
+                if step[k, j] <= max_joint_step and np.isfinite(cost[k][0])
+            ]
+            best = min(options) if options else (np.inf, np.inf, -1)
+            new_cost.append(best[:2])
+            links.append(best[2])
+        cost, back = new_cost, [*back, links]
+    end = min(range(len(cost)), key=lambda j: cost[j])
+    if not np.isfinite(cost[end][0]):
+        return None
+    chosen = [end]
+    for links in reversed(back):
+        chosen.append(links[chosen[-1]])
+    return chosen[::-1]
+
+
 def format_plan(plans: list[PointPlan], wrench) -> str:
     lines = [
         f"tool wrench {tuple(float(w) for w in wrench)} [N, N·m], world axes at the tool",
@@ -198,6 +255,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
     p.add_argument("--points", type=int, default=12, help="path points")
     p.add_argument("--seeds", type=int, default=32, help="random IK seeds per point")
     p.add_argument("--wrench", nargs=6, type=float, default=DEFAULT_WRENCH, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"))
+    p.add_argument(
+        "--max-joint-step", type=float, default=0.5, help="largest joint change between consecutive points without a branch change [rad]"
+    )
     p.add_argument("--quick", action="store_true", help="4 points, 16 seeds")
     p.add_argument("--plot", metavar="PNG", help="save a plot of the deflections along the path")
     return p
@@ -215,6 +275,17 @@ def main(argv=None) -> int:
         return 2
     print(f"robot {robot.path}, endpoint {robot.endpoint}")
     print(format_plan(plans, args.wrench))
+    chosen = continuous_choice(robot, plans, args.max_joint_step)
+    if chosen is None:
+        print(f"no path without a branch change (joint steps <= {args.max_joint_step} rad) among the candidates; add seeds or points")
+    else:
+        worst = max(p.deflections[j] for p, j in zip(plans, chosen))
+        blind = tracked_choice(robot, plans, plans[0].naive)
+        worst_blind = max(p.deflections[j] for p, j in zip(plans, blind))
+        print(
+            f"without branch changes (joint steps <= {args.max_joint_step} rad): least-deflection path {1e3 * worst:.4f} mm worst, "
+            f"stiffness-blind tracking from the naive start {1e3 * worst_blind:.4f} mm worst ({worst_blind / worst:.2f}x)"
+        )
     if args.plot:
         plot_plan(plans, args.plot)
         print(f"plot written to {args.plot}")

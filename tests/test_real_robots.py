@@ -198,3 +198,26 @@ def test_erd_robot_without_annotations_points_to_the_shipped_file(capsys):
     assert main(["analyze", "erd:panda"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "panda.stiffpin.xml" in err
+
+
+def test_continuous_choice_is_the_least_worst_deflection_path_without_branch_changes():
+    import itertools
+
+    script = _planning_script()
+    robot = stiffpin.load(SHIPPED["ur5"])
+    plans = script.plan(robot, script.tool_path(4), script.DEFAULT_WRENCH, n_seeds=10, seed=5)
+    max_step = 0.5
+    chosen = script.continuous_choice(robot, plans, max_step)
+    assert chosen is not None
+    for prev, cur, a, b in zip(plans, plans[1:], chosen, chosen[1:]):
+        assert script.joint_step(robot.model, prev.configurations[a], cur.configurations[b]) <= max_step
+    worst = max(p.deflections[j] for p, j in zip(plans, chosen))
+    # brute force over every path through the candidates
+    best_brute = np.inf
+    for path in itertools.product(*(range(len(p.configurations)) for p in plans)):
+        steps = [
+            script.joint_step(robot.model, p.configurations[a], q.configurations[b]) for p, q, a, b in zip(plans, plans[1:], path, path[1:])
+        ]
+        if max(steps) <= max_step:
+            best_brute = min(best_brute, max(p.deflections[j] for p, j in zip(plans, path)))
+    assert worst == pytest.approx(best_brute, rel=1e-12)
