@@ -121,7 +121,8 @@ def cmd_map(args) -> int:
     progress = not args.quiet and sys.stderr.isatty()
     client = _dask_client(args.dask) if args.dask else None
     try:
-        result = maps.stiffness_map(robot, grid, fixed=fixed, wrench=args.wrench, jobs=args.jobs, client=client, progress=progress)
+        chunking = {} if args.chunk_size is None else {"chunk_size": args.chunk_size}
+        result = maps.stiffness_map(robot, grid, fixed=fixed, wrench=args.wrench, jobs=args.jobs, client=client, progress=progress, **chunking)
     finally:
         if client is not None:
             client.close()
@@ -188,6 +189,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", default="800x600", metavar="WxH", help="plot size in pixels (default 800x600)")
     p.add_argument("--jobs", type=int, default=1, metavar="N", help="split the grid over N local processes (same result as 1)")
     p.add_argument("--dask", metavar="ADDRESS", help="run the chunks on the Dask scheduler at ADDRESS (e.g. tcp://host:8786)")
+    p.add_argument("--chunk-size", type=int, default=None, metavar="N", help="grid points per chunk of work (default 1024); the result depends on it, not on --jobs or --dask")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.set_defaults(func=cmd_map)
 

@@ -33,8 +33,9 @@ from stiffpin.exceptions import ConfigurationError, NameNotFound, SingularityErr
 
 #: The pose coordinates of a parallel robot's grid, in the order of a pose 6-vector.
 POSE_COORDINATES = ("x", "y", "z", "roll", "pitch", "yaw")
-#: Grid points per chunk: the unit of work sent to a process or a Dask worker.
-DEFAULT_CHUNK_SIZE = 256
+#: Grid points per chunk: the unit of work sent to a process or a Dask worker (large enough for
+#: the inverse kinematics' warm start along the chunk to pay).
+DEFAULT_CHUNK_SIZE = 1024
 #: Status codes of a grid point.
 OK, SINGULAR, UNREACHABLE = 0, 1, 2
 

@@ -75,7 +75,10 @@ def _legend_handles(result: StiffnessMap, metric: str):
 
 def _title(result: StiffnessMap, metric: str) -> str:
     fixed = ", ".join(f"{k} = {v:g}" for k, v in result.fixed.items())
-    return f"{Path(result.robot).name}: {METRICS[metric].name.replace('_', ' ')}" + (f" ({fixed})" if fixed else "")
+    title = f"{Path(result.robot).name}: {METRICS[metric].name.replace('_', ' ')}"
+    if METRICS[metric].needs_wrench:
+        title += " under (" + ", ".join(f"{w:g}" for w in result.wrench) + ") N, N·m"
+    return title + (f" ({fixed})" if fixed else "")
 
 
 def plot_map(result: StiffnessMap, path, *, metric: str = "min_translational", size: tuple[int, int] = (800, 600), dpi: int = 100):

@@ -136,7 +136,7 @@ def test_joint_values_outside_the_limits_are_masked_as_unreachable():
 
 
 def test_jobs_2_gives_the_same_arrays_as_jobs_1(tmp_path):
-    # 21 x 21 points: two chunks, so both processes work.
+    # 21 x 21 points in chunks of 128: four chunks, so both processes work.
     args = [
         "map",
         GOUGH_B,
@@ -149,6 +149,8 @@ def test_jobs_2_gives_the_same_arrays_as_jobs_1(tmp_path):
         "yaw=0.1",
         "--wrench",
         *map(str, WRENCH),
+        "--chunk-size",
+        "128",
         "--quiet",
     ]
     assert main([*args, "--out", str(tmp_path / "one.npz")]) == 0
@@ -269,6 +271,7 @@ def test_an_interrupted_write_leaves_no_file(tmp_path, gough_b, monkeypatch):
         ["--grid", "x=0:0.1:3", "--plot", "map.png", "--size", "big"],
         ["--grid", "x=0:0.1:3", "--metric", "deflection"],
         ["--grid", "x=0:0.1:3", "--jobs", "0"],
+        ["--grid", "x=0:0.1:3", "--chunk-size", "0"],
     ],
 )
 def test_bad_map_arguments_exit_2_with_one_line(capsys, argv):
