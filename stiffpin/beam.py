@@ -34,6 +34,9 @@ import numpy as np
 
 from stiffpin.exceptions import ConfigurationError
 
+#: Largest ratio of a beam stiffness's extreme eigenvalues (SI) that stays invertible in float64.
+MAX_CONDITION = 1e14
+
 #: The ``section=`` values of a ``<beam>`` and the attributes each one needs [m].
 SECTION_ATTRIBUTES = {
     "circle": ("diameter",),
@@ -215,4 +218,11 @@ def beam_source(ctx, element) -> np.ndarray:
             section = Section(dims["A"], dims["Iy"], dims["Iz"], dims["J"])
     except ConfigurationError as exc:
         raise ctx.error(element, str(exc)) from None
-    return cantilever_stiffness(length, E, G, section)
+    K = cantilever_stiffness(length, E, G, section)
+    eig = np.linalg.eigvalsh(K)
+    if not (np.all(np.isfinite(eig)) and eig[0] > MAX_CONDITION**-1 * eig[-1]):
+        raise ctx.error(
+            element,
+            f"this beam's stiffness cannot be inverted in float64 (eigenvalues {eig[0]:g} to {eig[-1]:g}); check the units (m, Pa, m², m⁴)",
+        )
+    return K

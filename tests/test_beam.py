@@ -125,6 +125,7 @@ def test_beam_element_gives_the_library_matrix_and_accepts_poisson():
         ('length="0.4" E="70e9" G="26e9" section="circle" diameter="0.02" width="3"', "unexpected attribute(s) width"),
         ('length="0.4" E="70e9" G="26e9" section="hollow_circle" outer_diameter="0.02" inner_diameter="0.03"', "inner_diameter"),
         ('length="0.4" E="abc" G="26e9" section="circle" diameter="0.02"', "is not a number"),
+        ('length="400" E="70e9" G="26e9" section="circle" diameter="2e-6"', "check the units"),
     ],
 )
 def test_bad_beam_attributes_give_an_annotation_error_naming_the_element(attrs, message):
