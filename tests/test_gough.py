@@ -190,6 +190,22 @@ def test_case_a_has_rank_3_and_three_free_rotations_about_the_concurrence_point(
         assert np.linalg.norm(result.stiffness @ twist) < 1e-9 * np.abs(result.stiffness).max()
 
 
+def test_case_a_rank_is_that_of_its_leg_lines_at_any_pose(tmp_path):
+    """Similar base and platform hexagons joined vertex to vertex are architecturally singular:
+    the six leg lines span 5 dimensions at a general pose, 3 at poses keeping the six-fold symmetry."""
+    R, r, h = 0.6, 0.3, 0.8
+    robot = load_gough(tmp_path, "A", R, r, h)
+    rng = np.random.default_rng(11)
+    symmetric = [[0, 0, h + dz, 0, 0, yaw] for dz, yaw in ((-0.1, 0.2), (0.1, -0.3))]
+    general = [[*rng.uniform(-0.1, 0.1, 2), h + rng.uniform(-0.1, 0.1), *rng.uniform(-0.2, 0.2, 3)] for _ in range(4)]
+    for pose, expected in [(p, 3) for p in symmetric] + [(p, 5) for p in general]:
+        u, attach = leg_lines("A", R, r, h, pose)
+        centre = pose_matrix(pose)[:3, 3]
+        lines = np.array([leg_wrench(u[i], attach[i], centre) for i in range(6)])
+        assert np.linalg.matrix_rank(lines, tol=1e-9 * np.abs(lines).max()) == expected
+        assert robot.analyze(pose=pose).rank == expected
+
+
 def test_case_a_free_rotation_reads_in_the_cli_text(tmp_path, capsys):
     path = write_gough(tmp_path, "A", 0.5, 0.2, 0.6, 2e6, DEFAULT_SPRING)
     assert main(["analyze", str(path), "--pose", "0", "0", "0.6", "0", "0", "0"]) == 0
