@@ -21,7 +21,7 @@ from stiffpin.exceptions import MethodError, SingularityError
 
 EXACT_RTOL = 1e-8
 METHODS = ("auto", *sm.EXACT_METHODS)
-CHAIN_SEEDS = range(40)
+CHAIN_SEEDS = range(120)
 
 
 def reference_model(urdf: str):
@@ -43,6 +43,7 @@ def frame_jacobian(model, data, q, frame: str) -> np.ndarray:
 
 
 def joint_columns(model, J: np.ndarray, names) -> np.ndarray:
+    J = np.reshape(J, (6, model.nv))  # Pinocchio returns shape (6,) for a model without joints
     return J[:, [model.joints[model.getJointId(n)].idx_v for n in names]]
 
 

@@ -15,7 +15,7 @@ from stiffpin import stiffness as sm
 from stiffpin.exceptions import MethodError, SingularityError
 
 EXACT_RTOL = 1e-8
-SEEDS = range(40)
+SEEDS = range(100)
 
 
 def random_problem(seed: int, n_q: int | None = None, m: int | None = None):
