@@ -241,6 +241,26 @@ def test_each_leg_has_rank_1_along_the_leg_line(tmp_path, case):
         np.testing.assert_allclose(result.stiffness, total, rtol=0, atol=1e-9 * np.abs(total).max())
 
 
+def test_batched_poses_give_eq_9_at_every_pose(tmp_path):
+    """stiffness_many(poses=) over more poses than the IK runs side by side (warm-started lanes)."""
+    R, r, h, k_act, spring = 0.6, 0.3, 0.8, 2e6, DEFAULT_SPRING
+    robot = load_gough(tmp_path, "B", R, r, h, k_act, spring)
+    K11 = make_gough.axial_stiffness(k_act, np.diag(spring))
+    poses = random_poses(np.random.default_rng(99), 300, h)
+    K = robot.stiffness_many(poses=poses)
+    for pose, K_pose in zip(poses, K):
+        u, attach = leg_lines("B", R, r, h, pose)
+        W = np.array([leg_wrench(u[i], attach[i], pose[:3]) for i in range(6)])
+        expected = K11 * W.T @ W
+        np.testing.assert_allclose(K_pose, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    # An unreachable pose in the middle of a batch: NaN there only, with on_failure="nan".
+    mixed = poses[:5].copy()
+    mixed[2, 2] = 2.0
+    K_mixed = robot.stiffness_many(poses=mixed, on_failure="nan")
+    assert np.isnan(K_mixed[2]).all() and np.isfinite(np.delete(K_mixed, 2, axis=0)).all()
+    np.testing.assert_allclose(np.delete(K_mixed, 2, axis=0), np.delete(K[:5], 2, axis=0), rtol=0, atol=1e-9 * np.abs(K).max())
+
+
 # -- the whole robot at once -----------------------------------------------------------------------
 
 
