@@ -8,13 +8,14 @@ from the same text, apart from stiffpin's compliant model.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import random_chain, random_configuration, random_spd, relative_error, subspace_distance
+from conftest import fmt, random_chain, random_configuration, random_spd, relative_error, subspace_distance
 
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import MethodError, SingularityError
@@ -457,3 +458,54 @@ def test_local_axes_are_the_world_stiffness_rotated_into_the_frame(chains, index
     assert result.rank == 6 - len(spec.passive)
     J_q_local = B.T @ joint_columns(model, frame_jacobian(model, data, q_vector(model, q), "tool"), spec.passive)
     assert subspace_distance(np.asarray(result.free_motions), J_q_local) < 1e-8
+
+
+# -- frames along the chain ---------------------------------------------------------------------
+
+
+def annotation_block(spec, joints, links) -> str:
+    """The <stiffpin> block of a random chain keeping only the named joints' and links' items."""
+    lines = ['  <stiffpin version="1">']
+    lines += [f'    <joint name="{n}" passive="true"/>' for n in spec.passive if n in joints]
+    lines += [f'    <joint name="{n}" stiffness="{k!r}"/>' for n, k in spec.joint_springs.items() if n in joints]
+    for sp in spec.link_springs:
+        if sp.link in links:
+            lines.append(
+                f'    <spring name="{sp.name}" link="{sp.link}"><origin xyz="{fmt(sp.xyz)}" rpy="{fmt(sp.rpy)}"/>'
+                f'<stiffness matrix="{fmt(sp.stiffness)}"/></spring>'
+            )
+    return "\n".join([*lines, '    <endpoint frame="tool"/>', "  </stiffpin>"])
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_a_frame_along_the_chain_feels_only_the_springs_and_passive_joints_before_it(seed, load_urdf):
+    # The stiffness of link k is that of the chain cut after link k: what lies downstream of
+    # it (joints k+1.., springs on later links and on the tool) does not count; a spring on
+    # link k itself does, as it moves the link's own frame.
+    rng = np.random.default_rng(300 + seed)
+    spec = random_chain(rng, n_passive=int(rng.integers(0, 4)), n_sprung=2, n_link_springs=3)
+    n = len(spec.joint_types)
+    k = int(rng.integers(1, n + 1))
+    frame = f"link{k}"
+    upstream_joints = {f"j{i}" for i in range(1, k + 1)}
+    upstream_links = {f"link{i}" for i in range(1, k + 1)}
+    if not any(sp.link in upstream_links for sp in spec.link_springs):
+        upstream_links.add(frame)  # keep K_C^0 existing: put the first spring on link k
+        spec = dataclasses.replace(spec, link_springs=(dataclasses.replace(spec.link_springs[0], link=frame), *spec.link_springs[1:]))
+            spec.urdf,
+            spec.joint_types,
+            spec.passive,
+            spec.joint_springs,
+            (type(spec.link_springs[0])(**{**spec.link_springs[0].__dict__, "link": frame}), *spec.link_springs[1:]),
+        )
+    head = spec.urdf[: spec.urdf.index("  <stiffpin")]
+    full = load_urdf(
+        head + annotation_block(spec, set(spec.joint_names), {f"link{i}" for i in range(1, n + 1)} | {"tool"}) + "\n</robot>\n"
+    )
+    cut = load_urdf(head + annotation_block(spec, upstream_joints, upstream_links) + "\n</robot>\n")
+    q = random_configuration(rng, spec)
+    K_full, K_cut = full.stiffness(q, frame=frame), cut.stiffness(q, frame=frame)
+    assert relative_error(K_full, K_cut) < 1e-12
+    result = full.analyze(q, frame=frame)
+    assert result.rank == 6 - len(upstream_joints & set(spec.passive))
+    assert set(full.chain(frame).passive) == upstream_joints & set(spec.passive)
