@@ -26,7 +26,7 @@ from lxml import etree
 
 import stiffpin
 from stiffpin.cli import main
-from stiffpin.closure import pose_matrix
+from stiffpin.closure import IK_LANES, pose_matrix
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
@@ -242,11 +242,11 @@ def test_each_leg_has_rank_1_along_the_leg_line(tmp_path, case):
 
 
 def test_batched_poses_give_eq_9_at_every_pose(tmp_path):
-    """stiffness_many(poses=) over more poses than the IK runs side by side (warm-started lanes)."""
+    """stiffness_many(poses=) over more poses than the IK solves side by side (warm-started lanes)."""
     R, r, h, k_act, spring = 0.6, 0.3, 0.8, 2e6, DEFAULT_SPRING
     robot = load_gough(tmp_path, "B", R, r, h, k_act, spring)
     K11 = make_gough.axial_stiffness(k_act, np.diag(spring))
-    poses = random_poses(np.random.default_rng(99), 300, h)
+    poses = random_poses(np.random.default_rng(99), IK_LANES + 37, h)  # some lanes solve two poses in turn
     K = robot.stiffness_many(poses=poses)
     for pose, K_pose in zip(poses, K):
         u, attach = leg_lines("B", R, r, h, pose)
