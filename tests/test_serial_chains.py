@@ -492,12 +492,6 @@ def test_a_frame_along_the_chain_feels_only_the_springs_and_passive_joints_befor
     if not any(sp.link in upstream_links for sp in spec.link_springs):
         upstream_links.add(frame)  # keep K_C^0 existing: put the first spring on link k
         spec = dataclasses.replace(spec, link_springs=(dataclasses.replace(spec.link_springs[0], link=frame), *spec.link_springs[1:]))
-            spec.urdf,
-            spec.joint_types,
-            spec.passive,
-            spec.joint_springs,
-            (type(spec.link_springs[0])(**{**spec.link_springs[0].__dict__, "link": frame}), *spec.link_springs[1:]),
-        )
     head = spec.urdf[: spec.urdf.index("  <stiffpin")]
     full = load_urdf(
         head + annotation_block(spec, set(spec.joint_names), {f"link{i}" for i in range(1, n + 1)} | {"tool"}) + "\n</robot>\n"
