@@ -503,3 +503,36 @@ def test_a_frame_along_the_chain_feels_only_the_springs_and_passive_joints_befor
     result = full.analyze(q, frame=frame)
     assert result.rank == 6 - len(upstream_joints & set(spec.passive))
     assert set(full.chain(frame).passive) == upstream_joints & set(spec.passive)
+
+
+# -- deflection and equilibrium (eq. (1)) --------------------------------------------------------
+
+
+@pytest.mark.parametrize("index", range(0, len(CHAIN_SEEDS), 4))
+def test_deflection_is_the_spring_model_in_equilibrium(chains, index):
+    # Eq. (1): under a wrench F the robot resists (J_q^T F = 0), springs deflect by
+    # theta = K_theta^-1 J_theta^T F and the tool moves by t = J_theta theta + J_q dq for some
+    # passive motion dq. The engine's K must reproduce this: K t = F, t - J_theta theta in
+    # span(J_q), and the work F.t / 2 equals the springs' energy (Clapeyron).
+    seed, spec, robot, q = chains[index]
+    rng = np.random.default_rng(2000 + seed)
+    result = robot.analyze(q)
+    W = np.asarray(result.wrench_basis)
+    F = W @ rng.standard_normal(W.shape[1])
+    F *= 100.0 / np.linalg.norm(F[:3] if np.linalg.norm(F[:3]) > 0 else F)
+    t = result.deflection(F)
+    K = np.asarray(result.stiffness)
+    np.testing.assert_allclose(K @ t, F, rtol=0, atol=1e-8 * np.linalg.norm(F))
+    J_theta, J_q, K_theta = np.asarray(result.J_theta), np.asarray(result.J_q), np.asarray(result.K_theta)
+    theta = np.linalg.solve(K_theta, J_theta.T @ F)
+    residual = t - J_theta @ theta
+    if J_q.shape[1]:
+        residual -= J_q @ np.linalg.lstsq(J_q, residual, rcond=None)[0]
+    D = sm.scaling(result.characteristic_length)
+    assert np.linalg.norm(residual / D) <= 1e-8 * np.linalg.norm(t / D)
+    energies = sum(e for _, e in result.spring_deflections(F).values())
+    assert energies == pytest.approx(0.5 * F @ t, rel=1e-8)
+    if J_q.shape[1]:
+        # A wrench along a free motion has no bounded deflection.
+        with pytest.raises(SingularityError):
+            result.deflection(F + 10.0 * np.linalg.norm(F) * J_q[:, 0] / np.linalg.norm(J_q[:, 0]))
