@@ -11,7 +11,7 @@ import pytest
 
 import stiffpin
 from stiffpin.cli import main
-from stiffpin.exceptions import AnnotationError, ConfigurationError, MethodError, NameNotFound, StiffpinError
+from stiffpin.exceptions import AnnotationError, ConfigurationError, MethodError, NameNotFound, SingularityError, StiffpinError
 
 ROBOT = """<?xml version="1.0"?>
 <robot name="arm">
@@ -263,6 +263,19 @@ CASES = {
         ROBOT.format(block=block()), ConfigurationError, ("--q elbow", "'fast'"), args=("--q", "elbow=fast"), blame=None
     ),
     "q-without-equals": Case(ROBOT.format(block=block()), ConfigurationError, ("NAME=VALUE", "'elbow'"), args=("--q", "elbow"), blame=None),
+    "q-value-not-finite": Case(
+        ROBOT.format(block=block()), ConfigurationError, ("'elbow'", "not finite"), args=("--q", "elbow=inf"), blame=None
+    ),
+    "wrench-not-finite": Case(
+        ROBOT.format(block=block()),
+        ConfigurationError,
+        ("6 finite numbers",),
+        args=("--wrench", "0", "nan", "0", "0", "0", "0"),
+        blame=None,
+    ),
+    "frame-rigid-along-a-twist": Case(
+        ROBOT.format(block=block()), SingularityError, ("do not span every twist",), args=("--frame", "upper"), blame=None
+    ),
     "pose-on-serial-robot": Case(
         ROBOT.format(block=block()), ConfigurationError, ("serial robot", "--pose"), args=("--pose", "0", "0", "0.5", "0", "0", "0")
     ),
@@ -294,6 +307,8 @@ def library_call(case: Case, urdf, annotations):
         return robot.analyze(values)
     if args[:1] == ["--method"]:
         return robot.analyze(method=args[1])
+    if args[:1] == ["--wrench"]:
+        return robot.analyze(wrench=[float(v) for v in args[1:]])
     return robot.analyze()
 
 
