@@ -174,7 +174,8 @@ def home_pose(robot) -> np.ndarray:
     data = robot.compliant_model.createData()
     pin.framesForwardKinematics(robot.compliant_model, data, pin.neutral(robot.compliant_model))
     T = data.oMf[robot.compliant_model.getFrameId(robot.reference_frame)]
-    return np.concatenate([T.translation, pin.rpy.matrixToRpy(T.rotation)])
+    pose = np.concatenate([T.translation, pin.rpy.matrixToRpy(T.rotation)])
+    return np.where(np.abs(pose) < 1e-12, 0.0, pose)  # round-off of the assembly, not an offset
 
 
 def _axes_and_inputs(robot, grid, fixed):

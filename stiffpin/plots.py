@@ -119,7 +119,8 @@ def plot_map(result: StiffnessMap, path, *, metric: str = "min_translational", s
     else:
         _curve(ax, result, metric, values)
     ax.set_title(_title(result, metric), fontsize="medium")
-    ax.legend(handles=_legend_handles(result, metric), loc="upper right", fontsize="small", framealpha=0.8)
+    # Below the axes, outside the data.
+    fig.legend(handles=_legend_handles(result, metric), loc="outside lower center", ncols=2, fontsize="small", frameon=False)
     if len(result.axes) == 1:
         ax.set_ylabel(info.label)
     atomic_write(path, writer=lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi))

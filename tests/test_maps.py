@@ -217,7 +217,7 @@ def test_plot_of_case_a_rank_with_singular_points(tmp_path, gough_a):
         png = tmp_path / f"{metric}.png"
         fig = plot_map(m, png, metric=metric, size=(400, 300))
         assert _png_size(png) == (400, 300)
-        labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+        labels = [t.get_text() for t in fig.legends[0].get_texts()]
         assert labels == ["unreachable (0)", "singular (25)"]
         assert fig.axes[0].get_xlabel() == "roll [rad]" and fig.axes[1].get_ylabel() == METRICS[metric].label
 
