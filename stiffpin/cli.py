@@ -154,11 +154,18 @@ def _dask_client(address: str):
         raise StiffpinError(f"--dask {address}: cannot connect to the Dask scheduler ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else 'no answer'})") from None
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (with the subcommand) and exit 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def get_argument_parser() -> argparse.ArgumentParser:
     """The parser of the ``stiffpin`` command and its subcommands."""
-    parser = argparse.ArgumentParser(prog="stiffpin", description="Cartesian stiffness of robots with passive joints, compliant actuators and flexible links.")
+    parser = _Parser(prog="stiffpin", description="Cartesian stiffness of robots with passive joints, compliant actuators and flexible links.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
 
     p = sub.add_parser("analyze", help="stiffness at one configuration or pose", description=cmd_analyze.__doc__)
     _add_robot_arguments(p)

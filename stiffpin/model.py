@@ -171,6 +171,7 @@ class Chain:
             self.C_theta[at : at + k, at : at + k] = np.linalg.inv(block)
             at += k
         self.C_theta = 0.5 * (self.C_theta + self.C_theta.T)
+        self.C_theta_factor = np.linalg.cholesky(self.C_theta) if m else np.zeros((0, 0))  # for sm.nullspace_factored
         self.moving_joints = tuple(cmodel.names[j] for j in sorted(support) if j > 0 and not cmodel.names[j].startswith(SPRING_JOINT_PREFIX))
         self.characteristic_length = robot._reach(frame)
         self._scale_inverse = 1.0 / sm.scaling(self.characteristic_length)
@@ -226,10 +227,14 @@ class Chain:
         fid = self.frame_id
         lwa = pin.LOCAL_WORLD_ALIGNED
         frame_jacobian = pin.computeFrameJacobian
-        for i in range(n):
-            J[i] = frame_jacobian(model, data, Qm[i], fid, lwa).reshape(6, -1)  # a 1-dof chain's comes back 1-D
-            if placements:
-                T[i] = data.oMf[fid].homogeneous
+        if placements or model.nv == 1:
+            for i, q in enumerate(Qm):
+                J[i] = frame_jacobian(model, data, q, fid, lwa).reshape(6, -1)  # a 1-dof chain's comes back 1-D
+                if placements:
+                    T[i] = data.oMf[fid].homogeneous
+        else:
+            for i, q in enumerate(Qm):
+                J[i] = frame_jacobian(model, data, q, fid, lwa)
         J_theta, J_q = J[:, :, self.theta_cols], J[:, :, self.q_cols]
         return (J_theta, J_q, T) if placements else (J_theta, J_q)
 
@@ -288,14 +293,16 @@ class Chain:
         if method == "auto":
             # recursive (eqs. (4), (7)) where K_C^0 exists, nullspace elsewhere (Remark 1).
             K0, pivot = spd_inverse(sm.spring_compliance(J_theta, self.C_theta))
-            has_K0 = pivot > MIN_RELATIVE_PIVOT
-            used = np.where(has_K0, "recursive", "nullspace")
-            if has_K0.all():
+            # Where C0 or J_q is ill-conditioned (springs over many decades, a wrist near gimbal
+            # lock) eqs. (4), (7) lose digits: use the factored null-space form there.
+            fast = (pivot > ACCURATE_BELOW_PIVOT) & ~_near_dependent(J_q, scale)
+            used = np.where(fast, "recursive", "nullspace")
+            if fast.all():
                 return sm.reduce_passive(K0, J_q, _independent(J_q, scale)), used
             K = np.empty((n, 6, 6))
-            if has_K0.any():
-                K[has_K0] = sm.reduce_passive(K0[has_K0], J_q[has_K0], _independent(J_q[has_K0], scale))
-            K[~has_K0] = sm.nullspace(J_theta[~has_K0], self.C_theta, J_q[~has_K0], scale)
+            if fast.any():
+                K[fast] = sm.reduce_passive(K0[fast], J_q[fast], _independent(J_q[fast], scale))
+            K[~fast] = sm.nullspace_factored(J_theta[~fast], self.C_theta_factor, J_q[~fast], scale)
             return K, used
         if method == "recursive":
             return sm.recursive(J_theta, self.C_theta, J_q, independent=_independent(J_q, scale)), np.full(n, method)
@@ -332,6 +339,25 @@ class Chain:
 #: Where the Cholesky factorisation of J_theta K_theta^-1 J_theta^T meets a relative pivot below
 #: this (about 1/condition), K_C^0 is taken not to exist and the null-space form is used.
 MIN_RELATIVE_PIVOT = 1e-12
+
+
+#: Below this relative pivot of J_theta K_theta^-1 J_theta^T (about 1/condition), forming and
+#: inverting it would cost more than 1e-8 of accuracy: the factored null-space form is used.
+ACCURATE_BELOW_PIVOT = 1e-8
+#: A passive column whose part independent of the previous ones is shorter than this (relative,
+#: scaled units) but not negligible (GEOMETRIC_RTOL): eq. (7) would lose eps / NEAR^2.
+NEAR_DEPENDENT_RTOL = 1e-4
+
+
+def _near_dependent(J_q: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Per configuration: are some passive columns close to, but not, dependent on the others?"""
+    if J_q.shape[-1] == 0:
+        return np.zeros(J_q.shape[:-2], bool)
+    A = J_q / scale[:, None]
+    R = np.linalg.qr(A, mode="r")
+    k = min(6, A.shape[-1])
+    relative = np.abs(np.einsum("...ii->...i", R[..., :k, :k])) / np.maximum(np.linalg.norm(A[..., :, :k], axis=-2), np.finfo(float).tiny)
+    return np.any((relative < NEAR_DEPENDENT_RTOL) & (relative > sm.GEOMETRIC_RTOL), axis=-1)
 
 
 def _independent(J_q: np.ndarray, scale: np.ndarray) -> np.ndarray:
