@@ -146,6 +146,34 @@ def common_centre(rotational: np.ndarray, origin: np.ndarray, characteristic_len
     return np.asarray(origin, float) + d
 
 
+def passive_condition(J_q: np.ndarray, characteristic_length: float) -> float:
+    """How close the passive joints are to a rank change: the condition number of their
+    geometrically independent columns of J_q, scaled by l and each normalized to unit length.
+
+    ``condition`` measures the stiffness itself; this measures the formulation. Near a
+    configuration where the passive joints become dependent (a spherical wrist near gimbal lock)
+    the stiffness is well conditioned but jumps there: its rank grows by one and one free motion
+    disappears. A value near 1/``stiffpin.stiffness.GEOMETRIC_RTOL`` (1e9) means the rank
+    decision is about to flip; 1 means orthogonal passive motions (or none).
+
+    Parameters
+    ----------
+    J_q: array, shape (6, n_q), the passive-joint Jacobian (any axes) [m, 1].
+    characteristic_length: l [m].
+
+    Returns
+    -------
+    float, >= 1.
+    """
+    if J_q.shape[-1] == 0:
+        return 1.0
+    A = J_q / sm.scaling(characteristic_length)[:, None]
+    A = A[:, sm.independent_columns(A)]
+    A = A / np.linalg.norm(A, axis=0, keepdims=True)
+    s = np.linalg.svd(A, compute_uv=False)
+    return float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
+
+
 @dataclass(frozen=True)
 class StiffnessResult:
     """The stiffness at one configuration and what it tells.
@@ -162,6 +190,8 @@ class StiffnessResult:
     characteristic_length: the length l [m] used to scale rotations against translations.
     placement: array, shape (4, 4), the frame in the world.
     condition: condition number of the stiffness in scaled units over its non-singular part.
+    extra: further facts; for a serial chain ``extra["passive_condition"]`` (see
+        :func:`passive_condition`) tells how close the passive joints are to a rank change.
     """
 
     stiffness: np.ndarray
@@ -211,13 +241,16 @@ class StiffnessResult:
             wrench = np.asarray(wrench, float)
             if wrench.shape != (6,) or not np.all(np.isfinite(wrench)):
                 raise ConfigurationError("a wrench is 6 finite numbers: fx fy fz mx my mz [N, N·m]")
+        extra = dict(extra or {})
+        if J_q is not None and "passive_condition" not in extra:
+            extra["passive_condition"] = passive_condition(np.asarray(J_q, float), characteristic_length)
         return cls(
             stiffness=_readonly(K), rank=rank, free_motions=_readonly(free), wrench_basis=_readonly(W), frame=frame,
             axes=axes, method=method, characteristic_length=float(characteristic_length), placement=_readonly(placement),
             configuration=None if configuration is None else _readonly(configuration), condition=condition,
             spring_labels=tuple(spring_labels), J_theta=None if J_theta is None else _readonly(J_theta),
             J_q=None if J_q is None else _readonly(J_q), K_theta=None if K_theta is None else _readonly(K_theta),
-            passive=tuple(passive), wrench=None if wrench is None else _readonly(wrench), legs=tuple(legs), extra=extra or {},
+            passive=tuple(passive), wrench=None if wrench is None else _readonly(wrench), legs=tuple(legs), extra=extra,
         )
 
     # -- questions users ask ------------------------------------------------------------------
@@ -239,13 +272,19 @@ class StiffnessResult:
     def compliance(self) -> np.ndarray:
         """C = K^-1 [m/N, rad/N, m/(N·m), rad/(N·m)], shape (6, 6).
 
+        For a serial chain without passive joints it is J_theta K_theta^-1 J_theta^T (eq. (2)),
+        which keeps full accuracy when the springs span many decades; otherwise K^-1.
+
         Raises
         ------
         SingularityError: when the stiffness is singular (rank < 6).
         """
         if self.singular:
             raise SingularityError(f"the stiffness has rank {self.rank}: no compliance exists ({'; '.join(s.describe() for s in self.free_screws())})")
-        C = np.linalg.inv(self.stiffness)
+        if self.J_theta is not None and self.K_theta is not None and (self.J_q is None or self.J_q.shape[1] == 0):
+            C = self.J_theta @ np.linalg.solve(self.K_theta, self.J_theta.T)
+        else:
+            C = np.linalg.inv(self.stiffness)
         return _readonly(0.5 * (C + C.T))
 
     def principal_stiffnesses(self):
@@ -406,5 +445,5 @@ class StiffnessResult:
                 out["spring_translation_shares"] = dict(self.spring_translation_shares())
         if self.legs:
             out["legs"] = [leg.as_dict() for leg in self.legs]
-        out.update(self.extra)
+        out.update({k: None if isinstance(v, float) and not np.isfinite(v) else v for k, v in self.extra.items()})  # JSON has no inf
         return out

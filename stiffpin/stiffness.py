@@ -370,6 +370,47 @@ def nullspace_independent(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndar
     return _sym(K), ok
 
 
+def inverse_gram(A: np.ndarray) -> np.ndarray:
+    """(A A^T)^-1 without forming A A^T, for A of shape (..., n, m) with m >= n, full row rank.
+
+    Householder QR of A^T with its rows sorted by decreasing length, A^T = Q R, gives
+    (A A^T)^-1 = R^-1 R^-T. Row-sorted Householder QR is accurate row by row (Powell and Reid),
+    so columns of A of wildly different lengths (springs from 1e-2 to 1e12 in one chain) cost no
+    accuracy, where forming and inverting A A^T loses a factor of its condition number.
+    """
+    At = _t(A)
+    order = np.argsort(-np.linalg.norm(At, axis=-1), axis=-1)
+    R = np.linalg.qr(np.take_along_axis(At, order[..., :, None], axis=-2), mode="r")
+    R_inv = np.linalg.solve(R, np.broadcast_to(np.eye(R.shape[-1]), R.shape))
+    return R_inv @ _t(R_inv)
+
+
+def nullspace_factored(J_theta: np.ndarray, C_theta_factor: np.ndarray, J_q: np.ndarray,
+                       scale: np.ndarray | None = None) -> np.ndarray:
+    """The null-space form K_C = N (N^T C0 N)^-1 N^T evaluated without forming C0.
+
+    With C_theta = L L^T (``C_theta_factor`` = L, block lower triangular) and A = N^T J_theta L,
+    N^T C0 N = A A^T is inverted by :func:`inverse_gram`, and N comes from
+    :func:`wrench_basis` (Gram-Schmidt, re-orthogonalised, on the scaled J_q). Slower than :func:`nullspace` but accurate to a few
+    ulps of |K| where C0 is ill-conditioned: spring stiffnesses spread over many decades, or
+    passive joints close to dependent (a wrist near gimbal lock), where eq. (7) loses about
+    eps * cond(J_q)^2.
+
+    Raises
+    ------
+    SingularityError: where springs and passive joints do not span every twist.
+    """
+    _require_spanning(J_theta, J_q, scale)
+    N = wrench_basis(J_q, scale)
+    rank = np.count_nonzero(np.linalg.norm(N, axis=-2) > 0, axis=-1)
+    pad = (np.arange(6) >= rank[..., None]).astype(float)
+    A = _t(N) @ J_theta @ C_theta_factor
+    # Rows of A beyond the rank are zero: append identity rows there so that A A^T is invertible.
+    A = np.concatenate([A, pad[..., :, None] * np.eye(6)], axis=-1)
+    inner_inv = inverse_gram(A) * (1.0 - pad[..., :, None]) * (1.0 - pad[..., None, :])
+    return _sym(N @ inner_inv @ _t(N))
+
+
 def wrench_basis(J_q: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
     """An orthonormal-in-scaled-units basis of null(J_q^T), the wrenches a chain can resist.
 

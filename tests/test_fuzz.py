@@ -525,10 +525,14 @@ _WRITING_CALLS = {"write_text", "write_bytes", "savefig", "save", "savez", "save
 
 
 def _direct_writes(path: Path) -> list[str]:
-    tree = ast.parse(path.read_text(), filename=str(path))
+    """Calls that write a file directly; a line marked ``# scratch:`` (a file in a temporary
+    directory that no reader shares) is exempt."""
+    text = path.read_text()
+    source_lines = text.splitlines()
+    tree = ast.parse(text, filename=str(path))
     found = []
     for node in ast.walk(tree):
-        if not isinstance(node, ast.Call):
+        if not isinstance(node, ast.Call) or "# scratch:" in source_lines[node.lineno - 1]:
             continue
         func = node.func
         name = func.attr if isinstance(func, ast.Attribute) else func.id if isinstance(func, ast.Name) else ""
