@@ -14,6 +14,7 @@ solution of the pose before it in its run.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -25,7 +26,7 @@ from stiffpin.analysis import StiffnessResult, chain_wrench_basis
 from stiffpin.annotations import AnnotationError, transform_from_xyz_rpy
 from stiffpin.batched import spd_solve
 from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound
-from stiffpin.model import AXES, Robot, frame_id, to_local_axes
+from stiffpin.model import AXES, Robot, _reduced_model, compliant_urdf, frame_id, to_local_axes
 
 #: Convergence of the kinematics: position [m, relative to the characteristic length] and
 #: orientation [rad] residuals.
@@ -115,6 +116,23 @@ def _damped_solve(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
     lam = np.broadcast_to(np.asarray(damping, float), (A.shape[0],))
     H = At @ A + (lam**2)[:, None, None] * np.eye(A.shape[2])
     return spd_solve(H, np.einsum("nji,nj->ni", A, e))
+
+
+def _step(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
+    """A Gauss-Newton step: a plain solve for square, well-conditioned A, else damped."""
+    if A.shape[1] == A.shape[2]:
+        try:
+            dq = np.linalg.solve(A, e[:, :, None])[:, :, 0]
+            if np.all(np.isfinite(dq)) and np.abs(dq).max(initial=0.0) < 1e6:
+                return dq
+        except np.linalg.LinAlgError:
+            pass
+    return _damped_solve(A, e, damping)
+
+
+def _build_floating(robot) -> pin.Model:
+    """The compliant model under a free-flyer root joint (for the IK evaluation trick)."""
+    return pin.buildModelFromXML(compliant_urdf(robot.urdf_tree, robot.annotations).decode(), pin.JointModelFreeFlyer())
 
 
 @dataclass(frozen=True)
@@ -298,10 +316,47 @@ class ParallelRobot(Robot):
             return True
         return self._lower[idx] - 1e-9 <= qc[idx] <= self._upper[idx] + 1e-9
 
-    def _solve_ik(self, T: np.ndarray, seed: np.ndarray):
-        """Warm-started batched IK, leg by leg, on each leg's own model (springs at rest).
+    def _ik_groups(self):
+        """Legs grouped by structure, for IK and stiffness stacked across legs.
 
-        Returns Qc (N, nq_c), ok (N,), residual (N,), the index of the first failing leg (N,,
+        Each leg gets an IK model: its chain model under a free-flyer root at the identity, so
+        one LOCAL frame Jacobian gives both the tip's placement (from the root's six columns,
+        which are the adjoint of the tip's inverse placement) and the joints' columns. Legs
+        with the same joint layout and springs form one group, solved as one batch.
+        """
+        groups = getattr(self, "_groups", None)
+        if groups is not None:
+            return groups
+        floating = _build_floating(self)
+        groups = {}
+        for k, leg in enumerate(self.legs):
+            chain = leg.chain
+            keep = {0, 1} | {floating.getJointId(n) for n in chain.model.names[1:]}
+            ik_model = _reduced_model(floating, keep)
+            if ik_model is floating or list(ik_model.names[2:]) != list(chain.model.names[1:]) or ik_model.nq != chain.model.nq + 7:
+                groups = None  # an unusual model: fall back to one leg at a time without the trick
+                break
+            key = (chain.model.nq, chain.model.nv, tuple(leg.ik_v), tuple(leg.ik_q), tuple(chain.theta_cols), tuple(chain.q_cols), chain.C_theta.tobytes())
+            entry = groups.setdefault(key, {"legs": [], "index": [], "models": []})
+            entry["legs"].append(leg)
+            entry["index"].append(k)
+            entry["models"].append((ik_model, threading.local(), frame_id(ik_model, leg.tip)))
+        self._groups = list(groups.values()) if groups is not None else None
+        return self._groups
+
+    def _stiffness_groups(self):
+        """Legs whose chains share springs layout and stiffness, for one stacked stiffness call."""
+        groups = {}
+        for leg in self.legs:
+            c = leg.chain
+            key = (c.model.nv, tuple(c.theta_cols), tuple(c.q_cols), c.C_theta.tobytes(), c.characteristic_length)
+            groups.setdefault(key, []).append(leg)
+        return list(groups.values())
+
+    def _solve_ik(self, T: np.ndarray, seed: np.ndarray):
+        """Warm-started batched IK on the legs' own models (springs at rest).
+
+        Returns Qc (N, nq_c), ok (N,), residual (N,), the index of the first failing leg (N,;
         -1 where none), and per leg its chain-model Jacobians at the solution (N, 6, nv_leg):
         the last iterate's Jacobian is the solution's, so the stiffness reuses it.
         """
@@ -310,94 +365,142 @@ class ParallelRobot(Robot):
         ok = np.ones(n, bool)
         residual = np.zeros(n)
         failed_leg = np.full(n, -1)
-        Js = []
-        for k, leg in enumerate(self.legs):
-            q0 = leg.chain.chain_q(seed[None])[0]
-            q, J, err, good = self._solve_leg(leg, T, q0)
-            Qc[:, leg.chain._q_from_compliant] = q
-            Js.append(J)
-            failed_leg[~good & ok] = k
-            ok &= good
-            residual = np.maximum(residual, err)
+        Js = [None] * len(self.legs)
+        groups = self._ik_groups()
+        if groups is None:
+            groups = [{"legs": [leg], "index": [k], "models": None} for k, leg in enumerate(self.legs)]
+        for group in groups:
+            q0 = np.stack([leg.chain.chain_q(seed[None])[0] for leg in group["legs"]])
+            q, J, err, good = self._solve_group(group, T, q0)
+            for g, (k, leg) in enumerate(zip(group["index"], group["legs"])):
+                Qc[:, leg.chain._q_from_compliant] = q[g]
+                Js[k] = J[g]
+                bad = ~good[g] & ok
+                failed_leg[bad & (failed_leg < 0)] = k
+                residual = np.maximum(residual, err[g])
+            ok &= good.all(axis=0)
+        # Report the first failing leg in leg order.
         return Qc, ok, residual, failed_leg, Js
 
-    def _solve_leg(self, leg: Leg, T: np.ndarray, q0: np.ndarray):
-        """One leg's IK over a batch of poses, in lanes, each pose predicted from the last.
+    def _solve_group(self, group, T: np.ndarray, q0: np.ndarray):
+        """IK of a group of alike legs over a batch of poses, in lanes, each pose predicted.
 
-        The batch is cut into ``IK_LANES`` contiguous runs solved side by side; within a run the
+        The batch is cut into contiguous runs ("lanes") solved side by side; within a run the
         next pose starts from the previous solution moved by its Jacobian towards the new pose
         (a first-order predictor), so smooth batches converge in one or two Newton steps.
+
+        Returns q (G, N, nq), J (G, N, 6, nv) in world-aligned axes, err (G, N), ok (G, N).
         """
-        chain = leg.chain
-        n = T.shape[0]
-        q_out = np.empty((n, chain.model.nq))
-        J_out = np.empty((n, 6, chain.model.nv))
-        err_out = np.empty(n)
-        ok_out = np.zeros(n, bool)
-        # Runs of at least IK_RUN poses so that most poses are warm-started.
+        legs = group["legs"]
+        leg = legs[0]
+        G, n = len(legs), T.shape[0]
+        nq, nv = leg.chain.model.nq, leg.chain.model.nv
+        q_out = np.empty((G, n, nq))
+        J_out = np.empty((G, n, 6, nv))
+        err_out = np.empty((G, n))
+        ok_out = np.zeros((G, n), bool)
         lanes = max(1, min(IK_LANES, n // IK_RUN))
         run = -(-n // lanes)
         starts = np.arange(lanes) * run
         scale = sm.scaling(self.characteristic_length)
-        q_lane = np.broadcast_to(q0, (lanes, q0.size)).copy()
-        J_lane = np.zeros((lanes, 6, chain.model.nv))
-        T_lane = np.zeros((lanes, 4, 4))
-        warm = np.zeros(lanes, bool)
         for t in range(run):
             idx = starts + t
-            lane = np.nonzero(idx < n)[0]
-            idx = idx[lane]
-            q_init = q_lane[lane].copy()
-            w = warm[lane]
-            if w.any():
-                A = J_lane[lane[w]][:, :, leg.ik_v] / scale[:, None]
-                delta = pose_error(T[idx[w]], T_lane[lane[w]]) / scale
-                q_init[np.ix_(np.nonzero(w)[0], leg.ik_q)] += _damped_solve(A, delta, 1e-9)
-            q, J, err, good = self._newton(leg, T[idx], q_init)
-            q_out[idx], J_out[idx], err_out[idx], ok_out[idx] = q, J, err, good
-            g = lane[good]
-            q_lane[g], J_lane[g], T_lane[g], warm[g] = q[good], J[good], T[idx[good]], True
+            idx = idx[idx < n]
+            if t == 0:
+                q_init = np.repeat(q0[:, None, :], idx.size, axis=1)
+            else:
+                # Each lane continues from its previous pose (idx - 1), moved by the predictor
+                # where that pose was solved; from the seed where it was not.
+                prev = idx - 1
+                q_init = q_out[:, prev].copy()
+                warm = ok_out[:, prev]
+                q_init[~warm] = q0[np.nonzero(~warm)[0]]
+                gw, lw = np.nonzero(warm)
+                if gw.size:
+                    A = J_out[gw, prev[lw]][:, :, leg.ik_v] / scale[:, None]
+                    delta = pose_error(T[idx[lw]], T[prev[lw]]) / scale
+                    q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]] += _step(A, delta, 1e-9)
+            q, J, err, good = self._newton(group, T[idx], q_init)
+            q_out[:, idx], J_out[:, idx], err_out[:, idx], ok_out[:, idx] = q, J, err, good
         return q_out, J_out, err_out, ok_out
 
-    def _newton(self, leg: Leg, T: np.ndarray, q0: np.ndarray):
-        """Damped Gauss-Newton on one leg's SE(3) error for a set of poses, batched."""
-        chain = leg.chain
-        model, data = chain.model, chain.data
-        m = T.shape[0]
-        q = q0.copy()
+    def _newton(self, group, T: np.ndarray, q0: np.ndarray):
+        """Gauss-Newton on the SE(3) error of a group of legs for a set of poses, batched.
+
+        Square leg Jacobians take a plain Newton step; others (or singular ones) damped least
+        squares. Returns q (G, m, nq), J (G, m, 6, nv) world-aligned, err (G, m), ok (G, m).
+        """
+        legs, models = group["legs"], group["models"]
+        leg = legs[0]
+        G, m = q0.shape[:2]
+        nv = leg.chain.model.nv
+        q = q0.reshape(G * m, -1).copy()
+        targets = np.broadcast_to(T, (G, *T.shape)).reshape(G * m, 4, 4)
         scale = sm.scaling(self.characteristic_length)
-        lwa = pin.LOCAL_WORLD_ALIGNED
+        J = np.empty((G * m, 6, nv))
+        M = np.empty((G * m, 4, 4))
+        M[:, 3] = (0.0, 0.0, 0.0, 1.0)
+        err_norm = np.full(G * m, np.inf)
+        todo = np.arange(G * m)
         frame_jacobian = pin.computeFrameJacobian
-        fid = chain.frame_id
-        J = np.empty((m, 6, model.nv))
-        M = np.empty((m, 4, 4))
-        err_norm = np.full(m, np.inf)
-        todo = np.arange(m)
         for iteration in range(IK_MAX_ITERATIONS + 1):
             self._evaluations += todo.size
-            for i in todo:
-                J[i] = frame_jacobian(model, data, q[i], fid, lwa)
-                M[i] = data.oMf[fid].homogeneous
-            e_scaled = pose_error(T[todo], M[todo]) / scale
-            err_norm[todo] = np.linalg.norm(e_scaled, axis=1)
+            self._evaluate(legs, models, m, q, todo, J, M)
+            e_scaled = pose_error(targets[todo], M[todo]) / scale
+            err_norm[todo] = np.sqrt(np.einsum("ij,ij->i", e_scaled, e_scaled))
             still = err_norm[todo] > IK_TOLERANCE
             if not still.any() or iteration == IK_MAX_ITERATIONS:
                 break
             todo, e_scaled = todo[still], e_scaled[still]
             A = J[todo][:, :, leg.ik_v] / scale[:, None]
-            # Damped least squares; the damping fades with the error.
-            dq = _damped_solve(A, e_scaled, 1e-6 + 1e-3 * np.minimum(err_norm[todo], 1.0))
+            dq = _step(A, e_scaled, 1e-6 + 1e-3 * np.minimum(err_norm[todo], 1.0))
             # Limit the step so a far seed does not throw the leg around [rad or m].
             big = np.abs(dq).max(axis=1)
             dq *= np.minimum(1.0, 0.5 / np.maximum(big, 1e-300))[:, None]
-            q[np.ix_(todo, leg.ik_q)] += dq
+            q[todo[:, None], leg.ik_q[None, :]] += dq
+        del frame_jacobian
         good = err_norm <= IK_TOLERANCE
+        model = leg.chain.model
         lower, upper = model.lowerPositionLimit[leg.ik_q], model.upperPositionLimit[leg.ik_q]
         limited = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
         if limited.any():
             vals = q[:, leg.ik_q[limited]]
             good &= np.all((vals >= lower[limited] - 1e-9) & (vals <= upper[limited] + 1e-9), axis=1)
-        return q, J, err_norm, good
+        return q.reshape(G, m, -1), J.reshape(G, m, 6, nv), err_norm.reshape(G, m), good.reshape(G, m)
+
+    @staticmethod
+    def _evaluate(legs, models, m, q, rows, J, M):
+        """Pinocchio at the given rows: J (world-aligned) and the tip placement M, in place."""
+        lwa, local = pin.LOCAL_WORLD_ALIGNED, pin.LOCAL
+        frame_jacobian = pin.computeFrameJacobian
+        for g, leg in enumerate(legs):
+            mine = rows[(rows >= g * m) & (rows < (g + 1) * m)]
+            if not mine.size:
+                continue
+            if models is None:
+                chain = leg.chain
+                model, data, fid = chain.model, chain.data, chain.frame_id
+                for r in mine:
+                    J[r] = frame_jacobian(model, data, q[r], fid, lwa)
+                    M[r] = data.oMf[fid].homogeneous
+                continue
+            model, local_store, fid = models[g]
+            data = getattr(local_store, "data", None)
+            if data is None:
+                data = local_store.data = model.createData()
+            qf = np.empty((mine.size, model.nq))
+            qf[:, :7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+            qf[:, 7:] = q[mine]
+            JL = np.empty((mine.size, 6, model.nv))
+            for i in range(mine.size):
+                JL[i] = frame_jacobian(model, data, qf[i], fid, local)
+            # The root's columns are Ad(tip^-1): [[R^T, -R^T [p]x], [0, R^T]].
+            R = np.swapaxes(JL[:, :3, :3], 1, 2)
+            S = -R @ JL[:, :3, 3:6]
+            M[mine, :3, :3] = R
+            M[mine, :3, 3] = np.stack([S[:, 2, 1], S[:, 0, 2], S[:, 1, 0]], axis=1)
+            J[mine, :3] = R @ JL[:, :3, 6:]
+            J[mine, 3:] = R @ JL[:, 3:, 6:]
 
     def forward_kinematics(self, actuators: Mapping[str, float], *, seed=None):
         """The platform pose for given actuator values (the direct kinematics).
@@ -568,10 +671,12 @@ class ParallelRobot(Robot):
         sel = np.nonzero(ok)[0]
         if sel.size:
             total = np.zeros((sel.size, 6, 6))
-            for k, leg in enumerate(self.legs):
-                chain = leg.chain
-                J = Js[k][sel]
-                total += chain.stiffness_from_jacobians(J[:, :, chain.theta_cols], J[:, :, chain.q_cols], method)[0]  # eq. (5)
+            for group in self._stiffness_groups():
+                # Alike legs in one batch: eq. (5) sums their matrices.
+                chain = group[0].chain
+                J = np.concatenate([Js[k][sel] for k in (self.legs.index(leg) for leg in group)])
+                K_legs = chain.stiffness_from_jacobians(J[:, :, chain.theta_cols], J[:, :, chain.q_cols], method)[0]
+                total += K_legs.reshape(len(group), sel.size, 6, 6).sum(axis=0)
             if axes == "local":
                 total = to_local_axes(total, T[sel, :3, :3])
             K[sel] = 0.5 * (total + np.swapaxes(total, 1, 2))
