@@ -233,7 +233,7 @@ class ParallelRobot(Robot):
 
     @property
     def _last_solution(self):
-        """This thread's last kinematic solution (compliant q), the next default seed."""
+        """The last kinematic solution of this thread (compliant q), the next default seed."""
         return getattr(self._local, "last_solution", None)
 
     @_last_solution.setter
@@ -442,7 +442,6 @@ class ParallelRobot(Robot):
         M[:, 3] = (0.0, 0.0, 0.0, 1.0)
         err_norm = np.full(G * m, np.inf)
         todo = np.arange(G * m)
-        frame_jacobian = pin.computeFrameJacobian
         for iteration in range(IK_MAX_ITERATIONS + 1):
             self._evaluations += todo.size
             self._evaluate(legs, models, m, q, todo, J, M)
@@ -458,7 +457,6 @@ class ParallelRobot(Robot):
             big = np.abs(dq).max(axis=1)
             dq *= np.minimum(1.0, 0.5 / np.maximum(big, 1e-300))[:, None]
             q[todo[:, None], leg.ik_q[None, :]] += dq
-        del frame_jacobian
         good = err_norm <= IK_TOLERANCE
         model = leg.chain.model
         lower, upper = model.lowerPositionLimit[leg.ik_q], model.upperPositionLimit[leg.ik_q]
