@@ -801,3 +801,117 @@ def show(robot, q=None, *, pose=None, actuators=None, host: str = "127.0.0.1", p
         raise
     return viewer
 
+
+# -- sweeps and paths -------------------------------------------------------------------------------
+
+POSE_COORDINATES = ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+def sweep(robot, spec: str, *, q=None, pose=None, actuators=None) -> tuple[str, list]:
+    """The configurations of ``NAME=START:STOP:STEPS``, the others held at the given ones.
+
+    NAME is a joint (serial robot: values [rad or m] over ``q``), a pose coordinate x, y, z [m],
+    roll, pitch, yaw [rad] (parallel robot, over ``pose``, default the home pose), or an actuator
+    (parallel robot, over ``actuators``, which must then name every actuator).
+
+    Returns
+    -------
+    (kind, configurations): kind is ``"q"``, ``"pose"`` or ``"actuators"``, for :meth:`Viewer.animate`.
+    """
+    name, sep, rest = str(spec).partition("=")
+    name = name.strip()
+    parts = rest.split(":")
+    form = f"--sweep takes NAME=START:STOP:STEPS (e.g. shoulder=0:1.5:31), got {spec!r}"
+    if not sep or not name or len(parts) != 3:
+        raise ConfigurationError(form)
+    try:
+        start, stop, steps = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise ConfigurationError(f"{form}: START and STOP are numbers, STEPS an integer") from None
+    if not (math.isfinite(start) and math.isfinite(stop)) or steps < 2:
+        raise ConfigurationError(f"{form}: START and STOP must be finite and STEPS at least 2")
+    values = np.linspace(start, stop, steps)
+    parallel = hasattr(robot, "legs")
+    if parallel and name in POSE_COORDINATES:
+        if actuators is not None or q is not None:
+            raise ConfigurationError(f"--sweep {name} moves the platform pose: hold the others with --pose, not --q or --actuators")
+        if pose is None:
+            from stiffpin.maps import home_pose
+
+            pose = home_pose(robot)
+        base = np.asarray(pose, float)
+        if base.shape != (6,):
+            raise ConfigurationError("--sweep over a pose coordinate needs the pose as x y z roll pitch yaw")
+        out = []
+        for v in values:
+            p = base.copy()
+            p[POSE_COORDINATES.index(name)] = v
+            out.append(p)
+        return "pose", out
+    if parallel and name in robot.actuators:
+        if actuators is None:
+            raise ConfigurationError(f"--sweep {name} moves an actuator: give the others with --actuators NAME=VALUE ...")
+        return "actuators", [{**actuators, name: float(v)} for v in values]
+    if parallel:
+        from stiffpin.exceptions import NameNotFound
+
+        raise NameNotFound("sweep coordinate", name, (*POSE_COORDINATES, *robot.actuators), where=robot.path)
+    if pose is not None or actuators is not None:
+        raise ConfigurationError(f"{robot.path} is a serial robot: hold joints with --q, not --pose or --actuators")
+    if name not in robot.joint_names:
+        from stiffpin.exceptions import NameNotFound
+
+        raise NameNotFound("joint", name, robot.joint_names, where=robot.path)
+    base = dict(q or {})
+    return "q", [{**base, name: float(v)} for v in values]
+
+
+def read_path(robot, path: str | os.PathLike) -> tuple[str, list, list | None]:
+    """A path of configurations from a CSV file with a header row.
+
+    The columns are joint names (serial robot; joints not named at zero), or x, y, z, roll,
+    pitch, yaw (parallel robot: platform poses [m, rad]; all six), or actuator names (parallel
+    robot: all of them); an optional column ``t`` gives the time [s] of each row.
+
+    Returns
+    -------
+    (kind, configurations, times or None), for :meth:`Viewer.animate`.
+    """
+    import csv
+
+    path = str(path)
+    try:
+        with open(path, newline="") as fh:
+            rows = [row for row in csv.reader(fh) if row and any(c.strip() for c in row)]
+    except OSError as exc:
+        raise ConfigurationError(f"{path}: cannot read the path file ({exc.strerror})") from None
+    if len(rows) < 2:
+        raise ConfigurationError(f"{path}: a path file needs a header row and at least one configuration")
+    header = [h.strip() for h in rows[0]]
+    parallel = hasattr(robot, "legs")
+    names = [h for h in header if h != "t"]
+    if parallel and set(names) == set(POSE_COORDINATES):
+        kind = "pose"
+    elif parallel and set(names) == set(robot.actuators):
+        kind = "actuators"
+    elif not parallel and names and all(n in robot.joint_names for n in names):
+        kind = "q"
+    else:
+        valid = f"x, y, z, roll, pitch, yaw, or every actuator ({', '.join(robot.actuators)})" if parallel else f"joint names ({', '.join(robot.joint_names)})"
+        raise ConfigurationError(f"{path}:1: header {','.join(header)!r}: the columns must be {valid}, and optionally t [s]")
+    configurations, times = [], []
+    for line, row in enumerate(rows[1:], start=2):
+        if len(row) != len(header):
+            raise ConfigurationError(f"{path}:{line}: {len(row)} values for {len(header)} columns")
+        try:
+            values = {h: float(v) for h, v in zip(header, row)}
+        except ValueError:
+            raise ConfigurationError(f"{path}:{line}: every value must be a number") from None
+        if not all(math.isfinite(v) for v in values.values()):
+            raise ConfigurationError(f"{path}:{line}: every value must be finite")
+        if "t" in values:
+            times.append(values.pop("t"))
+        configurations.append(np.array([values[c] for c in POSE_COORDINATES]) if kind == "pose" else values)
+    if times and any(b <= a for a, b in zip(times, times[1:])):
+        raise ConfigurationError(f"{path}: the times in column t must increase")
+    return kind, configurations, (times or None)
