@@ -40,6 +40,7 @@ sys.path.insert(0, str(ROOT))
 
 import stiffpin  # noqa: E402
 from stiffpin.closure import pose_error, pose_matrices  # noqa: E402
+from stiffpin.io import atomic_write  # noqa: E402
 
 LWA = pin.LOCAL_WORLD_ALIGNED
 
@@ -109,7 +110,7 @@ def long_chain_urdf(n_passive: int) -> str:
 
 def _load_text(text: str, tmp: Path, name: str):
     path = tmp / f"{name}.urdf"
-    path.write_text(text)
+    path.write_text(text)  # scratch: a file in this run's temporary directory
     return stiffpin.load(path)
 
 
