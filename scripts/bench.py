@@ -40,7 +40,6 @@ sys.path.insert(0, str(ROOT))
 
 import stiffpin  # noqa: E402
 from stiffpin.closure import pose_error, pose_matrices  # noqa: E402
-from stiffpin.io import atomic_write  # noqa: E402
 
 LWA = pin.LOCAL_WORLD_ALIGNED
 

@@ -617,6 +617,9 @@ class ParallelRobot(Robot):
         """
         if frame is not None and frame != self.reference_frame:
             raise ConfigurationError(f"a parallel robot's stiffness is at its platform frame {self.reference_frame!r}; use result.at_point() for another point")
+        if pose is not None and q is None and actuators is None:
+            # The batched pose path for one pose: IK Jacobians reused, legs stacked.
+            return self.stiffness_many(poses=pose_matrix(pose)[None], axes=axes, method=method, seed=seed)[0]
         qv = self._resolve(q, pose, actuators, seed)
         return self.stiffness_many(qv[None], axes=axes, method=method)[0]
 
@@ -684,9 +687,13 @@ class ParallelRobot(Robot):
         """One chunk of closed configurations."""
         Qc = self._compliant_q(Q)
         total = np.zeros((Q.shape[0], 6, 6))
-        for leg in self.legs:
-            J_theta, J_q = leg.chain.jacobians(Qc)
-            total += leg.chain.stiffness_from_jacobians(J_theta, J_q, method)[0]  # eq. (5), tips at the reference point
+        for group in self._stiffness_groups():
+            chain = group[0].chain
+            parts = [leg.chain.jacobians(Qc) for leg in group]
+            J_theta = np.concatenate([p[0] for p in parts])
+            J_q = np.concatenate([p[1] for p in parts])
+            K_legs = chain.stiffness_from_jacobians(J_theta, J_q, method)[0]
+            total += K_legs.reshape(len(group), Q.shape[0], 6, 6).sum(axis=0)  # eq. (5), tips at the reference point
         if axes == "local":
             total = to_local_axes(total, self._platform_rotations(Qc))
         return 0.5 * (total + np.swapaxes(total, 1, 2))

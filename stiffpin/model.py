@@ -241,11 +241,17 @@ class Chain:
     def stiffness_one(self, qm: np.ndarray) -> np.ndarray | None:
         """The stiffness at one configuration of the chain's model, by eq. (7), fast.
 
-        The single-configuration path of the default method: the same arithmetic as the batched
-        recursion without its batch machinery (a planner calls this in its inner loop). Returns
-        None where K_C^0 does not exist, so the caller takes the general path.
+        The single-configuration path of the default method: the same arithmetic and the same
+        choice of method as the batched path, without its batch machinery (a planner calls this
+        in its inner loop). Returns None where the batched path would not use the recursion
+        (no K_C^0, or an ill-conditioned one, or nearly dependent passive joints), so the caller
+        takes the general path.
         """
         J = pin.computeFrameJacobian(self.model, self.data, qm, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        return self.stiffness_from_jacobian(J.reshape(6, -1))
+
+    def stiffness_from_jacobian(self, J: np.ndarray) -> np.ndarray | None:
+        """:meth:`stiffness_one` from the chain model's frame Jacobian, shape (6, nv)."""
         J_theta = J[:, self.theta_cols]
         if J_theta.shape[1] == 0:
             return None
@@ -254,20 +260,26 @@ class Chain:
             L = np.linalg.cholesky(C0)
         except np.linalg.LinAlgError:
             return None
-        if np.min(np.diag(L) ** 2 / np.diag(C0)) <= MIN_RELATIVE_PIVOT:
+        if np.min(np.diag(L) ** 2 / np.diag(C0)) <= ACCURATE_BELOW_PIVOT:
             return None
         K = np.linalg.inv(C0)
         if len(self.q_cols):
             scale = self._scale_inverse
             basis = np.zeros((6, 0))
+            updates = []
             for col in J[:, self.q_cols].T:
                 a = col * scale  # scaled twist
                 r = a - basis @ (basis.T @ a)
                 r = r - basis @ (basis.T @ r)
                 norm = math.sqrt(r @ r)
-                if norm <= sm.GEOMETRIC_RTOL * math.sqrt(a @ a):
+                ratio = norm / max(math.sqrt(a @ a), np.finfo(float).tiny)
+                if ratio <= sm.GEOMETRIC_RTOL:
                     continue  # a redundant passive joint adds no free motion: skipping it is exact
+                if ratio < NEAR_DEPENDENT_RTOL:
+                    return None  # nearly dependent: the batched path uses the null-space form
                 basis = np.column_stack([basis, r / norm])
+                updates.append(col)
+            for col in updates:
                 u = K @ col
                 mu = col @ u
                 if mu > 0:
@@ -295,13 +307,14 @@ class Chain:
             K0, pivot = spd_inverse(sm.spring_compliance(J_theta, self.C_theta))
             # Where C0 or J_q is ill-conditioned (springs over many decades, a wrist near gimbal
             # lock) eqs. (4), (7) lose digits: use the factored null-space form there.
-            fast = (pivot > ACCURATE_BELOW_PIVOT) & ~_near_dependent(J_q, scale)
+            independent, near = _passive_geometry(J_q, scale)
+            fast = (pivot > ACCURATE_BELOW_PIVOT) & ~near
             used = np.where(fast, "recursive", "nullspace")
             if fast.all():
-                return sm.reduce_passive(K0, J_q, _independent(J_q, scale)), used
+                return sm.reduce_passive(K0, J_q, independent), used
             K = np.empty((n, 6, 6))
             if fast.any():
-                K[fast] = sm.reduce_passive(K0[fast], J_q[fast], _independent(J_q[fast], scale))
+                K[fast] = sm.reduce_passive(K0[fast], J_q[fast], independent[fast])
             K[~fast] = sm.nullspace_factored(J_theta[~fast], self.C_theta_factor, J_q[~fast], scale)
             return K, used
         if method == "recursive":
@@ -336,11 +349,6 @@ class Chain:
         return released
 
 
-#: Where the Cholesky factorisation of J_theta K_theta^-1 J_theta^T meets a relative pivot below
-#: this (about 1/condition), K_C^0 is taken not to exist and the null-space form is used.
-MIN_RELATIVE_PIVOT = 1e-12
-
-
 #: Below this relative pivot of J_theta K_theta^-1 J_theta^T (about 1/condition), forming and
 #: inverting it would cost more than 1e-8 of accuracy: the factored null-space form is used.
 ACCURATE_BELOW_PIVOT = 1e-8
@@ -349,15 +357,20 @@ ACCURATE_BELOW_PIVOT = 1e-8
 NEAR_DEPENDENT_RTOL = 1e-4
 
 
-def _near_dependent(J_q: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """Per configuration: are some passive columns close to, but not, dependent on the others?"""
+def _passive_geometry(J_q: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per configuration, from one Gram-Schmidt pass over the scaled passive columns: which
+    columns add a new free motion, and whether some column is close to, but not, dependent on
+    the others (where eq. (7) would lose eps / NEAR_DEPENDENT_RTOL^2 of accuracy).
+
+    Returns
+    -------
+    independent: array of bool, shape (N, n_q); near_dependent: array of bool, shape (N,).
+    """
     if J_q.shape[-1] == 0:
-        return np.zeros(J_q.shape[:-2], bool)
-    A = J_q / scale[:, None]
-    R = np.linalg.qr(A, mode="r")
-    k = min(6, A.shape[-1])
-    relative = np.abs(np.einsum("...ii->...i", R[..., :k, :k])) / np.maximum(np.linalg.norm(A[..., :, :k], axis=-2), np.finfo(float).tiny)
-    return np.any((relative < NEAR_DEPENDENT_RTOL) & (relative > sm.GEOMETRIC_RTOL), axis=-1)
+        return np.ones((*J_q.shape[:-2], 0), bool), np.zeros(J_q.shape[:-2], bool)
+    ratio = sm.column_residuals(J_q / scale[:, None])
+    independent = ratio > sm.GEOMETRIC_RTOL
+    return independent, np.any(independent & (ratio < NEAR_DEPENDENT_RTOL), axis=-1)
 
 
 def _independent(J_q: np.ndarray, scale: np.ndarray) -> np.ndarray:

@@ -220,6 +220,34 @@ def independent_columns(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarr
     return _gram_schmidt(A, rtol)[1]
 
 
+def column_residuals(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarray:
+    """For each column of A, the length of its part orthogonal to the previous independent
+    columns, relative to its own length (0 for a zero column), by Gram-Schmidt.
+
+    A column is dependent where this is at most ``rtol``; close to ``rtol`` it is nearly so.
+
+    Returns
+    -------
+    array, shape (..., k), in [0, 1].
+    """
+    k = A.shape[-1]
+    basis = np.zeros(A.shape)
+    out = np.zeros((*A.shape[:-2], k))
+    for i in range(k):
+        col = A[..., :, i].copy()
+        norm0 = np.sqrt(np.einsum("...n,...n->...", col, col))
+        if i:
+            for _ in range(2):
+                coeff = np.einsum("...ni,...n->...i", basis[..., :, :i], col)
+                col -= np.einsum("...ni,...i->...n", basis[..., :, :i], coeff)
+        norm = np.sqrt(np.einsum("...n,...n->...", col, col))
+        ratio = norm / np.maximum(norm0, np.finfo(float).tiny)
+        out[..., i] = ratio
+        ok = ratio > rtol
+        basis[..., :, i] = np.where(ok[..., None], col / np.where(ok, norm, 1.0)[..., None], 0.0)
+    return out
+
+
 def passive_reduction_step(K: np.ndarray, J_q: np.ndarray) -> np.ndarray:
     """One step of eq. (4): K - K J (J^T K J)^-1 J^T K for a group of passive columns J.
 
