@@ -14,6 +14,7 @@ solution of the pose before it in its run.
 
 from __future__ import annotations
 
+import math
 import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -618,10 +619,61 @@ class ParallelRobot(Robot):
         if frame is not None and frame != self.reference_frame:
             raise ConfigurationError(f"a parallel robot's stiffness is at its platform frame {self.reference_frame!r}; use result.at_point() for another point")
         if pose is not None and q is None and actuators is None:
+            T = pose_matrix(pose)
+            if method == "auto" and axes == "world":
+                K = self._stiffness_one_pose(T, seed)
+                if K is not None:
+                    return K
             # The batched pose path for one pose: IK Jacobians reused, legs stacked.
-            return self.stiffness_many(poses=pose_matrix(pose)[None], axes=axes, method=method, seed=seed)[0]
+            return self.stiffness_many(poses=T[None], axes=axes, method=method, seed=seed)[0]
         qv = self._resolve(q, pose, actuators, seed)
         return self.stiffness_many(qv[None], axes=axes, method=method)[0]
+
+    def _stiffness_one_pose(self, T: np.ndarray, seed) -> np.ndarray | None:
+        """One pose without batch machinery: each leg's Newton iterations with small NumPy,
+        then its stiffness from the converged Jacobian (a planner calls this in its inner loop).
+
+        Same tolerance, limits and method choice as the batched path; returns None wherever that
+        path must decide (no convergence, a limit, a non-recursive method), so it raises or
+        computes there.
+        """
+        qc = self._seed_compliant(seed)
+        scale = sm.scaling(self.characteristic_length)
+        p_target, R_target = T[:3, 3], T[:3, :3]
+        lwa = pin.LOCAL_WORLD_ALIGNED
+        K = np.zeros((6, 6))
+        for leg in self.legs:
+            chain = leg.chain
+            model, data, fid = chain.model, chain.data, chain.frame_id
+            q = qc[chain._q_from_compliant]
+            e = np.empty(6)
+            for _iteration in range(IK_MAX_ITERATIONS + 1):
+                J = pin.computeFrameJacobian(model, data, q, fid, lwa)
+                M = data.oMf[fid]
+                e[:3] = p_target - M.translation
+                e[3:] = pin.log3(R_target @ M.rotation.T)
+                e /= scale
+                err = math.sqrt(e @ e)
+                if err <= IK_TOLERANCE:
+                    break
+                A = J[:, leg.ik_v] / scale[:, None]
+                dq = _step(A[None], e[None], 1e-6 + 1e-3 * min(err, 1.0))[0]
+                dq *= min(1.0, 0.5 / max(np.abs(dq).max(), 1e-300))
+                q[leg.ik_q] += dq
+            else:
+                return None
+            lower, upper = model.lowerPositionLimit[leg.ik_q], model.upperPositionLimit[leg.ik_q]
+            vals = q[leg.ik_q]
+            limited = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
+            if np.any(limited & ((vals < lower - 1e-9) | (vals > upper + 1e-9))):
+                return None
+            K_leg = chain.stiffness_from_jacobian(J)
+            if K_leg is None:
+                return None
+            K += K_leg  # eq. (5): every tip at the reference point
+            qc[chain._q_from_compliant] = q
+        self._last_solution = qc
+        return 0.5 * (K + K.T)
 
     def stiffness_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", method: str = "auto", seed=None, on_failure: str = "raise") -> np.ndarray:
         """The platform's stiffness at a batch of closed configurations or of platform poses.
