@@ -678,7 +678,7 @@ class Viewer:
         node = self.meshcat["pinocchio"] if group == "robot" else self._node(group)
         self._guard(node.set_property, "visible", bool(visible))
 
-    def animate(self, configurations: Sequence, *, kind: str = "q", times: Sequence[float] | None = None, fps: int = 30, play: bool = False):
+    def animate(self, configurations: Sequence, *, kind: str = "q", times: Sequence[float] | None = None, fps: int = 30, play: bool = True):
         """Turn a sequence of configurations into a Meshcat animation, scrubbed with the time slider.
 
         Parameters
@@ -688,7 +688,8 @@ class Viewer:
             (``kind="actuators"``).
         times: the time [s] of each configuration (increasing); default 0.1 s apart.
         fps: the animation's frame rate [1/s].
-        play: start playing at once (otherwise the slider waits at time 0).
+        play: play once at once, then hold the last frame (meshcat 0.3.2's time slider moves the
+            scene only once the animation has been played).
 
         Returns
         -------
