@@ -35,7 +35,7 @@ IK_TOLERANCE = 1e-13
 IK_MAX_ITERATIONS = 60
 #: Lanes of the warm-started batch: poses solved side by side.
 IK_LANES = 512
-IK_RUN = 16
+IK_RUN = 32
 #: Poses solved per chunk of a batch: memory stays flat in the batch size.
 CHUNK = 8192
 
@@ -133,7 +133,10 @@ def _step(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
 
 def _build_floating(robot) -> pin.Model:
     """The compliant model under a free-flyer root joint (for the IK evaluation trick)."""
-    return pin.buildModelFromXML(compliant_urdf(robot.urdf_tree, robot.annotations).decode(), pin.JointModelFreeFlyer())
+    from stiffpin.annotations import native_stderr_captured
+
+    with native_stderr_captured():  # what urdfdom complains about was reported (or dropped) at load
+        return pin.buildModelFromXML(compliant_urdf(robot.urdf_tree, robot.annotations).decode(), pin.JointModelFreeFlyer())
 
 
 @dataclass(frozen=True)
@@ -404,9 +407,15 @@ class ParallelRobot(Robot):
         run = -(-n // lanes)
         starts = np.arange(lanes) * run
         scale = sm.scaling(self.characteristic_length)
+        # The predictor's own error at the previous pose (solution - prediction) is, along a
+        # smooth run, the second-order term: added, scaled by the step, it leaves O(step^3).
+        correction = np.zeros((G, n, leg.ik_q.size))
+        has_correction = np.zeros((G, n), bool)
+        step_of = np.zeros((n, 6))  # scaled pose step from the previous pose of the run
         for t in range(run):
             idx = starts + t
             idx = idx[idx < n]
+            predicted = None
             if t == 0:
                 q_init = np.repeat(q0[:, None, :], idx.size, axis=1)
             else:
@@ -416,13 +425,26 @@ class ParallelRobot(Robot):
                 q_init = q_out[:, prev].copy()
                 warm = ok_out[:, prev]
                 q_init[~warm] = q0[np.nonzero(~warm)[0]]
+                delta_all = pose_error(T[idx], T[prev]) / scale
+                step_of[idx] = delta_all
                 gw, lw = np.nonzero(warm)
                 if gw.size:
                     A = J_out[gw, prev[lw]][:, :, leg.ik_v] / scale[:, None]
-                    delta = pose_error(T[idx[lw]], T[prev[lw]]) / scale
-                    q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]] += _step(A, delta, 1e-9)
+                    dq = _step(A, delta_all[lw], 1e-9)
+                    # Second-order term where the run goes on in the same direction.
+                    before = step_of[prev[lw]]
+                    nb, nd = np.einsum("ij,ij->i", before, before), np.einsum("ij,ij->i", delta_all[lw], delta_all[lw])
+                    cos = np.einsum("ij,ij->i", before, delta_all[lw]) / np.sqrt(np.maximum(nb * nd, 1e-300))
+                    smooth = has_correction[gw, prev[lw]] & (cos > 0.999) & (nd < 4 * nb) & (nd > nb / 4)
+                    dq += np.where(smooth[:, None], correction[gw, prev[lw]] * (nd / np.maximum(nb, 1e-300))[:, None], 0.0)
+                    q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]] += dq
+                    predicted = (gw, lw, q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]])
             q, J, err, good = self._newton(group, T[idx], q_init)
             q_out[:, idx], J_out[:, idx], err_out[:, idx], ok_out[:, idx] = q, J, err, good
+            if predicted is not None:
+                gw, lw, q_pred = predicted
+                correction[gw, idx[lw]] = q[gw[:, None], lw[:, None], leg.ik_q[None, :]] - q_pred
+                has_correction[gw, idx[lw]] = good[gw, lw]
         return q_out, J_out, err_out, ok_out
 
     def _newton(self, group, T: np.ndarray, q0: np.ndarray):

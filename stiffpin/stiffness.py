@@ -60,6 +60,9 @@ def spring_compliance(J_theta: np.ndarray, C_theta: np.ndarray) -> np.ndarray:
     -------
     array, shape (..., 6, 6) [m/N, rad/N, m/(N·m), rad/(N·m)], symmetric positive semidefinite.
     """
+    if np.ndim(C_theta) == 2:
+        # One contraction over the batch is cheaper than two stacked matmuls of small matrices.
+        return _sym(np.einsum("...ik,kl,...jl->...ij", J_theta, C_theta, J_theta, optimize=True))
     return _sym(J_theta @ C_theta @ _t(J_theta))
 
 
@@ -225,27 +228,35 @@ def column_residuals(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarray:
     columns, relative to its own length (0 for a zero column), by Gram-Schmidt.
 
     A column is dependent where this is at most ``rtol``; close to ``rtol`` it is nearly so.
+    The basis holds at most n vectors (A has n rows), so the cost grows linearly with the
+    number of columns.
 
     Returns
     -------
     array, shape (..., k), in [0, 1].
     """
-    k = A.shape[-1]
-    basis = np.zeros(A.shape)
-    out = np.zeros((*A.shape[:-2], k))
+    n, k = A.shape[-2:]
+    batch = A.shape[:-2]
+    flat = A.reshape(-1, n, k)
+    m = flat.shape[0]
+    basis = np.zeros((m, n, n))  # slot j of a row holds its j-th independent direction
+    count = np.zeros(m, dtype=int)
+    rows = np.arange(m)
+    out = np.zeros((m, k))
     for i in range(k):
-        col = A[..., :, i].copy()
-        norm0 = np.sqrt(np.einsum("...n,...n->...", col, col))
-        if i:
-            for _ in range(2):
-                coeff = np.einsum("...ni,...n->...i", basis[..., :, :i], col)
-                col -= np.einsum("...ni,...i->...n", basis[..., :, :i], coeff)
-        norm = np.sqrt(np.einsum("...n,...n->...", col, col))
+        col = flat[:, :, i].copy()
+        norm0 = np.sqrt(np.einsum("rn,rn->r", col, col))
+        for _ in range(2):
+            coeff = np.einsum("rnj,rn->rj", basis, col)
+            col -= np.einsum("rnj,rj->rn", basis, coeff)
+        norm = np.sqrt(np.einsum("rn,rn->r", col, col))
         ratio = norm / np.maximum(norm0, np.finfo(float).tiny)
-        out[..., i] = ratio
-        ok = ratio > rtol
-        basis[..., :, i] = np.where(ok[..., None], col / np.where(ok, norm, 1.0)[..., None], 0.0)
-    return out
+        out[:, i] = ratio
+        ok = (ratio > rtol) & (count < n)
+        if ok.any():
+            basis[rows[ok], :, count[ok]] = col[ok] / norm[ok, None]
+            count[ok] += 1
+    return out.reshape(*batch, k)
 
 
 def passive_reduction_step(K: np.ndarray, J_q: np.ndarray) -> np.ndarray:
