@@ -397,11 +397,12 @@ def package_dirs(robot) -> list[str]:
     path = Path(robot.path)
     if path.exists():
         folder = path.resolve().parent
-        dirs.extend(str(p) for p in [folder, *folder.parents][:4])
+        dirs.extend(str(p) for p in [folder, *folder.parents][:6])
     try:
         import example_robot_data
 
-        dirs.append(str(Path(example_robot_data.getModelPath("ur_description/urdf/ur5_robot.urdf"))))
+        robots = Path(example_robot_data.getModelPath("ur_description/urdf/ur5_robot.urdf"))
+        dirs.extend([str(robots), str(robots.parent), str(robots.parent.parent)])
     except Exception:  # noqa: BLE001 - optional: any failure means no such folder
         pass
     return dirs

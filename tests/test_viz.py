@@ -294,3 +294,36 @@ def test_cli_serves_until_interrupted_and_leaves_no_server():
         proc.wait()
         proc.stdout.close()
         proc.stderr.close()
+
+
+UR5_ANNOTATIONS = """<stiffpin version="1">
+  <joint name="shoulder_pan_joint" stiffness="1e5"/> <joint name="shoulder_lift_joint" stiffness="1e5"/>
+  <joint name="elbow_joint" stiffness="5e4"/> <joint name="wrist_1_joint" stiffness="2e4"/>
+  <joint name="wrist_2_joint" stiffness="2e4"/> <joint name="wrist_3_joint" stiffness="2e4"/>
+  <endpoint frame="ee_link"/>
+</stiffpin>"""
+
+
+def test_stock_ur5_collada_meshes_are_sent_whole_part_by_part(tmp_path, monkeypatch):
+    import example_robot_data
+    import meshcat.visualizer
+
+    urdf = Path(example_robot_data.getModelPath("ur_description/urdf/ur5_robot.urdf")) / "ur_description/urdf/ur5_robot.urdf"
+    annotations = tmp_path / "ur5.xml"
+    annotations.write_text(UR5_ANNOTATIONS)
+    robot = stiffpin.load(urdf, annotations=annotations)
+    sent = []
+    original = meshcat.visualizer.ViewerWindow.send
+    monkeypatch.setattr(meshcat.visualizer.ViewerWindow, "send", lambda self, command: (sent.append(command), original(self, command))[1])
+    q = {"shoulder_lift_joint": -1.2, "elbow_joint": 1.5, "wrist_1_joint": -0.5, "wrist_2_joint": 0.8}
+    with viz.show(robot, q) as viewer:
+        visuals = viewer._pin.visual_model.geometryObjects
+        objects = [c.path.lower() for c in sent if type(c).__name__ == "SetObject"]
+        for geometry in visuals:
+            parts = viz.mesh_parts(geometry.meshPath)
+            prefix = f"/meshcat/pinocchio/visuals/{geometry.name}/part"
+            assert sum(p.startswith(prefix) for p in objects) == len(parts)
+        forearm = next(g for g in visuals if g.meshPath.endswith("forearm.dae"))
+        parts = viz.mesh_parts(forearm.meshPath)
+        assert len(parts) == 4  # four materials in the file, every one sent
+        assert len({tuple(np.round(rgba, 3)) for *_, rgba in parts}) >= 3  # with their own colours
