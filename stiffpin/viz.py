@@ -589,6 +589,7 @@ class Viewer:
 
         self.scale = scale
         self._node("ellipsoid").delete()
+        self._sent = {}  # path -> (transform, visible) last sent, so updates send only changes
         l = self.robot.characteristic_length
         # Translational: a solid unlit surface; rotational: unlit lines, so it hides neither.
         self._node("ellipsoid/translational/shape")["surface"].set_object(mg.Sphere(1.0), mg.MeshBasicMaterial(color=COLORS["translational"], opacity=self._opacity))
@@ -616,11 +617,16 @@ class Viewer:
         return EllipsoidScale(force or auto.force, torque or auto.torque)
 
     def _apply(self, draw: Drawing):
+        """Send the transforms and visibilities that changed since the last call."""
         for path, (T, visible) in draw.nodes.items():
             node = self._node(path)
-            if T is not None:
+            last_T, last_visible = self._sent.get(path, (None, None))
+            if T is not None and (last_T is None or not np.array_equal(T, last_T)):
                 node.set_transform(T)
-            node.set_property("visible", bool(visible))
+                last_T = T
+            if visible != last_visible:
+                node.set_property("visible", bool(visible))
+            self._sent[path] = (last_T, visible)
 
     def _display_robot(self, q: np.ndarray):
         self._guard(self._pin.display, q)
@@ -732,6 +738,7 @@ class Viewer:
                     if T is not None:
                         _set_animated_transform(node, T)
                     node.set_property("visible", "boolean", bool(visible))
+        self._sent = {}  # the animation's keys now drive these nodes: send everything next time
         self._draw(results[0])
         self._guard(self.meshcat.set_animation, animation, play=play)
         return results

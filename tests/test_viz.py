@@ -327,3 +327,15 @@ def test_stock_ur5_collada_meshes_are_sent_whole_part_by_part(tmp_path, monkeypa
         parts = viz.mesh_parts(forearm.meshPath)
         assert len(parts) == 4  # four materials in the file, every one sent
         assert len({tuple(np.round(rgba, 3)) for *_, rgba in parts}) >= 3  # with their own colours
+
+
+def test_host_option_moves_only_the_web_server_off_loopback():
+    server = viz.Server(host="0.0.0.0")
+    try:
+        web_port = int(server.web_url.rsplit(":", 1)[1].split("/")[0])
+        zmq_port = int(server.zmq_url.rsplit(":", 1)[1])
+        assert _listening(web_port) == ["00000000"]  # every IPv4 interface, as asked
+        assert _listening(zmq_port) == ["0100007F"]  # the command socket stays on 127.0.0.1
+    finally:
+        server.stop()
+    assert not server.running
