@@ -284,6 +284,46 @@ def _compliance_source(ctx: _Context, element) -> np.ndarray:
 SPRING_SOURCES = {"stiffness": _stiffness_source, "compliance": _compliance_source, "beam": beam_source}
 
 
+URDF_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+
+
+def _check_urdf_joint(ctx: _Context, joint) -> None:
+    """What urdfdom would reject in a ``<joint>``, reported here with the element and its line."""
+    try:
+        _check_urdf_joint_parts(ctx, joint)
+    except AnnotationError as exc:
+        if exc.element == _describe(joint):
+            raise
+        raise AnnotationError(ctx.path, _describe(joint), exc.line, f"{exc.element} {exc.problem}") from None
+
+
+def _check_urdf_joint_parts(ctx: _Context, joint) -> None:
+    jtype = joint.get("type")
+    if jtype not in URDF_JOINT_TYPES:
+        raise ctx.error(joint, f"type={jtype!r}; a URDF joint is one of {', '.join(URDF_JOINT_TYPES)}")
+    for origin in joint.findall("origin"):
+        origin_matrix(ctx, origin)
+    axis = joint.find("axis")
+    if jtype in MOVING_JOINT_TYPES and axis is not None and axis.get("xyz") is not None:
+        if not np.linalg.norm(_floats(ctx, axis, "xyz", 3)) > 0:
+            raise ctx.error(axis, "the axis xyz is zero; give a direction")
+    limit = joint.find("limit")
+    if jtype in ("revolute", "prismatic") and limit is None:
+        raise ctx.error(joint, f"a {jtype} joint needs <limit effort=... velocity=... lower=... upper=...>")
+    if limit is not None:
+        for attr in ("effort", "velocity", "lower", "upper"):
+            if limit.get(attr) is not None:
+                _floats(ctx, limit, attr, 1)
+        for attr in ("effort", "velocity"):
+            if jtype in ("revolute", "prismatic") and limit.get(attr) is None:
+                raise ctx.error(limit, f"missing attribute {attr!r} (urdfdom requires it)")
+            if limit.get(attr) is not None and _floats(ctx, limit, attr, 1)[0] < 0:
+                raise ctx.error(limit, f"{attr}={limit.get(attr)!r} must not be negative")
+        if limit.get("lower") is not None and limit.get("upper") is not None and jtype in ("revolute", "prismatic"):
+            if _floats(ctx, limit, "lower", 1)[0] > _floats(ctx, limit, "upper", 1)[0]:
+                raise ctx.error(limit, f"lower={limit.get('lower')!r} is above upper={limit.get('upper')!r}")
+
+
 @dataclass(frozen=True)
 class UrdfTree:
     """What the annotations are checked against: the URDF's joints and links."""
@@ -311,6 +351,7 @@ class UrdfTree:
             if name in joint_types:
                 raise ctx.error(j, f"duplicate joint name {name!r}")
             joint_types[name] = j.get("type")
+            _check_urdf_joint(ctx, j)
             p, c = j.find("parent"), j.find("child")
             if p is None or c is None or p.get("link") is None or c.get("link") is None:
                 raise ctx.error(j, "a joint needs <parent link=...> and <child link=...>")

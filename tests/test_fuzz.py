@@ -156,7 +156,26 @@ def _pick(data, root, in_block_bias: bool):
 
 
 def mutate_tree(data, root) -> str:
-    """Apply one structural or value mutation to the tree; returns a description."""
+    """Apply one structural or value mutation to the tree; returns a description.
+
+    A third of the time the mutation is a plausible one (a number of the <stiffpin> block
+    rescaled), so that many mutants load and their matrices get checked.
+    """
+    block = root if root.tag == "stiffpin" else root.find("stiffpin")
+    if block is not None and data.draw(st.integers(0, 2), label="plausible?") == 0:
+        numeric = [e for e in _elements(block) if any(k in e.attrib for k in ("stiffness", "diagonal", "matrix", "xyz", "rpy"))]
+        e = numeric[data.draw(st.integers(0, len(numeric) - 1), label="element")]
+        key = data.draw(st.sampled_from([k for k in ("stiffness", "diagonal", "matrix", "xyz", "rpy") if k in e.attrib]), label="attribute")
+        values = [float(x) for x in e.get(key).split()]
+        i = data.draw(st.integers(0, len(values) - 1), label="entry")
+        values[i] = values[i] * data.draw(st.sampled_from([1e-3, 0.1, 0.5, 2.0, 10.0, 1e3, 1e6]), label="factor") + (
+            0.05 if key in ("xyz", "rpy") else 0.0
+        )
+        if key == "matrix":  # keep it symmetric: the mirrored entry too
+            r, c = divmod(i, 6)
+            values[6 * c + r] = values[i]
+        e.set(key, " ".join(repr(v) for v in values))
+        return f"rescale {key}[{i}] of <{e.tag}> {dict(e.attrib)}"
     e = _pick(data, root, in_block_bias=True)
     op = data.draw(
         st.sampled_from(
@@ -228,10 +247,26 @@ def break_text(data, text: str) -> str:
     return text[:at]
 
 
+def _coupled_compliance() -> np.ndarray:
+    """A fully coupled 6x6 compliance [m/N, rad/(N·m)] near the arm's forearm spring (seeded)."""
+    rng = np.random.default_rng(5)
+    Q, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+    d = np.sqrt(1 / np.array([1.3e8, 1.5e6, 1.5e6, 3.8e3, 5.0e3, 5.0e3]))
+    C = d[:, None] * (Q @ np.diag(rng.uniform(0.5, 2.0, 6)) @ Q.T) * d[None, :]
+    return 0.5 * (C + C.T)
+
+
+def _coupled_arm():
+    """The arm with its forearm spring given as a coupled <compliance matrix=...>."""
+    values = " ".join(repr(float(v)) for v in _coupled_compliance().ravel())
+    text = ARM.read_text().replace('<stiffness diagonal="1.3e8 1.5e6 1.5e6 3.8e3 5.0e3 5.0e3"/>', f'<compliance matrix="{values}"/>')
+    return etree.ElementTree(etree.fromstring(text.encode()))
+
+
 def write_case(data, directory: Path) -> tuple[Path, Path | None, str, str]:
     """A mutated robot on disk: (urdf, annotations or None, kind, description)."""
-    kind = data.draw(st.sampled_from(["arm", "gough", "separate"]), label="kind")
-    tree = etree.parse(str(GOUGH if kind == "gough" else ARM))
+    kind = data.draw(st.sampled_from(["arm", "gough", "separate", "coupled"]), label="kind")
+    tree = _coupled_arm() if kind == "coupled" else etree.parse(str(GOUGH if kind == "gough" else ARM))
     root = tree.getroot()
     urdf, annotations = directory / "robot.urdf", None
     target = root
@@ -240,11 +275,11 @@ def write_case(data, directory: Path) -> tuple[Path, Path | None, str, str]:
         root.remove(block)
         annotations = directory / "robot.stiffpin.xml"
         target = block if data.draw(st.integers(0, 3), label="which file") else root
-    described = [mutate_tree(data, target) for _ in range(data.draw(st.integers(1, 3), label="mutations"))]
+    described = [mutate_tree(data, target) for _ in range(data.draw(st.integers(1, 2), label="mutations"))]
     urdf.write_bytes(etree.tostring(root, xml_declaration=True, encoding="utf-8"))
     if annotations is not None:
         annotations.write_bytes(etree.tostring(block, xml_declaration=True, encoding="utf-8"))
-    if data.draw(st.integers(0, 4), label="break xml?") == 0:
+    if data.draw(st.integers(0, 7), label="break xml?") == 0:
         victim = annotations if annotations is not None and data.draw(st.booleans(), label="break which") else urdf
         victim.write_bytes(break_text(data, victim.read_text(encoding="utf-8")).encode("utf-8", errors="surrogateescape"))
         described.append(f"broken XML in {victim.name}")
@@ -281,12 +316,14 @@ def assert_correct_stiffness(robot, K: np.ndarray, compute) -> None:
     Ks = D[:, None] * K * D[None, :]
     eig = np.linalg.eigvalsh(Ks)
     assert eig[0] >= -1e-9 * eig[-1], f"not positive semidefinite: {eig}"
-    # An independent formulation gives the same matrix (or refuses, never differs).
+    # An independent formulation gives the same matrix (or refuses, never differs). Named
+    # methods evaluate C0 = J_theta K_theta^-1 J_theta^T as written: they agree to about
+    # eps * condition (see tests/test_degenerate.py); the fuzzed files stay far from that.
     try:
         K_ns = compute("nullspace")
     except StiffpinError:
         return
-    np.testing.assert_allclose(K_ns, K, rtol=0, atol=1e-7 * scale)
+    np.testing.assert_allclose(K_ns, K, rtol=0, atol=max(1e-7, 1e-14 * eig[-1] / max(eig[eig > 1e-12 * eig[-1]].min(), 1e-300)) * scale)
 
 
 def cli_argv(kind: str, urdf: Path, annotations: Path | None) -> list[str]:
@@ -408,14 +445,34 @@ def test_a_huge_matrix_entry_is_refused_without_overflow(tmp_path):
         stiffpin.load(path)
 
 
-def test_what_urdfdom_refuses_reaches_the_user_as_one_line_naming_the_joint(tmp_path, capfd):
+def test_a_malformed_joint_origin_is_named_with_the_joint_and_its_line(tmp_path, capfd):
     path = tmp_path / "arm.urdf"
     path.write_text(ARM.read_text().replace('<origin xyz="0.5 0 0"/>', '<origin xyz="0.5 0"/>'))
     capfd.readouterr()
     assert main(["check", str(path)]) == 2
     err = capfd.readouterr().err
     assert len(err.splitlines()) == 1, err
-    assert "elbow" in err and str(path) in err
+    assert '<joint name="elbow">: <origin> xyz has 2 values' in err and f"{path}:" in err
+
+
+def test_what_urdfdom_refuses_reaches_the_user_as_one_line_naming_the_joint(tmp_path, capfd):
+    # stiffpin does not check <dynamics> itself; urdfdom's own reasons (printed on fd 2) become the message.
+    path = tmp_path / "arm.urdf"
+    limit = '<limit lower="-2.8" upper="2.8" effort="100" velocity="2"/>'
+    path.write_text(ARM.read_text().replace(limit, limit + '<dynamics damping="wet"/>'))
+    capfd.readouterr()
+    assert main(["check", str(path)]) == 2
+    err = capfd.readouterr().err
+    assert len(err.splitlines()) == 1, err
+    assert "joint [elbow]" in err and "damping value (wet)" in err and str(path) in err
+
+
+def test_what_urdfdom_complains_about_but_pinocchio_builds_stays_off_stderr(tmp_path, capfd):
+    path = tmp_path / "arm.urdf"
+    path.write_text(ARM.read_text().replace('<cylinder radius="0.03" length="0.5"/>', '<cylinder radius="0.03"/>'))
+    capfd.readouterr()
+    assert main(["check", str(path)]) == 0
+    assert capfd.readouterr().err == ""
 
 
 def test_an_endpoint_on_a_one_dof_chain_computes_or_refuses_cleanly(tmp_path):
