@@ -184,7 +184,8 @@ def cmd_view(args) -> int:
             kind, configurations, times = animation
             result = viewer.animate(configurations, kind=kind, times=times)[0]
             frames = f"; animation of {len(configurations)} configurations (the time slider is under Open Controls > Animations)"
-        print(viewer.scale.describe())
+        if animation is not None or not result.singular:
+            print(viewer.scale.describe())
         if result.singular:
             print(f"rank {result.rank}: free motions drawn instead of ellipsoids (red axes: rotations, green arrows: translations)")
         if args.html:
