@@ -9,7 +9,8 @@ for Stewart-Gough platforms whose legs are springs along their lines.
 The cases:
 - redundant passive joints (two coaxial passive revolutes);
 - a configuration where J_q loses rank (a spherical ZYZ wrist at gimbal lock, and near it);
-- legs at singular poses (Gough case A, singular at home, near-singular when tilted);
+- legs at singular poses (Gough case A, singular at home, near-singular when tilted; a planar
+  3-RPR whose leg lines all but meet);
 - chains with fewer than six independent springs (a UPS leg whose only spring is its actuator);
 - stiffness values from 1e-2 to 1e12 in one chain;
 - rigid directions and unreachable poses, which are refused.
@@ -250,22 +251,51 @@ def test_gough_case_a_tilted_slightly_is_near_singular_and_says_so():
     assert healthy.rank == 6 and healthy.condition < 1e3
 
 
-def test_gough_legs_match_eq2_in_mpmath_leg_by_leg(tmp_path):
-    # Each leg as a serial chain (same URDF without <platform>), its stiffness at the platform
-    # point by eq. (2) at 50 digits, summed by eq. (5).
-    text = (ROOT / "models" / "gough_b.urdf").read_text()
-    tree = etree.fromstring(text.encode())
+def parallel_eq2_mpmath(tmp_path: Path, urdf_text: str, robot, pose) -> np.ndarray:
+    """Eq. (5) over eq. (2) at 50 digits: each leg as a serial chain (the same URDF without its
+    <platform>) at the joints inverse kinematics found, its stiffness at the platform point."""
+    tree = etree.fromstring(urdf_text.encode())
     block = tree.find("stiffpin")
     block.remove(block.find("platform"))
     serial = load_text(tmp_path, etree.tostring(tree).decode(), "legs")
-    gough = stiffpin.load(ROOT / "models" / "gough_b.urdf")
-    pose = [0.03, -0.02, 0.78, 0.04, -0.03, 0.2]
-    q = gough.inverse_kinematics(pose)
+    q = robot.inverse_kinematics(pose)
     K_ref = np.zeros((6, 6))
-    for leg in gough.legs:
+    for leg in robot.legs:
         r = serial.analyze(q, frame=leg.tip)
         K_ref += eq2_mpmath(np.asarray(r.J_theta), np.asarray(r.K_theta), np.asarray(r.J_q))
+    return K_ref
+
+
+def test_gough_legs_match_eq2_in_mpmath_leg_by_leg(tmp_path):
+    gough = stiffpin.load(ROOT / "models" / "gough_b.urdf")
+    pose = [0.03, -0.02, 0.78, 0.04, -0.03, 0.2]
+    K_ref = parallel_eq2_mpmath(tmp_path, (ROOT / "models" / "gough_b.urdf").read_text(), gough, pose)
     assert scaled_error(gough.stiffness(pose=pose), K_ref, gough.characteristic_length) < 1e-12
+
+
+def _make_3rpr():
+    spec = importlib.util.spec_from_file_location("make_3rpr_for_degenerate", ROOT / "scripts" / "make_3rpr.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("twist, rank, condition_range", [(0.0, 5, (1, 1e3)), (1e-3, 6, (1e6, 1e9)), (np.radians(70), 6, (1, 1e3))])
+def test_a_planar_3rpr_near_aligned_legs_is_near_singular_and_says_so(tmp_path, twist, rank, condition_range):
+    # twist = 0: every leg line passes through the platform centre, which turns freely (rank 5);
+    # a small twist makes that turn stiff only to second order: rank 6, condition ~ 1/twist^2.
+    text = _make_3rpr().build(twist=twist).decode()
+    robot = load_text(tmp_path, text, "rpr")
+    pose = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    result = robot.analyze(pose=pose)
+    K_ref = parallel_eq2_mpmath(tmp_path, text, robot, pose)
+    assert result.rank == rank
+    assert condition_range[0] <= result.condition < condition_range[1]
+    assert scaled_error(np.asarray(result.stiffness), K_ref, result.characteristic_length) < 1e-12
+    D = scaling(result.characteristic_length)
+    eig = np.linalg.eigvalsh(D[:, None] * np.asarray(result.stiffness) * D[None, :])
+    eig_ref = eigenvalues_mpmath(K_ref, D)
+    np.testing.assert_allclose(eig[6 - rank :], eig_ref[6 - rank :], rtol=1e-6)
 
 
 # -- fewer than six independent springs ---------------------------------------------------------
