@@ -110,8 +110,10 @@ class EllipsoidScale:
     torque: float
 
     def describe(self) -> str:
-        return (f"translational ellipsoid (magenta): deflections under a {_fmt(self.force)} N force, true size; "
-                f"rotational ellipsoid (yellow): rotations under a {_fmt(self.torque)} N·m torque, 1 rad drawn as 1 m")
+        return (
+            f"translational ellipsoid (magenta): deflections under a {_fmt(self.force)} N force, true size; "
+            f"rotational ellipsoid (yellow): rotations under a {_fmt(self.torque)} N·m torque, 1 rad drawn as 1 m"
+        )
 
 
 def _fmt(x: float) -> str:
@@ -200,7 +202,9 @@ class Drawing:
     nodes: dict
 
 
-def drawing(result, scale: EllipsoidScale, characteristic_length: float, leg_tips: Sequence[str] = (), leg_reference: float | None = None) -> Drawing:
+def drawing(
+    result, scale: EllipsoidScale, characteristic_length: float, leg_tips: Sequence[str] = (), leg_reference: float | None = None
+) -> Drawing:
     """The transforms and visibilities of every dynamic node for one result (world frame).
 
     Parameters
@@ -520,8 +524,19 @@ class Viewer:
     server: the :class:`Server` (``server.process`` is the server process).
     """
 
-    def __init__(self, robot, *, host: str = "127.0.0.1", port: int | None = None, force: float | None = None, torque: float | None = None,
-                 legs: bool = True, visual_model=None, collision_model=None, ellipsoid_opacity: float = 1.0):
+    def __init__(
+        self,
+        robot,
+        *,
+        host: str = "127.0.0.1",
+        port: int | None = None,
+        force: float | None = None,
+        torque: float | None = None,
+        legs: bool = True,
+        visual_model=None,
+        collision_model=None,
+        ellipsoid_opacity: float = 1.0,
+    ):
         meshcat = _import_meshcat()
         self.robot = robot
         self._fixed_scale = (force, torque)
@@ -592,10 +607,18 @@ class Viewer:
         self._sent = {}  # path -> (transform, visible) last sent, so updates send only changes
         l = self.robot.characteristic_length
         # Translational: a solid unlit surface; rotational: unlit lines, so it hides neither.
-        self._node("ellipsoid/translational/shape")["surface"].set_object(mg.Sphere(1.0), mg.MeshBasicMaterial(color=COLORS["translational"], opacity=self._opacity))
-        self._node("ellipsoid/rotational/shape")["surface"].set_object(mg.Sphere(1.0), mg.MeshBasicMaterial(color=COLORS["rotational"], wireframe=True))
-        self._node(f"ellipsoid/translational/scale F={_fmt(scale.force)} N").set_object(mg.Sphere(1e-6), mg.MeshBasicMaterial(color=COLORS["translational"]))
-        self._node(f"ellipsoid/rotational/scale M={_fmt(scale.torque)} N·m").set_object(mg.Sphere(1e-6), mg.MeshBasicMaterial(color=COLORS["rotational"]))
+        self._node("ellipsoid/translational/shape")["surface"].set_object(
+            mg.Sphere(1.0), mg.MeshBasicMaterial(color=COLORS["translational"], opacity=self._opacity)
+        )
+        self._node("ellipsoid/rotational/shape")["surface"].set_object(
+            mg.Sphere(1.0), mg.MeshBasicMaterial(color=COLORS["rotational"], wireframe=True)
+        )
+        self._node(f"ellipsoid/translational/scale F={_fmt(scale.force)} N").set_object(
+            mg.Sphere(1e-6), mg.MeshBasicMaterial(color=COLORS["translational"])
+        )
+        self._node(f"ellipsoid/rotational/scale M={_fmt(scale.torque)} N·m").set_object(
+            mg.Sphere(1e-6), mg.MeshBasicMaterial(color=COLORS["rotational"])
+        )
         radius = 0.006 * l
         for i in range(SLOTS):
             bar = self._node(f"free_motions/rotations/{i}")
@@ -604,7 +627,9 @@ class Viewer:
             arrow["shaft"].set_object(mg.Cylinder(1.0, radius), mg.MeshBasicMaterial(color=COLORS["translation_arrow"]))
             head = np.eye(4)
             head[1, 3] = 0.5
-            arrow["head"].set_object(mg.Cylinder(0.15, 0.0, radiusTop=0.0, radiusBottom=3 * radius), mg.MeshBasicMaterial(color=COLORS["translation_arrow"]))
+            arrow["head"].set_object(
+                mg.Cylinder(0.15, 0.0, radiusTop=0.0, radiusBottom=3 * radius), mg.MeshBasicMaterial(color=COLORS["translation_arrow"])
+            )
             arrow["head"].set_transform(head)
         for tip in self.leg_tips:
             for i in range(SLOTS):
@@ -783,8 +808,20 @@ def _set_animated_transform(node, T: np.ndarray) -> None:
     node.set_property("scale", "vector3", [float(x) for x in s])
 
 
-def show(robot, q=None, *, pose=None, actuators=None, host: str = "127.0.0.1", port: int | None = None, force: float | None = None,
-         torque: float | None = None, legs: bool = True, visual_model=None, collision_model=None) -> Viewer:
+def show(
+    robot,
+    q=None,
+    *,
+    pose=None,
+    actuators=None,
+    host: str = "127.0.0.1",
+    port: int | None = None,
+    force: float | None = None,
+    torque: float | None = None,
+    legs: bool = True,
+    visual_model=None,
+    collision_model=None,
+) -> Viewer:
     """Start a Meshcat server and show ``robot`` at a configuration with its stiffness.
 
     Parameters
@@ -802,7 +839,9 @@ def show(robot, q=None, *, pose=None, actuators=None, host: str = "127.0.0.1", p
     -------
     :class:`Viewer`; call ``close()`` (or use it in a ``with`` block) to stop the server.
     """
-    viewer = Viewer(robot, host=host, port=port, force=force, torque=torque, legs=legs, visual_model=visual_model, collision_model=collision_model)
+    viewer = Viewer(
+        robot, host=host, port=port, force=force, torque=torque, legs=legs, visual_model=visual_model, collision_model=collision_model
+    )
     try:
         viewer.show(q, pose=pose, actuators=actuators)
     except BaseException:
@@ -906,7 +945,11 @@ def read_path(robot, path: str | os.PathLike) -> tuple[str, list, list | None]:
     elif not parallel and names and all(n in robot.joint_names for n in names):
         kind = "q"
     else:
-        valid = f"x, y, z, roll, pitch, yaw, or every actuator ({', '.join(robot.actuators)})" if parallel else f"joint names ({', '.join(robot.joint_names)})"
+        valid = (
+            f"x, y, z, roll, pitch, yaw, or every actuator ({', '.join(robot.actuators)})"
+            if parallel
+            else f"joint names ({', '.join(robot.joint_names)})"
+        )
         raise ConfigurationError(f"{path}:1: header {','.join(header)!r}: the columns must be {valid}, and optionally t [s]")
     configurations, times = [], []
     for line, row in enumerate(rows[1:], start=2):

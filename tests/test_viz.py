@@ -118,7 +118,7 @@ def test_leg_lines_of_a_gough_leg_run_along_the_leg_and_sum_to_the_platform_stif
     lines = viz.leg_lines(result)
     assert set(lines) == {leg.tip for leg in gough.legs}
     for leg in result.legs:
-        (value, direction, point), = lines[leg.tip]  # a Gough leg resists one wrench: a force along it
+        ((value, direction, point),) = lines[leg.tip]  # a Gough leg resists one wrench: a force along it
         K = np.asarray(leg.stiffness)
         f = K[:3, :3] @ direction
         assert np.linalg.norm(np.cross(f, direction)) < 1e-6 * np.linalg.norm(f)
@@ -173,12 +173,14 @@ def test_close_stops_the_server_process(arm):
 
 def test_server_exits_when_its_parent_is_killed(tmp_path):
     script = tmp_path / "parent.py"
-    script.write_text(textwrap.dedent(f"""
+    script.write_text(
+        textwrap.dedent(f"""
         import sys, time, stiffpin, stiffpin.viz as viz
         viewer = viz.show(stiffpin.load({ARM!r}))
         print(viewer.server.process.pid, flush=True)
         time.sleep(60)
-    """))
+    """)
+    )
     parent = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
     try:
         server_pid = int(parent.stdout.readline())
@@ -247,7 +249,7 @@ def test_cli_html_export_is_written_and_names_the_scale(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "deflections under a 2000 N force" in text and str(out) in text
     html = out.read_text()
-    assert "MeshCat.Viewer" in html and "fetch(\"data:application/octet-binary;base64," in html
+    assert "MeshCat.Viewer" in html and 'fetch("data:application/octet-binary;base64,' in html
     assert not list(tmp_path.glob(".arm.html.*"))  # atomic: no temporary left
 
 

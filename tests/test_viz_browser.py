@@ -25,8 +25,15 @@ MODELS = Path(__file__).resolve().parent.parent / "models"
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 #: The issue's flags for software WebGL in headless Chromium (Playwright adds --headless and a
 #: fresh --user-data-dir).
-CHROMIUM_FLAGS = ["--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-background-networking",
-                  "--disable-component-update", "--disable-sync", "--no-first-run"]
+CHROMIUM_FLAGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
 VIEWPORT = {"width": 800, "height": 600}
 CONFIGURATION = {"shoulder": 0.4, "elbow": -0.8}
 FORCE = 5000.0  # [N]: the ellipsoid's largest semi-axis is then 0.28 m
@@ -157,10 +164,13 @@ def test_ellipsoid_size_and_orientation_in_the_page_match_the_compliance(page, a
     # streamed configurations move it: the page follows update()
     result = arm_viewer.update({"shoulder": -0.3, "elbow": 1.1})
     target = result.placement[:3, 3]
-    page.wait_for_function(f"""(p) => {{ const m = ({MATRIX_IN_WORLD})({SHAPE!r});
+    page.wait_for_function(
+        f"""(p) => {{ const m = ({MATRIX_IN_WORLD})({SHAPE!r});
         const s = m.scene, n = m.node;  // y-up scene: world (x, y, z) is (x, z, -y) in three.js
         return Math.abs(n[12] - p[0]) < 1e-6 && Math.abs(n[13] - p[2]) < 1e-6 && Math.abs(n[14] + p[1]) < 1e-6; }}""",
-                           arg=[float(x) for x in target], timeout=10000)
+        arg=[float(x) for x in target],
+        timeout=10000,
+    )
     M, _ = _world_matrix(page, SHAPE)
     _assert_ellipsoid_matches_compliance(M, result)
 
@@ -212,7 +222,9 @@ def test_singular_platform_shows_free_rotation_axes_not_an_ellipsoid(page):
     gough = stiffpin.load(MODELS / "gough_a.urdf")
     with viz.show(gough, pose=[0, 0, 0.8, 0, 0, 0]) as viewer:
         page.goto(viewer.url)
-        _wait_for_scene(page, len(viewer._pin.visual_model.geometryObjects), ready=["meshcat", "stiffpin", "free_motions", "rotations", "2"])
+        _wait_for_scene(
+            page, len(viewer._pin.visual_model.geometryObjects), ready=["meshcat", "stiffpin", "free_motions", "rotations", "2"]
+        )
         image = _pixels(page)
         assert _count(image, MAGENTA) == 0
         assert _count(image, np.array([255, 0, 0])) > 200  # the red axes of the three free rotations
