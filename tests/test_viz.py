@@ -341,3 +341,47 @@ def test_host_option_moves_only_the_web_server_off_loopback():
     finally:
         server.stop()
     assert not server.running
+
+
+DOC = (Path(__file__).resolve().parent.parent / "docs" / "readme" / "viewer.md").read_text()
+
+
+def _doc_view_commands():
+    import re
+
+    commands = []
+    for block in re.findall(r"```sh\n(.*?)```", DOC, flags=re.S):
+        for line in block.splitlines():
+            line = line.split("  #")[0].strip()
+            if line.startswith("stiffpin view"):
+                commands.append(line)
+    return commands
+
+
+def test_the_viewer_doc_shows_view_commands():
+    assert len(_doc_view_commands()) >= 5
+
+
+@pytest.mark.parametrize("command", _doc_view_commands())
+def test_viewer_doc_command_runs(command, tmp_path, monkeypatch, capsys):
+    import shlex
+
+    (tmp_path / "models").symlink_to(MODELS)
+    (tmp_path / "poses.csv").write_text("x,y,z,roll,pitch,yaw\n0,0,0.8,0,0,0\n0.02,0,0.81,0,0,0.05\n")
+    monkeypatch.chdir(tmp_path)
+    argv = shlex.split(command)[1:]
+    if "--html" not in argv:  # serve-forever commands: check them through the static export
+        argv += ["--html", "out.html"]
+    assert main(argv) == 0, capsys.readouterr().err
+    assert (tmp_path / argv[argv.index("--html") + 1]).stat().st_size > 100_000
+
+
+def test_viewer_doc_python_example_runs(tmp_path, monkeypatch, capsys):
+    import re
+
+    (tmp_path / "models").symlink_to(MODELS)
+    monkeypatch.chdir(tmp_path)
+    (block,) = re.findall(r"```python\n(.*?)```", DOC, flags=re.S)
+    exec(compile(block, "viewer.md", "exec"), {})
+    assert (tmp_path / "arm.html").exists()
+    assert capsys.readouterr().out.startswith("http://127.0.0.1:")
