@@ -481,7 +481,6 @@ def _part_rgba(geometry) -> np.ndarray:
 
 def _visualizer_class():
     mg = _import_meshcat().geometry
-    import pinocchio as pin
     import pinocchio.visualize
     from pinocchio.visualize.meshcat_visualizer import hasMeshFileInfo
 
@@ -504,7 +503,6 @@ def _visualizer_class():
                 material = mg.MeshPhongMaterial(color=_color_int(rgba), opacity=float(rgba[3]))
                 node[f"part{i}"].set_object(mg.TriangularMeshGeometry(vertices, faces), material)
 
-    del pin
     return PartsMeshcatVisualizer
 
 
@@ -522,6 +520,9 @@ class Viewer:
     meshcat: the ``meshcat.Visualizer`` (root ``/meshcat``); stiffpin's nodes are below
         ``/meshcat/stiffpin``, the robot's below ``/meshcat/pinocchio``.
     server: the :class:`Server` (``server.process`` is the server process).
+
+    Parameters are those of :func:`show`, and ``ellipsoid_opacity`` (default 1: opaque, so that
+    its unlit colour is exact on screen).
     """
 
     def __init__(
