@@ -21,6 +21,23 @@ from stiffpin.exceptions import ConfigurationError, SingularityError
 RANK_RTOL = 1e-8
 
 
+#: Largest wrench component accepted [N, N·m]: beyond it deflections and spring energies
+#: overflow float64 (and a linear stiffness means nothing long before).
+MAX_WRENCH = 1e100
+
+
+def _checked_wrench(wrench) -> np.ndarray:
+    try:
+        w = np.asarray(wrench, float)
+    except (TypeError, ValueError):
+        raise ConfigurationError(f"a wrench is 6 numbers: fx fy fz mx my mz [N, N·m], got {wrench!r}") from None
+    if w.shape != (6,) or not np.all(np.isfinite(w)):
+        raise ConfigurationError("a wrench is 6 finite numbers: fx fy fz mx my mz [N, N·m]")
+    if np.abs(w).max() > MAX_WRENCH:
+        raise ConfigurationError(f"a wrench component of {np.abs(w).max():g} exceeds {MAX_WRENCH:g} [N, N·m]; deflections would overflow")
+    return w
+
+
 def _readonly(a) -> np.ndarray:
     a = np.array(a, dtype=float, copy=True)
     a.setflags(write=False)
@@ -238,9 +255,7 @@ class StiffnessResult:
         else:
             condition = float("inf")
         if wrench is not None:
-            wrench = np.asarray(wrench, float)
-            if wrench.shape != (6,) or not np.all(np.isfinite(wrench)):
-                raise ConfigurationError("a wrench is 6 finite numbers: fx fy fz mx my mz [N, N·m]")
+            wrench = _checked_wrench(wrench)
         extra = dict(extra or {})
         if J_q is not None and "passive_condition" not in extra:
             extra["passive_condition"] = passive_condition(np.asarray(J_q, float), characteristic_length)
@@ -350,12 +365,9 @@ class StiffnessResult:
         return D * t_scaled
 
     def _wrench(self, wrench) -> np.ndarray:
-        w = self.wrench if wrench is None else np.asarray(wrench, float)
-        if w is None:
+        if wrench is None and self.wrench is None:
             raise ConfigurationError("no wrench given: pass fx fy fz mx my mz [N, N·m]")
-        if w.shape != (6,) or not np.all(np.isfinite(w)):
-            raise ConfigurationError("a wrench is 6 finite numbers: fx fy fz mx my mz [N, N·m]")
-        return w
+        return self.wrench if wrench is None else _checked_wrench(wrench)
 
     def spring_deflections(self, wrench=None) -> dict:
         """Each spring coordinate's deflection theta = K_theta^-1 J_theta^T F (eq. (1)) and the

@@ -403,6 +403,8 @@ class Robot:
             src.extend(range(j.idx_q, j.idx_q + j.nq))
             dst.extend(range(cj.idx_q, cj.idx_q + cj.nq))
         self._q_template, self._q_src, self._q_dst = template, np.array(src, int), np.array(dst, int)
+        if characteristic_length is not None and not 1e-6 <= float(characteristic_length) <= 1e6:  # also refuses NaN
+            raise ConfigurationError(f"characteristic length {characteristic_length!r} [m]: give a length between 1e-6 and 1e6 m (about the robot's reach)")
         self._characteristic_length = characteristic_length
         self._chains: dict[str, Chain] = {}
         endpoint = annotations.endpoint

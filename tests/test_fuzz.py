@@ -484,6 +484,51 @@ def test_an_endpoint_on_a_one_dof_chain_computes_or_refuses_cleanly(tmp_path):
         robot.stiffness(ARM_Q)  # one spring cannot hold six directions: the stiffness is infinite in five
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--characteristic-length", "0"],
+        ["--characteristic-length", "-1"],
+        ["--characteristic-length", "nan"],
+        ["--characteristic-length", "inf"],
+        ["--characteristic-length", "1e-300"],
+        ["--q", "shoulder=nan"],
+        ["--q", "shoulder=inf"],
+        ["--q", "shoulder=abc"],
+        ["--q", "ghost=1"],
+        ["--q", "shoulder"],
+        ["--wrench", "nan", "0", "0", "0", "0", "0"],
+        ["--wrench", "1e308", "1e308", "0", "0", "0", "0"],
+        ["--frame", "ghost"],
+        ["--frame", "base"],
+        ["--pose", "0", "0", "0.8", "0", "0", "0"],
+    ],
+)
+def test_bad_values_on_the_command_line_are_one_line_and_status_2(argv, capfd):
+    capfd.readouterr()
+    assert main(["analyze", str(ARM), *argv]) == 2
+    err = capfd.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith("stiffpin: error: "), err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--pose", "0", "0", "nan", "0", "0", "0"],
+        ["--pose", "0", "0", "3.0", "0", "0", "0"],
+        ["--pose", "0", "0", "1e308", "0", "0", "0"],
+        ["--actuators", "leg1_act=0.1"],
+        ["--actuators", "leg1_act=nan", "leg2_act=0", "leg3_act=0", "leg4_act=0", "leg5_act=0", "leg6_act=0"],
+        ["--q", "leg1_act=0.1"],
+    ],
+)
+def test_bad_platform_values_on_the_command_line_are_one_line_and_status_2(argv, capfd):
+    capfd.readouterr()
+    assert main(["analyze", str(GOUGH), *argv]) == 2
+    err = capfd.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith("stiffpin: error: "), err
+
+
 # -- atomic writes ---------------------------------------------------------------------------
 
 
