@@ -371,6 +371,18 @@ class UrdfTree:
                     raise AnnotationError(path, f'<joint name="{name}">', lines[("joint", name)], f"refers to link {end!r}, which is not defined")
         return cls(path, joint_types, parent, child, tuple(links), lines)
 
+    def moving_joints_to(self, link: str) -> list[str]:
+        """The revolute, continuous and prismatic joints on the path from the root to ``link``."""
+        by_child = {child: name for name, child in self.joint_child.items()}
+        found, seen = [], set()
+        while link in by_child and link not in seen:
+            seen.add(link)
+            joint = by_child[link]
+            if self.joint_types[joint] in MOVING_JOINT_TYPES:
+                found.append(joint)
+            link = self.joint_parent[joint]
+        return found[::-1]
+
 
 def find_block(tree: etree._ElementTree):
     """The ``<stiffpin>`` element of a URDF or of a stand-alone annotation file, or None."""
@@ -456,6 +468,8 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
                     raise ctx.error(leg, "a <platform> holds only <leg tip=\"link\"/> elements")
                 if urdf is not None and leg.get("tip") not in urdf.links:
                     raise ctx.error(leg, f"unknown link {leg.get('tip')!r}; links of {urdf.path}: {', '.join(urdf.links)}")
+                if urdf is not None and not urdf.moving_joints_to(leg.get("tip")):
+                    raise ctx.error(leg, f"no moving joint between the base and link {leg.get('tip')!r}; a leg's tip is the last link of its own chain of joints")
                 if leg.get("tip") in legs:
                     raise ctx.error(leg, f"leg tip {leg.get('tip')!r} is listed twice")
                 legs.append(leg.get("tip"))

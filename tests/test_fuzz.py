@@ -5,8 +5,9 @@ models/gough_b.urdf, and the arm with its ``<stiffpin>`` block in a separate fil
 dropping, duplicating and renaming elements and attributes, by replacing numbers with negative,
 zero, huge, NaN, infinite or textual values, and by breaking the XML. Each mutant must either
 
-- load, and then compute a symmetric positive semidefinite stiffness that every exact method
-  agrees on, or refuse at compute time with a :class:`StiffpinError`; or
+- load, and then compute a symmetric positive semidefinite stiffness equal to eq. (2) evaluated
+  in 50-digit arithmetic from the same Jacobians, or refuse at compute time with a
+  :class:`StiffpinError`; or
 - be refused at load time with a :class:`StiffpinError` whose one-line message names the file
   and the element (or, for XML syntax, the line);
 
@@ -31,6 +32,7 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from lxml import etree
+from test_degenerate import eq2_mpmath, scaled_error  # eq. (2) at 50 digits, the reference
 
 import stiffpin
 from stiffpin.cli import main
@@ -162,16 +164,20 @@ def mutate_tree(data, root) -> str:
     rescaled), so that many mutants load and their matrices get checked.
     """
     block = root if root.tag == "stiffpin" else root.find("stiffpin")
-    if block is not None and data.draw(st.integers(0, 2), label="plausible?") == 0:
-        numeric = [e for e in _elements(block) if any(k in e.attrib for k in ("stiffness", "diagonal", "matrix", "xyz", "rpy"))]
-        e = numeric[data.draw(st.integers(0, len(numeric) - 1), label="element")]
-        key = data.draw(st.sampled_from([k for k in ("stiffness", "diagonal", "matrix", "xyz", "rpy") if k in e.attrib]), label="attribute")
-        values = [float(x) for x in e.get(key).split()]
+    numeric = []
+    for e in _elements(block) if block is not None else []:
+        for key in ("stiffness", "diagonal", "matrix", "xyz", "rpy"):
+            try:
+                numeric.append((e, key, [float(x) for x in e.get(key, "").split()] or None))
+            except ValueError:
+                pass  # an earlier mutation made it text
+    numeric = [(e, key, values) for e, key, values in numeric if values]
+    if numeric and data.draw(st.integers(0, 2), label="plausible?") == 0:
+        e, key, values = numeric[data.draw(st.integers(0, len(numeric) - 1), label="element")]
         i = data.draw(st.integers(0, len(values) - 1), label="entry")
-        values[i] = values[i] * data.draw(st.sampled_from([1e-3, 0.1, 0.5, 2.0, 10.0, 1e3, 1e6]), label="factor") + (
-            0.05 if key in ("xyz", "rpy") else 0.0
-        )
-        if key == "matrix":  # keep it symmetric: the mirrored entry too
+        factor = data.draw(st.sampled_from([1e-3, 0.1, 0.5, 2.0, 10.0, 1e3, 1e6]), label="factor")
+        values[i] = values[i] * factor + (0.05 if key in ("xyz", "rpy") else 0.0)
+        if key == "matrix" and len(values) == 36:  # keep it symmetric: the mirrored entry too
             r, c = divmod(i, 6)
             values[6 * c + r] = values[i]
         e.set(key, " ".join(repr(v) for v in values))
@@ -307,7 +313,29 @@ def assert_refusal_names_the_problem(exc: StiffpinError, files: list[Path]) -> N
         assert repr(exc.name) in message and exc.kind in message, message
 
 
-def assert_correct_stiffness(robot, K: np.ndarray, compute) -> None:
+def reference_stiffness(robot, result, urdf: Path, kind: str, directory: Path):
+    """Eq. (2) at 50 digits from the Jacobians stiffpin used (eq. (5) over the legs of a
+    platform); None where the bordered matrix is singular (redundant passive joints)."""
+    try:
+        if kind != "gough":
+            return eq2_mpmath(np.asarray(result.J_theta), np.asarray(result.K_theta), np.asarray(result.J_q))
+        root = etree.parse(str(urdf)).getroot()
+        block = root.find("stiffpin")
+        block.remove(block.find("platform"))
+        legs = directory / "legs.urdf"
+        legs.write_bytes(etree.tostring(root))
+        serial = stiffpin.load(legs)
+        q = np.asarray(result.configuration)
+        total = np.zeros((6, 6))
+        for leg in robot.legs:
+            r = serial.analyze(q, frame=leg.tip)
+            total += eq2_mpmath(np.asarray(r.J_theta), np.asarray(r.K_theta), np.asarray(r.J_q))
+        return total
+    except ZeroDivisionError:
+        return None
+
+
+def assert_correct_stiffness(robot, K: np.ndarray, K_ref) -> None:
     assert K.shape == (6, 6) and np.all(np.isfinite(K)), K
     scale = np.max(np.abs(K))
     assert scale > 0
@@ -316,14 +344,10 @@ def assert_correct_stiffness(robot, K: np.ndarray, compute) -> None:
     Ks = D[:, None] * K * D[None, :]
     eig = np.linalg.eigvalsh(Ks)
     assert eig[0] >= -1e-9 * eig[-1], f"not positive semidefinite: {eig}"
-    # An independent formulation gives the same matrix (or refuses, never differs). Named
-    # methods evaluate C0 = J_theta K_theta^-1 J_theta^T as written: they agree to about
-    # eps * condition (see tests/test_degenerate.py); the fuzzed files stay far from that.
-    try:
-        K_ns = compute("nullspace")
-    except StiffpinError:
-        return
-    np.testing.assert_allclose(K_ns, K, rtol=0, atol=max(1e-7, 1e-14 * eig[-1] / max(eig[eig > 1e-12 * eig[-1]].min(), 1e-300)) * scale)
+    if K_ref is not None:
+        # The matrix is eq. (2)'s, to 1e-7 of its largest scaled entry (the worst case of the
+        # fast path at its switch-over; usually 1e-13).
+        assert scaled_error(K, K_ref, robot.characteristic_length) < 1e-7
 
 
 def cli_argv(kind: str, urdf: Path, annotations: Path | None) -> list[str]:
@@ -353,7 +377,9 @@ def test_the_unmutated_files_compute(tmp_path, kind):
     config = {"pose": GOUGH_POSE} if kind == "gough" else {"q": ARM_Q}
     result = robot.analyze(**config)
     assert result.rank == 6
-    assert_correct_stiffness(robot, np.asarray(result.stiffness), lambda method: robot.stiffness(**config, method=method))
+    K_ref = reference_stiffness(robot, result, GOUGH if kind == "gough" else ARM, kind, tmp_path)
+    assert K_ref is not None
+    assert_correct_stiffness(robot, np.asarray(result.stiffness), K_ref)
 
 
 @FUZZ
@@ -378,7 +404,8 @@ def test_mutated_files_compute_correctly_or_are_refused_with_a_named_element(dat
                 assert "\n" not in str(exc) and str(exc).strip(), note
                 event(f"refused at compute: {type(exc).__name__}")
             else:
-                assert_correct_stiffness(robot, np.asarray(result.stiffness), lambda method: robot.stiffness(**config, method=method))
+                K_ref = reference_stiffness(robot, result, urdf, kind, Path(tmp))
+                assert_correct_stiffness(robot, np.asarray(result.stiffness), K_ref)
                 assert 0 <= result.rank <= 6 and result.free_motions.shape == (6, 6 - result.rank)
                 assert result.condition >= 1.0 - 1e-9, result.condition
                 computed = True
@@ -527,6 +554,15 @@ def test_bad_platform_values_on_the_command_line_are_one_line_and_status_2(argv,
     assert main(["analyze", str(GOUGH), *argv]) == 2
     err = capfd.readouterr().err
     assert len(err.splitlines()) == 1 and err.startswith("stiffpin: error: "), err
+
+
+def test_a_leg_whose_tip_no_joint_moves_is_refused_naming_the_leg(tmp_path):
+    # Found by the fuzzer: <leg tip="base"> crashed the inverse kinematics with an IndexError.
+    path = tmp_path / "gough.urdf"
+    path.write_text(GOUGH.read_text().replace('<leg tip="leg3_tip"/>', '<leg tip="base"/>'))
+    with pytest.raises(AnnotationError, match="no moving joint") as info:
+        stiffpin.load(path)
+    assert '<leg tip="base">' in str(info.value) and info.value.line is not None
 
 
 # -- atomic writes ---------------------------------------------------------------------------
