@@ -343,7 +343,7 @@ def test_host_option_moves_only_the_web_server_off_loopback():
     assert not server.running
 
 
-DOC = (Path(__file__).resolve().parent.parent / "docs" / "readme" / "viewer.md").read_text()
+DOC = (Path(__file__).resolve().parent.parent / "docs" / "viewer.md").read_text()
 
 
 def _doc_view_commands():
