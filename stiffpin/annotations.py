@@ -39,6 +39,9 @@ MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 #: Stiffness and compliance values stiffpin accepts [SI]: within this range a spring's inverse and
 #: the products of eq. (2) stay far from float64 overflow and underflow.
 STIFFNESS_RANGE = (1e-100, 1e100)
+#: Largest offset accepted in an ``<origin xyz=>`` [m]: beyond any robot, and far below where
+#: products of lengths overflow float64.
+MAX_LENGTH = 1e9
 #: Largest ratio of a 6-D spring's extreme eigenvalues: beyond it its inverse loses every digit.
 MAX_SPRING_CONDITION = 1e14
 
@@ -193,6 +196,8 @@ def origin_matrix(ctx: _Context, element) -> np.ndarray:
         return np.eye(4)
     xyz = _floats(ctx, element, "xyz", 3) if element.get("xyz") is not None else [0.0] * 3
     rpy = _floats(ctx, element, "rpy", 3) if element.get("rpy") is not None else [0.0] * 3
+    if max(abs(v) for v in xyz) > MAX_LENGTH:
+        raise ctx.error(element, f"xyz={element.get('xyz')!r} is beyond {MAX_LENGTH:g} m; give the offset in metres")
     return transform_from_xyz_rpy(xyz, rpy)
 
 
@@ -305,8 +310,9 @@ def _check_urdf_joint_parts(ctx: _Context, joint) -> None:
         origin_matrix(ctx, origin)
     axis = joint.find("axis")
     if jtype in MOVING_JOINT_TYPES and axis is not None and axis.get("xyz") is not None:
-        if not np.linalg.norm(_floats(ctx, axis, "xyz", 3)) > 0:
-            raise ctx.error(axis, "the axis xyz is zero; give a direction")
+        largest = max(abs(v) for v in _floats(ctx, axis, "xyz", 3))
+        if not 0 < largest <= MAX_LENGTH:
+            raise ctx.error(axis, f"the axis xyz={axis.get('xyz')!r} is {'zero' if largest == 0 else 'too large'}; give a direction such as \"0 0 1\"")
     limit = joint.find("limit")
     if jtype in ("revolute", "prismatic") and limit is None:
         raise ctx.error(joint, f"a {jtype} joint needs <limit effort=... velocity=... lower=... upper=...>")

@@ -36,6 +36,7 @@ from test_degenerate import eq2_mpmath, scaled_error  # eq. (2) at 50 digits, th
 
 import stiffpin
 from stiffpin.cli import main
+from stiffpin.closure import ParallelRobot
 from stiffpin.exceptions import AnnotationError, NameNotFound, StiffpinError
 from stiffpin.io import atomic_write
 
@@ -317,7 +318,7 @@ def reference_stiffness(robot, result, urdf: Path, kind: str, directory: Path):
     """Eq. (2) at 50 digits from the Jacobians stiffpin used (eq. (5) over the legs of a
     platform); None where the bordered matrix is singular (redundant passive joints)."""
     try:
-        if kind != "gough":
+        if not isinstance(robot, ParallelRobot):
             return eq2_mpmath(np.asarray(result.J_theta), np.asarray(result.K_theta), np.asarray(result.J_q))
         root = etree.parse(str(urdf)).getroot()
         block = root.find("stiffpin")
@@ -350,14 +351,22 @@ def assert_correct_stiffness(robot, K: np.ndarray, K_ref) -> None:
         assert scaled_error(K, K_ref, robot.characteristic_length) < 1e-7
 
 
-def cli_argv(kind: str, urdf: Path, annotations: Path | None) -> list[str]:
+def configuration(kind: str, robot) -> dict:
+    """What to compute at: the platform pose for a parallel robot, the arm bent for an arm, and
+    the neutral configuration for a platform whose <platform> a mutation removed."""
+    if isinstance(robot, ParallelRobot):
+        return {"pose": GOUGH_POSE}
+    return {} if kind == "gough" else {"q": ARM_Q}
+
+
+def cli_argv(urdf: Path, annotations: Path | None, config: dict) -> list[str]:
     argv = ["analyze", str(urdf)]
     if annotations is not None:
         argv += ["--annotations", str(annotations)]
-    if kind == "gough":
-        argv += ["--pose", *map(str, GOUGH_POSE)]
-    else:
-        argv += ["--q", *(f"{k}={v}" for k, v in ARM_Q.items())]
+    if "pose" in config:
+        argv += ["--pose", *map(str, config["pose"])]
+    elif "q" in config:
+        argv += ["--q", *(f"{k}={v}" for k, v in config["q"].items())]
     return argv
 
 
@@ -374,8 +383,7 @@ def test_the_unmutated_files_compute(tmp_path, kind):
         robot = stiffpin.load(urdf, annotations=annotations)
     else:
         robot = stiffpin.load(GOUGH if kind == "gough" else ARM)
-    config = {"pose": GOUGH_POSE} if kind == "gough" else {"q": ARM_Q}
-    result = robot.analyze(**config)
+    result = robot.analyze(**configuration(kind, robot))
     assert result.rank == 6
     K_ref = reference_stiffness(robot, result, GOUGH if kind == "gough" else ARM, kind, tmp_path)
     assert K_ref is not None
@@ -391,13 +399,14 @@ def test_mutated_files_compute_correctly_or_are_refused_with_a_named_element(dat
         files = [urdf] + ([annotations] if annotations else [])
         capfd.readouterr()
         computed = False
+        config = {"pose": GOUGH_POSE} if kind == "gough" else {"q": ARM_Q}  # for the CLI, when loading fails
         try:
             robot = stiffpin.load(urdf, annotations=annotations)
         except StiffpinError as exc:
             assert_refusal_names_the_problem(exc, files)
             event(f"refused at load: {type(exc).__name__}")
         else:
-            config = {"pose": GOUGH_POSE} if kind == "gough" else {"q": ARM_Q}
+            config = configuration(kind, robot)
             try:
                 result = robot.analyze(**config)
             except StiffpinError as exc:
@@ -412,7 +421,7 @@ def test_mutated_files_compute_correctly_or_are_refused_with_a_named_element(dat
                 event(f"computed ({kind})")
         library_stderr = capfd.readouterr().err
         assert library_stderr == "", f"{note}: the library printed on stderr: {library_stderr!r}"
-        status = main(cli_argv(kind, urdf, annotations))
+        status = main(cli_argv(urdf, annotations, config))
         out, err = capfd.readouterr()
         if computed:
             assert status == 0 and err == "", f"{note}: status {status}, stderr {err!r}"
