@@ -203,6 +203,18 @@ def test_the_passive_condition_grows_as_the_wrist_nears_the_lock(wrist):
     assert values[-1] > 1e7
 
 
+def test_a_batch_mixing_healthy_near_lock_and_locked_wrists_is_exact_everywhere(wrist):
+    # One stiffness_many call takes the fast path for some rows and the factored one for others.
+    values = [0.5, 1e-6, 0.0, 1e-8, 0.3, 1e-4]
+    Q = np.stack([wrist.configuration({"w1": 0.2, "w2": w2, "w3": 0.1}) for w2 in values])
+    K = wrist.stiffness_many(Q)
+    for w2, q, K_row in zip(values, Q, K):
+        result = wrist.analyze(q)
+        J_q = np.asarray(result.J_q)
+        K_ref = eq2_mpmath(np.asarray(result.J_theta), np.asarray(result.K_theta), J_q if w2 else J_q[:, :2])
+        assert scaled_error(K_row, K_ref, result.characteristic_length) < 1e-9, w2
+
+
 # -- legs at singular poses ---------------------------------------------------------------------
 
 
