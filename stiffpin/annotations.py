@@ -140,7 +140,7 @@ def parse_xml(path: str | Path | None = None, text: str | bytes | None = None) -
         raise AnnotationError(source, None, line, f"malformed XML: {reason}; fix the XML syntax") from None
 
 
-_NATIVE_STDERR_LOCK = threading.Lock()
+_NATIVE_STDERR_LOCK = threading.RLock()  # re-entrant: a capture may nest inside another
 
 
 @contextlib.contextmanager

@@ -511,6 +511,22 @@ def test_what_urdfdom_complains_about_but_pinocchio_builds_stays_off_stderr(tmp_
     assert capfd.readouterr().err == ""
 
 
+def test_native_stderr_captures_nest_and_restore_the_terminal(capfd):
+    import os
+
+    from stiffpin.annotations import native_stderr_captured
+
+    capfd.readouterr()
+    with native_stderr_captured() as outer:
+        os.write(2, b"Error:   outer one\n         at line 1 in x.cpp\n")
+        with native_stderr_captured() as inner:
+            os.write(2, b"Error:   inner one\n")
+        os.write(2, b"Error:   outer two\n")
+    os.write(2, b"after\n")
+    assert outer == ["outer one", "outer two"] and inner == ["inner one"]
+    assert capfd.readouterr().err == "after\n"
+
+
 def test_an_endpoint_on_a_one_dof_chain_computes_or_refuses_cleanly(tmp_path):
     # A frame right after the shoulder: its chain has one joint (a 1-column Jacobian) and one spring.
     path = tmp_path / "arm.urdf"
