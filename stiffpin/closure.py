@@ -407,8 +407,8 @@ class ParallelRobot(Robot):
         run = -(-n // lanes)
         starts = np.arange(lanes) * run
         scale = sm.scaling(self.characteristic_length)
-        # The predictor's own error at the previous pose (solution - prediction) is, along a
-        # smooth run, the second-order term: added, scaled by the step, it leaves O(step^3).
+        # The first-order predictor's error at the previous pose (solution - prediction) is,
+        # along a smooth run, the second-order term: added, scaled by the step, it leaves O(step^3).
         correction = np.zeros((G, n, leg.ik_q.size))
         has_correction = np.zeros((G, n), bool)
         step_of = np.zeros((n, 6))  # scaled pose step from the previous pose of the run
@@ -431,6 +431,7 @@ class ParallelRobot(Robot):
                 if gw.size:
                     A = J_out[gw, prev[lw]][:, :, leg.ik_v] / scale[:, None]
                     dq = _step(A, delta_all[lw], 1e-9)
+                    first_order = q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]] + dq
                     # Second-order term where the run goes on in the same direction.
                     before = step_of[prev[lw]]
                     nb, nd = np.einsum("ij,ij->i", before, before), np.einsum("ij,ij->i", delta_all[lw], delta_all[lw])
@@ -438,7 +439,7 @@ class ParallelRobot(Robot):
                     smooth = has_correction[gw, prev[lw]] & (cos > 0.999) & (nd < 4 * nb) & (nd > nb / 4)
                     dq += np.where(smooth[:, None], correction[gw, prev[lw]] * (nd / np.maximum(nb, 1e-300))[:, None], 0.0)
                     q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]] += dq
-                    predicted = (gw, lw, q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]])
+                    predicted = (gw, lw, first_order)
             q, J, err, good = self._newton(group, T[idx], q_init)
             q_out[:, idx], J_out[:, idx], err_out[:, idx], ok_out[:, idx] = q, J, err, good
             if predicted is not None:
@@ -750,12 +751,32 @@ class ParallelRobot(Robot):
                 # Alike legs in one batch: eq. (5) sums their matrices.
                 chain = group[0].chain
                 J = np.concatenate([Js[k][sel] for k in (self.legs.index(leg) for leg in group)])
-                K_legs = chain.stiffness_from_jacobians(J[:, :, chain.theta_cols], J[:, :, chain.q_cols], method)[0]
+                K_legs = self._leg_stiffness(group[0], J, method)
                 total += K_legs.reshape(len(group), sel.size, 6, 6).sum(axis=0)
             if axes == "local":
                 total = to_local_axes(total, T[sel, :3, :3])
             K[sel] = 0.5 * (total + np.swapaxes(total, 1, 2))
         return K
+
+    def _leg_stiffness(self, leg: Leg, J: np.ndarray, method: str) -> np.ndarray:
+        """Stiffness of a batch of legs alike ``leg`` from their chain-model Jacobians.
+
+        Where a leg's own joints form a square Jacobian that contains its passive columns (a
+        Gough leg: 5 passive joints and the actuator), the default method takes the null-space
+        form with N from that square matrix (:func:`stiffpin.stiffness.nullspace_complement`),
+        the cheapest exact one; elsewhere, and wherever that is ill-conditioned, the chain's
+        own choice.
+        """
+        chain = leg.chain
+        J_theta, J_q = J[:, :, chain.theta_cols], J[:, :, chain.q_cols]
+        ik = list(leg.ik_v)
+        if method == "auto" and len(ik) == 6 and set(chain.q_cols) <= set(ik) and len(chain.q_cols) < 6:
+            positions = [ik.index(c) for c in chain.q_cols]
+            K, ok = sm.nullspace_complement(J_theta, chain.C_theta, J[:, :, leg.ik_v], positions)
+            if not ok.all():
+                K[~ok] = chain.stiffness_from_jacobians(J_theta[~ok], J_q[~ok], method)[0]
+            return K
+        return chain.stiffness_from_jacobians(J_theta, J_q, method)[0]
 
     def _stiffness_of_closed(self, Q, axes, method) -> np.ndarray:
         """One chunk of closed configurations."""

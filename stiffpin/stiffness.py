@@ -237,6 +237,23 @@ def column_residuals(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarray:
     """
     n, k = A.shape[-2:]
     batch = A.shape[:-2]
+    if k <= n:
+        # Few columns: the basis grows with them (dependent ones stay zero).
+        basis = np.zeros(A.shape)
+        out = np.zeros((*batch, k))
+        for i in range(k):
+            col = A[..., :, i].copy()
+            norm0 = np.sqrt(np.einsum("...n,...n->...", col, col))
+            if i:
+                for _ in range(2):
+                    coeff = np.einsum("...ni,...n->...i", basis[..., :, :i], col)
+                    col -= np.einsum("...ni,...i->...n", basis[..., :, :i], coeff)
+            norm = np.sqrt(np.einsum("...n,...n->...", col, col))
+            ratio = norm / np.maximum(norm0, np.finfo(float).tiny)
+            out[..., i] = ratio
+            ok = ratio > rtol
+            basis[..., :, i] = np.where(ok[..., None], col / np.where(ok, norm, 1.0)[..., None], 0.0)
+        return out
     flat = A.reshape(-1, n, k)
     m = flat.shape[0]
     basis = np.zeros((m, n, n))  # slot j of a row holds its j-th independent direction
@@ -331,6 +348,8 @@ def reduce_passive(K0: np.ndarray, J_q: np.ndarray, independent: np.ndarray | No
     """
     K = K0
     for i in range(J_q.shape[-1]):
+        if independent is not None and not independent[..., i].any():
+            continue  # redundant everywhere in the batch: nothing to remove
         col = J_q[..., :, i]
         u = np.einsum("...ij,...j->...i", K, col)
         mu = np.einsum("...i,...i->...", col, u)
@@ -448,6 +467,43 @@ def nullspace_factored(J_theta: np.ndarray, C_theta_factor: np.ndarray, J_q: np.
     A = np.concatenate([A, pad[..., :, None] * np.eye(6)], axis=-1)
     inner_inv = inverse_gram(A) * (1.0 - pad[..., :, None]) * (1.0 - pad[..., None, :])
     return _sym(N @ inner_inv @ _t(N))
+
+
+def nullspace_complement(J_theta: np.ndarray, C_theta: np.ndarray, A: np.ndarray,
+                         passive_positions: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """The null-space form where the passive columns sit in a square matrix A whose other
+    columns complete them to a basis of twists (a parallel leg's Jacobian over all its joints).
+
+    Then null(J_q^T) is spanned by the columns of A^-T at the other positions (they satisfy
+    N^T A = the rows of the identity there, so N^T J_q = 0), and K_C = N (N^T C0 N)^-1 N^T:
+    one small solve per configuration, no K_C^0 and no Gram-Schmidt.
+
+    Parameters
+    ----------
+    A: array, shape (..., 6, 6), invertible; J_q = A[..., :, passive_positions].
+    passive_positions: the passive joints' columns in A.
+
+    Returns
+    -------
+    K: array, shape (..., 6, 6); ok: array of bool, shape (...): False where A or N^T C0 N is
+    singular or ill-conditioned (then use :func:`nullspace`).
+    """
+    from stiffpin.batched import spd_inverse
+
+    n = A.shape[-1]
+    others = [i for i in range(n) if i not in set(passive_positions)]
+    E = np.zeros((n, len(others)))
+    E[others, np.arange(len(others))] = 1.0
+    try:
+        N = np.linalg.solve(_t(A), np.broadcast_to(E, (*A.shape[:-2], n, len(others))))
+    except np.linalg.LinAlgError:
+        return np.full(A.shape[:-2] + (6, 6), np.nan), np.zeros(A.shape[:-2], bool)
+    JtN = np.einsum("...ki,...kj->...ij", J_theta, N)
+    inner = np.einsum("...ki,kl,...lj->...ij", JtN, C_theta, JtN, optimize=True) if np.ndim(C_theta) == 2 else _t(JtN) @ C_theta @ JtN
+    inner_inv, pivot = spd_inverse(_sym(inner))
+    ok = (pivot > 1e-10) & np.all(np.isfinite(N), axis=(-2, -1))
+    K = N @ inner_inv @ _t(N)
+    return _sym(K), ok
 
 
 def wrench_basis(J_q: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
