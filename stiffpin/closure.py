@@ -111,6 +111,18 @@ def pose_error(T_target: np.ndarray, T_current: np.ndarray) -> np.ndarray:
     return e
 
 
+def pose_error_local(T_target: np.ndarray, T_current: np.ndarray) -> np.ndarray:
+    """:func:`pose_error` in the current frame's axes: (R^T (p_target - p), log3(R^T R_target)).
+
+    Same norm as the world-aligned error; the Newton steps use it with LOCAL Jacobians.
+    """
+    Rt = np.swapaxes(T_current[:, :3, :3], 1, 2)
+    e = np.empty((T_target.shape[0], 6))
+    e[:, :3] = np.einsum("nij,nj->ni", Rt, T_target[:, :3, 3] - T_current[:, :3, 3])
+    e[:, 3:] = log3(Rt @ T_target[:, :3, :3])
+    return e
+
+
 def _damped_solve(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
     """Damped least squares dq = (A^T A + lambda^2 I)^-1 A^T e, batched."""
     At = np.swapaxes(A, 1, 2)
@@ -393,6 +405,9 @@ class ParallelRobot(Robot):
         next pose starts from the previous solution moved by its Jacobian towards the new pose
         (a first-order predictor), so smooth batches converge in one or two Newton steps.
 
+        Everything runs in the tips' own axes (LOCAL Jacobians, local errors); the Jacobians
+        are turned to world-aligned axes once, at the end.
+
         Returns q (G, N, nq), J (G, N, 6, nv) in world-aligned axes, err (G, N), ok (G, N).
         """
         legs = group["legs"]
@@ -400,7 +415,8 @@ class ParallelRobot(Robot):
         G, n = len(legs), T.shape[0]
         nq, nv = leg.chain.model.nq, leg.chain.model.nv
         q_out = np.empty((G, n, nq))
-        J_out = np.empty((G, n, 6, nv))
+        J_out = np.empty((G, n, 6, nv))  # LOCAL until the end
+        R_out = np.empty((G, n, 3, 3))
         err_out = np.empty((G, n))
         ok_out = np.zeros((G, n), bool)
         lanes = max(1, min(IK_LANES, n // IK_RUN))
@@ -422,37 +438,44 @@ class ParallelRobot(Robot):
                 # Each lane continues from its previous pose (idx - 1), moved by the predictor
                 # where that pose was solved; from the seed where it was not.
                 prev = idx - 1
-                q_init = q_out[:, prev].copy()
+                q_init = q_out[:, prev]  # a copy (fancy index)
                 warm = ok_out[:, prev]
-                q_init[~warm] = q0[np.nonzero(~warm)[0]]
-                delta_all = pose_error(T[idx], T[prev]) / scale
+                delta_all = pose_error_local(T[idx], T[prev]) / scale  # in the previous tip's axes
                 step_of[idx] = delta_all
+                before = step_of[prev]
+                nb, nd = np.einsum("ij,ij->i", before, before), np.einsum("ij,ij->i", delta_all, delta_all)
+                cos = np.einsum("ij,ij->i", before, delta_all) / np.sqrt(np.maximum(nb * nd, 1e-300))
+                along = (cos > 0.999) & (nd < 4 * nb) & (nd > nb / 4)
+                ratio = (nd / np.maximum(nb, 1e-300))[None, :, None]
+                q_init[~warm] = q0[np.nonzero(~warm)[0]]
                 gw, lw = np.nonzero(warm)
                 if gw.size:
                     A = J_out[gw, prev[lw]][:, :, leg.ik_v] / scale[:, None]
                     dq = _step(A, delta_all[lw], 1e-9)
                     first_order = q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]] + dq
                     # Second-order term where the run goes on in the same direction.
-                    before = step_of[prev[lw]]
-                    nb, nd = np.einsum("ij,ij->i", before, before), np.einsum("ij,ij->i", delta_all[lw], delta_all[lw])
-                    cos = np.einsum("ij,ij->i", before, delta_all[lw]) / np.sqrt(np.maximum(nb * nd, 1e-300))
-                    smooth = has_correction[gw, prev[lw]] & (cos > 0.999) & (nd < 4 * nb) & (nd > nb / 4)
-                    dq += np.where(smooth[:, None], correction[gw, prev[lw]] * (nd / np.maximum(nb, 1e-300))[:, None], 0.0)
+                    smooth = has_correction[gw, prev[lw]] & along[lw]
+                    dq += np.where(smooth[:, None], correction[gw, prev[lw]] * ratio[0, lw], 0.0)
                     q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]] += dq
                     predicted = (gw, lw, first_order)
-            q, J, err, good = self._newton(group, T[idx], q_init)
-            q_out[:, idx], J_out[:, idx], err_out[:, idx], ok_out[:, idx] = q, J, err, good
+            q, J, R, err, good = self._newton(group, T[idx], q_init)
+            q_out[:, idx], J_out[:, idx], R_out[:, idx], err_out[:, idx], ok_out[:, idx] = q, J, R, err, good
             if predicted is not None:
                 gw, lw, q_pred = predicted
                 correction[gw, idx[lw]] = q[gw[:, None], lw[:, None], leg.ik_q[None, :]] - q_pred
                 has_correction[gw, idx[lw]] = good[gw, lw]
-        return q_out, J_out, err_out, ok_out
+        # LOCAL -> world-aligned: blockdiag(R, R) J.
+        J_world = np.empty_like(J_out)
+        J_world[:, :, :3] = R_out @ J_out[:, :, :3]
+        J_world[:, :, 3:] = R_out @ J_out[:, :, 3:]
+        return q_out, J_world, err_out, ok_out
 
     def _newton(self, group, T: np.ndarray, q0: np.ndarray):
         """Gauss-Newton on the SE(3) error of a group of legs for a set of poses, batched.
 
         Square leg Jacobians take a plain Newton step; others (or singular ones) damped least
-        squares. Returns q (G, m, nq), J (G, m, 6, nv) world-aligned, err (G, m), ok (G, m).
+        squares. Returns q (G, m, nq), J (G, m, 6, nv) in the tips' axes (LOCAL), the tips'
+        rotations R (G, m, 3, 3), err (G, m), ok (G, m).
         """
         legs, models = group["legs"], group["models"]
         leg = legs[0]
@@ -469,7 +492,7 @@ class ParallelRobot(Robot):
         for iteration in range(IK_MAX_ITERATIONS + 1):
             self._evaluations += todo.size
             self._evaluate(legs, models, m, q, todo, J, M)
-            e_scaled = pose_error(targets[todo], M[todo]) / scale
+            e_scaled = pose_error_local(targets[todo], M[todo]) / scale
             err_norm[todo] = np.sqrt(np.einsum("ij,ij->i", e_scaled, e_scaled))
             still = err_norm[todo] > IK_TOLERANCE
             if not still.any() or iteration == IK_MAX_ITERATIONS:
@@ -488,12 +511,12 @@ class ParallelRobot(Robot):
         if limited.any():
             vals = q[:, leg.ik_q[limited]]
             good &= np.all((vals >= lower[limited] - 1e-9) & (vals <= upper[limited] + 1e-9), axis=1)
-        return q.reshape(G, m, -1), J.reshape(G, m, 6, nv), err_norm.reshape(G, m), good.reshape(G, m)
+        return q.reshape(G, m, -1), J.reshape(G, m, 6, nv), M[:, :3, :3].reshape(G, m, 3, 3), err_norm.reshape(G, m), good.reshape(G, m)
 
     @staticmethod
     def _evaluate(legs, models, m, q, rows, J, M):
-        """Pinocchio at the given rows: J (world-aligned) and the tip placement M, in place."""
-        lwa, local = pin.LOCAL_WORLD_ALIGNED, pin.LOCAL
+        """Pinocchio at the given rows: J in the tip's axes (LOCAL) and the tip placement M."""
+        local = pin.LOCAL
         frame_jacobian = pin.computeFrameJacobian
         for g, leg in enumerate(legs):
             mine = rows[(rows >= g * m) & (rows < (g + 1) * m)]
@@ -503,7 +526,7 @@ class ParallelRobot(Robot):
                 chain = leg.chain
                 model, data, fid = chain.model, chain.data, chain.frame_id
                 for r in mine:
-                    J[r] = frame_jacobian(model, data, q[r], fid, lwa)
+                    J[r] = frame_jacobian(model, data, q[r], fid, local)
                     M[r] = data.oMf[fid].homogeneous
                 continue
             model, local_store, fid = models[g]
@@ -521,8 +544,7 @@ class ParallelRobot(Robot):
             S = -R @ JL[:, :3, 3:6]
             M[mine, :3, :3] = R
             M[mine, :3, 3] = np.stack([S[:, 2, 1], S[:, 0, 2], S[:, 1, 0]], axis=1)
-            J[mine, :3] = R @ JL[:, :3, 6:]
-            J[mine, 3:] = R @ JL[:, 3:, 6:]
+            J[mine] = JL[:, :, 6:]
 
     def forward_kinematics(self, actuators: Mapping[str, float], *, seed=None):
         """The platform pose for given actuator values (the direct kinematics).
@@ -749,7 +771,6 @@ class ParallelRobot(Robot):
             total = np.zeros((sel.size, 6, 6))
             for group in self._stiffness_groups():
                 # Alike legs in one batch: eq. (5) sums their matrices.
-                chain = group[0].chain
                 J = np.concatenate([Js[k][sel] for k in (self.legs.index(leg) for leg in group)])
                 K_legs = self._leg_stiffness(group[0], J, method)
                 total += K_legs.reshape(len(group), sel.size, 6, 6).sum(axis=0)
