@@ -117,8 +117,13 @@ class GridAxis:
         return f"{self.name} [{self.unit}]" if self.unit else self.name
 
 
-def parse_grid_spec(spec: str) -> tuple[str, np.ndarray]:
+def parse_grid_spec(spec: str, option: str = "--grid", example: str = "x=-0.1:0.1:41", min_steps: int = 1) -> tuple[str, np.ndarray]:
     """``"NAME=START:STOP:STEPS"`` -> (name, ``linspace(START, STOP, STEPS)``).
+
+    Parameters
+    ----------
+    option, example: how the message names the option and shows its form.
+    min_steps: the fewest steps accepted (1 allows a single point where START equals STOP).
 
     Raises
     ------
@@ -127,7 +132,7 @@ def parse_grid_spec(spec: str) -> tuple[str, np.ndarray]:
     name, sep, rest = str(spec).partition("=")
     name = name.strip()
     parts = rest.split(":")
-    form = f"--grid takes NAME=START:STOP:STEPS (e.g. x=-0.1:0.1:41), got {spec!r}"
+    form = f"{option} takes NAME=START:STOP:STEPS (e.g. {example}), got {spec!r}"
     if not sep or not name or len(parts) != 3:
         raise ConfigurationError(form)
     try:
@@ -137,8 +142,8 @@ def parse_grid_spec(spec: str) -> tuple[str, np.ndarray]:
         raise ConfigurationError(f"{form}: START and STOP are numbers, STEPS an integer") from None
     if not (math.isfinite(start) and math.isfinite(stop)):
         raise ConfigurationError(f"{form}: START and STOP must be finite")
-    if steps < 1 or (steps == 1 and start != stop):
-        raise ConfigurationError(f"{form}: STEPS must be at least 2 (1 only when START equals STOP)")
+    if steps < max(min_steps, 1) or (steps == 1 and start != stop):
+        raise ConfigurationError(f"{form}: STEPS must be at least 2" + (" (1 only when START equals STOP)" if min_steps <= 1 else ""))
     return name, np.linspace(start, stop, steps)
 
 

@@ -867,19 +867,9 @@ def sweep(robot, spec: str, *, q=None, pose=None, actuators=None) -> tuple[str, 
     -------
     (kind, configurations): kind is ``"q"``, ``"pose"`` or ``"actuators"``, for :meth:`Viewer.animate`.
     """
-    name, sep, rest = str(spec).partition("=")
-    name = name.strip()
-    parts = rest.split(":")
-    form = f"--sweep takes NAME=START:STOP:STEPS (e.g. shoulder=0:1.5:31), got {spec!r}"
-    if not sep or not name or len(parts) != 3:
-        raise ConfigurationError(form)
-    try:
-        start, stop, steps = float(parts[0]), float(parts[1]), int(parts[2])
-    except ValueError:
-        raise ConfigurationError(f"{form}: START and STOP are numbers, STEPS an integer") from None
-    if not (math.isfinite(start) and math.isfinite(stop)) or steps < 2:
-        raise ConfigurationError(f"{form}: START and STOP must be finite and STEPS at least 2")
-    values = np.linspace(start, stop, steps)
+    from stiffpin.maps import parse_grid_spec
+
+    name, values = parse_grid_spec(spec, option="--sweep", example="shoulder=0:1.5:31", min_steps=2)
     parallel = hasattr(robot, "legs")
     if parallel and name in POSE_COORDINATES:
         if actuators is not None or q is not None:
