@@ -72,11 +72,13 @@ def exact_angle(value: float) -> sp.Expr:
 def rotation_rpy(roll, pitch, yaw) -> sp.Matrix:
     """URDF roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll), shape (3, 3)."""
     cr, sr, cp, s_p, cy, sy = sp.cos(roll), sp.sin(roll), sp.cos(pitch), sp.sin(pitch), sp.cos(yaw), sp.sin(yaw)
-    return sp.Matrix([
-        [cy * cp, cy * s_p * sr - sy * cr, cy * s_p * cr + sy * sr],
-        [sy * cp, sy * s_p * sr + cy * cr, sy * s_p * cr - cy * sr],
-        [-s_p, cp * sr, cp * cr],
-    ])
+    return sp.Matrix(
+        [
+            [cy * cp, cy * s_p * sr - sy * cr, cy * s_p * cr + sy * sr],
+            [sy * cp, sy * s_p * sr + cy * cr, sy * s_p * cr - cy * sr],
+            [-s_p, cp * sr, cp * cr],
+        ]
+    )
 
 
 def transform(rotation=None, translation=(0, 0, 0)) -> sp.Matrix:
@@ -142,8 +144,9 @@ def reduce_radicals(expr, radicals: Mapping | None = None) -> sp.Expr:
         if p.exp.is_Rational and p.exp.q == 2 and p.base not in roots:
             roots[p.base] = sp.Dummy("root", positive=True)
     if roots:
-        expr = expr.replace(lambda e: e.is_Pow and e.exp.is_Rational and e.exp.q == 2 and e.base in roots,
-                            lambda e: roots[e.base] ** e.exp.p)
+        expr = expr.replace(
+            lambda e: e.is_Pow and e.exp.is_Rational and e.exp.q == 2 and e.base in roots, lambda e: roots[e.base] ** e.exp.p
+        )
         squares.update({d: base for base, d in roots.items()})
     present = [s for s in squares if expr.has(s)]
     if not present:
@@ -283,9 +286,13 @@ def _urdf_joints(robot) -> dict:
         axis_el = el.find("axis")
         axis = [1.0, 0.0, 0.0] if axis_el is None or axis_el.get("xyz") is None else [float(x) for x in axis_el.get("xyz").split()]
         joints[el.get("name")] = SymbolicJoint(
-            name=el.get("name"), type=el.get("type"), parent=el.find("parent").get("link"), child=el.find("child").get("link"),
+            name=el.get("name"),
+            type=el.get("type"),
+            parent=el.find("parent").get("link"),
+            child=el.find("child").get("link"),
             origin=transform(rotation_rpy(*(exact_angle(a) for a in rpy)), [exact(x) for x in xyz]),
-            axis=_unit(sp.Matrix([exact(a) for a in axis])))
+            axis=_unit(sp.Matrix([exact(a) for a in axis])),
+        )
     return joints
 
 
@@ -312,8 +319,9 @@ def _replace_numbers(expr, numbers: Mapping):
     return expr
 
 
-def symbolic_model(robot, parameters: Mapping | None = None, *, radicals: Mapping | None = None,
-                   values: Mapping | None = None, description: str = "") -> SymbolicModel:
+def symbolic_model(
+    robot, parameters: Mapping | None = None, *, radicals: Mapping | None = None, values: Mapping | None = None, description: str = ""
+) -> SymbolicModel:
     """The SymPy twin of a loaded robot, with chosen numbers replaced by expressions.
 
     Parameters
@@ -367,7 +375,9 @@ def symbolic_model(robot, parameters: Mapping | None = None, *, radicals: Mappin
             if attr == "origin":
                 joints[name] = SymbolicJoint(j.name, j.type, j.parent, j.child, _matrix(value, (4, 4), key), j.axis)
             elif attr == "xyz":
-                joints[name] = SymbolicJoint(j.name, j.type, j.parent, j.child, transform(j.origin[:3, :3], list(_matrix(value, (3, 1), key))), j.axis)
+                joints[name] = SymbolicJoint(
+                    j.name, j.type, j.parent, j.child, transform(j.origin[:3, :3], list(_matrix(value, (3, 1), key))), j.axis
+                )
             elif attr == "axis":
                 joints[name] = SymbolicJoint(j.name, j.type, j.parent, j.child, j.origin, _matrix(value, (3, 1), key))
             elif attr == "stiffness":
@@ -474,8 +484,10 @@ def chain_jacobians(model: SymbolicModel, frame: str, q: Mapping, trig: Mapping 
     springs_on = [s for s in chain.springs if s in model.springs]
     sprung = {c.spring for c in chain.coordinates if c.kind == "joint"}
     passive = set(chain.passive)
-    first = next((i for i, j in enumerate(path) if j.name in sprung | passive
-                  or any(model.springs[s].link == j.child for s in springs_on)), len(path))
+    first = next(
+        (i for i, j in enumerate(path) if j.name in sprung | passive or any(model.springs[s].link == j.child for s in springs_on)),
+        len(path),
+    )
     world = kin.placements(path)
     T_C = world[first - 1] if first > 0 else sp.eye(4)
     local = kin.placements(path[first:])
@@ -589,7 +601,7 @@ def _series_stiffness(J_theta: sp.Matrix, blocks: list, radicals) -> sp.Matrix |
     if not six:
         return None
     last = six[-1]
-    Js = J_theta[:, starts[last]:starts[last] + 6]
+    Js = J_theta[:, starts[last] : starts[last] + 6]
     R, d_skew = Js[3:, 3:], -(Js[:3, 3:] * Js[3:, 3:].T)
     Js_inv = sp.zeros(6, 6)
     Js_inv[:3, :3], Js_inv[:3, 3:], Js_inv[3:, 3:] = R.T, R.T * d_skew, R.T
@@ -598,7 +610,7 @@ def _series_stiffness(J_theta: sp.Matrix, blocks: list, radicals) -> sp.Matrix |
     for i, block in enumerate(blocks):
         if i == last:
             continue
-        J = J_theta[:, starts[i]:starts[i + 1]]
+        J = J_theta[:, starts[i] : starts[i + 1]]
         KJ = (K * J).applyfunc(sp.cancel)
         if block.shape == (1, 1):
             mu = sp.cancel((J.T * KJ)[0, 0] + block[0, 0])
@@ -629,19 +641,27 @@ def chain_stiffness_local(J_theta: sp.Matrix, blocks: list, J_q: sp.Matrix, radi
         J_inv = _inverse(J_theta, radicals)
         if J_inv is not None:
             K0 = (J_inv.T * K_theta * J_inv).applyfunc(sp.cancel)
-    C_theta = sp.diag(*[b.inv().applyfunc(sp.cancel) for b in blocks]) if blocks else sp.zeros(0, 0)
-    C0 = (J_theta * C_theta * J_theta.T).applyfunc(sp.cancel)  # eq. (2)
-    if K0 is None and J_theta.shape[1] >= 6:
-        K0 = _inverse(C0, radicals)
     if K0 is not None:
         return reduce_passive(K0, J_q, radicals)
-    null = J_q.T.nullspace(iszerofunc=lambda e: _is_zero(e, radicals), simplify=sp.cancel) if J_q.shape[1] else [v for v in sp.eye(6).columnspace()]
+    C_theta = sp.diag(*[b.inv().applyfunc(sp.cancel) for b in blocks]) if blocks else sp.zeros(0, 0)
+    C0 = (J_theta * C_theta * J_theta.T).applyfunc(sp.cancel)  # eq. (2)
+    if J_theta.shape[1] >= 6:
+        K0 = _inverse(C0, radicals)
+        if K0 is not None:
+            return reduce_passive(K0, J_q, radicals)
+    null = (
+        J_q.T.nullspace(iszerofunc=lambda e: _is_zero(e, radicals), simplify=sp.cancel)
+        if J_q.shape[1]
+        else [v for v in sp.eye(6).columnspace()]
+    )
     if not null:
         return sp.zeros(6, 6)
     N = sp.Matrix.hstack(*null)
     inner = _inverse((N.T * C0 * N).applyfunc(sp.cancel), radicals)
     if inner is None:
-        raise StiffpinError("the springs and passive joints do not span every twist: the chain is rigid along some direction, so K_C is infinite")
+        raise StiffpinError(
+            "the springs and passive joints do not span every twist: the chain is rigid along some direction, so K_C is infinite"
+        )
     return (N * inner * N.T).applyfunc(sp.cancel)
 
 
@@ -675,8 +695,9 @@ def chain_stiffness(model: SymbolicModel, frame: str, q: Mapping | None = None) 
     return K.xreplace(back) if back else K
 
 
-def stiffness(model: SymbolicModel, q: Mapping | None = None, *, frame: str | None = None, axes: str = "world",
-              simplify: bool = True) -> sp.Matrix:
+def stiffness(
+    model: SymbolicModel, q: Mapping | None = None, *, frame: str | None = None, axes: str = "world", simplify: bool = True
+) -> sp.Matrix:
     """K_C as a SymPy matrix.
 
     Parameters
@@ -712,7 +733,7 @@ def stiffness(model: SymbolicModel, q: Mapping | None = None, *, frame: str | No
     else:
         frame = frame or robot.endpoint
         if frame is None:
-            raise ConfigurationError(f"{robot.path}: no endpoint; add <endpoint frame=\"LINK\"/> or pass frame=")
+            raise ConfigurationError(f'{robot.path}: no endpoint; add <endpoint frame="LINK"/> or pass frame=')
         K = chain_stiffness(model, frame, q)
     if axes == "local":
         kin = _Kinematics(model, {k: exact(v) for k, v in q.items()})
@@ -820,11 +841,13 @@ def leg_frame(u: sp.Matrix, length: sp.Expr) -> sp.Matrix:
     equal x and y stiffnesses, are symmetric about the leg, and K11 depends only on the axial ones.
     """
     ux, uy, c = u[0] / length, u[1] / length, u[2] / length
-    return sp.Matrix([
-        [1 - ux**2 / (1 + c), -ux * uy / (1 + c), ux],
-        [-ux * uy / (1 + c), 1 - uy**2 / (1 + c), uy],
-        [-ux, -uy, c],
-    ])
+    return sp.Matrix(
+        [
+            [1 - ux**2 / (1 + c), -ux * uy / (1 + c), ux],
+            [-ux * uy / (1 + c), 1 - uy**2 / (1 + c), uy],
+            [-ux, -uy, c],
+        ]
+    )
 
 
 def gough_model(robot, case: str) -> SymbolicModel:
@@ -882,7 +905,10 @@ def gough_model(robot, case: str) -> SymbolicModel:
         for a, b in ((base[i], file_base), (top[i], file_top)):
             if np.max(np.abs(np.array((a.subs(nominal) - b).evalf(), dtype=float))) > 1e-9 * max(R0, r0, h0):
                 raise StiffpinError(f"{where} (leg {n}'s attachment points differ from the generator's case {case})")
-        if not np.allclose(springs.get(f"leg{n}_upper", spring1).stiffness, spring1.stiffness) or stiff.get(f"leg{n}_act") != stiff["leg1_act"]:
+        if (
+            not np.allclose(springs.get(f"leg{n}_upper", spring1).stiffness, spring1.stiffness)
+            or stiff.get(f"leg{n}_act") != stiff["leg1_act"]
+        ):
             raise StiffpinError(f"{where} (legs with different stiffnesses)")
         parameters[f"joint/leg{n}_mount/origin"] = transform(Rl, base[i])
         parameters[f"joint/leg{n}_s1/origin"] = transform(None, (0, 0, L_SYM))
@@ -890,8 +916,10 @@ def gough_model(robot, case: str) -> SymbolicModel:
         parameters[f"joint/leg{n}_act/stiffness"] = K_ACTUATOR
         parameters[f"spring/leg{n}_flex/origin"] = transform(None, (0, 0, L_SYM / 2))
         parameters[f"spring/leg{n}_flex/stiffness"] = list(K_SPRING)
-    description = (f"Stewart-Gough case {case} (scripts/make_gough.py) at its home pose, in R={R0:g}, r={r0:g}, h={h0:g} [m], "
-                   f"actuator k_a={values[K_ACTUATOR]:g} [N/m], leg spring diagonal k_tx..k_rz; K11 = k_a*k_tz/(k_a + k_tz)")
+    description = (
+        f"Stewart-Gough case {case} (scripts/make_gough.py) at its home pose, in R={R0:g}, r={r0:g}, h={h0:g} [m], "
+        f"actuator k_a={values[K_ACTUATOR]:g} [N/m], leg spring diagonal k_tx..k_rz; K11 = k_a*k_tz/(k_a + k_tz)"
+    )
     return symbolic_model(robot, parameters, radicals=radicals, values=values, description=description)
 
 
@@ -915,7 +943,9 @@ def parse_expression(text: str, what: str) -> sp.Expr:
     """
     text = text.strip()
     if not text or not _EXPRESSION.match(text) or "__" in text:
-        raise ConfigurationError(f"{what}: {text!r} is not a number, a symbol name or an arithmetic expression of them (+ - * / and parentheses)")
+        raise ConfigurationError(
+            f"{what}: {text!r} is not a number, a symbol name or an arithmetic expression of them (+ - * / and parentheses)"
+        )
     names = {n: sp.Symbol(n, real=True) for n in re.findall(_NAME, text)}
     try:
         return sp.sympify(text, locals=names, rational=True)
@@ -935,8 +965,17 @@ def model_for_file(robot, *, gough: str | None = None, symbols: Mapping | None =
     return symbolic_model(robot, symbols, description=f"{robot.path}" + (f" with {described}" if described else ""))
 
 
-def symbolic_report(robot, *, q: Mapping | None = None, gough: str | None = None, symbols: Mapping | None = None,
-                    frame: str | None = None, axes: str = "world", latex: bool = True, text: bool = True) -> str:
+def symbolic_report(
+    robot,
+    *,
+    q: Mapping | None = None,
+    gough: str | None = None,
+    symbols: Mapping | None = None,
+    frame: str | None = None,
+    axes: str = "world",
+    latex: bool = True,
+    text: bool = True,
+) -> str:
     """What ``stiffpin symbolic`` prints: the matrix (text and LaTeX) and, where every symbol has
     the file's value, how closely the formula there matches the numeric engine.
     """
