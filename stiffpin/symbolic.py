@@ -665,13 +665,26 @@ def chain_stiffness_local(J_theta: sp.Matrix, blocks: list, J_q: sp.Matrix, radi
     return (N * inner * N.T).applyfunc(sp.cancel)
 
 
+def _exact_configuration(model: SymbolicModel, q: Mapping | None) -> dict:
+    """Joint values as SymPy: angles that are multiples of pi/2 exact, other numbers rational."""
+    out = {}
+    for name, value in (q or {}).items():
+        if isinstance(value, sp.Basic):
+            out[name] = value
+        elif name in model.joints and model.joints[name].type in ("revolute", "continuous"):
+            out[name] = exact_angle(value)
+        else:
+            out[name] = exact(value)
+    return out
+
+
 def chain_stiffness(model: SymbolicModel, frame: str, q: Mapping | None = None) -> sp.Matrix:
     """K_C of the serial chain to ``frame``, world-aligned axes at the frame's origin.
 
     Computed at a point P of the chain in local axes (see the module notes), then eq. (6):
     K = J_v^-T (B K_P B^T) J_v^-1 with B = blockdiag(R_C, R_C) and v = P - O.
     """
-    q = {k: exact(v) for k, v in (q or {}).items()}
+    q = _exact_configuration(model, q)
     # The cosine and sine of each joint angle become symbols c, s with s**2 = 1 - c**2, so
     # that reduce_radicals keeps trigonometric entries canonical; they are put back at the end.
     trig, back = {}, {}
@@ -736,7 +749,7 @@ def stiffness(
             raise ConfigurationError(f'{robot.path}: no endpoint; add <endpoint frame="LINK"/> or pass frame=')
         K = chain_stiffness(model, frame, q)
     if axes == "local":
-        kin = _Kinematics(model, {k: exact(v) for k, v in q.items()})
+        kin = _Kinematics(model, _exact_configuration(model, q))
         T = kin.placements(kin.path(_link_of_frame(model, frame)))
         R = T[-1][:3, :3] if T else sp.eye(3)
         B = _axes_block(R)

@@ -144,6 +144,59 @@ def test_planar_arm_formula_scales_with_every_spring_as_the_numeric_engine_does(
     assert S.relative_difference(S.evaluate(K, values), stiffpin.load(path).stiffness()) < RTOL
 
 
+def axis_aligned_chain(rng: np.random.Generator, n: int = 5) -> str:
+    """A random serial chain whose joint axes, origin rotations (rpy multiples of pi/2) and
+    spring frame are axis-aligned, with random short-decimal offsets, two passive joints, the
+    rest sprung, and one coupled 6-D spring on a random link: exact numbers stay small."""
+    roles = rng.permutation(["passive"] * 2 + ["sprung"] * (n - 2))
+    lines, ann, parent = ['<robot name="aligned">', '<link name="base"/>'], [], "base"
+    for i in range(n):
+        kind = str(rng.choice(["revolute", "prismatic"]))
+        axis = np.zeros(3)
+        axis[rng.integers(3)] = rng.choice([-1.0, 1.0])
+        xyz, rpy = np.round(rng.uniform(-0.4, 0.4, 3), 2), rng.integers(-2, 3, 3) * np.pi / 2
+        lines += [
+            f'<link name="l{i}"/><joint name="j{i}" type="{kind}"><parent link="{parent}"/><child link="l{i}"/>',
+            f'<origin xyz="{fmt(xyz)}" rpy="{fmt(rpy)}"/><axis xyz="{fmt(axis)}"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>',
+        ]
+        stiff = float(np.round(rng.uniform(1e3, 1e5)))
+        ann.append(f'<joint name="j{i}" passive="true"/>' if roles[i] == "passive" else f'<joint name="j{i}" stiffness="{stiff!r}"/>')
+        parent = f"l{i}"
+    Q, _ = np.linalg.qr(rng.standard_normal((6, 6)))
+    K = np.round((Q * np.exp(rng.uniform(np.log(1e4), np.log(1e6), 6))) @ Q.T, 0)
+    lines += [
+        f'<link name="tool"/><joint name="tj" type="fixed"><parent link="{parent}"/><child link="tool"/>',
+        f'<origin xyz="0.1 -0.2 0.3" rpy="0 {np.pi / 2!r} 0"/></joint><stiffpin version="1">',
+        *ann,
+        f'<spring name="flex" link="l{rng.integers(n)}"><origin xyz="0.05 0.1 -0.15" rpy="{np.pi / 2!r} 0 {np.pi!r}"/>',
+        f'<stiffness matrix="{fmt(np.triu(K) + np.triu(K, 1).T)}"/></spring><endpoint frame="tool"/></stiffpin></robot>',
+    ]
+    return "\n".join(lines)
+
+
+def fmt(values) -> str:
+    return " ".join(repr(float(v)) for v in np.ravel(values))
+
+
+def test_random_axis_aligned_chains_equal_the_numeric_engine(load_urdf):
+    """The generic symbolic kinematics (any joint order, axis signs, origin rotations, spring
+    frames, passive joints anywhere) against Pinocchio through the numeric engine, at zero and at
+    a random configuration (angles multiples of pi/2, so that the numbers stay exact and small;
+    a symbolic angle is checked on the planar arm above)."""
+    rng = np.random.default_rng(2026)
+    for _ in range(8):
+        robot = load_urdf(axis_aligned_chain(rng))
+        model = S.symbolic_model(robot)
+        assert S.relative_difference(S.evaluate(S.stiffness(model, simplify=False), {}), robot.stiffness()) < RTOL
+        q = {
+            name: float(rng.integers(-2, 3) * np.pi / 2) if j.type == "revolute" else float(np.round(rng.uniform(-0.2, 0.2), 2))
+            for name, j in model.joints.items()
+            if j.type in ("revolute", "prismatic")
+        }
+        K = S.stiffness(model, q, simplify=False)
+        assert S.relative_difference(S.evaluate(K, {}), robot.stiffness(q)) < RTOL
+
+
 # -- section IV.B: trivial and quasi-trivial passive joints --------------------------------------
 
 SPRING = sp.Matrix(6, 6, lambda i, j: sp.Symbol(f"s_{min(i, j) + 1}{max(i, j) + 1}"))
