@@ -32,6 +32,9 @@ import yourdfpy
 from lxml import etree
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from make_gough import _fmt, _transform  # noqa: E402  (the same URDF helpers)
 
 from stiffpin.io import atomic_write  # noqa: E402
 
@@ -72,17 +75,6 @@ def spring_matrix(spring) -> np.ndarray:
 def axial_stiffness(actuator_stiffness: float, spring) -> float:
     """A leg's stiffness along its line [N/m]: the actuator and the spring's axial part in series."""
     return 1.0 / (1.0 / actuator_stiffness + np.linalg.inv(spring_matrix(spring))[0, 0])
-
-
-def _transform(R=None, p=(0.0, 0.0, 0.0)) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = np.eye(3) if R is None else R
-    T[:3, 3] = p
-    return T
-
-
-def _fmt(values) -> str:
-    return " ".join(f"{float(v):.17g}" for v in np.ravel(values))
 
 
 def build(

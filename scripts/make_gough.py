@@ -70,7 +70,7 @@ def _transform(R=None, p=(0.0, 0.0, 0.0)) -> np.ndarray:
 
 
 def _fmt(values) -> str:
-    return " ".join(f"{float(v):.17g}" for v in values)
+    return " ".join(f"{float(v):.17g}" for v in np.ravel(values))
 
 
 def build(case: str = "B", R: float = 0.6, r: float = 0.3, h: float = 0.8, actuator_stiffness: float = 2.0e6,

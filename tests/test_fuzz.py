@@ -594,7 +594,7 @@ def test_a_leg_whose_tip_no_joint_moves_is_refused_naming_the_leg(tmp_path):
 
 
 class HalfWrite(RuntimeError):
-    pass
+    """Raised by a writer halfway through a file."""
 
 
 def _leftovers(directory: Path, name: str) -> list[str]:
