@@ -242,7 +242,6 @@ class ParallelRobot(Robot):
         lower, upper = cmodel.lowerPositionLimit, cmodel.upperPositionLimit
         self._limited = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
         self._lower, self._upper = lower, upper
-        self._evaluations = 0
 
     def chain_frames(self) -> tuple[str, ...]:
         return tuple(self.platform.legs)
@@ -490,7 +489,6 @@ class ParallelRobot(Robot):
         err_norm = np.full(G * m, np.inf)
         todo = np.arange(G * m)
         for iteration in range(IK_MAX_ITERATIONS + 1):
-            self._evaluations += todo.size
             self._evaluate(legs, models, m, q, todo, J, M)
             e_scaled = pose_error_local(targets[todo], M[todo]) / scale
             err_norm[todo] = np.sqrt(np.einsum("ij,ij->i", e_scaled, e_scaled))

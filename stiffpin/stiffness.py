@@ -396,38 +396,6 @@ def nullspace(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray,
     return _sym(N @ inner_inv @ _t(N))
 
 
-def nullspace_independent(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray,
-                          scale: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The null-space form for the common case of independent passive joints, batched and fast.
-
-    One complete QR of the scaled J_q (n_q <= 6) gives both the independence test (the diagonal
-    of R) and an orthonormal basis N of null(J_q^T) (the last 6 - n_q columns of Q); then
-    K_C = N (N^T C0 N)^-1 N^T with an inverse of size 6 - n_q only.
-
-    Returns
-    -------
-    K: array, shape (..., 6, 6); ok: array of bool, shape (...): where False (redundant passive
-    joints, or a rigid twist) K is NaN and the caller must use :func:`nullspace`.
-    """
-    from stiffpin.batched import spd_inverse
-
-    s = np.ones(6) if scale is None else np.asarray(scale, float)
-    n_q = J_q.shape[-1]
-    if n_q > 6:
-        raise ValueError("nullspace_independent needs n_q <= 6")
-    A = J_q / s[:, None]
-    Q, R = np.linalg.qr(A, mode="complete")
-    ok = np.all(np.abs(np.einsum("...ii->...i", R[..., :n_q, :])) > GEOMETRIC_RTOL * np.maximum(np.linalg.norm(A, axis=-2), np.finfo(float).tiny), axis=-1)
-    N = Q[..., :, n_q:] / s[:, None]
-    if n_q == 6:
-        return np.zeros(Q.shape), ok
-    C0 = spring_compliance(J_theta, C_theta)
-    inner_inv, pivot = spd_inverse(_sym(_t(N) @ C0 @ N))
-    ok &= pivot > 1e-12
-    K = N @ inner_inv @ _t(N)
-    return _sym(K), ok
-
-
 def inverse_gram(A: np.ndarray) -> np.ndarray:
     """(A A^T)^-1 without forming A A^T, for A of shape (..., n, m) with m >= n, full row rank.
 
