@@ -30,6 +30,8 @@ from stiffpin.batched import spd_inverse
 from stiffpin.exceptions import AnnotationError, ConfigurationError, MethodError, NameNotFound, SingularityError
 
 SPRING_JOINT_PREFIX = "stiffpin_spring__"
+#: Configurations per chunk of a batch: memory stays flat in the batch size.
+BATCH_CHUNK = 4096
 AXES = ("world", "local")
 
 
@@ -541,14 +543,18 @@ class Robot:
         if axes not in AXES:
             raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
         chain = self.chain(frame)
-        Qc = self._compliant_q(Q)
-        if axes == "local":
-            J_theta, J_q, T = chain.jacobians(Qc, placements=True)
-        else:
-            J_theta, J_q = chain.jacobians(Qc)
-        K, _ = chain.stiffness_from_jacobians(J_theta, J_q, method)
-        if axes == "local":
-            K = to_local_axes(K, T[:, :3, :3])
+        K = np.empty((Q.shape[0], 6, 6))
+        for start in range(0, Q.shape[0], BATCH_CHUNK):
+            # Chunks keep memory flat in N and the working arrays in cache.
+            part = slice(start, min(start + BATCH_CHUNK, Q.shape[0]))
+            Qc = self._compliant_q(Q[part])
+            if axes == "local":
+                J_theta, J_q, T = chain.jacobians(Qc, placements=True)
+            else:
+                J_theta, J_q = chain.jacobians(Qc)
+            K[part] = chain.stiffness_from_jacobians(J_theta, J_q, method)[0]
+            if axes == "local":
+                K[part] = to_local_axes(K[part], T[:, :3, :3])
         return K
 
     def _check_batch(self, Q) -> np.ndarray:

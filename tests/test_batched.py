@@ -83,3 +83,16 @@ def test_spd_inverse_flags_matrices_that_are_not_positive_definite():
     inv, pivot = spd_inverse(A)
     assert pivot[3] <= 0 and pivot[7] <= 0 and np.isnan(inv[3]).all() and np.isnan(inv[7]).all()
     assert np.allclose(inv[0], np.eye(6)) and pivot[0] == pytest.approx(1.0)
+
+
+def test_chunked_batches_equal_one_chunk(monkeypatch, load_urdf):
+    rng = np.random.default_rng(7)
+    spec = random_chain(rng, n_passive=2)
+    robot = load_urdf(spec.urdf)
+    Q = np.stack([robot.configuration(random_configuration(rng, spec)) for _ in range(100)])
+    whole = robot.stiffness_many(Q)
+    import stiffpin.model
+
+    monkeypatch.setattr(stiffpin.model, "BATCH_CHUNK", 7)
+    np.testing.assert_array_equal(robot.stiffness_many(Q), whole)
+    np.testing.assert_allclose(robot.stiffness_many(Q, axes="local")[3], robot.stiffness(Q[3], axes="local"), rtol=1e-12, atol=1e-12 * np.abs(whole[3]).max())
