@@ -94,5 +94,8 @@ def test_chunked_batches_equal_one_chunk(monkeypatch, load_urdf):
     import stiffpin.model
 
     monkeypatch.setattr(stiffpin.model, "BATCH_CHUNK", 7)
-    np.testing.assert_array_equal(robot.stiffness_many(Q), whole)
+    # Chunks this small take LAPACK's inverse instead of the elementwise one: round-off only.
+    chunked = robot.stiffness_many(Q)
+    for i in range(len(Q)):
+        assert _rel(chunked[i], whole[i]) < 1e-10
     np.testing.assert_allclose(robot.stiffness_many(Q, axes="local")[3], robot.stiffness(Q[3], axes="local"), rtol=1e-12, atol=1e-12 * np.abs(whole[3]).max())
