@@ -289,16 +289,23 @@ class ParallelRobot(Robot):
         residual: array, shape (N,), the worst leg's final error.
         """
         T = pose_matrices(poses)
-        Qc, ok, residual, failed_leg, J = self._solve_ik(T, self._seed_compliant(seed))
+        Qc, ok, residual, J = self._checked_ik(T, seed, on_failure)
+        Q = self._user_q(Qc)
+        if _jacobians:
+            return Q, ok, residual, Qc, J
+        return Q, ok, residual
+
+    def _checked_ik(self, T: np.ndarray, seed, on_failure: str):
+        """:meth:`_solve_ik` from the seed, raising on the first failure unless asked to mask,
+        and keeping the last solution as the next default seed.
+        """
+        Qc, ok, residual, failed_leg, Js = self._solve_ik(T, self._seed_compliant(seed))
         if on_failure == "raise" and not ok.all():
             i = int(np.nonzero(~ok)[0][0])
             raise self._ik_error(T[i], failed_leg[i], residual[i], Qc[i], len(T) > 1, i)
         if ok.any():
             self._last_solution = Qc[np.nonzero(ok)[0][-1]].copy()
-        Q = self._user_q(Qc)
-        if _jacobians:
-            return Q, ok, residual, Qc, J
-        return Q, ok, residual
+        return Qc, ok, residual, Js
 
     def inverse_kinematics(self, pose, *, seed=None) -> np.ndarray:
         """The joint configuration, shape (nq,), that puts the platform at ``pose``."""
@@ -757,12 +764,7 @@ class ParallelRobot(Robot):
 
     def _stiffness_of_poses(self, T, seed, on_failure, axes, method) -> np.ndarray:
         """One chunk of poses: IK, then the legs' stiffness from the IK's last Jacobians."""
-        Qc, ok, residual, failed_leg, Js = self._solve_ik(T, self._seed_compliant(seed))
-        if on_failure == "raise" and not ok.all():
-            i = int(np.nonzero(~ok)[0][0])
-            raise self._ik_error(T[i], failed_leg[i], residual[i], Qc[i], len(T) > 1, i)
-        if ok.any():
-            self._last_solution = Qc[np.nonzero(ok)[0][-1]].copy()
+        Qc, ok, residual, Js = self._checked_ik(T, seed, on_failure)
         K = np.full((T.shape[0], 6, 6), np.nan)
         sel = np.nonzero(ok)[0]
         if sel.size:
