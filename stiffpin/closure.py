@@ -27,7 +27,7 @@ from stiffpin.analysis import StiffnessResult, chain_wrench_basis
 from stiffpin.annotations import AnnotationError, transform_from_xyz_rpy
 from stiffpin.batched import spd_solve
 from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound
-from stiffpin.model import AXES, Robot, _reduced_model, compliant_urdf, frame_id, to_local_axes
+from stiffpin.model import AXES, Robot, _reduced_model, compliant_urdf, frame_id, to_local_axes, to_world_axes
 
 #: Convergence of the kinematics: position [m, relative to the characteristic length] and
 #: orientation [rad] residuals.
@@ -121,6 +121,29 @@ def pose_error_local(T_target: np.ndarray, T_current: np.ndarray) -> np.ndarray:
     e[:, :3] = np.einsum("nij,nj->ni", Rt, T_target[:, :3, 3] - T_current[:, :3, 3])
     e[:, 3:] = log3(Rt @ T_target[:, :3, :3])
     return e
+
+
+def _local_error(JF: np.ndarray, p_target: np.ndarray, R_target: np.ndarray) -> np.ndarray:
+    """:func:`pose_error_local` of tips read from their LOCAL Jacobian's root block.
+
+    With W = R^T = JF[:3, :3] and X = -R^T [p]x = JF[:3, 3:6]: X W^T = -[R^T p]x, so
+    R^T p = -(X_2 . W_1, X_0 . W_2, X_1 . W_0) (rows), and the error is
+    (W p_target - R^T p, log3(W R_target)).
+    """
+    W, X = JF[:, :3, :3], JF[:, :3, 3:6]
+    e = np.empty((JF.shape[0], 6))
+    e[:, :3] = np.einsum("nij,nj->ni", W, p_target)
+    for i, (a, b) in enumerate(((2, 1), (0, 2), (1, 0))):
+        e[:, i] += np.einsum("nk,nk->n", X[:, a], W[:, b])
+    e[:, 3:] = log3(W @ R_target)
+    return e
+
+
+def _columns(cols: np.ndarray):
+    """Column indices as a slice where they are contiguous (a view instead of a copy)."""
+    if cols.size and np.array_equal(cols, np.arange(cols[0], cols[0] + cols.size)):
+        return slice(int(cols[0]), int(cols[0]) + cols.size)
+    return cols
 
 
 def _damped_solve(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
@@ -236,6 +259,10 @@ class ParallelRobot(Robot):
             legs.append(Leg(tip, chain, chain.moving_joints, tuple(j for j in chain.moving_joints if j in sprung),
                             np.array(v_cols), np.array(q_cols), np.array(ik_v), np.array(ik_q), frame_id(cmodel, tip)))
         self.legs = tuple(legs)
+        # One scale for the whole robot: the legs' rank decisions agree, and alike legs batch.
+        common = float(np.mean([leg.chain.characteristic_length for leg in legs]))
+        for leg in legs:
+            leg.chain.set_characteristic_length(common)
         self.reference_frame = platform.legs[0]
         if self.endpoint is None:
             self.endpoint = self.reference_frame
@@ -257,7 +284,7 @@ class ParallelRobot(Robot):
 
     @property
     def characteristic_length(self) -> float:
-        return float(np.mean([leg.chain.characteristic_length for leg in self.legs]))
+        return self.legs[0].chain.characteristic_length
 
     @property
     def actuators(self) -> tuple[str, ...]:
@@ -273,7 +300,7 @@ class ParallelRobot(Robot):
             return self._q_template.copy()
         return self._compliant_q(self.configuration(seed)[None])[0]
 
-    def inverse_kinematics_many(self, poses, *, seed=None, on_failure: str = "raise", _jacobians: bool = False):
+    def inverse_kinematics_many(self, poses, *, seed=None, on_failure: str = "raise"):
         """Joint configurations that put the platform at each pose.
 
         Parameters
@@ -289,23 +316,20 @@ class ParallelRobot(Robot):
         residual: array, shape (N,), the worst leg's final error.
         """
         T = pose_matrices(poses)
-        Qc, ok, residual, J = self._checked_ik(T, seed, on_failure)
-        Q = self._user_q(Qc)
-        if _jacobians:
-            return Q, ok, residual, Qc, J
-        return Q, ok, residual
+        Qc, ok, residual, _ = self._checked_ik(T, seed, on_failure)
+        return self._user_q(Qc), ok, residual
 
     def _checked_ik(self, T: np.ndarray, seed, on_failure: str):
         """:meth:`_solve_ik` from the seed, raising on the first failure unless asked to mask,
         and keeping the last solution as the next default seed.
         """
-        Qc, ok, residual, failed_leg, Js = self._solve_ik(T, self._seed_compliant(seed))
+        Qc, ok, residual, failed_leg, parts = self._solve_ik(T, self._seed_compliant(seed))
         if on_failure == "raise" and not ok.all():
             i = int(np.nonzero(~ok)[0][0])
             raise self._ik_error(T[i], failed_leg[i], residual[i], Qc[i], len(T) > 1, i)
         if ok.any():
             self._last_solution = Qc[np.nonzero(ok)[0][-1]].copy()
-        return Qc, ok, residual, Js
+        return Qc, ok, residual, parts
 
     def inverse_kinematics(self, pose, *, seed=None) -> np.ndarray:
         """The joint configuration, shape (nq,), that puts the platform at ``pose``."""
@@ -344,7 +368,8 @@ class ParallelRobot(Robot):
         Each leg gets an IK model: its chain model under a free-flyer root at the identity, so
         one LOCAL frame Jacobian gives both the tip's placement (from the root's six columns,
         which are the adjoint of the tip's inverse placement) and the joints' columns. Legs
-        with the same joint layout and springs form one group, solved as one batch.
+        with the same joint layout and springs form one group, solved as one batch (and their
+        stiffness computed as one batch from the IK's Jacobians).
         """
         groups = getattr(self, "_groups", None)
         if groups is not None:
@@ -358,7 +383,8 @@ class ParallelRobot(Robot):
             if ik_model is floating or list(ik_model.names[2:]) != list(chain.model.names[1:]) or ik_model.nq != chain.model.nq + 7:
                 groups = None  # an unusual model: fall back to one leg at a time without the trick
                 break
-            key = (chain.model.nq, chain.model.nv, tuple(leg.ik_v), tuple(leg.ik_q), tuple(chain.theta_cols), tuple(chain.q_cols), chain.C_theta.tobytes())
+            key = (chain.model.nq, chain.model.nv, tuple(leg.ik_v), tuple(leg.ik_q), tuple(chain.theta_cols), tuple(chain.q_cols),
+                   chain.C_theta.tobytes(), chain.characteristic_length)
             entry = groups.setdefault(key, {"legs": [], "index": [], "models": []})
             entry["legs"].append(leg)
             entry["index"].append(k)
@@ -379,15 +405,16 @@ class ParallelRobot(Robot):
         """Warm-started batched IK on the legs' own models (springs at rest).
 
         Returns Qc (N, nq_c), ok (N,), residual (N,), the index of the first failing leg (N,;
-        -1 where none), and per leg its chain-model Jacobians at the solution (N, 6, nv_leg):
-        the last iterate's Jacobian is the solution's, so the stiffness reuses it.
+        -1 where none), and per group of alike legs the legs and their chain-model Jacobians at
+        the solution in the tips' own axes (LOCAL; G, N, 6, nv_leg): the last iterate's Jacobian
+        is the solution's, so the stiffness reuses it.
         """
         n = T.shape[0]
         Qc = np.broadcast_to(seed, (n, seed.size)).copy()
         ok = np.ones(n, bool)
         residual = np.zeros(n)
         failed_leg = np.full(n, -1)
-        Js = [None] * len(self.legs)
+        parts = []
         groups = self._ik_groups()
         if groups is None:
             groups = [{"legs": [leg], "index": [k], "models": None} for k, leg in enumerate(self.legs)]
@@ -396,115 +423,118 @@ class ParallelRobot(Robot):
             q, J, err, good = self._solve_group(group, T, q0)
             for g, (k, leg) in enumerate(zip(group["index"], group["legs"])):
                 Qc[:, leg.chain._q_from_compliant] = q[g]
-                Js[k] = J[g]
                 bad = ~good[g] & ok
                 failed_leg[bad & (failed_leg < 0)] = k
                 residual = np.maximum(residual, err[g])
             ok &= good.all(axis=0)
-        # Report the first failing leg in leg order.
-        return Qc, ok, residual, failed_leg, Js
+            parts.append((group["legs"], J))
+        return Qc, ok, residual, failed_leg, parts
 
     def _solve_group(self, group, T: np.ndarray, q0: np.ndarray):
         """IK of a group of alike legs over a batch of poses, in lanes, each pose predicted.
 
-        The batch is cut into contiguous runs ("lanes") solved side by side; within a run the
-        next pose starts from the previous solution moved by its Jacobian towards the new pose
-        (a first-order predictor), so smooth batches converge in one or two Newton steps.
+        The batch is cut into contiguous runs ("lanes") solved side by side, step t of every
+        lane at once; within a run the next pose starts from the previous solution moved by its
+        Jacobian towards the new pose (a first-order predictor), plus, where the run goes on in
+        the same direction, the previous predictor's own error scaled by the step (the
+        second-order term), so smooth batches converge in one Newton step. The working arrays
+        are laid out step-major, so a step reads and writes contiguous slices.
 
-        Everything runs in the tips' own axes (LOCAL Jacobians, local errors); the Jacobians
-        are turned to world-aligned axes once, at the end.
+        Everything runs in the tips' own axes (LOCAL Jacobians, local errors).
 
-        Returns q (G, N, nq), J (G, N, 6, nv) in world-aligned axes, err (G, N), ok (G, N).
+        Returns q (G, N, nq), J (G, N, 6, nv) in the tips' axes, err (G, N), ok (G, N).
         """
-        legs = group["legs"]
-        leg = legs[0]
-        G, n = len(legs), T.shape[0]
+        leg = group["legs"][0]
+        G, n = len(group["legs"]), T.shape[0]
         nq, nv = leg.chain.model.nq, leg.chain.model.nv
-        q_out = np.empty((G, n, nq))
-        J_out = np.empty((G, n, 6, nv))  # LOCAL until the end
-        R_out = np.empty((G, n, 3, 3))
-        err_out = np.empty((G, n))
-        ok_out = np.zeros((G, n), bool)
+        ik_q, ik_v = leg.ik_q, leg.ik_v
         lanes = max(1, min(IK_LANES, n // IK_RUN))
         run = -(-n // lanes)
-        starts = np.arange(lanes) * run
         scale = sm.scaling(self.characteristic_length)
-        # The first-order predictor's error at the previous pose (solution - prediction) is,
-        # along a smooth run, the second-order term: added, scaled by the step, it leaves O(step^3).
-        correction = np.zeros((G, n, leg.ik_q.size))
-        has_correction = np.zeros((G, n), bool)
-        step_of = np.zeros((n, 6))  # scaled pose step from the previous pose of the run
+        # Pose p = lane * run + t; the padding repeats the last pose and is dropped at the end.
+        padded = np.concatenate([T, np.broadcast_to(T[-1], (lanes * run - n, 4, 4))]) if lanes * run > n else T
+        steps = np.ascontiguousarray(padded.reshape(lanes, run, 4, 4).swapaxes(0, 1))  # (run, lanes, 4, 4)
+        if run > 1:
+            # Each pose's step from the previous pose of its run, scaled, in the previous tip's axes;
+            # "along": the run goes on in about the same direction and length as the step before.
+            delta = (pose_error_local(steps[1:].reshape(-1, 4, 4), steps[:-1].reshape(-1, 4, 4)) / scale).reshape(run - 1, lanes, 6)
+            nd = np.einsum("tli,tli->tl", delta, delta)
+            dot = np.einsum("tli,tli->tl", delta[1:], delta[:-1])
+            nb = nd[:-1]
+            cos = dot / np.sqrt(np.maximum(nb * nd[1:], 1e-300))
+            along = np.zeros((run - 1, lanes), bool)
+            along[1:] = (cos > 0.999) & (nd[1:] < 4 * nb) & (nd[1:] > nb / 4)
+            ratio = np.ones((run - 1, lanes))
+            ratio[1:] = nd[1:] / np.maximum(nb, 1e-300)
+        q_all = np.empty((run, G, lanes, nq))
+        J_all = np.empty((run, G, lanes, 6, nv))
+        err_all = np.empty((run, G, lanes))
+        ok_all = np.empty((run, G, lanes), bool)
+        correction = np.zeros((G, lanes, ik_q.size))
+        has_correction = np.zeros((G, lanes), bool)
+        cold = np.broadcast_to(q0[:, None, :], (G, lanes, nq))
         for t in range(run):
-            idx = starts + t
-            idx = idx[idx < n]
-            predicted = None
             if t == 0:
-                q_init = np.repeat(q0[:, None, :], idx.size, axis=1)
+                q_init = cold.copy()
             else:
-                # Each lane continues from its previous pose (idx - 1), moved by the predictor
-                # where that pose was solved; from the seed where it was not.
-                prev = idx - 1
-                q_init = q_out[:, prev]  # a copy (fancy index)
-                warm = ok_out[:, prev]
-                delta_all = pose_error_local(T[idx], T[prev]) / scale  # in the previous tip's axes
-                step_of[idx] = delta_all
-                before = step_of[prev]
-                nb, nd = np.einsum("ij,ij->i", before, before), np.einsum("ij,ij->i", delta_all, delta_all)
-                cos = np.einsum("ij,ij->i", before, delta_all) / np.sqrt(np.maximum(nb * nd, 1e-300))
-                along = (cos > 0.999) & (nd < 4 * nb) & (nd > nb / 4)
-                ratio = (nd / np.maximum(nb, 1e-300))[None, :, None]
-                q_init[~warm] = q0[np.nonzero(~warm)[0]]
-                gw, lw = np.nonzero(warm)
-                if gw.size:
-                    A = J_out[gw, prev[lw]][:, :, leg.ik_v] / scale[:, None]
-                    dq = _step(A, delta_all[lw], 1e-9)
-                    first_order = q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]] + dq
-                    # Second-order term where the run goes on in the same direction.
-                    smooth = has_correction[gw, prev[lw]] & along[lw]
-                    dq += np.where(smooth[:, None], correction[gw, prev[lw]] * ratio[0, lw], 0.0)
-                    q_init[gw[:, None], lw[:, None], leg.ik_q[None, :]] += dq
-                    predicted = (gw, lw, first_order)
-            q, J, R, err, good = self._newton(group, T[idx], q_init)
-            q_out[:, idx], J_out[:, idx], R_out[:, idx], err_out[:, idx], ok_out[:, idx] = q, J, R, err, good
-            if predicted is not None:
-                gw, lw, q_pred = predicted
-                correction[gw, idx[lw]] = q[gw[:, None], lw[:, None], leg.ik_q[None, :]] - q_pred
-                has_correction[gw, idx[lw]] = good[gw, lw]
-        # LOCAL -> world-aligned: blockdiag(R, R) J.
-        J_world = np.empty_like(J_out)
-        J_world[:, :, :3] = R_out @ J_out[:, :, :3]
-        J_world[:, :, 3:] = R_out @ J_out[:, :, 3:]
-        return q_out, J_world, err_out, ok_out
+                # Each lane continues from its previous pose, moved by the predictor where that
+                # pose was solved; from the seed where it was not.
+                warm = ok_all[t - 1]
+                A = J_all[t - 1][..., ik_v] / scale[:, None]
+                e = np.broadcast_to(delta[t - 1], (G, lanes, 6))
+                dq = _step(A.reshape(G * lanes, 6, -1), e.reshape(G * lanes, 6), 1e-9).reshape(G, lanes, -1)
+                first_order = q_all[t - 1][..., ik_q] + dq
+                smooth = has_correction & along[t - 1]
+                q_init = q_all[t - 1].copy()
+                q_init[..., ik_q] = first_order + np.where(smooth[..., None], correction * ratio[t - 1][:, None], 0.0)
+                q_init = np.where(warm[..., None], q_init, cold)
+            q_all[t], J_all[t], err_all[t], ok_all[t] = self._newton(group, steps[t], q_init)
+            if t:
+                correction = q_all[t][..., ik_q] - first_order
+                has_correction = ok_all[t] & warm
+
+        def unlaned(a):
+            a = np.moveaxis(a, 0, 2)  # (G, lanes, run, ...)
+            return a.reshape(G, lanes * run, *a.shape[3:])[:, :n]
+
+        return unlaned(q_all), unlaned(J_all), unlaned(err_all), unlaned(ok_all)
 
     def _newton(self, group, T: np.ndarray, q0: np.ndarray):
-        """Gauss-Newton on the SE(3) error of a group of legs for a set of poses, batched.
+        """Gauss-Newton on the SE(3) error of a group of legs at a set of poses, batched.
 
         Square leg Jacobians take a plain Newton step; others (or singular ones) damped least
-        squares. Returns q (G, m, nq), J (G, m, 6, nv) in the tips' axes (LOCAL), the tips'
-        rotations R (G, m, 3, 3), err (G, m), ok (G, m).
+        squares. ``T`` has shape (m, 4, 4) and ``q0`` (G, m, nq). Returns q (G, m, nq),
+        J (G, m, 6, nv) in the tips' axes (LOCAL), err (G, m), ok (G, m).
         """
         legs, models = group["legs"], group["models"]
         leg = legs[0]
         G, m = q0.shape[:2]
-        nv = leg.chain.model.nv
-        q = q0.reshape(G * m, -1).copy()
-        targets = np.broadcast_to(T, (G, *T.shape)).reshape(G * m, 4, 4)
+        nq, nv = leg.chain.model.nq, leg.chain.model.nv
+        # The IK models' q: a free-flyer root at the identity, then the leg's q (a view).
+        QF = np.empty((G * m, 7 + nq))
+        QF[:, :7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+        QF[:, 7:] = q0.reshape(G * m, nq)
+        q = QF[:, 7:]
+        # LOCAL Jacobians of the IK models: the root's six columns, then the leg's (a view).
+        JF = np.empty((G * m, 6, 6 + nv))
+        J = JF[:, :, 6:]
+        p_target = np.broadcast_to(T[:, :3, 3], (G, m, 3)).reshape(G * m, 3)
+        R_target = np.broadcast_to(T[:, :3, :3], (G, m, 3, 3)).reshape(G * m, 3, 3)
         scale = sm.scaling(self.characteristic_length)
-        J = np.empty((G * m, 6, nv))
-        M = np.empty((G * m, 4, 4))
-        M[:, 3] = (0.0, 0.0, 0.0, 1.0)
         err_norm = np.full(G * m, np.inf)
-        todo = np.arange(G * m)
+        todo = None  # every row
         for iteration in range(IK_MAX_ITERATIONS + 1):
-            self._evaluate(legs, models, m, q, todo, J, M)
-            e_scaled = pose_error_local(targets[todo], M[todo]) / scale
-            err_norm[todo] = np.sqrt(np.einsum("ij,ij->i", e_scaled, e_scaled))
-            still = err_norm[todo] > IK_TOLERANCE
+            rows = slice(None) if todo is None else todo
+            self._evaluate(legs, models, m, QF, todo, JF)
+            e = _local_error(JF[rows], p_target[rows], R_target[rows]) / scale
+            err_norm[rows] = np.sqrt(np.einsum("ij,ij->i", e, e))
+            still = err_norm[rows] > IK_TOLERANCE
             if not still.any() or iteration == IK_MAX_ITERATIONS:
                 break
-            todo, e_scaled = todo[still], e_scaled[still]
+            todo = np.flatnonzero(still) if todo is None else todo[still]
+            e = e[still]
             A = J[todo][:, :, leg.ik_v] / scale[:, None]
-            dq = _step(A, e_scaled, 1e-6 + 1e-3 * np.minimum(err_norm[todo], 1.0))
+            dq = _step(A, e, 1e-6 + 1e-3 * np.minimum(err_norm[todo], 1.0))
             # Limit the step so a far seed does not throw the leg around [rad or m].
             big = np.abs(dq).max(axis=1)
             dq *= np.minimum(1.0, 0.5 / np.maximum(big, 1e-300))[:, None]
@@ -516,40 +546,43 @@ class ParallelRobot(Robot):
         if limited.any():
             vals = q[:, leg.ik_q[limited]]
             good &= np.all((vals >= lower[limited] - 1e-9) & (vals <= upper[limited] + 1e-9), axis=1)
-        return q.reshape(G, m, -1), J.reshape(G, m, 6, nv), M[:, :3, :3].reshape(G, m, 3, 3), err_norm.reshape(G, m), good.reshape(G, m)
+        return q.reshape(G, m, nq), J.reshape(G, m, 6, nv), err_norm.reshape(G, m), good.reshape(G, m)
 
     @staticmethod
-    def _evaluate(legs, models, m, q, rows, J, M):
-        """Pinocchio at the given rows: J in the tip's axes (LOCAL) and the tip placement M."""
+    def _evaluate(legs, models, m, QF, rows, JF):
+        """Pinocchio at the given rows (None: all) of QF, into JF.
+
+        With the IK models (a free-flyer root at the identity over each leg) one LOCAL frame
+        Jacobian is the whole of JF's row: the root's columns are Ad(tip^-1) =
+        [[R^T, -R^T [p]x], [0, R^T]], which carry the tip's placement, then the leg's columns.
+        Without them, the chain model's LOCAL Jacobian and placement fill the same blocks.
+        """
         local = pin.LOCAL
         frame_jacobian = pin.computeFrameJacobian
         for g, leg in enumerate(legs):
-            mine = rows[(rows >= g * m) & (rows < (g + 1) * m)]
-            if not mine.size:
-                continue
+            if rows is None:
+                mine = range(g * m, (g + 1) * m)
+            else:
+                lo, hi = np.searchsorted(rows, (g * m, (g + 1) * m))
+                mine = rows[lo:hi].tolist()
             if models is None:
                 chain = leg.chain
                 model, data, fid = chain.model, chain.data, chain.frame_id
                 for r in mine:
-                    J[r] = frame_jacobian(model, data, q[r], fid, local)
-                    M[r] = data.oMf[fid].homogeneous
+                    # World-aligned, which also updates the tip's placement (LOCAL does not).
+                    J_world = frame_jacobian(model, data, QF[r, 7:], fid, pin.LOCAL_WORLD_ALIGNED)
+                    M = data.oMf[fid]
+                    Rt = M.rotation.T
+                    JF[r, :3, 6:], JF[r, 3:, 6:] = Rt @ J_world[:3], Rt @ J_world[3:]
+                    JF[r, :3, :3] = Rt
+                    JF[r, :3, 3:6] = -Rt @ pin.skew(M.translation)
                 continue
             model, local_store, fid = models[g]
             data = getattr(local_store, "data", None)
             if data is None:
                 data = local_store.data = model.createData()
-            qf = np.empty((mine.size, model.nq))
-            qf[:, :7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
-            qf[:, 7:] = q[mine]
-            JL = np.empty((mine.size, 6, model.nv))
-            for i in range(mine.size):
-                JL[i] = frame_jacobian(model, data, qf[i], fid, local)
-            # The root's columns are Ad(tip^-1): [[R^T, -R^T [p]x], [0, R^T]].
-            R = np.swapaxes(JL[:, :3, :3], 1, 2)
-            S = -R @ JL[:, :3, 3:6]
-            M[mine, :3, :3] = R
-            M[mine, :3, 3] = np.stack([S[:, 2, 1], S[:, 0, 2], S[:, 1, 0]], axis=1)
-            J[mine] = JL[:, :, 6:]
+            for r in mine:
+                JF[r] = frame_jacobian(model, data, QF[r], fid, local)
 
     def forward_kinematics(self, actuators: Mapping[str, float], *, seed=None):
         """The platform pose for given actuator values (the direct kinematics).
@@ -763,19 +796,24 @@ class ParallelRobot(Robot):
         return K
 
     def _stiffness_of_poses(self, T, seed, on_failure, axes, method) -> np.ndarray:
-        """One chunk of poses: IK, then the legs' stiffness from the IK's last Jacobians."""
-        Qc, ok, residual, Js = self._checked_ik(T, seed, on_failure)
+        """One chunk of poses: IK, then the legs' stiffness from the IK's last Jacobians.
+
+        Those are in the tips' axes, which at the closure are the platform's: eq. (5) sums the
+        legs there and the sum is turned to world-aligned axes once.
+        """
+        Qc, ok, residual, parts = self._checked_ik(T, seed, on_failure)
         K = np.full((T.shape[0], 6, 6), np.nan)
         sel = np.nonzero(ok)[0]
         if sel.size:
             total = np.zeros((sel.size, 6, 6))
-            for group in self._stiffness_groups():
-                # Alike legs in one batch: eq. (5) sums their matrices.
-                J = np.concatenate([Js[k][sel] for k in (self.legs.index(leg) for leg in group)])
-                K_legs = self._leg_stiffness(group[0], J, method)
-                total += K_legs.reshape(len(group), sel.size, 6, 6).sum(axis=0)
-            if axes == "local":
-                total = to_local_axes(total, T[sel, :3, :3])
+            for legs, J in parts:
+                # A group of alike legs in one batch: eq. (5) sums their matrices.
+                if sel.size < T.shape[0]:
+                    J = J[:, sel]
+                K_legs = self._leg_stiffness(legs[0], J.reshape(-1, *J.shape[2:]), method)
+                total += K_legs.reshape(len(legs), sel.size, 6, 6).sum(axis=0)
+            if axes == "world":
+                total = to_world_axes(total, T[sel, :3, :3])
             K[sel] = 0.5 * (total + np.swapaxes(total, 1, 2))
         return K
 
@@ -789,15 +827,15 @@ class ParallelRobot(Robot):
         own choice.
         """
         chain = leg.chain
-        J_theta, J_q = J[:, :, chain.theta_cols], J[:, :, chain.q_cols]
+        J_theta = J[:, :, _columns(chain.theta_cols)]
         ik = list(leg.ik_v)
         if method == "auto" and len(ik) == 6 and set(chain.q_cols) <= set(ik) and len(chain.q_cols) < 6:
             positions = [ik.index(c) for c in chain.q_cols]
             K, ok = sm.nullspace_complement(J_theta, chain.C_theta, J[:, :, leg.ik_v], positions)
             if not ok.all():
-                K[~ok] = chain.stiffness_from_jacobians(J_theta[~ok], J_q[~ok], method)[0]
+                K[~ok] = chain.stiffness_from_jacobians(J_theta[~ok], J[~ok][:, :, chain.q_cols], method)[0]
             return K
-        return chain.stiffness_from_jacobians(J_theta, J_q, method)[0]
+        return chain.stiffness_from_jacobians(J_theta, J[:, :, chain.q_cols], method)[0]
 
     def _stiffness_of_closed(self, Q, axes, method) -> np.ndarray:
         """One chunk of closed configurations."""

@@ -175,14 +175,18 @@ class Chain:
         self.C_theta = 0.5 * (self.C_theta + self.C_theta.T)
         self.C_theta_factor = np.linalg.cholesky(self.C_theta) if m else np.zeros((0, 0))  # for sm.nullspace_factored
         self.moving_joints = tuple(cmodel.names[j] for j in sorted(support) if j > 0 and not cmodel.names[j].startswith(SPRING_JOINT_PREFIX))
-        self.characteristic_length = robot._reach(frame)
-        self._scale_inverse = 1.0 / sm.scaling(self.characteristic_length)
+        self.set_characteristic_length(robot._reach(frame))
         # The chain model's q from the user's q, in one gather: user -> compliant -> chain.
         full = np.full(robot.compliant_model.nq, -1)
         full[robot._q_dst] = robot._q_src
         self._user_index = full[self._q_from_compliant]
         self._template = robot._q_template[self._q_from_compliant]
         self._from_user = self._user_index >= 0
+
+    def set_characteristic_length(self, length: float) -> None:
+        """The length [m] that puts the chain's translations and rotations on one scale."""
+        self.characteristic_length = float(length)
+        self._scale_inverse = 1.0 / sm.scaling(self.characteristic_length)
 
     def q_from_user(self, q: np.ndarray) -> np.ndarray:
         """The chain model's configuration from the user's q (Pinocchio order), shape (chain nq,)."""
@@ -641,6 +645,12 @@ def to_local_axes(K: np.ndarray, R: np.ndarray) -> np.ndarray:
     """Stiffness in world-aligned axes -> in the frame's own axes (R: frame to world), batched."""
     B = _axes_block(R)
     return np.swapaxes(B, -1, -2) @ K @ B
+
+
+def to_world_axes(K: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """Stiffness in a frame's own axes -> in world-aligned axes (R: frame to world), batched."""
+    B = _axes_block(R)
+    return B @ K @ np.swapaxes(B, -1, -2)
 
 
 def read_robot(path: str | Path, annotations: str | Path | None = None):

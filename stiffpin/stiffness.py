@@ -466,10 +466,18 @@ def nullspace_complement(J_theta: np.ndarray, C_theta: np.ndarray, A: np.ndarray
         N = np.linalg.solve(_t(A), np.broadcast_to(E, (*A.shape[:-2], n, len(others))))
     except np.linalg.LinAlgError:
         return np.full(A.shape[:-2] + (6, 6), np.nan), np.zeros(A.shape[:-2], bool)
-    JtN = np.einsum("...ki,...kj->...ij", J_theta, N)
-    inner = np.einsum("...ki,kl,...lj->...ij", JtN, C_theta, JtN, optimize=True) if np.ndim(C_theta) == 2 else _t(JtN) @ C_theta @ JtN
+    JtN = _t(J_theta) @ N
+    inner = _t(JtN) @ (C_theta @ JtN)
+    finite = np.all(np.isfinite(N), axis=(-2, -1))
+    if len(others) == 1:
+        # One wrench direction v (a Gough leg: along the leg): K = w w^T with
+        # w = v / sqrt(v^T C0 v), exactly symmetric as written.
+        s = inner[..., 0, 0]
+        ok = (s > 0) & finite
+        w = N[..., :, 0] / np.sqrt(np.where(ok, s, np.nan))[..., None]
+        return w[..., :, None] * w[..., None, :], ok
     inner_inv, pivot = spd_inverse(_sym(inner))
-    ok = (pivot > 1e-10) & np.all(np.isfinite(N), axis=(-2, -1))
+    ok = (pivot > 1e-10) & finite
     K = N @ inner_inv @ _t(N)
     return _sym(K), ok
 

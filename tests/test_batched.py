@@ -99,3 +99,36 @@ def test_chunked_batches_equal_one_chunk(monkeypatch, load_urdf):
     for i in range(len(Q)):
         assert _rel(chunked[i], whole[i]) < 1e-10
     np.testing.assert_allclose(robot.stiffness_many(Q, axes="local")[3], robot.stiffness(Q[3], axes="local"), rtol=1e-12, atol=1e-12 * np.abs(whole[3]).max())
+
+
+def test_tip_error_read_from_the_jacobian_root_block_equals_pose_error_local():
+    import pinocchio as pin
+
+    from stiffpin.closure import _local_error, pose_error_local
+
+    rng = np.random.default_rng(11)
+    n = 40
+    current, target = np.tile(np.eye(4), (n, 1, 1)), np.tile(np.eye(4), (n, 1, 1))
+    JF = rng.standard_normal((n, 6, 9))  # only the root block is read
+    for i in range(n):
+        current[i, :3, :3], current[i, :3, 3] = pin.exp3(rng.normal(size=3)), rng.normal(size=3)
+        target[i, :3, :3] = current[i, :3, :3] @ pin.exp3(0.3 * rng.normal(size=3))
+        target[i, :3, 3] = current[i, :3, 3] + 0.1 * rng.normal(size=3)
+        Ad_inverse = pin.SE3(current[i, :3, :3], current[i, :3, 3]).inverse().action
+        JF[i, :, :6] = Ad_inverse  # a free-flyer root's LOCAL columns
+    np.testing.assert_allclose(_local_error(JF, target[:, :3, 3], target[:, :3, :3]), pose_error_local(target, current), atol=1e-14)
+
+
+def test_ik_without_the_free_flyer_models_gives_the_same_stiffness(monkeypatch):
+    """The fallback for legs the free-flyer trick cannot take (chain models, placements read
+    from Pinocchio's data) solves the same poses to the same matrices."""
+    from stiffpin.closure import ParallelRobot
+
+    P = np.zeros((120, 6))
+    P[:, 0] = np.linspace(-0.05, 0.05, 120)
+    P[:, 2] = 0.8
+    P[:, 4] = np.linspace(-0.1, 0.1, 120)
+    K = stiffpin.load("models/gough_b.urdf").stiffness_many(poses=P)
+    monkeypatch.setattr(ParallelRobot, "_ik_groups", lambda self: None)
+    K_fallback = stiffpin.load("models/gough_b.urdf").stiffness_many(poses=P)
+    np.testing.assert_array_less(_rel(K_fallback, K), RTOL)
