@@ -139,13 +139,6 @@ def _local_error(JF: np.ndarray, p_target: np.ndarray, R_target: np.ndarray) -> 
     return e
 
 
-def _columns(cols: np.ndarray):
-    """Column indices as a slice where they are contiguous (a view instead of a copy)."""
-    if cols.size and np.array_equal(cols, np.arange(cols[0], cols[0] + cols.size)):
-        return slice(int(cols[0]), int(cols[0]) + cols.size)
-    return cols
-
-
 def _damped_solve(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
     """Damped least squares dq = (A^T A + lambda^2 I)^-1 A^T e, batched."""
     At = np.swapaxes(A, 1, 2)
@@ -827,7 +820,7 @@ class ParallelRobot(Robot):
         own choice.
         """
         chain = leg.chain
-        J_theta = J[:, :, _columns(chain.theta_cols)]
+        J_theta = J[:, :, chain._theta_index]
         ik = list(leg.ik_v)
         if method == "auto" and len(ik) == 6 and set(chain.q_cols) <= set(ik) and len(chain.q_cols) < 6:
             positions = [ik.index(c) for c in chain.q_cols]

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 from lxml import etree
+from scipy.linalg import lapack as _lapack
 
 from stiffpin import stiffness as sm
 from stiffpin.annotations import Annotations, UrdfTree, find_block, native_stderr_captured, parse_annotations, parse_xml
@@ -33,6 +34,9 @@ SPRING_JOINT_PREFIX = "stiffpin_spring__"
 #: Configurations per chunk of a batch: memory stays flat in the batch size.
 BATCH_CHUNK = 4096
 AXES = ("world", "local")
+#: Below this relative pivot of J_theta K_theta^-1 J_theta^T (about 1/condition), forming and
+#: inverting it would cost more than 1e-8 of accuracy: the factored null-space form is used.
+ACCURATE_BELOW_PIVOT = 1e-8
 
 
 def _rpy_from_matrix(R: np.ndarray) -> np.ndarray:
@@ -74,6 +78,13 @@ def compliant_urdf(tree: etree._ElementTree, annotations: Annotations) -> bytes:
         S_inv = np.linalg.inv(S)
         etree.SubElement(fixed, "origin", xyz=_fmt(S_inv[:3, 3]), rpy=_fmt(_rpy_from_matrix(S_inv[:3, :3])))
     return etree.tostring(root)
+
+
+def column_index(cols: np.ndarray):
+    """Column indices as a slice where they are contiguous (a view instead of a copy)."""
+    if cols.size and np.array_equal(cols, np.arange(cols[0], cols[0] + cols.size)):
+        return slice(int(cols[0]), int(cols[0]) + cols.size)
+    return cols
 
 
 def frame_id(model: pin.Model, name: str) -> int:
@@ -162,6 +173,7 @@ class Chain:
         self.passive = tuple(p.name for p in ann.passive_joints if model.existJointName(p.name) and cmodel.getJointId(p.name) in support)
         self.q_cols = np.array([model.joints[model.getJointId(n)].idx_v for n in self.passive], dtype=int)
         self.theta_cols = np.array(theta_cols, dtype=int)
+        self._theta_index = column_index(self.theta_cols)  # a slice where contiguous: a view
         self.coordinates = tuple(coords)
         m = len(coords)
         self.K_theta = np.zeros((m, m))
@@ -174,6 +186,9 @@ class Chain:
             at += k
         self.C_theta = 0.5 * (self.C_theta + self.C_theta.T)
         self.C_theta_factor = np.linalg.cholesky(self.C_theta) if m else np.zeros((0, 0))  # for sm.nullspace_factored
+        # The factor with zero rows at the chain's other columns: J L_padded = J_theta L.
+        self._padded_factor = np.zeros((model.nv, m))
+        self._padded_factor[self.theta_cols] = self.C_theta_factor
         self.moving_joints = tuple(cmodel.names[j] for j in sorted(support) if j > 0 and not cmodel.names[j].startswith(SPRING_JOINT_PREFIX))
         self.set_characteristic_length(robot._reach(frame))
         # The chain model's q from the user's q, in one gather: user -> compliant -> chain.
@@ -245,52 +260,57 @@ class Chain:
         return (J_theta, J_q, T) if placements else (J_theta, J_q)
 
     def stiffness_one(self, qm: np.ndarray) -> np.ndarray | None:
-        """The stiffness at one configuration of the chain's model, by eq. (7), fast.
+        """The stiffness at one configuration of the chain's model, by eq. (4), fast.
 
-        The single-configuration path of the default method: the same arithmetic and the same
-        choice of method as the batched path, without its batch machinery (a planner calls this
-        in its inner loop). Returns None where the batched path would not use the recursion
-        (no K_C^0, or an ill-conditioned one, or nearly dependent passive joints), so the caller
-        takes the general path.
+        The single-configuration path of the default method: the same method and the same
+        choices as the batched path, with LAPACK called directly on the small matrices (a
+        planner calls this in its inner loop). Returns None where the batched path would not
+        take it (no K_C^0 or an ill-conditioned one, a redundant or nearly redundant passive
+        joint, more passive joints than twist directions), so the caller takes the general path.
         """
         J = pin.computeFrameJacobian(self.model, self.data, qm, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
         return self.stiffness_from_jacobian(J.reshape(6, -1))
 
     def stiffness_from_jacobian(self, J: np.ndarray) -> np.ndarray | None:
-        """:meth:`stiffness_one` from the chain model's frame Jacobian, shape (6, nv)."""
-        J_theta = J[:, self.theta_cols]
-        if J_theta.shape[1] == 0:
+        """:meth:`stiffness_one` from the chain model's frame Jacobian, shape (6, nv).
+
+        K_C^0 = C0^-1 from the Cholesky factor of C0 = (J_theta L)(J_theta L)^T (C_theta = L L^T);
+        then eq. (4) for all passive joints at once, with their twists replaced by an
+        orthonormal basis of the same span (the QR factor of the scaled J_q; K_C depends on the
+        span only), which keeps eq. (4) accurate however close to dependent the joints are:
+        K_C = K0 - U (T^T U)^-1 U^T with U = K0 T. Every product is X X^T, so K_C is exactly
+        symmetric.
+        """
+        if not self.theta_cols.size:
             return None
-        C0 = J_theta @ self.C_theta @ J_theta.T
-        try:
-            L = np.linalg.cholesky(C0)
-        except np.linalg.LinAlgError:
+        W = J @ self._padded_factor  # J_theta L
+        C0 = W @ W.T
+        L, info = _lapack.dpotrf(C0, lower=1, clean=1)
+        d = L.diagonal()
+        if info or (d * d / C0.diagonal()).min() <= ACCURATE_BELOW_PIVOT:
             return None
-        if np.min(np.diag(L) ** 2 / np.diag(C0)) <= ACCURATE_BELOW_PIVOT:
+        L_inv, info = _lapack.dtrtri(L, lower=1)
+        K0 = L_inv.T @ L_inv
+        n_q = self.q_cols.size
+        if not n_q:
+            return K0
+        if n_q > 6:
             return None
-        K = np.linalg.inv(C0)
-        if len(self.q_cols):
-            scale = self._scale_inverse
-            basis = np.zeros((6, 0))
-            updates = []
-            for col in J[:, self.q_cols].T:
-                a = col * scale  # scaled twist
-                r = a - basis @ (basis.T @ a)
-                r = r - basis @ (basis.T @ r)
-                norm = math.sqrt(r @ r)
-                ratio = norm / max(math.sqrt(a @ a), np.finfo(float).tiny)
-                if ratio <= sm.GEOMETRIC_RTOL:
-                    continue  # a redundant passive joint adds no free motion: skipping it is exact
-                if ratio < NEAR_DEPENDENT_RTOL:
-                    return None  # nearly dependent: the batched path uses the null-space form
-                basis = np.column_stack([basis, r / norm])
-                updates.append(col)
-            for col in updates:
-                u = K @ col
-                mu = col @ u
-                if mu > 0:
-                    K = K - np.outer(u, u) / mu  # eq. (7)
-        return 0.5 * (K + K.T)
+        A = J[:, self.q_cols] * self._scale_inverse[:, None]
+        qr, tau, _, info = _lapack.dgeqrf(A)
+        for j in range(n_q):
+            # |R_jj| / |a_j|: the Gram-Schmidt ratio of column j.
+            col = A[:, j]
+            if not abs(qr[j, j]) >= NEAR_DEPENDENT_RTOL * math.sqrt(col @ col):
+                return None  # a redundant or nearly redundant passive joint: the general path decides
+        Q, _, info = _lapack.dorgqr(qr, tau)
+        T = Q[:, :n_q] / self._scale_inverse[:, None]
+        U = K0 @ T
+        Lm, info = _lapack.dpotrf(T.T @ U, lower=1, clean=1)
+        if info:
+            return None
+        V, info = _lapack.dtrtrs(Lm, U.T, lower=1)  # V = Lm^-1 U^T: U M^-1 U^T = V^T V
+        return K0 - V.T @ V
 
     def stiffness_from_jacobians(self, J_theta: np.ndarray, J_q: np.ndarray, method: str = "auto") -> tuple[np.ndarray, np.ndarray]:
         """The chain's Cartesian stiffness from its Jacobians, batched.
@@ -311,16 +331,19 @@ class Chain:
         if method == "auto":
             # recursive (eqs. (4), (7)) where K_C^0 exists, nullspace elsewhere (Remark 1).
             K0, pivot = spd_inverse(sm.spring_compliance(J_theta, self.C_theta))
-            # Where C0 or J_q is ill-conditioned (springs over many decades, a wrist near gimbal
-            # lock) eqs. (4), (7) lose digits: use the factored null-space form there.
-            independent, near = _passive_geometry(J_q, scale)
+            # Eq. (7) on an orthonormal basis of the passive twists' span (K_C depends on the
+            # span only): accurate however close to dependent the passive joints are.
+            T, filled, near = _passive_span(J_q, scale)
+            # Where C0 is ill-conditioned (springs over many decades) K_C^0 loses digits, and
+            # near a rank change of J_q the problem itself is ill-conditioned: use the factored
+            # null-space form there.
             fast = (pivot > ACCURATE_BELOW_PIVOT) & ~near
             used = np.where(fast, "recursive", "nullspace")
             if fast.all():
-                return sm.reduce_passive(K0, J_q, independent), used
+                return sm.reduce_passive(K0, T, filled), used
             K = np.empty((n, 6, 6))
             if fast.any():
-                K[fast] = sm.reduce_passive(K0[fast], J_q[fast], independent[fast])
+                K[fast] = sm.reduce_passive(K0[fast], T[fast], filled[fast])
             K[~fast] = sm.nullspace_factored(J_theta[~fast], self.C_theta_factor, J_q[~fast], scale)
             return K, used
         if method == "recursive":
@@ -355,28 +378,28 @@ class Chain:
         return released
 
 
-#: Below this relative pivot of J_theta K_theta^-1 J_theta^T (about 1/condition), forming and
-#: inverting it would cost more than 1e-8 of accuracy: the factored null-space form is used.
-ACCURATE_BELOW_PIVOT = 1e-8
 #: A passive column whose part independent of the previous ones is shorter than this (relative,
-#: scaled units) but not negligible (GEOMETRIC_RTOL): eq. (7) would lose eps / NEAR^2.
+#: scaled units) but not negligible (GEOMETRIC_RTOL): the problem itself is then ill-conditioned
+#: (a wrist near gimbal lock) and the factored null-space form is used, which loses least.
 NEAR_DEPENDENT_RTOL = 1e-4
 
 
-def _passive_geometry(J_q: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per configuration, from one Gram-Schmidt pass over the scaled passive columns: which
-    columns add a new free motion, and whether some column is close to, but not, dependent on
-    the others (where eq. (7) would lose eps / NEAR_DEPENDENT_RTOL^2 of accuracy).
+def _passive_span(J_q: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """An orthonormal basis (in scaled units, see :func:`stiffpin.stiffness.scaling`) of the span
+    of the passive twists, by Gram-Schmidt in joint order, unscaled back to twists.
 
     Returns
     -------
-    independent: array of bool, shape (N, n_q); near_dependent: array of bool, shape (N,).
+    T: array, shape (N, 6, s), s = min(n_q, 6); filled: array of bool, shape (N, s), the
+    columns that hold a direction (the others are zero: redundant passive joints);
+    near_dependent: array of bool, shape (N,), some passive column close to, but not,
+    dependent on the others.
     """
     if J_q.shape[-1] == 0:
-        return np.ones((*J_q.shape[:-2], 0), bool), np.zeros(J_q.shape[:-2], bool)
-    ratio = sm.column_residuals(J_q / scale[:, None])
-    independent = ratio > sm.GEOMETRIC_RTOL
-    return independent, np.any(independent & (ratio < NEAR_DEPENDENT_RTOL), axis=-1)
+        return J_q, np.zeros(J_q.shape[:-2] + (0,), bool), np.zeros(J_q.shape[:-2], bool)
+    basis, filled, ratio = sm.column_basis(J_q / scale[:, None])
+    near = np.any((ratio > sm.GEOMETRIC_RTOL) & (ratio < NEAR_DEPENDENT_RTOL), axis=-1)
+    return basis * scale[:, None], filled, near
 
 
 def _independent(J_q: np.ndarray, scale: np.ndarray) -> np.ndarray:

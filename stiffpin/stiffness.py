@@ -223,24 +223,30 @@ def independent_columns(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarr
     return _gram_schmidt(A, rtol)[1]
 
 
-def column_residuals(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarray:
-    """For each column of A, the length of its part orthogonal to the previous independent
-    columns, relative to its own length (0 for a zero column), by Gram-Schmidt.
+def column_basis(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Gram-Schmidt over the columns of A in order: an orthonormal basis of their span, and for
+    each column the length of its part orthogonal to the previous independent columns, relative
+    to its own length (0 for a zero column).
 
-    A column is dependent where this is at most ``rtol``; close to ``rtol`` it is nearly so.
-    The basis holds at most n vectors (A has n rows), so the cost grows linearly with the
-    number of columns.
+    A column is dependent where that ratio is at most ``rtol``. Each column is projected twice
+    (classical Gram-Schmidt with re-orthogonalisation), on the basis found so far only, which
+    holds at most n vectors (A has n rows): the cost grows linearly with the number of columns.
 
     Returns
     -------
-    array, shape (..., k), in [0, 1].
+    basis: array, shape (..., n, s), s = min(k, n): with k <= n, slot i is column i's direction
+        (zero where it is dependent); with more columns than rows, the slots fill in the order
+        of the independent columns (zero beyond the rank).
+    filled: array of bool, shape (..., s), the non-zero slots.
+    ratio: array, shape (..., k), in [0, 1].
     """
     n, k = A.shape[-2:]
     batch = A.shape[:-2]
+    tiny = np.finfo(float).tiny
     if k <= n:
-        # Few columns: the basis grows with them (dependent ones stay zero).
+        # Few columns: slot i belongs to column i.
         basis = np.zeros(A.shape)
-        out = np.zeros((*batch, k))
+        ratio = np.zeros((*batch, k))
         for i in range(k):
             col = A[..., :, i].copy()
             norm0 = np.sqrt(np.einsum("...n,...n->...", col, col))
@@ -249,31 +255,51 @@ def column_residuals(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarray:
                     coeff = np.einsum("...ni,...n->...i", basis[..., :, :i], col)
                     col -= np.einsum("...ni,...i->...n", basis[..., :, :i], coeff)
             norm = np.sqrt(np.einsum("...n,...n->...", col, col))
-            ratio = norm / np.maximum(norm0, np.finfo(float).tiny)
-            out[..., i] = ratio
-            ok = ratio > rtol
+            ratio[..., i] = norm / np.maximum(norm0, tiny)
+            ok = ratio[..., i] > rtol
             basis[..., :, i] = np.where(ok[..., None], col / np.where(ok, norm, 1.0)[..., None], 0.0)
-        return out
-    flat = A.reshape(-1, n, k)
-    m = flat.shape[0]
-    basis = np.zeros((m, n, n))  # slot j of a row holds its j-th independent direction
+        return basis, ratio > rtol, ratio
+    # Many columns: the batch last, so each step is a few whole-batch operations on the slots
+    # filled so far (at most n), and a batch whose basis is complete stops early.
+    flat = np.moveaxis(A.reshape(-1, n, k), 0, -1)  # (n, k, m)
+    m = flat.shape[-1]
+    basis = np.zeros((n, n, m))  # basis[:, j] holds a row's j-th independent direction
     count = np.zeros(m, dtype=int)
-    rows = np.arange(m)
-    out = np.zeros((m, k))
+    ratio = np.zeros((k, m))
+    norm0 = np.sqrt(np.einsum("nkm,nkm->km", flat, flat))
+    filled = 0  # slots filled in some row
     for i in range(k):
-        col = flat[:, :, i].copy()
-        norm0 = np.sqrt(np.einsum("rn,rn->r", col, col))
-        for _ in range(2):
-            coeff = np.einsum("rnj,rn->rj", basis, col)
-            col -= np.einsum("rnj,rj->rn", basis, coeff)
-        norm = np.sqrt(np.einsum("rn,rn->r", col, col))
-        ratio = norm / np.maximum(norm0, np.finfo(float).tiny)
-        out[:, i] = ratio
-        ok = (ratio > rtol) & (count < n)
-        if ok.any():
-            basis[rows[ok], :, count[ok]] = col[ok] / norm[ok, None]
-            count[ok] += 1
-    return out.reshape(*batch, k)
+        col = flat[:, i].copy()
+        for _ in range(2 if filled else 0):
+            coeff = np.einsum("njm,nm->jm", basis[:, :filled], col)
+            col -= np.einsum("njm,jm->nm", basis[:, :filled], coeff)
+        norm = np.sqrt(np.einsum("nm,nm->m", col, col))
+        ratio[i] = norm / np.maximum(norm0[i], tiny)
+        new = (ratio[i] > rtol) & (count < n)
+        if new.any():
+            slot = np.where(new, count, n)  # n: no slot
+            for j in range(min(filled + 1, n)):
+                here = slot == j
+                if here.any():
+                    basis[:, j] = np.where(here, col / np.where(here, norm, 1.0), basis[:, j])
+            count += new
+            filled = int(count.max())
+        if filled == n and count.min() == n:
+            break  # every row spans every direction: the remaining columns are dependent
+    basis = np.moveaxis(basis, -1, 0).reshape(*batch, n, n)
+    filled_slots = (np.arange(n) < count[:, None]).reshape(*batch, n)
+    return basis, filled_slots, np.moveaxis(ratio, -1, 0).reshape(*batch, k)
+
+
+def column_residuals(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarray:
+    """For each column of A, the length of its part orthogonal to the previous independent
+    columns, relative to its own length, by Gram-Schmidt (see :func:`column_basis`).
+
+    Returns
+    -------
+    array, shape (..., k), in [0, 1].
+    """
+    return column_basis(A, rtol)[2]
 
 
 def passive_reduction_step(K: np.ndarray, J_q: np.ndarray) -> np.ndarray:

@@ -132,3 +132,25 @@ def test_ik_without_the_free_flyer_models_gives_the_same_stiffness(monkeypatch):
     monkeypatch.setattr(ParallelRobot, "_ik_groups", lambda self: None)
     K_fallback = stiffpin.load("models/gough_b.urdf").stiffness_many(poses=P)
     np.testing.assert_array_less(_rel(K_fallback, K), RTOL)
+
+
+@pytest.mark.parametrize("seed", [1001, 1017, 1018, 1025, 1031])
+def test_batched_equals_one_at_a_time_with_many_passive_joints_and_coupled_springs(seed, load_urdf):
+    """Chains with four or five passive joints at random axes, where eq. (7) on the raw passive
+    columns lost up to 2e-9 (and the two paths disagreed by as much): on an orthonormal basis of
+    their span both paths are accurate to round-off, so they agree to 1e-12 relative."""
+    from stiffpin import stiffness as sm
+
+    rng = np.random.default_rng(seed)
+    spec = random_chain(rng)
+    robot = load_urdf(spec.urdf)
+    Q = np.stack([robot.configuration(random_configuration(rng, spec)) for _ in range(70)])
+    K = robot.stiffness_many(Q)
+    chain = robot.chain()
+    J_theta, J_q = chain.jacobians(robot._compliant_q(Q))
+    assert J_q.shape[-1] >= 4
+    # The factored null-space form is accurate to a few ulps here: an independent reference.
+    K_ref = sm.nullspace_factored(J_theta, chain.C_theta_factor, J_q, sm.scaling(chain.characteristic_length))
+    for i in range(len(Q)):
+        np.testing.assert_array_less(_rel(K[i], K_ref[i]), 5e-13)
+        np.testing.assert_array_less(_rel(robot.stiffness(Q[i]), K[i]), RTOL)
