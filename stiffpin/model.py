@@ -174,6 +174,7 @@ class Chain:
         self.q_cols = np.array([model.joints[model.getJointId(n)].idx_v for n in self.passive], dtype=int)
         self.theta_cols = np.array(theta_cols, dtype=int)
         self._theta_index = column_index(self.theta_cols)  # a slice where contiguous: a view
+        self._q_index = column_index(self.q_cols)
         self.coordinates = tuple(coords)
         m = len(coords)
         self.K_theta = np.zeros((m, m))
@@ -256,7 +257,7 @@ class Chain:
         else:
             for i, q in enumerate(Qm):
                 J[i] = frame_jacobian(model, data, q, fid, lwa)
-        J_theta, J_q = J[:, :, self.theta_cols], J[:, :, self.q_cols]
+        J_theta, J_q = J[:, :, self._theta_index], J[:, :, self._q_index]  # views where the columns are contiguous
         return (J_theta, J_q, T) if placements else (J_theta, J_q)
 
     def stiffness_one(self, qm: np.ndarray) -> np.ndarray | None:
@@ -294,17 +295,13 @@ class Chain:
         n_q = self.q_cols.size
         if not n_q:
             return K0
-        if n_q > 6:
-            return None
         A = J[:, self.q_cols] * self._scale_inverse[:, None]
-        qr, tau, _, info = _lapack.dgeqrf(A)
-        for j in range(n_q):
-            # |R_jj| / |a_j|: the Gram-Schmidt ratio of column j.
-            col = A[:, j]
-            if not abs(qr[j, j]) >= NEAR_DEPENDENT_RTOL * math.sqrt(col @ col):
-                return None  # a redundant or nearly redundant passive joint: the general path decides
-        Q, _, info = _lapack.dorgqr(qr, tau)
-        T = Q[:, :n_q] / self._scale_inverse[:, None]
+        B = _orthonormal_span(A)
+        if B is None:
+            return None  # a nearly redundant passive joint: the general path decides
+        if not B.shape[1]:
+            return K0
+        T = B / self._scale_inverse[:, None]
         U = K0 @ T
         Lm, info = _lapack.dpotrf(T.T @ U, lower=1, clean=1)
         if info:
@@ -400,6 +397,44 @@ def _passive_span(J_q: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.nd
     basis, filled, ratio = sm.column_basis(J_q / scale[:, None])
     near = np.any((ratio > sm.GEOMETRIC_RTOL) & (ratio < NEAR_DEPENDENT_RTOL), axis=-1)
     return basis * scale[:, None], filled, near
+
+
+def _orthonormal_span(A: np.ndarray) -> np.ndarray | None:
+    """For one configuration: an orthonormal basis of the span of the scaled passive columns A
+    (6, n_q), with the decisions of :func:`stiffpin.stiffness.column_basis` (Gram-Schmidt in
+    column order, redundant columns skipped); None where a column is nearly redundant.
+
+    All independent (the common case): the QR factor, whose |R_jj| / |a_j| are the
+    Gram-Schmidt ratios. Otherwise Gram-Schmidt by blocks: the residuals of all remaining
+    columns at once, up to the next independent one, so that the cost stays flat in n_q.
+    """
+    n_q = A.shape[1]
+    norms = np.sqrt(np.einsum("ij,ij->j", A, A))
+    if n_q <= 6:
+        qr, tau, _, info = _lapack.dgeqrf(A)
+        ratios = [abs(qr[j, j]) / max(norms[j], _TINY) for j in range(n_q)]
+        if min(ratios) >= NEAR_DEPENDENT_RTOL:
+            return _lapack.dorgqr(qr, tau)[0][:, :n_q]
+    B = np.zeros((6, 0))
+    start = 0
+    while start < n_q and B.shape[1] < 6:
+        R = A[:, start:]
+        for _ in range(2 if B.shape[1] else 0):
+            R = R - B @ (B.T @ R)
+        rn = np.sqrt(np.einsum("ij,ij->j", R, R))
+        ratio = rn / np.maximum(norms[start:], _TINY)
+        new = np.flatnonzero(ratio > sm.GEOMETRIC_RTOL)
+        if not new.size:
+            break
+        j = int(new[0])
+        if ratio[j] < NEAR_DEPENDENT_RTOL:
+            return None
+        B = np.column_stack([B, R[:, j] / rn[j]])
+        start += j + 1
+    return B
+
+
+_TINY = np.finfo(float).tiny
 
 
 def _independent(J_q: np.ndarray, scale: np.ndarray) -> np.ndarray:

@@ -154,3 +154,28 @@ def test_batched_equals_one_at_a_time_with_many_passive_joints_and_coupled_sprin
     for i in range(len(Q)):
         np.testing.assert_array_less(_rel(K[i], K_ref[i]), 5e-13)
         np.testing.assert_array_less(_rel(robot.stiffness(Q[i]), K[i]), RTOL)
+
+
+@pytest.mark.parametrize("n_passive", [5, 9, 30])
+def test_redundant_passive_joints_and_more_of_them_than_twist_directions(n_passive, load_urdf):
+    """The benchmark's long chain: passive joints about vertical axes at scattered points, only
+    three independent. The single path's Gram-Schmidt by blocks and the batched one's column by
+    column make the same decisions and the same matrix as the factored null-space form."""
+    import importlib.util
+    from pathlib import Path
+
+    from stiffpin import stiffness as sm
+
+    spec = importlib.util.spec_from_file_location("bench", Path(__file__).resolve().parent.parent / "scripts" / "bench.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    robot = load_urdf(bench.long_chain_urdf(n_passive))
+    Q = np.random.default_rng(n_passive).uniform(-1.0, 1.0, (60, robot.nq))
+    K = robot.stiffness_many(Q)
+    chain = robot.chain()
+    J_theta, J_q = chain.jacobians(robot._compliant_q(Q))
+    K_ref = sm.nullspace_factored(J_theta, chain.C_theta_factor, J_q, sm.scaling(chain.characteristic_length))
+    for i in range(len(Q)):
+        np.testing.assert_array_less(_rel(K[i], K_ref[i]), 1e-12)
+        np.testing.assert_array_less(_rel(robot.stiffness(Q[i]), K[i]), RTOL)
+        assert np.linalg.matrix_rank(K[i], tol=1e-9 * np.abs(K[i]).max()) == 3  # 6 - 3 free motions
