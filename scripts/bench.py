@@ -198,10 +198,24 @@ def gough_poses(n: int) -> np.ndarray:
 
 def run_case(name, robot, batch_args, one_call, plain, chains, Qm, n, n_one, n_plain, repeat):
     t_batched = _time(lambda: robot.stiffness_many(**batch_args), repeat) / n
-    t_one = _time(one_call, 1) / n_one
-    t_plain = _time(plain, 1) / n_plain
+    t_one = _time(one_call, repeat) / n_one
+    t_plain = _time(plain, repeat) / n_plain
     t_floor = _time(lambda: floor(chains, Qm), repeat) / n
     return {"case": name, "n": n, "plain_us": 1e6 * t_plain, "one_us": 1e6 * t_one, "batched_us": 1e6 * t_batched, "floor_us": 1e6 * t_floor}
+
+
+def formula_row(robot, Q, n_plain: int, repeat: int) -> dict:
+    """The formula alone, Jacobians given: eq. (2) per configuration (least squares: the
+    passive joints are redundant) against stiffpin's batched and single-configuration paths."""
+    chain = robot.chain()
+    Qc = robot._compliant_q(Q)
+    J_theta, J_q = chain.jacobians(Qc)
+    model, data, fid = chain.model, chain.data, chain.frame_id
+    J_full = np.stack([pin.computeFrameJacobian(model, data, q, fid, LWA) for q in chain.chain_q(Qc[:n_plain])])
+    t_plain = _time(lambda: [plain_eq2(J_theta[i], chain.C_theta, J_q[i], redundant=True) for i in range(n_plain)], repeat) / n_plain
+    t_one = _time(lambda: [chain.stiffness_from_jacobian(J) for J in J_full], repeat) / n_plain
+    t_batched = _time(lambda: chain.stiffness_from_jacobians(J_theta, J_q), repeat) / len(Q)
+    return {"n_q": J_q.shape[-1], "plain_us": 1e6 * t_plain, "one_us": 1e6 * t_one, "batched_us": 1e6 * t_batched}
 
 
 def check_agreement(robot, batch_args, single, label):
@@ -239,7 +253,7 @@ def main(argv=None) -> int:
     n_serial, n_gough, n_chain = (200, 100, 50) if args.quick else (20000, 10000, 5000)
     n_one, n_plain = (50, 30) if args.quick else (2000, 1000)
     repeat = 1 if args.quick else 3
-    rows = []
+    rows, formula = [], []
     rng = np.random.default_rng(0)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -274,6 +288,7 @@ def main(argv=None) -> int:
             err = float(np.abs(got - ref).max() / np.abs(ref).max())
             if err > 1e-8:
                 raise SystemExit(f"long chain n_q={n_q}: stiffpin and eq. (2) differ by {err:.3g}")
+            formula.append(formula_row(robot, Q[:4096], n_plain // 2, repeat))
             rows.append(run_case(f"long chain, {n_q} passive joints", robot, {"Q": Q},
                                  lambda robot=robot, Q=Q: [robot.stiffness(q) for q in Q[: n_one // 4]],
                                  lambda robot=robot, Q=Q: plain_serial(robot, Q[: n_plain // 2], redundant=True),
@@ -287,7 +302,7 @@ def main(argv=None) -> int:
         r["plain_over_batched"] = r["plain_us"] / r["batched_us"]
         r["one_over_batched"] = r["one_us"] / r["batched_us"]
     if args.json:
-        print(json.dumps({"rows": rows, "memory": memory}, indent=2))
+        print(json.dumps({"rows": rows, "formula": formula, "memory": memory}, indent=2))
         return 0
     print(f"stiffpin benchmark on {platform.node()}: {platform.processor() or platform.machine()}, Python {platform.python_version()}, "
           f"NumPy {np.__version__}, Pinocchio {pin.__version__}{' (quick)' if args.quick else ''}")
@@ -298,6 +313,13 @@ def main(argv=None) -> int:
     for r in rows:
         print(f"{r['case']:<50}{r['plain_us']:>11.1f}{r['one_us']:>9.1f}{r['batched_us']:>9.2f}{r['floor_us']:>8.2f}"
               f"{r['batched_over_floor']:>12.1f}{r['plain_over_batched']:>12.1f}{r['one_over_batched']:>10.1f}")
+    print()
+    print("long chains, the formula alone (Jacobians given) [µs per configuration]")
+    head = f"{'passive joints':<16}{'eq. (2)':>9}{'one':>8}{'batched':>9}{'eq.2/one':>10}{'eq.2/batched':>14}"
+    print(head)
+    print("-" * len(head))
+    for f in formula:
+        print(f"{f['n_q']:<16}{f['plain_us']:>9.1f}{f['one_us']:>8.1f}{f['batched_us']:>9.2f}{f['plain_us'] / f['one_us']:>10.1f}{f['plain_us'] / f['batched_us']:>14.1f}")
     for m in memory:
         print(f"memory: {m['n']} Gough poses: peak {m['peak_mib']:.0f} MiB (at start {m['before_mib']:.0f} MiB, result array {m['result_mib']:.0f} MiB), {m['seconds']:.1f} s")
     return 0

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg import lapack as _lapack
 
 from stiffpin import stiffness as sm
 from stiffpin.analysis import StiffnessResult, chain_wrench_basis
@@ -715,10 +716,11 @@ class ParallelRobot(Robot):
         """
         qc = self._seed_compliant(seed)
         scale = sm.scaling(self.characteristic_length)
+        inverse_scale = (1.0 / scale)[:, None]
         p_target, R_target = T[:3, 3], T[:3, :3]
         lwa = pin.LOCAL_WORLD_ALIGNED
         K = np.zeros((6, 6))
-        for leg in self.legs:
+        for leg, (limited, lower, upper) in zip(self.legs, self._ik_limits()):
             chain = leg.chain
             model, data, fid = chain.model, chain.data, chain.frame_id
             q = qc[chain._q_from_compliant]
@@ -732,17 +734,24 @@ class ParallelRobot(Robot):
                 err = math.sqrt(e @ e)
                 if err <= IK_TOLERANCE:
                     break
-                A = J[:, leg.ik_v] / scale[:, None]
-                dq = _step(A[None], e[None], 1e-6 + 1e-3 * min(err, 1.0))[0]
-                dq *= min(1.0, 0.5 / max(np.abs(dq).max(), 1e-300))
+                A = J[:, leg.ik_v] * inverse_scale
+                dq = None
+                if A.shape[0] == A.shape[1]:
+                    _, _, x, info = _lapack.dgesv(A, e)
+                    if not info and math.isfinite(big := float(np.abs(x).max())) and big < 1e6:
+                        dq = x
+                if dq is None:
+                    dq = _damped_solve(A[None], e[None], 1e-6 + 1e-3 * min(err, 1.0))[0]
+                    big = float(np.abs(dq).max())
+                if big > 0.5:
+                    dq *= 0.5 / big  # a far seed must not throw the leg around [rad or m]
                 q[leg.ik_q] += dq
             else:
                 return None
-            lower, upper = model.lowerPositionLimit[leg.ik_q], model.upperPositionLimit[leg.ik_q]
-            vals = q[leg.ik_q]
-            limited = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
-            if np.any(limited & ((vals < lower - 1e-9) | (vals > upper + 1e-9))):
-                return None
+            if limited.size:
+                vals = q[limited]
+                if (vals < lower).any() or (vals > upper).any():
+                    return None
             K_leg = chain.stiffness_from_jacobian(J)
             if K_leg is None:
                 return None
@@ -750,6 +759,21 @@ class ParallelRobot(Robot):
             qc[chain._q_from_compliant] = q
         self._last_solution = qc
         return 0.5 * (K + K.T)
+
+    def _ik_limits(self):
+        """Per leg: its IK joints' q indices (in the chain model) that have limits, and the
+        limits widened by the tolerance of the batched check.
+        """
+        limits = getattr(self, "_limits", None)
+        if limits is None:
+            limits = []
+            for leg in self.legs:
+                model = leg.chain.model
+                lower, upper = model.lowerPositionLimit[leg.ik_q], model.upperPositionLimit[leg.ik_q]
+                has = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
+                limits.append((leg.ik_q[has], lower[has] - 1e-9, upper[has] + 1e-9))
+            self._limits = limits
+        return limits
 
     def stiffness_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", method: str = "auto", seed=None, on_failure: str = "raise") -> np.ndarray:
         """The platform's stiffness at a batch of closed configurations or of platform poses.

@@ -415,23 +415,27 @@ def _orthonormal_span(A: np.ndarray) -> np.ndarray | None:
         ratios = [abs(qr[j, j]) / max(norms[j], _TINY) for j in range(n_q)]
         if min(ratios) >= NEAR_DEPENDENT_RTOL:
             return _lapack.dorgqr(qr, tau)[0][:, :n_q]
-    B = np.zeros((6, 0))
-    start = 0
-    while start < n_q and B.shape[1] < 6:
+    B = np.empty((6, 6))
+    rank = start = 0
+    while start < n_q and rank < 6:
         R = A[:, start:]
-        for _ in range(2 if B.shape[1] else 0):
-            R = R - B @ (B.T @ R)
-        rn = np.sqrt(np.einsum("ij,ij->j", R, R))
-        ratio = rn / np.maximum(norms[start:], _TINY)
-        new = np.flatnonzero(ratio > sm.GEOMETRIC_RTOL)
-        if not new.size:
-            break
-        j = int(new[0])
-        if ratio[j] < NEAR_DEPENDENT_RTOL:
+        if rank:
+            Bv = B[:, :rank]
+            R = R - Bv @ (Bv.T @ R)
+            R = R - Bv @ (Bv.T @ R)
+            rn = np.sqrt(np.einsum("ij,ij->j", R, R))
+        else:
+            rn = norms[start:]
+        new = rn > sm.GEOMETRIC_RTOL * norms[start:]
+        j = int(new.argmax())
+        if not new[j]:
+            break  # every remaining column is redundant
+        if rn[j] < NEAR_DEPENDENT_RTOL * norms[start + j]:
             return None
-        B = np.column_stack([B, R[:, j] / rn[j]])
+        B[:, rank] = R[:, j] / rn[j]
+        rank += 1
         start += j + 1
-    return B
+    return B[:, :rank]
 
 
 _TINY = np.finfo(float).tiny
