@@ -23,6 +23,7 @@ batched Gough run in a fresh process for growing N.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import math
 import platform
@@ -114,12 +115,18 @@ def _load_text(text: str, tmp: Path, name: str):
 
 
 def _time(fn, repeat: int) -> float:
-    """Best of ``repeat`` runs of fn() [s]."""
+    """Best of ``repeat`` runs of fn() [s], with the garbage collector off (as timeit does)."""
     best = math.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        for _ in range(repeat):
+            t = time.perf_counter()
+            fn()
+            best = min(best, time.perf_counter() - t)
+    finally:
+        if enabled:
+            gc.enable()
     return best
 
 
@@ -252,7 +259,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     n_serial, n_gough, n_chain = (200, 100, 50) if args.quick else (20000, 10000, 5000)
     n_one, n_plain = (50, 30) if args.quick else (2000, 1000)
-    repeat = 1 if args.quick else 3
+    repeat = 1 if args.quick else 5
     rows, formula = [], []
     rng = np.random.default_rng(0)
     with tempfile.TemporaryDirectory() as tmp:

@@ -422,7 +422,6 @@ def _orthonormal_span(A: np.ndarray) -> np.ndarray | None:
         if rank:
             Bv = B[:, :rank]
             R = R - Bv @ (Bv.T @ R)
-            R = R - Bv @ (Bv.T @ R)
             rn = np.sqrt(np.einsum("ij,ij->j", R, R))
         else:
             rn = norms[start:]
@@ -432,7 +431,10 @@ def _orthonormal_span(A: np.ndarray) -> np.ndarray | None:
             break  # every remaining column is redundant
         if rn[j] < NEAR_DEPENDENT_RTOL * norms[start + j]:
             return None
-        B[:, rank] = R[:, j] / rn[j]
+        b = R[:, j]
+        if rank:
+            b = b - Bv @ (Bv.T @ b)  # re-orthogonalised, as in column_basis
+        B[:, rank] = b / math.sqrt(b @ b)
         rank += 1
         start += j + 1
     return B[:, :rank]

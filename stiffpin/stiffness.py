@@ -228,9 +228,10 @@ def column_basis(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> tuple[np.ndarra
     each column the length of its part orthogonal to the previous independent columns, relative
     to its own length (0 for a zero column).
 
-    A column is dependent where that ratio is at most ``rtol``. Each column is projected twice
-    (classical Gram-Schmidt with re-orthogonalisation), on the basis found so far only, which
-    holds at most n vectors (A has n rows): the cost grows linearly with the number of columns.
+    A column is dependent where that ratio is at most ``rtol``. Each column is projected on the
+    basis found so far only, which holds at most n vectors (A has n rows), so the cost grows
+    linearly with the number of columns; the directions that join the basis are projected twice
+    (classical Gram-Schmidt with re-orthogonalisation).
 
     Returns
     -------
@@ -243,51 +244,48 @@ def column_basis(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> tuple[np.ndarra
     n, k = A.shape[-2:]
     batch = A.shape[:-2]
     tiny = np.finfo(float).tiny
-    if k <= n:
-        # Few columns: slot i belongs to column i.
-        basis = np.zeros(A.shape)
-        ratio = np.zeros((*batch, k))
-        for i in range(k):
-            col = A[..., :, i].copy()
-            norm0 = np.sqrt(np.einsum("...n,...n->...", col, col))
-            if i:
-                for _ in range(2):
-                    coeff = np.einsum("...ni,...n->...i", basis[..., :, :i], col)
-                    col -= np.einsum("...ni,...i->...n", basis[..., :, :i], coeff)
-            norm = np.sqrt(np.einsum("...n,...n->...", col, col))
-            ratio[..., i] = norm / np.maximum(norm0, tiny)
-            ok = ratio[..., i] > rtol
-            basis[..., :, i] = np.where(ok[..., None], col / np.where(ok, norm, 1.0)[..., None], 0.0)
-        return basis, ratio > rtol, ratio
-    # Many columns: the batch last, so each step is a few whole-batch operations on the slots
-    # filled so far (at most n), and a batch whose basis is complete stops early.
+    s = min(k, n)
+    # The batch last, so each step is a few whole-batch operations on the slots filled so far
+    # (at most n), and a batch whose basis is complete stops early.
     flat = np.moveaxis(A.reshape(-1, n, k), 0, -1)  # (n, k, m)
     m = flat.shape[-1]
-    basis = np.zeros((n, n, m))  # basis[:, j] holds a row's j-th independent direction
+    basis = np.zeros((n, s, m))
     count = np.zeros(m, dtype=int)
     ratio = np.zeros((k, m))
     norm0 = np.sqrt(np.einsum("nkm,nkm->km", flat, flat))
-    filled = 0  # slots filled in some row
+    filled = 0  # slots in use in some row
     for i in range(k):
         col = flat[:, i].copy()
-        for _ in range(2 if filled else 0):
-            coeff = np.einsum("njm,nm->jm", basis[:, :filled], col)
-            col -= np.einsum("njm,jm->nm", basis[:, :filled], coeff)
+        if filled:
+            # One projection decides (a dependent column's residual is then round-off of the
+            # orthonormal basis); a second one refines the columns that join the basis.
+            col -= np.einsum("njm,jm->nm", basis[:, :filled], np.einsum("njm,nm->jm", basis[:, :filled], col))
         norm = np.sqrt(np.einsum("nm,nm->m", col, col))
         ratio[i] = norm / np.maximum(norm0[i], tiny)
         new = (ratio[i] > rtol) & (count < n)
         if new.any():
-            slot = np.where(new, count, n)  # n: no slot
-            for j in range(min(filled + 1, n)):
-                here = slot == j
-                if here.any():
-                    basis[:, j] = np.where(here, col / np.where(here, norm, 1.0), basis[:, j])
+            if filled:
+                col -= np.einsum("njm,jm->nm", basis[:, :filled], np.einsum("njm,nm->jm", basis[:, :filled], col))
+                norm = np.sqrt(np.einsum("nm,nm->m", col, col))
+            direction = col / np.where(new, norm, 1.0)
+            if k <= n:
+                basis[:, i] = np.where(new, direction, 0.0)  # slot i is column i's
+                filled = i + 1
+            else:
+                slot = np.where(new, count, n)  # n: no slot
+                for j in range(min(filled + 1, n)):
+                    here = slot == j
+                    if here.any():
+                        basis[:, j] = np.where(here, direction, basis[:, j])
+                filled = int((count + new).max())
             count += new
-            filled = int(count.max())
-        if filled == n and count.min() == n:
+        if count.min() == n:
             break  # every row spans every direction: the remaining columns are dependent
-    basis = np.moveaxis(basis, -1, 0).reshape(*batch, n, n)
-    filled_slots = (np.arange(n) < count[:, None]).reshape(*batch, n)
+    basis = np.moveaxis(basis, -1, 0).reshape(*batch, n, s)
+    if k <= n:
+        filled_slots = np.moveaxis(ratio, -1, 0).reshape(*batch, k) > rtol
+    else:
+        filled_slots = (np.arange(n) < count[:, None]).reshape(*batch, n)
     return basis, filled_slots, np.moveaxis(ratio, -1, 0).reshape(*batch, k)
 
 
