@@ -115,11 +115,14 @@ def _load_text(text: str, tmp: Path, name: str):
 
 
 def _time(fn, repeat: int) -> float:
-    """Best of ``repeat`` runs of fn() [s], with the garbage collector off (as timeit does)."""
+    """Best of ``repeat`` runs of fn() [s], after one untimed run (caches, allocator), with the
+    garbage collector off (as timeit does)."""
     best = math.inf
     enabled = gc.isenabled()
     gc.disable()
     try:
+        if repeat > 1:
+            fn()
         for _ in range(repeat):
             t = time.perf_counter()
             fn()
@@ -221,7 +224,7 @@ def formula_row(robot, Q, n_plain: int, repeat: int) -> dict:
     J_full = np.stack([pin.computeFrameJacobian(model, data, q, fid, LWA) for q in chain.chain_q(Qc[:n_plain])])
     t_plain = _time(lambda: [plain_eq2(J_theta[i], chain.C_theta, J_q[i], redundant=True) for i in range(n_plain)], repeat) / n_plain
     t_one = _time(lambda: [chain.stiffness_from_jacobian(J) for J in J_full], repeat) / n_plain
-    t_batched = _time(lambda: chain.stiffness_from_jacobians(J_theta, J_q), repeat) / len(Q)
+    t_batched = _time(lambda: chain.stiffness_from_jacobians(J_theta, J_q), 2 * repeat) / len(Q)
     return {"n_q": J_q.shape[-1], "plain_us": 1e6 * t_plain, "one_us": 1e6 * t_one, "batched_us": 1e6 * t_batched}
 
 
@@ -327,6 +330,11 @@ def main(argv=None) -> int:
     print("-" * len(head))
     for f in formula:
         print(f"{f['n_q']:<16}{f['plain_us']:>9.1f}{f['one_us']:>8.1f}{f['batched_us']:>9.2f}{f['plain_us'] / f['one_us']:>10.1f}{f['plain_us'] / f['batched_us']:>14.1f}")
+    if len(formula) > 1:
+        first, last = formula[0], formula[-1]
+        added = last["n_q"] - first["n_q"]
+        print(f"added cost per passive joint, {first['n_q']} -> {last['n_q']}: eq. (2) {(last['plain_us'] - first['plain_us']) / added:.2f} µs, "
+              f"stiffpin one {(last['one_us'] - first['one_us']) / added:.2f} µs, batched {(last['batched_us'] - first['batched_us']) / added:.3f} µs")
     for m in memory:
         print(f"memory: {m['n']} Gough poses: peak {m['peak_mib']:.0f} MiB (at start {m['before_mib']:.0f} MiB, result array {m['result_mib']:.0f} MiB), {m['seconds']:.1f} s")
     return 0
