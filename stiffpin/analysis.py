@@ -207,8 +207,9 @@ class StiffnessResult:
     characteristic_length: the length l [m] used to scale rotations against translations.
     placement: array, shape (4, 4), the frame in the world.
     condition: condition number of the stiffness in scaled units over its non-singular part.
-    extra: further facts; for a serial chain ``extra["passive_condition"]`` (see
-        :func:`passive_condition`) tells how close the passive joints are to a rank change.
+    extra: further facts; ``extra["passive_condition"]`` (see :func:`passive_condition`) tells
+        how close the passive joints are to a rank change (for a parallel robot the worst leg's,
+        and ``extra["leg_passive_condition"]`` each leg's).
     """
 
     stiffness: np.ndarray

@@ -24,7 +24,7 @@ import pinocchio as pin
 from scipy.linalg import lapack as _lapack
 
 from stiffpin import stiffness as sm
-from stiffpin.analysis import StiffnessResult, chain_wrench_basis
+from stiffpin.analysis import StiffnessResult, chain_wrench_basis, passive_condition
 from stiffpin.annotations import AnnotationError, transform_from_xyz_rpy
 from stiffpin.batched import spd_solve
 from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound
@@ -317,10 +317,10 @@ class ParallelRobot(Robot):
         """:meth:`_solve_ik` from the seed, raising on the first failure unless asked to mask,
         and keeping the last solution as the next default seed.
         """
-        Qc, ok, residual, failed_leg, parts = self._solve_ik(T, self._seed_compliant(seed))
+        Qc, ok, residual, (failed_leg, failed_residual), parts = self._solve_ik(T, self._seed_compliant(seed))
         if on_failure == "raise" and not ok.all():
             i = int(np.nonzero(~ok)[0][0])
-            raise self._ik_error(T[i], failed_leg[i], residual[i], Qc[i], len(T) > 1, i)
+            raise self._ik_error(T[i], failed_leg[i], failed_residual[i], Qc[i], len(T) > 1, i)
         if ok.any():
             self._last_solution = Qc[np.nonzero(ok)[0][-1]].copy()
         return Qc, ok, residual, parts
@@ -398,8 +398,8 @@ class ParallelRobot(Robot):
     def _solve_ik(self, T: np.ndarray, seed: np.ndarray):
         """Warm-started batched IK on the legs' own models (springs at rest).
 
-        Returns Qc (N, nq_c), ok (N,), residual (N,), the index of the first failing leg (N,;
-        -1 where none), and per group of alike legs the legs and their chain-model Jacobians at
+        Returns Qc (N, nq_c), ok (N,), residual (N,) of the worst leg, the index of the first
+        failing leg (N,; -1 where none) and that leg's own residual (N,), and per group of alike legs the legs and their chain-model Jacobians at
         the solution in the tips' own axes (LOCAL; G, N, 6, nv_leg): the last iterate's Jacobian
         is the solution's, so the stiffness reuses it.
         """
@@ -408,6 +408,7 @@ class ParallelRobot(Robot):
         ok = np.ones(n, bool)
         residual = np.zeros(n)
         failed_leg = np.full(n, -1)
+        failed_residual = np.zeros(n)
         parts = []
         groups = self._ik_groups()
         if groups is None:
@@ -418,11 +419,13 @@ class ParallelRobot(Robot):
             for g, (k, leg) in enumerate(zip(group["index"], group["legs"])):
                 Qc[:, leg.chain._q_from_compliant] = q[g]
                 bad = ~good[g] & ok
-                failed_leg[bad & (failed_leg < 0)] = k
+                first = bad & (failed_leg < 0)
+                failed_leg[first] = k
+                failed_residual[first] = err[g][first]
                 residual = np.maximum(residual, err[g])
             ok &= good.all(axis=0)
             parts.append((group["legs"], J))
-        return Qc, ok, residual, failed_leg, parts
+        return Qc, ok, residual, (failed_leg, failed_residual), parts
 
     def _solve_group(self, group, T: np.ndarray, q0: np.ndarray):
         """IK of a group of alike legs over a batch of poses, in lanes, each pose predicted.
@@ -893,7 +896,7 @@ class ParallelRobot(Robot):
         qv = self._resolve(q, pose, actuators, seed)
         Qc = self._compliant_q(qv[None])
         K = np.zeros((6, 6))
-        W, legs, used = [], [], set()
+        W, legs, used, conditions = [], [], set(), {}
         T = None
         for leg in self.legs:
             chain = leg.chain
@@ -904,6 +907,7 @@ class ParallelRobot(Robot):
                 T = Tl[0]
             Wl = chain_wrench_basis(J_theta[0], chain.C_theta, J_q[0], self.characteristic_length)
             W.append(Wl)
+            conditions[leg.tip] = passive_condition(J_q[0], self.characteristic_length)
             K += K_leg[0]
             leg_rank = StiffnessResult.build(stiffness=K_leg[0], wrench_basis=Wl, frame=leg.tip, axes="world", method=str(how[0]),
                                              characteristic_length=self.characteristic_length, placement=Tl[0]).rank
@@ -922,7 +926,10 @@ class ParallelRobot(Robot):
         return StiffnessResult.build(
             stiffness=K, wrench_basis=Wall, frame=self.reference_frame, axes=axes, method="+".join(sorted(used)),
             characteristic_length=self.characteristic_length, placement=T, configuration=qv, wrench=wrench,
-            legs=tuple(legs), extra={"pose": [*xyz.tolist(), *rpy.tolist()], "platform": self.platform.name},
+            legs=tuple(legs),
+            # The worst leg's, and each leg's (see stiffpin.analysis.passive_condition).
+            extra={"pose": [*xyz.tolist(), *rpy.tolist()], "platform": self.platform.name,
+                   "passive_condition": max(conditions.values(), default=1.0), "leg_passive_condition": conditions},
         )
 
     def describe(self) -> dict:

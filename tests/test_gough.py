@@ -468,3 +468,38 @@ def test_cli_actuators_give_the_pose_they_assemble(capsys):
 @pytest.mark.parametrize("case", ["A", "B"])
 def test_the_gough_models_are_what_the_generator_writes(case):
     assert (ROOT / "models" / f"gough_{case.lower()}.urdf").read_bytes() == make_gough.build(case)
+
+
+def test_the_error_reports_the_failing_legs_own_residual(monkeypatch):
+    """When the first failing leg converged but left its limits, and another leg did not
+    converge at all, the error names the first leg's limit, with its own residual, not the
+    other leg's."""
+    robot = stiffpin.load(ROOT / "models" / "gough_b.urdf")
+    qc = robot._seed_compliant(None)
+    leg = robot.legs[0]
+    act = robot.compliant_model.joints[robot.compliant_model.getJointId(leg.actuated[0])].idx_q
+    qc[act] = 1.0  # beyond its 0.4 m stroke
+    T = np.eye(4)[None]
+
+    def fake_solve_ik(T, seed):
+        ok = np.zeros(1, bool)
+        worst = np.array([0.5])  # another leg's non-convergence
+        return qc[None].copy(), ok, worst, (np.array([0]), np.array([1e-15])), []
+
+    monkeypatch.setattr(robot, "_solve_ik", fake_solve_ik)
+    with pytest.raises(stiffpin.KinematicsError) as info:
+        robot.inverse_kinematics(T[0])
+    assert info.value.leg == leg.tip
+    assert "outside its limits" in str(info.value) and leg.actuated[0] in str(info.value)
+    assert info.value.residual == pytest.approx(1e-15)
+
+
+def test_parallel_results_carry_each_legs_passive_condition():
+    robot = stiffpin.load(ROOT / "models" / "gough_b.urdf")
+    result = robot.analyze(pose=[0.02, -0.01, 0.8, 0.05, 0.0, 0.1])
+    per_leg = result.extra["leg_passive_condition"]
+    assert set(per_leg) == {leg.tip for leg in robot.legs}
+    # A Gough leg's five passive joints (universal + spherical) are far from a rank change.
+    assert all(1.0 <= c < 100 for c in per_leg.values())
+    assert result.extra["passive_condition"] == max(per_leg.values())
+    assert json.loads(json.dumps(result.as_dict()))["leg_passive_condition"] == per_leg
