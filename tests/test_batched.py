@@ -179,3 +179,25 @@ def test_redundant_passive_joints_and_more_of_them_than_twist_directions(n_passi
         np.testing.assert_array_less(_rel(K[i], K_ref[i]), 1e-12)
         np.testing.assert_array_less(_rel(robot.stiffness(Q[i]), K[i]), RTOL)
         assert np.linalg.matrix_rank(K[i], tol=1e-9 * np.abs(K[i]).max()) == 3  # 6 - 3 free motions
+
+
+def test_gough_poses_in_the_platforms_own_axes():
+    """axes="local": the legs' sum stays in the platform's axes (where the IK's LOCAL Jacobians
+    are); it equals the world-aligned matrix turned by the platform's rotation, and the
+    one-at-a-time and analysis paths."""
+    from stiffpin.closure import pose_matrices
+    from stiffpin.model import to_local_axes
+
+    robot = stiffpin.load("models/gough_b.urdf")
+    rng = np.random.default_rng(9)
+    P = np.zeros((80, 6))
+    P[:, :3] = rng.uniform([-0.05, -0.05, 0.75], [0.05, 0.05, 0.85], (80, 3))
+    P[:, 3:] = rng.uniform(-0.15, 0.15, (80, 3))
+    K_world = robot.stiffness_many(poses=P)
+    K_local = robot.stiffness_many(poses=P, axes="local")
+    R = pose_matrices(P)[:, :3, :3]
+    np.testing.assert_array_less(_rel(K_local, to_local_axes(K_world, R)), RTOL)
+    assert _rel(K_local, K_world) > 1e-3  # the rotations are not trivial
+    for i in (0, 41, 79):
+        np.testing.assert_array_less(_rel(robot.stiffness(pose=P[i], axes="local"), K_local[i]), RTOL)
+        np.testing.assert_array_less(_rel(robot.analyze(pose=P[i], axes="local").stiffness, K_local[i]), RTOL)
