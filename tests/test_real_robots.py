@@ -221,3 +221,16 @@ def test_continuous_choice_is_the_least_worst_deflection_path_without_branch_cha
         if max(steps) <= max_step:
             best_brute = min(best_brute, max(p.deflections[j] for p, j in zip(plans, path)))
     assert worst == pytest.approx(best_brute, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_batched_equals_one_at_a_time_over_the_shipped_robots_workspace(name):
+    """The issue's 1e-12 on the robots people use, over configurations within the limits."""
+    robot = stiffpin.load(SHIPPED[name])
+    rng = np.random.default_rng(3)
+    lower, upper = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+    Q = rng.uniform(np.maximum(lower, -3.0), np.minimum(upper, 3.0), size=(400, robot.nq))
+    K = robot.stiffness_many(Q)
+    for i in range(0, len(Q), 4):
+        Ki = robot.stiffness(Q[i])
+        assert np.abs(K[i] - Ki).max() < 1e-12 * np.abs(Ki).max()
