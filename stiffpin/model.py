@@ -195,9 +195,10 @@ class Chain:
         # The chain model's q from the user's q, in one gather: user -> compliant -> chain.
         full = np.full(robot.compliant_model.nq, -1)
         full[robot._q_dst] = robot._q_src
-        self._user_index = full[self._q_from_compliant]
+        user_index = full[self._q_from_compliant]
         self._template = robot._q_template[self._q_from_compliant]
-        self._from_user = self._user_index >= 0
+        self._user_dst = np.flatnonzero(user_index >= 0)  # chain q entries that come from the user's q
+        self._user_src = user_index[self._user_dst]
 
     def set_characteristic_length(self, length: float) -> None:
         """The length [m] that puts the chain's translations and rotations on one scale."""
@@ -207,7 +208,7 @@ class Chain:
     def q_from_user(self, q: np.ndarray) -> np.ndarray:
         """The chain model's configuration from the user's q (Pinocchio order), shape (chain nq,)."""
         qm = self._template.copy()
-        qm[self._from_user] = q[self._user_index[self._from_user]]
+        qm[self._user_dst] = q[self._user_src]
         return qm
 
     @property
@@ -537,7 +538,7 @@ class Robot:
         arr = np.asarray(q, dtype=float)
         if arr.shape != (self.nq,):
             raise ConfigurationError(f"q has shape {arr.shape}, expected ({self.nq},) in Pinocchio's order: {', '.join(self.joint_names)}")
-        if not np.all(np.isfinite(arr)):
+        if not np.isfinite(arr).all():
             raise ConfigurationError("q holds a non-finite value")
         return arr
 
