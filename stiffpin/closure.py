@@ -715,7 +715,9 @@ class ParallelRobot(Robot):
 
         Same tolerance, limits and method choice as the batched path; returns None wherever that
         path must decide (no convergence, a limit, a non-recursive method), so it raises or
-        computes there.
+        computes there. Without a seed, each leg starts from the last pose's solution moved by
+        that solution's Jacobian towards the new pose (a first-order predictor): a planner's
+        next pose is usually near its last.
         """
         qc = self._seed_compliant(seed)
         scale = sm.scaling(self.characteristic_length)
@@ -723,10 +725,21 @@ class ParallelRobot(Robot):
         p_target, R_target = T[:3, 3], T[:3, :3]
         lwa = pin.LOCAL_WORLD_ALIGNED
         K = np.zeros((6, 6))
-        for leg, (limited, lower, upper) in zip(self.legs, self._ik_limits()):
+        last = getattr(self._local, "last_pose", None)
+        step = None
+        if seed is None and last is not None and last[0] is self._last_solution:
+            # The pose step since the last solution, scaled, world-aligned (as the errors below).
+            T_last = last[1]
+            step = np.concatenate([p_target - T_last[:3, 3], pin.log3(R_target @ T_last[:3, :3].T)]) / scale
+        jacobians = []
+        for k, (leg, (limited, lower, upper)) in enumerate(zip(self.legs, self._ik_limits())):
             chain = leg.chain
             model, data, fid = chain.model, chain.data, chain.frame_id
             q = qc[chain._q_from_compliant]
+            if step is not None and last[2][k].shape[0] == last[2][k].shape[1]:
+                _, _, dq, info = _lapack.dgesv(last[2][k], step)
+                if not info and np.abs(dq).max() < 0.5:
+                    q[leg.ik_q] += dq
             e = np.empty(6)
             for _iteration in range(IK_MAX_ITERATIONS + 1):
                 J = pin.computeFrameJacobian(model, data, q, fid, lwa)
@@ -760,7 +773,9 @@ class ParallelRobot(Robot):
                 return None
             K += K_leg  # eq. (5): every tip at the reference point
             qc[chain._q_from_compliant] = q
+            jacobians.append(J[:, leg.ik_v] * inverse_scale)
         self._last_solution = qc
+        self._local.last_pose = (qc, T, jacobians)
         return 0.5 * (K + K.T)
 
     def _ik_limits(self):

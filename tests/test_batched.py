@@ -201,3 +201,21 @@ def test_gough_poses_in_the_platforms_own_axes():
     for i in (0, 41, 79):
         np.testing.assert_array_less(_rel(robot.stiffness(pose=P[i], axes="local"), K_local[i]), RTOL)
         np.testing.assert_array_less(_rel(robot.analyze(pose=P[i], axes="local").stiffness, K_local[i]), RTOL)
+
+
+def test_one_pose_at_a_time_along_a_path_with_jumps_equals_the_batch():
+    """The single-pose path predicts each leg from the last pose; jumps (a far pose), a batched
+    call in between (which moves the last solution) and an explicit seed all give the batch's
+    matrices."""
+    robot = stiffpin.load("models/gough_b.urdf")
+    P = np.zeros((40, 6))
+    P[:, 0] = np.linspace(-0.06, 0.06, 40)
+    P[:, 2] = 0.8
+    P[:, 5] = np.linspace(-0.1, 0.1, 40)
+    P[20] = [0.07, -0.07, 0.72, 0.12, -0.1, 0.0]  # far from its neighbours
+    K = robot.stiffness_many(poses=P)
+    for i, p in enumerate(P):
+        if i == 30:
+            robot.stiffness_many(poses=P[:3])  # the last solution is now another's
+        seed = robot.neutral() if i == 35 else None
+        np.testing.assert_array_less(_rel(robot.stiffness(pose=p, seed=seed), K[i]), RTOL)
