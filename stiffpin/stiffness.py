@@ -184,28 +184,6 @@ def frobenius(J_theta: np.ndarray, C_theta: np.ndarray, J_q: np.ndarray, scale: 
     return _sym(K0 - correction)
 
 
-def _gram_schmidt(A: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Modified Gram-Schmidt with one re-orthogonalisation, batched over leading axes.
-
-    Returns the orthonormal basis (dependent columns left zero) and which columns were kept.
-    """
-    k = A.shape[-1]
-    basis = np.zeros(A.shape)
-    keep = np.zeros((*A.shape[:-2], k), dtype=bool)
-    for i in range(k):
-        col = A[..., :, i].copy()
-        norm0 = np.linalg.norm(col, axis=-1)
-        for _ in range(2):
-            if i:
-                coeff = np.einsum("...ni,...n->...i", basis[..., :, :i], col)
-                col -= np.einsum("...ni,...i->...n", basis[..., :, :i], coeff)
-        norm = np.linalg.norm(col, axis=-1)
-        ok = norm > rtol * np.maximum(norm0, np.finfo(float).tiny)
-        keep[..., i] = ok
-        basis[..., :, i] = np.where(ok[..., None], col / np.where(ok, norm, 1.0)[..., None], 0.0)
-    return basis, keep
-
-
 def independent_columns(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarray:
     """Which columns of A add to the span of the columns before them.
 
@@ -220,7 +198,7 @@ def independent_columns(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarr
     -------
     array of bool, shape (..., k).
     """
-    return _gram_schmidt(A, rtol)[1]
+    return column_basis(A, rtol)[2] > rtol
 
 
 def column_basis(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -245,6 +223,8 @@ def column_basis(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> tuple[np.ndarra
     batch = A.shape[:-2]
     tiny = np.finfo(float).tiny
     s = min(k, n)
+    if k == 0:
+        return np.zeros((*batch, n, 0)), np.zeros((*batch, 0), bool), np.zeros((*batch, 0))
     # The batch last, so each step is a few whole-batch operations on the slots filled so far
     # (at most n), and a batch whose basis is complete stops early.
     flat = np.moveaxis(A.reshape(-1, n, k), 0, -1)  # (n, k, m)
@@ -287,17 +267,6 @@ def column_basis(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> tuple[np.ndarra
     else:
         filled_slots = (np.arange(n) < count[:, None]).reshape(*batch, n)
     return basis, filled_slots, np.moveaxis(ratio, -1, 0).reshape(*batch, k)
-
-
-def column_residuals(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> np.ndarray:
-    """For each column of A, the length of its part orthogonal to the previous independent
-    columns, relative to its own length, by Gram-Schmidt (see :func:`column_basis`).
-
-    Returns
-    -------
-    array, shape (..., k), in [0, 1].
-    """
-    return column_basis(A, rtol)[2]
 
 
 def passive_reduction_step(K: np.ndarray, J_q: np.ndarray) -> np.ndarray:
@@ -517,14 +486,14 @@ def wrench_basis(J_q: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray
     s = np.ones(6) if scale is None else np.asarray(scale, float)
     n_q = J_q.shape[-1]
     batch = J_q.shape[:-2]
-    # Gram-Schmidt over [scaled J_q, e_1..e_6]: what survives after J_q spans its complement.
+    # Gram-Schmidt over [scaled J_q, e_1..e_6]: the slots past J_q's rank span its complement.
     stacked = np.concatenate([J_q / s[:, None], np.broadcast_to(np.eye(6), (*batch, 6, 6))], axis=-1)
-    basis, _ = _gram_schmidt(stacked, GEOMETRIC_RTOL)
-    complement = basis[..., :, n_q:]
-    # Move the non-zero columns first.
-    nonzero = np.linalg.norm(complement, axis=-2) > 0
-    order = np.argsort(~nonzero, axis=-1, kind="stable")
-    complement = np.take_along_axis(complement, order[..., None, :], axis=-1)
+    basis, _, ratio = column_basis(stacked, GEOMETRIC_RTOL)
+    rank = np.count_nonzero(ratio[..., :n_q] > GEOMETRIC_RTOL, axis=-1)
+    # Move those slots first; the ones that wrap around are J_q's directions and are zeroed.
+    order = (np.arange(6) + rank[..., None]) % 6
+    complement = np.take_along_axis(basis, order[..., None, :], axis=-1)
+    complement = complement * (np.arange(6) < 6 - rank[..., None])[..., None, :]
     # A twist scaled by 1/s pairs with a wrench scaled by s: null(J_q^T) = s * null((J_q/s)^T).
     return complement / s[:, None]
 
