@@ -227,22 +227,24 @@ def column_basis(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> tuple[np.ndarra
         return np.zeros((*batch, n, 0)), np.zeros((*batch, 0), bool), np.zeros((*batch, 0))
     # The batch last, so each step is a few whole-batch operations on the slots filled so far
     # (at most n), and a batch whose basis is complete stops early.
-    flat = np.moveaxis(A.reshape(-1, n, k), 0, -1)  # (n, k, m)
+    flat = np.ascontiguousarray(np.moveaxis(A.reshape(-1, n, k), 0, -1))  # (n, k, m)
     m = flat.shape[-1]
     basis = np.zeros((n, s, m))
     count = np.zeros(m, dtype=int)
-    ratio = np.zeros((k, m))
+    residual = np.zeros((k, m))
     norm0 = np.sqrt(np.einsum("nkm,nkm->km", flat, flat))
+    threshold = rtol * norm0
     filled = 0  # slots in use in some row
     for i in range(k):
-        col = flat[:, i].copy()
+        col = flat[:, i]
         if filled:
             # One projection decides (a dependent column's residual is then round-off of the
             # orthonormal basis); a second one refines the columns that join the basis.
-            col -= np.einsum("njm,jm->nm", basis[:, :filled], np.einsum("njm,nm->jm", basis[:, :filled], col))
-        norm = np.sqrt(np.einsum("nm,nm->m", col, col))
-        ratio[i] = norm / np.maximum(norm0[i], tiny)
-        new = (ratio[i] > rtol) & (count < n)
+            col = col - np.einsum("njm,jm->nm", basis[:, :filled], np.einsum("njm,nm->jm", basis[:, :filled], col))
+        norm = residual[i] = np.sqrt(np.einsum("nm,nm->m", col, col))
+        new = norm > threshold[i]
+        if filled == n:
+            new &= count < n
         if new.any():
             if filled:
                 col -= np.einsum("njm,jm->nm", basis[:, :filled], np.einsum("njm,nm->jm", basis[:, :filled], col))
@@ -259,8 +261,9 @@ def column_basis(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> tuple[np.ndarra
                         basis[:, j] = np.where(here, direction, basis[:, j])
                 filled = int((count + new).max())
             count += new
-        if count.min() == n:
-            break  # every row spans every direction: the remaining columns are dependent
+            if filled == n and count.min() == n:
+                break  # every row spans every direction: the remaining columns are dependent
+    ratio = residual / np.maximum(norm0, tiny)
     basis = np.moveaxis(basis, -1, 0).reshape(*batch, n, s)
     if k <= n:
         filled_slots = np.moveaxis(ratio, -1, 0).reshape(*batch, k) > rtol
