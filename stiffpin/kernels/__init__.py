@@ -1,0 +1,94 @@
+"""Compiled kernels: the per-configuration work of the batched paths, in numba.
+
+The NumPy code of :mod:`stiffpin.stiffness`, :mod:`stiffpin.methods`, :mod:`stiffpin.metrics`
+and :mod:`stiffpin.parallel.ik` is the reference: every kernel here computes what it computes,
+configuration by configuration in compiled loops (NumPy's per-call cost on 6x6 matrices, about
+a microsecond, is what the batched NumPy path loses to), and hands back to it whatever it does
+not decide itself (a rigid twist, an ill-conditioned K_C^0, a nearly redundant passive joint), so
+every decision and every error stays where the reference makes it. Tests compare the two to
+1e-12 on the zoo.
+
+Compilation: each kernel is compiled on its first call and cached on disk (numba's
+``cache=True``: beside the module in ``__pycache__``, or in the user's cache directory where that
+is not writable; ``NUMBA_CACHE_DIR`` moves it). The first call on a fresh install compiles (the
+README says how long); later processes load the cache. :func:`warm_up` compiles every kernel at
+once, e.g. in a build step; the CLI announces a cold cache on stderr before it compiles.
+
+Switches: ``STIFFPIN_KERNELS=numpy`` in the environment, or the :func:`reference` context
+manager, make every path take the NumPy reference (benchmarks and tests compare the two). Where
+numba is not installed the reference is used.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Iterator
+from pathlib import Path
+
+try:  # numba is a dependency; without it (an unsupported Python) the NumPy reference runs
+    import numba as _numba
+except ImportError:  # pragma: no cover - numba ships wheels for every Python stiffpin supports
+    _numba = None
+
+#: The environment variable that selects the NumPy reference (value ``numpy``).
+ENVIRONMENT = "STIFFPIN_KERNELS"
+_use_reference = os.environ.get(ENVIRONMENT, "").strip().lower() == "numpy"
+
+
+def available() -> bool:
+    """Whether numba is installed (the kernels can run)."""
+    return _numba is not None
+
+
+def enabled() -> bool:
+    """Whether the batched paths take the compiled kernels (numba installed, not switched off)."""
+    return _numba is not None and not _use_reference
+
+
+@contextlib.contextmanager
+def reference() -> Iterator[None]:
+    """Within the block every path takes the NumPy reference (process-wide, not thread-local)."""
+    global _use_reference
+    before = _use_reference
+    _use_reference = True
+    try:
+        yield
+    finally:
+        _use_reference = before
+
+
+def jit(function):
+    """Compile ``function`` with numba in nopython mode, cached on disk, releasing the GIL."""
+    if _numba is None:  # pragma: no cover
+        return function
+    return _numba.njit(cache=True, nogil=True, error_model="numpy")(function)
+
+
+def cache_files() -> list[Path]:
+    """The on-disk cache index files of stiffpin's kernels found where numba looks for them."""
+    here = Path(__file__).resolve().parent
+    places = [here / "__pycache__"]
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
+    else:
+        places.append(Path.home() / ".cache" / "numba")
+    found = []
+    for place in places:
+        if place.is_dir():
+            found.extend(place.rglob("*.nbi"))
+    return found
+
+
+def is_cached() -> bool:
+    """Whether compiled kernels are on disk already (the first call then only loads them)."""
+    return bool(cache_files())
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) every kernel now, on small inputs."""
+    if not enabled():
+        return
+    from stiffpin.kernels import serial
+
+    serial.warm_up()
