@@ -7,7 +7,9 @@ passive-joint columns J_q (eq. (1) of the reference paper).
 
 from __future__ import annotations
 
+import functools
 import threading
+from itertools import repeat
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -111,6 +113,13 @@ class Chain:
         #: 1 / diag(l, l, l, 1, 1, 1): twists to scaled units.
         self.inverse_scale = 1.0 / sm.scaling(self.characteristic_length)
 
+    @functools.cached_property
+    def kernel(self):
+        """The compiled ``auto`` of this chain (:class:`stiffpin.kernels.serial.ChainKernel`)."""
+        from stiffpin.kernels.serial import ChainKernel
+
+        return ChainKernel(self)
+
     @property
     def data(self) -> pin.Data:
         """Pinocchio data for the chain's model, one per thread (thread safe)."""
@@ -139,23 +148,39 @@ class Chain:
 
     def model_jacobians(self, Qm: np.ndarray, placements: bool = False):
         """:meth:`jacobians` at a batch of the chain model's own configurations, shape (N, chain nq)."""
+        J, T = self.frame_jacobians(Qm, placements)
+        J_theta, J_q = J[:, :, self.theta_index], J[:, :, self.passive_index]  # views where the columns are contiguous
+        return (J_theta, J_q, T) if placements else (J_theta, J_q)
+
+    def frame_jacobians(self, Qm: np.ndarray, placements: bool = False):
+        """The chain model's whole frame Jacobians at configurations Qm (N, chain nq): shape
+        (N, 6, nv), world-aligned axes at the frame (LOCAL_WORLD_ALIGNED); with ``placements``
+        also the frame in the world (N, 4, 4), else None.
+        """
         model, data = self.model, self.data
         n = Qm.shape[0]
-        J = np.empty((n, 6, model.nv))
         T = np.empty((n, 4, 4)) if placements else None
         fid = self.frame_id
         lwa = pin.LOCAL_WORLD_ALIGNED
         frame_jacobian = pin.computeFrameJacobian
         if placements or model.nv == 1:
+            J = np.empty((n, 6, model.nv))
             for i, q in enumerate(Qm):
                 J[i] = frame_jacobian(model, data, q, fid, lwa).reshape(6, -1)  # a 1-dof chain's comes back 1-D
                 if placements:
                     T[i] = data.oMf[fid].homogeneous
         else:
-            for i, q in enumerate(Qm):
-                J[i] = frame_jacobian(model, data, q, fid, lwa)
-        J_theta, J_q = J[:, :, self.theta_index], J[:, :, self.passive_index]  # views where the columns are contiguous
-        return (J_theta, J_q, T) if placements else (J_theta, J_q)
+            # The leanest loop around Pinocchio: map into fromiter, no per-row setitem.
+            calls = map(frame_jacobian, repeat(model, n), repeat(data, n), Qm, repeat(fid, n), repeat(lwa, n))
+            J = np.fromiter(calls, dtype=np.dtype((float, (6, model.nv))), count=n)
+        return J, T
+
+    def stiffness_at(self, Qm: np.ndarray, method: str = "auto") -> np.ndarray:
+        """The chain's stiffness at configurations of its own model Qm (N, chain nq): (N, 6, 6),
+        world-aligned axes at the frame; one Jacobian per configuration, the compiled kernel
+        on the whole Jacobians where ``method`` is ``auto`` (:func:`stiffpin.methods.compute_full`).
+        """
+        return methods.compute_full(method, self, self.frame_jacobians(Qm)[0])[0]
 
     def stiffness_one(self, qm: np.ndarray) -> np.ndarray | None:
         """The default method's stiffness at one configuration of the chain's model, fast.

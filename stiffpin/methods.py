@@ -20,7 +20,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.linalg import lapack as _lapack
 
-from stiffpin import metrics
+from stiffpin import kernels, metrics
 from stiffpin import stiffness as sm
 from stiffpin.batched import spd_inverse
 from stiffpin.exceptions import MethodError, SingularityError
@@ -70,16 +70,49 @@ def compute(method: str, chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[n
     function = REGISTRY.get(method)
     if function is None:
         raise MethodError(f"unknown method {method!r}; choose one of {', '.join(names())}")
+    if function is auto and kernels.enabled():
+        return auto_compiled(chain, J_theta, J_q)
     require_no_rigid_twist(chain, J_theta, J_q)
     return function(chain, J_theta, J_q)
 
 
-def require_no_rigid_twist(chain, J_theta: np.ndarray, J_q: np.ndarray) -> None:
+def compute_full(method: str, chain, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`compute` from the chain model's whole frame Jacobians J (N, 6, nv): the compiled
+    kernel gathers the spring and passive columns itself (``auto``); every other method, and
+    the rows the kernel hands back, take J_theta and J_q as views of J.
+    """
+    J_theta, J_q = J[:, :, chain.theta_index], J[:, :, chain.passive_index]
+    if method != "auto" or not kernels.enabled() or not chain.theta_cols.size:
+        return compute(method, chain, J_theta, J_q)
+    K, status = chain.kernel.from_full(J)
+    return _handed_back(chain, J_theta, J_q, K, status)
+
+
+def auto_compiled(chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``auto`` through the compiled kernel (:mod:`stiffpin.kernels.serial`): the rows it hands
+    back (a twist not surely spanned, an ill-conditioned K_C^0, a nearly redundant passive
+    joint) are decided by the NumPy reference, :func:`require_no_rigid_twist` then :func:`auto`.
+    """
+    return _handed_back(chain, J_theta, J_q, *chain.kernel.from_split(J_theta, J_q))
+
+
+def _handed_back(chain, J_theta, J_q, K, status) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's K where it is done, the NumPy reference's where it handed a row back."""
+    used = np.full(K.shape[0], "recursive", dtype="<U9")
+    back = np.flatnonzero(status)
+    if back.size:
+        require_no_rigid_twist(chain, J_theta[back], J_q[back], rows=back, batch=K.shape[0])
+        K[back], used[back] = auto(chain, J_theta[back], J_q[back])
+    return K, used
+
+
+def require_no_rigid_twist(chain, J_theta: np.ndarray, J_q: np.ndarray, rows: np.ndarray | None = None, batch: int | None = None) -> None:
     """Raise :class:`~stiffpin.exceptions.SingularityError` where springs and passive joints leave a
     twist rigid (:func:`stiffpin.metrics.rigid_twists`): there the stiffness is infinite, on
     every robot and for every method alike; the compliance still exists. The error carries
     ``rigid_twists``, shape (6, k) [m, rad], unit twists at the frame's origin in world-aligned
-    axes, and ``index``, the batch item.
+    axes, and ``index``, the batch item. ``rows``: where these Jacobians sit in a batch of
+    ``batch`` configurations (default: they are the batch).
     """
     scale = sm.scaling(chain.characteristic_length)
     rank, rigid = metrics.rigid_twists(np.concatenate([J_theta, J_q], axis=2), scale)
@@ -89,14 +122,15 @@ def require_no_rigid_twist(chain, J_theta: np.ndarray, J_q: np.ndarray) -> None:
 
         i = int(bad[0])
         twists = rigid[i][:, : 6 - rank[i]]
-        where = f" (configuration {i} of the batch)" if J_theta.shape[0] > 1 else ""
+        at = i if rows is None else int(rows[i])
+        where = f" (configuration {at} of the batch)" if (J_theta.shape[0] if batch is None else batch) > 1 else ""
         screws = "; ".join(s.describe("rigid") for s in rigid_motion_screws(twists, np.zeros(3), chain.characteristic_length))
         error = SingularityError(
             f"chain to {chain.frame!r}{where}: the springs and passive joints do not span every twist, {6 - rank[i]} twist(s) are rigid "
             f"and the stiffness is infinite there ({screws}; points relative to the frame's origin); the compliance exists: robot.compliance(q), "
             "stiffpin analyze --compliance"
         )
-        error.rigid_twists, error.index = twists, i  # the data: unit twists (6, k) at the frame's origin, world-aligned
+        error.rigid_twists, error.index = twists, at  # the data: unit twists (6, k) at the frame's origin, world-aligned
         raise error
 
 
@@ -199,6 +233,9 @@ def auto_single(chain, J: np.ndarray) -> np.ndarray | None:
     """
     if not chain.theta_cols.size:
         return None
+    if kernels.enabled():
+        K, status = chain.kernel.from_full(J[None])
+        return None if status[0] else K[0]
     if not spans_every_twist(chain, J):
         return None  # a rigid twist: the batched path names it
     W = J @ chain.padded_factor  # J_theta L

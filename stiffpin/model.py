@@ -288,9 +288,9 @@ class Robot:
             part = slice(start, min(start + BATCH_CHUNK, Q.shape[0]))
             if axes == "local" or offset is not None:
                 J_theta, J_q, T = chain.jacobians(Q[part], placements=True)
+                K[part] = chain.stiffness_from_jacobians(J_theta, J_q, method)[0]
             else:
-                J_theta, J_q = chain.jacobians(Q[part])
-            K[part] = chain.stiffness_from_jacobians(J_theta, J_q, method)[0]
+                K[part] = chain.stiffness_at(chain.space.from_user(Q[part]), method)
             if offset is not None:
                 # Eq. (6): twists at the frame's origin from twists at the tool point, r = p - o.
                 X_inv = point_transfer(T[:, :3, :3] @ offset[:3, 3])
