@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import functools
 import threading
-from itertools import repeat
 from dataclasses import dataclass
+from itertools import repeat
 from typing import TYPE_CHECKING
 
 import numpy as np

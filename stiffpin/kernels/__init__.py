@@ -66,18 +66,12 @@ def jit(function):
 
 
 def cache_files() -> list[Path]:
-    """The on-disk cache index files of stiffpin's kernels found where numba looks for them."""
-    here = Path(__file__).resolve().parent
-    places = [here / "__pycache__"]
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
-    else:
-        places.append(Path.home() / ".cache" / "numba")
-    found = []
-    for place in places:
-        if place.is_dir():
-            found.extend(place.rglob("*.nbi"))
-    return found
+    """The on-disk cache index files of stiffpin's kernels: under ``NUMBA_CACHE_DIR`` where it
+    is set (numba then caches only there), else beside the kernels in ``__pycache__``.
+    """
+    custom = os.environ.get("NUMBA_CACHE_DIR")
+    place = Path(custom) if custom else Path(__file__).resolve().parent / "__pycache__"
+    return sorted(place.rglob("*.nbi")) if place.is_dir() else []
 
 
 def is_cached() -> bool:

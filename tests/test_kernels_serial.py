@@ -1,0 +1,258 @@
+"""The compiled serial kernel (stiffpin.kernels.serial) against the NumPy reference and against
+independent computations.
+
+The reference is the same library with ``kernels.reference()`` (every path NumPy); the
+independent oracle is eq. (2)'s bordered inverse solved here with ``np.linalg.lstsq`` on the
+chain's own Pinocchio Jacobians, and for the screen an SVD of the scaled unit columns.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import mpmath
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import random_chain, random_configuration
+
+import stiffpin
+from models import zoo
+from models.zoo import erd_arms
+from stiffpin import kernels
+from stiffpin import stiffness as sm
+from stiffpin.exceptions import SingularityError
+from stiffpin.kernels import serial
+
+pytestmark = pytest.mark.skipif(not kernels.available(), reason="numba is a dependency; this guards a broken install only")
+
+AGREE = 1e-12  # compiled vs the NumPy reference, relative to the largest entry of K
+ORACLE = 1e-8  # compiled vs eq. (2) solved here (the bordered system's own round-off)
+
+
+def _relative(A, B):
+    scale = np.abs(B).max(axis=(-1, -2))
+    return float((np.abs(A - B).max(axis=(-1, -2)) / scale).max())
+
+
+def _reference(function):
+    with kernels.reference():
+        return function()
+
+
+def _eq2(J_theta, C_theta, J_q):
+    """Eq. (2): the upper-left 6x6 block of the bordered inverse (least squares where passive
+    joints are redundant: its minimum-norm solution has the right wrench part)."""
+    n_q = J_q.shape[1]
+    B = np.zeros((6 + n_q, 6 + n_q))
+    B[:6, :6] = J_theta @ C_theta @ J_theta.T
+    B[:6, 6:] = J_q
+    B[6:, :6] = J_q.T
+    rhs = np.zeros((6 + n_q, 6))
+    rhs[:6] = np.eye(6)
+    return np.linalg.lstsq(B, rhs, rcond=None)[0][:6]
+
+
+@pytest.fixture(scope="module")
+def random_chains(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("kchains")
+    out = []
+    for seed in range(40):
+        rng = np.random.default_rng(1000 + seed)
+        spec = random_chain(rng)
+        robot = stiffpin.load(spec.write(directory, f"c{seed}.urdf"))
+        Q = np.stack([robot.configuration(random_configuration(rng, spec)) for _ in range(80)])
+        out.append((seed, robot, Q))
+    return out
+
+
+def test_compiled_batches_equal_the_numpy_reference_and_single_calls_on_random_chains(random_chains):
+    compared = 0
+    for seed, robot, Q in random_chains:
+        try:
+            ref = _reference(lambda robot=robot, Q=Q: robot.stiffness_many(Q))
+        except SingularityError as error:
+            # The same refusal, naming the same configuration, from the compiled path.
+            with pytest.raises(SingularityError) as compiled:
+                robot.stiffness_many(Q)
+            assert str(compiled.value) == str(error), seed
+            assert compiled.value.index == error.index
+            continue
+        K = robot.stiffness_many(Q)
+        assert _relative(K, ref) < AGREE, seed
+        for i in (0, 37, 79):
+            assert _relative(robot.stiffness(Q[i])[None], K[i : i + 1]) < AGREE, (seed, i)
+        compared += 1
+    assert compared >= 25  # most random chains have a stiffness everywhere
+
+
+def test_compiled_kernel_matches_eq2_solved_independently(random_chains):
+    checked = 0
+    for seed, robot, Q in random_chains[:15]:
+        chain = robot.chain()
+        # The Jacobians straight from Pinocchio, not through the kernel's gather.
+        J = np.stack([pin.computeFrameJacobian(chain.model, chain.model.createData(), q, chain.frame_id, pin.LOCAL_WORLD_ALIGNED)
+                      for q in chain.space.from_user(Q)])
+        J_theta, J_q = J[:, :, chain.theta_cols], J[:, :, chain.q_cols]
+        try:
+            K = robot.stiffness_many(Q)
+        except SingularityError:
+            continue
+        for i in range(0, Q.shape[0], 8):
+            ref = _eq2(J_theta[i], chain.C_theta, J_q[i])
+            assert np.abs(K[i] - ref).max() <= ORACLE * np.abs(ref).max(), (seed, i)
+            checked += 1
+    assert checked > 50
+
+
+def test_lanes_and_one_at_a_time_agree_across_batch_sizes_and_order(random_chains):
+    # Batches below serial.LANES take the configuration-by-configuration loop, larger ones the
+    # lanes; any batch, any order, the same matrix for a configuration.
+    _, robot, Q = next((s, r, q) for s, r, q in random_chains if _has_stiffness(r, q))
+    full = robot.stiffness_many(Q)
+    rng = np.random.default_rng(3)
+    for size in (1, serial.LANES - 1, serial.LANES, serial.LANES + 1, Q.shape[0]):
+        order = rng.permutation(Q.shape[0])[:size]
+        assert _relative(robot.stiffness_many(Q[order]), full[order]) < 1e-13
+
+
+def _has_stiffness(robot, Q):
+    try:
+        robot.stiffness_many(Q)
+    except SingularityError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda", "kinova"])
+def test_erd_arms_compiled_equal_the_reference_including_refusals(name, tmp_path):
+    path = tmp_path / f"{name}.stiffpin.xml"
+    path.write_text(erd_arms.annotation(name))
+    robot = stiffpin.load(path)
+    rng = np.random.default_rng(11)
+    lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+    Q = rng.uniform(np.maximum(lo, -3.0), np.minimum(hi, 3.0), (200, robot.nq))
+    K = robot.stiffness_many(Q)
+    R = _reference(lambda: robot.stiffness_many(Q))
+    # Random configurations come close to these arms' singularities, where C0's condition
+    # reaches 1e6: there any two correct evaluations (the reference's own batched and LAPACK
+    # paths among them) differ by about eps * cond. Each configuration's bound says so, and
+    # the worst ones are checked against 50-digit arithmetic.
+    chain = robot.chain()
+    J_theta, _ = chain.jacobians(Q)
+    cond = np.linalg.cond(sm.spring_compliance(J_theta, chain.C_theta))
+    err = np.abs(K - R).max(axis=(1, 2)) / np.abs(R).max(axis=(1, 2))
+    assert np.all(err <= AGREE + 1e-16 * cond), float((err / (AGREE + 1e-16 * cond)).max())
+    assert np.median(err) < AGREE
+    mpmath.mp.dps = 50
+    for i in np.argsort(-err)[:3]:
+        C0 = mpmath.matrix(J_theta[i].tolist()) * mpmath.matrix(chain.C_theta.tolist()) * mpmath.matrix(J_theta[i].T.tolist())
+        exact = np.array((C0**-1).tolist(), dtype=float)
+        assert np.abs(K[i] - exact).max() <= (1e-13 + 1e-16 * cond[i]) * np.abs(exact).max()
+    # At q = 0 these arms are singular (wrist or elbow): both paths refuse with one message.
+    Q[123] = 0.0
+    with pytest.raises(SingularityError) as compiled:
+        robot.stiffness_many(Q)
+    with pytest.raises(SingularityError) as reference:
+        _reference(lambda: robot.stiffness_many(Q))
+    assert str(compiled.value) == str(reference.value)
+    assert compiled.value.index == reference.value.index == 123
+
+
+def test_every_serial_zoo_entry_compiled_equals_the_reference(tmp_path):
+    entries = [m for m in zoo.entries().values() if m.KIND == "serial"]
+    assert entries
+    for module in entries:
+        robot = stiffpin.load(zoo.path(module.NAME))
+        Q = np.asarray(module.samples(np.random.default_rng(5), 100)["q"], float)
+        K = robot.stiffness_many(Q)
+        assert _relative(K, _reference(lambda robot=robot, Q=Q: robot.stiffness_many(Q))) < AGREE, module.NAME
+
+
+def test_ill_conditioned_springs_and_near_redundant_passive_joints_are_handed_back(load_urdf):
+    """Springs over twelve decades make K_C^0 inaccurate and a passive pair close to parallel
+    is ill-conditioned: the kernel hands those rows back and 'nullspace' decides them, as the
+    reference does."""
+    rng = np.random.default_rng(8)
+    spec = random_chain(rng, n_passive=2, n_sprung=6, n_link_springs=0)
+    robot = load_urdf(spec.urdf)
+    chain = robot.chain()
+    Q = np.stack([robot.configuration(random_configuration(rng, spec)) for _ in range(100)])
+    J_theta, J_q = chain.jacobians(Q)
+    J_theta = J_theta.copy()
+    J_theta[:50] *= np.array([1e-6, 1, 1, 1, 1, 1e6])[: J_theta.shape[2]]  # C0's pivots spread
+    J_q = J_q.copy()
+    J_q[50:, :, 1] = J_q[50:, :, 0] + 3e-6 * J_q[50:, :, 1]  # two passive twists nearly parallel
+    K, status = chain.kernel.from_split(J_theta, J_q)
+    assert status[:50].all() and status[50:].all()
+    got, used = chain.stiffness_from_jacobians(J_theta, J_q)
+    ref, ref_used = _reference(lambda: chain.stiffness_from_jacobians(J_theta, J_q))
+    assert (used == ref_used).all() and set(used) == {"nullspace"}
+    assert _relative(got, ref) < AGREE
+
+
+def test_long_chains_with_more_than_six_passive_joints_take_the_loop_and_agree(load_urdf):
+    sys.path.insert(0, str(zoo.HERE.parent.parent))
+    from scripts.bench import long_chain_urdf
+
+    for n_q in (8, 20):
+        robot = load_urdf(long_chain_urdf(n_q))
+        Q = np.random.default_rng(n_q).uniform(-1.0, 1.0, (100, robot.nq))
+        K = robot.stiffness_many(Q)
+        assert _relative(K, _reference(lambda robot=robot, Q=Q: robot.stiffness_many(Q))) < AGREE
+        chain = robot.chain()
+        J_theta, J_q = chain.jacobians(Q[:5])
+        for i in range(5):
+            ref = _eq2(J_theta[i], chain.C_theta, J_q[i])
+            assert np.abs(K[i] - ref).max() <= ORACLE * np.abs(ref).max()
+
+
+def test_the_screen_never_passes_a_span_an_svd_calls_rigid():
+    """serial._surely_spanning is sufficient: where it passes, the scaled unit columns' singular
+    values are above RIGID_RTOL of the largest (decided here by LAPACK's SVD)."""
+    rng = np.random.default_rng(4)
+    G, L, s = np.empty((6, 6)), np.empty((6, 6)), np.empty(6)
+    inv_scale = 1.0 / sm.scaling(0.7)
+    passed = refused = 0
+    for trial in range(3000):
+        k = int(rng.integers(6, 12))
+        J = rng.normal(size=(1, 6, k))
+        # Push the span towards rank 5 at every scale, so both outcomes are exercised.
+        J[0, :, -1] = J[0, :, 0] * (1 + 10.0 ** rng.uniform(-12, 0) * rng.normal())
+        if trial % 2:
+            u = rng.normal(size=6)
+            J[0] -= np.outer(u, u @ J[0]) / (u @ u) * (1 - 10.0 ** rng.uniform(-9, -3))
+        ok = serial._surely_spanning(0, J[:, :, :4], J[:, :, 4:], inv_scale, G, L, s)  # noqa: SLF001
+        A = J[0] * inv_scale[:, None]
+        A = A / np.linalg.norm(A, axis=0)
+        sv = np.linalg.svd(A, compute_uv=False)
+        if ok:
+            passed += 1
+            assert sv[5] > 1e-6 * sv[0]
+        else:
+            refused += 1
+    assert passed > 100 and refused > 100
+
+
+def test_the_switches_select_the_numpy_reference():
+    assert kernels.enabled()
+    with kernels.reference():
+        assert not kernels.enabled()
+    assert kernels.enabled()
+    code = "import stiffpin.kernels as k; print(k.enabled(), k.available())"
+    env = dict(os.environ, STIFFPIN_KERNELS="numpy")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout.split()
+    assert out == ["False", "True"]
+
+
+def test_warm_up_leaves_compiled_kernels_in_the_cache(tmp_path):
+    # A fresh process with an empty cache directory: not cached before, cached after, and a
+    # second process loads them (no new index file).
+    code = "import stiffpin.kernels as k; before = k.is_cached(); k.warm_up(); print(before, k.is_cached(), len(k.cache_files()))"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout.split()
+    assert first[:2] == ["False", "True"] and int(first[2]) > 0
+    second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout.split()
+    assert second == ["True", "True", first[2]]
