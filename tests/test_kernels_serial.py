@@ -256,3 +256,16 @@ def test_warm_up_leaves_compiled_kernels_in_the_cache(tmp_path):
     assert first[:2] == ["False", "True"] and int(first[2]) > 0
     second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout.split()
     assert second == ["True", "True", first[2]]
+
+
+@pytest.mark.slow
+def test_the_cli_announces_a_cold_cache_once(tmp_path):
+    urdf = str(zoo.path("beam_arm"))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    command = [sys.executable, "-c", "import sys; from stiffpin.cli import main; sys.exit(main(sys.argv[1:]))", "analyze", urdf, "--json"]
+    first = subprocess.run(command, capture_output=True, text=True, env=env)
+    assert first.returncode == 0, first.stderr
+    assert "compiling the numeric kernels, once for this installation" in first.stderr
+    second = subprocess.run(command, capture_output=True, text=True, env=env)
+    assert second.returncode == 0 and "compiling" not in second.stderr
+    assert second.stdout == first.stdout

@@ -46,11 +46,29 @@ def _version() -> str:
     return __version__
 
 
+#: The subcommands that run the compiled kernels (:mod:`stiffpin.kernels`).
+COMPUTING = frozenset({"analyze", "map", "view", "compensate"})
+
+
+def announce_compilation() -> None:
+    """Where the kernels are not cached yet, say so on stderr and compile them now (once per
+    installation), so the cost is announced and not hidden in the first computation.
+    """
+    from stiffpin import kernels
+
+    if kernels.enabled() and not kernels.is_cached():
+        print(f"stiffpin: compiling the numeric kernels, once for this installation (about {kernels.COMPILE_SECONDS} s); "
+              "later runs load them from the cache", file=sys.stderr, flush=True)
+        kernels.warm_up()
+
+
 def main(argv=None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input)."""
     parser = get_argument_parser()
     args = parser.parse_args(argv)
     try:
+        if args.command in COMPUTING:
+            announce_compilation()
         return args.func(args)
     except StiffpinError as exc:
         print(f"stiffpin: error: {exc}", file=sys.stderr)  # one printable line (StiffpinError.__str__)
