@@ -77,15 +77,48 @@ def _cholesky6(A, L):
 
 
 @jit
+def _screen_test(G, L, k_total, partial):
+    """The determinant bound on the accumulated G (lower triangle filled): over all columns
+    det G / (tr G)^6 > RIGID_RTOL^2 (:func:`stiffpin.metrics.surely_spanning`); over the first
+    columns only (``partial``) det G / (tr G)^5 > RIGID_RTOL^2 k_total, which is sufficient too:
+    lambda_min of the whole G is at least the part's, which is at least det / (tr)^5, and its
+    lambda_max is at most its trace, k_total unit columns at most. No logarithms: G is a sum of
+    unit rank-one terms, tr G is in [1, k_total], neither side under- or overflows.
+    """
+    trace = 0.0
+    for i in range(6):
+        trace += G[i, i]
+        for j in range(i):
+            G[j, i] = G[i, j]
+    if _cholesky6(G, L) <= 0.0:
+        return False
+    det = 1.0
+    for i in range(6):
+        det *= L[i, i] * L[i, i]
+    t2 = trace * trace
+    if partial:
+        return det > _RIGID2 * k_total * (t2 * t2 * trace)
+    return det > _RIGID2 * (t2 * t2 * t2)
+
+
+@jit
 def _surely_spanning(n, Jt, Jq, inv_scale, G, L, s):
-    """:func:`stiffpin.metrics.surely_spanning` for one configuration's columns (s: scratch (6,))."""
+    """:func:`stiffpin.metrics.surely_spanning` for one configuration's columns (s: scratch (6,)).
+
+    With more than six passive columns the bound is first tried on the springs and the first
+    six passive columns (:func:`_screen_test`), so a long chain's redundant joints cost nothing
+    here when those already span.
+    """
     m, n_q = Jt.shape[2], Jq.shape[2]
     if m + n_q < 6:
         return False
     for i in range(6):
         for j in range(6):
             G[i, j] = 0.0
+    first = m + min(n_q, 6)
     for c in range(m + n_q):
+        if c == first and _screen_test(G, L, m + n_q, True):
+            return True
         n2 = 0.0
         if c < m:
             for r in range(6):
@@ -103,20 +136,7 @@ def _surely_spanning(n, Jt, Jq, inv_scale, G, L, s):
                 si = s[i] * w
                 for j in range(i + 1):
                     G[i, j] += si * s[j]
-    trace = 0.0
-    for i in range(6):
-        trace += G[i, i]
-        for j in range(i):
-            G[j, i] = G[i, j]
-    if _cholesky6(G, L) <= 0.0:
-        return False
-    # det G / (tr G)^6 > RIGID_RTOL^2 without logarithms: G is a sum of at most m + n_q unit
-    # rank-one terms, so tr G is in [1, m + n_q] and neither side under- or overflows.
-    det = 1.0
-    for i in range(6):
-        det *= L[i, i] * L[i, i]
-    t3 = trace * trace * trace
-    return det > _RIGID2 * (t3 * t3)
+    return _screen_test(G, L, m + n_q, False)
 
 
 @jit
