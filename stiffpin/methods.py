@@ -234,8 +234,7 @@ def auto_single(chain, J: np.ndarray) -> np.ndarray | None:
     if not chain.theta_cols.size:
         return None
     if kernels.enabled():
-        K, status = chain.kernel.from_full(J[None])
-        return None if status[0] else K[0]
+        return chain.kernel.one(J)
     if not spans_every_twist(chain, J):
         return None  # a rigid twist: the batched path names it
     W = J @ chain.padded_factor  # J_theta L

@@ -124,7 +124,10 @@ class ChainSpace:
     def from_user(self, Q: np.ndarray) -> np.ndarray:
         """Chain configurations from user ones, springs at rest: (..., nq) -> (..., chain nq)."""
         Q = np.asarray(Q)
-        Qm = np.broadcast_to(self._rest, Q.shape[:-1] + self._rest.shape).copy()
+        if Q.ndim == 1:  # one configuration: no broadcast machinery (a planner's inner loop)
+            Qm = self._rest.copy()
+        else:
+            Qm = np.broadcast_to(self._rest, Q.shape[:-1] + self._rest.shape).copy()
         Qm[..., self._from_user_dst] = Q[..., self._from_user_src]
         return Qm
 

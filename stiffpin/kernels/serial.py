@@ -542,6 +542,14 @@ class ChainKernel:
         _batch_split(J_theta, J_q, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
         return K, status
 
+    def one(self, J: np.ndarray) -> np.ndarray | None:
+        """K (6, 6) from one configuration's frame Jacobian J (6, nv), or None where handed back."""
+        K = np.empty((1, 6, 6))
+        status = np.empty(1, dtype=np.int8)
+        _batch_full(J.reshape(1, 6, -1), self.theta_cols, self.q_cols, self.compliance, self.block_start, self.block_stop,
+                    self.inverse_scale, K, status)
+        return None if status[0] else K[0]
+
     def from_full(self, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """K (N, 6, 6) and status (N,) from the chain model's frame Jacobians J (N, 6, nv)."""
         n = J.shape[0]
