@@ -3,21 +3,48 @@
 For each case it prints the time per configuration [µs] of
 
 - plain: a per-configuration NumPy implementation of eq. (2) (the bordered inverse), what a user
-  would write without stiffpin, given the same Pinocchio Jacobians (for the Gough platform also
-  its own per-pose Newton inverse kinematics);
+  would write without stiffpin, given the same Pinocchio Jacobians (for a platform also its own
+  per-pose Newton inverse kinematics and the sum of eq. (5));
 - one: stiffpin one configuration at a time (``robot.stiffness(q)`` / ``stiffness(pose=...)``);
 - batched: ``robot.stiffness_many(Q)`` / ``stiffness_many(poses=P)``;
 - floor: one Pinocchio frame Jacobian per chain per configuration, called from Python;
 
-and the ratios batched/floor, plain/batched and one/batched. Cases: a 6-joint arm with joint and
-link springs and passive joints; the Gough platform of case B over a raster of poses (inverse
-kinematics included); a long chain with 5, 20 and 50 passive joints (only 3 independent: every
-passive axis is vertical, so past the third they are redundant and eq. (2) needs a least-squares
-solve, while the recursion skips them). With --memory it also measures the peak memory of the
-batched Gough run in a fresh process for growing N.
+and the ratios batched/floor, one/plain, plain/batched and one/batched. Fixed cases: a 6-joint
+arm with joint and link springs and passive joints; the Gough platform of case B over a raster of
+poses (inverse kinematics included); a long chain with 5, 20 and 50 passive joints (only 3
+independent: every passive axis is vertical, so past the third they are redundant and eq. (2)
+needs a least-squares solve, while the recursion skips them), and for it the formula alone
+(Jacobians given).
 
-    python scripts/bench.py            # the full run quoted in the README
-    python scripts/bench.py --quick    # a few seconds: checks that every row is produced
+With --random SEED it also draws, from numpy's default_rng(SEED) (scripts/bench_mechanisms.py,
+built with the zoo's URDF writer and leg builders): a 6R chain with random unit axes and offsets
+(0.05-0.5 m), 2 random passive joints, 4 joint springs (1e4-1e6 N·m/rad) and 2 coupled 6-D link
+springs (translations 1e6-1e9 N/m, rotations 1e3-1e6 N·m/rad), timed over random joint values;
+and a 6-U-P-S Stewart-Gough platform (base radius 0.3-0.7 m, platform radius 0.1-0.3 m, height
+0.5-1.0 m, anchors in random pairs) whose actuator springs are in series with coupled 6-D leg
+springs, timed over a raster of x, y within ±20 % of its platform radius with a small yaw sweep.
+A draw singular at its reference (q = 0; the home pose) is redrawn.
+
+Every case is checked before it is timed: batched equals one at a time to 1e-12 relative, and
+stiffpin equals the plain eq. (2) (platforms: plain IK + eq. (2) + eq. (5)) to 1e-8 relative;
+the run stops otherwise. The whole timing is repeated --runs times in one process; the table
+gives the median and, for every ratio, the spread [min-max]. The issue's targets follow, each
+with its value (median [min-max]), its bound and whether it is met (median, and every run):
+serial batched / floor <= 2 (arm, random chain), parallel batched (IK included) / floor <= 5
+(Gough B, random Gough), one call / plain eq. (2) <= 1 (arm, random chain), and the long chains'
+added batched cost per passive joint from 5 to 50 <= 0.1 µs (Jacobians included; formula alone).
+
+--map times ``stiffpin map --jobs 2`` of SIDE x SIDE Gough B poses (x, y in ±0.1 m at z = 0.8
+m; default 250 and 1000) in a subprocess writing no file: its wall time (target < 30 s for 10⁶
+poses), the map's own time, the peak RSS of the largest process of its tree, and the growth of
+that peak per point between the sizes (memory flat in N: about 0). With --memory it measures the
+peak memory of the batched Gough run in a fresh process for growing N. --json prints everything
+(rows, formula, targets as {name, value_median, value_min, value_max, target, met, ...}, per_run,
+memory, map).
+
+    python scripts/bench.py --random 1          # the full run quoted in the README (3 runs)
+    python scripts/bench.py --random 1 --map    # and the 10⁶-pose map
+    python scripts/bench.py --quick --random 7  # a few seconds: checks that every row is produced
 """
 
 from __future__ import annotations
@@ -26,11 +53,15 @@ import argparse
 import gc
 import json
 import math
+import os
 import platform
+import re
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +71,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import stiffpin  # noqa: E402
+from scripts.bench_mechanisms import random_mechanisms  # noqa: E402
 from stiffpin.spatial import pose_error, pose_matrices  # noqa: E402
 
 LWA = pin.LOCAL_WORLD_ALIGNED
@@ -196,22 +228,134 @@ def floor(chains, Qm_per_chain) -> None:
             pin.computeFrameJacobian(model, data, q, fid, LWA)
 
 
-def gough_poses(n: int) -> np.ndarray:
-    """A raster of platform poses over x, y in [-0.08, 0.08] m at z = 0.8 m, yaw sweeping."""
+def gough_poses(n: int, half_width: float = 0.08, height: float = 0.8, yaw: float = 0.1) -> np.ndarray:
+    """A raster of platform poses (n, 6) over x, y in [-half_width, half_width] [m] at z = height
+    [m], yaw sweeping over [-yaw, yaw] [rad] along the raster."""
     side = max(2, int(round(math.sqrt(n))))
-    x, y = np.meshgrid(np.linspace(-0.08, 0.08, side), np.linspace(-0.08, 0.08, side), indexing="ij")
+    x, y = np.meshgrid(np.linspace(-half_width, half_width, side), np.linspace(-half_width, half_width, side), indexing="ij")
     P = np.zeros((side * side, 6))
-    P[:, 0], P[:, 1], P[:, 2] = x.ravel(), y.ravel(), 0.8
-    P[:, 5] = np.linspace(-0.1, 0.1, side * side)
+    P[:, 0], P[:, 1], P[:, 2] = x.ravel(), y.ravel(), height
+    P[:, 5] = np.linspace(-yaw, yaw, side * side)
     return P[:n]
 
 
-def run_case(name, robot, batch_args, one_call, plain, chains, Qm, n, n_one, n_plain, repeat):
-    t_batched = _time(lambda: robot.stiffness_many(**batch_args), repeat) / n
-    t_one = _time(one_call, repeat) / n_one
-    t_plain = _time(plain, repeat) / n_plain
-    t_floor = _time(lambda: floor(chains, Qm), repeat) / n
-    return {"case": name, "n": n, "plain_us": 1e6 * t_plain, "one_us": 1e6 * t_one, "batched_us": 1e6 * t_batched, "floor_us": 1e6 * t_floor}
+# -- the cases ----------------------------------------------------------------------------------
+
+
+@dataclass
+class Case:
+    """One row of the table: what is timed, on how many configurations.
+
+    ``kind`` is "serial", "parallel" or "long chain" (which targets the row enters); ``label``
+    names it in the targets; ``chains``/``Qm`` are the floor's chains and model configurations.
+    """
+
+    name: str
+    label: str
+    kind: str
+    robot: object
+    batch_args: dict
+    one_call: Callable[[], object]
+    plain: Callable[[], object]
+    chains: list
+    Qm: list
+    n: int
+    n_one: int
+    n_plain: int
+    n_passive: int = 0
+
+
+def check_agreement(robot, batch_args, single, label):
+    """The batched result equals the one-at-a-time API to 1e-12 relative (else the run fails)."""
+    K = robot.stiffness_many(**batch_args)
+    worst = 0.0
+    for i, Ki in single:
+        worst = max(worst, float(np.abs(K[i] - Ki).max() / np.abs(Ki).max()))
+    if worst > 1e-12:
+        raise SystemExit(f"{label}: batched and one-at-a-time differ by {worst:.3g} relative")
+    return worst
+
+
+def check_plain(K: np.ndarray, K_plain: np.ndarray, label: str, rtol: float = 1e-8) -> float:
+    """stiffpin's matrices (n, 6, 6) equal the plain eq. (2) (/ eq. (5)) ones to ``rtol``
+    relative to each matrix's largest entry (else the run fails)."""
+    worst = float(max(np.abs(K[i] - K_plain[i]).max() / np.abs(K_plain[i]).max() for i in range(len(K))))
+    if not worst <= rtol:
+        raise SystemExit(f"{label}: stiffpin and the plain eq. (2) differ by {worst:.3g} relative")
+    return worst
+
+
+def serial_case(name, label, robot, Q, n_one, n_plain, kind="serial", redundant=False, n_passive=0) -> Case:
+    """A serial row, after checking batched == one at a time (1e-12) and == plain eq. (2) (1e-8)."""
+    single = [(i, robot.stiffness(Q[i])) for i in range(0, len(Q), max(1, len(Q) // 20))]
+    check_agreement(robot, {"Q": Q}, single, name)
+    n_check = min(len(Q), 50)
+    check_plain(robot.stiffness_many(Q[:n_check]), plain_serial(robot, Q[:n_check], redundant), name)
+    chain = robot.chain()
+    return Case(name, label, kind, robot, {"Q": Q}, lambda: [robot.stiffness(q) for q in Q[:n_one]],
+                lambda: plain_serial(robot, Q[:n_plain], redundant), [chain], [chain.space.from_user(Q)],
+                len(Q), min(n_one, len(Q)), min(n_plain, len(Q)), n_passive)
+
+
+def gough_case(name, label, robot, P, n_one, n_plain) -> Case:
+    """A platform row over poses P (IK included), after checking batched == one at a time (1e-12)
+    and == the plain per-pose Newton IK + eq. (2) + eq. (5) (1e-8)."""
+    single = [(i, robot.stiffness(pose=P[i])) for i in range(0, len(P), max(1, len(P) // 20))]
+    check_agreement(robot, {"poses": P}, single, name)
+    T = pose_matrices(P)
+    n_check = min(len(P), 50)
+    check_plain(robot.stiffness_many(poses=P[:n_check]), plain_gough(robot, T[:n_check]), name)
+    Q_closed = robot.inverse_kinematics_many(P)[0]
+    chains = [leg.chain for leg in robot.legs]
+    return Case(name, label, "parallel", robot, {"poses": P}, lambda: [robot.stiffness(pose=p) for p in P[:n_one]],
+                lambda: plain_gough(robot, T[:n_plain]), chains, [c.space.from_user(Q_closed) for c in chains],
+                len(P), min(n_one, len(P)), min(n_plain, len(P)))
+
+
+def build_cases(tmp: Path, sizes: dict, mechanisms: dict | None, seed: int | None) -> tuple[list[Case], list]:
+    """Every row's case (fixed ones, then the random ones when ``mechanisms`` is given, then the
+    long chains), checked; and the long chains' (robot, Q) for the formula-alone rows."""
+    n_serial, n_gough, n_chain, n_one, n_plain = (sizes[k] for k in ("serial", "gough", "chain", "one", "plain"))
+    rng = np.random.default_rng(0)
+    cases = []
+    arm = _load_text(arm_urdf(), tmp, "arm")
+    cases.append(serial_case("serial arm (6 joints, 2 passive, 2 link springs)", "serial arm", arm,
+                             rng.uniform(-2.5, 2.5, (n_serial, arm.nq)), n_one, n_plain))
+    random_rng = np.random.default_rng([seed, 1]) if mechanisms else None
+    if mechanisms:
+        chain = _load_text(mechanisms["chain"], tmp, "random_chain")
+        cases.append(serial_case(f"random chain (seed {seed}: 6R, 2 passive, 2 coupled springs)", "random chain", chain,
+                                 random_rng.uniform(-2.5, 2.5, (n_serial, chain.nq)), n_one, n_plain))
+    gough = stiffpin.load(ROOT / "models" / "gough_b.urdf")
+    cases.append(gough_case("Gough case B over poses (IK included)", "Gough B", gough, gough_poses(n_gough), n_one, n_plain))
+    if mechanisms:
+        geometry = mechanisms["gough_geometry"]
+        random_gough = _load_text(mechanisms["gough"], tmp, "random_gough")
+        P = gough_poses(n_gough, half_width=0.2 * geometry["platform_radius"], height=geometry["height"])
+        cases.append(gough_case(f"random Gough (seed {seed}: 6-UPS, leg springs in series)", "random Gough", random_gough, P, n_one, n_plain))
+    long_chains = []
+    for n_q in (5, 20, 50):
+        robot = _load_text(long_chain_urdf(n_q), tmp, f"chain{n_q}")
+        Q = rng.uniform(-1.0, 1.0, (n_chain, robot.nq))
+        cases.append(serial_case(f"long chain, {n_q} passive joints", f"long chain {n_q}", robot, Q, n_one // 4, n_plain // 2,
+                                 kind="long chain", redundant=True, n_passive=n_q))
+        long_chains.append((robot, Q[:4096]))
+    return cases, long_chains
+
+
+def time_case(case: Case, repeat: int) -> dict:
+    """Time per configuration [µs] of the four ways, and their ratios."""
+    t_batched = _time(lambda: case.robot.stiffness_many(**case.batch_args), repeat) / case.n
+    t_one = _time(case.one_call, repeat) / case.n_one
+    t_plain = _time(case.plain, repeat) / case.n_plain
+    t_floor = _time(lambda: floor(case.chains, case.Qm), repeat) / case.n
+    row = {"case": case.name, "label": case.label, "kind": case.kind, "n": case.n, "n_passive": case.n_passive,
+           "plain_us": 1e6 * t_plain, "one_us": 1e6 * t_one, "batched_us": 1e6 * t_batched, "floor_us": 1e6 * t_floor}
+    row["batched_over_floor"] = row["batched_us"] / row["floor_us"]
+    row["plain_over_batched"] = row["plain_us"] / row["batched_us"]
+    row["one_over_batched"] = row["one_us"] / row["batched_us"]
+    row["one_over_plain"] = row["one_us"] / row["plain_us"]
+    return row
 
 
 def formula_row(robot, Q, n_plain: int, repeat: int) -> dict:
@@ -227,15 +371,74 @@ def formula_row(robot, Q, n_plain: int, repeat: int) -> dict:
     return {"n_q": J_q.shape[-1], "plain_us": 1e6 * t_plain, "one_us": 1e6 * t_one, "batched_us": 1e6 * t_batched}
 
 
-def check_agreement(robot, batch_args, single, label):
-    """The batched result equals the one-at-a-time API to 1e-12 relative (else the run fails)."""
-    K = robot.stiffness_many(**batch_args)
-    worst = 0.0
-    for i, Ki in single:
-        worst = max(worst, float(np.abs(K[i] - Ki).max() / np.abs(Ki).max()))
-    if worst > 1e-12:
-        raise SystemExit(f"{label}: batched and one-at-a-time differ by {worst:.3g} relative")
-    return worst
+# -- the issue's targets ------------------------------------------------------------------------
+
+SERIAL_OVER_FLOOR, PARALLEL_OVER_FLOOR, ONE_OVER_PLAIN, PER_PASSIVE_US = 2.0, 5.0, 1.0, 0.1
+
+
+def _per_passive_joint(points) -> float | None:
+    """Added cost [µs] per passive joint from the first to the last (passive joints, µs) point."""
+    if len(points) < 2:
+        return None
+    (n0, t0), (n1, t1) = points[0], points[-1]
+    return (t1 - t0) / (n1 - n0)
+
+
+def target_values(rows: list[dict], formula: list[dict]) -> list[tuple[str, float, float, str]]:
+    """The issue's targets from one run: (name, value, target, unit); met when value <= target."""
+    serial = [r for r in rows if r["kind"] == "serial"]
+    parallel = [r for r in rows if r["kind"] == "parallel"]
+    out = [(f"serial batched / floor: {r['label']}", r["batched_over_floor"], SERIAL_OVER_FLOOR, "") for r in serial]
+    out += [(f"parallel batched (IK included) / floor: {r['label']}", r["batched_over_floor"], PARALLEL_OVER_FLOOR, "") for r in parallel]
+    out += [(f"one call / plain eq. (2): {r['label']}", r["one_over_plain"], ONE_OVER_PLAIN, "") for r in serial]
+    long_rows = [(r["n_passive"], r["batched_us"]) for r in rows if r["kind"] == "long chain"]
+    per_joint = _per_passive_joint(long_rows)
+    if per_joint is not None:
+        name = f"long chains {long_rows[0][0]}->{long_rows[-1][0]}: added batched µs per passive joint (Jacobians included)"
+        out.append((name, per_joint, PER_PASSIVE_US, "µs"))
+    per_joint = _per_passive_joint([(f["n_q"], f["batched_us"]) for f in formula])
+    if per_joint is not None:
+        out.append((f"long chains {formula[0]['n_q']}->{formula[-1]['n_q']}: added batched µs per passive joint (formula alone)", per_joint, PER_PASSIVE_US, "µs"))
+    return out
+
+
+# -- over several runs --------------------------------------------------------------------------
+
+RATIOS = ("batched_over_floor", "plain_over_batched", "one_over_batched", "one_over_plain")
+
+
+def _summary(values) -> tuple[float, float, float]:
+    return float(np.median(values)), float(np.min(values)), float(np.max(values))
+
+
+def summarize(runs: list[dict]) -> dict:
+    """Medians over the runs of every time and ratio; the spread (min, max) of every ratio and
+    target; a target is ``met`` when its median is at or under it, ``met_every_run`` when its
+    largest value is."""
+
+    def merged(key, extra=()):
+        out = []
+        for parts in zip(*(run[key] for run in runs)):
+            row = dict(parts[0])
+            for field, value in parts[0].items():
+                if isinstance(value, float):
+                    med, lo, hi = _summary([p[field] for p in parts])
+                    row[field] = med
+                    if field in extra:
+                        row[f"{field}_min"], row[f"{field}_max"] = lo, hi
+            out.append(row)
+        return out
+
+    targets = []
+    for parts in zip(*(run["targets"] for run in runs)):
+        name, _, target, unit = parts[0]
+        med, lo, hi = _summary([p[1] for p in parts])
+        targets.append({"name": name, "unit": unit, "value_median": med, "value_min": lo, "value_max": hi, "target": target,
+                        "met": bool(med <= target), "met_every_run": bool(hi <= target)})
+    return {"rows": merged("rows", RATIOS), "formula": merged("formula", ("plain_us", "one_us", "batched_us")), "targets": targets}
+
+
+# -- the map and memory -------------------------------------------------------------------------
 
 
 def memory_row(n: int) -> dict:
@@ -253,76 +456,75 @@ def memory_row(n: int) -> dict:
     return {"n": n, "seconds": time.perf_counter() - t, "peak_mib": peak / 1024, "before_mib": before / 1024, "result_mib": result_bytes / 2**20}
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--quick", action="store_true", help="small sizes: checks every row is produced")
-    parser.add_argument("--memory", type=int, nargs="*", metavar="N", help="measure peak memory for these Gough batch sizes (default 10000 100000 1000000)")
-    parser.add_argument("--json", action="store_true", help="print the rows as JSON")
-    args = parser.parse_args(argv)
-    n_serial, n_gough, n_chain = (200, 100, 50) if args.quick else (20000, 10000, 5000)
-    n_one, n_plain = (50, 30) if args.quick else (2000, 1000)
-    repeat = 1 if args.quick else 5
-    rows, formula = [], []
-    rng = np.random.default_rng(0)
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        arm = _load_text(arm_urdf(), tmp, "arm")
-        Q = rng.uniform(-2.5, 2.5, (n_serial, arm.nq))
-        chain = arm.chain()
-        Qm = [chain.space.from_user(Q)]
-        single = [(i, arm.stiffness(Q[i])) for i in range(0, n_serial, max(1, n_serial // 20))]
-        check_agreement(arm, {"Q": Q}, single, "serial arm")
-        rows.append(run_case("serial arm (6 joints, 2 passive, 2 link springs)", arm, {"Q": Q},
-                             lambda: [arm.stiffness(q) for q in Q[:n_one]], lambda: plain_serial(arm, Q[:n_plain]),
-                             [chain], Qm, n_serial, min(n_one, n_serial), min(n_plain, n_serial), repeat))
+#: The issue's map target: 10⁶ poses (a 1000 x 1000 raster) in under 30 s wall with --jobs 2.
+MAP_WALL_TARGET_S, MAP_TARGET_POINTS = 30.0, 10**6
+# A fresh interpreter runs the CLI as its child and reports RUSAGE_CHILDREN: the peak RSS of the
+# largest process of the CLI's tree (the CLI and its workers), not of anything this script ran.
+_MAP_WRAPPER = (
+    "import json, resource, subprocess, sys, time; t = time.perf_counter(); "
+    "out = subprocess.run(sys.argv[1:], capture_output=True, text=True); wall = time.perf_counter() - t; "
+    "print(json.dumps({'wall': wall, 'rc': out.returncode, 'maxrss_kib': resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, "
+    "'stdout': out.stdout, 'stderr': out.stderr[-2000:]}))"
+)
+_CLI = "import sys; from stiffpin.cli import main; sys.exit(main(sys.argv[1:]))"
 
-        gough = stiffpin.load(ROOT / "models" / "gough_b.urdf")
-        P = gough_poses(n_gough)
-        Q_closed = gough.inverse_kinematics_many(P)[0]
-        chains = [leg.chain for leg in gough.legs]
-        single = [(i, gough.stiffness(pose=P[i])) for i in range(0, len(P), max(1, len(P) // 20))]
-        check_agreement(gough, {"poses": P}, single, "Gough B")
-        T = pose_matrices(P)
-        rows.append(run_case("Gough case B over poses (IK included)", gough, {"poses": P},
-                             lambda: [gough.stiffness(pose=p) for p in P[:n_one]], lambda: plain_gough(gough, T[:n_plain]),
-                             chains, [c.space.from_user(Q_closed) for c in chains], len(P), min(n_one, len(P)), min(n_plain, len(P)), repeat))
 
-        for n_q in (5, 20, 50):
-            robot = _load_text(long_chain_urdf(n_q), tmp, f"chain{n_q}")
-            Q = rng.uniform(-1.0, 1.0, (n_chain, robot.nq))
-            ch = robot.chain()
-            ref = plain_serial(robot, Q[:5], redundant=True)
-            got = robot.stiffness_many(Q[:5])
-            err = float(np.abs(got - ref).max() / np.abs(ref).max())
-            if err > 1e-8:
-                raise SystemExit(f"long chain n_q={n_q}: stiffpin and eq. (2) differ by {err:.3g}")
-            formula.append(formula_row(robot, Q[:4096], n_plain // 2, repeat))
-            rows.append(run_case(f"long chain, {n_q} passive joints", robot, {"Q": Q},
-                                 lambda robot=robot, Q=Q: [robot.stiffness(q) for q in Q[: n_one // 4]],
-                                 lambda robot=robot, Q=Q: plain_serial(robot, Q[: n_plain // 2], redundant=True),
-                                 [ch], [ch.space.from_user(Q)], n_chain, min(n_one // 4, n_chain), min(n_plain // 2, n_chain), repeat))
-    memory = []
-    if args.memory is not None:
-        for n in args.memory or (10000, 100000, 1000000):
-            memory.append(memory_row(n))
-    for r in rows:
-        r["batched_over_floor"] = r["batched_us"] / r["floor_us"]
-        r["plain_over_batched"] = r["plain_us"] / r["batched_us"]
-        r["one_over_batched"] = r["one_us"] / r["batched_us"]
-    if args.json:
-        print(json.dumps({"rows": rows, "formula": formula, "memory": memory}, indent=2))
-        return 0
-    print(f"stiffpin benchmark on {platform.node()}: {platform.processor() or platform.machine()}, Python {platform.python_version()}, "
-          f"NumPy {np.__version__}, Pinocchio {pin.__version__}{' (quick)' if args.quick else ''}")
-    print("time per configuration [µs]; ratios of times")
-    head = f"{'case':<50}{'plain eq.2':>11}{'one':>9}{'batched':>9}{'floor':>8}{'batch/floor':>12}{'plain/batch':>12}{'one/batch':>10}"
+def map_row(side: int, jobs: int = 2) -> dict:
+    """``stiffpin map`` of a side x side raster of Gough B poses (x, y in ±0.1 m at z = 0.8 m)
+    with ``--jobs``, in a subprocess, writing no file (no --out/--csv/--plot): its wall time [s]
+    (interpreter start and imports included), the map's own time from its summary [s], and the
+    peak RSS of the largest process of its tree [MiB]."""
+    cli = [sys.executable, "-c", _CLI, "map", str(ROOT / "models" / "gough_b.urdf"), "--grid", f"x=-0.1:0.1:{side}",
+           "--grid", f"y=-0.1:0.1:{side}", "--fixed", "z=0.8", "--jobs", str(jobs)]
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    done = subprocess.run([sys.executable, "-c", _MAP_WRAPPER, *cli], capture_output=True, text=True, check=True, cwd=ROOT, env=env)
+    report = json.loads(done.stdout)
+    if report["rc"] != 0:
+        raise SystemExit(f"stiffpin map {side} x {side} failed (exit {report['rc']}): {report['stderr'].strip()}")
+    found = re.search(r"points in ([0-9.]+) s", report["stdout"])
+    return {"side": side, "points": side * side, "jobs": jobs, "wall_s": report["wall"], "map_s": float(found.group(1)) if found else None,
+            "peak_rss_mib": report["maxrss_kib"] / 1024, "target_wall_s": MAP_WALL_TARGET_S if side * side >= MAP_TARGET_POINTS else None,
+            "met": report["wall"] < MAP_WALL_TARGET_S if side * side >= MAP_TARGET_POINTS else None}
+
+
+def map_memory_per_point(maps: list[dict]) -> float | None:
+    """Growth of the peak RSS per map point [bytes] from the smallest to the largest map (flat: ~0)."""
+    if len(maps) < 2:
+        return None
+    small, large = min(maps, key=lambda m: m["points"]), max(maps, key=lambda m: m["points"])
+    return (large["peak_rss_mib"] - small["peak_rss_mib"]) * 2**20 / (large["points"] - small["points"])
+
+
+# -- the report ---------------------------------------------------------------------------------
+
+
+def _spread(row: dict, key: str, digits: int = 2) -> str:
+    value = f"{row[key]:.{digits}f}"
+    if f"{key}_min" in row and row[f"{key}_min"] != row[f"{key}_max"]:
+        value += f" [{row[f'{key}_min']:.{digits}f}-{row[f'{key}_max']:.{digits}f}]"
+    return value
+
+
+def print_report(result: dict, quick: bool) -> None:
+    """The tables: rows, long chains' formula alone, targets, memory and map."""
+    runs = result["runs"]
+    print(f"stiffpin benchmark on {platform.node()}: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+          f"NumPy {np.__version__}, Pinocchio {pin.__version__}{' (quick)' if quick else ''}")
+    if result["seed"] is not None:
+        m = result["mechanisms"]
+        g = m["gough_geometry"]
+        print(f"random mechanisms of seed {result['seed']} (redrawn: chain {m['redraws']['chain']}, Gough {m['redraws']['gough']}): "
+              f"Gough base radius {g['base_radius']:.3f} m, platform radius {g['platform_radius']:.3f} m, height {g['height']:.3f} m")
+    print(f"time per configuration [µs], median over {runs} run{'s' if runs > 1 else ''}; ratios of times, median [min-max]")
+    head = f"{'case':<58}{'plain eq.2':>11}{'one':>9}{'batched':>9}{'floor':>8}  {'batch/floor':<18}{'one/plain':<18}{'plain/batch':<18}{'one/batch':<18}"
     print(head)
     print("-" * len(head))
-    for r in rows:
-        print(f"{r['case']:<50}{r['plain_us']:>11.1f}{r['one_us']:>9.1f}{r['batched_us']:>9.2f}{r['floor_us']:>8.2f}"
-              f"{r['batched_over_floor']:>12.1f}{r['plain_over_batched']:>12.1f}{r['one_over_batched']:>10.1f}")
+    for r in result["rows"]:
+        print(f"{r['case']:<58}{r['plain_us']:>11.1f}{r['one_us']:>9.1f}{r['batched_us']:>9.2f}{r['floor_us']:>8.2f}  "
+              f"{_spread(r, 'batched_over_floor'):<18}{_spread(r, 'one_over_plain'):<18}{_spread(r, 'plain_over_batched', 1):<18}{_spread(r, 'one_over_batched', 1):<18}")
+    formula = result["formula"]
     print()
-    print("long chains, the formula alone (Jacobians given) [µs per configuration]")
+    print("long chains, the formula alone (Jacobians given) [µs per configuration, median]")
     head = f"{'passive joints':<16}{'eq. (2)':>9}{'one':>8}{'batched':>9}{'eq.2/one':>10}{'eq.2/batched':>14}"
     print(head)
     print("-" * len(head))
@@ -333,8 +535,66 @@ def main(argv=None) -> int:
         added = last["n_q"] - first["n_q"]
         print(f"added cost per passive joint, {first['n_q']} -> {last['n_q']}: eq. (2) {(last['plain_us'] - first['plain_us']) / added:.2f} µs, "
               f"stiffpin one {(last['one_us'] - first['one_us']) / added:.2f} µs, batched {(last['batched_us'] - first['batched_us']) / added:.3f} µs")
-    for m in memory:
+    print()
+    print(f"the issue's targets (median [min-max] over {runs} run{'s' if runs > 1 else ''}; met: the median at or under, 'every run': the largest too)")
+    head = f"{'target':<92}{'value':<26}{'target':>9}  met"
+    print(head)
+    print("-" * len(head))
+    for t in result["targets"]:
+        digits = 3 if t["unit"] else 2
+        value = f"{t['value_median']:.{digits}f} [{t['value_min']:.{digits}f}-{t['value_max']:.{digits}f}]{' ' + t['unit'] if t['unit'] else ''}"
+        met = "yes, every run" if t["met_every_run"] else ("yes (median)" if t["met"] else "no")
+        print(f"{t['name']:<92}{value:<26}{'<= ' + format(t['target'], 'g'):>9}  {met}")
+    for m in result["memory"]:
         print(f"memory: {m['n']} Gough poses: peak {m['peak_mib']:.0f} MiB (at start {m['before_mib']:.0f} MiB, result array {m['result_mib']:.0f} MiB), {m['seconds']:.1f} s")
+    for m in result["map"]:
+        own = f", map {m['map_s']:.1f} s" if m["map_s"] is not None else ""
+        target = "" if m["met"] is None else f" (target < {m['target_wall_s']:g} s: {'met' if m['met'] else 'not met'})"
+        print(f"stiffpin map of {m['side']} x {m['side']} Gough B poses, --jobs {m['jobs']}: wall {m['wall_s']:.1f} s{own}{target}, "
+              f"peak RSS of its largest process {m['peak_rss_mib']:.0f} MiB")
+    if result["map_bytes_per_point"] is not None:
+        print(f"map memory growth: {result['map_bytes_per_point']:.0f} bytes per point (flat in N: about 0)")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="small sizes, one run: checks every row is produced")
+    parser.add_argument("--random", type=int, metavar="SEED", help="also draw a random chain and a random Stewart-Gough platform from SEED")
+    parser.add_argument("--runs", type=int, metavar="K", help="repeat the whole timing K times in this process (default 3, 1 with --quick)")
+    parser.add_argument("--map", type=int, nargs="*", metavar="SIDE", help="time `stiffpin map --jobs 2` of SIDE x SIDE Gough B poses (default 250 1000)")
+    parser.add_argument("--memory", type=int, nargs="*", metavar="N", help="measure peak memory for these Gough batch sizes (default 10000 100000 1000000)")
+    parser.add_argument("--json", action="store_true", help="print the results as JSON")
+    args = parser.parse_args(argv)
+    runs = args.runs if args.runs is not None else (1 if args.quick else 3)
+    if runs < 1:
+        parser.error(f"--runs takes a positive number, got {runs}")
+    if args.quick:
+        sizes = {"serial": 200, "gough": 100, "chain": 50, "one": 50, "plain": 30}
+    else:
+        sizes = {"serial": 20000, "gough": 10000, "chain": 5000, "one": 2000, "plain": 1000}
+    repeat = 1 if args.quick else 5
+    mechanisms = random_mechanisms(args.random) if args.random is not None else None
+    per_run = []
+    with tempfile.TemporaryDirectory() as tmp:
+        cases, long_chains = build_cases(Path(tmp), sizes, mechanisms, args.random)
+        for _ in range(runs):
+            rows = [time_case(case, repeat) for case in cases]
+            formula = [formula_row(robot, Q, sizes["plain"] // 2, repeat) for robot, Q in long_chains]
+            per_run.append({"rows": rows, "formula": formula, "targets": target_values(rows, formula)})
+    result = {"runs": runs, "quick": args.quick, "seed": args.random,
+              "machine": {"node": platform.node(), "processor": platform.processor() or platform.machine(), "cpus": os.cpu_count(),
+                          "python": platform.python_version(), "numpy": np.__version__, "pinocchio": pin.__version__}}
+    if mechanisms is not None:
+        result["mechanisms"] = {"redraws": mechanisms["redraws"], "gough_geometry": mechanisms["gough_geometry"]}
+    result.update(summarize(per_run))
+    result["per_run"] = [{"rows": r["rows"], "formula": r["formula"]} for r in per_run]
+    result["memory"] = [memory_row(n) for n in (args.memory or (10000, 100000, 1000000))] if args.memory is not None else []
+    result["map"] = [map_row(side) for side in (args.map or (250, 1000))] if args.map is not None else []
+    result["map_bytes_per_point"] = map_memory_per_point(result["map"])
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        print_report(result, args.quick)
     return 0
 
 
