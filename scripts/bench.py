@@ -61,8 +61,8 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -242,9 +242,9 @@ def gough_poses(n: int, half_width: float = 0.08, height: float = 0.8, yaw: floa
 # -- the cases ----------------------------------------------------------------------------------
 
 
-@dataclass
-class Case:
-    """One row of the table: what is timed, on how many configurations.
+class Case(NamedTuple):
+    """One row of the table: what is timed, on how many configurations (a NamedTuple, not a
+    dataclass: tests load this script without registering it in ``sys.modules``).
 
     ``kind`` is "serial", "parallel" or "long chain" (which targets the row enters); ``label``
     names it in the targets; ``chains``/``Qm`` are the floor's chains and model configurations.
