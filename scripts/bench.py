@@ -42,10 +42,20 @@ peak memory of the batched Gough run in a fresh process for growing N. --json pr
 (rows, formula, targets as {name, value_median, value_min, value_max, target, met, ...}, per_run,
 memory, map).
 
+BLAS threads matter on a shared machine: with OpenBLAS's default (a thread per core) and other
+processes running, the one-at-a-time paths measured up to 100x slower than with
+OPENBLAS_NUM_THREADS=1 (serial arm, --quick: 7.9 ms against 56 µs per call; one Gough pose:
+median 4.8 ms against 1.0 ms), while the batched and plain paths changed little. The header
+prints the setting (the environment's, which --map's processes inherit): state it with figures.
+
     python scripts/bench.py --random 1          # the full run quoted in the README (3 runs)
     python scripts/bench.py --random 1 --map    # and the 10⁶-pose map
     python scripts/bench.py --quick --random 7  # a few seconds: checks that every row is produced
 """
+
+# Over 500 lines on purpose: one command whose parts (the cases, the plain references, the timing,
+# the targets, the report, the map) are read together against issue 19; the random mechanisms
+# live apart, in bench_mechanisms.py.
 
 from __future__ import annotations
 
@@ -509,7 +519,7 @@ def print_report(result: dict, quick: bool) -> None:
     """The tables: rows, long chains' formula alone, targets, memory and map."""
     runs = result["runs"]
     print(f"stiffpin benchmark on {platform.node()}: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-          f"NumPy {np.__version__}, Pinocchio {pin.__version__}{' (quick)' if quick else ''}")
+          f"NumPy {np.__version__}, Pinocchio {pin.__version__}, OPENBLAS_NUM_THREADS={result['machine']['openblas_num_threads']}{' (quick)' if quick else ''}")
     if result["seed"] is not None:
         m = result["mechanisms"]
         g = m["gough_geometry"]
@@ -583,7 +593,8 @@ def main(argv=None) -> int:
             per_run.append({"rows": rows, "formula": formula, "targets": target_values(rows, formula)})
     result = {"runs": runs, "quick": args.quick, "seed": args.random,
               "machine": {"node": platform.node(), "processor": platform.processor() or platform.machine(), "cpus": os.cpu_count(),
-                          "python": platform.python_version(), "numpy": np.__version__, "pinocchio": pin.__version__}}
+                          "python": platform.python_version(), "numpy": np.__version__, "pinocchio": pin.__version__,
+                          "openblas_num_threads": os.environ.get("OPENBLAS_NUM_THREADS", "unset")}}
     if mechanisms is not None:
         result["mechanisms"] = {"redraws": mechanisms["redraws"], "gough_geometry": mechanisms["gough_geometry"]}
     result.update(summarize(per_run))
