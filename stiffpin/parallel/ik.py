@@ -20,25 +20,28 @@ from __future__ import annotations
 import itertools
 import math
 import threading
+from itertools import repeat
 
 import numpy as np
 import pinocchio as pin
 from scipy.linalg import lapack as _lapack
 
+from stiffpin import kernels
 from stiffpin import stiffness as sm
 from stiffpin.batched import spd_solve
 from stiffpin.compliant import build_floating_model, frame_id, reduced_model, thread_data
+from stiffpin.kernels import ik as compiled
 from stiffpin.parallel.modes import build_branch, mode_text, parse_mode
 from stiffpin.spaces import ROOT_NQ
 from stiffpin.spatial import pose_error_from_local_jacobian, pose_error_local
 
 #: Convergence of the kinematics: position [m, relative to the characteristic length] and
 #: orientation [rad] residuals; every leg's tip is within it of the pose (the closure check).
-IK_TOLERANCE = 1e-13
+IK_TOLERANCE = compiled.IK_TOLERANCE
 IK_MAX_ITERATIONS = 60
 #: Iterations go on past :data:`IK_TOLERANCE` down to this residual while they still halve it,
 #: so solutions reached along different paths agree to round-off (the batch invariance).
-IK_POLISH = 1e-15
+IK_POLISH = compiled.IK_POLISH
 #: Lanes of the warm-started batch: poses solved side by side.
 IK_LANES = 512
 IK_RUN = 32
@@ -47,7 +50,7 @@ IK_RUN = 32
 IK_STARTS = 48
 #: Why a leg's solution was refused: converged and accepted, no convergence, a joint limit,
 #: another working mode.
-OK, NOT_CONVERGED, LIMITS, OTHER_MODE = 0, 1, 2, 3
+OK, NOT_CONVERGED, LIMITS, OTHER_MODE = compiled.OK, compiled.NOT_CONVERGED, compiled.LIMITS, compiled.OTHER_MODE
 
 
 def damped_solve(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
@@ -201,6 +204,8 @@ class LegsIK:
         """Converged, within limits (angles brought back by 2π, in place), in the working mode:
         the status of each leg's solution, shape (G, m).
         """
+        if kernels.enabled():
+            return self._check_compiled(group, T, q, J, err)
         scale = self.scale
         R = T[:, :3, :3]
         status = np.where(err <= IK_TOLERANCE, OK, NOT_CONVERGED).astype(np.int8)
@@ -213,6 +218,14 @@ class LegsIK:
             Jw = np.concatenate([Rr @ J_local[:, :3], Rr @ J_local[:, 3:]], axis=1) / scale[:, None]
             same = np.all(branch.signs(q[g][rows], Jw) == signs, axis=1)
             status[g][rows[~same]] = OTHER_MODE
+        return status
+
+    def _check_compiled(self, group, T, q, J, err) -> np.ndarray:
+        """:meth:`_check` by :func:`stiffpin.kernels.ik.check`, leg by leg."""
+        status = np.empty(err.shape, np.int8)
+        R = np.ascontiguousarray(T[:, :3, :3])
+        for g, (branch, signs) in enumerate(zip(group["branches"], group["signs"])):
+            compiled.check(q[g], J[g], R, err[g], self.scale, *branch.kernel_checks, signs, status[g])
         return status
 
     def _fall_back(self, group, T, q0, q, J, err, status) -> None:
@@ -294,6 +307,11 @@ class LegsIK:
         for t in range(run):
             if t == 0:
                 q_init = cold.copy()
+            elif kernels.enabled():
+                warm = err_all[t - 1] <= IK_TOLERANCE
+                q_init, first_order = np.empty((G, lanes, nq)), np.empty((G, lanes, nq))
+                compiled.predict(q_all[t - 1], J_all[t - 1], err_all[t - 1], delta[t - 1], along[t - 1], ratio[t - 1], correction, has_correction,
+                                 q0, scale, *branch.kernel_unknowns, q_init, first_order)
             else:
                 # Each lane continues from its previous pose, moved by the predictor where that
                 # pose converged; from the reference where it did not. (Speed only: every
@@ -309,7 +327,10 @@ class LegsIK:
                 branch.integrate(q_init, np.where(smooth[..., None], correction * ratio[t - 1][:, None], 0.0).reshape(G * lanes, -1))
                 q_init = np.where(warm[..., None], q_init.reshape(G, lanes, nq), cold)
             q_all[t], J_all[t], err_all[t] = self._newton(group, steps[t], q_init)
-            if t:
+            if t and kernels.enabled():
+                compiled.corrections(q_all[t], first_order, err_all[t], warm, *branch.kernel_unknowns[1:],
+                                     correction, has_correction)
+            elif t:
                 correction = branch.difference(q_all[t].reshape(G * lanes, nq), first_order).reshape(G, lanes, -1)
                 has_correction = (err_all[t] <= IK_TOLERANCE) & warm
 
@@ -325,6 +346,8 @@ class LegsIK:
         ``T`` has shape (m, 4, 4) and ``q0`` (G, m, nq). Returns q (G, m, nq), J (G, m, 6, nv)
         in the tips' axes (LOCAL), err (G, m).
         """
+        if kernels.enabled():
+            return self._newton_compiled(group, T, q0)
         legs, models = group["legs"], group["models"]
         ik_v = group["solve_v"]
         leg = legs[0]
@@ -369,6 +392,27 @@ class LegsIK:
             q[todo] = moved
         err_norm[~np.isfinite(err_norm)] = np.inf
         return q.reshape(G, m, nq).copy(), J.reshape(G, m, 6, nv).copy(), err_norm.reshape(G, m)
+
+    def _newton_compiled(self, group, T: np.ndarray, q0: np.ndarray):
+        """:meth:`_newton` with each iteration's NumPy in :func:`stiffpin.kernels.ik.newton_iteration`."""
+        leg, branch = group["legs"][0], group["branches"][0]
+        G, m = q0.shape[:2]
+        nq, nv = leg.chain.model.nq, leg.chain.model.nv
+        QF = leg.chain.space.ik_from_chain(q0.reshape(G * m, nq))
+        q = leg.chain.space.chain_from_ik(QF)
+        JF = np.empty((G * m, 6, 6 + nv))
+        T = np.ascontiguousarray(T)
+        scale = self.scale
+        solve_v, solve_q, continuous = branch.kernel_unknowns
+        err_norm = np.full(G * m, np.inf)
+        rows = np.arange(G * m)
+        for iteration in range(IK_MAX_ITERATIONS + 1):
+            _evaluate_rows(group["models"], m, QF, rows, JF)
+            rows = compiled.newton_iteration(JF, rows, T, m, scale, solve_v, solve_q, continuous, q, err_norm, iteration == IK_MAX_ITERATIONS)
+            if not rows.size:
+                break
+        err_norm[~np.isfinite(err_norm)] = np.inf
+        return q.reshape(G, m, nq).copy(), JF[:, :, 6:].reshape(G, m, 6, nv), err_norm.reshape(G, m)
 
     # -- one pose ------------------------------------------------------------------------------
 
@@ -454,6 +498,32 @@ def _world_columns(chain, Qm: np.ndarray, cols: np.ndarray) -> np.ndarray:
     for i, q in enumerate(Qm):
         out[i] = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED).reshape(6, -1)[:, cols]
     return out
+
+
+def _evaluate_rows(models, m, QF, rows, JF):
+    """:func:`_evaluate` at the ascending ``rows`` of QF, into JF: one Pinocchio call per row,
+    gathered by ``np.fromiter`` (a row-by-row assignment costs more per call).
+    """
+    local = pin.LOCAL
+    frame_jacobian = pin.computeFrameJacobian
+    whole = rows.size == QF.shape[0]
+    for g, (model, local_store, fid) in enumerate(models):
+        if whole:
+            lo, hi = g * m, (g + 1) * m
+            mine = QF[lo:hi]
+        else:
+            lo, hi = np.searchsorted(rows, (g * m, (g + 1) * m))
+            mine = QF[rows[lo:hi]]
+        count = mine.shape[0]
+        if not count:
+            continue
+        data = thread_data(local_store, model)
+        block = np.fromiter(map(frame_jacobian, repeat(model, count), repeat(data, count), list(mine), repeat(fid, count), repeat(local, count)),
+                            dtype=np.dtype((float, JF.shape[1:])), count=count)
+        if whole:
+            JF[lo:hi] = block
+        else:
+            JF[rows[lo:hi]] = block
 
 
 def _evaluate(legs, models, m, QF, rows, JF):

@@ -59,6 +59,9 @@ class LegBranch:
     revolute: array of bool, shape (n,); lower, upper: the unknowns' limits (±inf where none).
     continuous: array of bool, shape (n,): a continuous joint, its q the pair (cos, sin) at
         ``solve_q`` and the next index.
+    kernel_unknowns, kernel_checks: (derived) the same as contiguous arrays in the order the
+        compiled kernels take them (:func:`stiffpin.kernels.ik.newton_iteration`,
+        :func:`stiffpin.kernels.ik.check`).
     """
 
     solve_v: np.ndarray
@@ -152,6 +155,15 @@ class LegBranch:
         idx = self.solve_q[plain]
         object.__setattr__(self, "_plain", (idx, self.lower[plain] - JOINT_LIMIT_TOLERANCE, self.upper[plain] + JOINT_LIMIT_TOLERANCE,
                                             np.isfinite(self.lower[plain]), self.revolute[plain].astype(float), self.reference_q[idx]))
+        # The arrays the compiled kernels take (stiffpin.kernels.ik): the unknowns, then the checks.
+        solve_v, solve_q = np.ascontiguousarray(self.solve_v, np.int64), np.ascontiguousarray(self.solve_q, np.int64)
+        continuous = np.ascontiguousarray(self.continuous, np.bool_)
+        object.__setattr__(self, "kernel_unknowns", (solve_v, solve_q, continuous))
+        first = [group[0] for group in self.universal]
+        object.__setattr__(self, "kernel_checks", (
+            solve_v, np.ascontiguousarray(idx, np.int64), *(np.ascontiguousarray(a) for a in self._plain[1:]),
+            np.ascontiguousarray(self.J_ref, float), np.array(self.spherical, np.int64).reshape(-1, 3), solve_q[first],
+            continuous[first], np.ascontiguousarray(self.reference_q, float), np.ascontiguousarray(self.reference_signs, float)))
 
 
 def mode_text(signs: np.ndarray) -> str:

@@ -1,0 +1,549 @@
+"""Compiled kernels of the parallel robots' batched path: the legs' inverse kinematics (the
+Newton iterations, the predictor, the checks) and the leg stiffness of a Gough-like leg.
+
+The reference is the NumPy code of :mod:`stiffpin.parallel.ik` (:class:`LegsIK`),
+:mod:`stiffpin.parallel.modes` (:class:`LegBranch`) and :mod:`stiffpin.stiffness`
+(:func:`nullspace_complement`); each kernel here computes what it computes, row by row in
+compiled loops. Only the Pinocchio calls stay in Python. Where the reference takes one decision
+for a whole batch (``gauss_newton_step`` falls back to the damped solve for every row when one
+row's plain solve fails) a kernel decides row by row with the same test, which changes nothing
+but the path of that row's iterations (the solutions are polished to :data:`IK_POLISH`, so
+they agree to round-off). Rows the kernels do not decide (an ill-conditioned leg) go back to
+the reference, as the reference itself hands them on.
+
+Layouts: a group of G alike legs at m poses is M = G m rows, row r = g m + i (leg g, pose i);
+``JF`` (M, 6, 6 + nv) holds the LOCAL frame Jacobians of the IK models (a free-flyer root at the
+identity, then the leg's joints), ``q`` (M, chain nq) the legs' configurations.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from stiffpin import kernels
+
+#: The values of :mod:`stiffpin.parallel.ik` (imported there from here would be circular).
+IK_TOLERANCE = 1e-13
+IK_POLISH = 1e-15
+#: Status codes of :mod:`stiffpin.parallel.ik`.
+OK, NOT_CONVERGED, LIMITS, OTHER_MODE = 0, 1, 2, 3
+#: Relative pivot of N^T C0 N under which :func:`stiffpin.stiffness.nullspace_complement`
+#: refuses a leg.
+PIVOT_TOLERANCE = 1e-10
+_STEP_LIMIT = 0.5
+_ACCEPT = 1e6
+_TWO_PI = 2.0 * math.pi
+
+
+# -- small dense linear algebra ----------------------------------------------------------------
+
+
+@kernels.jit
+def lu_solve(A, b, x):
+    """Solve A x = b (n x n) by LU with partial pivoting, into x; False where a pivot is zero.
+
+    A and b are not changed.
+    """
+    n = A.shape[0]
+    a = A.copy()
+    y = b.copy()
+    for k in range(n):
+        p = k
+        big = abs(a[k, k])
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > big:
+                big = abs(a[i, k])
+                p = i
+        if big == 0.0 or not math.isfinite(big):
+            return False
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+            y[k], y[p] = y[p], y[k]
+        for i in range(k + 1, n):
+            f = a[i, k] / a[k, k]
+            a[i, k] = f
+            for j in range(k + 1, n):
+                a[i, j] -= f * a[k, j]
+            y[i] -= f * y[k]
+    for i in range(n - 1, -1, -1):
+        s = y[i]
+        for j in range(i + 1, n):
+            s -= a[i, j] * x[j]
+        x[i] = s / a[i, i]
+    return True
+
+
+@kernels.jit
+def determinant(A):
+    """det(A) of a square matrix by LU with partial pivoting (0 on a zero pivot)."""
+    n = A.shape[0]
+    a = A.copy()
+    det = 1.0
+    for k in range(n):
+        p = k
+        big = abs(a[k, k])
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > big:
+                big = abs(a[i, k])
+                p = i
+        if big == 0.0:
+            return 0.0
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+            det = -det
+        det *= a[k, k]
+        for i in range(k + 1, n):
+            f = a[i, k] / a[k, k]
+            for j in range(k + 1, n):
+                a[i, j] -= f * a[k, j]
+    return det
+
+
+@kernels.jit
+def damped_solve(A, e, damping, x):
+    """dq = (A^T A + damping^2 I)^-1 A^T e by Cholesky, into x (as :func:`stiffpin.parallel.ik.damped_solve`)."""
+    n = A.shape[1]
+    H = A.T @ A
+    for i in range(n):
+        H[i, i] += damping * damping
+    b = A.T @ e
+    L = np.zeros((n, n))
+    for j in range(n):
+        d = H[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        root = math.sqrt(d) if d > 0 else 1.0
+        L[j, j] = root
+        for i in range(j + 1, n):
+            s = H[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / root
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * x[k]
+        x[i] = s / L[i, i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * x[k]
+        x[i] = s / L[i, i]
+
+
+@kernels.jit
+def gauss_newton_step(A, e, damping, x):
+    """A Gauss-Newton step into x (as :func:`stiffpin.parallel.ik.gauss_newton_step`, row by row):
+    the plain solve where A is square and its solution finite and below 1e6, else damped.
+    """
+    if A.shape[0] == A.shape[1]:
+        if lu_solve(A, e, x):
+            good = True
+            for i in range(x.size):
+                if not abs(x[i]) < _ACCEPT:  # also false for NaN
+                    good = False
+            if good:
+                return
+    damped_solve(A, e, damping, x)
+
+
+# -- rotations, integration ---------------------------------------------------------------------
+
+
+@kernels.jit
+def log3(R, out):
+    """Rotation vector [rad] of a rotation matrix R (3, 3) into out (3,) (as :func:`stiffpin.spatial.log3`;
+    within 1e-4 rad of a half turn from the symmetric part, as Pinocchio's ``log3``)."""
+    vx = R[2, 1] - R[1, 2]
+    vy = R[0, 2] - R[2, 0]
+    vz = R[1, 0] - R[0, 1]
+    cos = (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0
+    cos = min(max(cos, -1.0), 1.0)
+    angle = math.acos(cos)
+    if angle > math.pi - 1e-4:
+        # Near a half turn the skew part vanishes: the axis from R's diagonal, its signs from vee.
+        theta = math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz), cos)
+        one_minus = 1.0 - math.cos(theta)
+        for i, v in ((0, vx), (1, vy), (2, vz)):
+            a = math.sqrt(max((R[i, i] - math.cos(theta)) / one_minus, 0.0))
+            out[i] = theta * (a if v >= 0 else -a)
+        return
+    sin = math.sqrt(max(1.0 - cos * cos, 0.0))
+    factor = 0.5 + angle * angle / 12.0 if angle < 1e-6 else angle / (2.0 * sin)
+    out[0] = factor * vx
+    out[1] = factor * vy
+    out[2] = factor * vz
+
+
+@kernels.jit
+def integrate(q, dq, solve_q, continuous):
+    """Move the unknowns of one configuration q by dq, in place (as :meth:`LegBranch.integrate`)."""
+    for i in range(solve_q.size):
+        k = solve_q[i]
+        if continuous[i]:
+            c, s, d = q[k], q[k + 1], dq[i]
+            q[k] = c * math.cos(d) - s * math.sin(d)
+            q[k + 1] = s * math.cos(d) + c * math.sin(d)
+        else:
+            q[k] += dq[i]
+
+
+@kernels.jit
+def _angle(q, k, continuous):
+    return math.atan2(q[k + 1], q[k]) if continuous else q[k]
+
+
+# -- the Newton iterations ---------------------------------------------------------------------
+
+
+@kernels.jit
+def pose_error(J, p_target, R_target, scale, e):
+    """The scaled local pose error of a tip read from its IK model's LOCAL Jacobian J (6, 6 + nv)
+    (as :func:`stiffpin.spatial.pose_error_from_local_jacobian` divided by the scale), into e;
+    returns its norm.
+    """
+    for i in range(3):
+        s = 0.0
+        for j in range(3):
+            s += J[i, j] * p_target[j]
+        e[i] = s
+    # -R^T p from X = -R^T [p]x and W = R^T: (X_2 . W_1, X_0 . W_2, X_1 . W_0).
+    for i, a, b in ((0, 2, 1), (1, 0, 2), (2, 1, 0)):
+        s = 0.0
+        for k in range(3):
+            s += J[a, 3 + k] * J[b, k]
+        e[i] += s
+    M = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            s = 0.0
+            for k in range(3):
+                s += J[i, k] * R_target[k, j]
+            M[i, j] = s
+    log3(M, e[3:])
+    total = 0.0
+    for i in range(6):
+        e[i] /= scale[i]
+        total += e[i] * e[i]
+    return math.sqrt(total)
+
+
+@kernels.jit
+def newton_iteration(JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_norm, final):
+    """One iteration of :meth:`LegsIK._newton` over ``rows`` (evaluated in JF): their errors into
+    err_norm; those still to go (above :data:`IK_POLISH`, and not already within
+    :data:`IK_TOLERANCE` with their error no longer halving) take a Gauss-Newton step limited to
+    0.5 [rad or m] per unknown, q updated in place. A non-finite step stops its row (its error
+    becomes inf). With ``final`` no step is taken.
+
+    Returns the rows that moved (to evaluate again), ascending.
+    """
+    n = ik_v.size
+    e = np.empty(6)
+    A = np.empty((6, n))
+    dq = np.empty(n)
+    moved = np.empty(rows.size, np.int64)
+    count = 0
+    for r in rows:
+        J = JF[r]
+        i = r % m
+        before = err_norm[r]
+        now = pose_error(J, T[i, :3, 3], T[i, :3, :3], scale, e)
+        err_norm[r] = now
+        still = (now > IK_POLISH) and not ((now <= IK_TOLERANCE) and (now > 0.5 * before))
+        if not still or final:
+            continue
+        for a in range(6):
+            for b in range(n):
+                A[a, b] = J[a, 6 + ik_v[b]] / scale[a]
+        gauss_newton_step(A, e, 1e-6 + 1e-3 * min(now, 1.0), dq)
+        big = 0.0
+        finite = True
+        for b in range(n):
+            if not math.isfinite(dq[b]):
+                finite = False
+            big = max(big, abs(dq[b]))
+        if not finite:
+            err_norm[r] = np.inf
+            continue
+        factor = min(1.0, _STEP_LIMIT / max(big, 1e-300))
+        for b in range(n):
+            dq[b] *= factor
+        integrate(q[r], dq, solve_q, continuous)
+        moved[count] = r
+        count += 1
+    return moved[:count]
+
+
+# -- the predictor of the warm-started lanes ---------------------------------------------------
+
+
+@kernels.jit
+def predict(q_prev, J_prev, err_prev, delta, along, ratio, correction, has_correction, cold, scale, ik_v, solve_q, continuous,
+            q_init, first_order):
+    """The starts of one step of :meth:`LegsIK._solve_group`'s lanes, into q_init and first_order.
+
+    Shapes: q_prev, cold-broadcast q_init, first_order (G, L, nq); J_prev (G, L, 6, nv);
+    err_prev (G, L); delta (L, 6) the scaled pose step; along, ratio (L,); correction (G, L, n),
+    has_correction (G, L); cold (G, nq). A lane whose previous pose converged starts from its
+    solution moved by the plain (or damped) solve of its Jacobian against the step, plus the
+    previous predictor's error scaled by ``ratio`` where the run goes on ``along`` its way;
+    a lane whose previous pose did not starts from ``cold``.
+    """
+    G, L = q_prev.shape[:2]
+    n = ik_v.size
+    A = np.empty((6, n))
+    dq = np.empty(n)
+    for g in range(G):
+        for lane in range(L):
+            first = first_order[g, lane]
+            first[:] = q_prev[g, lane]
+            for a in range(6):
+                for b in range(n):
+                    A[a, b] = J_prev[g, lane, a, ik_v[b]] / scale[a]
+            gauss_newton_step(A, delta[lane], 1e-9, dq)
+            integrate(first, dq, solve_q, continuous)
+            start = q_init[g, lane]
+            if not err_prev[g, lane] <= IK_TOLERANCE:
+                start[:] = cold[g]
+                continue
+            start[:] = first
+            if has_correction[g, lane] and along[lane]:
+                for b in range(n):
+                    dq[b] = correction[g, lane, b] * ratio[lane]
+                integrate(start, dq, solve_q, continuous)
+
+
+@kernels.jit
+def corrections(q, first_order, err, warm, solve_q, continuous, correction, has_correction):
+    """The predictor's error q - first_order per unknown (angles wrapped to (-π, π]) and where
+    it is known (converged from a warm start), into correction (G, L, n) and has_correction (G, L).
+    """
+    G, L = q.shape[:2]
+    for g in range(G):
+        for lane in range(L):
+            for b in range(solve_q.size):
+                k = solve_q[b]
+                if continuous[b]:
+                    d = _angle(q[g, lane], k, True) - _angle(first_order[g, lane], k, True)
+                    correction[g, lane, b] = math.atan2(math.sin(d), math.cos(d))
+                else:
+                    correction[g, lane, b] = q[g, lane, k] - first_order[g, lane, k]
+            has_correction[g, lane] = err[g, lane] <= IK_TOLERANCE and warm[g, lane]
+
+
+# -- the checks --------------------------------------------------------------------------------
+
+
+@kernels.jit
+def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, spherical, universal_k,
+          universal_continuous, reference_q, reference_signs, wanted, status):
+    """The checks of :meth:`LegsIK._check` for one leg (as :meth:`LegBranch.normalize` and
+    :meth:`LegBranch.signs`): converged, its plain unknowns brought back by 2π (in place) and
+    within their limits, its mode functions' signs those wanted; into status (m,).
+
+    Shapes: q (m, nq); J (m, 6, nv) in the tip's axes; R (m, 3, 3) the tips' rotations; err (m,);
+    idx, lo, hi, bounded, turn, ref (p,) the plain unknowns' layout; J_ref (6, n);
+    spherical (S, 3); universal_k (U,) the q index of each universal joint's first unknown,
+    universal_continuous its kind; reference_signs, wanted (1 + S + U,).
+    """
+    m = q.shape[0]
+    n = solve_v.size
+    Jw = np.empty((6, n))
+    for i in range(m):
+        if err[i] <= IK_TOLERANCE:
+            status[i] = OK
+        else:
+            status[i] = NOT_CONVERGED
+        inside = True
+        for j in range(idx.size):
+            v = q[i, idx[j]]
+            if bounded[j]:
+                shift = math.ceil((lo[j] - v) / _TWO_PI)
+            else:
+                shift = -np.rint((v - ref[j]) / _TWO_PI)
+            v += turn[j] * shift * _TWO_PI
+            q[i, idx[j]] = v
+            if bounded[j] and not (v >= lo[j] and v <= hi[j]):
+                inside = False
+        if status[i] != OK:
+            continue
+        if not inside:
+            status[i] = LIMITS
+            continue
+        for a in range(3):
+            for b in range(n):
+                c = solve_v[b]
+                s_lin = 0.0
+                s_ang = 0.0
+                for k in range(3):
+                    s_lin += R[i, a, k] * J[i, k, c]
+                    s_ang += R[i, a, k] * J[i, 3 + k, c]
+                Jw[a, b] = s_lin / scale[a]
+                Jw[3 + a, b] = s_ang / scale[3 + a]
+        if np.sign(determinant(J_ref.T @ Jw)) * reference_signs[0] != wanted[0]:
+            status[i] = OTHER_MODE
+            continue
+        col = 1
+        same = True
+        for s in range(spherical.shape[0]):
+            a, b, c = spherical[s, 0], spherical[s, 1], spherical[s, 2]
+            d = (Jw[3, a] * (Jw[4, b] * Jw[5, c] - Jw[5, b] * Jw[4, c]) - Jw[4, a] * (Jw[3, b] * Jw[5, c] - Jw[5, b] * Jw[3, c])
+                 + Jw[5, a] * (Jw[3, b] * Jw[4, c] - Jw[4, b] * Jw[3, c]))
+            if np.sign(d) * reference_signs[col] != wanted[col]:
+                same = False
+            col += 1
+        for u in range(universal_k.size):
+            k, cont = universal_k[u], universal_continuous[u]
+            f = math.cos(_angle(q[i], k, cont) - _angle(reference_q, k, cont))
+            if np.sign(f) * reference_signs[col] != wanted[col]:
+                same = False
+            col += 1
+        if not same:
+            status[i] = OTHER_MODE
+
+
+# -- the leg stiffness of a Gough-like leg and eq. (5) -----------------------------------------
+
+
+@kernels.jit
+def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
+    """:func:`stiffpin.stiffness.nullspace_complement` per row: N = A^-T E over the non-passive
+    positions ``others`` of the square A = J[:, ik_v], K = N (N^T C0 N)^-1 N^T with
+    C0 = J_theta C_theta J_theta^T; into K (M, 6, 6) and ok (M,) (False where A is singular,
+    N not finite or N^T C0 N not safely positive definite: those rows go back to the reference).
+    """
+    M = J.shape[0]
+    n = ik_v.size
+    r = others.size
+    nt = theta_cols.size
+    At = np.empty((n, n))
+    Jt = np.empty((6, nt))
+    N = np.empty((6, r))
+    e = np.zeros(n)
+    x = np.empty(n)
+    for row in range(M):
+        for a in range(6):
+            for b in range(n):
+                At[b, a] = J[row, a, ik_v[b]]
+            for b in range(nt):
+                Jt[a, b] = J[row, a, theta_cols[b]]
+        good = True
+        for c in range(r):
+            e[:] = 0.0
+            e[others[c]] = 1.0
+            if not lu_solve(At, e, x):
+                good = False
+                break
+            for a in range(6):
+                if not math.isfinite(x[a]):
+                    good = False
+            N[:, c] = x
+        if not good:
+            ok[row] = False
+            continue
+        JtN = Jt.T @ N
+        inner = JtN.T @ (C_theta @ JtN)
+        if r == 1:
+            s = inner[0, 0]
+            if not s > 0:
+                ok[row] = False
+                continue
+            w = N[:, 0] / math.sqrt(s)
+            for a in range(6):
+                for b in range(6):
+                    K[row, a, b] = w[a] * w[b]
+            ok[row] = True
+            continue
+        inner = 0.5 * (inner + inner.T)
+        # Cholesky with its smallest relative pivot (as stiffpin.batched.cholesky_factor).
+        Lc = np.zeros((r, r))
+        relative = np.inf
+        for j in range(r):
+            d = inner[j, j]
+            for k in range(j):
+                d -= Lc[j, k] * Lc[j, k]
+            relative = min(relative, d / inner[j, j] if inner[j, j] > 0 else -np.inf)
+            root = math.sqrt(d) if d > 0 else 1.0
+            Lc[j, j] = root
+            for i in range(j + 1, r):
+                s = inner[i, j]
+                for k in range(j):
+                    s -= Lc[i, k] * Lc[j, k]
+                Lc[i, j] = s / root
+        if not relative > PIVOT_TOLERANCE:
+            ok[row] = False
+            continue
+        # K = (L^-1 N^T)^T (L^-1 N^T).
+        Y = np.empty((r, 6))
+        for a in range(6):
+            for i in range(r):
+                s = N[a, i]
+                for k in range(i):
+                    s -= Lc[i, k] * Y[k, a]
+                Y[i, a] = s / Lc[i, i]
+        Kr = Y.T @ Y
+        for a in range(6):
+            for b in range(6):
+                K[row, a, b] = 0.5 * (Kr[a, b] + Kr[b, a])
+        ok[row] = True
+
+
+@kernels.jit
+def aggregate(K_legs, K):
+    """Eq. (5) with every leg's stiffness at the reference point: K (n, 6, 6) = the symmetric
+    part of the sum over the legs of K_legs (G, n, 6, 6)."""
+    G, n = K_legs.shape[:2]
+    for i in range(n):
+        for a in range(6):
+            for b in range(6):
+                s = 0.0
+                for g in range(G):
+                    s += K_legs[g, i, a, b]
+                K[i, a, b] = s
+        for a in range(6):
+            for b in range(a + 1, 6):
+                s = 0.5 * (K[i, a, b] + K[i, b, a])
+                K[i, a, b] = s
+                K[i, b, a] = s
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) every kernel of this module on tiny inputs."""
+    if not kernels.enabled():
+        return
+    rng = np.random.default_rng(0)
+    A = rng.standard_normal((6, 6)) + 6 * np.eye(6)
+    e = rng.standard_normal(6)
+    x = np.empty(6)
+    lu_solve(A, e, x)
+    determinant(A)
+    damped_solve(A, e, 1e-6, x)
+    gauss_newton_step(A, e, 1e-6, x)
+    log3(np.eye(3), x[:3])
+    idx = np.arange(6, dtype=np.int64)
+    cont = np.zeros(6, np.bool_)
+    JF = np.zeros((2, 6, 12))
+    JF[:, :3, :3] = JF[:, 3:, 3:6] = np.eye(3)
+    JF[:, :, 6:] = A
+    T = np.broadcast_to(np.eye(4), (2, 4, 4)).copy()
+    q = np.zeros((2, 6))
+    newton_iteration(JF, np.arange(2, dtype=np.int64), T, 2, np.ones(6), idx, idx, cont, q, np.full(2, np.inf), False)
+    q3, J3 = np.zeros((1, 2, 6)), np.broadcast_to(A, (1, 2, 6, 6)).copy()
+    predict(q3, J3, np.zeros((1, 2)), np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((1, 2, 6)), np.zeros((1, 2), np.bool_),
+            np.zeros((1, 6)), np.ones(6), idx, idx, cont, np.empty_like(q3), np.empty_like(q3))
+    corrections(q3, q3, np.zeros((1, 2)), np.ones((1, 2), np.bool_), idx, cont, np.empty((1, 2, 6)), np.empty((1, 2), np.bool_))
+    none = np.zeros(0, np.int64)
+    check(q, J3[0], np.broadcast_to(np.eye(3), (2, 3, 3)).copy(), np.zeros(2), np.ones(6), idx, idx, -np.ones(6), np.ones(6),
+          np.ones(6, np.bool_), np.ones(6), np.zeros(6), A, np.zeros((0, 3), np.int64), none, np.zeros(0, np.bool_),
+          np.zeros(6), np.ones(1), np.ones(1), np.empty(2, np.int8))
+    C = np.eye(6)
+    K = np.empty((2, 6, 6))
+    ok = np.empty(2, np.bool_)
+    for others in (np.array([5]), np.array([0, 5])):
+        nullspace_complement(J3[0], idx, C, idx, others, K, ok)
+    aggregate(K[None], np.empty((2, 6, 6)))
