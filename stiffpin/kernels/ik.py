@@ -27,6 +27,9 @@ from stiffpin import kernels
 #: The values of :mod:`stiffpin.parallel.ik` (imported there from here would be circular).
 IK_TOLERANCE = 1e-13
 IK_POLISH = 1e-15
+#: The compiled path's run of poses per lane (:data:`stiffpin.parallel.ik.IK_RUN`): its steps
+#: cost less, so it takes longer runs and fewer cold starts.
+IK_RUN = 128
 #: Status codes of :mod:`stiffpin.parallel.ik`.
 OK, NOT_CONVERGED, LIMITS, OTHER_MODE = 0, 1, 2, 3
 #: Relative pivot of N^T C0 N under which :func:`stiffpin.stiffness.nullspace_complement`
@@ -41,14 +44,13 @@ _TWO_PI = 2.0 * math.pi
 
 
 @kernels.jit
-def lu_solve(A, b, x):
-    """Solve A x = b (n x n) by LU with partial pivoting, into x; False where a pivot is zero.
-
-    A and b are not changed.
+def lu_solve(A, b, x, a, y):
+    """Solve A x = b (n x n) by LU with partial pivoting, into x; False where a pivot is zero or
+    not finite. A and b are not changed; a (n, n) and y (n,) are work space.
     """
     n = A.shape[0]
-    a = A.copy()
-    y = b.copy()
+    a[:, :] = A
+    y[:] = b
     for k in range(n):
         p = k
         big = abs(a[k, k])
@@ -77,10 +79,9 @@ def lu_solve(A, b, x):
 
 
 @kernels.jit
-def determinant(A):
-    """det(A) of a square matrix by LU with partial pivoting (0 on a zero pivot)."""
-    n = A.shape[0]
-    a = A.copy()
+def determinant(a):
+    """det(a) of a square matrix by LU with partial pivoting (0 on a zero pivot); a is overwritten."""
+    n = a.shape[0]
     det = 1.0
     for k in range(n):
         p = k
@@ -136,12 +137,13 @@ def damped_solve(A, e, damping, x):
 
 
 @kernels.jit
-def gauss_newton_step(A, e, damping, x):
+def gauss_newton_step(A, e, damping, x, a, y):
     """A Gauss-Newton step into x (as :func:`stiffpin.parallel.ik.gauss_newton_step`, row by row):
-    the plain solve where A is square and its solution finite and below 1e6, else damped.
+    the plain solve where A is square and its solution finite and below 1e6, else damped; a
+    (n, n) and y (n,) are work space.
     """
     if A.shape[0] == A.shape[1]:
-        if lu_solve(A, e, x):
+        if lu_solve(A, e, x, a, y):
             good = True
             for i in range(x.size):
                 if not abs(x[i]) < _ACCEPT:  # also false for NaN
@@ -201,10 +203,10 @@ def _angle(q, k, continuous):
 
 
 @kernels.jit
-def pose_error(J, p_target, R_target, scale, e):
+def pose_error(J, p_target, R_target, scale, e, M):
     """The scaled local pose error of a tip read from its IK model's LOCAL Jacobian J (6, 6 + nv)
     (as :func:`stiffpin.spatial.pose_error_from_local_jacobian` divided by the scale), into e;
-    returns its norm.
+    returns its norm. M (3, 3) is work space.
     """
     for i in range(3):
         s = 0.0
@@ -217,7 +219,6 @@ def pose_error(J, p_target, R_target, scale, e):
         for k in range(3):
             s += J[a, 3 + k] * J[b, k]
         e[i] += s
-    M = np.empty((3, 3))
     for i in range(3):
         for j in range(3):
             s = 0.0
@@ -233,26 +234,27 @@ def pose_error(J, p_target, R_target, scale, e):
 
 
 @kernels.jit
-def newton_iteration(JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_norm, final):
+def newton_iteration(JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_norm, final, moved):
     """One iteration of :meth:`LegsIK._newton` over ``rows`` (evaluated in JF): their errors into
     err_norm; those still to go (above :data:`IK_POLISH`, and not already within
     :data:`IK_TOLERANCE` with their error no longer halving) take a Gauss-Newton step limited to
     0.5 [rad or m] per unknown, q updated in place. A non-finite step stops its row (its error
     becomes inf). With ``final`` no step is taken.
 
-    Returns the rows that moved (to evaluate again), ascending.
+    Returns the number of rows that moved (to evaluate again), written ascending into moved.
     """
     n = ik_v.size
     e = np.empty(6)
+    M = np.empty((3, 3))
     A = np.empty((6, n))
     dq = np.empty(n)
-    moved = np.empty(rows.size, np.int64)
+    lu_a, lu_y = np.empty((n, n)), np.empty(n)
     count = 0
     for r in rows:
         J = JF[r]
         i = r % m
         before = err_norm[r]
-        now = pose_error(J, T[i, :3, 3], T[i, :3, :3], scale, e)
+        now = pose_error(J, T[i, :3, 3], T[i, :3, :3], scale, e, M)
         err_norm[r] = now
         still = (now > IK_POLISH) and not ((now <= IK_TOLERANCE) and (now > 0.5 * before))
         if not still or final:
@@ -260,7 +262,7 @@ def newton_iteration(JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_no
         for a in range(6):
             for b in range(n):
                 A[a, b] = J[a, 6 + ik_v[b]] / scale[a]
-        gauss_newton_step(A, e, 1e-6 + 1e-3 * min(now, 1.0), dq)
+        gauss_newton_step(A, e, 1e-6 + 1e-3 * min(now, 1.0), dq, lu_a, lu_y)
         big = 0.0
         finite = True
         for b in range(n):
@@ -276,64 +278,64 @@ def newton_iteration(JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_no
         integrate(q[r], dq, solve_q, continuous)
         moved[count] = r
         count += 1
-    return moved[:count]
+    return count
 
 
 # -- the predictor of the warm-started lanes ---------------------------------------------------
 
 
 @kernels.jit
-def predict(q_prev, J_prev, err_prev, delta, along, ratio, correction, has_correction, cold, scale, ik_v, solve_q, continuous,
+def predict(q_prev, J_prev, err_prev, lanes, delta, along, ratio, correction, has_correction, cold, scale, ik_v, solve_q, continuous,
             q_init, first_order):
     """The starts of one step of :meth:`LegsIK._solve_group`'s lanes, into q_init and first_order.
 
-    Shapes: q_prev, cold-broadcast q_init, first_order (G, L, nq); J_prev (G, L, 6, nv);
-    err_prev (G, L); delta (L, 6) the scaled pose step; along, ratio (L,); correction (G, L, n),
-    has_correction (G, L); cold (G, nq). A lane whose previous pose converged starts from its
-    solution moved by the plain (or damped) solve of its Jacobian against the step, plus the
-    previous predictor's error scaled by ``ratio`` where the run goes on ``along`` its way;
-    a lane whose previous pose did not starts from ``cold``.
+    Rows r = g lanes + lane: q_prev, cold, q_init, first_order (M, nq); J_prev (M, 6, 6 + nv)
+    the IK models' LOCAL Jacobians; err_prev (M,); correction (M, n), has_correction (M,); per
+    lane, delta (lanes, 6) the scaled pose step, along, ratio (lanes,). A row whose previous pose
+    converged starts from its solution moved by the plain (or damped) solve of its Jacobian
+    against the step, plus the previous predictor's error scaled by ``ratio`` where the run goes
+    on ``along`` its way; a row whose previous pose did not starts from ``cold``.
     """
-    G, L = q_prev.shape[:2]
+    M = q_prev.shape[0]
     n = ik_v.size
     A = np.empty((6, n))
     dq = np.empty(n)
-    for g in range(G):
-        for lane in range(L):
-            first = first_order[g, lane]
-            first[:] = q_prev[g, lane]
-            for a in range(6):
-                for b in range(n):
-                    A[a, b] = J_prev[g, lane, a, ik_v[b]] / scale[a]
-            gauss_newton_step(A, delta[lane], 1e-9, dq)
-            integrate(first, dq, solve_q, continuous)
-            start = q_init[g, lane]
-            if not err_prev[g, lane] <= IK_TOLERANCE:
-                start[:] = cold[g]
-                continue
-            start[:] = first
-            if has_correction[g, lane] and along[lane]:
-                for b in range(n):
-                    dq[b] = correction[g, lane, b] * ratio[lane]
-                integrate(start, dq, solve_q, continuous)
+    lu_a, lu_y = np.empty((n, n)), np.empty(n)
+    for r in range(M):
+        lane = r % lanes
+        first = first_order[r]
+        first[:] = q_prev[r]
+        for a in range(6):
+            for b in range(n):
+                A[a, b] = J_prev[r, a, 6 + ik_v[b]] / scale[a]
+        gauss_newton_step(A, delta[lane], 1e-9, dq, lu_a, lu_y)
+        integrate(first, dq, solve_q, continuous)
+        start = q_init[r]
+        if not err_prev[r] <= IK_TOLERANCE:
+            start[:] = cold[r]
+            continue
+        start[:] = first
+        if has_correction[r] and along[lane]:
+            for b in range(n):
+                dq[b] = correction[r, b] * ratio[lane]
+            integrate(start, dq, solve_q, continuous)
 
 
 @kernels.jit
-def corrections(q, first_order, err, warm, solve_q, continuous, correction, has_correction):
+def corrections(q, first_order, err, err_prev, solve_q, continuous, correction, has_correction):
     """The predictor's error q - first_order per unknown (angles wrapped to (-π, π]) and where
-    it is known (converged from a warm start), into correction (G, L, n) and has_correction (G, L).
+    it is known (converged from a warm start: err and err_prev within :data:`IK_TOLERANCE`), into
+    correction (M, n) and has_correction (M,).
     """
-    G, L = q.shape[:2]
-    for g in range(G):
-        for lane in range(L):
-            for b in range(solve_q.size):
-                k = solve_q[b]
-                if continuous[b]:
-                    d = _angle(q[g, lane], k, True) - _angle(first_order[g, lane], k, True)
-                    correction[g, lane, b] = math.atan2(math.sin(d), math.cos(d))
-                else:
-                    correction[g, lane, b] = q[g, lane, k] - first_order[g, lane, k]
-            has_correction[g, lane] = err[g, lane] <= IK_TOLERANCE and warm[g, lane]
+    for r in range(q.shape[0]):
+        for b in range(solve_q.size):
+            k = solve_q[b]
+            if continuous[b]:
+                d = _angle(q[r], k, True) - _angle(first_order[r], k, True)
+                correction[r, b] = math.atan2(math.sin(d), math.cos(d))
+            else:
+                correction[r, b] = q[r, k] - first_order[r, k]
+        has_correction[r] = err[r] <= IK_TOLERANCE and err_prev[r] <= IK_TOLERANCE
 
 
 # -- the checks --------------------------------------------------------------------------------
@@ -354,6 +356,7 @@ def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, 
     m = q.shape[0]
     n = solve_v.size
     Jw = np.empty((6, n))
+    P = np.empty((n, n))
     for i in range(m):
         if err[i] <= IK_TOLERANCE:
             status[i] = OK
@@ -385,7 +388,13 @@ def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, 
                     s_ang += R[i, a, k] * J[i, 3 + k, c]
                 Jw[a, b] = s_lin / scale[a]
                 Jw[3 + a, b] = s_ang / scale[3 + a]
-        if np.sign(determinant(J_ref.T @ Jw)) * reference_signs[0] != wanted[0]:
+        for a in range(n):
+            for b in range(n):
+                s = 0.0
+                for k in range(6):
+                    s += J_ref[k, a] * Jw[k, b]
+                P[a, b] = s
+        if np.sign(determinant(P)) * reference_signs[0] != wanted[0]:
             status[i] = OTHER_MODE
             continue
         col = 1
@@ -426,6 +435,12 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
     N = np.empty((6, r))
     e = np.zeros(n)
     x = np.empty(n)
+    lu_a, lu_y = np.empty((n, n)), np.empty(n)
+    JtN = np.empty((nt, r))
+    CJ = np.empty((nt, r))
+    inner = np.empty((r, r))
+    Lc = np.zeros((r, r))
+    Y = np.empty((r, 6))
     for row in range(M):
         for a in range(6):
             for b in range(n):
@@ -436,7 +451,7 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
         for c in range(r):
             e[:] = 0.0
             e[others[c]] = 1.0
-            if not lu_solve(At, e, x):
+            if not lu_solve(At, e, x, lu_a, lu_y):
                 good = False
                 break
             for a in range(6):
@@ -446,22 +461,39 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
         if not good:
             ok[row] = False
             continue
-        JtN = Jt.T @ N
-        inner = JtN.T @ (C_theta @ JtN)
+        for i in range(nt):
+            for c in range(r):
+                s = 0.0
+                for k in range(6):
+                    s += Jt[k, i] * N[k, c]
+                JtN[i, c] = s
+        for i in range(nt):
+            for c in range(r):
+                s = 0.0
+                for k in range(nt):
+                    s += C_theta[i, k] * JtN[k, c]
+                CJ[i, c] = s
+        for i in range(r):
+            for c in range(r):
+                s = 0.0
+                for k in range(nt):
+                    s += JtN[k, i] * CJ[k, c]
+                inner[i, c] = s
         if r == 1:
             s = inner[0, 0]
             if not s > 0:
                 ok[row] = False
                 continue
-            w = N[:, 0] / math.sqrt(s)
-            for a in range(6):
-                for b in range(6):
-                    K[row, a, b] = w[a] * w[b]
+            root = math.sqrt(s)
+            for i in range(6):
+                for c in range(6):
+                    K[row, i, c] = (N[i, 0] / root) * (N[c, 0] / root)
             ok[row] = True
             continue
-        inner = 0.5 * (inner + inner.T)
+        for i in range(r):
+            for c in range(i + 1, r):
+                inner[i, c] = inner[c, i] = 0.5 * (inner[i, c] + inner[c, i])
         # Cholesky with its smallest relative pivot (as stiffpin.batched.cholesky_factor).
-        Lc = np.zeros((r, r))
         relative = np.inf
         for j in range(r):
             d = inner[j, j]
@@ -479,17 +511,18 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
             ok[row] = False
             continue
         # K = (L^-1 N^T)^T (L^-1 N^T).
-        Y = np.empty((r, 6))
-        for a in range(6):
+        for c in range(6):
             for i in range(r):
-                s = N[a, i]
+                s = N[c, i]
                 for k in range(i):
-                    s -= Lc[i, k] * Y[k, a]
-                Y[i, a] = s / Lc[i, i]
-        Kr = Y.T @ Y
-        for a in range(6):
-            for b in range(6):
-                K[row, a, b] = 0.5 * (Kr[a, b] + Kr[b, a])
+                    s -= Lc[i, k] * Y[k, c]
+                Y[i, c] = s / Lc[i, i]
+        for i in range(6):
+            for c in range(6):
+                s = 0.0
+                for k in range(r):
+                    s += Y[k, i] * Y[k, c]
+                K[row, i, c] = s
         ok[row] = True
 
 
@@ -520,10 +553,11 @@ def warm_up() -> None:
     A = rng.standard_normal((6, 6)) + 6 * np.eye(6)
     e = rng.standard_normal(6)
     x = np.empty(6)
-    lu_solve(A, e, x)
-    determinant(A)
+    lu_a, lu_y = np.empty((6, 6)), np.empty(6)
+    lu_solve(A, e, x, lu_a, lu_y)
+    determinant(A.copy())
     damped_solve(A, e, 1e-6, x)
-    gauss_newton_step(A, e, 1e-6, x)
+    gauss_newton_step(A, e, 1e-6, x, lu_a, lu_y)
     log3(np.eye(3), x[:3])
     idx = np.arange(6, dtype=np.int64)
     cont = np.zeros(6, np.bool_)
@@ -532,11 +566,11 @@ def warm_up() -> None:
     JF[:, :, 6:] = A
     T = np.broadcast_to(np.eye(4), (2, 4, 4)).copy()
     q = np.zeros((2, 6))
-    newton_iteration(JF, np.arange(2, dtype=np.int64), T, 2, np.ones(6), idx, idx, cont, q, np.full(2, np.inf), False)
-    q3, J3 = np.zeros((1, 2, 6)), np.broadcast_to(A, (1, 2, 6, 6)).copy()
-    predict(q3, J3, np.zeros((1, 2)), np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((1, 2, 6)), np.zeros((1, 2), np.bool_),
-            np.zeros((1, 6)), np.ones(6), idx, idx, cont, np.empty_like(q3), np.empty_like(q3))
-    corrections(q3, q3, np.zeros((1, 2)), np.ones((1, 2), np.bool_), idx, cont, np.empty((1, 2, 6)), np.empty((1, 2), np.bool_))
+    newton_iteration(JF, np.arange(2, dtype=np.int64), T, 2, np.ones(6), idx, idx, cont, q, np.full(2, np.inf), False, np.empty(2, np.int64))
+    predict(q, JF, np.zeros(2), 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
+            q, np.ones(6), idx, idx, cont, np.empty_like(q), np.empty_like(q))
+    corrections(q, q, np.zeros(2), np.zeros(2), idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
+    J3 = np.broadcast_to(A, (1, 2, 6, 6)).copy()
     none = np.zeros(0, np.int64)
     check(q, J3[0], np.broadcast_to(np.eye(3), (2, 3, 3)).copy(), np.zeros(2), np.ones(6), idx, idx, -np.ones(6), np.ones(6),
           np.ones(6, np.bool_), np.ones(6), np.zeros(6), A, np.zeros((0, 3), np.int64), none, np.zeros(0, np.bool_),

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from stiffpin import kernels
 from stiffpin import stiffness as sm
+from stiffpin.kernels import ik as compiled
 from stiffpin.parallel.legs import Leg, stiffness_groups
 
 
@@ -32,7 +34,13 @@ def leg_stiffness(leg: Leg, J: np.ndarray, method: str) -> np.ndarray:
     ik = list(leg.ik_v)
     if method == "auto" and len(ik) == 6 and set(chain.q_cols) <= set(ik) and len(chain.q_cols) < 6:
         positions = [ik.index(c) for c in chain.q_cols]
-        K, ok = sm.nullspace_complement(J_theta, chain.C_theta, J[:, :, leg.ik_v], positions)
+        if kernels.enabled():
+            K, ok = np.empty((J.shape[0], 6, 6)), np.empty(J.shape[0], bool)
+            others = np.array([i for i in range(6) if i not in positions], np.int64)
+            compiled.nullspace_complement(J, np.asarray(chain.theta_cols, np.int64), np.ascontiguousarray(chain.C_theta, float),
+                                          np.asarray(leg.ik_v, np.int64), others, K, ok)
+        else:
+            K, ok = sm.nullspace_complement(J_theta, chain.C_theta, J[:, :, leg.ik_v], positions)
         if not ok.all():
             K[~ok] = chain.stiffness_from_jacobians(J_theta[~ok], J[~ok][:, :, chain.q_cols], method)[0]
         return K
@@ -57,6 +65,10 @@ def platform_stiffness_from_ik(parts, select: np.ndarray | None, method: str) ->
             J = J[:, select]
         G, n = J.shape[:2]
         K_legs.append(leg_stiffness(legs[0], J.reshape(-1, *J.shape[2:]), method).reshape(G, n, 6, 6))
+    if kernels.enabled():
+        total = np.empty(K_legs[0].shape[1:])
+        compiled.aggregate(np.concatenate(K_legs) if len(K_legs) > 1 else K_legs[0], total)
+        return total
     return sm.aggregate(np.moveaxis(np.concatenate(K_legs), 0, -3))
 
 

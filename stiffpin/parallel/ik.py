@@ -275,6 +275,8 @@ class LegsIK:
 
         Returns q (G, N, nq), J (G, N, 6, nv) in the tips' axes, err (G, N).
         """
+        if kernels.enabled():
+            return self._solve_group_compiled(group, T, q0)
         leg = group["legs"][0]
         G, n = len(group["legs"]), T.shape[0]
         nq, nv = leg.chain.model.nq, leg.chain.model.nv
@@ -283,21 +285,7 @@ class LegsIK:
         lanes = max(1, min(IK_LANES, n // IK_RUN))
         run = -(-n // lanes)
         scale = self.scale
-        # Pose p = lane * run + t; the padding repeats the last pose and is dropped at the end.
-        padded = np.concatenate([T, np.broadcast_to(T[-1], (lanes * run - n, 4, 4))]) if lanes * run > n else T
-        steps = np.ascontiguousarray(padded.reshape(lanes, run, 4, 4).swapaxes(0, 1))  # (run, lanes, 4, 4)
-        if run > 1:
-            # Each pose's step from the previous pose of its run, scaled, in the previous tip's axes;
-            # "along": the run goes on in about the same direction and length as the step before.
-            delta = (pose_error_local(steps[1:].reshape(-1, 4, 4), steps[:-1].reshape(-1, 4, 4)) / scale).reshape(run - 1, lanes, 6)
-            nd = np.einsum("tli,tli->tl", delta, delta)
-            dot = np.einsum("tli,tli->tl", delta[1:], delta[:-1])
-            nb = nd[:-1]
-            cos = dot / np.sqrt(np.maximum(nb * nd[1:], 1e-300))
-            along = np.zeros((run - 1, lanes), bool)
-            along[1:] = (cos > 0.999) & (nd[1:] < 4 * nb) & (nd[1:] > nb / 4)
-            ratio = np.ones((run - 1, lanes))
-            ratio[1:] = nd[1:] / np.maximum(nb, 1e-300)
+        steps, delta, along, ratio = self._lanes(T, lanes, run)
         q_all = np.empty((run, G, lanes, nq))
         J_all = np.empty((run, G, lanes, 6, nv))
         err_all = np.empty((run, G, lanes))
@@ -307,11 +295,6 @@ class LegsIK:
         for t in range(run):
             if t == 0:
                 q_init = cold.copy()
-            elif kernels.enabled():
-                warm = err_all[t - 1] <= IK_TOLERANCE
-                q_init, first_order = np.empty((G, lanes, nq)), np.empty((G, lanes, nq))
-                compiled.predict(q_all[t - 1], J_all[t - 1], err_all[t - 1], delta[t - 1], along[t - 1], ratio[t - 1], correction, has_correction,
-                                 q0, scale, *branch.kernel_unknowns, q_init, first_order)
             else:
                 # Each lane continues from its previous pose, moved by the predictor where that
                 # pose converged; from the reference where it did not. (Speed only: every
@@ -327,10 +310,7 @@ class LegsIK:
                 branch.integrate(q_init, np.where(smooth[..., None], correction * ratio[t - 1][:, None], 0.0).reshape(G * lanes, -1))
                 q_init = np.where(warm[..., None], q_init.reshape(G, lanes, nq), cold)
             q_all[t], J_all[t], err_all[t] = self._newton(group, steps[t], q_init)
-            if t and kernels.enabled():
-                compiled.corrections(q_all[t], first_order, err_all[t], warm, *branch.kernel_unknowns[1:],
-                                     correction, has_correction)
-            elif t:
+            if t:
                 correction = branch.difference(q_all[t].reshape(G * lanes, nq), first_order).reshape(G, lanes, -1)
                 has_correction = (err_all[t] <= IK_TOLERANCE) & warm
 
@@ -339,6 +319,67 @@ class LegsIK:
             return a.reshape(G, lanes * run, *a.shape[3:])[:, :n]
 
         return unlaned(q_all), unlaned(J_all), unlaned(err_all)
+
+    def _lanes(self, T: np.ndarray, lanes: int, run: int):
+        """The poses T (N, 4, 4) laid out step-major in ``lanes`` runs of ``run`` poses: steps (run,
+        lanes, 4, 4); and, per step after the first, the scaled pose step from the previous pose
+        in the previous tip's axes (run - 1, lanes, 6), whether the run goes on ``along`` about
+        the same direction and length as the step before, and the ratio of their squared lengths
+        (run - 1, lanes).
+        """
+        n = T.shape[0]
+        # Pose p = lane * run + t; the padding repeats the last pose and is dropped at the end.
+        padded = np.concatenate([T, np.broadcast_to(T[-1], (lanes * run - n, 4, 4))]) if lanes * run > n else T
+        steps = np.ascontiguousarray(padded.reshape(lanes, run, 4, 4).swapaxes(0, 1))  # (run, lanes, 4, 4)
+        if run == 1:
+            return steps, None, None, None
+        delta = (pose_error_local(steps[1:].reshape(-1, 4, 4), steps[:-1].reshape(-1, 4, 4)) / self.scale).reshape(run - 1, lanes, 6)
+        nd = np.einsum("tli,tli->tl", delta, delta)
+        dot = np.einsum("tli,tli->tl", delta[1:], delta[:-1])
+        nb = nd[:-1]
+        cos = dot / np.sqrt(np.maximum(nb * nd[1:], 1e-300))
+        along = np.zeros((run - 1, lanes), bool)
+        along[1:] = (cos > 0.999) & (nd[1:] < 4 * nb) & (nd[1:] > nb / 4)
+        ratio = np.ones((run - 1, lanes))
+        ratio[1:] = nd[1:] / np.maximum(nb, 1e-300)
+        return steps, delta, along, ratio
+
+    def _solve_group_compiled(self, group, T: np.ndarray, q0: np.ndarray):
+        """:meth:`_solve_group` with the predictor and the Newton iterations compiled
+        (:mod:`stiffpin.kernels.ik`), laid out in place: the working arrays are (run, G lanes,
+        ...), each step's poses evaluated straight into its slice, and runs of
+        :data:`stiffpin.kernels.ik.IK_RUN` poses (fewer cold starts).
+        """
+        leg, branch = group["legs"][0], group["branches"][0]
+        G, n = len(group["legs"]), T.shape[0]
+        nq, nv = leg.chain.model.nq, leg.chain.model.nv
+        lanes = max(1, min(IK_LANES, n // compiled.IK_RUN))
+        run = -(-n // lanes)
+        M = G * lanes
+        steps, delta, along, ratio = self._lanes(T, lanes, run)
+        cold = np.repeat(q0, lanes, axis=0)  # (M, nq): row g * lanes + lane
+        QF = np.empty((run, M, ROOT_NQ + nq))
+        QF[:] = leg.chain.space.ik_from_chain(cold)
+        JF = np.empty((run, M, 6, 6 + nv))
+        err = np.empty((run, M))
+        unknowns = branch.kernel_unknowns
+        correction = np.zeros((M, unknowns[0].size))
+        has_correction = np.zeros(M, bool)
+        first_order = np.empty((M, nq))
+        for t in range(run):
+            q = leg.chain.space.chain_from_ik(QF[t])
+            if t:
+                compiled.predict(leg.chain.space.chain_from_ik(QF[t - 1]), JF[t - 1], err[t - 1], lanes, delta[t - 1], along[t - 1], ratio[t - 1],
+                                 correction, has_correction, cold, self.scale, *unknowns, q, first_order)
+            self._newton_into(group, steps[t], QF[t], JF[t], err[t])
+            if t:
+                compiled.corrections(q, first_order, err[t], err[t - 1], *unknowns[1:], correction, has_correction)
+
+        def unlaned(a):
+            a = np.moveaxis(a.reshape(run, G, lanes, *a.shape[2:]), 0, 2)  # (G, lanes, run, ...)
+            return a.reshape(G, lanes * run, *a.shape[3:])[:, :n]
+
+        return unlaned(QF)[..., ROOT_NQ:], unlaned(JF)[..., 6:], unlaned(err)
 
     def _newton(self, group, T: np.ndarray, q0: np.ndarray):
         """Gauss-Newton on the SE(3) error of a group of legs at a set of poses, batched.
@@ -395,24 +436,35 @@ class LegsIK:
 
     def _newton_compiled(self, group, T: np.ndarray, q0: np.ndarray):
         """:meth:`_newton` with each iteration's NumPy in :func:`stiffpin.kernels.ik.newton_iteration`."""
-        leg, branch = group["legs"][0], group["branches"][0]
+        leg = group["legs"][0]
         G, m = q0.shape[:2]
         nq, nv = leg.chain.model.nq, leg.chain.model.nv
         QF = leg.chain.space.ik_from_chain(q0.reshape(G * m, nq))
-        q = leg.chain.space.chain_from_ik(QF)
         JF = np.empty((G * m, 6, 6 + nv))
+        err = np.empty(G * m)
+        self._newton_into(group, T, QF, JF, err)
+        return leg.chain.space.chain_from_ik(QF).reshape(G, m, nq), JF.reshape(G, m, 6, 6 + nv)[..., 6:], err.reshape(G, m)
+
+    def _newton_into(self, group, T: np.ndarray, QF: np.ndarray, JF: np.ndarray, err: np.ndarray) -> None:
+        """The Newton iterations of :meth:`_newton_compiled` in place: QF (G m, 7 + nq) the IK
+        models' q, from the starts to the solutions; JF (G m, 6, 6 + nv) their LOCAL Jacobians
+        there; err (G m,) the scaled residuals (inf where not finite).
+        """
+        m = T.shape[0]
+        q = group["legs"][0].chain.space.chain_from_ik(QF)
         T = np.ascontiguousarray(T)
         scale = self.scale
-        solve_v, solve_q, continuous = branch.kernel_unknowns
-        err_norm = np.full(G * m, np.inf)
-        rows = np.arange(G * m)
+        solve_v, solve_q, continuous = group["branches"][0].kernel_unknowns
+        err[:] = np.inf
+        rows = np.arange(QF.shape[0])
+        moved = np.empty(rows.size, np.int64)
         for iteration in range(IK_MAX_ITERATIONS + 1):
             _evaluate_rows(group["models"], m, QF, rows, JF)
-            rows = compiled.newton_iteration(JF, rows, T, m, scale, solve_v, solve_q, continuous, q, err_norm, iteration == IK_MAX_ITERATIONS)
-            if not rows.size:
+            count = compiled.newton_iteration(JF, rows, T, m, scale, solve_v, solve_q, continuous, q, err, iteration == IK_MAX_ITERATIONS, moved)
+            if not count:
                 break
-        err_norm[~np.isfinite(err_norm)] = np.inf
-        return q.reshape(G, m, nq).copy(), JF[:, :, 6:].reshape(G, m, 6, nv), err_norm.reshape(G, m)
+            rows = moved[:count].copy()
+        err[~np.isfinite(err)] = np.inf
 
     # -- one pose ------------------------------------------------------------------------------
 
