@@ -24,6 +24,20 @@ import numpy as np
 
 from stiffpin import kernels
 
+try:
+    import numba
+except ImportError:  # pragma: no cover - numba is a dependency
+    numba = None
+
+
+def _inline(function):
+    """:func:`stiffpin.kernels.jit` for the small helpers, inlined into their callers (a call
+    between compiled functions passing arrays costs their reference counts: more than a 6x6
+    solve)."""
+    if numba is None:  # pragma: no cover
+        return function
+    return numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")(function)
+
 #: The values of :mod:`stiffpin.parallel.ik` (imported there from here would be circular).
 IK_TOLERANCE = 1e-13
 IK_POLISH = 1e-15
@@ -43,14 +57,12 @@ _TWO_PI = 2.0 * math.pi
 # -- small dense linear algebra ----------------------------------------------------------------
 
 
-@kernels.jit
-def lu_solve(A, b, x, a, y):
-    """Solve A x = b (n x n) by LU with partial pivoting, into x; False where a pivot is zero or
-    not finite. A and b are not changed; a (n, n) and y (n,) are work space.
+@_inline
+def lu_factor(a, piv):
+    """LU with partial pivoting of the square a, in place (unit lower part below the diagonal),
+    the row swaps into piv (n,); False where a pivot is zero or not finite.
     """
-    n = A.shape[0]
-    a[:, :] = A
-    y[:] = b
+    n = a.shape[0]
     for k in range(n):
         p = k
         big = abs(a[k, k])
@@ -58,27 +70,54 @@ def lu_solve(A, b, x, a, y):
             if abs(a[i, k]) > big:
                 big = abs(a[i, k])
                 p = i
+        piv[k] = p
         if big == 0.0 or not math.isfinite(big):
             return False
         if p != k:
             for j in range(n):
                 a[k, j], a[p, j] = a[p, j], a[k, j]
-            y[k], y[p] = y[p], y[k]
         for i in range(k + 1, n):
             f = a[i, k] / a[k, k]
             a[i, k] = f
             for j in range(k + 1, n):
                 a[i, j] -= f * a[k, j]
-            y[i] -= f * y[k]
-    for i in range(n - 1, -1, -1):
-        s = y[i]
-        for j in range(i + 1, n):
-            s -= a[i, j] * x[j]
-        x[i] = s / a[i, i]
     return True
 
 
-@kernels.jit
+@_inline
+def lu_apply(a, piv, b, x):
+    """Solve with the factors of :func:`lu_factor`: x = A^-1 b, into x (b not changed)."""
+    n = a.shape[0]
+    x[:] = b
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            x[k], x[p] = x[p], x[k]
+    for i in range(n):
+        s = x[i]
+        for j in range(i):
+            s -= a[i, j] * x[j]
+        x[i] = s
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for j in range(i + 1, n):
+            s -= a[i, j] * x[j]
+        x[i] = s / a[i, i]
+
+
+@_inline
+def lu_solve(A, b, x, a, piv):
+    """Solve A x = b (n x n) by LU with partial pivoting, into x; False where a pivot is zero or
+    not finite. A and b are not changed; a (n, n) and piv (n,) hold the factors after.
+    """
+    a[:, :] = A
+    if not lu_factor(a, piv):
+        return False
+    lu_apply(a, piv, b, x)
+    return True
+
+
+@_inline
 def determinant(a):
     """det(a) of a square matrix by LU with partial pivoting (0 on a zero pivot); a is overwritten."""
     n = a.shape[0]
@@ -104,7 +143,7 @@ def determinant(a):
     return det
 
 
-@kernels.jit
+@_inline
 def damped_solve(A, e, damping, x):
     """dq = (A^T A + damping^2 I)^-1 A^T e by Cholesky, into x (as :func:`stiffpin.parallel.ik.damped_solve`)."""
     n = A.shape[1]
@@ -136,27 +175,31 @@ def damped_solve(A, e, damping, x):
         x[i] = s / L[i, i]
 
 
-@kernels.jit
-def gauss_newton_step(A, e, damping, x, a, y):
+@_inline
+def gauss_newton_step(A, e, damping, x, a, piv):
     """A Gauss-Newton step into x (as :func:`stiffpin.parallel.ik.gauss_newton_step`, row by row):
-    the plain solve where A is square and its solution finite and below 1e6, else damped; a
-    (n, n) and y (n,) are work space.
+    the plain solve where A is square and its solution finite and below 1e6, else damped.
+    Returns whether the plain solve was taken (then a (n, n) and piv (n,) hold A's LU factors).
     """
-    if A.shape[0] == A.shape[1]:
-        if lu_solve(A, e, x, a, y):
-            good = True
-            for i in range(x.size):
-                if not abs(x[i]) < _ACCEPT:  # also false for NaN
-                    good = False
-            if good:
-                return
+    if A.shape[0] == A.shape[1] and lu_solve(A, e, x, a, piv) and acceptable(x):
+        return True
     damped_solve(A, e, damping, x)
+    return False
+
+
+@_inline
+def acceptable(x):
+    """The plain step's test of :func:`stiffpin.parallel.ik.gauss_newton_step`: finite, below 1e6."""
+    for i in range(x.size):
+        if not abs(x[i]) < _ACCEPT:  # also false for NaN
+            return False
+    return True
 
 
 # -- rotations, integration ---------------------------------------------------------------------
 
 
-@kernels.jit
+@_inline
 def log3(R, out):
     """Rotation vector [rad] of a rotation matrix R (3, 3) into out (3,) (as :func:`stiffpin.spatial.log3`;
     within 1e-4 rad of a half turn from the symmetric part, as Pinocchio's ``log3``)."""
@@ -181,7 +224,7 @@ def log3(R, out):
     out[2] = factor * vz
 
 
-@kernels.jit
+@_inline
 def integrate(q, dq, solve_q, continuous):
     """Move the unknowns of one configuration q by dq, in place (as :meth:`LegBranch.integrate`)."""
     for i in range(solve_q.size):
@@ -194,7 +237,7 @@ def integrate(q, dq, solve_q, continuous):
             q[k] += dq[i]
 
 
-@kernels.jit
+@_inline
 def _angle(q, k, continuous):
     return math.atan2(q[k + 1], q[k]) if continuous else q[k]
 
@@ -202,7 +245,7 @@ def _angle(q, k, continuous):
 # -- the Newton iterations ---------------------------------------------------------------------
 
 
-@kernels.jit
+@_inline
 def pose_error(J, p_target, R_target, scale, e, M):
     """The scaled local pose error of a tip read from its IK model's LOCAL Jacobian J (6, 6 + nv)
     (as :func:`stiffpin.spatial.pose_error_from_local_jacobian` divided by the scale), into e;
@@ -234,12 +277,16 @@ def pose_error(J, p_target, R_target, scale, e, M):
 
 
 @kernels.jit
-def newton_iteration(JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_norm, final, moved):
-    """One iteration of :meth:`LegsIK._newton` over ``rows`` (evaluated in JF): their errors into
+def newton_iteration(evaluated, JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_norm, final, moved, lu_rows, piv_rows, factored):
+    """One iteration of :meth:`LegsIK._newton` over ``rows``, their Jacobians ``evaluated`` (one
+    per row, in order) copied into JF at those rows: their errors into
     err_norm; those still to go (above :data:`IK_POLISH`, and not already within
     :data:`IK_TOLERANCE` with their error no longer halving) take a Gauss-Newton step limited to
     0.5 [rad or m] per unknown, q updated in place. A non-finite step stops its row (its error
     becomes inf). With ``final`` no step is taken.
+
+    Where the plain solve is taken its LU factors go to lu_rows (M, n, n), piv_rows (M, n) and
+    factored (M,) is set (the predictor of the next pose reuses them).
 
     Returns the number of rows that moved (to evaluate again), written ascending into moved.
     """
@@ -248,10 +295,11 @@ def newton_iteration(JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_no
     M = np.empty((3, 3))
     A = np.empty((6, n))
     dq = np.empty(n)
-    lu_a, lu_y = np.empty((n, n)), np.empty(n)
     count = 0
-    for r in rows:
+    for j in range(rows.size):
+        r = rows[j]
         J = JF[r]
+        J[:, :] = evaluated[j]
         i = r % m
         before = err_norm[r]
         now = pose_error(J, T[i, :3, 3], T[i, :3, :3], scale, e, M)
@@ -262,7 +310,7 @@ def newton_iteration(JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_no
         for a in range(6):
             for b in range(n):
                 A[a, b] = J[a, 6 + ik_v[b]] / scale[a]
-        gauss_newton_step(A, e, 1e-6 + 1e-3 * min(now, 1.0), dq, lu_a, lu_y)
+        factored[r] = gauss_newton_step(A, e, 1e-6 + 1e-3 * min(now, 1.0), dq, lu_rows[r], piv_rows[r])
         big = 0.0
         finite = True
         for b in range(n):
@@ -286,7 +334,7 @@ def newton_iteration(JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_no
 
 @kernels.jit
 def predict(q_prev, J_prev, err_prev, lanes, delta, along, ratio, correction, has_correction, cold, scale, ik_v, solve_q, continuous,
-            q_init, first_order):
+            q_init, first_order, lu_rows, piv_rows, factored):
     """The starts of one step of :meth:`LegsIK._solve_group`'s lanes, into q_init and first_order.
 
     Rows r = g lanes + lane: q_prev, cold, q_init, first_order (M, nq); J_prev (M, 6, 6 + nv)
@@ -294,26 +342,33 @@ def predict(q_prev, J_prev, err_prev, lanes, delta, along, ratio, correction, ha
     lane, delta (lanes, 6) the scaled pose step, along, ratio (lanes,). A row whose previous pose
     converged starts from its solution moved by the plain (or damped) solve of its Jacobian
     against the step, plus the previous predictor's error scaled by ``ratio`` where the run goes
-    on ``along`` its way; a row whose previous pose did not starts from ``cold``.
+    on ``along`` its way; a row whose previous pose did not starts from ``cold``. Where the
+    previous pose's last Newton step was a plain solve (``factored``) its LU factors, of a
+    Jacobian within that step of the solution's, stand for the solution's (a start only).
     """
     M = q_prev.shape[0]
     n = ik_v.size
     A = np.empty((6, n))
     dq = np.empty(n)
-    lu_a, lu_y = np.empty((n, n)), np.empty(n)
+    lu_a, lu_piv = np.empty((n, n)), np.empty(n, np.int64)
     for r in range(M):
         lane = r % lanes
         first = first_order[r]
         first[:] = q_prev[r]
-        for a in range(6):
-            for b in range(n):
-                A[a, b] = J_prev[r, a, 6 + ik_v[b]] / scale[a]
-        gauss_newton_step(A, delta[lane], 1e-9, dq, lu_a, lu_y)
-        integrate(first, dq, solve_q, continuous)
         start = q_init[r]
         if not err_prev[r] <= IK_TOLERANCE:
             start[:] = cold[r]
-            continue
+            continue  # (first_order is not used where the previous pose did not converge)
+        reused = False
+        if factored[r]:
+            lu_apply(lu_rows[r], piv_rows[r], delta[lane], dq)
+            reused = acceptable(dq)
+        if not reused:
+            for a in range(6):
+                for b in range(n):
+                    A[a, b] = J_prev[r, a, 6 + ik_v[b]] / scale[a]
+            gauss_newton_step(A, delta[lane], 1e-9, dq, lu_a, lu_piv)
+        integrate(first, dq, solve_q, continuous)
         start[:] = first
         if has_correction[r] and along[lane]:
             for b in range(n):
@@ -435,7 +490,7 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
     N = np.empty((6, r))
     e = np.zeros(n)
     x = np.empty(n)
-    lu_a, lu_y = np.empty((n, n)), np.empty(n)
+    lu_a, lu_piv = np.empty((n, n)), np.empty(n, np.int64)
     JtN = np.empty((nt, r))
     CJ = np.empty((nt, r))
     inner = np.empty((r, r))
@@ -451,7 +506,7 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
         for c in range(r):
             e[:] = 0.0
             e[others[c]] = 1.0
-            if not lu_solve(At, e, x, lu_a, lu_y):
+            if not lu_solve(At, e, x, lu_a, lu_piv):
                 good = False
                 break
             for a in range(6):
@@ -553,11 +608,11 @@ def warm_up() -> None:
     A = rng.standard_normal((6, 6)) + 6 * np.eye(6)
     e = rng.standard_normal(6)
     x = np.empty(6)
-    lu_a, lu_y = np.empty((6, 6)), np.empty(6)
-    lu_solve(A, e, x, lu_a, lu_y)
+    lu_a, lu_piv = np.empty((6, 6)), np.empty(6, np.int64)
+    lu_solve(A, e, x, lu_a, lu_piv)
     determinant(A.copy())
     damped_solve(A, e, 1e-6, x)
-    gauss_newton_step(A, e, 1e-6, x, lu_a, lu_y)
+    gauss_newton_step(A, e, 1e-6, x, lu_a, lu_piv)
     log3(np.eye(3), x[:3])
     idx = np.arange(6, dtype=np.int64)
     cont = np.zeros(6, np.bool_)
@@ -566,9 +621,11 @@ def warm_up() -> None:
     JF[:, :, 6:] = A
     T = np.broadcast_to(np.eye(4), (2, 4, 4)).copy()
     q = np.zeros((2, 6))
-    newton_iteration(JF, np.arange(2, dtype=np.int64), T, 2, np.ones(6), idx, idx, cont, q, np.full(2, np.inf), False, np.empty(2, np.int64))
+    factors = (np.empty((2, 6, 6)), np.empty((2, 6), np.int64), np.zeros(2, np.bool_))
+    newton_iteration(JF.copy(), JF, np.arange(2, dtype=np.int64), T, 2, np.ones(6), idx, idx, cont, q, np.full(2, np.inf), False,
+                     np.empty(2, np.int64), *factors)
     predict(q, JF, np.zeros(2), 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
-            q, np.ones(6), idx, idx, cont, np.empty_like(q), np.empty_like(q))
+            q, np.ones(6), idx, idx, cont, np.empty_like(q), np.empty_like(q), *factors)
     corrections(q, q, np.zeros(2), np.zeros(2), idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
     J3 = np.broadcast_to(A, (1, 2, 6, 6)).copy()
     none = np.zeros(0, np.int64)

@@ -21,6 +21,7 @@ import itertools
 import math
 import threading
 from itertools import repeat
+from operator import itemgetter
 
 import numpy as np
 import pinocchio as pin
@@ -366,12 +367,14 @@ class LegsIK:
         correction = np.zeros((M, unknowns[0].size))
         has_correction = np.zeros(M, bool)
         first_order = np.empty((M, nq))
+        factors = self._factors(M, unknowns[0].size)
         for t in range(run):
             q = leg.chain.space.chain_from_ik(QF[t])
             if t:
                 compiled.predict(leg.chain.space.chain_from_ik(QF[t - 1]), JF[t - 1], err[t - 1], lanes, delta[t - 1], along[t - 1], ratio[t - 1],
-                                 correction, has_correction, cold, self.scale, *unknowns, q, first_order)
-            self._newton_into(group, steps[t], QF[t], JF[t], err[t])
+                                 correction, has_correction, cold, self.scale, *unknowns, q, first_order, *factors)
+            factors[2][:] = False
+            self._newton_into(group, steps[t], QF[t], JF[t], err[t], factors)
             if t:
                 compiled.corrections(q, first_order, err[t], err[t - 1], *unknowns[1:], correction, has_correction)
 
@@ -379,7 +382,7 @@ class LegsIK:
             a = np.moveaxis(a.reshape(run, G, lanes, *a.shape[2:]), 0, 2)  # (G, lanes, run, ...)
             return a.reshape(G, lanes * run, *a.shape[3:])[:, :n]
 
-        return unlaned(QF)[..., ROOT_NQ:], unlaned(JF)[..., 6:], unlaned(err)
+        return unlaned(QF[..., ROOT_NQ:]), unlaned(JF[..., 6:]), unlaned(err)
 
     def _newton(self, group, T: np.ndarray, q0: np.ndarray):
         """Gauss-Newton on the SE(3) error of a group of legs at a set of poses, batched.
@@ -442,13 +445,19 @@ class LegsIK:
         QF = leg.chain.space.ik_from_chain(q0.reshape(G * m, nq))
         JF = np.empty((G * m, 6, 6 + nv))
         err = np.empty(G * m)
-        self._newton_into(group, T, QF, JF, err)
+        self._newton_into(group, T, QF, JF, err, self._factors(G * m, group["branches"][0].solve_v.size))
         return leg.chain.space.chain_from_ik(QF).reshape(G, m, nq), JF.reshape(G, m, 6, 6 + nv)[..., 6:], err.reshape(G, m)
 
-    def _newton_into(self, group, T: np.ndarray, QF: np.ndarray, JF: np.ndarray, err: np.ndarray) -> None:
+    @staticmethod
+    def _factors(rows: int, n: int):
+        """Room for each row's LU factors of its last plain Newton step (n unknowns)."""
+        return np.empty((rows, n, n)), np.empty((rows, n), np.int64), np.zeros(rows, bool)
+
+    def _newton_into(self, group, T: np.ndarray, QF: np.ndarray, JF: np.ndarray, err: np.ndarray, factors) -> None:
         """The Newton iterations of :meth:`_newton_compiled` in place: QF (G m, 7 + nq) the IK
         models' q, from the starts to the solutions; JF (G m, 6, 6 + nv) their LOCAL Jacobians
-        there; err (G m,) the scaled residuals (inf where not finite).
+        there; err (G m,) the scaled residuals (inf where not finite); ``factors`` the rows' LU
+        factors of their last plain step (:meth:`_factors`).
         """
         m = T.shape[0]
         q = group["legs"][0].chain.space.chain_from_ik(QF)
@@ -458,9 +467,22 @@ class LegsIK:
         err[:] = np.inf
         rows = np.arange(QF.shape[0])
         moved = np.empty(rows.size, np.int64)
+        # Per row, Pinocchio's arguments: one map of one call per row (a Python loop costs more).
+        calls = [[], [], list(QF), []]
+        for model, local_store, fid in group["models"]:
+            calls[0] += [model] * m
+            calls[1] += [thread_data(local_store, model)] * m
+            calls[3] += [fid] * m
+        row_type = np.dtype((float, JF.shape[1:]))
+        frame_jacobian, local = pin.computeFrameJacobian, pin.LOCAL
         for iteration in range(IK_MAX_ITERATIONS + 1):
-            _evaluate_rows(group["models"], m, QF, rows, JF)
-            count = compiled.newton_iteration(JF, rows, T, m, scale, solve_v, solve_q, continuous, q, err, iteration == IK_MAX_ITERATIONS, moved)
+            if rows.size == QF.shape[0]:
+                args = calls
+            else:
+                pick = itemgetter(*rows.tolist())
+                args = [pick(a) for a in calls] if rows.size > 1 else [[a[rows[0]]] for a in calls]
+            evaluated = np.fromiter(map(frame_jacobian, *args, repeat(local, rows.size)), dtype=row_type, count=rows.size)
+            count = compiled.newton_iteration(evaluated, JF, rows, T, m, scale, solve_v, solve_q, continuous, q, err, iteration == IK_MAX_ITERATIONS, moved, *factors)
             if not count:
                 break
             rows = moved[:count].copy()
@@ -550,32 +572,6 @@ def _world_columns(chain, Qm: np.ndarray, cols: np.ndarray) -> np.ndarray:
     for i, q in enumerate(Qm):
         out[i] = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED).reshape(6, -1)[:, cols]
     return out
-
-
-def _evaluate_rows(models, m, QF, rows, JF):
-    """:func:`_evaluate` at the ascending ``rows`` of QF, into JF: one Pinocchio call per row,
-    gathered by ``np.fromiter`` (a row-by-row assignment costs more per call).
-    """
-    local = pin.LOCAL
-    frame_jacobian = pin.computeFrameJacobian
-    whole = rows.size == QF.shape[0]
-    for g, (model, local_store, fid) in enumerate(models):
-        if whole:
-            lo, hi = g * m, (g + 1) * m
-            mine = QF[lo:hi]
-        else:
-            lo, hi = np.searchsorted(rows, (g * m, (g + 1) * m))
-            mine = QF[rows[lo:hi]]
-        count = mine.shape[0]
-        if not count:
-            continue
-        data = thread_data(local_store, model)
-        block = np.fromiter(map(frame_jacobian, repeat(model, count), repeat(data, count), list(mine), repeat(fid, count), repeat(local, count)),
-                            dtype=np.dtype((float, JF.shape[1:])), count=count)
-        if whole:
-            JF[lo:hi] = block
-        else:
-            JF[rows[lo:hi]] = block
 
 
 def _evaluate(legs, models, m, QF, rows, JF):
