@@ -210,12 +210,22 @@ def log3(R, out):
     cos = min(max(cos, -1.0), 1.0)
     angle = math.acos(cos)
     if angle > math.pi - 1e-4:
-        # Near a half turn the skew part vanishes: the axis from R's diagonal, its signs from vee.
+        # Near a half turn the skew part vanishes: the axis from the symmetric part
+        # (1 - cos) a a^T + cos I, its largest component first, its sign from vee.
         theta = math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz), cos)
-        one_minus = 1.0 - math.cos(theta)
-        for i, v in ((0, vx), (1, vy), (2, vz)):
-            a = math.sqrt(max((R[i, i] - math.cos(theta)) / one_minus, 0.0))
-            out[i] = theta * (a if v >= 0 else -a)
+        c = math.cos(theta)
+        k = 0
+        for i in range(1, 3):
+            if R[i, i] > R[k, k]:
+                k = i
+        ak = math.sqrt(max((R[k, k] - c) / (1.0 - c), 0.0))
+        dot = 0.0
+        for i in range(3):
+            out[i] = ak if i == k else (R[i, k] + R[k, i]) / (2.0 * (1.0 - c) * ak)
+        dot = out[0] * vx + out[1] * vy + out[2] * vz
+        sign = -theta if dot < 0 else theta
+        for i in range(3):
+            out[i] *= sign
         return
     sin = math.sqrt(max(1.0 - cos * cos, 0.0))
     factor = 0.5 + angle * angle / 12.0 if angle < 1e-6 else angle / (2.0 * sin)

@@ -1,0 +1,259 @@
+"""The compiled kernels of the parallel batched path (:mod:`stiffpin.kernels.ik`) against the NumPy
+reference (``kernels.reference()``) on every parallel zoo entry, the batch invariance with them on,
+and each kernel against an independent computation (LAPACK through NumPy, Pinocchio's log3, the
+null-space formula of :func:`stiffpin.stiffness.nullspace`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import stiffpin
+from models.zoo import entries, path, tripteron
+from stiffpin import kernels
+from stiffpin import stiffness as sm
+from stiffpin.kernels import ik as kik
+from stiffpin.spatial import pose_error_from_local_jacobian, pose_matrices
+
+pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="numba not installed or kernels switched off")
+
+REL = 1e-12
+PARALLEL = sorted(name for name, entry in entries().items() if entry.KIND == "parallel")
+
+
+def relative_rows(A, B):
+    """Per matrix, the largest entry difference relative to the largest entry, shape (N,)."""
+    return np.max(np.abs(A - B), axis=(1, 2)) / np.max(np.abs(B), axis=(1, 2))
+
+
+def both_paths(robot, poses):
+    """The IK and the stiffness of a batch, compiled and reference."""
+    T = pose_matrices(np.asarray(poses, float))
+    seed = robot.seed_compliant(None)
+    out = []
+    for reference in (False, True):
+        with kernels.reference() if reference else _nothing():
+            Qc, ok, residual, failure, _ = robot.ik.solve(T, seed)
+            K = robot.stiffness_many(poses=poses, on_failure="nan")
+        out.append((Qc, ok, residual, failure, K))
+    return out
+
+
+class _nothing:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
+
+
+def assert_same_results(compiled, reference):
+    (Qc, ok, residual, failure, K), (Qc0, ok0, residual0, failure0, K0) = compiled, reference
+    assert np.array_equal(ok, ok0)
+    for got, want in zip(failure[::2], failure0[::2]):  # the failing leg and why (its residual may differ)
+        assert np.array_equal(got, want)
+    assert np.abs(Qc[ok] - Qc0[ok]).max(initial=0.0) <= REL * max(1.0, np.abs(Qc0[ok]).max(initial=0.0))
+    assert np.all(residual[ok] <= kik.IK_TOLERANCE) and np.all(residual0[ok] <= kik.IK_TOLERANCE)
+    reached = np.isfinite(K0).all(axis=(1, 2))
+    assert np.array_equal(np.isfinite(K).all(axis=(1, 2)), reached)
+    if reached.any():
+        assert relative_rows(K[reached], K0[reached]).max() < REL
+
+
+# -- the compiled path against the reference -------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", PARALLEL)
+def test_compiled_batch_matches_the_reference_on_the_zoo(name):
+    robot = stiffpin.load(path(name))
+    poses = entries()[name].samples(np.random.default_rng(3), 300)["poses"]
+    compiled, reference = both_paths(robot, poses)
+    assert compiled[1].all()  # the samples are reachable: the comparison is of solutions
+    assert_same_results(compiled, reference)
+
+
+def test_compiled_batch_matches_the_reference_on_gough_b():
+    robot = stiffpin.load(path("ups6_spin"))
+    poses = entries()["ups6_spin"].samples(np.random.default_rng(4), 200)["poses"]
+    assert_same_results(*both_paths(robot, poses))
+
+
+def test_a_pose_out_of_reach_fails_as_in_the_reference():
+    robot = stiffpin.load(path("five_bar"))
+    poses = np.array([[0.0, 0.6, 0, 0, 0, 0], [0.0, 0.3, 0, 0, 0, 0], [0.0, 1e3, 0, 0, 0, 0], [0.02, 0.31, 0, 0, 0, 0.1]])
+    compiled, reference = both_paths(robot, poses)
+    assert_same_results(compiled, reference)
+    assert list(compiled[1]) == [False, True, False, True]
+    assert compiled[3][2][0] == kik.NOT_CONVERGED
+
+
+def test_a_requested_working_mode_is_found_as_in_the_reference():
+    robot = stiffpin.load(path("five_bar"))
+    robot.working_modes = {"leg2_tip": "-"}  # the warm starts land in the other elbow first
+    poses = entries()["five_bar"].samples(np.random.default_rng(5), 120)["poses"]
+    compiled, reference = both_paths(robot, poses)
+    assert compiled[1].all()
+    assert_same_results(compiled, reference)
+    with kernels.reference():
+        default = stiffpin.load(path("five_bar")).stiffness_many(poses=poses)
+    assert relative_rows(compiled[4], default).min() > 1e-3  # really the other elbow
+
+
+@pytest.mark.slow
+def test_poses_outside_the_modes_reach_fail_for_the_same_reason_as_in_the_reference(tmp_path):
+    """Issue 14's wide tripteron grid: about half its poses are outside the default mode's reach."""
+    f = tmp_path / "tripteron_wide.urdf"
+    f.write_text(tripteron.build(revolute_limit=20.0))
+    robot = stiffpin.load(f)
+    g = np.linspace(0.12, 0.58, 6)
+    poses = np.zeros((g.size**3, 6))
+    poses[:, :3] = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    compiled, reference = both_paths(robot, poses)
+    assert_same_results(compiled, reference)
+    assert not compiled[1].all() and compiled[1].sum() > len(poses) // 3
+
+
+@pytest.mark.parametrize("name", ["five_bar", "rrr3", "tripteron"])
+def test_compiled_batch_in_any_order_gives_the_single_calls_matrices(name):
+    rng = np.random.default_rng(6)
+    robot = stiffpin.load(path(name))
+    poses = entries()[name].samples(rng, 300)["poses"]
+    single = np.array([robot.stiffness(pose=p) for p in poses[:40]])
+    for order in (rng.permutation(len(poses)), np.arange(len(poses))[::-1]):
+        K = stiffpin.load(path(name)).stiffness_many(poses=poses[order])
+        where = np.argsort(order)[:40]  # the first 40 poses in the reordered batch
+        assert relative_rows(K[where], single).max() < REL
+
+
+# -- each kernel against an independent computation ------------------------------------------------
+
+
+def well_conditioned(rng, n=6):
+    return rng.standard_normal((n, n)) + n * np.eye(n)
+
+
+def test_lu_solve_and_determinant_match_lapack():
+    rng = np.random.default_rng(0)
+    a, piv, x = np.empty((6, 6)), np.empty(6, np.int64), np.empty(6)
+    for _ in range(50):
+        A = rng.standard_normal((6, 6))
+        b = rng.standard_normal(6)
+        assert kik.lu_solve(A, b, x, a, piv)
+        np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-9 * np.linalg.cond(A), atol=0)
+        assert kik.determinant(A.copy()) == pytest.approx(np.linalg.det(A), rel=1e-12 * np.linalg.cond(A))
+    singular = np.ones((6, 6))
+    assert not kik.lu_solve(singular, np.ones(6), x, a, piv)
+    assert kik.determinant(np.zeros((6, 6))) == 0.0
+
+
+def test_damped_and_gauss_newton_steps_match_their_normal_equations():
+    rng = np.random.default_rng(1)
+    a, piv = np.empty((6, 6)), np.empty(6, np.int64)
+    A = rng.standard_normal((6, 5))
+    e = rng.standard_normal(6)
+    x = np.empty(5)
+    kik.damped_solve(A, e, 1e-3, x)
+    np.testing.assert_allclose(x, np.linalg.solve(A.T @ A + 1e-6 * np.eye(5), A.T @ e), rtol=1e-12)
+    assert not kik.gauss_newton_step(A, e, 1e-3, x, a[:5, :5], piv[:5])  # not square: damped
+    S = well_conditioned(rng)
+    y = np.empty(6)
+    assert kik.gauss_newton_step(S, e, 1e-3, y, a, piv)
+    np.testing.assert_allclose(y, np.linalg.solve(S, e), rtol=1e-12)
+    S[:, 5] = S[:, 4]  # singular: the damped solve
+    assert not kik.gauss_newton_step(S, e, 1e-2, y, a, piv)
+    np.testing.assert_allclose(y, np.linalg.solve(S.T @ S + 1e-4 * np.eye(6), S.T @ e), rtol=1e-10)
+
+
+@pytest.mark.parametrize("angle", [0.0, 1e-9, 1e-3, 1.0, 3.0, np.pi - 1e-3, np.pi - 1e-5, np.pi])
+def test_log3_matches_pinocchio(angle):
+    rng = np.random.default_rng(2)
+    out = np.empty(3)
+    for _ in range(10):
+        axis = rng.standard_normal(3)
+        axis /= np.linalg.norm(axis)
+        R = pin.exp3(angle * axis)
+        kik.log3(R, out)
+        want = pin.log3(R)
+        if angle == np.pi:  # ±axis π are the same rotation
+            assert min(np.abs(out - want).max(), np.abs(out + want).max()) < 1e-7
+        else:
+            np.testing.assert_allclose(out, want, atol=1e-7 if angle > 3 else 1e-14)
+
+
+def test_pose_error_matches_the_numpy_error_from_the_local_jacobian():
+    robot = stiffpin.load(path("ups6_spin"))
+    model, _, fid = robot.ik.ik_models()[0]
+    data = model.createData()
+    rng = np.random.default_rng(3)
+    scale = robot.ik.scale
+    e, M = np.empty(6), np.empty((3, 3))
+    for _ in range(20):
+        q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+        q[:7] = [0, 0, 0, 0, 0, 0, 1]
+        J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
+        T = pin.SE3(pin.exp3(rng.standard_normal(3)), rng.standard_normal(3)).homogeneous
+        norm = kik.pose_error(J, T[:3, 3], T[:3, :3], scale, e, M)
+        want = pose_error_from_local_jacobian(J[None], T[None, :3, 3], T[None, :3, :3])[0] / scale
+        np.testing.assert_allclose(e, want, rtol=1e-12, atol=1e-14)
+        assert norm == pytest.approx(np.linalg.norm(want), rel=1e-14)
+
+
+def test_integrate_turns_a_continuous_joints_cosine_and_sine():
+    q = np.array([0.3, np.cos(1.2), np.sin(1.2), -0.4])
+    kik.integrate(q, np.array([0.5, 0.7, 0.1]), np.array([0, 1, 3]), np.array([False, True, False]))
+    np.testing.assert_allclose(q, [0.8, np.cos(1.9), np.sin(1.9), -0.3], rtol=0, atol=1e-15)
+
+
+def random_leg(rng, passive):
+    """A random leg Jacobian (6, 12): springs on columns 0..6, the IK joints 6 of the 12, with
+    ``passive`` of them passive; a random positive definite C_theta (7, 7)."""
+    J = rng.standard_normal((6, 12))
+    ik_v = np.array([0, 1, 7, 8, 10, 11])
+    theta = np.arange(1, 8)
+    B = rng.standard_normal((7, 7))
+    C = B @ B.T + 7 * np.eye(7)
+    positions = np.arange(passive)
+    return J, theta, C, ik_v, positions
+
+
+@pytest.mark.parametrize("passive", [5, 3, 1])
+def test_nullspace_complement_matches_the_nullspace_formula(passive):
+    rng = np.random.default_rng(4)
+    legs = [random_leg(rng, passive) for _ in range(20)]
+    J = np.stack([leg[0] for leg in legs])
+    _, theta, C, ik_v, positions = legs[0]
+    J[:, :, ik_v] = np.stack([leg[0][:, ik_v] for leg in legs])
+    K, ok = np.empty((20, 6, 6)), np.empty(20, bool)
+    others = np.array([i for i in range(6) if i not in positions], np.int64)
+    kik.nullspace_complement(J, theta, C, ik_v, others, K, ok)
+    assert ok.all()
+    want = sm.nullspace(J[:, :, theta], C, J[:, :, ik_v[positions]])
+    assert relative_rows(K, want).max() < 1e-10
+    assert np.array_equal(K, np.swapaxes(K, 1, 2))
+
+
+def test_nullspace_complement_hands_back_a_singular_leg():
+    rng = np.random.default_rng(5)
+    J, theta, C, ik_v, positions = random_leg(rng, 5)
+    J = np.stack([J, J])
+    J[1][:, ik_v[1]] = J[1][:, ik_v[0]]  # two equal columns: A singular
+    K, ok = np.empty((2, 6, 6)), np.empty(2, bool)
+    kik.nullspace_complement(J, theta, C, ik_v, np.array([5]), K, ok)
+    assert list(ok) == [True, False]
+
+
+def test_aggregate_is_the_symmetric_sum_of_the_legs():
+    rng = np.random.default_rng(6)
+    K_legs = rng.standard_normal((4, 7, 6, 6))
+    total = np.empty((7, 6, 6))
+    kik.aggregate(K_legs, total)
+    want = K_legs.sum(axis=0)
+    np.testing.assert_allclose(total, 0.5 * (want + np.swapaxes(want, 1, 2)), rtol=1e-14, atol=1e-14)
+
+
+def test_warm_up_compiles_every_kernel():
+    kik.warm_up()
+    for name in ("newton_iteration", "predict", "corrections", "check", "nullspace_complement", "aggregate"):
+        assert getattr(kik, name).signatures, name
