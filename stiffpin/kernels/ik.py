@@ -33,7 +33,8 @@ except ImportError:  # pragma: no cover - numba is a dependency
 def _inline(function):
     """:func:`stiffpin.kernels.jit` for the small helpers, inlined into their callers (a call
     between compiled functions passing arrays costs their reference counts: more than a 6x6
-    solve)."""
+    solve).
+    """
     if numba is None:  # pragma: no cover
         return function
     return numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")(function)
@@ -145,7 +146,7 @@ def determinant(a):
 
 @_inline
 def damped_solve(A, e, damping, x):
-    """dq = (A^T A + damping^2 I)^-1 A^T e by Cholesky, into x (as :func:`stiffpin.parallel.ik.damped_solve`)."""
+    """Dq = (A^T A + damping^2 I)^-1 A^T e by Cholesky, into x (as :func:`stiffpin.parallel.ik.damped_solve`)."""
     n = A.shape[1]
     H = A.T @ A
     for i in range(n):
@@ -202,7 +203,8 @@ def acceptable(x):
 @_inline
 def log3(R, out):
     """Rotation vector [rad] of a rotation matrix R (3, 3) into out (3,) (as :func:`stiffpin.spatial.log3`;
-    within 1e-4 rad of a half turn from the symmetric part, as Pinocchio's ``log3``)."""
+    within 1e-4 rad of a half turn from the symmetric part, as Pinocchio's ``log3``).
+    """
     vx = R[2, 1] - R[1, 2]
     vy = R[0, 2] - R[2, 0]
     vz = R[1, 0] - R[0, 1]
@@ -422,6 +424,8 @@ def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, 
     n = solve_v.size
     Jw = np.empty((6, n))
     P = np.empty((n, n))
+    square = n == 6
+    reference_det_sign = np.sign(determinant(J_ref.copy())) if square else 1.0
     for i in range(m):
         if err[i] <= IK_TOLERANCE:
             status[i] = OK
@@ -443,31 +447,42 @@ def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, 
         if not inside:
             status[i] = LIMITS
             continue
-        for a in range(3):
-            for b in range(n):
-                c = solve_v[b]
-                s_lin = 0.0
-                s_ang = 0.0
-                for k in range(3):
-                    s_lin += R[i, a, k] * J[i, k, c]
-                    s_ang += R[i, a, k] * J[i, 3 + k, c]
-                Jw[a, b] = s_lin / scale[a]
-                Jw[3 + a, b] = s_ang / scale[3 + a]
-        for a in range(n):
-            for b in range(n):
-                s = 0.0
-                for k in range(6):
-                    s += J_ref[k, a] * Jw[k, b]
-                P[a, b] = s
-        if np.sign(determinant(P)) * reference_signs[0] != wanted[0]:
+        if square:
+            # det(J_ref^T J_world) = det(J_ref) det(R (+) R) det(S^-1) det(J_local): the sign of
+            # det(J_ref) det(J_local), R (+) R a rotation and the scaling S positive.
+            for a in range(6):
+                for b in range(n):
+                    P[a, b] = J[i, a, solve_v[b]]
+            first = np.sign(determinant(P)) * reference_det_sign
+        else:
+            for a in range(3):
+                for b in range(n):
+                    c = solve_v[b]
+                    s_lin = 0.0
+                    s_ang = 0.0
+                    for k in range(3):
+                        s_lin += R[i, a, k] * J[i, k, c]
+                        s_ang += R[i, a, k] * J[i, 3 + k, c]
+                    Jw[a, b] = s_lin / scale[a]
+                    Jw[3 + a, b] = s_ang / scale[3 + a]
+            for a in range(n):
+                for b in range(n):
+                    t = 0.0
+                    for k in range(6):
+                        t += J_ref[k, a] * Jw[k, b]
+                    P[a, b] = t
+            first = np.sign(determinant(P))
+        if first * reference_signs[0] != wanted[0]:
             status[i] = OTHER_MODE
             continue
         col = 1
         same = True
         for s in range(spherical.shape[0]):
-            a, b, c = spherical[s, 0], spherical[s, 1], spherical[s, 2]
-            d = (Jw[3, a] * (Jw[4, b] * Jw[5, c] - Jw[5, b] * Jw[4, c]) - Jw[4, a] * (Jw[3, b] * Jw[5, c] - Jw[5, b] * Jw[3, c])
-                 + Jw[5, a] * (Jw[3, b] * Jw[4, c] - Jw[4, b] * Jw[3, c]))
+            # det[a b c] of the three axes, in the tip's axes (a rotation keeps the determinant).
+            a, b, c = solve_v[spherical[s, 0]], solve_v[spherical[s, 1]], solve_v[spherical[s, 2]]
+            Ji = J[i]
+            d = (Ji[3, a] * (Ji[4, b] * Ji[5, c] - Ji[5, b] * Ji[4, c]) - Ji[4, a] * (Ji[3, b] * Ji[5, c] - Ji[5, b] * Ji[3, c])
+                 + Ji[5, a] * (Ji[3, b] * Ji[4, c] - Ji[4, b] * Ji[3, c]))
             if np.sign(d) * reference_signs[col] != wanted[col]:
                 same = False
             col += 1
@@ -594,7 +609,8 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
 @kernels.jit
 def aggregate(K_legs, K):
     """Eq. (5) with every leg's stiffness at the reference point: K (n, 6, 6) = the symmetric
-    part of the sum over the legs of K_legs (G, n, 6, 6)."""
+    part of the sum over the legs of K_legs (G, n, 6, 6).
+    """
     G, n = K_legs.shape[:2]
     for i in range(n):
         for a in range(6):
