@@ -253,7 +253,17 @@ def test_aggregate_is_the_symmetric_sum_of_the_legs():
     np.testing.assert_allclose(total, 0.5 * (want + np.swapaxes(want, 1, 2)), rtol=1e-14, atol=1e-14)
 
 
-def test_warm_up_compiles_every_kernel():
+KERNELS = ("newton_iteration", "predict", "corrections", "check", "nullspace_complement", "aggregate")
+
+
+def test_warm_up_compiles_what_the_batched_path_calls():
+    """After warm_up, a batch with fall-backs (a pose out of reach) compiles nothing more."""
     kik.warm_up()
-    for name in ("newton_iteration", "predict", "corrections", "check", "nullspace_complement", "aggregate"):
-        assert getattr(kik, name).signatures, name
+    before = {name: set(getattr(kik, name).signatures) for name in KERNELS}
+    assert all(before.values())
+    robot = stiffpin.load(path("ups6_spin"))
+    poses = entries()["ups6_spin"].samples(np.random.default_rng(7), 40)["poses"]
+    poses[3, 2] += 10.0  # out of reach: solved again from the reference and the fixed starts
+    K = robot.stiffness_many(poses=poses, on_failure="nan")
+    assert np.isnan(K[3]).all() and np.isfinite(np.delete(K, 3, axis=0)).all()
+    assert {name: set(getattr(kik, name).signatures) for name in KERNELS} == before

@@ -11,6 +11,9 @@ but the path of that row's iterations (the solutions are polished to :data:`IK_P
 they agree to round-off). Rows the kernels do not decide (an ill-conditioned leg) go back to
 the reference, as the reference itself hands them on.
 
+The module is long (about 650 lines) because each kernel is the loop form of a few lines of the
+reference and is kept next to the small dense algebra (LU, Cholesky, log3) they share inlined.
+
 Layouts: a group of G alike legs at m poses is M = G m rows, row r = g m + i (leg g, pose i);
 ``JF`` (M, 6, 6 + nv) holds the LOCAL frame Jacobians of the IK models (a free-flyer root at the
 identity, then the leg's joints), ``q`` (M, chain nq) the legs' configurations.
@@ -627,7 +630,10 @@ def aggregate(K_legs, K):
 
 
 def warm_up() -> None:
-    """Compile (or load from the cache) every kernel of this module on tiny inputs."""
+    """Compile (or load from the cache) every kernel of this module on tiny inputs laid out as
+    :class:`stiffpin.parallel.ik.LegsIK` passes them (a configuration is a view of the IK model's
+    q; a Jacobian a contiguous block or, on the fall-back path, a view past the root's columns).
+    """
     if not kernels.enabled():
         return
     rng = np.random.default_rng(0)
@@ -646,21 +652,25 @@ def warm_up() -> None:
     JF[:, :3, :3] = JF[:, 3:, 3:6] = np.eye(3)
     JF[:, :, 6:] = A
     T = np.broadcast_to(np.eye(4), (2, 4, 4)).copy()
-    q = np.zeros((2, 6))
+    q_view = np.zeros((2, 13))[:, 7:]  # the chain part of IK-model configurations
+    q = np.zeros((2, 6))  # ... or a contiguous copy (and a single row's view is contiguous)
     factors = (np.empty((2, 6, 6)), np.empty((2, 6), np.int64), np.zeros(2, np.bool_))
-    newton_iteration(JF.copy(), JF, np.arange(2, dtype=np.int64), T, 2, np.ones(6), idx, idx, cont, q, np.full(2, np.inf), False,
-                     np.empty(2, np.int64), *factors)
-    predict(q, JF, np.zeros(2), 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
-            q, np.ones(6), idx, idx, cont, np.empty_like(q), np.empty_like(q), *factors)
-    corrections(q, q, np.zeros(2), np.zeros(2), idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
-    J3 = np.broadcast_to(A, (1, 2, 6, 6)).copy()
+    for q_leg in (q_view, q):
+        newton_iteration(JF.copy(), JF, np.arange(2, dtype=np.int64), T, 2, np.ones(6), idx, idx, cont, q_leg, np.full(2, np.inf), False,
+                         np.empty(2, np.int64), *factors)
+        predict(q_leg, JF, np.zeros(2), 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
+                q, np.ones(6), idx, idx, cont, q_leg, np.empty_like(q), *factors)
+        corrections(q_leg, q, np.zeros(2), np.zeros(2), idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
+    J_block = np.broadcast_to(A, (2, 6, 6)).copy()
+    J_view = JF[:, :, 6:]
+    err, err_view = np.zeros(2), np.zeros((2, 2))[:, 0]
     none = np.zeros(0, np.int64)
-    check(q, J3[0], np.broadcast_to(np.eye(3), (2, 3, 3)).copy(), np.zeros(2), np.ones(6), idx, idx, -np.ones(6), np.ones(6),
-          np.ones(6, np.bool_), np.ones(6), np.zeros(6), A, np.zeros((0, 3), np.int64), none, np.zeros(0, np.bool_),
-          np.zeros(6), np.ones(1), np.ones(1), np.empty(2, np.int8))
-    C = np.eye(6)
+    for q_leg, J_leg, err_leg in ((q, J_block, err), (q_view, J_view, err), (q, J_view, err), (q_view, J_view, err_view)):
+        check(q_leg, J_leg, np.broadcast_to(np.eye(3), (2, 3, 3)).copy(), err_leg, np.ones(6), idx, idx, -np.ones(6), np.ones(6),
+              np.ones(6, np.bool_), np.ones(6), np.zeros(6), A, np.zeros((0, 3), np.int64), none, np.zeros(0, np.bool_),
+              np.zeros(6), np.ones(1), np.ones(1), np.empty(2, np.int8))
     K = np.empty((2, 6, 6))
     ok = np.empty(2, np.bool_)
-    for others in (np.array([5]), np.array([0, 5])):
-        nullspace_complement(J3[0], idx, C, idx, others, K, ok)
+    for J_leg in (J_block, J_view):
+        nullspace_complement(J_leg, idx, np.eye(6), idx, np.array([5]), K, ok)
     aggregate(K[None], np.empty((2, 6, 6)))

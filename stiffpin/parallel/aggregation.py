@@ -67,7 +67,7 @@ def platform_stiffness_from_ik(parts, select: np.ndarray | None, method: str) ->
         K_legs.append(leg_stiffness(legs[0], J.reshape(-1, *J.shape[2:]), method).reshape(G, n, 6, 6))
     if kernels.enabled():
         total = np.empty(K_legs[0].shape[1:])
-        compiled.aggregate(np.concatenate(K_legs) if len(K_legs) > 1 else K_legs[0], total)
+        compiled.aggregate(np.ascontiguousarray(np.concatenate(K_legs)), total)
         return total
     return sm.aggregate(np.moveaxis(np.concatenate(K_legs), 0, -3))
 

@@ -13,6 +13,11 @@ the batch it was in, nor on what was solved before.
 The public seam is :class:`LegsIK`: :meth:`LegsIK.solve` (a batch) and
 :meth:`LegsIK.solve_single` (one pose, small NumPy), both returning each leg's chain-model
 Jacobian at the solution so the stiffness reuses it.
+
+The batch has two paths: the NumPy reference and, where :func:`stiffpin.kernels.enabled`, the
+same algorithm with its per-pose work in :mod:`stiffpin.kernels.ik` (only the Pinocchio calls
+stay in Python). The module is longer than most (about 600 lines) because the two paths' drivers
+sit side by side, method by method, so that they are read and changed together.
 """
 
 from __future__ import annotations
@@ -20,7 +25,6 @@ from __future__ import annotations
 import itertools
 import math
 import threading
-from itertools import repeat
 from operator import itemgetter
 
 import numpy as np
@@ -474,14 +478,14 @@ class LegsIK:
             calls[1] += [thread_data(local_store, model)] * m
             calls[3] += [fid] * m
         row_type = np.dtype((float, JF.shape[1:]))
-        frame_jacobian, local = pin.computeFrameJacobian, pin.LOCAL
+        frame_jacobian = pin.computeFrameJacobian  # its reference frame defaults to LOCAL (a shorter call)
         for iteration in range(IK_MAX_ITERATIONS + 1):
             if rows.size == QF.shape[0]:
                 args = calls
             else:
                 pick = itemgetter(*rows.tolist())
                 args = [pick(a) for a in calls] if rows.size > 1 else [[a[rows[0]]] for a in calls]
-            evaluated = np.fromiter(map(frame_jacobian, *args, repeat(local, rows.size)), dtype=row_type, count=rows.size)
+            evaluated = np.fromiter(map(frame_jacobian, *args), dtype=row_type, count=rows.size)
             count = compiled.newton_iteration(evaluated, JF, rows, T, m, scale, solve_v, solve_q, continuous, q, err, iteration == IK_MAX_ITERATIONS, moved, *factors)
             if not count:
                 break
