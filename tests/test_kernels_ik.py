@@ -142,10 +142,10 @@ def test_lu_solve_and_determinant_match_lapack():
         b = rng.standard_normal(6)
         assert kik.lu_solve(A, b, x, a, piv)
         np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-9 * np.linalg.cond(A), atol=0)
-        assert kik.determinant(A.copy()) == pytest.approx(np.linalg.det(A), rel=1e-12 * np.linalg.cond(A))
+        assert kik.determinant(A.copy(), piv) == pytest.approx(np.linalg.det(A), rel=1e-12 * np.linalg.cond(A))
     singular = np.ones((6, 6))
     assert not kik.lu_solve(singular, np.ones(6), x, a, piv)
-    assert kik.determinant(np.zeros((6, 6))) == 0.0
+    assert kik.determinant(np.zeros((6, 6)), piv) == 0.0
 
 
 def test_damped_and_gauss_newton_steps_match_their_normal_equations():

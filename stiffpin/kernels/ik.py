@@ -89,6 +89,26 @@ def lu_factor(a, piv):
 
 
 @_inline
+def forward_substitute(L, x, unit):
+    """X <- L^-1 x for lower triangular L (its diagonal taken as ones where ``unit``), in place."""
+    for i in range(x.size):
+        s = x[i]
+        for j in range(i):
+            s -= L[i, j] * x[j]
+        x[i] = s if unit else s / L[i, i]
+
+
+@_inline
+def back_substitute(U, x):
+    """X <- U^-1 x for upper triangular U, in place."""
+    for i in range(x.size - 1, -1, -1):
+        s = x[i]
+        for j in range(i + 1, x.size):
+            s -= U[i, j] * x[j]
+        x[i] = s / U[i, i]
+
+
+@_inline
 def lu_apply(a, piv, b, x):
     """Solve with the factors of :func:`lu_factor`: x = A^-1 b, into x (b not changed)."""
     n = a.shape[0]
@@ -97,16 +117,42 @@ def lu_apply(a, piv, b, x):
         p = piv[k]
         if p != k:
             x[k], x[p] = x[p], x[k]
-    for i in range(n):
-        s = x[i]
-        for j in range(i):
-            s -= a[i, j] * x[j]
-        x[i] = s
-    for i in range(n - 1, -1, -1):
-        s = x[i]
-        for j in range(i + 1, n):
-            s -= a[i, j] * x[j]
-        x[i] = s / a[i, i]
+    forward_substitute(a, x, True)
+    back_substitute(a, x)
+
+
+@_inline
+def transposed_product(A, B, out):
+    """Out = A^T B (A (k, m), B (k, p), out (m, p)); A.T for the plain product."""
+    for i in range(out.shape[0]):
+        for c in range(out.shape[1]):
+            t = 0.0
+            for k in range(A.shape[0]):
+                t += A[k, i] * B[k, c]
+            out[i, c] = t
+
+
+@_inline
+def cholesky(H, L):
+    """The Cholesky factor of the symmetric H into L (lower; H = L L^T), and the smallest relative
+    pivot d_j / H_jj (as :func:`stiffpin.batched.cholesky_factor`: not positive where H is not
+    positive definite, L then meaningless).
+    """
+    n = H.shape[0]
+    relative = np.inf
+    for j in range(n):
+        d = H[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        relative = min(relative, d / H[j, j] if H[j, j] > 0 else -np.inf)
+        root = math.sqrt(d) if d > 0 else 1.0
+        L[j, j] = root
+        for i in range(j + 1, n):
+            t = H[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / root
+    return relative
 
 
 @_inline
@@ -122,28 +168,15 @@ def lu_solve(A, b, x, a, piv):
 
 
 @_inline
-def determinant(a):
-    """det(a) of a square matrix by LU with partial pivoting (0 on a zero pivot); a is overwritten."""
-    n = a.shape[0]
+def determinant(a, piv):
+    """det(a) of a square matrix by LU with partial pivoting (0 on a zero pivot); a is
+    overwritten by its factors, piv (n,) by the row swaps.
+    """
+    if not lu_factor(a, piv):
+        return 0.0
     det = 1.0
-    for k in range(n):
-        p = k
-        big = abs(a[k, k])
-        for i in range(k + 1, n):
-            if abs(a[i, k]) > big:
-                big = abs(a[i, k])
-                p = i
-        if big == 0.0:
-            return 0.0
-        if p != k:
-            for j in range(n):
-                a[k, j], a[p, j] = a[p, j], a[k, j]
-            det = -det
-        det *= a[k, k]
-        for i in range(k + 1, n):
-            f = a[i, k] / a[k, k]
-            for j in range(k + 1, n):
-                a[i, j] -= f * a[k, j]
+    for k in range(a.shape[0]):
+        det *= a[k, k] if piv[k] == k else -a[k, k]
     return det
 
 
@@ -156,27 +189,10 @@ def damped_solve(A, e, damping, x):
         H[i, i] += damping * damping
     b = A.T @ e
     L = np.zeros((n, n))
-    for j in range(n):
-        d = H[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        root = math.sqrt(d) if d > 0 else 1.0
-        L[j, j] = root
-        for i in range(j + 1, n):
-            s = H[i, j]
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s / root
-    for i in range(n):
-        s = b[i]
-        for k in range(i):
-            s -= L[i, k] * x[k]
-        x[i] = s / L[i, i]
-    for i in range(n - 1, -1, -1):
-        s = x[i]
-        for k in range(i + 1, n):
-            s -= L[k, i] * x[k]
-        x[i] = s / L[i, i]
+    cholesky(H, L)
+    x[:] = b
+    forward_substitute(L, x, False)
+    back_substitute(L.T, x)
 
 
 @_inline
@@ -428,7 +444,8 @@ def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, 
     Jw = np.empty((6, n))
     P = np.empty((n, n))
     square = n == 6
-    reference_det_sign = np.sign(determinant(J_ref.copy())) if square else 1.0
+    piv = np.empty(n, np.int64)
+    reference_det_sign = np.sign(determinant(J_ref.copy(), piv)) if square else 1.0
     for i in range(m):
         if err[i] <= IK_TOLERANCE:
             status[i] = OK
@@ -456,7 +473,7 @@ def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, 
             for a in range(6):
                 for b in range(n):
                     P[a, b] = J[i, a, solve_v[b]]
-            first = np.sign(determinant(P)) * reference_det_sign
+            first = np.sign(determinant(P, piv)) * reference_det_sign
         else:
             for a in range(3):
                 for b in range(n):
@@ -468,13 +485,8 @@ def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, 
                         s_ang += R[i, a, k] * J[i, 3 + k, c]
                     Jw[a, b] = s_lin / scale[a]
                     Jw[3 + a, b] = s_ang / scale[3 + a]
-            for a in range(n):
-                for b in range(n):
-                    t = 0.0
-                    for k in range(6):
-                        t += J_ref[k, a] * Jw[k, b]
-                    P[a, b] = t
-            first = np.sign(determinant(P))
+            transposed_product(J_ref, Jw, P)
+            first = np.sign(determinant(P, piv))
         if first * reference_signs[0] != wanted[0]:
             status[i] = OTHER_MODE
             continue
@@ -513,7 +525,6 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
     n = ik_v.size
     r = others.size
     nt = theta_cols.size
-    At = np.empty((n, n))
     Jt = np.empty((6, nt))
     N = np.empty((6, r))
     e = np.zeros(n)
@@ -527,16 +538,14 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
     for row in range(M):
         for a in range(6):
             for b in range(n):
-                At[b, a] = J[row, a, ik_v[b]]
+                lu_a[b, a] = J[row, a, ik_v[b]]  # A^T
             for b in range(nt):
                 Jt[a, b] = J[row, a, theta_cols[b]]
-        good = True
-        for c in range(r):
+        good = lu_factor(lu_a, lu_piv)
+        for c in range(r if good else 0):
             e[:] = 0.0
             e[others[c]] = 1.0
-            if not lu_solve(At, e, x, lu_a, lu_piv):
-                good = False
-                break
+            lu_apply(lu_a, lu_piv, e, x)
             for a in range(6):
                 if not math.isfinite(x[a]):
                     good = False
@@ -544,24 +553,9 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
         if not good:
             ok[row] = False
             continue
-        for i in range(nt):
-            for c in range(r):
-                s = 0.0
-                for k in range(6):
-                    s += Jt[k, i] * N[k, c]
-                JtN[i, c] = s
-        for i in range(nt):
-            for c in range(r):
-                s = 0.0
-                for k in range(nt):
-                    s += C_theta[i, k] * JtN[k, c]
-                CJ[i, c] = s
-        for i in range(r):
-            for c in range(r):
-                s = 0.0
-                for k in range(nt):
-                    s += JtN[k, i] * CJ[k, c]
-                inner[i, c] = s
+        transposed_product(Jt, N, JtN)
+        transposed_product(C_theta.T, JtN, CJ)
+        transposed_product(JtN, CJ, inner)
         if r == 1:
             s = inner[0, 0]
             if not s > 0:
@@ -577,35 +571,15 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
             for c in range(i + 1, r):
                 inner[i, c] = inner[c, i] = 0.5 * (inner[i, c] + inner[c, i])
         # Cholesky with its smallest relative pivot (as stiffpin.batched.cholesky_factor).
-        relative = np.inf
-        for j in range(r):
-            d = inner[j, j]
-            for k in range(j):
-                d -= Lc[j, k] * Lc[j, k]
-            relative = min(relative, d / inner[j, j] if inner[j, j] > 0 else -np.inf)
-            root = math.sqrt(d) if d > 0 else 1.0
-            Lc[j, j] = root
-            for i in range(j + 1, r):
-                s = inner[i, j]
-                for k in range(j):
-                    s -= Lc[i, k] * Lc[j, k]
-                Lc[i, j] = s / root
+        relative = cholesky(inner, Lc)
         if not relative > PIVOT_TOLERANCE:
             ok[row] = False
             continue
         # K = (L^-1 N^T)^T (L^-1 N^T).
         for c in range(6):
-            for i in range(r):
-                s = N[c, i]
-                for k in range(i):
-                    s -= Lc[i, k] * Y[k, c]
-                Y[i, c] = s / Lc[i, i]
-        for i in range(6):
-            for c in range(6):
-                s = 0.0
-                for k in range(r):
-                    s += Y[k, i] * Y[k, c]
-                K[row, i, c] = s
+            Y[:, c] = N[c, :]
+            forward_substitute(Lc, Y[:, c], False)
+        transposed_product(Y, Y, K[row])
         ok[row] = True
 
 
@@ -642,7 +616,7 @@ def warm_up() -> None:
     x = np.empty(6)
     lu_a, lu_piv = np.empty((6, 6)), np.empty(6, np.int64)
     lu_solve(A, e, x, lu_a, lu_piv)
-    determinant(A.copy())
+    determinant(A.copy(), lu_piv)
     damped_solve(A, e, 1e-6, x)
     gauss_newton_step(A, e, 1e-6, x, lu_a, lu_piv)
     log3(np.eye(3), x[:3])
