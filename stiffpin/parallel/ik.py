@@ -13,6 +13,11 @@ the batch it was in, nor on what was solved before.
 The public seam is :class:`LegsIK`: :meth:`LegsIK.solve` (a batch) and
 :meth:`LegsIK.solve_single` (one pose, small NumPy), both returning each leg's chain-model
 Jacobian at the solution so the stiffness reuses it.
+
+The batch has two paths: the NumPy reference and, where :func:`stiffpin.kernels.enabled`, the
+same algorithm with its per-pose work in :mod:`stiffpin.kernels.ik` (only the Pinocchio calls
+stay in Python). The module is longer than most (about 600 lines) because the two paths' drivers
+sit side by side, method by method, so that they are read and changed together.
 """
 
 from __future__ import annotations
@@ -20,25 +25,28 @@ from __future__ import annotations
 import itertools
 import math
 import threading
+from operator import itemgetter
 
 import numpy as np
 import pinocchio as pin
 from scipy.linalg import lapack as _lapack
 
+from stiffpin import kernels
 from stiffpin import stiffness as sm
 from stiffpin.batched import spd_solve
 from stiffpin.compliant import build_floating_model, frame_id, reduced_model, thread_data
+from stiffpin.kernels import ik as compiled
 from stiffpin.parallel.modes import build_branch, mode_text, parse_mode
 from stiffpin.spaces import ROOT_NQ
 from stiffpin.spatial import pose_error_from_local_jacobian, pose_error_local
 
 #: Convergence of the kinematics: position [m, relative to the characteristic length] and
 #: orientation [rad] residuals; every leg's tip is within it of the pose (the closure check).
-IK_TOLERANCE = 1e-13
+IK_TOLERANCE = compiled.IK_TOLERANCE
 IK_MAX_ITERATIONS = 60
 #: Iterations go on past :data:`IK_TOLERANCE` down to this residual while they still halve it,
 #: so solutions reached along different paths agree to round-off (the batch invariance).
-IK_POLISH = 1e-15
+IK_POLISH = compiled.IK_POLISH
 #: Lanes of the warm-started batch: poses solved side by side.
 IK_LANES = 512
 IK_RUN = 32
@@ -47,7 +55,7 @@ IK_RUN = 32
 IK_STARTS = 48
 #: Why a leg's solution was refused: converged and accepted, no convergence, a joint limit,
 #: another working mode.
-OK, NOT_CONVERGED, LIMITS, OTHER_MODE = 0, 1, 2, 3
+OK, NOT_CONVERGED, LIMITS, OTHER_MODE = compiled.OK, compiled.NOT_CONVERGED, compiled.LIMITS, compiled.OTHER_MODE
 
 
 def damped_solve(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
@@ -201,6 +209,8 @@ class LegsIK:
         """Converged, within limits (angles brought back by 2π, in place), in the working mode:
         the status of each leg's solution, shape (G, m).
         """
+        if kernels.enabled():
+            return self._check_compiled(group, T, q, J, err)
         scale = self.scale
         R = T[:, :3, :3]
         status = np.where(err <= IK_TOLERANCE, OK, NOT_CONVERGED).astype(np.int8)
@@ -213,6 +223,14 @@ class LegsIK:
             Jw = np.concatenate([Rr @ J_local[:, :3], Rr @ J_local[:, 3:]], axis=1) / scale[:, None]
             same = np.all(branch.signs(q[g][rows], Jw) == signs, axis=1)
             status[g][rows[~same]] = OTHER_MODE
+        return status
+
+    def _check_compiled(self, group, T, q, J, err) -> np.ndarray:
+        """:meth:`_check` by :func:`stiffpin.kernels.ik.check`, leg by leg."""
+        status = np.empty(err.shape, np.int8)
+        R = np.ascontiguousarray(T[:, :3, :3])
+        for g, (branch, signs) in enumerate(zip(group["branches"], group["signs"])):
+            compiled.check(q[g], J[g], R, err[g], self.scale, *branch.kernel_checks, signs, status[g])
         return status
 
     def _fall_back(self, group, T, q0, q, J, err, status) -> None:
@@ -262,6 +280,8 @@ class LegsIK:
 
         Returns q (G, N, nq), J (G, N, 6, nv) in the tips' axes, err (G, N).
         """
+        if kernels.enabled():
+            return self._solve_group_compiled(group, T, q0)
         leg = group["legs"][0]
         G, n = len(group["legs"]), T.shape[0]
         nq, nv = leg.chain.model.nq, leg.chain.model.nv
@@ -270,21 +290,7 @@ class LegsIK:
         lanes = max(1, min(IK_LANES, n // IK_RUN))
         run = -(-n // lanes)
         scale = self.scale
-        # Pose p = lane * run + t; the padding repeats the last pose and is dropped at the end.
-        padded = np.concatenate([T, np.broadcast_to(T[-1], (lanes * run - n, 4, 4))]) if lanes * run > n else T
-        steps = np.ascontiguousarray(padded.reshape(lanes, run, 4, 4).swapaxes(0, 1))  # (run, lanes, 4, 4)
-        if run > 1:
-            # Each pose's step from the previous pose of its run, scaled, in the previous tip's axes;
-            # "along": the run goes on in about the same direction and length as the step before.
-            delta = (pose_error_local(steps[1:].reshape(-1, 4, 4), steps[:-1].reshape(-1, 4, 4)) / scale).reshape(run - 1, lanes, 6)
-            nd = np.einsum("tli,tli->tl", delta, delta)
-            dot = np.einsum("tli,tli->tl", delta[1:], delta[:-1])
-            nb = nd[:-1]
-            cos = dot / np.sqrt(np.maximum(nb * nd[1:], 1e-300))
-            along = np.zeros((run - 1, lanes), bool)
-            along[1:] = (cos > 0.999) & (nd[1:] < 4 * nb) & (nd[1:] > nb / 4)
-            ratio = np.ones((run - 1, lanes))
-            ratio[1:] = nd[1:] / np.maximum(nb, 1e-300)
+        steps, delta, along, ratio = self._lanes(T, lanes, run)
         q_all = np.empty((run, G, lanes, nq))
         J_all = np.empty((run, G, lanes, 6, nv))
         err_all = np.empty((run, G, lanes))
@@ -319,12 +325,77 @@ class LegsIK:
 
         return unlaned(q_all), unlaned(J_all), unlaned(err_all)
 
+    def _lanes(self, T: np.ndarray, lanes: int, run: int):
+        """The poses T (N, 4, 4) laid out step-major in ``lanes`` runs of ``run`` poses: steps (run,
+        lanes, 4, 4); and, per step after the first, the scaled pose step from the previous pose
+        in the previous tip's axes (run - 1, lanes, 6), whether the run goes on ``along`` about
+        the same direction and length as the step before, and the ratio of their squared lengths
+        (run - 1, lanes).
+        """
+        n = T.shape[0]
+        # Pose p = lane * run + t; the padding repeats the last pose and is dropped at the end.
+        padded = np.concatenate([T, np.broadcast_to(T[-1], (lanes * run - n, 4, 4))]) if lanes * run > n else T
+        steps = np.ascontiguousarray(padded.reshape(lanes, run, 4, 4).swapaxes(0, 1))  # (run, lanes, 4, 4)
+        if run == 1:
+            return steps, None, None, None
+        delta = (pose_error_local(steps[1:].reshape(-1, 4, 4), steps[:-1].reshape(-1, 4, 4)) / self.scale).reshape(run - 1, lanes, 6)
+        nd = np.einsum("tli,tli->tl", delta, delta)
+        dot = np.einsum("tli,tli->tl", delta[1:], delta[:-1])
+        nb = nd[:-1]
+        cos = dot / np.sqrt(np.maximum(nb * nd[1:], 1e-300))
+        along = np.zeros((run - 1, lanes), bool)
+        along[1:] = (cos > 0.999) & (nd[1:] < 4 * nb) & (nd[1:] > nb / 4)
+        ratio = np.ones((run - 1, lanes))
+        ratio[1:] = nd[1:] / np.maximum(nb, 1e-300)
+        return steps, delta, along, ratio
+
+    def _solve_group_compiled(self, group, T: np.ndarray, q0: np.ndarray):
+        """:meth:`_solve_group` with the predictor and the Newton iterations compiled
+        (:mod:`stiffpin.kernels.ik`), laid out in place: the working arrays are (run, G lanes,
+        ...), each step's poses evaluated straight into its slice, and runs of
+        :data:`stiffpin.kernels.ik.IK_RUN` poses (fewer cold starts).
+        """
+        leg, branch = group["legs"][0], group["branches"][0]
+        G, n = len(group["legs"]), T.shape[0]
+        nq, nv = leg.chain.model.nq, leg.chain.model.nv
+        lanes = max(1, min(IK_LANES, n // compiled.IK_RUN))
+        run = -(-n // lanes)
+        M = G * lanes
+        steps, delta, along, ratio = self._lanes(T, lanes, run)
+        cold = np.repeat(q0, lanes, axis=0)  # (M, nq): row g * lanes + lane
+        QF = np.empty((run, M, ROOT_NQ + nq))
+        QF[:] = leg.chain.space.ik_from_chain(cold)
+        JF = np.empty((run, M, 6, 6 + nv))
+        err = np.empty((run, M))
+        unknowns = branch.kernel_unknowns
+        correction = np.zeros((M, unknowns[0].size))
+        has_correction = np.zeros(M, bool)
+        first_order = np.empty((M, nq))
+        factors = self._factors(M, unknowns[0].size)
+        for t in range(run):
+            q = leg.chain.space.chain_from_ik(QF[t])
+            if t:
+                compiled.predict(leg.chain.space.chain_from_ik(QF[t - 1]), JF[t - 1], err[t - 1], lanes, delta[t - 1], along[t - 1], ratio[t - 1],
+                                 correction, has_correction, cold, self.scale, *unknowns, q, first_order, *factors)
+            factors[2][:] = False
+            self._newton_into(group, steps[t], QF[t], JF[t], err[t], factors)
+            if t:
+                compiled.corrections(q, first_order, err[t], err[t - 1], *unknowns[1:], correction, has_correction)
+
+        def unlaned(a):
+            a = np.moveaxis(a.reshape(run, G, lanes, *a.shape[2:]), 0, 2)  # (G, lanes, run, ...)
+            return a.reshape(G, lanes * run, *a.shape[3:])[:, :n]
+
+        return unlaned(QF[..., ROOT_NQ:]), unlaned(JF[..., 6:]), unlaned(err)
+
     def _newton(self, group, T: np.ndarray, q0: np.ndarray):
         """Gauss-Newton on the SE(3) error of a group of legs at a set of poses, batched.
 
         ``T`` has shape (m, 4, 4) and ``q0`` (G, m, nq). Returns q (G, m, nq), J (G, m, 6, nv)
         in the tips' axes (LOCAL), err (G, m).
         """
+        if kernels.enabled():
+            return self._newton_compiled(group, T, q0)
         legs, models = group["legs"], group["models"]
         ik_v = group["solve_v"]
         leg = legs[0]
@@ -369,6 +440,57 @@ class LegsIK:
             q[todo] = moved
         err_norm[~np.isfinite(err_norm)] = np.inf
         return q.reshape(G, m, nq).copy(), J.reshape(G, m, 6, nv).copy(), err_norm.reshape(G, m)
+
+    def _newton_compiled(self, group, T: np.ndarray, q0: np.ndarray):
+        """:meth:`_newton` with each iteration's NumPy in :func:`stiffpin.kernels.ik.newton_iteration`."""
+        leg = group["legs"][0]
+        G, m = q0.shape[:2]
+        nq, nv = leg.chain.model.nq, leg.chain.model.nv
+        QF = leg.chain.space.ik_from_chain(q0.reshape(G * m, nq))
+        JF = np.empty((G * m, 6, 6 + nv))
+        err = np.empty(G * m)
+        self._newton_into(group, T, QF, JF, err, self._factors(G * m, group["branches"][0].solve_v.size))
+        return leg.chain.space.chain_from_ik(QF).reshape(G, m, nq), JF.reshape(G, m, 6, 6 + nv)[..., 6:], err.reshape(G, m)
+
+    @staticmethod
+    def _factors(rows: int, n: int):
+        """Room for each row's LU factors of its last plain Newton step (n unknowns)."""
+        return np.empty((rows, n, n)), np.empty((rows, n), np.int64), np.zeros(rows, bool)
+
+    def _newton_into(self, group, T: np.ndarray, QF: np.ndarray, JF: np.ndarray, err: np.ndarray, factors) -> None:
+        """The Newton iterations of :meth:`_newton_compiled` in place: QF (G m, 7 + nq) the IK
+        models' q, from the starts to the solutions; JF (G m, 6, 6 + nv) their LOCAL Jacobians
+        there; err (G m,) the scaled residuals (inf where not finite); ``factors`` the rows' LU
+        factors of their last plain step (:meth:`_factors`).
+        """
+        m = T.shape[0]
+        q = group["legs"][0].chain.space.chain_from_ik(QF)
+        T = np.ascontiguousarray(T)
+        scale = self.scale
+        solve_v, solve_q, continuous = group["branches"][0].kernel_unknowns
+        err[:] = np.inf
+        rows = np.arange(QF.shape[0])
+        moved = np.empty(rows.size, np.int64)
+        # Per row, Pinocchio's arguments: one map of one call per row (a Python loop costs more).
+        calls = [[], [], list(QF), []]
+        for model, local_store, fid in group["models"]:
+            calls[0] += [model] * m
+            calls[1] += [thread_data(local_store, model)] * m
+            calls[3] += [fid] * m
+        row_type = np.dtype((float, JF.shape[1:]))
+        frame_jacobian = pin.computeFrameJacobian  # its reference frame defaults to LOCAL (a shorter call)
+        for iteration in range(IK_MAX_ITERATIONS + 1):
+            if rows.size == QF.shape[0]:
+                args = calls
+            else:
+                pick = itemgetter(*rows.tolist())
+                args = [pick(a) for a in calls] if rows.size > 1 else [[a[rows[0]]] for a in calls]
+            evaluated = np.fromiter(map(frame_jacobian, *args), dtype=row_type, count=rows.size)
+            count = compiled.newton_iteration(evaluated, JF, rows, T, m, scale, solve_v, solve_q, continuous, q, err, iteration == IK_MAX_ITERATIONS, moved, *factors)
+            if not count:
+                break
+            rows = moved[:count].copy()
+        err[~np.isfinite(err)] = np.inf
 
     # -- one pose ------------------------------------------------------------------------------
 

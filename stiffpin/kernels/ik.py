@@ -1,0 +1,650 @@
+"""Compiled kernels of the parallel robots' batched path: the legs' inverse kinematics (the
+Newton iterations, the predictor, the checks) and the leg stiffness of a Gough-like leg.
+
+The reference is the NumPy code of :mod:`stiffpin.parallel.ik` (:class:`LegsIK`),
+:mod:`stiffpin.parallel.modes` (:class:`LegBranch`) and :mod:`stiffpin.stiffness`
+(:func:`nullspace_complement`); each kernel here computes what it computes, row by row in
+compiled loops. Only the Pinocchio calls stay in Python. Where the reference takes one decision
+for a whole batch (``gauss_newton_step`` falls back to the damped solve for every row when one
+row's plain solve fails) a kernel decides row by row with the same test, which changes nothing
+but the path of that row's iterations (the solutions are polished to :data:`IK_POLISH`, so
+they agree to round-off). Rows the kernels do not decide (an ill-conditioned leg) go back to
+the reference, as the reference itself hands them on.
+
+The module is long (about 650 lines) because each kernel is the loop form of a few lines of the
+reference and is kept next to the small dense algebra (LU, Cholesky, log3) they share inlined.
+
+Layouts: a group of G alike legs at m poses is M = G m rows, row r = g m + i (leg g, pose i);
+``JF`` (M, 6, 6 + nv) holds the LOCAL frame Jacobians of the IK models (a free-flyer root at the
+identity, then the leg's joints), ``q`` (M, chain nq) the legs' configurations.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from stiffpin import kernels
+
+try:
+    import numba
+except ImportError:  # pragma: no cover - numba is a dependency
+    numba = None
+
+
+def _inline(function):
+    """:func:`stiffpin.kernels.jit` for the small helpers, inlined into their callers (a call
+    between compiled functions passing arrays costs their reference counts: more than a 6x6
+    solve).
+    """
+    if numba is None:  # pragma: no cover
+        return function
+    return numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")(function)
+
+#: The values of :mod:`stiffpin.parallel.ik` (imported there from here would be circular).
+IK_TOLERANCE = 1e-13
+IK_POLISH = 1e-15
+#: The compiled path's run of poses per lane (:data:`stiffpin.parallel.ik.IK_RUN`): its steps
+#: cost less, so it takes longer runs and fewer cold starts.
+IK_RUN = 128
+#: Status codes of :mod:`stiffpin.parallel.ik`.
+OK, NOT_CONVERGED, LIMITS, OTHER_MODE = 0, 1, 2, 3
+#: Relative pivot of N^T C0 N under which :func:`stiffpin.stiffness.nullspace_complement`
+#: refuses a leg.
+PIVOT_TOLERANCE = 1e-10
+_STEP_LIMIT = 0.5
+_ACCEPT = 1e6
+_TWO_PI = 2.0 * math.pi
+
+
+# -- small dense linear algebra ----------------------------------------------------------------
+
+
+@_inline
+def lu_factor(a, piv):
+    """LU with partial pivoting of the square a, in place (unit lower part below the diagonal),
+    the row swaps into piv (n,); False where a pivot is zero or not finite.
+    """
+    n = a.shape[0]
+    for k in range(n):
+        p = k
+        big = abs(a[k, k])
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > big:
+                big = abs(a[i, k])
+                p = i
+        piv[k] = p
+        if big == 0.0 or not math.isfinite(big):
+            return False
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+        for i in range(k + 1, n):
+            f = a[i, k] / a[k, k]
+            a[i, k] = f
+            for j in range(k + 1, n):
+                a[i, j] -= f * a[k, j]
+    return True
+
+
+@_inline
+def forward_substitute(L, x, unit):
+    """X <- L^-1 x for lower triangular L (its diagonal taken as ones where ``unit``), in place."""
+    for i in range(x.size):
+        s = x[i]
+        for j in range(i):
+            s -= L[i, j] * x[j]
+        x[i] = s if unit else s / L[i, i]
+
+
+@_inline
+def back_substitute(U, x):
+    """X <- U^-1 x for upper triangular U, in place."""
+    for i in range(x.size - 1, -1, -1):
+        s = x[i]
+        for j in range(i + 1, x.size):
+            s -= U[i, j] * x[j]
+        x[i] = s / U[i, i]
+
+
+@_inline
+def lu_apply(a, piv, b, x):
+    """Solve with the factors of :func:`lu_factor`: x = A^-1 b, into x (b not changed)."""
+    n = a.shape[0]
+    x[:] = b
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            x[k], x[p] = x[p], x[k]
+    forward_substitute(a, x, True)
+    back_substitute(a, x)
+
+
+@_inline
+def transposed_product(A, B, out):
+    """Out = A^T B (A (k, m), B (k, p), out (m, p)); A.T for the plain product."""
+    for i in range(out.shape[0]):
+        for c in range(out.shape[1]):
+            t = 0.0
+            for k in range(A.shape[0]):
+                t += A[k, i] * B[k, c]
+            out[i, c] = t
+
+
+@_inline
+def cholesky(H, L):
+    """The Cholesky factor of the symmetric H into L (lower; H = L L^T), and the smallest relative
+    pivot d_j / H_jj (as :func:`stiffpin.batched.cholesky_factor`: not positive where H is not
+    positive definite, L then meaningless).
+    """
+    n = H.shape[0]
+    relative = np.inf
+    for j in range(n):
+        d = H[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        relative = min(relative, d / H[j, j] if H[j, j] > 0 else -np.inf)
+        root = math.sqrt(d) if d > 0 else 1.0
+        L[j, j] = root
+        for i in range(j + 1, n):
+            t = H[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / root
+    return relative
+
+
+@_inline
+def lu_solve(A, b, x, a, piv):
+    """Solve A x = b (n x n) by LU with partial pivoting, into x; False where a pivot is zero or
+    not finite. A and b are not changed; a (n, n) and piv (n,) hold the factors after.
+    """
+    a[:, :] = A
+    if not lu_factor(a, piv):
+        return False
+    lu_apply(a, piv, b, x)
+    return True
+
+
+@_inline
+def determinant(a, piv):
+    """det(a) of a square matrix by LU with partial pivoting (0 on a zero pivot); a is
+    overwritten by its factors, piv (n,) by the row swaps.
+    """
+    if not lu_factor(a, piv):
+        return 0.0
+    det = 1.0
+    for k in range(a.shape[0]):
+        det *= a[k, k] if piv[k] == k else -a[k, k]
+    return det
+
+
+@_inline
+def damped_solve(A, e, damping, x):
+    """Dq = (A^T A + damping^2 I)^-1 A^T e by Cholesky, into x (as :func:`stiffpin.parallel.ik.damped_solve`)."""
+    n = A.shape[1]
+    H = A.T @ A
+    for i in range(n):
+        H[i, i] += damping * damping
+    b = A.T @ e
+    L = np.zeros((n, n))
+    cholesky(H, L)
+    x[:] = b
+    forward_substitute(L, x, False)
+    back_substitute(L.T, x)
+
+
+@_inline
+def gauss_newton_step(A, e, damping, x, a, piv):
+    """A Gauss-Newton step into x (as :func:`stiffpin.parallel.ik.gauss_newton_step`, row by row):
+    the plain solve where A is square and its solution finite and below 1e6, else damped.
+    Returns whether the plain solve was taken (then a (n, n) and piv (n,) hold A's LU factors).
+    """
+    if A.shape[0] == A.shape[1] and lu_solve(A, e, x, a, piv) and acceptable(x):
+        return True
+    damped_solve(A, e, damping, x)
+    return False
+
+
+@_inline
+def acceptable(x):
+    """The plain step's test of :func:`stiffpin.parallel.ik.gauss_newton_step`: finite, below 1e6."""
+    for i in range(x.size):
+        if not abs(x[i]) < _ACCEPT:  # also false for NaN
+            return False
+    return True
+
+
+# -- rotations, integration ---------------------------------------------------------------------
+
+
+@_inline
+def log3(R, out):
+    """Rotation vector [rad] of a rotation matrix R (3, 3) into out (3,) (as :func:`stiffpin.spatial.log3`;
+    within 1e-4 rad of a half turn from the symmetric part, as Pinocchio's ``log3``).
+    """
+    vx = R[2, 1] - R[1, 2]
+    vy = R[0, 2] - R[2, 0]
+    vz = R[1, 0] - R[0, 1]
+    cos = (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0
+    cos = min(max(cos, -1.0), 1.0)
+    angle = math.acos(cos)
+    if angle > math.pi - 1e-4:
+        # Near a half turn the skew part vanishes: the axis from the symmetric part
+        # (1 - cos) a a^T + cos I, its largest component first, its sign from vee.
+        theta = math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz), cos)
+        c = math.cos(theta)
+        k = 0
+        for i in range(1, 3):
+            if R[i, i] > R[k, k]:
+                k = i
+        ak = math.sqrt(max((R[k, k] - c) / (1.0 - c), 0.0))
+        dot = 0.0
+        for i in range(3):
+            out[i] = ak if i == k else (R[i, k] + R[k, i]) / (2.0 * (1.0 - c) * ak)
+        dot = out[0] * vx + out[1] * vy + out[2] * vz
+        sign = -theta if dot < 0 else theta
+        for i in range(3):
+            out[i] *= sign
+        return
+    sin = math.sqrt(max(1.0 - cos * cos, 0.0))
+    factor = 0.5 + angle * angle / 12.0 if angle < 1e-6 else angle / (2.0 * sin)
+    out[0] = factor * vx
+    out[1] = factor * vy
+    out[2] = factor * vz
+
+
+@_inline
+def integrate(q, dq, solve_q, continuous):
+    """Move the unknowns of one configuration q by dq, in place (as :meth:`LegBranch.integrate`)."""
+    for i in range(solve_q.size):
+        k = solve_q[i]
+        if continuous[i]:
+            c, s, d = q[k], q[k + 1], dq[i]
+            q[k] = c * math.cos(d) - s * math.sin(d)
+            q[k + 1] = s * math.cos(d) + c * math.sin(d)
+        else:
+            q[k] += dq[i]
+
+
+@_inline
+def _angle(q, k, continuous):
+    return math.atan2(q[k + 1], q[k]) if continuous else q[k]
+
+
+# -- the Newton iterations ---------------------------------------------------------------------
+
+
+@_inline
+def pose_error(J, p_target, R_target, scale, e, M):
+    """The scaled local pose error of a tip read from its IK model's LOCAL Jacobian J (6, 6 + nv)
+    (as :func:`stiffpin.spatial.pose_error_from_local_jacobian` divided by the scale), into e;
+    returns its norm. M (3, 3) is work space.
+    """
+    for i in range(3):
+        s = 0.0
+        for j in range(3):
+            s += J[i, j] * p_target[j]
+        e[i] = s
+    # -R^T p from X = -R^T [p]x and W = R^T: (X_2 . W_1, X_0 . W_2, X_1 . W_0).
+    for i, a, b in ((0, 2, 1), (1, 0, 2), (2, 1, 0)):
+        s = 0.0
+        for k in range(3):
+            s += J[a, 3 + k] * J[b, k]
+        e[i] += s
+    for i in range(3):
+        for j in range(3):
+            s = 0.0
+            for k in range(3):
+                s += J[i, k] * R_target[k, j]
+            M[i, j] = s
+    log3(M, e[3:])
+    total = 0.0
+    for i in range(6):
+        e[i] /= scale[i]
+        total += e[i] * e[i]
+    return math.sqrt(total)
+
+
+@kernels.jit
+def newton_iteration(evaluated, JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_norm, final, moved, lu_rows, piv_rows, factored):
+    """One iteration of :meth:`LegsIK._newton` over ``rows``, their Jacobians ``evaluated`` (one
+    per row, in order) copied into JF at those rows: their errors into
+    err_norm; those still to go (above :data:`IK_POLISH`, and not already within
+    :data:`IK_TOLERANCE` with their error no longer halving) take a Gauss-Newton step limited to
+    0.5 [rad or m] per unknown, q updated in place. A non-finite step stops its row (its error
+    becomes inf). With ``final`` no step is taken.
+
+    Where the plain solve is taken its LU factors go to lu_rows (M, n, n), piv_rows (M, n) and
+    factored (M,) is set (the predictor of the next pose reuses them).
+
+    Returns the number of rows that moved (to evaluate again), written ascending into moved.
+    """
+    n = ik_v.size
+    e = np.empty(6)
+    M = np.empty((3, 3))
+    A = np.empty((6, n))
+    dq = np.empty(n)
+    count = 0
+    for j in range(rows.size):
+        r = rows[j]
+        J = JF[r]
+        J[:, :] = evaluated[j]
+        i = r % m
+        before = err_norm[r]
+        now = pose_error(J, T[i, :3, 3], T[i, :3, :3], scale, e, M)
+        err_norm[r] = now
+        still = (now > IK_POLISH) and not ((now <= IK_TOLERANCE) and (now > 0.5 * before))
+        if not still or final:
+            continue
+        for a in range(6):
+            for b in range(n):
+                A[a, b] = J[a, 6 + ik_v[b]] / scale[a]
+        factored[r] = gauss_newton_step(A, e, 1e-6 + 1e-3 * min(now, 1.0), dq, lu_rows[r], piv_rows[r])
+        big = 0.0
+        finite = True
+        for b in range(n):
+            if not math.isfinite(dq[b]):
+                finite = False
+            big = max(big, abs(dq[b]))
+        if not finite:
+            err_norm[r] = np.inf
+            continue
+        factor = min(1.0, _STEP_LIMIT / max(big, 1e-300))
+        for b in range(n):
+            dq[b] *= factor
+        integrate(q[r], dq, solve_q, continuous)
+        moved[count] = r
+        count += 1
+    return count
+
+
+# -- the predictor of the warm-started lanes ---------------------------------------------------
+
+
+@kernels.jit
+def predict(q_prev, J_prev, err_prev, lanes, delta, along, ratio, correction, has_correction, cold, scale, ik_v, solve_q, continuous,
+            q_init, first_order, lu_rows, piv_rows, factored):
+    """The starts of one step of :meth:`LegsIK._solve_group`'s lanes, into q_init and first_order.
+
+    Rows r = g lanes + lane: q_prev, cold, q_init, first_order (M, nq); J_prev (M, 6, 6 + nv)
+    the IK models' LOCAL Jacobians; err_prev (M,); correction (M, n), has_correction (M,); per
+    lane, delta (lanes, 6) the scaled pose step, along, ratio (lanes,). A row whose previous pose
+    converged starts from its solution moved by the plain (or damped) solve of its Jacobian
+    against the step, plus the previous predictor's error scaled by ``ratio`` where the run goes
+    on ``along`` its way; a row whose previous pose did not starts from ``cold``. Where the
+    previous pose's last Newton step was a plain solve (``factored``) its LU factors, of a
+    Jacobian within that step of the solution's, stand for the solution's (a start only).
+    """
+    M = q_prev.shape[0]
+    n = ik_v.size
+    A = np.empty((6, n))
+    dq = np.empty(n)
+    lu_a, lu_piv = np.empty((n, n)), np.empty(n, np.int64)
+    for r in range(M):
+        lane = r % lanes
+        first = first_order[r]
+        first[:] = q_prev[r]
+        start = q_init[r]
+        if not err_prev[r] <= IK_TOLERANCE:
+            start[:] = cold[r]
+            continue  # (first_order is not used where the previous pose did not converge)
+        reused = False
+        if factored[r]:
+            lu_apply(lu_rows[r], piv_rows[r], delta[lane], dq)
+            reused = acceptable(dq)
+        if not reused:
+            for a in range(6):
+                for b in range(n):
+                    A[a, b] = J_prev[r, a, 6 + ik_v[b]] / scale[a]
+            gauss_newton_step(A, delta[lane], 1e-9, dq, lu_a, lu_piv)
+        integrate(first, dq, solve_q, continuous)
+        start[:] = first
+        if has_correction[r] and along[lane]:
+            for b in range(n):
+                dq[b] = correction[r, b] * ratio[lane]
+            integrate(start, dq, solve_q, continuous)
+
+
+@kernels.jit
+def corrections(q, first_order, err, err_prev, solve_q, continuous, correction, has_correction):
+    """The predictor's error q - first_order per unknown (angles wrapped to (-π, π]) and where
+    it is known (converged from a warm start: err and err_prev within :data:`IK_TOLERANCE`), into
+    correction (M, n) and has_correction (M,).
+    """
+    for r in range(q.shape[0]):
+        for b in range(solve_q.size):
+            k = solve_q[b]
+            if continuous[b]:
+                d = _angle(q[r], k, True) - _angle(first_order[r], k, True)
+                correction[r, b] = math.atan2(math.sin(d), math.cos(d))
+            else:
+                correction[r, b] = q[r, k] - first_order[r, k]
+        has_correction[r] = err[r] <= IK_TOLERANCE and err_prev[r] <= IK_TOLERANCE
+
+
+# -- the checks --------------------------------------------------------------------------------
+
+
+@kernels.jit
+def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, spherical, universal_k,
+          universal_continuous, reference_q, reference_signs, wanted, status):
+    """The checks of :meth:`LegsIK._check` for one leg (as :meth:`LegBranch.normalize` and
+    :meth:`LegBranch.signs`): converged, its plain unknowns brought back by 2π (in place) and
+    within their limits, its mode functions' signs those wanted; into status (m,).
+
+    Shapes: q (m, nq); J (m, 6, nv) in the tip's axes; R (m, 3, 3) the tips' rotations; err (m,);
+    idx, lo, hi, bounded, turn, ref (p,) the plain unknowns' layout; J_ref (6, n);
+    spherical (S, 3); universal_k (U,) the q index of each universal joint's first unknown,
+    universal_continuous its kind; reference_signs, wanted (1 + S + U,).
+    """
+    m = q.shape[0]
+    n = solve_v.size
+    Jw = np.empty((6, n))
+    P = np.empty((n, n))
+    square = n == 6
+    piv = np.empty(n, np.int64)
+    reference_det_sign = np.sign(determinant(J_ref.copy(), piv)) if square else 1.0
+    for i in range(m):
+        if err[i] <= IK_TOLERANCE:
+            status[i] = OK
+        else:
+            status[i] = NOT_CONVERGED
+        inside = True
+        for j in range(idx.size):
+            v = q[i, idx[j]]
+            if bounded[j]:
+                shift = math.ceil((lo[j] - v) / _TWO_PI)
+            else:
+                shift = -np.rint((v - ref[j]) / _TWO_PI)
+            v += turn[j] * shift * _TWO_PI
+            q[i, idx[j]] = v
+            if bounded[j] and not (v >= lo[j] and v <= hi[j]):
+                inside = False
+        if status[i] != OK:
+            continue
+        if not inside:
+            status[i] = LIMITS
+            continue
+        if square:
+            # det(J_ref^T J_world) = det(J_ref) det(R (+) R) det(S^-1) det(J_local): the sign of
+            # det(J_ref) det(J_local), R (+) R a rotation and the scaling S positive.
+            for a in range(6):
+                for b in range(n):
+                    P[a, b] = J[i, a, solve_v[b]]
+            first = np.sign(determinant(P, piv)) * reference_det_sign
+        else:
+            for a in range(3):
+                for b in range(n):
+                    c = solve_v[b]
+                    s_lin = 0.0
+                    s_ang = 0.0
+                    for k in range(3):
+                        s_lin += R[i, a, k] * J[i, k, c]
+                        s_ang += R[i, a, k] * J[i, 3 + k, c]
+                    Jw[a, b] = s_lin / scale[a]
+                    Jw[3 + a, b] = s_ang / scale[3 + a]
+            transposed_product(J_ref, Jw, P)
+            first = np.sign(determinant(P, piv))
+        if first * reference_signs[0] != wanted[0]:
+            status[i] = OTHER_MODE
+            continue
+        col = 1
+        same = True
+        for s in range(spherical.shape[0]):
+            # det[a b c] of the three axes, in the tip's axes (a rotation keeps the determinant).
+            a, b, c = solve_v[spherical[s, 0]], solve_v[spherical[s, 1]], solve_v[spherical[s, 2]]
+            Ji = J[i]
+            d = (Ji[3, a] * (Ji[4, b] * Ji[5, c] - Ji[5, b] * Ji[4, c]) - Ji[4, a] * (Ji[3, b] * Ji[5, c] - Ji[5, b] * Ji[3, c])
+                 + Ji[5, a] * (Ji[3, b] * Ji[4, c] - Ji[4, b] * Ji[3, c]))
+            if np.sign(d) * reference_signs[col] != wanted[col]:
+                same = False
+            col += 1
+        for u in range(universal_k.size):
+            k, cont = universal_k[u], universal_continuous[u]
+            f = math.cos(_angle(q[i], k, cont) - _angle(reference_q, k, cont))
+            if np.sign(f) * reference_signs[col] != wanted[col]:
+                same = False
+            col += 1
+        if not same:
+            status[i] = OTHER_MODE
+
+
+# -- the leg stiffness of a Gough-like leg and eq. (5) -----------------------------------------
+
+
+@kernels.jit
+def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
+    """:func:`stiffpin.stiffness.nullspace_complement` per row: N = A^-T E over the non-passive
+    positions ``others`` of the square A = J[:, ik_v], K = N (N^T C0 N)^-1 N^T with
+    C0 = J_theta C_theta J_theta^T; into K (M, 6, 6) and ok (M,) (False where A is singular,
+    N not finite or N^T C0 N not safely positive definite: those rows go back to the reference).
+    """
+    M = J.shape[0]
+    n = ik_v.size
+    r = others.size
+    nt = theta_cols.size
+    Jt = np.empty((6, nt))
+    N = np.empty((6, r))
+    e = np.zeros(n)
+    x = np.empty(n)
+    lu_a, lu_piv = np.empty((n, n)), np.empty(n, np.int64)
+    JtN = np.empty((nt, r))
+    CJ = np.empty((nt, r))
+    inner = np.empty((r, r))
+    Lc = np.zeros((r, r))
+    Y = np.empty((r, 6))
+    for row in range(M):
+        for a in range(6):
+            for b in range(n):
+                lu_a[b, a] = J[row, a, ik_v[b]]  # A^T
+            for b in range(nt):
+                Jt[a, b] = J[row, a, theta_cols[b]]
+        good = lu_factor(lu_a, lu_piv)
+        for c in range(r if good else 0):
+            e[:] = 0.0
+            e[others[c]] = 1.0
+            lu_apply(lu_a, lu_piv, e, x)
+            for a in range(6):
+                if not math.isfinite(x[a]):
+                    good = False
+            N[:, c] = x
+        if not good:
+            ok[row] = False
+            continue
+        transposed_product(Jt, N, JtN)
+        transposed_product(C_theta.T, JtN, CJ)
+        transposed_product(JtN, CJ, inner)
+        if r == 1:
+            s = inner[0, 0]
+            if not s > 0:
+                ok[row] = False
+                continue
+            root = math.sqrt(s)
+            for i in range(6):
+                for c in range(6):
+                    K[row, i, c] = (N[i, 0] / root) * (N[c, 0] / root)
+            ok[row] = True
+            continue
+        for i in range(r):
+            for c in range(i + 1, r):
+                inner[i, c] = inner[c, i] = 0.5 * (inner[i, c] + inner[c, i])
+        # Cholesky with its smallest relative pivot (as stiffpin.batched.cholesky_factor).
+        relative = cholesky(inner, Lc)
+        if not relative > PIVOT_TOLERANCE:
+            ok[row] = False
+            continue
+        # K = (L^-1 N^T)^T (L^-1 N^T).
+        for c in range(6):
+            Y[:, c] = N[c, :]
+            forward_substitute(Lc, Y[:, c], False)
+        transposed_product(Y, Y, K[row])
+        ok[row] = True
+
+
+@kernels.jit
+def aggregate(K_legs, K):
+    """Eq. (5) with every leg's stiffness at the reference point: K (n, 6, 6) = the symmetric
+    part of the sum over the legs of K_legs (G, n, 6, 6).
+    """
+    G, n = K_legs.shape[:2]
+    for i in range(n):
+        for a in range(6):
+            for b in range(6):
+                s = 0.0
+                for g in range(G):
+                    s += K_legs[g, i, a, b]
+                K[i, a, b] = s
+        for a in range(6):
+            for b in range(a + 1, 6):
+                s = 0.5 * (K[i, a, b] + K[i, b, a])
+                K[i, a, b] = s
+                K[i, b, a] = s
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) every kernel of this module on tiny inputs laid out as
+    :class:`stiffpin.parallel.ik.LegsIK` passes them (a configuration is a view of the IK model's
+    q; a Jacobian a contiguous block or, on the fall-back path, a view past the root's columns).
+    """
+    if not kernels.enabled():
+        return
+    rng = np.random.default_rng(0)
+    A = rng.standard_normal((6, 6)) + 6 * np.eye(6)
+    e = rng.standard_normal(6)
+    x = np.empty(6)
+    lu_a, lu_piv = np.empty((6, 6)), np.empty(6, np.int64)
+    lu_solve(A, e, x, lu_a, lu_piv)
+    determinant(A.copy(), lu_piv)
+    damped_solve(A, e, 1e-6, x)
+    gauss_newton_step(A, e, 1e-6, x, lu_a, lu_piv)
+    log3(np.eye(3), x[:3])
+    idx = np.arange(6, dtype=np.int64)
+    cont = np.zeros(6, np.bool_)
+    JF = np.zeros((2, 6, 12))
+    JF[:, :3, :3] = JF[:, 3:, 3:6] = np.eye(3)
+    JF[:, :, 6:] = A
+    T = np.broadcast_to(np.eye(4), (2, 4, 4)).copy()
+    q_view = np.zeros((2, 13))[:, 7:]  # the chain part of IK-model configurations
+    q = np.zeros((2, 6))  # ... or a contiguous copy (and a single row's view is contiguous)
+    factors = (np.empty((2, 6, 6)), np.empty((2, 6), np.int64), np.zeros(2, np.bool_))
+    for q_leg in (q_view, q):
+        newton_iteration(JF.copy(), JF, np.arange(2, dtype=np.int64), T, 2, np.ones(6), idx, idx, cont, q_leg, np.full(2, np.inf), False,
+                         np.empty(2, np.int64), *factors)
+        predict(q_leg, JF, np.zeros(2), 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
+                q, np.ones(6), idx, idx, cont, q_leg, np.empty_like(q), *factors)
+        corrections(q_leg, q, np.zeros(2), np.zeros(2), idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
+    J_block = np.broadcast_to(A, (2, 6, 6)).copy()
+    J_view = JF[:, :, 6:]
+    err, err_view = np.zeros(2), np.zeros((2, 2))[:, 0]
+    none = np.zeros(0, np.int64)
+    for q_leg, J_leg, err_leg in ((q, J_block, err), (q_view, J_view, err), (q, J_view, err), (q_view, J_view, err_view)):
+        check(q_leg, J_leg, np.broadcast_to(np.eye(3), (2, 3, 3)).copy(), err_leg, np.ones(6), idx, idx, -np.ones(6), np.ones(6),
+              np.ones(6, np.bool_), np.ones(6), np.zeros(6), A, np.zeros((0, 3), np.int64), none, np.zeros(0, np.bool_),
+              np.zeros(6), np.ones(1), np.ones(1), np.empty(2, np.int8))
+    K = np.empty((2, 6, 6))
+    ok = np.empty(2, np.bool_)
+    for J_leg in (J_block, J_view):
+        nullspace_complement(J_leg, idx, np.eye(6), idx, np.array([5]), K, ok)
+    aggregate(K[None], np.empty((2, 6, 6)))
