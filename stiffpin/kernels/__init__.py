@@ -86,6 +86,7 @@ def warm_up() -> None:
     """Compile (or load from the cache) every kernel now, on small inputs."""
     if not enabled():
         return
-    from stiffpin.kernels import serial
+    from stiffpin.kernels import ik, serial
 
     serial.warm_up()
+    ik.warm_up()
