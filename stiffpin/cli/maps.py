@@ -43,7 +43,7 @@ def cmd_map(args) -> int:
     try:
         chunking = {} if args.chunk_size is None else {"chunk_size": args.chunk_size}
         result = maps.stiffness_map(robot, grid, fixed=fixed, wrench=args.wrench, loaded=args.loaded, gravity=args.gravity, jobs=args.jobs, client=client, progress=progress,
-                                     oversubscribe=args.oversubscribe, **chunking)
+                                     oversubscribe=args.oversubscribe, matrices=not args.no_matrices, **chunking)
     finally:
         if client is not None:
             client.close()
@@ -103,6 +103,8 @@ def add_parser(sub) -> None:
                    "adds loaded_deflection [m], loaded_rotation [rad], loaded_stable and each point's loaded status (docs/maps.md)")
     p.add_argument("--gravity", action="store_true", help="with --loaded: the robot's weight (the URDF's inertials) is part of the load")
     p.add_argument("--out", metavar="FILE.npz", help="write the axes, metrics and 6x6 matrices (numpy .npz)")
+    p.add_argument("--no-matrices", action="store_true", help="do not keep the 6x6 matrices (288 bytes a point, most of a large map's "
+                   "memory): --out then holds the metrics, statuses and configurations only")
     p.add_argument("--csv", metavar="FILE.csv", help="write one row per point: coordinates, status, metrics")
     p.add_argument("--plot", metavar="FILE.png", help="draw the metric: a heatmap (2-D grid) or a curve (1-D)")
     p.add_argument("--size", default="800x600", metavar="WxH", help="plot size in pixels (default 800x600)")

@@ -1,9 +1,11 @@
 """What a map measures, and one chunk of grid points measured.
 
-A chunk is one call of the batched stiffness (``robot.stiffness_many``) followed by the batched
-metrics kernel (:mod:`stiffpin.metrics`), the one :class:`stiffpin.analysis.StiffnessResult`
-uses at a single point: the geometric rank, the condition number, the principal stiffnesses and
-the deflection under a wrench. With ``loaded=True`` each point's nonlinear equilibrium under the
+A chunk is one kinematic pass per point (a pose's inverse kinematics, or a configuration's
+chain Jacobians) whose Jacobians give the stiffness, the resisted wrenches and the metrics of
+:mod:`stiffpin.metrics`, the ones :class:`stiffpin.analysis.StiffnessResult` uses at a single
+point: the geometric rank, the condition number, the principal stiffnesses and the deflection
+under a wrench. Points of rank 6 take the compiled kernels of :mod:`stiffpin.kernels.metrics`
+where they are enabled; the NumPy code here and in :mod:`stiffpin.metrics` is the reference. With ``loaded=True`` each point's nonlinear equilibrium under the
 wrench (and gravity) is solved too (``robot.equilibrium``, :mod:`stiffpin.loaded`): the
 ``loaded_*`` metrics and a per-point :data:`LOADED_STATUS`.
 """
@@ -16,7 +18,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from stiffpin import methods, metrics
+from stiffpin import kernels, methods, metrics
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import SingularityError, StiffpinError
 
@@ -121,11 +123,14 @@ def resisted_wrenches(robot, Q: np.ndarray, scale: np.ndarray) -> np.ndarray:
     columns are zero. ``Q``: the user's configurations, shape (n, nq).
     """
     chains = [leg.chain for leg in robot.legs] if robot.is_parallel else [robot.chain()]
-    bases = []
-    for chain in chains:
-        _, J_q = chain.jacobians(Q)
-        bases.append(sm.wrench_basis(J_q, scale))  # (n, 6, 6), unused columns zero
-    return np.concatenate(bases, axis=2)
+    return wrench_bases([chain.jacobians(Q)[1] for chain in chains], scale)
+
+
+def wrench_bases(J_q, scale: np.ndarray) -> np.ndarray:
+    """:func:`resisted_wrenches` from the chains' passive columns ``J_q`` (a sequence of arrays
+    (n, 6, n_q), world-aligned axes at the common reference point): shape (n, 6, 6 * chains).
+    """
+    return np.concatenate([sm.wrench_basis(J, scale) for J in J_q], axis=2)  # (n, 6, 6) each, unused columns zero
 
 
 def point_metrics(K: np.ndarray, U: np.ndarray, rank: np.ndarray, scale: np.ndarray, wrench=None, factor=None) -> dict:
@@ -188,6 +193,15 @@ def loaded_metrics(robot, Q: np.ndarray, reachable: np.ndarray, wrench: np.ndarr
 def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0) -> dict:
     """Stiffness and metrics at a chunk of points.
 
+    One kinematic pass per point: a pose's inverse kinematics returns the legs' Jacobians at the
+    solution (:meth:`~stiffpin.parallel.ParallelRobot.stiffness_and_passive_jacobians`), a
+    configuration's chain Jacobians are computed once; the stiffness, the resisted wrenches and
+    (serial) the compliance factor J_theta L all come from them. Where the compiled kernels are
+    enabled (:func:`stiffpin.kernels.enabled`) the points of rank 6 take
+    :mod:`stiffpin.kernels.metrics`; every other point (lower rank, too close to a threshold to
+    call) takes the NumPy reference, :func:`stiffpin.metrics.wrench_spaces` and
+    :func:`point_metrics`.
+
     Parameters
     ----------
     robot: a :class:`~stiffpin.model.Robot` or :class:`~stiffpin.parallel.ParallelRobot`.
@@ -209,15 +223,49 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     status = np.full(n, OK, dtype=np.int8)
     if kind == "pose":
         # An explicit seed: the chunk's result does not depend on what was solved before.
-        Q, ok, _ = robot.inverse_kinematics_many(inputs, seed=robot.neutral(), on_failure="mask")
+        Q, ok, K, J_q = robot.stiffness_and_passive_jacobians(inputs, seed=robot.neutral())
+        sel = np.nonzero(ok)[0]
+        J_q = [J[sel] for J in J_q]
+        factor = None
+        status[ok & ~np.isfinite(K).all(axis=(1, 2))] = SINGULAR  # a leg's stiffness does not exist there
     else:
         Q = inputs.copy()
         # As analyze checks them: revolute angles modulo 2π.
         ok = metrics.within_limits(Q, robot.model.lowerPositionLimit, robot.model.upperPositionLimit, robot.periodic_coordinates)
+        sel = np.nonzero(ok)[0]
+        K, J_q, factor = (_closed_pass if robot.is_parallel else _serial_pass)(robot, Q, sel, status)
     status[~ok] = UNREACHABLE
     Q = np.where(ok[:, None], Q, np.nan)
-    K = np.full((n, 6, 6), np.nan)
-    sel = np.nonzero(ok)[0]
+    out = {name: np.full(n, np.nan) for name in metric_names(wrench)}
+    rank = np.zeros(n, dtype=int)
+    has_K = ok & np.isfinite(K).all(axis=(1, 2))
+    reference = np.ones(sel.size, dtype=bool)  # the selected points the NumPy reference decides
+    if sel.size and kernels.enabled():
+        reference = _kernel_points(K, J_q, factor, sel, has_K, D, wrench, rank, out)
+    chosen = sel[reference]
+    if chosen.size:
+        U = np.zeros((n, 6, 6))
+        U[chosen], rank[chosen] = metrics.wrench_spaces(wrench_bases([J[reference] for J in J_q], D), D)
+        mine = has_K[chosen]
+        at = chosen[mine]
+        if at.size:
+            part_factor = None if factor is None else factor[reference][mine]
+            for name, values in point_metrics(K[at], U[at], rank[at], D, wrench, part_factor).items():
+                out[name][at] = values
+    out["rank"][sel] = rank[sel]
+    status[(status == OK) & (rank < 6)] = SINGULAR
+    out.update(stiffness=K, q=Q, status=status)
+    if loaded:
+        out.update(loaded_metrics(robot, Q, ok, wrench, float(gravity)))
+    return out
+
+
+def _closed_pass(robot, Q: np.ndarray, sel: np.ndarray, status: np.ndarray):
+    """A parallel robot at closed configurations ``Q[sel]``: the stiffness
+    (``robot.stiffness_many``, which checks the closure) and each leg's passive columns; no
+    factor (it comes from K). Points whose stiffness does not exist are NaN, SINGULAR in ``status``.
+    """
+    K = np.full((Q.shape[0], 6, 6), np.nan)
     if sel.size:
         try:
             K[sel] = robot.stiffness_many(Q[sel])
@@ -228,22 +276,60 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
                     K[i] = robot.stiffness_many(Q[i : i + 1])[0]
                 except SingularityError:
                     status[i] = SINGULAR
-    U = np.zeros((n, 6, 6))
-    rank = np.zeros(n, dtype=int)
-    if sel.size:
-        U[sel], rank[sel] = metrics.wrench_spaces(resisted_wrenches(robot, Q[sel], D), D)
-    has_K = np.nonzero(ok & np.isfinite(K).all(axis=(1, 2)))[0]
-    out = {name: np.full(n, np.nan) for name in metric_names(wrench)}
-    factor = None
-    if not robot.is_parallel and has_K.size:
-        # The analysis's own factor (J_theta L): a map's point and analyze agree to round-off.
-        chain = robot.chain()
-        factor = methods.compliance_factor(chain, chain.jacobians(Q[has_K])[0])
-    for name, values in point_metrics(K[has_K], U[has_K], rank[has_K], D, wrench, factor).items():
-        out[name][has_K] = values
-    out["rank"][sel] = rank[sel]
-    status[(status == OK) & (rank < 6)] = SINGULAR
-    out.update(stiffness=K, q=Q, status=status)
-    if loaded:
-        out.update(loaded_metrics(robot, Q, ok, wrench, float(gravity)))
-    return out
+    return K, [leg.chain.jacobians(Q[sel])[1] for leg in robot.legs], None
+
+
+def _serial_pass(robot, Q: np.ndarray, sel: np.ndarray, status: np.ndarray):
+    """A serial chain's one Jacobian pass at the configurations ``Q[sel]``: the stiffness (as
+    ``robot.stiffness_many``), the passive columns and the compliance factor J_theta L, the
+    analysis's own (so a map's point and analyze agree to round-off). Points whose stiffness does
+    not exist are NaN and marked SINGULAR in ``status``.
+
+    Returns
+    -------
+    K (n, 6, 6); J_q: [array (len(sel), 6, n_q)]; factor: array (len(sel), 6, m).
+    """
+    chain = robot.chain()
+    K = np.full((Q.shape[0], 6, 6), np.nan)
+    if not sel.size:
+        return K, [np.zeros((0, 6, len(chain.passive_index)))], np.zeros((0, 6, len(chain.theta_index)))
+    J_theta, J_q = chain.jacobians(Q[sel])
+    try:
+        K[sel] = chain.stiffness_from_jacobians(J_theta, J_q, "auto")[0]
+    except SingularityError:
+        # One point without a stiffness must not sink the chunk: redo it point by point.
+        for k, i in enumerate(sel):
+            try:
+                K[i] = chain.stiffness_from_jacobians(J_theta[k : k + 1], J_q[k : k + 1], "auto")[0][0]
+            except SingularityError:
+                status[i] = SINGULAR
+    return K, [J_q], methods.compliance_factor(chain, J_theta)
+
+
+def _kernel_points(K, J_q, factor, sel, has_K, scale, wrench, rank, out) -> np.ndarray:
+    """The compiled path (:mod:`stiffpin.kernels.metrics`) at the selected points whose rank is
+    surely 6: their rank and metrics written into ``rank`` and ``out``.
+
+    Returns
+    -------
+    array of bool, shape (len(sel),): the points left to the NumPy reference.
+    """
+    from stiffpin.kernels import metrics as kernel
+
+    starts = np.cumsum([0] + [J.shape[2] for J in J_q])
+    full = kernel.full_rank(np.concatenate(J_q, axis=2), starts, scale)
+    measured = full & has_K[sel]
+    at = sel[measured]
+    if factor is None:
+        H, fine = kernel.factor_from_stiffness(K[at], scale)
+    else:
+        H, fine = factor[measured], np.ones(at.size, dtype=bool)
+    values = kernel.rank6_metrics(H[fine], scale, wrench)
+    for name, v in values.items():
+        out[name][at[fine]] = v
+    measured[np.nonzero(measured)[0][~fine]] = False  # K's factor is the reference's to make
+    decided = full & (measured | ~has_K[sel])
+    rank[sel[decided]] = 6
+    return ~decided
+
+

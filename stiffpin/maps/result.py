@@ -32,7 +32,8 @@ class StiffnessMap:
     frame: the frame whose stiffness is mapped (world-aligned axes at its origin).
     characteristic_length: l [m] scaling rotations against translations for rank and condition.
     wrench: array, shape (6,) [N, N·m], or None.
-    stiffness: array, shape (*shape, 6, 6) [N/m, N/rad, N·m/m, N·m/rad]; NaN where unreachable.
+    stiffness: array, shape (*shape, 6, 6) [N/m, N/rad, N·m/m, N·m/rad]; NaN where unreachable;
+        None in a map computed without its matrices (``matrices=False``, ``--no-matrices``).
     configurations: array, shape (*shape, nq), the joint configuration at each point (from the
         inverse kinematics for a parallel robot); NaN where unreachable.
     poses: array, shape (*shape, 6), the platform pose at each point (parallel), else None.
@@ -56,7 +57,7 @@ class StiffnessMap:
     frame: str
     characteristic_length: float
     wrench: np.ndarray | None
-    stiffness: np.ndarray
+    stiffness: np.ndarray | None
     configurations: np.ndarray
     poses: np.ndarray | None
     metrics: Mapping[str, np.ndarray]
@@ -143,7 +144,6 @@ class StiffnessMap:
             "fixed_values": np.array(list(self.fixed.values()), dtype=float),
             "characteristic_length": np.array(self.characteristic_length),
             "wrench": np.full(6, np.nan) if self.wrench is None else np.asarray(self.wrench),
-            "stiffness": np.asarray(self.stiffness),
             "configurations": np.asarray(self.configurations),
             "status": np.asarray(self.status),
             "mask": self.mask,
@@ -153,6 +153,8 @@ class StiffnessMap:
             "metric_units": np.array([ALL_METRICS[k].unit for k in self.metrics]),
             "elapsed": np.array(self.elapsed),
         }
+        if self.stiffness is not None:  # a map without its matrices: no "stiffness" key
+            out["stiffness"] = np.asarray(self.stiffness)
         for a in self.axes:
             out[f"axis_{a.name}"] = np.asarray(a.values)
         if self.poses is not None:
@@ -221,7 +223,7 @@ def load_map(path) -> StiffnessMap:
         frame=str(d["frame"]),
         characteristic_length=float(d["characteristic_length"]),
         wrench=None if np.isnan(wrench).all() else readonly(wrench),
-        stiffness=readonly(d["stiffness"]),
+        stiffness=readonly(d["stiffness"]) if "stiffness" in d else None,
         configurations=readonly(d["configurations"]),
         poses=readonly(d["poses"]) if "poses" in d else None,
         metrics=MappingProxyType({str(k): readonly(d[str(k)]).reshape(shape) for k in d["metric_names"]}),

@@ -136,16 +136,47 @@ class RobotSource:
 _worker = threading.local()
 
 
-def run_chunk(source: RobotSource, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0) -> dict:
+def run_chunk(source: RobotSource, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0,
+              matrices: bool = True) -> dict:
     """:func:`~stiffpin.maps.chunk.compute_chunk` in a worker: the robot is loaded once per
-    worker (thread).
+    worker (thread). Without ``matrices`` the 6x6 matrices are dropped before they are sent
+    back.
     """
     robots = getattr(_worker, "robots", None)
     if robots is None:
         robots = _worker.robots = {}
     if source not in robots:
         robots[source] = source.load()
-    return compute_chunk(robots[source], kind, inputs, wrench, loaded, gravity)
+    result = compute_chunk(robots[source], kind, inputs, wrench, loaded, gravity)
+    if not matrices:
+        del result["stiffness"]
+    return result
+
+
+class _Gathered:
+    """The chunks' results written into the map's arrays as they come (no chunk kept after).
+
+    n: the grid's points; the arrays are made on the first result, with its keys, dtypes and
+    trailing shapes.
+    """
+
+    def __init__(self, n: int, matrices: bool):
+        self.n = n
+        self.matrices = matrices
+        self.arrays: dict | None = None
+
+    def add(self, start: int, result: dict) -> None:
+        if not self.matrices:
+            result.pop("stiffness", None)
+        if self.arrays is None:
+            self.arrays = {k: np.empty((self.n, *np.shape(v)[1:]), np.asarray(v).dtype) for k, v in result.items()}
+        for k, v in result.items():
+            self.arrays[k][start : start + len(v)] = v
+
+
+#: Chunks in flight per process: enough to keep every process busy, few enough that the inputs
+#: and results waiting in the queues stay a few chunks whatever the grid's size.
+IN_FLIGHT_PER_JOB = 2
 
 
 def _progress_bar(total: int, enabled: bool):
@@ -154,49 +185,69 @@ def _progress_bar(total: int, enabled: bool):
     return tqdm(total=total, disable=not enabled, unit="pt", desc="stiffness map", leave=False, dynamic_ncols=True)
 
 
-def _run_serial(robot, kind, chunks, load, bar):
-    results = []
-    for chunk in chunks:
-        results.append(compute_chunk(robot, kind, chunk, *load))
+def _run_serial(robot, kind, chunks, load, bar, gathered):
+    for start, chunk in chunks:
+        gathered.add(start, compute_chunk(robot, kind, chunk, *load))
         bar.update(chunk.shape[0])
-    return results
 
 
-def _run_processes(source, kind, chunks, load, jobs, bar):
+def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     # 'spawn': a fresh interpreter, no copy of this process's Pinocchio state or threads.
     ctx = multiprocessing.get_context("spawn")
-    results = [None] * len(chunks)
+    todo = iter(chunks)
+    pending = {}
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        futures = {pool.submit(run_chunk, source, kind, chunk, *load): i for i, chunk in enumerate(chunks)}
+
+        def submit_next():
+            item = next(todo, None)
+            if item is not None:
+                pending[pool.submit(run_chunk, source, kind, item[1], *load, matrices=gathered.matrices)] = item
+
         try:
-            for future in as_completed(futures):
-                i = futures[future]
-                results[i] = future.result()
-                bar.update(chunks[i].shape[0])
+            for _ in range(IN_FLIGHT_PER_JOB * jobs):
+                submit_next()
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    start, chunk = pending.pop(future)
+                    gathered.add(start, future.result())
+                    bar.update(chunk.shape[0])
+                    submit_next()
         except BaseException:
             pool.shutdown(wait=True, cancel_futures=True)
             raise
-    return results
 
 
-def _run_dask(client, source, kind, chunks, load, bar):
+def _run_dask(client, source, kind, chunks, load, bar, gathered):
     from distributed import as_completed
 
-    futures = [client.submit(run_chunk, source, kind, chunk, *load, pure=False) for chunk in chunks]
-    index = {f.key: i for i, f in enumerate(futures)}
-    results = [None] * len(chunks)
+    todo = iter(chunks)
+    inflight = {}  # key: (future, (start, chunk))
+
+    def submit_next():
+        item = next(todo, None)
+        if item is None:
+            return None
+        future = client.submit(run_chunk, source, kind, item[1], *load, matrices=gathered.matrices, pure=False)
+        inflight[future.key] = (future, item)
+        return future
+
+    workers = max(1, sum(client.nthreads().values()))
+    queue = as_completed([f for f in (submit_next() for _ in range(IN_FLIGHT_PER_JOB * workers)) if f is not None])
     try:
-        for future in as_completed(futures):
-            i = index[future.key]
-            results[i] = future.result()
-            bar.update(chunks[i].shape[0])
+        for future in queue:
+            _, (start, chunk) = inflight.pop(future.key)
+            gathered.add(start, future.result())
+            bar.update(chunk.shape[0])
+            following = submit_next()
+            if following is not None:
+                queue.add(following)
     except BaseException:
-        client.cancel(futures)
+        client.cancel([f for f, _ in inflight.values()])
         raise
-    return results
 
 
 def stiffness_map(
@@ -212,6 +263,7 @@ def stiffness_map(
     chunk_size: int = DEFAULT_CHUNK_SIZE,
     progress: bool = False,
     oversubscribe: bool = False,
+    matrices: bool = True,
 ) -> StiffnessMap:
     """The stiffness and its metrics at every point of a grid.
 
@@ -241,6 +293,8 @@ def stiffness_map(
         result: with the same ``chunk_size`` every way of running gives the same arrays.
     progress: show a progress bar (tqdm, on stderr).
     oversubscribe: allow more ``jobs`` than CPUs.
+    matrices: keep the 6x6 matrices (:attr:`StiffnessMap.stiffness`, 288 bytes a point, most of
+        a map's memory); False: ``stiffness`` is None, the metrics are the same.
 
     Returns
     -------
@@ -263,19 +317,20 @@ def stiffness_map(
         inputs, _ = wrap_to_limits(robot.model, inputs)
     shape = tuple(a.values.size for a in axes)
     n = inputs.shape[0]
-    chunks = [inputs[i : i + int(chunk_size)] for i in range(0, n, int(chunk_size))]
+    chunks = [(i, inputs[i : i + int(chunk_size)]) for i in range(0, n, int(chunk_size))]  # views, not copies
+    gathered = _Gathered(n, bool(matrices))
     start = time.perf_counter()
     with _progress_bar(n, progress) as bar:
         if client is not None:
-            results = _run_dask(client, RobotSource.of(robot), kind, chunks, load, bar)
+            _run_dask(client, RobotSource.of(robot), kind, chunks, load, bar, gathered)
         elif jobs > 1 and len(chunks) > 1:
-            results = _run_processes(RobotSource.of(robot), kind, chunks, load, min(jobs, len(chunks)), bar)
+            _run_processes(RobotSource.of(robot), kind, chunks, load, min(jobs, len(chunks)), bar, gathered)
         else:
-            results = _run_serial(robot, kind, chunks, load, bar)
+            _run_serial(robot, kind, chunks, load, bar, gathered)
     elapsed = time.perf_counter() - start
-    merged = {key: np.concatenate([r[key] for r in results]) for key in results[0]}
+    merged = gathered.arrays
     status = merged.pop("status").reshape(shape)
-    K = merged.pop("stiffness").reshape(*shape, 6, 6)
+    K = merged.pop("stiffness").reshape(*shape, 6, 6) if matrices else None
     Q = merged.pop("q").reshape(*shape, -1)
     loaded_status = merged.pop("loaded_status").reshape(shape) if loaded else None
     metrics = {name: merged[name].reshape(shape) for name in ALL_METRICS if name in merged}
@@ -288,7 +343,7 @@ def stiffness_map(
         frame=robot.reference_frame if robot.is_parallel else robot.chain().frame,
         characteristic_length=float(robot.characteristic_length),
         wrench=None if wrench is None else readonly(wrench),
-        stiffness=readonly(K),
+        stiffness=None if K is None else readonly(K),
         configurations=readonly(Q),
         poses=readonly(inputs.reshape(*shape, 6)) if kind == "pose" else None,
         metrics=MappingProxyType({k: readonly(v) for k, v in metrics.items()}),

@@ -433,3 +433,63 @@ class ParallelRobot(Robot):
         from stiffpin.loaded import compensation
 
         return compensation.compensate(self, targets, wrenches, **kwargs)
+
+    # -- a map's chunk of poses (stiffpin.maps.chunk) -----------------------------------------
+
+    def stiffness_and_passive_jacobians(self, poses, *, seed=None, method: str = "auto"):
+        """One pass over a chunk of platform poses: the inverse kinematics, the platform's
+        stiffness and every leg's passive-joint Jacobian, all from the IK's own Jacobians.
+
+        The IK's acceptance is the closure check (every tip within ``IK_TOLERANCE`` of the pose),
+        so no closure residual is computed again, and the legs' Jacobians are not recomputed: the
+        chain-model Jacobians :meth:`LegsIK.solve` returns at each solution, in the tips' axes
+        (the platform's at the closure), give eq. (5)'s sum and, turned to world-aligned axes
+        with the pose's rotation, the passive columns whose null space each leg resists. The
+        stiffness is the one :meth:`stiffness_many` returns for ``poses=``.
+
+        Parameters
+        ----------
+        poses: array, shape (N, 6) (x, y, z, roll, pitch, yaw) [m, rad] or (N, 4, 4).
+        seed: the reference configuration (default the URDF's zero), as for
+            :meth:`inverse_kinematics_many`.
+        method: the stiffness method (default ``"auto"``).
+
+        Returns
+        -------
+        Q: array, shape (N, nq), Pinocchio's q order (the IK's result, also where not ok).
+        ok: array of bool, shape (N,): the pose was reached in every leg's working mode.
+        K: array, shape (N, 6, 6) [N/m, N/rad, N·m/m, N·m/rad], world-aligned axes at the
+            platform's reference point; NaN where not ok, and where a leg's stiffness does not
+            exist (the method raised :class:`SingularityError` at that pose).
+        J_q: tuple, one array per leg (``self.legs`` order) of shape (N, 6, n_q) [m, 1]: the
+            leg's passive columns, world-aligned axes at the platform's reference point.
+        """
+        from stiffpin.exceptions import SingularityError
+
+        T = pose_matrices(poses)
+        n = T.shape[0]
+        Qc, ok, _, parts = self._checked_ik(T, seed, "mask")
+        K = np.full((n, 6, 6), np.nan)
+        sel = np.nonzero(ok)[0]
+
+        def platform(select):
+            total = aggregation.platform_stiffness_from_ik(parts, select, method)
+            total = to_world_axes(total, T[select, :3, :3])
+            return 0.5 * (total + np.swapaxes(total, 1, 2))
+
+        if sel.size:
+            try:
+                K[sel] = platform(sel)
+            except SingularityError:
+                for i in sel:  # one pose without a stiffness must not sink the others
+                    try:
+                        K[i] = platform(np.array([i]))[0]
+                    except SingularityError:
+                        pass
+        B = axes_block(T[:, :3, :3])  # the tips' axes (the platform's) to world-aligned
+        J_q = [None] * len(self.legs)
+        index = {leg.tip: k for k, leg in enumerate(self.legs)}
+        for legs, J in parts:
+            for g, leg in enumerate(legs):
+                J_q[index[leg.tip]] = B @ J[g][:, :, leg.chain.q_cols]
+        return self.spaces.user_from_compliant(Qc), ok, K, tuple(J_q)

@@ -1,0 +1,343 @@
+"""Compiled kernels of a map's per-point metrics, for the points whose rank is surely 6.
+
+The NumPy reference is :func:`stiffpin.stiffness.wrench_basis` (each chain's resisted wrenches,
+Gram-Schmidt over its scaled passive columns), :func:`stiffpin.metrics.wrench_spaces` (their
+rank) and :func:`stiffpin.maps.chunk.point_metrics` (the metrics). These kernels compute the
+same numbers point by point in compiled loops, and decide only what they can decide as the
+reference does:
+
+- :func:`full_rank`: a point is taken here only where the reference's rank is surely 6: every
+  chain's passive-column decision (ratio of a column's part orthogonal to the previous ones to
+  its length, against :data:`stiffpin.stiffness.GEOMETRIC_RTOL`) is at least
+  :data:`DECISION_MARGIN` away from the threshold, and the sum P of the chains' complement
+  projectors (scaled units; its eigenvalues are the squared singular values the reference
+  ranks) has det P / (tr P)^6 (<= lambda_min / lambda_max) above RANK_RTOL^2 times
+  :data:`DECISION_MARGIN`. Every other point goes back to the reference.
+- :func:`factor_from_stiffness`: a parallel robot's compliance factor H = D V diag(ev)^-1/2 from
+  the eigen-decomposition of D K D (the reference's :func:`stiffpin.metrics.compliance_factor`
+  on another orthonormal basis of R^6: H H^T, and so every metric, is the same); refused where
+  the reference would clamp an eigenvalue (the smallest within :data:`DECISION_MARGIN` of
+  eps times the largest, or not positive).
+- :func:`rank6_metrics`: with rank 6 nothing is free, so the metrics of
+  :func:`~stiffpin.maps.chunk.point_metrics` are: principal translational (rotational)
+  stiffnesses 1 / sigma^2 over the singular values of H's translational (rotational) rows; the
+  condition (s_max / s_min)^2 over the singular values of D^-1 H; the deflection H (H^T w).
+
+Agreement with the reference is that of two backward-stable decompositions of one matrix: a
+relative difference of about eps times the condition of the quantity (tests: 1e-12 on the zoo).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from stiffpin import kernels
+from stiffpin.metrics import RANK_RTOL
+from stiffpin.stiffness import GEOMETRIC_RTOL
+
+#: How far (a factor) a quantity must be from the reference's threshold for a kernel to decide
+#: it: round-off moves the ratios by about 1e-15, so 10 leaves the decision where it is.
+DECISION_MARGIN = 10.0
+_EPS = float(np.finfo(float).eps)
+_TINY = float(np.finfo(float).tiny)
+#: Largest condition of C = H H^T (or of a 3 x 3 block) whose eigenvalues give a metric; beyond
+#: it the singular values of H do (eps times it, 2e-13, bounds the difference to the reference).
+COND_LIMIT = 1e3
+#: The metrics :func:`rank6_metrics` returns, in its columns' order.
+COLUMNS = ("min_translational", "max_translational", "min_rotational", "max_rotational", "condition", "deflection", "rotation")
+
+
+@kernels.jit
+def _full_rank(J_q, starts, scale, rtol, rank_rtol, margin):  # pragma: no cover - compiled
+    n = J_q.shape[0]
+    out = np.zeros(n, dtype=np.bool_)
+    basis = np.zeros((6, 6))
+    column = np.zeros(6)
+    P = np.zeros((6, 6))
+    for i in range(n):
+        for a in range(6):
+            for b in range(6):
+                P[a, b] = 0.0
+        decided = True
+        for chain in range(starts.size - 1):
+            count = 0
+            for c in range(starts[chain], starts[chain + 1]):
+                norm0 = 0.0
+                for a in range(6):
+                    column[a] = J_q[i, a, c] / scale[a]
+                    norm0 += column[a] * column[a]
+                norm0 = np.sqrt(norm0)
+                for _ in range(2):  # classical Gram-Schmidt, re-orthogonalised
+                    for j in range(count):
+                        dot = 0.0
+                        for a in range(6):
+                            dot += basis[a, j] * column[a]
+                        for a in range(6):
+                            column[a] -= dot * basis[a, j]
+                norm = 0.0
+                for a in range(6):
+                    norm += column[a] * column[a]
+                norm = np.sqrt(norm)
+                ratio = norm / max(norm0, 2.2250738585072014e-308)
+                if rtol / margin < ratio <= rtol * margin:
+                    decided = False  # too close to call: the reference decides
+                if ratio > rtol and count < 6:
+                    for a in range(6):
+                        basis[a, count] = column[a] / norm
+                    count += 1
+            # P += I - B B^T: the projector on this chain's resisted wrenches (scaled units).
+            for a in range(6):
+                P[a, a] += 1.0
+                for b in range(6):
+                    s = 0.0
+                    for j in range(count):
+                        s += basis[a, j] * basis[b, j]
+                    P[a, b] -= s
+        if not decided:
+            continue
+        trace = 0.0
+        for a in range(6):
+            trace += P[a, a]
+        if not trace > 0.0:
+            continue
+        # det P by Cholesky; a non-positive pivot: not surely full rank.
+        log_det = 0.0
+        positive = True
+        for j in range(6):
+            d = P[j, j]
+            for k in range(j):
+                d -= P[j, k] * P[j, k]
+            if not d > 0.0:
+                positive = False
+                break
+            ljj = np.sqrt(d)
+            log_det += 2.0 * np.log(ljj)
+            P[j, j] = ljj
+            for r in range(j + 1, 6):
+                s = P[r, j]
+                for k in range(j):
+                    s -= P[r, k] * P[j, k]
+                P[r, j] = s / ljj
+        if positive and log_det - 6.0 * np.log(trace) > 2.0 * np.log(rank_rtol) + np.log(margin):
+            out[i] = True
+    return out
+
+
+def full_rank(J_q: np.ndarray, starts: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Where the reference's rank (:func:`stiffpin.metrics.wrench_spaces` of the chains'
+    :func:`stiffpin.stiffness.wrench_basis`) is surely 6, decided as the reference decides.
+
+    Parameters
+    ----------
+    J_q: array, shape (N, 6, c) [m, 1]: the chains' passive columns side by side, world-aligned
+        axes at the common reference point.
+    starts: array of int, shape (chains + 1,): chain k's columns are ``starts[k]:starts[k+1]``.
+    scale: array, shape (6,), D.
+
+    Returns
+    -------
+    array of bool, shape (N,): True where the rank is 6 for sure; False where it is lower or
+    too close to call (the reference decides those).
+    """
+    return _full_rank(np.ascontiguousarray(J_q, dtype=float), np.ascontiguousarray(starts, dtype=np.int64),
+                      np.ascontiguousarray(scale, dtype=float), GEOMETRIC_RTOL, RANK_RTOL, DECISION_MARGIN)
+
+
+@kernels.jit
+def _symmetric_eigenvalues(A, n, V, vectors):  # pragma: no cover - compiled
+    """Cyclic Jacobi on the leading n x n block of the symmetric A (overwritten): its
+    eigenvalues ascending in A's diagonal order returned; with ``vectors`` V's columns the
+    eigenvectors (V set to the identity first). Accurate to eps times ||A||, without allocating
+    beyond the result.
+    """
+    if vectors:
+        for a in range(n):
+            for b in range(n):
+                V[a, b] = 1.0 if a == b else 0.0
+    for _ in range(60):
+        rotated = False
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq = A[p, q]
+                if apq == 0.0 or abs(apq) <= 1e-18 * np.sqrt(abs(A[p, p] * A[q, q])):
+                    continue
+                rotated = True
+                tau = (A[q, q] - A[p, p]) / (2.0 * apq)
+                t = (1.0 if tau >= 0.0 else -1.0) / (abs(tau) + np.sqrt(1.0 + tau * tau))
+                c = 1.0 / np.sqrt(1.0 + t * t)
+                s = t * c
+                for k in range(n):  # A <- A J
+                    akp, akq = A[k, p], A[k, q]
+                    A[k, p] = c * akp - s * akq
+                    A[k, q] = s * akp + c * akq
+                for k in range(n):  # A <- J^T A
+                    apk, aqk = A[p, k], A[q, k]
+                    A[p, k] = c * apk - s * aqk
+                    A[q, k] = s * apk + c * aqk
+                A[p, q] = 0.0
+                A[q, p] = 0.0
+                if vectors:
+                    for k in range(n):
+                        vkp, vkq = V[k, p], V[k, q]
+                        V[k, p] = c * vkp - s * vkq
+                        V[k, q] = s * vkp + c * vkq
+        if not rotated:
+            break
+    ev = np.empty(n)
+    for a in range(n):
+        ev[a] = A[a, a]
+    return ev
+
+
+@kernels.jit
+def _factor_from_stiffness(K, scale, margin):  # pragma: no cover - compiled
+    n = K.shape[0]
+    H = np.zeros((n, 6, 6))
+    ok = np.zeros(n, dtype=np.bool_)
+    M = np.empty((6, 6))
+    V = np.empty((6, 6))
+    for i in range(n):
+        finite = True
+        for a in range(6):
+            for b in range(6):
+                M[a, b] = 0.5 * (K[i, a, b] + K[i, b, a]) * scale[a] * scale[b]
+                if not np.isfinite(M[a, b]):
+                    finite = False
+        if not finite:
+            continue
+        ev = _symmetric_eigenvalues(M, 6, V, True)
+        low, high = ev.min(), ev.max()
+        if not low > margin * 2.220446049250313e-16 * high:
+            continue  # the reference would clamp an eigenvalue: it decides
+        for a in range(6):
+            for j in range(6):
+                H[i, a, j] = scale[a] * V[a, j] / np.sqrt(ev[j])
+        ok[i] = True
+    return H, ok
+
+
+def factor_from_stiffness(K: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A compliance factor H of full-rank stiffness matrices: H H^T = K^-1.
+
+    Parameters
+    ----------
+    K: array, shape (N, 6, 6) [N/m, N/rad, N·m/m, N·m/rad].
+    scale: array, shape (6,), D.
+
+    Returns
+    -------
+    H: array, shape (N, 6, 6) [m/sqrt(N), rad/sqrt(N·m)]; ok: array of bool, shape (N,),
+    False where K is not finite or D K D's smallest eigenvalue is not clearly above eps times
+    its largest (the reference clamps there; zero rows of H).
+    """
+    return _factor_from_stiffness(np.ascontiguousarray(K, dtype=float), np.ascontiguousarray(scale, dtype=float), DECISION_MARGIN)
+
+
+@kernels.jit
+def _block_values(H, C, first, cond_limit, A, work):  # pragma: no cover - compiled
+    """Ascending 1 / sigma^2 over the singular values of H's rows first..first+2, from the 3 x 3
+    block of C = H H^T where it is well conditioned, else from an SVD of those rows.
+    """
+    for a in range(3):
+        for b in range(3):
+            A[a, b] = C[first + a, first + b]
+    ev = _symmetric_eigenvalues(A, 3, work, False)
+    low, high = ev.min(), ev.max()
+    if low > 0.0 and high <= cond_limit * low:
+        return 1.0 / high, 1.0 / low
+    s = np.linalg.svd(np.ascontiguousarray(H[first : first + 3, :]), full_matrices=False)[1]
+    return 1.0 / s[0] ** 2, 1.0 / s[2] ** 2
+
+
+@kernels.jit
+def _rank6_metrics(H, scale, wrench, with_wrench, cond_limit):  # pragma: no cover - compiled
+    n, _, p = H.shape
+    out = np.full((n, 7), np.nan)
+    C = np.empty((6, 6))
+    Cs = np.empty((6, 6))
+    A = np.empty((3, 3))
+    work = np.empty((6, 6))
+    for i in range(n):
+        Hi = H[i]
+        for a in range(6):
+            for b in range(a, 6):
+                c = 0.0
+                for j in range(p):
+                    c += Hi[a, j] * Hi[b, j]
+                C[a, b] = c
+                C[b, a] = c
+        out[i, 0], out[i, 1] = _block_values(Hi, C, 0, cond_limit, A, work)
+        out[i, 2], out[i, 3] = _block_values(Hi, C, 3, cond_limit, A, work)
+        for a in range(6):
+            for b in range(6):
+                Cs[a, b] = C[a, b] / (scale[a] * scale[b])
+        ev = _symmetric_eigenvalues(Cs, 6, work, False)
+        low, high = ev.min(), ev.max()
+        if low > 0.0 and high <= cond_limit * low:
+            out[i, 4] = high / low
+        else:  # ill-conditioned: singular values, as the reference (D^-1 H's, squared ratio)
+            Hs = np.empty((6, p))
+            for a in range(6):
+                for j in range(p):
+                    Hs[a, j] = Hi[a, j] / scale[a]
+            s = np.linalg.svd(Hs, full_matrices=False)[1]
+            out[i, 4] = (s[0] / s[5]) ** 2 if s[5] > 0.0 else np.inf
+        if with_wrench:
+            t0 = 0.0
+            t1 = 0.0
+            for a in range(6):
+                c = 0.0
+                for b in range(6):
+                    c += C[a, b] * wrench[b]
+                if a < 3:
+                    t0 += c * c
+                else:
+                    t1 += c * c
+            out[i, 5] = np.sqrt(t0)
+            out[i, 6] = np.sqrt(t1)
+    return out
+
+
+def rank6_metrics(H: np.ndarray, scale: np.ndarray, wrench: np.ndarray | None = None) -> dict:
+    """The metrics of :func:`stiffpin.maps.chunk.point_metrics` at points of rank 6.
+
+    Condition numbers and principal compliances come from the eigenvalues of C = H H^T (and of
+    its blocks) where their condition is at most :data:`COND_LIMIT` (there the difference to the
+    reference's singular values, about eps times that condition, stays under 1e-12), from
+    singular values of H otherwise, as the reference computes them.
+
+    Parameters
+    ----------
+    H: array, shape (N, 6, p): compliance factors, H H^T = K^-1 (a serial chain's J_theta L,
+        or :func:`factor_from_stiffness`).
+    scale: array, shape (6,), D.
+    wrench: array, shape (6,) [N, N·m], or None (no deflection, rotation).
+
+    Returns
+    -------
+    {name: array (N,)} over :data:`COLUMNS` (without ``deflection`` and ``rotation`` when no
+    wrench is given) and ``rank`` (6).
+    """
+    H = np.ascontiguousarray(H, dtype=float)
+    with_wrench = wrench is not None
+    w = np.zeros(6) if wrench is None else np.ascontiguousarray(wrench, dtype=float)
+    values = _rank6_metrics(H, np.ascontiguousarray(scale, dtype=float), w, with_wrench, COND_LIMIT)
+    out = {name: values[:, k] for k, name in enumerate(COLUMNS) if with_wrench or k < 5}
+    out["rank"] = np.full(H.shape[0], 6.0)
+    return out
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) this module's kernels on tiny inputs."""
+    if not kernels.enabled():
+        return
+    scale = np.array([0.5, 0.5, 0.5, 1.0, 1.0, 1.0])
+    J_q = np.zeros((1, 6, 1))
+    J_q[0, 0, 0] = 1.0
+    full_rank(J_q, np.array([0, 1, 1]), scale)
+    H, _ = factor_from_stiffness(np.eye(6)[None], scale)
+    rank6_metrics(H, scale, np.ones(6))
+    rank6_metrics(np.ones((1, 6, 7)), scale, None)
+
+
+__all__ = ["COLUMNS", "COND_LIMIT", "DECISION_MARGIN", "factor_from_stiffness", "full_rank", "rank6_metrics", "warm_up"]
