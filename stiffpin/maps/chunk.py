@@ -221,13 +221,17 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     n = inputs.shape[0]
     D = sm.scaling(robot.characteristic_length)
     status = np.full(n, OK, dtype=np.int8)
-    if kind == "pose":
+    if kind == "pose" and robot.is_parallel:
         # An explicit seed: the chunk's result does not depend on what was solved before.
         Q, ok, K, J_q = robot.stiffness_and_passive_jacobians(inputs, seed=robot.neutral())
         sel = np.nonzero(ok)[0]
         J_q = [J[sel] for J in J_q]
         factor = None
         status[ok & ~np.isfinite(K).all(axis=(1, 2))] = SINGULAR  # a leg's stiffness does not exist there
+    elif kind == "pose":  # a serial robot's endpoint poses: its inverse kinematics, then one Jacobian pass
+        Q, ok, _ = robot.inverse_kinematics_many(inputs, seed=robot.neutral(), on_failure="mask")
+        sel = np.nonzero(ok)[0]
+        K, J_q, factor = _serial_pass(robot, Q, sel, status)
     else:
         Q = inputs.copy()
         # As analyze checks them: revolute angles modulo 2π.
