@@ -272,3 +272,63 @@ def test_warm_up_compiles_every_kernel():
     kernel.warm_up()
     for f in (kernel._full_rank, kernel._factor_from_stiffness, kernel._rank6_metrics):  # noqa: SLF001 - numba dispatchers
         assert f.signatures, f
+
+
+# -- running a map: the matrices optional, the chunks gathered as they come ------------------
+
+
+def test_a_map_without_matrices_has_the_same_metrics_and_no_stiffness_in_its_file(tmp_path):
+    from stiffpin.cli import main
+    from stiffpin.maps import load_map
+
+    args = ["map", "models/gough_b.urdf", "--grid", "x=-0.05:0.05:7", "--grid", "y=-0.05:0.05:5", "--fixed", "z=0.8",
+            "--wrench", *map(str, WRENCH), "--chunk-size", "8", "--quiet"]
+    assert main([*args, "--out", str(tmp_path / "full.npz")]) == 0
+    assert main([*args, "--no-matrices", "--out", str(tmp_path / "bare.npz")]) == 0
+    with np.load(tmp_path / "full.npz") as full, np.load(tmp_path / "bare.npz") as bare:
+        assert set(full.files) - set(bare.files) == {"stiffness"} and set(bare.files) <= set(full.files)
+        for key in bare.files:
+            if key != "elapsed":
+                np.testing.assert_array_equal(bare[key], full[key], err_msg=key)
+    loaded = load_map(tmp_path / "bare.npz")
+    assert loaded.stiffness is None and loaded.metrics.keys() == load_map(tmp_path / "full.npz").metrics.keys()
+    assert "stiffness map" in loaded.summary("min_translational")
+
+
+def test_the_process_pool_holds_a_few_chunks_in_flight_not_the_whole_grid(monkeypatch, gough_b):
+    """The runner submits at most IN_FLIGHT_PER_JOB chunks per process before results come back
+    (counted on a thread pool standing in for the processes), and gathers them into the same
+    arrays as the serial run."""
+    import concurrent.futures
+    import threading
+
+    from stiffpin.maps import run, stiffness_map
+
+    counts = {"now": 0, "most": 0}
+    lock = threading.Lock()
+
+    class CountingPool(concurrent.futures.ThreadPoolExecutor):
+        def __init__(self, max_workers, mp_context=None):
+            super().__init__(max_workers=max_workers)
+
+        def submit(self, fn, *args, **kwargs):
+            with lock:
+                counts["now"] += 1
+                counts["most"] = max(counts["most"], counts["now"])
+            future = super().submit(fn, *args, **kwargs)
+
+            def done(_):
+                with lock:
+                    counts["now"] -= 1
+
+            future.add_done_callback(done)
+            return future
+
+    grid = {"x": np.linspace(-0.05, 0.05, 9), "y": np.linspace(-0.05, 0.05, 8)}
+    serial = stiffness_map(gough_b, grid, fixed={"z": 0.8}, chunk_size=4)
+    monkeypatch.setattr(concurrent.futures, "ProcessPoolExecutor", CountingPool)
+    pooled = stiffness_map(gough_b, grid, fixed={"z": 0.8}, chunk_size=4, jobs=2)
+    assert 2 <= counts["most"] <= run.IN_FLIGHT_PER_JOB * 2  # 18 chunks, never all at once
+    for key, value in serial.arrays().items():
+        if key != "elapsed":
+            np.testing.assert_array_equal(pooled.arrays()[key], value, err_msg=key)
