@@ -281,8 +281,21 @@ def test_a_map_without_matrices_has_the_same_metrics_and_no_stiffness_in_its_fil
     from stiffpin.cli import main
     from stiffpin.maps import load_map
 
-    args = ["map", "models/gough_b.urdf", "--grid", "x=-0.05:0.05:7", "--grid", "y=-0.05:0.05:5", "--fixed", "z=0.8",
-            "--wrench", *map(str, WRENCH), "--chunk-size", "8", "--quiet"]
+    args = [
+        "map",
+        "models/gough_b.urdf",
+        "--grid",
+        "x=-0.05:0.05:7",
+        "--grid",
+        "y=-0.05:0.05:5",
+        "--fixed",
+        "z=0.8",
+        "--wrench",
+        *map(str, WRENCH),
+        "--chunk-size",
+        "8",
+        "--quiet",
+    ]
     assert main([*args, "--out", str(tmp_path / "full.npz")]) == 0
     assert main([*args, "--no-matrices", "--out", str(tmp_path / "bare.npz")]) == 0
     with np.load(tmp_path / "full.npz") as full, np.load(tmp_path / "bare.npz") as bare:

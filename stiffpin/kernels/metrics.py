@@ -139,8 +139,14 @@ def full_rank(J_q: np.ndarray, starts: np.ndarray, scale: np.ndarray) -> np.ndar
     array of bool, shape (N,): True where the rank is 6 for sure; False where it is lower or
     too close to call (the reference decides those).
     """
-    return _full_rank(np.ascontiguousarray(J_q, dtype=float), np.ascontiguousarray(starts, dtype=np.int64),
-                      np.ascontiguousarray(scale, dtype=float), GEOMETRIC_RTOL, RANK_RTOL, DECISION_MARGIN)
+    return _full_rank(
+        np.ascontiguousarray(J_q, dtype=float),
+        np.ascontiguousarray(starts, dtype=np.int64),
+        np.ascontiguousarray(scale, dtype=float),
+        GEOMETRIC_RTOL,
+        RANK_RTOL,
+        DECISION_MARGIN,
+    )
 
 
 @kernels.jit
