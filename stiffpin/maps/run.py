@@ -174,6 +174,14 @@ class _Gathered:
             self.arrays[k][start : start + len(v)] = v
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """``a`` made read-only in place: the map's arrays are this run's own, so unlike
+    :func:`~stiffpin.spatial.readonly` no copy (a 10^6-point map's matrices are 288 MB).
+    """
+    a.setflags(write=False)
+    return a
+
+
 #: Chunks in flight per process: enough to keep every process busy, few enough that the inputs
 #: and results waiting in the queues stay a few chunks whatever the grid's size.
 IN_FLIGHT_PER_JOB = 2
@@ -343,11 +351,11 @@ def stiffness_map(
         frame=robot.reference_frame if robot.is_parallel else robot.chain().frame,
         characteristic_length=float(robot.characteristic_length),
         wrench=None if wrench is None else readonly(wrench),
-        stiffness=None if K is None else readonly(K),
-        configurations=readonly(Q),
-        poses=readonly(inputs.reshape(*shape, 6)) if kind == "pose" else None,
-        metrics=MappingProxyType({k: readonly(v) for k, v in metrics.items()}),
-        status=readonly(status, np.int8),
+        stiffness=None if K is None else _frozen(K),
+        configurations=_frozen(Q),
+        poses=_frozen(inputs.reshape(*shape, 6)) if kind == "pose" else None,
+        metrics=MappingProxyType({k: _frozen(v) for k, v in metrics.items()}),
+        status=_frozen(status),
         elapsed=elapsed,
         gravity=gravity if loaded else None,
         loaded_status=None if loaded_status is None else readonly(loaded_status, np.int8),
