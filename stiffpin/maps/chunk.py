@@ -225,7 +225,8 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
         # An explicit seed: the chunk's result does not depend on what was solved before.
         Q, ok, K, J_q = robot.stiffness_and_passive_jacobians(inputs, seed=robot.neutral())
         sel = np.nonzero(ok)[0]
-        J_q = [J[sel] for J in J_q]
+        if sel.size < n:
+            J_q = [J[sel] for J in J_q]
         factor = None
         status[ok & ~np.isfinite(K).all(axis=(1, 2))] = SINGULAR  # a leg's stiffness does not exist there
     elif kind == "pose":  # a serial robot's endpoint poses: its inverse kinematics, then one Jacobian pass

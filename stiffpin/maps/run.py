@@ -29,8 +29,9 @@ from stiffpin.spatial import readonly
 #: Grid points per chunk: the unit of work sent to a process or a Dask worker (large enough for
 #: the inverse kinematics' warm start along the chunk to pay).
 DEFAULT_CHUNK_SIZE = 1024
-#: Most points in one map: its results take about 400 bytes a point (the 6x6 matrix, the
-#: configuration, the metrics), so 0.4 GB at this limit. Checked before any array is made.
+#: Most points in one map: its results take 288 bytes a point for the 6x6 matrix (none with
+#: ``matrices=False``), 8 per joint coordinate for the configuration (288 for a 36-joint Gough
+#: platform) and 8 per metric, so 0.3 to 0.7 GB at this limit. Checked before any array is made.
 MAX_GRID_POINTS = 1_000_000
 
 

@@ -473,8 +473,9 @@ class ParallelRobot(Robot):
         sel = np.nonzero(ok)[0]
 
         def platform(select):
-            total = aggregation.platform_stiffness_from_ik(parts, select, method)
-            total = to_world_axes(total, T[select, :3, :3])
+            every = select.size == n  # no copy of the Jacobians where every pose was reached
+            total = aggregation.platform_stiffness_from_ik(parts, None if every else select, method)
+            total = to_world_axes(total, T[:, :3, :3] if every else T[select, :3, :3])
             return 0.5 * (total + np.swapaxes(total, 1, 2))
 
         if sel.size:
