@@ -345,3 +345,20 @@ def test_the_process_pool_holds_a_few_chunks_in_flight_not_the_whole_grid(monkey
     for key, value in serial.arrays().items():
         if key != "elapsed":
             np.testing.assert_array_equal(pooled.arrays()[key], value, err_msg=key)
+
+
+def test_the_one_pass_gives_stiffness_many_and_each_legs_passive_columns(gough_b):
+    """ParallelRobot.stiffness_and_passive_jacobians: Q and ok as inverse_kinematics_many, K as
+    stiffness_many(poses=), and per leg the passive columns chain.jacobians gives at Q."""
+    poses = _gough_poses(gough_b, np.random.default_rng(15), 40)
+    Q, ok, K, J_q = gough_b.stiffness_and_passive_jacobians(poses, seed=gough_b.neutral())
+    Q_ik, ok_ik, _ = gough_b.inverse_kinematics_many(poses, seed=gough_b.neutral(), on_failure="mask")
+    np.testing.assert_array_equal(ok, ok_ik)
+    assert not ok[:3].any() and ok[3:].all()
+    np.testing.assert_array_equal(Q[ok], Q_ik[ok])
+    K_many = gough_b.stiffness_many(poses=poses, seed=gough_b.neutral(), on_failure="nan")
+    np.testing.assert_allclose(K, K_many, rtol=0, atol=1e-14 * np.nanmax(np.abs(K_many)))
+    assert np.isnan(K[~ok]).all()
+    assert len(J_q) == len(gough_b.legs)
+    for leg, J in zip(gough_b.legs, J_q):
+        np.testing.assert_allclose(J[ok], leg.chain.jacobians(Q[ok])[1], rtol=0, atol=1e-12, err_msg=leg.tip)
