@@ -86,7 +86,8 @@ def warm_up() -> None:
     """Compile (or load from the cache) every kernel now, on small inputs."""
     if not enabled():
         return
-    from stiffpin.kernels import ik, serial
+    from stiffpin.kernels import ik, metrics, serial
 
     serial.warm_up()
     ik.warm_up()
+    metrics.warm_up()
