@@ -39,8 +39,15 @@ ARMS = ("ur5", "panda", "kinova", "so100")
 
 def assert_same_chunk(actual: dict, expected: dict, rtol: float = RTOL, what: str = "") -> None:
     """Two chunks' arrays: the same keys, equal statuses and ranks, the same NaN/inf pattern, and
-    finite values equal to ``rtol`` relative (element by element)."""
+    finite values equal to ``rtol`` relative (element by element), times the point's condition
+    number where it exceeds 1: with every kernel on (the IK's, the chain's, the metrics') two
+    correct evaluations of an ill-conditioned point differ by about eps times its condition (a
+    planar robot's rotation block, Gough A near its singular home pose, an arm near a singularity).
+    """
     assert actual.keys() == expected.keys(), what
+    condition = expected.get("condition")
+    n = next(iter(expected.values())).shape[0]
+    amplify = np.ones(n) if condition is None else np.where(np.isfinite(condition), np.maximum(condition, 1.0), 1.0)
     for key, e in expected.items():
         a = actual[key]
         assert a.shape == e.shape and a.dtype == e.dtype, f"{what}: {key}"
@@ -51,11 +58,14 @@ def assert_same_chunk(actual: dict, expected: dict, rtol: float = RTOL, what: st
         np.testing.assert_array_equal(np.isinf(a), np.isinf(e), err_msg=f"{what}: {key} (inf)")
         fin = np.isfinite(e)
         a, e = np.where(fin, a, 0.0), np.where(fin, e, 0.0)  # the patterns are equal: compare the finite values
-        if key == "stiffness":  # a matrix: relative to its largest entry
+        tol = (rtol * amplify).reshape((n,) + (1,) * (e.ndim - 1)) * np.ones_like(e)
+        if key == "q":  # joint values [rad, m]: relative, but absolute near zero (an angle of 1e-17 rad is zero)
+            np.testing.assert_array_less(np.abs(a - e)[fin], (tol * np.maximum(np.abs(e), 1.0))[fin], err_msg=f"{what}: {key}")
+        elif key == "stiffness":  # a matrix: relative to its largest entry
             size = np.nanmax(np.abs(e), axis=(1, 2), keepdims=True, initial=0.0) * np.ones_like(e)
-            np.testing.assert_array_less(np.abs(a - e)[fin], rtol * size[fin] + 1e-300, err_msg=f"{what}: {key}")
+            np.testing.assert_array_less(np.abs(a - e)[fin], (tol * size)[fin] + 1e-300, err_msg=f"{what}: {key}")
         else:
-            np.testing.assert_array_less(np.abs(a - e)[fin], rtol * np.abs(e[fin]) + 1e-300, err_msg=f"{what}: {key}")
+            np.testing.assert_array_less(np.abs(a - e)[fin], (tol * np.abs(e))[fin] + 1e-300, err_msg=f"{what}: {key}")
 
 
 def kernel_and_reference(robot, kind, inputs, wrench=WRENCH):
