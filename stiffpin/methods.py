@@ -79,13 +79,13 @@ def compute(method: str, chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[n
 def compute_full(method: str, chain, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`compute` from the chain model's whole frame Jacobians J (N, 6, nv): the compiled
     kernel gathers the spring and passive columns itself (``auto``); every other method, and
-    the rows the kernel hands back, take J_theta and J_q as views of J.
+    the rows the kernel hands back, take J_theta and J_q cut from J (only those rows: where the
+    columns are not contiguous the cut is a copy, which would cost as much as the kernel).
     """
-    J_theta, J_q = J[:, :, chain.theta_index], J[:, :, chain.passive_index]
     if method != "auto" or not kernels.enabled() or not chain.theta_cols.size:
-        return compute(method, chain, J_theta, J_q)
+        return compute(method, chain, J[:, :, chain.theta_index], J[:, :, chain.passive_index])
     K, status = chain.kernel.from_full(J)
-    return _handed_back(chain, J_theta, J_q, K, status)
+    return _handed_back(chain, lambda rows: (J[rows][:, :, chain.theta_index], J[rows][:, :, chain.passive_index]), K, status)
 
 
 def auto_compiled(chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -93,16 +93,19 @@ def auto_compiled(chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[np.ndarr
     back (a twist not surely spanned, an ill-conditioned K_C^0, a nearly redundant passive
     joint) are decided by the NumPy reference, :func:`require_no_rigid_twist` then :func:`auto`.
     """
-    return _handed_back(chain, J_theta, J_q, *chain.kernel.from_split(J_theta, J_q))
+    return _handed_back(chain, lambda rows: (J_theta[rows], J_q[rows]), *chain.kernel.from_split(J_theta, J_q))
 
 
-def _handed_back(chain, J_theta, J_q, K, status) -> tuple[np.ndarray, np.ndarray]:
-    """The kernel's K where it is done, the NumPy reference's where it handed a row back."""
+def _handed_back(chain, jacobians, K, status) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's K where it is done, the NumPy reference's where it handed a row back
+    (``jacobians(rows)``: their J_theta and J_q).
+    """
     used = np.full(K.shape[0], "recursive", dtype="<U9")
     back = np.flatnonzero(status)
     if back.size:
-        require_no_rigid_twist(chain, J_theta[back], J_q[back], rows=back, batch=K.shape[0])
-        K[back], used[back] = auto(chain, J_theta[back], J_q[back])
+        J_theta, J_q = jacobians(back)
+        require_no_rigid_twist(chain, J_theta, J_q, rows=back, batch=K.shape[0])
+        K[back], used[back] = auto(chain, J_theta, J_q)
     return K, used
 
 
