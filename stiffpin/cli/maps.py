@@ -111,6 +111,6 @@ def add_parser(sub) -> None:
     p.add_argument("--jobs", type=int, default=1, metavar="N", help="split the grid over N local processes (same result as 1)")
     p.add_argument("--oversubscribe", action="store_true", help="allow --jobs above the number of CPUs")
     p.add_argument("--dask", metavar="ADDRESS", help="run the chunks on the Dask scheduler at ADDRESS (e.g. tcp://host:8786)")
-    p.add_argument("--chunk-size", type=int, default=None, metavar="N", help="grid points per chunk of work (default 1024); the result depends on it, not on --jobs or --dask")
+    p.add_argument("--chunk-size", type=int, default=None, metavar="N", help="grid points per chunk of work (default 8192 for poses, 1024 for joint values and loaded maps); the result depends on it, not on --jobs or --dask")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.set_defaults(func=cmd_map)

@@ -41,6 +41,7 @@ from stiffpin.maps.result import StiffnessMap, load_map
 from stiffpin.maps.run import (
     DEFAULT_CHUNK_SIZE,
     MAX_GRID_POINTS,
+    POSE_CHUNK_SIZE,
     RobotSource,
     check_grid_points,
     check_jobs,
@@ -62,6 +63,7 @@ __all__ = [
     "NOT_SOLVED",
     "NO_EQUILIBRIUM",
     "OK",
+    "POSE_CHUNK_SIZE",
     "POSE_COORDINATES",
     "SINGULAR",
     "UNREACHABLE",

@@ -29,6 +29,10 @@ from stiffpin.spatial import readonly
 #: Grid points per chunk: the unit of work sent to a process or a Dask worker (large enough for
 #: the inverse kinematics' warm start along the chunk to pay).
 DEFAULT_CHUNK_SIZE = 1024
+#: The default chunk of a pose grid (not loaded): the batched inverse kinematics runs its lanes
+#: side by side, and below about 8192 poses its per-step Python cost shows (Gough B: 51 µs a
+#: point at 1024, 37 at 8192, on the README's machine).
+POSE_CHUNK_SIZE = 8192
 #: Most points in one map: its results take 288 bytes a point for the 6x6 matrix (none with
 #: ``matrices=False``), 8 per joint coordinate for the configuration (288 for a 36-joint Gough
 #: platform) and 8 per metric, so 0.3 to 0.7 GB at this limit. Checked before any array is made.
@@ -269,7 +273,7 @@ def stiffness_map(
     gravity=False,
     jobs: int = 1,
     client=None,
-    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    chunk_size: int | None = None,
     progress: bool = False,
     oversubscribe: bool = False,
     matrices: bool = True,
@@ -298,8 +302,10 @@ def stiffness_map(
     jobs: number of local processes; 1 computes in this process. At most the CPUs this process
         may use (:func:`cpu_count`) unless ``oversubscribe``; never more than there are chunks.
     client: a ``distributed.Client``: the chunks run on its cluster (``jobs`` is then ignored).
-    chunk_size: grid points per chunk. The chunks, not ``jobs`` or ``client``, decide the
-        result: with the same ``chunk_size`` every way of running gives the same arrays.
+    chunk_size: grid points per chunk (default :data:`POSE_CHUNK_SIZE` for a grid of poses
+        without ``loaded``, else :data:`DEFAULT_CHUNK_SIZE`). The chunks, not ``jobs`` or
+        ``client``, decide the result: with the same ``chunk_size`` every way of running gives
+        the same arrays.
     progress: show a progress bar (tqdm, on stderr).
     oversubscribe: allow more ``jobs`` than CPUs.
     matrices: keep the 6x6 matrices (:attr:`StiffnessMap.stiffness`, 288 bytes a point, most of
@@ -311,6 +317,9 @@ def stiffness_map(
     """
     jobs = check_jobs(jobs, oversubscribe)
     check_grid_points(_axis_sizes(grid))
+    axes, inputs, base, kind = grid_inputs(robot, grid, fixed)
+    if chunk_size is None:
+        chunk_size = POSE_CHUNK_SIZE if kind == "pose" and not loaded else DEFAULT_CHUNK_SIZE
     if int(chunk_size) != chunk_size or chunk_size < 1:
         raise ConfigurationError(f"chunk_size must be a positive integer, got {chunk_size!r}")
     if wrench is not None:
@@ -321,7 +330,6 @@ def stiffness_map(
     if gravity and not loaded:
         raise ConfigurationError("gravity acts in a loaded map only: pass loaded=True (--loaded) with it")
     load = (wrench, bool(loaded), gravity)
-    axes, inputs, base, kind = grid_inputs(robot, grid, fixed)
     if kind == "joints":  # revolute angles by whole turns into their limits, as Robot.configuration
         inputs, _ = wrap_to_limits(robot.model, inputs)
     shape = tuple(a.values.size for a in axes)
