@@ -267,3 +267,30 @@ def test_warm_up_compiles_what_the_batched_path_calls():
     K = robot.stiffness_many(poses=poses, on_failure="nan")
     assert np.isnan(K[3]).all() and np.isfinite(np.delete(K, 3, axis=0)).all()
     assert {name: set(getattr(kik, name).signatures) for name in KERNELS} == before
+
+
+def test_legs_alike_in_kinematics_but_not_in_springs_share_the_ik_and_keep_their_own_stiffness():
+    """The IK groups legs by structure only; the stiffness of each leg is its own springs'. Case
+    B with three actuators twice as stiff: the poses' stiffness equals the closed
+    configurations' (legs summed by eq. (5) one by one), with kernels on and off."""
+    from pathlib import Path
+
+    text = Path("models/gough_b.urdf").read_text()
+    for leg in (1, 3, 5):
+        text = text.replace(f'<joint name="leg{leg}_act" stiffness="2000000.0"/>', f'<joint name="leg{leg}_act" stiffness="4000000.0"/>')
+    robot = stiffpin.load(text)
+    assert len(robot.ik.groups(robot.seed_compliant(None))) == 1  # one kinematic group of six legs
+    rng = np.random.default_rng(12)
+    poses = np.zeros((300, 6))
+    poses[:, :3] = [0, 0, 0.8] + rng.uniform(-0.05, 0.05, (300, 3))
+    poses[:, 3:] = rng.uniform(-0.05, 0.05, (300, 3))
+    K = robot.stiffness_many(poses=poses)
+    Q = robot.inverse_kinematics_many(poses)[0]
+    closed = robot.stiffness_many(Q)
+    scale = np.abs(closed).max(axis=(1, 2))
+    assert (np.abs(K - closed).max(axis=(1, 2)) / scale).max() < 1e-12
+    with kernels.reference():
+        reference = robot.stiffness_many(poses=poses)
+    assert (np.abs(K - reference).max(axis=(1, 2)) / scale).max() < 1e-12
+    uniform = stiffpin.load("models/gough_b.urdf").stiffness_many(poses=poses)
+    assert (np.abs(K - uniform).max(axis=(1, 2)) / scale).min() > 1e-3  # the springs do count

@@ -134,15 +134,17 @@ class LegsIK:
         return self._branches[key]
 
     def groups(self, seed: np.ndarray):
-        """Legs alike in structure and unknowns, solved as one batch (and their stiffness
-        computed as one batch from the IK's Jacobians).
+        """Legs alike in structure and unknowns, solved as one batch. Their springs play no part
+        in the kinematics: legs of one group may differ in stiffness (and in geometry: each has
+        its own model), and :func:`stiffpin.parallel.aggregation.platform_stiffness_from_ik`
+        computes the stiffness of alike springs together.
         """
         models = self.ik_models()
         groups = {}
         for k, (leg, (branch, signs)) in enumerate(zip(self.legs, self.branches(seed))):
             chain = leg.chain
             key = (chain.model.nq, chain.model.nv, tuple(branch.solve_v), tuple(branch.solve_q), tuple(leg.ik_v),
-                   tuple(chain.theta_cols), tuple(chain.q_cols), chain.C_theta.tobytes(), chain.characteristic_length)
+                   tuple(chain.theta_cols), tuple(chain.q_cols))
             entry = groups.setdefault(key, {"legs": [], "index": [], "models": [], "branches": [], "signs": [],
                                             "solve_v": branch.solve_v, "solve_q": branch.solve_q})
             entry["legs"].append(leg)
