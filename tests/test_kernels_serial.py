@@ -247,10 +247,11 @@ def test_the_switches_select_the_numpy_reference():
     assert out == ["False", "True"]
 
 
-def test_warm_up_leaves_compiled_kernels_in_the_cache(tmp_path):
-    # A fresh process with an empty cache directory: not cached before, cached after, and a
-    # second process loads them (no new index file).
-    code = "import stiffpin.kernels as k; before = k.is_cached(); k.warm_up(); print(before, k.is_cached(), len(k.cache_files()))"
+def test_a_kernel_compiled_once_is_loaded_from_the_cache_by_the_next_process(tmp_path):
+    # A fresh cache directory: not cached before, cached after, and a second process loads the
+    # kernels (no new index file). The chain kernels only: the whole set is the CLI test's.
+    code = ("import stiffpin.kernels as k; from stiffpin.kernels import serial; before = k.is_cached(); serial.warm_up(); "
+            "print(before, k.is_cached(), len(k.cache_files()))")
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
     first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout.split()
     assert first[:2] == ["False", "True"] and int(first[2]) > 0
@@ -259,13 +260,18 @@ def test_warm_up_leaves_compiled_kernels_in_the_cache(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_cli_announces_a_cold_cache_once(tmp_path):
+def test_stiffpin_compile_fills_the_cache_and_the_cli_announces_only_a_cold_one(tmp_path):
+    """A fresh cache: ``stiffpin analyze`` announces the compilation on stderr (its JSON on
+    stdout unchanged); then ``stiffpin compile`` only loads, and a second analysis is silent."""
     urdf = str(zoo.path("beam_arm"))
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
-    command = [sys.executable, "-c", "import sys; from stiffpin.cli import main; sys.exit(main(sys.argv[1:]))", "analyze", urdf, "--json"]
-    first = subprocess.run(command, capture_output=True, text=True, env=env)
+    cli = [sys.executable, "-c", "import sys; from stiffpin.cli import main; sys.exit(main(sys.argv[1:]))"]
+    first = subprocess.run([*cli, "analyze", urdf, "--json"], capture_output=True, text=True, env=env)
     assert first.returncode == 0, first.stderr
     assert "compiling the numeric kernels, once for this installation" in first.stderr
-    second = subprocess.run(command, capture_output=True, text=True, env=env)
+    compiled = subprocess.run([*cli, "compile"], capture_output=True, text=True, env=env)
+    assert compiled.returncode == 0 and "kernels loaded in" in compiled.stdout and "compiling" not in compiled.stderr
+    assert str(tmp_path / "cache") in compiled.stdout
+    second = subprocess.run([*cli, "analyze", urdf, "--json"], capture_output=True, text=True, env=env)
     assert second.returncode == 0 and "compiling" not in second.stderr
     assert second.stdout == first.stdout

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from stiffpin.cli import analyze, compensate, init, inspect, maps, symbolic, view
+from stiffpin.cli import analyze, compensate, compile, init, inspect, maps, symbolic, view
 from stiffpin.cli.common import configuration_kwargs
 from stiffpin.exceptions import StiffpinError
 
@@ -37,6 +37,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     view.add_parser(sub)
     symbolic.add_parser(sub)
     compensate.add_parser(sub)
+    compile.add_parser(sub)
     return parser
 
 

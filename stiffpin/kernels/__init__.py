@@ -33,7 +33,7 @@ except ImportError:  # pragma: no cover - numba ships wheels for every Python st
 
 #: About how long [s] compiling every kernel takes on the 2-core machine of the README's figures
 #: (what the CLI announces on a cold cache).
-COMPILE_SECONDS = 20
+COMPILE_SECONDS = 45
 #: The environment variable that selects the NumPy reference (value ``numpy``).
 ENVIRONMENT = "STIFFPIN_KERNELS"
 _use_reference = os.environ.get(ENVIRONMENT, "").strip().lower() == "numpy"

@@ -610,16 +610,10 @@ def warm_up() -> None:
     """
     if not kernels.enabled():
         return
+    # The small helpers are inlined into the kernels below: compiling them on their own here
+    # would only add to the first run (the tests call them directly, and compile them then).
     rng = np.random.default_rng(0)
     A = rng.standard_normal((6, 6)) + 6 * np.eye(6)
-    e = rng.standard_normal(6)
-    x = np.empty(6)
-    lu_a, lu_piv = np.empty((6, 6)), np.empty(6, np.int64)
-    lu_solve(A, e, x, lu_a, lu_piv)
-    determinant(A.copy(), lu_piv)
-    damped_solve(A, e, 1e-6, x)
-    gauss_newton_step(A, e, 1e-6, x, lu_a, lu_piv)
-    log3(np.eye(3), x[:3])
     idx = np.arange(6, dtype=np.int64)
     cont = np.zeros(6, np.bool_)
     JF = np.zeros((2, 6, 12))
