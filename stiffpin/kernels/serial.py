@@ -373,9 +373,9 @@ def _lanes(S, m, n_q, start, nb, Ct, block_start, block_stop, inv_scale, K, stat
         if not (rel[b] > 0.0 and det > _RIGID2 * (t3 * t3)):
             ok[b] = False
     # 2. C0 = (J_theta C_theta) J_theta^T, as the reference forms it (C_theta's blocks only),
-    # then its symmetric part.
+    # its lower triangle (the upper one equal to it up to round-off, which the reference averages).
     for i in range(6):
-        for j in range(6):
+        for j in range(i + 1):
             for b in range(nb):
                 G[i, j, b] = 0.0
     for c in range(m):
@@ -387,15 +387,13 @@ def _lanes(S, m, n_q, start, nb, Ct, block_start, block_stop, inv_scale, K, stat
                 for b in range(nb):
                     v1[r, b] += S[r, k, b] * f
         for i in range(6):
-            for j in range(6):
+            for j in range(i + 1):
                 for b in range(nb):
                     G[i, j, b] += v1[i, b] * S[j, c, b]
     for i in range(6):
         for j in range(i):
             for b in range(nb):
-                x = 0.5 * (G[i, j, b] + G[j, i, b])
-                G[i, j, b] = x
-                G[j, i, b] = x
+                G[j, i, b] = G[i, j, b]
     # 3. Its factor, relative pivot, and K0 = L^-T L^-1.
     _cholesky_lanes(G, L, rel, v3[2], nb)
     for b in range(nb):
