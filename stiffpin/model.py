@@ -27,7 +27,7 @@ from stiffpin.spaces import ConfigurationSpaces
 from stiffpin.spatial import axes_block, point_transfer, to_local_axes, tool_offset
 
 #: Configurations per chunk of a batch: memory stays flat in the batch size.
-BATCH_CHUNK = 4096
+BATCH_CHUNK = 2048
 AXES = ("world", "local")
 
 

@@ -330,7 +330,33 @@ def _lengths(V, out, nb):
 
 
 @jit
-def _lanes(S, m, n_q, start, nb, Ct, block_start, block_stop, inv_scale, K, status, G, L, Linv, K0, Bq, v1, v2, v3, rel, ok):
+def _screen_lanes(G, L, rel, v3, ok, nb, total, partial):
+    """:func:`_screen_test` lane by lane on G's lower triangle (mirrored here). ``partial``:
+    True where every lane passes the partial bound (``ok`` untouched), else False; otherwise
+    the full bound's failures clear ``ok``.
+    """
+    for i in range(6):
+        for j in range(i):
+            for b in range(nb):
+                G[j, i, b] = G[i, j, b]
+    _cholesky_lanes(G, L, rel, v3[2], nb)
+    every = True
+    for b in range(nb):
+        trace = G[0, 0, b] + G[1, 1, b] + G[2, 2, b] + G[3, 3, b] + G[4, 4, b] + G[5, 5, b]
+        det = 1.0
+        for i in range(6):
+            det *= L[i, i, b] * L[i, i, b]
+        t2 = trace * trace
+        if partial:
+            if not (rel[b] > 0.0 and det > _RIGID2 * total * (t2 * t2 * trace)):
+                every = False
+        elif not (rel[b] > 0.0 and det > _RIGID2 * (t2 * t2 * t2)):
+            ok[b] = False
+    return every
+
+
+@jit
+def _lanes(S, m, n_q, screen_order, screen_first, start, nb, Ct, block_start, block_stop, inv_scale, K, status, G, L, Linv, K0, Bq, v1, v2, v3, rel, ok):
     """Items start .. start + nb - 1 of a batch: what :func:`_one` computes, lane by lane.
 
     S (6, m + n_q, LANES): their J_theta then J_q columns, gathered batch last. Only for
@@ -340,12 +366,20 @@ def _lanes(S, m, n_q, start, nb, Ct, block_start, block_stop, inv_scale, K, stat
     """
     for b in range(nb):
         ok[b] = m + n_q >= 6
-    # 1. The rigid-twist screen: G = sum of the scaled unit columns' outer products.
+    # 1. The rigid-twist screen: G = sum of the scaled unit columns' outer products, in
+    # screen_order (a link spring's six columns first: they span every twist by themselves);
+    # after the first screen_first columns the partial bound of _screen_test is tried, and
+    # where it holds for every lane the other columns are not needed.
     for i in range(6):
         for j in range(i + 1):
             for b in range(nb):
                 G[i, j, b] = 0.0
-    for c in range(m + n_q):
+    total = m + n_q
+    for step in range(total):
+        if step == screen_first and step < total:
+            if _screen_lanes(G, L, rel, v3, ok, nb, total, True):
+                break
+        c = screen_order[step]
         for b in range(nb):
             v3[0, b] = 0.0
         for r in range(6):
@@ -359,19 +393,8 @@ def _lanes(S, m, n_q, start, nb, Ct, block_start, block_stop, inv_scale, K, stat
             for j in range(i + 1):
                 for b in range(nb):
                     G[i, j, b] += v1[i, b] * v1[j, b] * v3[1, b]
-    for i in range(6):
-        for j in range(i):
-            for b in range(nb):
-                G[j, i, b] = G[i, j, b]
-    _cholesky_lanes(G, L, rel, v3[2], nb)
-    for b in range(nb):
-        trace = G[0, 0, b] + G[1, 1, b] + G[2, 2, b] + G[3, 3, b] + G[4, 4, b] + G[5, 5, b]
-        det = 1.0
-        for i in range(6):
-            det *= L[i, i, b] * L[i, i, b]
-        t3 = trace * trace * trace
-        if not (rel[b] > 0.0 and det > _RIGID2 * (t3 * t3)):
-            ok[b] = False
+        if step == total - 1:
+            _screen_lanes(G, L, rel, v3, ok, nb, total, False)
     # 2. C0 = (J_theta C_theta) J_theta^T, as the reference forms it (C_theta's blocks only),
     # its lower triangle (the upper one equal to it up to round-off, which the reference averages).
     for i in range(6):
@@ -478,7 +501,7 @@ def _lanes(S, m, n_q, start, nb, Ct, block_start, block_stop, inv_scale, K, stat
 
 
 @jit
-def _batch_lanes(J, Jq, theta_cols, q_cols, split, Ct, block_start, block_stop, inv_scale, K, status):
+def _batch_lanes(J, Jq, theta_cols, q_cols, split, screen_order, screen_first, Ct, block_start, block_stop, inv_scale, K, status):
     """Lanes over a batch: from the full Jacobians J (N, 6, nv) and their columns, or
     (``split``) from J_theta = J (N, 6, m) and J_q = Jq (N, 6, n_q).
     """
@@ -505,7 +528,7 @@ def _batch_lanes(J, Jq, theta_cols, q_cols, split, Ct, block_start, block_stop, 
                     col = q_cols[k]
                     for b in range(nb):
                         S[r, m + k, b] = J[start + b, r, col]
-        _lanes(S, m, n_q, start, nb, Ct, block_start, block_stop, inv_scale, K, status, G, L, Linv, K0, Bq, v1, v2, v3, rel, ok)
+        _lanes(S, m, n_q, screen_order, screen_first, start, nb, Ct, block_start, block_stop, inv_scale, K, status, G, L, Linv, K0, Bq, v1, v2, v3, rel, ok)
 
 
 def blocks(C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -528,6 +551,12 @@ class ChainKernel:
         self.theta_cols = np.ascontiguousarray(chain.theta_cols, dtype=np.int64)
         self.q_cols = np.ascontiguousarray(chain.q_cols, dtype=np.int64)
         self.inverse_scale = np.ascontiguousarray(chain.inverse_scale, dtype=float)
+        # The screen's column order: the first link spring's six columns, then the others; its
+        # partial bound after those six (a 6-D spring spans every twist on its own).
+        link = [k for k, c in enumerate(chain.coordinates) if c.kind == "link"][:6]
+        rest = [k for k in range(len(chain.coordinates) + self.q_cols.size) if k not in link]
+        self.screen_order = np.array(link + rest, dtype=np.int64)
+        self.screen_first = len(link) if len(link) == 6 else len(self.screen_order)
 
     def from_split(self, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """K (N, 6, 6) and status (N,) from J_theta (N, 6, m) and J_q (N, 6, n_q)."""
@@ -535,7 +564,7 @@ class ChainKernel:
         K = np.empty((n, 6, 6))
         status = np.empty(n, dtype=np.int8)
         if self.q_cols.size <= 6 and n >= LANES:
-            _batch_lanes(J_theta, J_q, self.theta_cols, self.q_cols, True, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
+            _batch_lanes(J_theta, J_q, self.theta_cols, self.q_cols, True, self.screen_order, self.screen_first, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
             return K, status
         _batch_split(J_theta, J_q, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
         return K, status
@@ -554,7 +583,7 @@ class ChainKernel:
         K = np.empty((n, 6, 6))
         status = np.empty(n, dtype=np.int8)
         if self.q_cols.size <= 6 and n >= LANES:
-            _batch_lanes(J, J, self.theta_cols, self.q_cols, False, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
+            _batch_lanes(J, J, self.theta_cols, self.q_cols, False, self.screen_order, self.screen_first, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
             return K, status
         _batch_full(J, self.theta_cols, self.q_cols, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
         return K, status
