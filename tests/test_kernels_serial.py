@@ -275,3 +275,27 @@ def test_stiffpin_compile_fills_the_cache_and_the_cli_announces_only_a_cold_one(
     second = subprocess.run([*cli, "analyze", urdf, "--json"], capture_output=True, text=True, env=env)
     assert second.returncode == 0 and "compiling" not in second.stderr
     assert second.stdout == first.stdout
+
+
+def test_the_lanes_screen_decides_as_the_loop_when_a_link_spring_alone_does_not_span(random_chains):
+    """The lanes try a link spring's six columns first; where those do not prove the span (here
+    scaled to nothing on half the rows, or on one row of each lane) every column decides, as
+    the configuration-by-configuration loop decides."""
+    for seed, robot, Q in random_chains:
+        chain = robot.chain()
+        if sum(c.kind == "link" for c in chain.coordinates) < 6:
+            continue
+        Qs = np.concatenate([Q, Q])[: 2 * serial.LANES]
+        J_theta, J_q = chain.jacobians(Qs)
+        J_theta = J_theta.copy()
+        link = [k for k, c in enumerate(chain.coordinates) if c.kind == "link"][:6]
+        J_theta[::2, :, link] *= 1e-12  # half the rows: the link spring's columns negligible
+        J_theta[5, :, link] = 0.0
+        K, status = chain.kernel.from_split(J_theta, J_q)
+        for i in range(J_theta.shape[0]):
+            Ki, si = chain.kernel.from_split(J_theta[i : i + 1], J_q[i : i + 1])
+            assert si[0] == status[i], (seed, i)
+            if not si[0]:
+                assert np.abs(Ki[0] - K[i]).max() <= 1e-13 * np.abs(K[i]).max(), (seed, i)
+        return
+    pytest.fail("no random chain with a link spring")
