@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import mpmath
 import numpy as np
@@ -299,3 +300,21 @@ def test_the_lanes_screen_decides_as_the_loop_when_a_link_spring_alone_does_not_
                 assert np.abs(Ki[0] - K[i]).max() <= 1e-13 * np.abs(K[i]).max(), (seed, i)
         return
     pytest.fail("no random chain with a link spring")
+
+
+def test_the_cache_is_looked_for_where_numba_writes_it(tmp_path, monkeypatch):
+    # numba's own locators name the directory; kernels.cache_places must list the one it uses.
+    from numba.core.caching import UserProvidedCacheLocator, UserWideCacheLocator
+
+    function = serial.warm_up
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    import numba.core.config
+
+    monkeypatch.setattr(numba.core.config, "CACHE_DIR", str(tmp_path))
+    provided = UserProvidedCacheLocator(function, serial.__file__)
+    assert kernels.cache_places() == [Path(provided.get_cache_path())]
+    monkeypatch.delenv("NUMBA_CACHE_DIR")
+    wide = UserWideCacheLocator(function, serial.__file__)
+    places = kernels.cache_places()
+    assert places[0] == Path(serial.__file__).resolve().parent / "__pycache__"
+    assert places[1] == Path(wide.get_cache_path())

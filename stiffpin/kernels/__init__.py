@@ -68,13 +68,30 @@ def jit(function):
     return _numba.njit(cache=True, nogil=True, error_model="numpy")(function)
 
 
-def cache_files() -> list[Path]:
-    """The on-disk cache index files of stiffpin's kernels: under ``NUMBA_CACHE_DIR`` where it
-    is set (numba then caches only there), else beside the kernels in ``__pycache__``.
+def cache_places() -> list[Path]:
+    """Where numba keeps the kernels' cache, in the order it looks: under ``NUMBA_CACHE_DIR``
+    where that is set, else beside the kernels in ``__pycache__`` and, where the package is not
+    writable (an installation owned by another user), the user's cache directory. The
+    sub-directory is numba's own name for this package's folder.
     """
+    here = Path(__file__).resolve().parent
+    try:
+        from numba.core.caching import UserWideCacheLocator
+        from numba.misc.appdirs import AppDirs
+
+        subpath = UserWideCacheLocator.get_suitable_cache_subpath(__file__)
+        user = Path(AppDirs(appname="numba", appauthor=False).user_cache_dir)
+    except (ImportError, AttributeError):  # pragma: no cover - an older or newer numba: the in-tree cache only
+        subpath, user = None, None
     custom = os.environ.get("NUMBA_CACHE_DIR")
-    place = Path(custom) if custom else Path(__file__).resolve().parent / "__pycache__"
-    return sorted(place.rglob("*.nbi")) if place.is_dir() else []
+    if custom:
+        return [Path(custom) / subpath] if subpath else [Path(custom)]
+    return [here / "__pycache__"] + ([user / subpath] if subpath else [])
+
+
+def cache_files() -> list[Path]:
+    """The on-disk cache index files of stiffpin's kernels (see :func:`cache_places`)."""
+    return sorted(f for place in cache_places() if place.is_dir() for f in place.glob("*.nbi"))
 
 
 def is_cached() -> bool:
