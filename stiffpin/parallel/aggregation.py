@@ -63,14 +63,9 @@ def platform_stiffness_from_ik(parts, select: np.ndarray | None, method: str) ->
     for legs, J in parts:
         if select is not None:
             J = J[:, select]
-        n = J.shape[1]
-        # Legs of one kinematic group may differ in springs: alike springs in one batch.
-        alike = {}
-        for g, leg in enumerate(legs):
-            alike.setdefault((leg.chain.C_theta.tobytes(), leg.chain.characteristic_length), []).append(g)
-        for members in alike.values():
-            Jm = J[members[0]] if len(members) == 1 else J[members].reshape(-1, *J.shape[2:])
-            K_legs.append(leg_stiffness(legs[members[0]], Jm, method).reshape(len(members), n, 6, 6))
+        # Leg by leg: legs of one kinematic group may differ in springs, and J[g] is a
+        # contiguous block where merging the legs' axis into the batch would copy J.
+        K_legs.extend(leg_stiffness(leg, J[g], method)[None] for g, leg in enumerate(legs))
     if kernels.enabled():
         total = np.empty(K_legs[0].shape[1:])
         compiled.aggregate(np.ascontiguousarray(np.concatenate(K_legs)), total)
