@@ -22,14 +22,12 @@ numba is not installed the reference is used.
 from __future__ import annotations
 
 import contextlib
+import functools
+import importlib
+import importlib.util
 import os
 from collections.abc import Iterator
 from pathlib import Path
-
-try:  # numba is a dependency; without it (an unsupported Python) the NumPy reference runs
-    import numba as _numba
-except ImportError:  # pragma: no cover - numba ships wheels for every Python stiffpin supports
-    _numba = None
 
 #: About how long [s] compiling every kernel takes on the 2-core machine of the README's figures
 #: (what the CLI announces on a cold cache).
@@ -39,14 +37,18 @@ ENVIRONMENT = "STIFFPIN_KERNELS"
 _use_reference = os.environ.get(ENVIRONMENT, "").strip().lower() == "numpy"
 
 
+@functools.cache
 def available() -> bool:
-    """Whether numba is installed (the kernels can run)."""
-    return _numba is not None
+    """Whether numba is installed (the kernels can run). Asked without importing it: numba is
+    imported with the first kernel module, not with stiffpin (a tenth of a second of every
+    command's start-up, ``stiffpin inspect`` included).
+    """
+    return importlib.util.find_spec("numba") is not None
 
 
 def enabled() -> bool:
     """Whether the batched paths take the compiled kernels (numba installed, not switched off)."""
-    return _numba is not None and not _use_reference
+    return not _use_reference and available()
 
 
 @contextlib.contextmanager
@@ -61,11 +63,30 @@ def reference() -> Iterator[None]:
         _use_reference = before
 
 
-def jit(function):
-    """Compile ``function`` with numba in nopython mode, cached on disk, releasing the GIL."""
-    if _numba is None:  # pragma: no cover
+def jit(function, **options):
+    """Compile ``function`` with numba in nopython mode, cached on disk, releasing the GIL
+    (``options``: more of numba's, e.g. ``inline="always"``).
+    """
+    if not available():  # pragma: no cover
         return function
-    return _numba.njit(cache=True, nogil=True, error_model="numpy")(function)
+    import numba
+
+    return numba.njit(cache=True, nogil=True, error_model="numpy", **options)(function)
+
+
+class LazyModule:
+    """A kernel module imported on first use (see :func:`available`): ``lazy("stiffpin.kernels.ik").check``."""
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __getattr__(self, attribute: str):
+        return getattr(importlib.import_module(self.name), attribute)
+
+
+def lazy(name: str) -> LazyModule:
+    """The kernel module ``name``, imported (with numba) when an attribute is first read."""
+    return LazyModule(name)
 
 
 def cache_places() -> list[Path]:

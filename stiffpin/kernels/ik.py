@@ -26,11 +26,7 @@ import math
 import numpy as np
 
 from stiffpin import kernels
-
-try:
-    import numba
-except ImportError:  # pragma: no cover - numba is a dependency
-    numba = None
+from stiffpin.parallel.ik import IK_POLISH, IK_TOLERANCE, LIMITS, NOT_CONVERGED, OK, OTHER_MODE  # noqa: F401 - the reference's values
 
 
 def _inline(function):
@@ -38,18 +34,12 @@ def _inline(function):
     between compiled functions passing arrays costs their reference counts: more than a 6x6
     solve).
     """
-    if numba is None:  # pragma: no cover
-        return function
-    return numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")(function)
+    return kernels.jit(function, inline="always")
 
-#: The values of :mod:`stiffpin.parallel.ik` (imported there from here would be circular).
-IK_TOLERANCE = 1e-13
-IK_POLISH = 1e-15
+
 #: The compiled path's run of poses per lane (:data:`stiffpin.parallel.ik.IK_RUN`): its steps
 #: cost less, so it takes longer runs and fewer cold starts.
 IK_RUN = 128
-#: Status codes of :mod:`stiffpin.parallel.ik`.
-OK, NOT_CONVERGED, LIMITS, OTHER_MODE = 0, 1, 2, 3
 #: Relative pivot of N^T C0 N under which :func:`stiffpin.stiffness.nullspace_complement`
 #: refuses a leg.
 PIVOT_TOLERANCE = 1e-10

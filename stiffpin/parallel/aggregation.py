@@ -12,8 +12,9 @@ import numpy as np
 
 from stiffpin import kernels
 from stiffpin import stiffness as sm
-from stiffpin.kernels import ik as compiled
 from stiffpin.parallel.legs import Leg, stiffness_groups
+
+compiled = kernels.lazy("stiffpin.kernels.ik")  # imported with numba on the compiled path's first call
 
 
 def leg_stiffness(leg: Leg, J: np.ndarray, method: str) -> np.ndarray:

@@ -35,18 +35,19 @@ from stiffpin import kernels
 from stiffpin import stiffness as sm
 from stiffpin.batched import spd_solve
 from stiffpin.compliant import build_floating_model, frame_id, reduced_model, thread_data
-from stiffpin.kernels import ik as compiled
 from stiffpin.parallel.modes import build_branch, mode_text, parse_mode
 from stiffpin.spaces import ROOT_NQ
 from stiffpin.spatial import pose_error_from_local_jacobian, pose_error_local
 
+compiled = kernels.lazy("stiffpin.kernels.ik")  # imported with numba on the compiled path's first call
+
 #: Convergence of the kinematics: position [m, relative to the characteristic length] and
 #: orientation [rad] residuals; every leg's tip is within it of the pose (the closure check).
-IK_TOLERANCE = compiled.IK_TOLERANCE
+IK_TOLERANCE = 1e-13
 IK_MAX_ITERATIONS = 60
 #: Iterations go on past :data:`IK_TOLERANCE` down to this residual while they still halve it,
 #: so solutions reached along different paths agree to round-off (the batch invariance).
-IK_POLISH = compiled.IK_POLISH
+IK_POLISH = 1e-15
 #: Lanes of the warm-started batch: poses solved side by side.
 IK_LANES = 512
 IK_RUN = 32
@@ -55,7 +56,7 @@ IK_RUN = 32
 IK_STARTS = 48
 #: Why a leg's solution was refused: converged and accepted, no convergence, a joint limit,
 #: another working mode.
-OK, NOT_CONVERGED, LIMITS, OTHER_MODE = compiled.OK, compiled.NOT_CONVERGED, compiled.LIMITS, compiled.OTHER_MODE
+OK, NOT_CONVERGED, LIMITS, OTHER_MODE = 0, 1, 2, 3
 
 
 def damped_solve(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
