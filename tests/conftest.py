@@ -235,3 +235,16 @@ def load_urdf(tmp_path):
         return stiffpin.load(path, annotations=ann, **kwargs)
 
     return _load
+
+
+def wide_tripteron_grid(tmp_path: Path, side: int):
+    """Issue 14's tripteron with revolute limits of ±20 rad (about half of this grid is outside
+    the default mode's reach) and a side^3 grid of platform positions over [0.12, 0.58] m."""
+    from models.zoo import tripteron
+
+    f = tmp_path / "tripteron_wide.urdf"
+    f.write_text(tripteron.build(revolute_limit=20.0))
+    g = np.linspace(0.12, 0.58, side)
+    poses = np.zeros((g.size**3, 6))
+    poses[:, :3] = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    return stiffpin.load(f), poses

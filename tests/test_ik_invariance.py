@@ -10,6 +10,7 @@ from contextlib import redirect_stdout
 
 import numpy as np
 import pytest
+from conftest import wide_tripteron_grid
 
 import stiffpin
 from models.zoo import entries, path, rrr3, tripteron
@@ -54,12 +55,7 @@ def test_a_thousand_poses_in_any_order_give_the_single_calls_matrices(name):
 @pytest.mark.slow
 def test_a_wide_tripteron_grid_in_any_order_gives_the_single_calls_matrices(tmp_path):
     """Issue 14's grid: poses far apart, where warm starts flip elbows."""
-    f = tmp_path / "tripteron_wide.urdf"
-    f.write_text(tripteron.build(revolute_limit=20.0))
-    robot = stiffpin.load(f)
-    g = np.linspace(0.12, 0.58, 7)
-    poses = np.zeros((g.size**3, 6))
-    poses[:, :3] = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    robot, poses = wide_tripteron_grid(tmp_path, 7)
     single = np.full((len(poses), 6, 6), np.nan)
     for i, p in enumerate(poses):
         try:

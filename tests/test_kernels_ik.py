@@ -9,9 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import wide_tripteron_grid
 
 import stiffpin
-from models.zoo import entries, path, tripteron
+from models.zoo import entries, path
 from stiffpin import kernels
 from stiffpin import stiffness as sm
 from stiffpin.kernels import ik as kik
@@ -104,12 +105,7 @@ def test_a_requested_working_mode_is_found_as_in_the_reference():
 @pytest.mark.slow
 def test_poses_outside_the_modes_reach_fail_for_the_same_reason_as_in_the_reference(tmp_path):
     """Issue 14's wide tripteron grid: about half its poses are outside the default mode's reach."""
-    f = tmp_path / "tripteron_wide.urdf"
-    f.write_text(tripteron.build(revolute_limit=20.0))
-    robot = stiffpin.load(f)
-    g = np.linspace(0.12, 0.58, 6)
-    poses = np.zeros((g.size**3, 6))
-    poses[:, :3] = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    robot, poses = wide_tripteron_grid(tmp_path, 6)
     compiled, reference = both_paths(robot, poses)
     assert_same_results(compiled, reference)
     assert not compiled[1].all() and compiled[1].sum() > len(poses) // 3

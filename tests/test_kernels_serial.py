@@ -22,6 +22,7 @@ from conftest import random_chain, random_configuration
 import stiffpin
 from models import zoo
 from models.zoo import erd_arms
+from scripts.bench import long_chain_urdf, plain_eq2
 from stiffpin import kernels
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import SingularityError
@@ -44,16 +45,9 @@ def _reference(function):
 
 
 def _eq2(J_theta, C_theta, J_q):
-    """Eq. (2): the upper-left 6x6 block of the bordered inverse (least squares where passive
-    joints are redundant: its minimum-norm solution has the right wrench part)."""
-    n_q = J_q.shape[1]
-    B = np.zeros((6 + n_q, 6 + n_q))
-    B[:6, :6] = J_theta @ C_theta @ J_theta.T
-    B[:6, 6:] = J_q
-    B[6:, :6] = J_q.T
-    rhs = np.zeros((6 + n_q, 6))
-    rhs[:6] = np.eye(6)
-    return np.linalg.lstsq(B, rhs, rcond=None)[0][:6]
+    """Eq. (2): the bordered inverse, least squares where passive joints are redundant (the
+    benchmark's plain implementation, which shares nothing with the engine)."""
+    return plain_eq2(J_theta, C_theta, J_q, redundant=True)
 
 
 @pytest.fixture(scope="module")
@@ -195,9 +189,6 @@ def test_ill_conditioned_springs_and_near_redundant_passive_joints_are_handed_ba
 
 
 def test_long_chains_with_more_than_six_passive_joints_take_the_loop_and_agree(load_urdf):
-    sys.path.insert(0, str(zoo.HERE.parent.parent))
-    from scripts.bench import long_chain_urdf
-
     for n_q in (8, 20):
         robot = load_urdf(long_chain_urdf(n_q))
         Q = np.random.default_rng(n_q).uniform(-1.0, 1.0, (100, robot.nq))
