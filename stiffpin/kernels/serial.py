@@ -289,17 +289,23 @@ LANES = 64
 
 
 @jit
+def _lane_dots(L, i, j, d, nb):
+    """d[b] = sum over k < j of L[i, k, b] L[j, k, b], for the first nb lanes."""
+    for b in range(nb):
+        d[b] = 0.0
+    for k in range(j):
+        for b in range(nb):
+            d[b] += L[i, k, b] * L[j, k, b]
+
+
+@jit
 def _cholesky_lanes(A, L, relative, d, nb):
     """:func:`_cholesky6` for nb matrices A[:, :, b] side by side (batch last; d: scratch (LANES,))."""
     for b in range(nb):
         relative[b] = np.inf
     for j in range(6):
         # Each dot product first, then one subtraction: batched.cholesky_factor's rounding.
-        for b in range(nb):
-            d[b] = 0.0
-        for k in range(j):
-            for b in range(nb):
-                d[b] += L[j, k, b] * L[j, k, b]
+        _lane_dots(L, j, j, d, nb)
         for b in range(nb):
             d[b] = A[j, j, b] - d[b]
         for b in range(nb):
@@ -308,11 +314,7 @@ def _cholesky_lanes(A, L, relative, d, nb):
             relative[b] = min(relative[b], r)
             L[j, j, b] = math.sqrt(d[b]) if d[b] > 0.0 else 1.0
         for i in range(j + 1, 6):
-            for b in range(nb):
-                d[b] = 0.0
-            for k in range(j):
-                for b in range(nb):
-                    d[b] += L[i, k, b] * L[j, k, b]
+            _lane_dots(L, i, j, d, nb)
             for b in range(nb):
                 L[i, j, b] = (A[i, j, b] - d[b]) / L[j, j, b]
 
