@@ -81,7 +81,11 @@ class LazyModule:
         self.name = name
 
     def __getattr__(self, attribute: str):
-        return getattr(importlib.import_module(self.name), attribute)
+        value = getattr(importlib.import_module(self.name), attribute)
+        # Kept: the next read is a plain attribute (a batch reads kernels thousands of times).
+        # A kernel replaced on the module after (a test's patch) is not seen: patch this object.
+        setattr(self, attribute, value)
+        return value
 
 
 def lazy(name: str) -> LazyModule:
