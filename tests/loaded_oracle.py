@@ -26,6 +26,26 @@ def _log3(R):
     return pin.log3(R)
 
 
+def _newton_polish(residual, z, iterations: int = 8, step: float = 1e-6):
+    """Newton steps (least squares) on a central-difference Jacobian of ``residual`` from z,
+    while they lower its largest entry."""
+    r = residual(z)
+    best = np.abs(r).max()
+    for _ in range(iterations):
+        J = np.empty((r.size, z.size))
+        for k in range(z.size):
+            h = step * max(1.0, abs(z[k]))
+            e = np.zeros(z.size)
+            e[k] = h
+            J[:, k] = (residual(z + e) - residual(z - e)) / (2 * h)
+        trial = z + np.linalg.lstsq(J, -r, rcond=None)[0]
+        r_trial = residual(trial)
+        if not np.abs(r_trial).max() < best:
+            break
+        z, r, best = trial, r_trial, np.abs(r_trial).max()
+    return z
+
+
 class ChainOracle:
     """A chain model (``chain.model``), its free columns and spring stiffness, and a rest q."""
 
@@ -95,8 +115,13 @@ class ChainOracle:
             return np.concatenate([self.internal_force(u) + grad - J.T @ w, 1e6 * (p - p_target), 1e6 * _log3(R @ R_target.T)])
 
         sol = root(residual, np.concatenate([u0, w0]), method="hybr", options={"xtol": 1e-14})
-        assert np.abs(residual(sol.x)).max() < 1e-6 * max(1.0, np.abs(sol.x[n:]).max()), sol.message
-        return sol.x[:n], sol.x[n:]
+        # MINPACK can stop early here ("not making good progress"), its reaction off by more
+        # than the finite differences over the pose can take (a planar mechanism's
+        # out-of-plane block is nearly singular), depending on round-off in the start: Newton
+        # steps on a central-difference Jacobian of the residual finish the solve.
+        z = _newton_polish(residual, sol.x)
+        assert np.abs(residual(z)).max() < 1e-6 * max(1.0, np.abs(z[n:]).max()), sol.message
+        return z[:n], z[n:]
 
     def tangent_stiffness(self, wrench, steps=(1e-5, 1e-5)):
         """dw/dt by central differences at the free equilibrium under ``wrench``.

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import wide_tripteron_grid
+from conftest import ROOT, wide_tripteron_grid
 
 import stiffpin
 from models.zoo import entries, path
@@ -290,3 +290,32 @@ def test_legs_alike_in_kinematics_but_not_in_springs_share_the_ik_and_keep_their
     assert (np.abs(K - reference).max(axis=(1, 2)) / scale).max() < 1e-12
     uniform = stiffpin.load("models/gough_b.urdf").stiffness_many(poses=poses)
     assert (np.abs(K - uniform).max(axis=(1, 2)) / scale).min() > 1e-3  # the springs do count
+
+
+@pytest.mark.parametrize("name", ["gough_b", "ups6_spin", "delta"])
+def test_a_probe_tree_gives_each_legs_ik_model_jacobian(name):
+    """One joint-Jacobian call of a probe tree, turned by the kernels into each leg's IK-model
+    Jacobian, equals that leg's own IK model (a free-flyer root over its chain) evaluated by
+    Pinocchio's frame Jacobian: the tip's placement from the probes' columns, its columns moved
+    to the tip, at random configurations of every leg at once."""
+    robot = stiffpin.load(ROOT / "models" / "gough_b.urdf" if name == "gough_b" else path(name))
+    ik = robot.ik
+    pin.seed(11)  # randomConfiguration's draws
+    R, p = np.empty((3, 3)), np.empty(3)
+    worst = 0.0
+    for group in ik.groups(robot.seed_compliant(None)):
+        tree = ik.probe_tree(group)
+        data = tree.model.createData()
+        for _ in range(10):
+            q = np.stack([pin.randomConfiguration(leg.chain.model, -np.ones(leg.chain.model.nq), np.ones(leg.chain.model.nq)) for leg in group["legs"]])
+            W = pin.computeJointJacobians(tree.model, data, tree.configurations(q, 1)[0])
+            for g, k in enumerate(group["index"]):
+                model, _, fid = ik.ik_models()[k]
+                want = pin.computeFrameJacobian(model, model.createData(), np.concatenate([[0, 0, 0, 0, 0, 0, 1.0], q[g]]), fid, pin.LOCAL)
+                J = np.empty_like(want)
+                kik.tip_from_probes(W, tree.probe_v[g], R, p)
+                kik.local_root(R, p, J)
+                for c, col in enumerate(tree.v_map[g]):
+                    kik.local_column(W, col, R, p, J, c)
+                worst = max(worst, np.abs(J - want).max() / np.abs(want).max())
+    assert worst < 1e-13

@@ -16,7 +16,11 @@ reference and is kept next to the small dense algebra (LU, Cholesky, log3) they 
 
 Layouts: a group of G alike legs at m poses is M = G m rows, row r = g m + i (leg g, pose i);
 ``JF`` (M, 6, 6 + nv) holds the LOCAL frame Jacobians of the IK models (a free-flyer root at the
-identity, then the leg's joints), ``q`` (M, chain nq) the legs' configurations.
+identity, then the leg's joints), ``q`` (M, chain nq) the legs' configurations. Pinocchio
+evaluates a pose once for all G legs, on the group's probe tree
+(:class:`stiffpin.parallel.ik.ProbeTree`: WORLD joint Jacobians); :func:`newton_iteration` turns
+them into those IK-model Jacobians (:func:`tip_from_probes`, :func:`local_root`,
+:func:`local_column`), so every kernel after it reads what the reference computes.
 """
 
 from __future__ import annotations
@@ -297,56 +301,137 @@ def pose_error(J, p_target, R_target, scale, e, M):
     return math.sqrt(total)
 
 
+@_inline
+def tip_from_probes(W, probe, R, p):
+    """A tip's rotation R (3, 3) and position p (3,) in the world from the WORLD Jacobian columns
+    W[:, probe] of its three probe joints (revolute about the tip's own x, y, z at the tip, at
+    zero): their angular parts are R's columns and their linear parts p x R e_c, i.e.
+    [p]x R, so [p]x = V R^T (its skew part, averaged).
+    """
+    for c in range(3):
+        for a in range(3):
+            R[a, c] = W[3 + a, probe[c]]
+    for a, b, k in ((2, 1, 0), (0, 2, 1), (1, 0, 2)):
+        s_ab = 0.0
+        s_ba = 0.0
+        for c in range(3):
+            s_ab += W[a, probe[c]] * R[b, c]
+            s_ba += W[b, probe[c]] * R[a, c]
+        p[k] = 0.5 * (s_ab - s_ba)
+
+
+@_inline
+def local_root(R, p, J):
+    """The root's six columns of the IK model's LOCAL Jacobian J (6, 6 + nv) of a tip at (R, p):
+    Ad(tip^-1) = [[R^T, -R^T [p]x], [0, R^T]] (what :func:`pose_error` reads the placement from).
+    """
+    for a in range(3):
+        for b in range(3):
+            J[a, b] = R[b, a]
+            J[3 + a, 3 + b] = R[b, a]
+            J[3 + a, b] = 0.0
+        # Row a of -R^T [p]x: (p x R e_a)^T.
+        J[a, 3] = p[1] * R[2, a] - p[2] * R[1, a]
+        J[a, 4] = p[2] * R[0, a] - p[0] * R[2, a]
+        J[a, 5] = p[0] * R[1, a] - p[1] * R[0, a]
+
+
+@_inline
+def local_column(W, col, R, p, J, c):
+    """Chain column c of the IK model's LOCAL Jacobian J of a tip at (R, p) from a tree's WORLD
+    column W[:, col]: its twist moved from the world origin to the tip (v + w x p), turned into
+    the tip's axes (R^T).
+    """
+    w0, w1, w2 = W[3, col], W[4, col], W[5, col]
+    v0 = W[0, col] + w1 * p[2] - w2 * p[1]
+    v1 = W[1, col] + w2 * p[0] - w0 * p[2]
+    v2 = W[2, col] + w0 * p[1] - w1 * p[0]
+    for a in range(3):
+        J[a, 6 + c] = R[0, a] * v0 + R[1, a] * v1 + R[2, a] * v2
+        J[3 + a, 6 + c] = R[0, a] * w0 + R[1, a] * w1 + R[2, a] * w2
+
+
 @kernels.jit
-def newton_iteration(evaluated, JF, rows, T, m, scale, ik_v, solve_q, continuous, q, err_norm, final, moved, lu_rows, piv_rows, factored):
-    """One iteration of :meth:`LegsIK._newton` over ``rows``, their Jacobians ``evaluated`` (one
-    per row, in order) copied into JF at those rows: their errors into
-    err_norm; those still to go (above :data:`IK_POLISH`, and not already within
-    :data:`IK_TOLERANCE` with their error no longer halving) take a Gauss-Newton step limited to
-    0.5 [rad or m] per unknown, q updated in place. A non-finite step stops its row (its error
-    becomes inf). With ``final`` no step is taken.
+def newton_iteration(evaluated, poses, q_map, v_map, probe_v, JF, T, m, scale, ik_v, solve_q, continuous, q, err_norm, active, final,
+                     Q_tree, moved, lu_rows, piv_rows, factored):
+    """One iteration of :meth:`LegsIK._newton` for a group's legs at ``poses``, evaluated by its
+    probe tree (:class:`stiffpin.parallel.ik.ProbeTree`).
+
+    ``evaluated`` (k, 6, tree nv) holds the tree's WORLD joint Jacobians at those poses (one per
+    pose, in order); each leg g of the group (its q at tree positions q_map[g], its columns
+    v_map[g], its probes probe_v[g]) still ``active`` at a pose i has row r = g m + i: its IK model's LOCAL Jacobian goes to JF[r] (at its last evaluation; the
+    unknowns' columns only at the others) and its error to err_norm[r];
+    while above :data:`IK_POLISH` (and not already within :data:`IK_TOLERANCE` with its error
+    no longer halving) it takes a Gauss-Newton step limited to 0.5 [rad or m] per unknown,
+    q[r] (and its copy in the tree's Q_tree[i]) updated in place; else it stops (``active``
+    cleared). A non-finite step stops its row (its error becomes inf). With ``final`` no step.
 
     Where the plain solve is taken its LU factors go to lu_rows (M, n, n), piv_rows (M, n) and
     factored (M,) is set (the predictor of the next pose reuses them).
 
-    Returns the number of rows that moved (to evaluate again), written ascending into moved.
+    Returns the number of poses with a leg that moved (to evaluate again), written ascending
+    into moved.
     """
     n = ik_v.size
     e = np.empty(6)
     M = np.empty((3, 3))
+    R = np.empty((3, 3))
+    p = np.empty(3)
     A = np.empty((6, n))
     dq = np.empty(n)
     count = 0
-    for j in range(rows.size):
-        r = rows[j]
-        J = JF[r]
-        J[:, :] = evaluated[j]
-        i = r % m
-        before = err_norm[r]
-        now = pose_error(J, T[i, :3, 3], T[i, :3, :3], scale, e, M)
-        err_norm[r] = now
-        still = (now > IK_POLISH) and not ((now <= IK_TOLERANCE) and (now > 0.5 * before))
-        if not still or final:
-            continue
-        for a in range(6):
+    for j in range(poses.size):
+        i = poses[j]
+        W = evaluated[j]
+        again = False
+        for leg in range(q_map.shape[0]):
+            r = leg * m + i
+            if not active[r]:
+                continue
+            J = JF[r]
+            columns = v_map[leg]
+            tip_from_probes(W, probe_v[leg], R, p)
+            local_root(R, p, J)
+            before = err_norm[r]
+            now = pose_error(J, T[i, :3, 3], T[i, :3, :3], scale, e, M)
+            err_norm[r] = now
+            still = (now > IK_POLISH) and not ((now <= IK_TOLERANCE) and (now > 0.5 * before))
+            if not still or final:
+                # Its last evaluation: the whole Jacobian (the checks and the stiffness read it).
+                for c in range(columns.size):
+                    local_column(W, columns[c], R, p, J, c)
+                active[r] = False
+                continue
+            # A step: only the unknowns' columns (the row is evaluated again).
             for b in range(n):
-                A[a, b] = J[a, 6 + ik_v[b]] / scale[a]
-        factored[r] = gauss_newton_step(A, e, 1e-6 + 1e-3 * min(now, 1.0), dq, lu_rows[r], piv_rows[r])
-        big = 0.0
-        finite = True
-        for b in range(n):
-            if not math.isfinite(dq[b]):
-                finite = False
-            big = max(big, abs(dq[b]))
-        if not finite:
-            err_norm[r] = np.inf
-            continue
-        factor = min(1.0, _STEP_LIMIT / max(big, 1e-300))
-        for b in range(n):
-            dq[b] *= factor
-        integrate(q[r], dq, solve_q, continuous)
-        moved[count] = r
-        count += 1
+                local_column(W, columns[ik_v[b]], R, p, J, ik_v[b])
+            for a in range(6):
+                for b in range(n):
+                    A[a, b] = J[a, 6 + ik_v[b]] / scale[a]
+            factored[r] = gauss_newton_step(A, e, 1e-6 + 1e-3 * min(now, 1.0), dq, lu_rows[r], piv_rows[r])
+            big = 0.0
+            finite = True
+            for b in range(n):
+                if not math.isfinite(dq[b]):
+                    finite = False
+                big = max(big, abs(dq[b]))
+            if not finite:
+                err_norm[r] = np.inf
+                active[r] = False
+                continue
+            factor = min(1.0, _STEP_LIMIT / max(big, 1e-300))
+            for b in range(n):
+                dq[b] *= factor
+            integrate(q[r], dq, solve_q, continuous)
+            for b in range(solve_q.size):
+                k = solve_q[b]
+                Q_tree[i, q_map[leg, k]] = q[r, k]
+                if continuous[b]:
+                    Q_tree[i, q_map[leg, k + 1]] = q[r, k + 1]
+            again = True
+        if again:
+            moved[count] = i
+            count += 1
     return count
 
 
@@ -595,8 +680,9 @@ def aggregate(K_legs, K):
 
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel of this module on tiny inputs laid out as
-    :class:`stiffpin.parallel.ik.LegsIK` passes them (a configuration is a view of the IK model's
-    q; a Jacobian a contiguous block or, on the fall-back path, a view past the root's columns).
+    :class:`stiffpin.parallel.ik.LegsIK` passes them (the Newton iterations' and the predictor's
+    arrays contiguous; the checks' and the leg stiffness' a contiguous block or a view of a
+    wider array, as unlaning a batch of one step leaves them).
     """
     if not kernels.enabled():
         return
@@ -610,15 +696,19 @@ def warm_up() -> None:
     JF[:, :3, :3] = JF[:, 3:, 3:6] = np.eye(3)
     JF[:, :, 6:] = A
     T = np.broadcast_to(np.eye(4), (2, 4, 4)).copy()
-    q_view = np.zeros((2, 13))[:, 7:]  # the chain part of IK-model configurations
-    q = np.zeros((2, 6))  # ... or a contiguous copy (and a single row's view is contiguous)
+    q_view = np.zeros((2, 13))[:, 7:]  # a view of a wider array (a unlaned batch's rows)
+    q = np.zeros((2, 6))  # ... or contiguous (the Newton iterations' and the predictor's)
     factors = (np.empty((2, 6, 6)), np.empty((2, 6), np.int64), np.zeros(2, np.bool_))
-    for q_leg in (q_view, q):
-        newton_iteration(JF.copy(), JF, np.arange(2, dtype=np.int64), T, 2, np.ones(6), idx, idx, cont, q_leg, np.full(2, np.inf), False,
-                         np.empty(2, np.int64), *factors)
-        predict(q_leg, JF, np.zeros(2), 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
-                q, np.ones(6), idx, idx, cont, q_leg, np.empty_like(q), *factors)
-        corrections(q_leg, q, np.zeros(2), np.zeros(2), idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
+    # One probe tree of one leg: its six joints, then its three probes (at the identity).
+    W = np.zeros((2, 6, 9))
+    W[:, :, :6] = A
+    W[:, 3:, 6:] = np.eye(3)
+    newton_iteration(W, np.arange(2, dtype=np.int64), idx[None].copy(), idx[None].copy(), np.arange(6, 9, dtype=np.int64)[None], JF, T, 2,
+                     np.ones(6), idx, idx, cont, q.copy(), np.full(2, np.inf), np.ones(2, np.bool_), False, np.zeros((2, 9)),
+                     np.empty(2, np.int64), *factors)
+    predict(q, JF, np.zeros(2), 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
+            q, np.ones(6), idx, idx, cont, q.copy(), np.empty_like(q), *factors)
+    corrections(q, q.copy(), np.zeros(2), np.zeros(2), idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
     J_block = np.broadcast_to(A, (2, 6, 6)).copy()
     J_view = JF[:, :, 6:]
     err, err_view = np.zeros(2), np.zeros((2, 2))[:, 0]

@@ -16,7 +16,8 @@ Jacobian at the solution so the stiffness reuses it.
 
 The batch has two paths: the NumPy reference and, where :func:`stiffpin.kernels.enabled`, the
 same algorithm with its per-pose work in :mod:`stiffpin.kernels.ik` (only the Pinocchio calls
-stay in Python). The module is longer than most (about 600 lines) because the two paths' drivers
+stay in Python: one per pose and iteration for all the legs of a group, on its
+:class:`ProbeTree`, where the reference makes one per leg on the leg's IK model). The module is longer than most (about 600 lines) because the two paths' drivers
 sit side by side, method by method, so that they are read and changed together.
 """
 
@@ -25,7 +26,7 @@ from __future__ import annotations
 import itertools
 import math
 import threading
-from operator import itemgetter
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -92,6 +93,7 @@ class LegsIK:
         self.legs = robot.legs
         self._models = None
         self._branches = {}
+        self._trees = {}
 
     @property
     def scale(self) -> np.ndarray:
@@ -116,6 +118,17 @@ class LegsIK:
                 models.append((ik_model, threading.local(), frame_id(ik_model, leg.tip)))
             self._models = models
         return self._models
+
+    def probe_tree(self, group) -> ProbeTree:
+        """The compiled path's evaluation model of a group of alike legs (:class:`ProbeTree`):
+        the compliant model reduced to the legs' joints, with three probe joints at each tip,
+        so that one call of Pinocchio's joint Jacobians evaluates every leg at a pose. (Legs
+        share no moving joint: :func:`stiffpin.parallel.legs.build_legs` refuses it.)
+        """
+        key = tuple(group["index"])
+        if key not in self._trees:
+            self._trees[key] = ProbeTree.build(group["legs"][0].chain.robot.compliant_model, group["legs"])  # (an arm's IK has a view of its robot)
+        return self._trees[key]
 
     def branches(self, seed: np.ndarray):
         """Per leg, its :class:`~stiffpin.parallel.modes.LegBranch` at the reference
@@ -366,8 +379,8 @@ class LegsIK:
         M = G * lanes
         steps, delta, along, ratio = self._lanes(T, lanes, run)
         cold = np.repeat(q0, lanes, axis=0)  # (M, nq): row g * lanes + lane
-        QF = np.empty((run, M, ROOT_NQ + nq))
-        QF[:] = leg.chain.space.ik_from_chain(cold)
+        Q = np.empty((run, M, nq))
+        Q[0] = cold
         JF = np.empty((run, M, 6, 6 + nv))
         err = np.empty((run, M))
         unknowns = branch.kernel_unknowns
@@ -376,20 +389,19 @@ class LegsIK:
         first_order = np.empty((M, nq))
         factors = self._factors(M, unknowns[0].size)
         for t in range(run):
-            q = leg.chain.space.chain_from_ik(QF[t])
             if t:
-                compiled.predict(leg.chain.space.chain_from_ik(QF[t - 1]), JF[t - 1], err[t - 1], lanes, delta[t - 1], along[t - 1], ratio[t - 1],
-                                 correction, has_correction, cold, self.scale, *unknowns, q, first_order, *factors)
+                compiled.predict(Q[t - 1], JF[t - 1], err[t - 1], lanes, delta[t - 1], along[t - 1], ratio[t - 1],
+                                 correction, has_correction, cold, self.scale, *unknowns, Q[t], first_order, *factors)
             factors[2][:] = False
-            self._newton_into(group, steps[t], QF[t], JF[t], err[t], factors)
+            self._newton_into(group, steps[t], Q[t], JF[t], err[t], factors)
             if t:
-                compiled.corrections(q, first_order, err[t], err[t - 1], *unknowns[1:], correction, has_correction)
+                compiled.corrections(Q[t], first_order, err[t], err[t - 1], *unknowns[1:], correction, has_correction)
 
         def unlaned(a):
             a = np.moveaxis(a.reshape(run, G, lanes, *a.shape[2:]), 0, 2)  # (G, lanes, run, ...)
             return a.reshape(G, lanes * run, *a.shape[3:])[:, :n]
 
-        return unlaned(QF[..., ROOT_NQ:]), unlaned(JF[..., 6:]), unlaned(err)
+        return unlaned(Q), unlaned(JF[..., 6:]), unlaned(err)
 
     def _newton(self, group, T: np.ndarray, q0: np.ndarray):
         """Gauss-Newton on the SE(3) error of a group of legs at a set of poses, batched.
@@ -449,50 +461,49 @@ class LegsIK:
         leg = group["legs"][0]
         G, m = q0.shape[:2]
         nq, nv = leg.chain.model.nq, leg.chain.model.nv
-        QF = leg.chain.space.ik_from_chain(q0.reshape(G * m, nq))
+        q = np.array(q0, float).reshape(G * m, nq)
         JF = np.empty((G * m, 6, 6 + nv))
         err = np.empty(G * m)
-        self._newton_into(group, T, QF, JF, err, self._factors(G * m, group["branches"][0].solve_v.size))
-        return leg.chain.space.chain_from_ik(QF).reshape(G, m, nq), JF.reshape(G, m, 6, 6 + nv)[..., 6:], err.reshape(G, m)
+        self._newton_into(group, T, q, JF, err, self._factors(G * m, group["branches"][0].solve_v.size))
+        return q.reshape(G, m, nq), JF.reshape(G, m, 6, 6 + nv)[..., 6:], err.reshape(G, m)
 
     @staticmethod
     def _factors(rows: int, n: int):
         """Room for each row's LU factors of its last plain Newton step (n unknowns)."""
         return np.empty((rows, n, n)), np.empty((rows, n), np.int64), np.zeros(rows, bool)
 
-    def _newton_into(self, group, T: np.ndarray, QF: np.ndarray, JF: np.ndarray, err: np.ndarray, factors) -> None:
-        """The Newton iterations of :meth:`_newton_compiled` in place: QF (G m, 7 + nq) the IK
-        models' q, from the starts to the solutions; JF (G m, 6, 6 + nv) their LOCAL Jacobians
-        there; err (G m,) the scaled residuals (inf where not finite); ``factors`` the rows' LU
-        factors of their last plain step (:meth:`_factors`).
+    def _newton_into(self, group, T: np.ndarray, q: np.ndarray, JF: np.ndarray, err: np.ndarray, factors) -> None:
+        """The Newton iterations of :meth:`_newton_compiled` in place: q (G m, nq) the legs'
+        configurations (C order), from the starts to the solutions; JF (G m, 6, 6 + nv) their
+        IK models' LOCAL Jacobians there (:func:`stiffpin.kernels.ik.local_column`); err
+        (G m,) the scaled residuals (inf where not finite); ``factors`` the rows' LU factors of
+        their last plain step (:meth:`_factors`). The group's probe tree is one Pinocchio call
+        per pose and iteration for all its legs.
         """
         m = T.shape[0]
-        q = group["legs"][0].chain.space.chain_from_ik(QF)
         T = np.ascontiguousarray(T)
         scale = self.scale
         solve_v, solve_q, continuous = group["branches"][0].kernel_unknowns
         err[:] = np.inf
-        rows = np.arange(QF.shape[0])
-        moved = np.empty(rows.size, np.int64)
-        # Per row, Pinocchio's arguments: one map of one call per row (a Python loop costs more).
-        calls = [[], [], list(QF), []]
-        for model, local_store, fid in group["models"]:
-            calls[0] += [model] * m
-            calls[1] += [thread_data(local_store, model)] * m
-            calls[3] += [fid] * m
-        row_type = np.dtype((float, JF.shape[1:]))
-        frame_jacobian = pin.computeFrameJacobian  # its reference frame defaults to LOCAL (a shorter call)
+        active = np.ones(q.shape[0], bool)
+        moved = np.empty(m, np.int64)
+        jacobians = pin.computeJointJacobians
+        tree = self.probe_tree(group)
+        model = tree.model
+        data = thread_data(tree.store, model)
+        Q_tree = tree.configurations(q, m)
+        row_type = np.dtype((float, (6, model.nv)))
+        poses = np.arange(m)
         for iteration in range(IK_MAX_ITERATIONS + 1):
-            if rows.size == QF.shape[0]:
-                args = calls
-            else:
-                pick = itemgetter(*rows.tolist())
-                args = [pick(a) for a in calls] if rows.size > 1 else [[a[rows[0]]] for a in calls]
-            evaluated = np.fromiter(map(frame_jacobian, *args), dtype=row_type, count=rows.size)
-            count = compiled.newton_iteration(evaluated, JF, rows, T, m, scale, solve_v, solve_q, continuous, q, err, iteration == IK_MAX_ITERATIONS, moved, *factors)
+            k = poses.size
+            rows = Q_tree if k == m else Q_tree[poses]
+            # One map of one call per pose (a Python loop costs more).
+            evaluated = np.fromiter(map(jacobians, itertools.repeat(model, k), itertools.repeat(data, k), rows), dtype=row_type, count=k)
+            count = compiled.newton_iteration(evaluated, poses, tree.q_map, tree.v_map, tree.probe_v, JF, T, m, scale, solve_v, solve_q,
+                                              continuous, q, err, active, iteration == IK_MAX_ITERATIONS, Q_tree, moved, *factors)
             if not count:
                 break
-            rows = moved[:count].copy()
+            poses = moved[:count].copy()
         err[~np.isfinite(err)] = np.inf
 
     # -- one pose ------------------------------------------------------------------------------
@@ -600,3 +611,57 @@ def _evaluate(legs, models, m, QF, rows, JF):
         data = thread_data(local_store, model)
         for r in mine:
             JF[r] = frame_jacobian(model, data, QF[r], fid, local)
+
+
+class ProbeTree(NamedTuple):
+    """The legs of one IK group, evaluated together by the compiled path.
+
+    ``model`` is the compliant model with every joint off these legs locked (as each leg's chain
+    model) and, at each tip, three revolute probe joints about the tip's own x, y, z axes (at
+    zero): one call of ``pinocchio.computeJointJacobians`` gives every leg's WORLD columns and,
+    from its probes' columns, its tip's placement (:func:`stiffpin.kernels.ik.tip_from_probes`).
+    Per leg (the group's order), ``q_map`` (G, chain nq) and ``v_map`` (G, chain nv) place its
+    chain model's q and v in the tree's, ``probe_v`` (G, 3) its probes' columns; ``neutral`` is
+    the tree's q where no leg writes (its probes' zeros).
+    """
+
+    model: pin.Model
+    store: threading.local
+    q_map: np.ndarray
+    v_map: np.ndarray
+    probe_v: np.ndarray
+    neutral: np.ndarray
+
+    @classmethod
+    def build(cls, cmodel: pin.Model, legs: list) -> ProbeTree:
+        joints = [{cmodel.getJointId(name) for name in leg.chain.model.names[1:]} for leg in legs]
+        if sum(map(len, joints)) != len(set().union(*joints)):
+            raise AssertionError("legs of an IK group share a joint")  # a bug: build_legs refuses it
+        tree = pin.Model(reduced_model(cmodel, {0}.union(*joints)))  # a copy: probes are added to it
+        probes = []
+        for leg in legs:
+            frame = tree.frames[frame_id(tree, leg.tip)]
+            parent, placement = frame.parentJoint, frame.placement
+            for axis, joint in zip("xyz", (pin.JointModelRX(), pin.JointModelRY(), pin.JointModelRZ())):
+                parent = tree.addJoint(parent, joint, placement, f"stiffpin_probe_{axis}_{leg.tip}")
+                placement = pin.SE3.Identity()
+                probes.append(parent)
+        q_map, v_map = [], []
+        for leg in legs:
+            chain = leg.chain.model
+            qs, vs = np.empty(chain.nq, np.int64), np.empty(chain.nv, np.int64)
+            for jid in range(1, chain.njoints):
+                mine, theirs = chain.joints[jid], tree.joints[tree.getJointId(chain.names[jid])]
+                qs[mine.idx_q : mine.idx_q + mine.nq] = np.arange(theirs.idx_q, theirs.idx_q + theirs.nq)
+                vs[mine.idx_v : mine.idx_v + mine.nv] = np.arange(theirs.idx_v, theirs.idx_v + theirs.nv)
+            q_map.append(qs)
+            v_map.append(vs)
+        probe_v = np.array([tree.joints[j].idx_v for j in probes], np.int64).reshape(len(legs), 3)
+        return cls(tree, threading.local(), np.stack(q_map), np.stack(v_map), probe_v, pin.neutral(tree))
+
+    def configurations(self, q: np.ndarray, m: int) -> np.ndarray:
+        """The tree's q (m, tree nq) of group configurations q (G m, chain nq), row g m + i."""
+        Q = np.broadcast_to(self.neutral, (m, self.neutral.size)).copy()
+        for g, columns in enumerate(self.q_map):
+            Q[:, columns] = q[g * m : (g + 1) * m]
+        return Q
