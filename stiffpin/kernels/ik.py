@@ -499,6 +499,27 @@ def corrections(q, first_order, err, err_prev, solve_q, continuous, correction, 
         has_correction[r] = err[r] <= IK_TOLERANCE and err_prev[r] <= IK_TOLERANCE
 
 
+@kernels.jit
+def store_step(t, run, q, JF, err, q_out, J_out, err_out):
+    """Step t of the lanes (rows g lanes + lane: q (M, nq), JF (M, 6, 6 + nv), err (M,)) into
+    the batch-ordered results q_out (G, n, nq), J_out (G, n, 6, nv) (the legs' columns),
+    err_out (G, n): pose lane * run + t, where that is in the batch (not the padding).
+    """
+    G, n = q_out.shape[:2]
+    lanes = q.shape[0] // G
+    for g in range(G):
+        for lane in range(lanes):
+            i = lane * run + t
+            if i >= n:
+                break
+            r = g * lanes + lane
+            q_out[g, i] = q[r]
+            err_out[g, i] = err[r]
+            for a in range(6):
+                for b in range(J_out.shape[3]):
+                    J_out[g, i, a, b] = JF[r, a, 6 + b]
+
+
 # -- the checks --------------------------------------------------------------------------------
 
 
@@ -709,6 +730,7 @@ def warm_up() -> None:
     predict(q, JF, np.zeros(2), 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
             q, np.ones(6), idx, idx, cont, q.copy(), np.empty_like(q), *factors)
     corrections(q, q.copy(), np.zeros(2), np.zeros(2), idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
+    store_step(0, 1, q, JF, np.zeros(2), np.empty((1, 2, 6)), np.empty((1, 2, 6, 6)), np.empty((1, 2)))
     J_block = np.broadcast_to(A, (2, 6, 6)).copy()
     J_view = JF[:, :, 6:]
     err, err_view = np.zeros(2), np.zeros((2, 2))[:, 0]

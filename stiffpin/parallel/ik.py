@@ -367,8 +367,9 @@ class LegsIK:
 
     def _solve_group_compiled(self, group, T: np.ndarray, q0: np.ndarray):
         """:meth:`_solve_group` with the predictor and the Newton iterations compiled
-        (:mod:`stiffpin.kernels.ik`), laid out in place: the working arrays are (run, G lanes,
-        ...), each step's poses evaluated straight into its slice, and runs of
+        (:mod:`stiffpin.kernels.ik`): the working arrays hold two steps of G lanes (the step
+        solved and the one before, which predicts it), each step's solutions stored straight
+        into the batch-ordered results (:func:`stiffpin.kernels.ik.store_step`), and runs of
         :data:`stiffpin.kernels.ik.IK_RUN` poses (fewer cold starts).
         """
         leg, branch = group["legs"][0], group["branches"][0]
@@ -379,29 +380,27 @@ class LegsIK:
         M = G * lanes
         steps, delta, along, ratio = self._lanes(T, lanes, run)
         cold = np.repeat(q0, lanes, axis=0)  # (M, nq): row g * lanes + lane
-        Q = np.empty((run, M, nq))
+        Q = np.empty((2, M, nq))  # step t in Q[t % 2]
         Q[0] = cold
-        JF = np.empty((run, M, 6, 6 + nv))
-        err = np.empty((run, M))
+        JF = np.empty((2, M, 6, 6 + nv))
+        err = np.empty((2, M))
+        q_out, J_out, err_out = np.empty((G, n, nq)), np.empty((G, n, 6, nv)), np.empty((G, n))
         unknowns = branch.kernel_unknowns
         correction = np.zeros((M, unknowns[0].size))
         has_correction = np.zeros(M, bool)
         first_order = np.empty((M, nq))
         factors = self._factors(M, unknowns[0].size)
         for t in range(run):
+            now, before = t % 2, (t - 1) % 2
             if t:
-                compiled.predict(Q[t - 1], JF[t - 1], err[t - 1], lanes, delta[t - 1], along[t - 1], ratio[t - 1],
-                                 correction, has_correction, cold, self.scale, *unknowns, Q[t], first_order, *factors)
+                compiled.predict(Q[before], JF[before], err[before], lanes, delta[t - 1], along[t - 1], ratio[t - 1],
+                                 correction, has_correction, cold, self.scale, *unknowns, Q[now], first_order, *factors)
             factors[2][:] = False
-            self._newton_into(group, steps[t], Q[t], JF[t], err[t], factors)
+            self._newton_into(group, steps[t], Q[now], JF[now], err[now], factors)
             if t:
-                compiled.corrections(Q[t], first_order, err[t], err[t - 1], *unknowns[1:], correction, has_correction)
-
-        def unlaned(a):
-            a = np.moveaxis(a.reshape(run, G, lanes, *a.shape[2:]), 0, 2)  # (G, lanes, run, ...)
-            return a.reshape(G, lanes * run, *a.shape[3:])[:, :n]
-
-        return unlaned(Q), unlaned(JF[..., 6:]), unlaned(err)
+                compiled.corrections(Q[now], first_order, err[now], err[before], *unknowns[1:], correction, has_correction)
+            compiled.store_step(t, run, Q[now], JF[now], err[now], q_out, J_out, err_out)
+        return q_out, J_out, err_out
 
     def _newton(self, group, T: np.ndarray, q0: np.ndarray):
         """Gauss-Newton on the SE(3) error of a group of legs at a set of poses, batched.
