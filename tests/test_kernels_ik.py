@@ -249,7 +249,7 @@ def test_aggregate_is_the_symmetric_sum_of_the_legs():
     np.testing.assert_allclose(total, 0.5 * (want + np.swapaxes(want, 1, 2)), rtol=1e-14, atol=1e-14)
 
 
-KERNELS = ("newton_iteration", "predict", "corrections", "store_step", "check", "nullspace_complement", "aggregate")
+KERNELS = ("newton_iteration", "predict", "corrections", "tree_configurations", "store_steps", "check", "nullspace_complement", "aggregate")
 
 
 def test_warm_up_compiles_what_the_batched_path_calls():

@@ -500,24 +500,38 @@ def corrections(q, first_order, err, err_prev, solve_q, continuous, correction, 
 
 
 @kernels.jit
-def store_step(t, run, q, JF, err, q_out, J_out, err_out):
-    """Step t of the lanes (rows g lanes + lane: q (M, nq), JF (M, 6, 6 + nv), err (M,)) into
-    the batch-ordered results q_out (G, n, nq), J_out (G, n, 6, nv) (the legs' columns),
-    err_out (G, n): pose lane * run + t, where that is in the batch (not the padding).
+def tree_configurations(q, q_map, neutral, Q):
+    """A probe tree's q, Q (m, tree nq): ``neutral`` with each leg g's q[g m + i] at its
+    positions q_map[g] (:meth:`stiffpin.parallel.ik.ProbeTree.configurations`)."""
+    m = Q.shape[0]
+    for i in range(m):
+        Q[i] = neutral
+        for g in range(q_map.shape[0]):
+            for k in range(q_map.shape[1]):
+                Q[i, q_map[g, k]] = q[g * m + i, k]
+
+
+@kernels.jit
+def store_steps(t0, count, run, q, JF, err, q_out, J_out, err_out):
+    """Steps t0 .. t0 + count - 1 of the lanes, kept in q (S, M, nq), JF (S, M, 6, 6 + nv),
+    err (S, M) at their index less t0 (rows g lanes + lane), into the batch-ordered results
+    q_out (G, n, nq), J_out (G, n, 6, nv) (the legs' columns), err_out (G, n): pose
+    lane * run + t, where that is in the batch (not the padding).
     """
     G, n = q_out.shape[:2]
-    lanes = q.shape[0] // G
+    lanes = q.shape[1] // G
     for g in range(G):
         for lane in range(lanes):
-            i = lane * run + t
-            if i >= n:
-                break
             r = g * lanes + lane
-            q_out[g, i] = q[r]
-            err_out[g, i] = err[r]
-            for a in range(6):
-                for b in range(J_out.shape[3]):
-                    J_out[g, i, a, b] = JF[r, a, 6 + b]
+            for s in range(count):
+                i = lane * run + t0 + s
+                if i >= n:
+                    break
+                q_out[g, i] = q[s, r]
+                err_out[g, i] = err[s, r]
+                for a in range(6):
+                    for b in range(J_out.shape[3]):
+                        J_out[g, i, a, b] = JF[s, r, a, 6 + b]
 
 
 # -- the checks --------------------------------------------------------------------------------
@@ -730,7 +744,8 @@ def warm_up() -> None:
     predict(q, JF, np.zeros(2), 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
             q, np.ones(6), idx, idx, cont, q.copy(), np.empty_like(q), *factors)
     corrections(q, q.copy(), np.zeros(2), np.zeros(2), idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
-    store_step(0, 1, q, JF, np.zeros(2), np.empty((1, 2, 6)), np.empty((1, 2, 6, 6)), np.empty((1, 2)))
+    tree_configurations(q, idx[None].copy(), np.zeros(9), np.empty((2, 9)))
+    store_steps(0, 1, 1, q[None], JF[None], np.zeros((1, 2)), np.empty((1, 2, 6)), np.empty((1, 2, 6, 6)), np.empty((1, 2)))
     J_block = np.broadcast_to(A, (2, 6, 6)).copy()
     J_view = JF[:, :, 6:]
     err, err_view = np.zeros(2), np.zeros((2, 2))[:, 0]

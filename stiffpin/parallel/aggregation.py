@@ -17,7 +17,7 @@ from stiffpin.parallel.legs import Leg, stiffness_groups
 compiled = kernels.lazy("stiffpin.kernels.ik")  # imported with numba on the compiled path's first call
 
 
-def leg_stiffness(leg: Leg, J: np.ndarray, method: str) -> np.ndarray:
+def leg_stiffness(leg: Leg, J: np.ndarray, method: str, out: np.ndarray | None = None) -> np.ndarray:
     """Stiffness of a batch of legs alike ``leg`` from their chain-model Jacobians, shape (N, 6, nv).
 
     Where a leg's own joints form a square Jacobian that contains its passive columns (a
@@ -28,7 +28,7 @@ def leg_stiffness(leg: Leg, J: np.ndarray, method: str) -> np.ndarray:
 
     Returns
     -------
-    array, shape (N, 6, 6), in the axes of ``J``.
+    array, shape (N, 6, 6), in the axes of ``J`` (``out`` where given).
     """
     chain = leg.chain
     J_theta = J[:, :, chain.theta_index]
@@ -36,7 +36,7 @@ def leg_stiffness(leg: Leg, J: np.ndarray, method: str) -> np.ndarray:
     if method == "auto" and len(ik) == 6 and set(chain.q_cols) <= set(ik) and len(chain.q_cols) < 6:
         positions = [ik.index(c) for c in chain.q_cols]
         if kernels.enabled():
-            K, ok = np.empty((J.shape[0], 6, 6)), np.empty(J.shape[0], bool)
+            K, ok = np.empty((J.shape[0], 6, 6)) if out is None else out, np.empty(J.shape[0], bool)
             others = np.array([i for i in range(6) if i not in positions], np.int64)
             compiled.nullspace_complement(J, np.asarray(chain.theta_cols, np.int64), np.ascontiguousarray(chain.C_theta, float),
                                           np.asarray(leg.ik_v, np.int64), others, K, ok)
@@ -44,8 +44,12 @@ def leg_stiffness(leg: Leg, J: np.ndarray, method: str) -> np.ndarray:
             K, ok = sm.nullspace_complement(J_theta, chain.C_theta, J[:, :, leg.ik_v], positions)
         if not ok.all():
             K[~ok] = chain.stiffness_from_jacobians(J_theta[~ok], J[~ok][:, :, chain.q_cols], method)[0]
-        return K
-    return chain.stiffness_from_jacobians(J_theta, J[:, :, chain.q_cols], method)[0]
+    else:
+        K = chain.stiffness_from_jacobians(J_theta, J[:, :, chain.q_cols], method)[0]
+    if out is not None and K is not out:
+        out[...] = K
+        return out
+    return K
 
 
 def platform_stiffness_from_ik(parts, select: np.ndarray | None, method: str) -> np.ndarray:
@@ -60,18 +64,22 @@ def platform_stiffness_from_ik(parts, select: np.ndarray | None, method: str) ->
     -------
     array, shape (n, 6, 6), the platform's stiffness in the tips' (= the platform's) axes.
     """
-    K_legs = []
+    n = parts[0][1].shape[1] if select is None else select.size
+    K_legs = np.empty((sum(len(legs) for legs, _ in parts), n, 6, 6))
+    k = 0
     for legs, J in parts:
         if select is not None:
             J = J[:, select]
         # Leg by leg: legs of one kinematic group may differ in springs, and J[g] is a
         # contiguous block where merging the legs' axis into the batch would copy J.
-        K_legs.extend(leg_stiffness(leg, J[g], method)[None] for g, leg in enumerate(legs))
+        for g, leg in enumerate(legs):
+            leg_stiffness(leg, J[g], method, out=K_legs[k])
+            k += 1
     if kernels.enabled():
-        total = np.empty(K_legs[0].shape[1:])
-        compiled.aggregate(np.ascontiguousarray(np.concatenate(K_legs)), total)
+        total = np.empty(K_legs.shape[1:])
+        compiled.aggregate(K_legs, total)
         return total
-    return sm.aggregate(np.moveaxis(np.concatenate(K_legs), 0, -3))
+    return sm.aggregate(np.moveaxis(K_legs, 0, -3))
 
 
 def platform_stiffness(robot, Q: np.ndarray, method: str) -> np.ndarray:

@@ -52,6 +52,8 @@ IK_POLISH = 1e-15
 #: Lanes of the warm-started batch: poses solved side by side.
 IK_LANES = 512
 IK_RUN = 32
+#: Steps of the compiled lanes kept before they are stored in batch order, together.
+STORE_STEPS = 16
 #: Starts tried, after the reference configuration, for a pose whose solution is not found
 #: from it in the leg's working mode (drawn once, in each unknown's limits, from a fixed seed).
 IK_STARTS = 48
@@ -94,11 +96,16 @@ class LegsIK:
         self._models = None
         self._branches = {}
         self._trees = {}
+        self._scale = None
 
     @property
     def scale(self) -> np.ndarray:
-        """The twist scaling diag(l, l, l, 1, 1, 1) of the robot's characteristic length."""
-        return sm.scaling(self.robot.characteristic_length)
+        """The twist scaling diag(l, l, l, 1, 1, 1) of the robot's characteristic length (kept
+        while that length is the same: a batch reads it at every step)."""
+        length = self.robot.characteristic_length
+        if self._scale is None or self._scale[0] != length:
+            self._scale = (length, sm.scaling(length))
+        return self._scale[1]
 
     def ik_models(self):
         """Per leg, its IK model: its chain model under a free-flyer root at the identity, so
@@ -367,10 +374,10 @@ class LegsIK:
 
     def _solve_group_compiled(self, group, T: np.ndarray, q0: np.ndarray):
         """:meth:`_solve_group` with the predictor and the Newton iterations compiled
-        (:mod:`stiffpin.kernels.ik`): the working arrays hold two steps of G lanes (the step
-        solved and the one before, which predicts it), each step's solutions stored straight
-        into the batch-ordered results (:func:`stiffpin.kernels.ik.store_step`), and runs of
-        :data:`stiffpin.kernels.ik.IK_RUN` poses (fewer cold starts).
+        (:mod:`stiffpin.kernels.ik`): the working arrays hold :data:`STORE_STEPS` steps of G
+        lanes (the step before predicts the next), stored together into the batch-ordered
+        results (:func:`stiffpin.kernels.ik.store_steps`: each lane's poses are consecutive
+        there), and runs of :data:`stiffpin.kernels.ik.IK_RUN` poses (fewer cold starts).
         """
         leg, branch = group["legs"][0], group["branches"][0]
         G, n = len(group["legs"]), T.shape[0]
@@ -380,10 +387,11 @@ class LegsIK:
         M = G * lanes
         steps, delta, along, ratio = self._lanes(T, lanes, run)
         cold = np.repeat(q0, lanes, axis=0)  # (M, nq): row g * lanes + lane
-        Q = np.empty((2, M, nq))  # step t in Q[t % 2]
+        ring = min(run, STORE_STEPS)
+        Q = np.empty((ring, M, nq))  # step t in Q[t % ring]
         Q[0] = cold
-        JF = np.empty((2, M, 6, 6 + nv))
-        err = np.empty((2, M))
+        JF = np.empty((ring, M, 6, 6 + nv))
+        err = np.empty((ring, M))
         q_out, J_out, err_out = np.empty((G, n, nq)), np.empty((G, n, 6, nv)), np.empty((G, n))
         unknowns = branch.kernel_unknowns
         correction = np.zeros((M, unknowns[0].size))
@@ -391,7 +399,7 @@ class LegsIK:
         first_order = np.empty((M, nq))
         factors = self._factors(M, unknowns[0].size)
         for t in range(run):
-            now, before = t % 2, (t - 1) % 2
+            now, before = t % ring, (t - 1) % ring
             if t:
                 compiled.predict(Q[before], JF[before], err[before], lanes, delta[t - 1], along[t - 1], ratio[t - 1],
                                  correction, has_correction, cold, self.scale, *unknowns, Q[now], first_order, *factors)
@@ -399,7 +407,8 @@ class LegsIK:
             self._newton_into(group, steps[t], Q[now], JF[now], err[now], factors)
             if t:
                 compiled.corrections(Q[now], first_order, err[now], err[before], *unknowns[1:], correction, has_correction)
-            compiled.store_step(t, run, Q[now], JF[now], err[now], q_out, J_out, err_out)
+            if now == ring - 1 or t == run - 1:
+                compiled.store_steps(t - now, now + 1, run, Q, JF, err, q_out, J_out, err_out)
         return q_out, J_out, err_out
 
     def _newton(self, group, T: np.ndarray, q0: np.ndarray):
@@ -660,7 +669,11 @@ class ProbeTree(NamedTuple):
 
     def configurations(self, q: np.ndarray, m: int) -> np.ndarray:
         """The tree's q (m, tree nq) of group configurations q (G m, chain nq), row g m + i."""
-        Q = np.broadcast_to(self.neutral, (m, self.neutral.size)).copy()
+        Q = np.empty((m, self.neutral.size))
+        if kernels.enabled():
+            compiled.tree_configurations(q, self.q_map, self.neutral, Q)
+            return Q
+        Q[:] = self.neutral
         for g, columns in enumerate(self.q_map):
             Q[:, columns] = q[g * m : (g + 1) * m]
         return Q
