@@ -16,7 +16,7 @@ from models.zoo import entries, path
 from stiffpin import kernels
 from stiffpin import stiffness as sm
 from stiffpin.kernels import ik as kik
-from stiffpin.spatial import pose_error_from_local_jacobian, pose_matrices
+from stiffpin.spatial import pose_error_local, pose_matrices
 
 pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="numba not installed or kernels switched off")
 
@@ -178,20 +178,15 @@ def test_log3_matches_pinocchio(angle):
             np.testing.assert_allclose(out, want, atol=1e-7 if angle > 3 else 1e-14)
 
 
-def test_pose_error_matches_the_numpy_error_from_the_local_jacobian():
-    robot = stiffpin.load(path("ups6_spin"))
-    model, _, fid = robot.ik.ik_models()[0]
-    data = model.createData()
+def test_tip_error_matches_the_numpy_local_pose_error():
     rng = np.random.default_rng(3)
-    scale = robot.ik.scale
+    scale = np.array([0.7, 0.7, 0.7, 1.0, 1.0, 1.0])
     e, M = np.empty(6), np.empty((3, 3))
     for _ in range(20):
-        q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
-        q[:7] = [0, 0, 0, 0, 0, 0, 1]
-        J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
+        current = pin.SE3(pin.exp3(rng.standard_normal(3)), rng.standard_normal(3)).homogeneous
         T = pin.SE3(pin.exp3(rng.standard_normal(3)), rng.standard_normal(3)).homogeneous
-        norm = kik.pose_error(J, T[:3, 3], T[:3, :3], scale, e, M)
-        want = pose_error_from_local_jacobian(J[None], T[None, :3, 3], T[None, :3, :3])[0] / scale
+        norm = kik.tip_error(current[:3, :3].copy(), current[:3, 3].copy(), T[:3, 3], T[:3, :3], scale, e, M)
+        want = pose_error_local(T[None], current[None])[0] / scale
         np.testing.assert_allclose(e, want, rtol=1e-12, atol=1e-14)
         assert norm == pytest.approx(np.linalg.norm(want), rel=1e-14)
 
@@ -293,29 +288,31 @@ def test_legs_alike_in_kinematics_but_not_in_springs_share_the_ik_and_keep_their
 
 
 @pytest.mark.parametrize("name", ["gough_b", "ups6_spin", "delta"])
-def test_a_probe_tree_gives_each_legs_ik_model_jacobian(name):
-    """One joint-Jacobian call of a probe tree, turned by the kernels into each leg's IK-model
-    Jacobian, equals that leg's own IK model (a free-flyer root over its chain) evaluated by
-    Pinocchio's frame Jacobian: the tip's placement from the probes' columns, its columns moved
-    to the tip, at random configurations of every leg at once."""
+def test_a_probe_tree_gives_each_legs_tip_and_local_jacobian(name):
+    """One joint-Jacobian call of a probe tree, turned by the kernels into each leg's tip
+    placement and LOCAL Jacobian, equals that leg's own chain model evaluated by Pinocchio's
+    frame placement and LOCAL frame Jacobian, at random configurations of every leg at once."""
     robot = stiffpin.load(ROOT / "models" / "gough_b.urdf" if name == "gough_b" else path(name))
     ik = robot.ik
     pin.seed(11)  # randomConfiguration's draws
     R, p = np.empty((3, 3)), np.empty(3)
-    worst = 0.0
+    worst_tip = worst_jacobian = 0.0
     for group in ik.groups(robot.seed_compliant(None)):
         tree = ik.probe_tree(group)
         data = tree.model.createData()
         for _ in range(10):
             q = np.stack([pin.randomConfiguration(leg.chain.model, -np.ones(leg.chain.model.nq), np.ones(leg.chain.model.nq)) for leg in group["legs"]])
             W = pin.computeJointJacobians(tree.model, data, tree.configurations(q, 1)[0])
-            for g, k in enumerate(group["index"]):
-                model, _, fid = ik.ik_models()[k]
-                want = pin.computeFrameJacobian(model, model.createData(), np.concatenate([[0, 0, 0, 0, 0, 0, 1.0], q[g]]), fid, pin.LOCAL)
-                J = np.empty_like(want)
+            for g, leg in enumerate(group["legs"]):
+                chain = leg.chain
+                chain_data = chain.model.createData()
+                want = pin.computeFrameJacobian(chain.model, chain_data, q[g], chain.frame_id, pin.LOCAL)
+                pin.framesForwardKinematics(chain.model, chain_data, q[g])
+                placement = chain_data.oMf[chain.frame_id]
                 kik.tip_from_probes(W, tree.probe_v[g], R, p)
-                kik.local_root(R, p, J)
+                worst_tip = max(worst_tip, np.abs(R - placement.rotation).max(), np.abs(p - placement.translation).max())
+                J = np.empty_like(want)
                 for c, col in enumerate(tree.v_map[g]):
                     kik.local_column(W, col, R, p, J, c)
-                worst = max(worst, np.abs(J - want).max() / np.abs(want).max())
-    assert worst < 1e-13
+                worst_jacobian = max(worst_jacobian, np.abs(J - want).max() / np.abs(want).max())
+    assert worst_tip < 1e-14 and worst_jacobian < 1e-13

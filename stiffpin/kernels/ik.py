@@ -15,12 +15,12 @@ The module is long (about 650 lines) because each kernel is the loop form of a f
 reference and is kept next to the small dense algebra (LU, Cholesky, log3) they share inlined.
 
 Layouts: a group of G alike legs at m poses is M = G m rows, row r = g m + i (leg g, pose i);
-``JF`` (M, 6, 6 + nv) holds the LOCAL frame Jacobians of the IK models (a free-flyer root at the
-identity, then the leg's joints), ``q`` (M, chain nq) the legs' configurations. Pinocchio
-evaluates a pose once for all G legs, on the group's probe tree
-(:class:`stiffpin.parallel.ik.ProbeTree`: WORLD joint Jacobians); :func:`newton_iteration` turns
-them into those IK-model Jacobians (:func:`tip_from_probes`, :func:`local_root`,
-:func:`local_column`), so every kernel after it reads what the reference computes.
+``JF`` (M, 6, nv) holds the legs' LOCAL Jacobians (their chain models', in the tips' axes),
+``q`` (M, chain nq) the legs' configurations. Pinocchio evaluates a pose once for all G legs,
+on the group's probe tree (:class:`stiffpin.parallel.ik.ProbeTree`: WORLD joint Jacobians);
+:func:`newton_iteration` reads each tip's placement from its probes (:func:`tip_from_probes`)
+and turns its columns into the tip's axes (:func:`local_column`): the error and the Jacobian
+the reference reads from its IK models (a free-flyer root over each leg).
 """
 
 from __future__ import annotations
@@ -271,28 +271,16 @@ def _angle(q, k, continuous):
 
 
 @_inline
-def pose_error(J, p_target, R_target, scale, e, M):
-    """The scaled local pose error of a tip read from its IK model's LOCAL Jacobian J (6, 6 + nv)
-    (as :func:`stiffpin.spatial.pose_error_from_local_jacobian` divided by the scale), into e;
-    returns its norm. M (3, 3) is work space.
+def tip_error(R, p, p_target, R_target, scale, e, M):
+    """The scaled local pose error of a tip at (R, p) (as :func:`stiffpin.spatial.pose_error_local`
+    divided by the scale: R^T (p_target - p), log3(R^T R_target)), into e; returns its norm.
+    M (3, 3) is work space.
     """
-    for i in range(3):
-        s = 0.0
-        for j in range(3):
-            s += J[i, j] * p_target[j]
-        e[i] = s
-    # -R^T p from X = -R^T [p]x and W = R^T: (X_2 . W_1, X_0 . W_2, X_1 . W_0).
-    for i, a, b in ((0, 2, 1), (1, 0, 2), (2, 1, 0)):
-        s = 0.0
-        for k in range(3):
-            s += J[a, 3 + k] * J[b, k]
-        e[i] += s
-    for i in range(3):
-        for j in range(3):
-            s = 0.0
-            for k in range(3):
-                s += J[i, k] * R_target[k, j]
-            M[i, j] = s
+    d0, d1, d2 = p_target[0] - p[0], p_target[1] - p[1], p_target[2] - p[2]
+    for a in range(3):
+        e[a] = R[0, a] * d0 + R[1, a] * d1 + R[2, a] * d2
+        for b in range(3):
+            M[a, b] = R[0, a] * R_target[0, b] + R[1, a] * R_target[1, b] + R[2, a] * R_target[2, b]
     log3(M, e[3:])
     total = 0.0
     for i in range(6):
@@ -321,34 +309,18 @@ def tip_from_probes(W, probe, R, p):
 
 
 @_inline
-def local_root(R, p, J):
-    """The root's six columns of the IK model's LOCAL Jacobian J (6, 6 + nv) of a tip at (R, p):
-    Ad(tip^-1) = [[R^T, -R^T [p]x], [0, R^T]] (what :func:`pose_error` reads the placement from).
-    """
-    for a in range(3):
-        for b in range(3):
-            J[a, b] = R[b, a]
-            J[3 + a, 3 + b] = R[b, a]
-            J[3 + a, b] = 0.0
-        # Row a of -R^T [p]x: (p x R e_a)^T.
-        J[a, 3] = p[1] * R[2, a] - p[2] * R[1, a]
-        J[a, 4] = p[2] * R[0, a] - p[0] * R[2, a]
-        J[a, 5] = p[0] * R[1, a] - p[1] * R[0, a]
-
-
-@_inline
 def local_column(W, col, R, p, J, c):
-    """Chain column c of the IK model's LOCAL Jacobian J of a tip at (R, p) from a tree's WORLD
-    column W[:, col]: its twist moved from the world origin to the tip (v + w x p), turned into
-    the tip's axes (R^T).
+    """Column c of a leg's LOCAL Jacobian J (6, nv) (its chain model's, in the tip's axes) from
+    a tree's WORLD column W[:, col], the tip at (R, p): the twist moved from the world origin to
+    the tip (v + w x p), turned into the tip's axes (R^T).
     """
     w0, w1, w2 = W[3, col], W[4, col], W[5, col]
     v0 = W[0, col] + w1 * p[2] - w2 * p[1]
     v1 = W[1, col] + w2 * p[0] - w0 * p[2]
     v2 = W[2, col] + w0 * p[1] - w1 * p[0]
     for a in range(3):
-        J[a, 6 + c] = R[0, a] * v0 + R[1, a] * v1 + R[2, a] * v2
-        J[3 + a, 6 + c] = R[0, a] * w0 + R[1, a] * w1 + R[2, a] * w2
+        J[a, c] = R[0, a] * v0 + R[1, a] * v1 + R[2, a] * v2
+        J[3 + a, c] = R[0, a] * w0 + R[1, a] * w1 + R[2, a] * w2
 
 
 @kernels.jit
@@ -359,8 +331,9 @@ def newton_iteration(evaluated, poses, q_map, v_map, probe_v, JF, T, m, scale, i
 
     ``evaluated`` (k, 6, tree nv) holds the tree's WORLD joint Jacobians at those poses (one per
     pose, in order); each leg g of the group (its q at tree positions q_map[g], its columns
-    v_map[g], its probes probe_v[g]) still ``active`` at a pose i has row r = g m + i: its IK model's LOCAL Jacobian goes to JF[r] (at its last evaluation; the
-    unknowns' columns only at the others) and its error to err_norm[r];
+    v_map[g], its probes probe_v[g]) still ``active`` at a pose i has row r = g m + i: its LOCAL
+    Jacobian (its chain model's, in the tip's axes) goes to JF[r] (M, 6, nv) (at its last
+    evaluation; the unknowns' columns only at the others) and its error to err_norm[r];
     while above :data:`IK_POLISH` (and not already within :data:`IK_TOLERANCE` with its error
     no longer halving) it takes a Gauss-Newton step limited to 0.5 [rad or m] per unknown,
     q[r] (and its copy in the tree's Q_tree[i]) updated in place; else it stops (``active``
@@ -391,9 +364,8 @@ def newton_iteration(evaluated, poses, q_map, v_map, probe_v, JF, T, m, scale, i
             J = JF[r]
             columns = v_map[leg]
             tip_from_probes(W, probe_v[leg], R, p)
-            local_root(R, p, J)
             before = err_norm[r]
-            now = pose_error(J, T[i, :3, 3], T[i, :3, :3], scale, e, M)
+            now = tip_error(R, p, T[i, :3, 3], T[i, :3, :3], scale, e, M)
             err_norm[r] = now
             still = (now > IK_POLISH) and not ((now <= IK_TOLERANCE) and (now > 0.5 * before))
             if not still or final:
@@ -407,7 +379,7 @@ def newton_iteration(evaluated, poses, q_map, v_map, probe_v, JF, T, m, scale, i
                 local_column(W, columns[ik_v[b]], R, p, J, ik_v[b])
             for a in range(6):
                 for b in range(n):
-                    A[a, b] = J[a, 6 + ik_v[b]] / scale[a]
+                    A[a, b] = J[a, ik_v[b]] / scale[a]
             factored[r] = gauss_newton_step(A, e, 1e-6 + 1e-3 * min(now, 1.0), dq, lu_rows[r], piv_rows[r])
             big = 0.0
             finite = True
@@ -443,8 +415,8 @@ def predict(q_prev, J_prev, err_prev, lanes, delta, along, ratio, correction, ha
             q_init, first_order, lu_rows, piv_rows, factored):
     """The starts of one step of :meth:`LegsIK._solve_group`'s lanes, into q_init and first_order.
 
-    Rows r = g lanes + lane: q_prev, cold, q_init, first_order (M, nq); J_prev (M, 6, 6 + nv)
-    the IK models' LOCAL Jacobians; err_prev (M,); correction (M, n), has_correction (M,); per
+    Rows r = g lanes + lane: q_prev, cold, q_init, first_order (M, nq); J_prev (M, 6, nv)
+    the legs' LOCAL Jacobians; err_prev (M,); correction (M, n), has_correction (M,); per
     lane, delta (lanes, 6) the scaled pose step, along, ratio (lanes,). A row whose previous pose
     converged starts from its solution moved by the plain (or damped) solve of its Jacobian
     against the step, plus the previous predictor's error scaled by ``ratio`` where the run goes
@@ -472,7 +444,7 @@ def predict(q_prev, J_prev, err_prev, lanes, delta, along, ratio, correction, ha
         if not reused:
             for a in range(6):
                 for b in range(n):
-                    A[a, b] = J_prev[r, a, 6 + ik_v[b]] / scale[a]
+                    A[a, b] = J_prev[r, a, ik_v[b]] / scale[a]
             gauss_newton_step(A, delta[lane], 1e-9, dq, lu_a, lu_piv)
         integrate(first, dq, solve_q, continuous)
         start[:] = first
@@ -502,7 +474,8 @@ def corrections(q, first_order, err, err_prev, solve_q, continuous, correction, 
 @kernels.jit
 def tree_configurations(q, q_map, neutral, Q):
     """A probe tree's q, Q (m, tree nq): ``neutral`` with each leg g's q[g m + i] at its
-    positions q_map[g] (:meth:`stiffpin.parallel.ik.ProbeTree.configurations`)."""
+    positions q_map[g] (:meth:`stiffpin.parallel.ik.ProbeTree.configurations`).
+    """
     m = Q.shape[0]
     for i in range(m):
         Q[i] = neutral
@@ -513,9 +486,9 @@ def tree_configurations(q, q_map, neutral, Q):
 
 @kernels.jit
 def store_steps(t0, count, run, q, JF, err, q_out, J_out, err_out):
-    """Steps t0 .. t0 + count - 1 of the lanes, kept in q (S, M, nq), JF (S, M, 6, 6 + nv),
+    """Steps t0 .. t0 + count - 1 of the lanes, kept in q (S, M, nq), JF (S, M, 6, nv),
     err (S, M) at their index less t0 (rows g lanes + lane), into the batch-ordered results
-    q_out (G, n, nq), J_out (G, n, 6, nv) (the legs' columns), err_out (G, n): pose
+    q_out (G, n, nq), J_out (G, n, 6, nv), err_out (G, n): pose
     lane * run + t, where that is in the batch (not the padding).
     """
     G, n = q_out.shape[:2]
@@ -531,7 +504,7 @@ def store_steps(t0, count, run, q, JF, err, q_out, J_out, err_out):
                 err_out[g, i] = err[s, r]
                 for a in range(6):
                     for b in range(J_out.shape[3]):
-                        J_out[g, i, a, b] = JF[s, r, a, 6 + b]
+                        J_out[g, i, a, b] = JF[s, r, a, b]
 
 
 # -- the checks --------------------------------------------------------------------------------
@@ -715,9 +688,8 @@ def aggregate(K_legs, K):
 
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel of this module on tiny inputs laid out as
-    :class:`stiffpin.parallel.ik.LegsIK` passes them (the Newton iterations' and the predictor's
-    arrays contiguous; the checks' and the leg stiffness' a contiguous block or a view of a
-    wider array, as unlaning a batch of one step leaves them).
+    :class:`stiffpin.parallel.ik.LegsIK` and :mod:`stiffpin.parallel.aggregation` pass them
+    (contiguous arrays: the lanes' working arrays, the batch-ordered results and their rows).
     """
     if not kernels.enabled():
         return
@@ -727,35 +699,27 @@ def warm_up() -> None:
     A = rng.standard_normal((6, 6)) + 6 * np.eye(6)
     idx = np.arange(6, dtype=np.int64)
     cont = np.zeros(6, np.bool_)
-    JF = np.zeros((2, 6, 12))
-    JF[:, :3, :3] = JF[:, 3:, 3:6] = np.eye(3)
-    JF[:, :, 6:] = A
+    J = np.broadcast_to(A, (2, 6, 6)).copy()
     T = np.broadcast_to(np.eye(4), (2, 4, 4)).copy()
-    q_view = np.zeros((2, 13))[:, 7:]  # a view of a wider array (a unlaned batch's rows)
-    q = np.zeros((2, 6))  # ... or contiguous (the Newton iterations' and the predictor's)
+    q = np.zeros((2, 6))
+    err = np.zeros(2)
     factors = (np.empty((2, 6, 6)), np.empty((2, 6), np.int64), np.zeros(2, np.bool_))
     # One probe tree of one leg: its six joints, then its three probes (at the identity).
     W = np.zeros((2, 6, 9))
     W[:, :, :6] = A
     W[:, 3:, 6:] = np.eye(3)
-    newton_iteration(W, np.arange(2, dtype=np.int64), idx[None].copy(), idx[None].copy(), np.arange(6, 9, dtype=np.int64)[None], JF, T, 2,
+    newton_iteration(W, np.arange(2, dtype=np.int64), idx[None].copy(), idx[None].copy(), np.arange(6, 9, dtype=np.int64)[None], J.copy(), T, 2,
                      np.ones(6), idx, idx, cont, q.copy(), np.full(2, np.inf), np.ones(2, np.bool_), False, np.zeros((2, 9)),
                      np.empty(2, np.int64), *factors)
-    predict(q, JF, np.zeros(2), 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
+    predict(q, J, err, 2, np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2), np.zeros((2, 6)), np.zeros(2, np.bool_),
             q, np.ones(6), idx, idx, cont, q.copy(), np.empty_like(q), *factors)
-    corrections(q, q.copy(), np.zeros(2), np.zeros(2), idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
+    corrections(q, q.copy(), err, err, idx, cont, np.empty((2, 6)), np.empty(2, np.bool_))
     tree_configurations(q, idx[None].copy(), np.zeros(9), np.empty((2, 9)))
-    store_steps(0, 1, 1, q[None], JF[None], np.zeros((1, 2)), np.empty((1, 2, 6)), np.empty((1, 2, 6, 6)), np.empty((1, 2)))
-    J_block = np.broadcast_to(A, (2, 6, 6)).copy()
-    J_view = JF[:, :, 6:]
-    err, err_view = np.zeros(2), np.zeros((2, 2))[:, 0]
+    store_steps(0, 1, 1, q[None], J[None], err[None], np.empty((1, 2, 6)), np.empty((1, 2, 6, 6)), np.empty((1, 2)))
     none = np.zeros(0, np.int64)
-    for q_leg, J_leg, err_leg in ((q, J_block, err), (q_view, J_view, err), (q, J_view, err), (q_view, J_view, err_view)):
-        check(q_leg, J_leg, np.broadcast_to(np.eye(3), (2, 3, 3)).copy(), err_leg, np.ones(6), idx, idx, -np.ones(6), np.ones(6),
-              np.ones(6, np.bool_), np.ones(6), np.zeros(6), A, np.zeros((0, 3), np.int64), none, np.zeros(0, np.bool_),
-              np.zeros(6), np.ones(1), np.ones(1), np.empty(2, np.int8))
+    check(q, J, np.broadcast_to(np.eye(3), (2, 3, 3)).copy(), err, np.ones(6), idx, idx, -np.ones(6), np.ones(6),
+          np.ones(6, np.bool_), np.ones(6), np.zeros(6), A, np.zeros((0, 3), np.int64), none, np.zeros(0, np.bool_),
+          np.zeros(6), np.ones(1), np.ones(1), np.empty(2, np.int8))
     K = np.empty((2, 6, 6))
-    ok = np.empty(2, np.bool_)
-    for J_leg in (J_block, J_view):
-        nullspace_complement(J_leg, idx, np.eye(6), idx, np.array([5]), K, ok)
+    nullspace_complement(J, idx, np.eye(6), idx, np.array([5]), K, np.empty(2, np.bool_))
     aggregate(K[None], np.empty((2, 6, 6)))

@@ -69,7 +69,7 @@ def platform_stiffness_from_ik(parts, select: np.ndarray | None, method: str) ->
     k = 0
     for legs, J in parts:
         if select is not None:
-            J = J[:, select]
+            J = np.take(J, select, axis=1)  # (C order: the kernels are compiled for it)
         # Leg by leg: legs of one kinematic group may differ in springs, and J[g] is a
         # contiguous block where merging the legs' axis into the batch would copy J.
         for g, leg in enumerate(legs):

@@ -101,7 +101,8 @@ class LegsIK:
     @property
     def scale(self) -> np.ndarray:
         """The twist scaling diag(l, l, l, 1, 1, 1) of the robot's characteristic length (kept
-        while that length is the same: a batch reads it at every step)."""
+        while that length is the same: a batch reads it at every step).
+        """
         length = self.robot.characteristic_length
         if self._scale is None or self._scale[0] != length:
             self._scale = (length, sm.scaling(length))
@@ -390,7 +391,7 @@ class LegsIK:
         ring = min(run, STORE_STEPS)
         Q = np.empty((ring, M, nq))  # step t in Q[t % ring]
         Q[0] = cold
-        JF = np.empty((ring, M, 6, 6 + nv))
+        JF = np.empty((ring, M, 6, nv))
         err = np.empty((ring, M))
         q_out, J_out, err_out = np.empty((G, n, nq)), np.empty((G, n, 6, nv)), np.empty((G, n))
         unknowns = branch.kernel_unknowns
@@ -470,10 +471,10 @@ class LegsIK:
         G, m = q0.shape[:2]
         nq, nv = leg.chain.model.nq, leg.chain.model.nv
         q = np.array(q0, float).reshape(G * m, nq)
-        JF = np.empty((G * m, 6, 6 + nv))
+        JF = np.empty((G * m, 6, nv))
         err = np.empty(G * m)
         self._newton_into(group, T, q, JF, err, self._factors(G * m, group["branches"][0].solve_v.size))
-        return q.reshape(G, m, nq), JF.reshape(G, m, 6, 6 + nv)[..., 6:], err.reshape(G, m)
+        return q.reshape(G, m, nq), JF.reshape(G, m, 6, nv), err.reshape(G, m)
 
     @staticmethod
     def _factors(rows: int, n: int):
@@ -482,8 +483,8 @@ class LegsIK:
 
     def _newton_into(self, group, T: np.ndarray, q: np.ndarray, JF: np.ndarray, err: np.ndarray, factors) -> None:
         """The Newton iterations of :meth:`_newton_compiled` in place: q (G m, nq) the legs'
-        configurations (C order), from the starts to the solutions; JF (G m, 6, 6 + nv) their
-        IK models' LOCAL Jacobians there (:func:`stiffpin.kernels.ik.local_column`); err
+        configurations (C order), from the starts to the solutions; JF (G m, 6, nv) their
+        LOCAL Jacobians there (:func:`stiffpin.kernels.ik.local_column`); err
         (G m,) the scaled residuals (inf where not finite); ``factors`` the rows' LU factors of
         their last plain step (:meth:`_factors`). The group's probe tree is one Pinocchio call
         per pose and iteration for all its legs.
