@@ -292,8 +292,8 @@ def tip_error(R, p, p_target, R_target, scale, e, M):
 @_inline
 def tip_from_probes(W, probe, R, p):
     """A tip's rotation R (3, 3) and position p (3,) in the world from the WORLD Jacobian columns
-    W[:, probe] of its three probe joints (revolute about the tip's own x, y, z at the tip, at
-    zero): their angular parts are R's columns and their linear parts p x R e_c, i.e.
+    W[:, probe] of its probe (rotations about the tip's own x, y, z at the tip, at the
+    identity): their angular parts are R's columns and their linear parts p x R e_c, i.e.
     [p]x R, so [p]x = V R^T (its skew part, averaged).
     """
     for c in range(3):
@@ -704,7 +704,7 @@ def warm_up() -> None:
     q = np.zeros((2, 6))
     err = np.zeros(2)
     factors = (np.empty((2, 6, 6)), np.empty((2, 6), np.int64), np.zeros(2, np.bool_))
-    # One probe tree of one leg: its six joints, then its three probes (at the identity).
+    # One probe tree of one leg: its six joints, then its probe's three columns (at the identity).
     W = np.zeros((2, 6, 9))
     W[:, :, :6] = A
     W[:, 3:, 6:] = np.eye(3)

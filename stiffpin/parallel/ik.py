@@ -129,8 +129,8 @@ class LegsIK:
 
     def probe_tree(self, group) -> ProbeTree:
         """The compiled path's evaluation model of a group of alike legs (:class:`ProbeTree`):
-        the compliant model reduced to the legs' joints, with three probe joints at each tip,
-        so that one call of Pinocchio's joint Jacobians evaluates every leg at a pose. (Legs
+        the compliant model reduced to the legs' joints, with a probe joint at each tip, so
+        that one call of Pinocchio's joint Jacobians evaluates every leg at a pose. (Legs
         share no moving joint: :func:`stiffpin.parallel.legs.build_legs` refuses it.)
         """
         key = tuple(group["index"])
@@ -626,12 +626,12 @@ class ProbeTree(NamedTuple):
     """The legs of one IK group, evaluated together by the compiled path.
 
     ``model`` is the compliant model with every joint off these legs locked (as each leg's chain
-    model) and, at each tip, three revolute probe joints about the tip's own x, y, z axes (at
-    zero): one call of ``pinocchio.computeJointJacobians`` gives every leg's WORLD columns and,
+    model) and, at each tip, a spherical probe joint (at the identity: its three columns are
+    rotations about the tip's own x, y, z axes): one call of ``pinocchio.computeJointJacobians`` gives every leg's WORLD columns and,
     from its probes' columns, its tip's placement (:func:`stiffpin.kernels.ik.tip_from_probes`).
     Per leg (the group's order), ``q_map`` (G, chain nq) and ``v_map`` (G, chain nv) place its
     chain model's q and v in the tree's, ``probe_v`` (G, 3) its probes' columns; ``neutral`` is
-    the tree's q where no leg writes (its probes' zeros).
+    the tree's q where no leg writes (its probes at the identity).
     """
 
     model: pin.Model
@@ -650,11 +650,8 @@ class ProbeTree(NamedTuple):
         probes = []
         for leg in legs:
             frame = tree.frames[frame_id(tree, leg.tip)]
-            parent, placement = frame.parentJoint, frame.placement
-            for axis, joint in zip("xyz", (pin.JointModelRX(), pin.JointModelRY(), pin.JointModelRZ())):
-                parent = tree.addJoint(parent, joint, placement, f"stiffpin_probe_{axis}_{leg.tip}")
-                placement = pin.SE3.Identity()
-                probes.append(parent)
+            # One spherical joint: three rotations about the tip's axes (cheaper than three revolute joints).
+            probes.append(tree.addJoint(frame.parentJoint, pin.JointModelSpherical(), frame.placement, f"stiffpin_probe_{leg.tip}"))
         q_map, v_map = [], []
         for leg in legs:
             chain = leg.chain.model
@@ -665,7 +662,7 @@ class ProbeTree(NamedTuple):
                 vs[mine.idx_v : mine.idx_v + mine.nv] = np.arange(theirs.idx_v, theirs.idx_v + theirs.nv)
             q_map.append(qs)
             v_map.append(vs)
-        probe_v = np.array([tree.joints[j].idx_v for j in probes], np.int64).reshape(len(legs), 3)
+        probe_v = np.array([tree.joints[j].idx_v + np.arange(3) for j in probes], np.int64)
         return cls(tree, threading.local(), np.stack(q_map), np.stack(v_map), probe_v, pin.neutral(tree))
 
     def configurations(self, q: np.ndarray, m: int) -> np.ndarray:
