@@ -240,6 +240,40 @@ def test_nullspace_complement_hands_back_a_singular_leg():
     assert list(ok) == [True, False]
 
 
+def test_nullspace_complement_of_one_column_gives_the_general_kernels_numbers_and_refusals():
+    """N one column (a Gough leg) takes its own path (an elimination on the augmented system, a
+    diagonal C_theta summed over its diagonal): the general kernel's (LU + Cholesky) numbers to
+    the last bit and the same refusals, on random legs with a full and a diagonal C_theta, and
+    on legs it must refuse: A exactly singular, A nearly singular (its non-passive column
+    scaled by 1e-310: N overflows), A with a NaN, a spring column not finite (the diagonal sum is
+    not finite and is summed in full), C_theta zero (N^T C0 N = 0); a nearly singular A that is
+    still solvable (cond 1e10) is not refused."""
+    rng = np.random.default_rng(8)
+    legs = [random_leg(rng, 5) for _ in range(40)]
+    J = np.stack([leg[0] for leg in legs])
+    _, theta, C_full, ik_v, _ = legs[0]
+    J[0][:, ik_v[1]] = J[0][:, ik_v[0]]
+    J[1][:, ik_v[5]] *= 1e-310  # the column that N is scaled against: N = A^-T e_5 overflows
+    J[2][3, ik_v[4]] = np.nan
+    J[3][0, 3] = np.inf  # a spring column outside A
+    J[4][:, ik_v[1]] = J[4][:, ik_v[0]] + 1e-9 * rng.standard_normal(6)  # nearly singular, still solvable
+    others = np.array([5], np.int64)
+    C_diagonal = np.diag(rng.uniform(1e-8, 1e-4, 7))
+    for C in (C_full, C_diagonal, np.zeros((7, 7))):
+        K, K_general = np.full((40, 6, 6), -1.0), np.full((40, 6, 6), -1.0)
+        ok, ok_general = np.empty(40, bool), np.empty(40, bool)
+        kik.nullspace_complement(J, theta, C, ik_v, others, K, ok)
+        kik.nullspace_complement_general(J, theta, C, ik_v, others, K_general, ok_general)
+        assert np.array_equal(ok, ok_general)
+        assert np.array_equal(K, K_general)  # bit for bit, the refused rows untouched
+        if not C.any():
+            assert not ok.any()
+            continue
+        assert list(np.flatnonzero(~ok)) == [0, 1, 2, 3]
+        want, _ = sm.nullspace_complement(J[ok][:, :, theta], C, J[ok][:, :, ik_v], [0, 1, 2, 3, 4])
+        assert np.all(relative_rows(K[ok], want) < 1e-14 * np.linalg.cond(J[ok][:, :, ik_v]))  # LAPACK's rounding: within cond(A) ulps
+
+
 def test_aggregate_is_the_symmetric_sum_of_the_legs():
     rng = np.random.default_rng(6)
     K_legs = rng.standard_normal((4, 7, 6, 6))

@@ -504,12 +504,113 @@ def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, 
 # -- the leg stiffness of a Gough-like leg and eq. (5) -----------------------------------------
 
 
+@_inline
+def eliminate(a, x, n):
+    """Gaussian elimination with partial pivoting of a (n, n) in place, the same row operations
+    on x (n,): a's upper triangle becomes U (the multipliers are not kept), x becomes L^-1 P x.
+    The operations and their order are :func:`lu_factor`'s then :func:`lu_apply`'s forward
+    substitution (the same numbers), the pivot read once a step (the stores may alias it for
+    the compiler: read again in the inner loop, a 6 x 6 took about twice as long).
+
+    Returns False where a pivot is zero or not finite (a and x then meaningless).
+    """
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > abs(a[p, k]):
+                p = i
+        pivot = a[p, k]
+        if pivot == 0.0 or not math.isfinite(pivot):
+            return False
+        if p != k:
+            for j in range(k, n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+            x[k], x[p] = x[p], x[k]
+        x_k = x[k]
+        for i in range(k + 1, n):
+            f = a[i, k] / pivot
+            for j in range(k + 1, n):
+                a[i, j] -= f * a[k, j]
+            x[i] -= f * x_k
+    return True
+
+
 @kernels.jit
 def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
     """:func:`stiffpin.stiffness.nullspace_complement` per row: N = A^-T E over the non-passive
     positions ``others`` of the square A = J[:, ik_v], K = N (N^T C0 N)^-1 N^T with
     C0 = J_theta C_theta J_theta^T; into K (M, 6, 6) and ok (M,) (False where A is singular,
     N not finite or N^T C0 N not safely positive definite: those rows go back to the reference).
+
+    Shapes: J (M, 6, nv); theta_cols (nt,) the spring columns, C_theta (nt, nt); ik_v (6,) the
+    columns of A; others (r,). Where N is one column (r = 1, a Gough leg) each row solves
+    A^T x = e_others by :func:`eliminate` on the augmented system (no factors kept) and, where
+    C_theta is diagonal, sums x^T C0 x over its diagonal only: the numbers of
+    :func:`nullspace_complement_general` to the last bit (the same partial pivoting and order of
+    sums, the skipped terms exact zeros; a diagonal sum that is not finite is summed again in
+    full) in half its time. Other legs take :func:`nullspace_complement_general`.
+    """
+    if others.size != 1 or ik_v.size != 6:
+        nullspace_complement_general(J, theta_cols, C_theta, ik_v, others, K, ok)
+        return
+    other = others[0]
+    nt = theta_cols.size
+    diagonal = True
+    for i in range(nt):
+        for c in range(nt):
+            if i != c and C_theta[i, c] != 0.0:
+                diagonal = False
+    a, x, v = np.empty((6, 6)), np.empty(6), np.empty(nt)
+    n = 6  # A is 6 x 6
+    for row in range(J.shape[0]):
+        ok[row] = False
+        for b in range(n):
+            col = ik_v[b]
+            for c in range(n):
+                a[b, c] = J[row, c, col]  # A^T
+            x[b] = 0.0
+        x[other] = 1.0
+        if not eliminate(a, x, n):
+            continue
+        back_substitute(a, x)  # x = N
+        finite = True
+        for i in range(n):
+            finite = finite and math.isfinite(x[i])
+        if not finite:
+            continue
+        for b in range(nt):
+            col = theta_cols[b]
+            t = 0.0
+            for c in range(n):
+                t += J[row, c, col] * x[c]
+            v[b] = t  # J_theta^T N
+        s = 0.0
+        if diagonal:
+            for i in range(nt):
+                s += v[i] * (C_theta[i, i] * v[i])
+        if not (diagonal and math.isfinite(s)):
+            s = 0.0
+            for i in range(nt):
+                t = 0.0
+                for c in range(nt):
+                    t += C_theta[i, c] * v[c]
+                s += v[i] * t
+        if not s > 0:
+            continue
+        # K = w w^T with w = N / sqrt(N^T C0 N), exactly symmetric as written.
+        root = math.sqrt(s)
+        for i in range(n):
+            x[i] /= root
+        for i in range(n):
+            for c in range(n):
+                K[row, i, c] = x[i] * x[c]
+        ok[row] = True
+
+
+@kernels.jit
+def nullspace_complement_general(J, theta_cols, C_theta, ik_v, others, K, ok):
+    """:func:`nullspace_complement` for any number of joints and of non-passive positions (LU
+    factors of A^T, one solve per position, a Cholesky of N^T C0 N); the same arguments.
     """
     M = J.shape[0]
     n = ik_v.size
