@@ -602,8 +602,8 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
         for i in range(n):
             x[i] /= root
         for i in range(n):
-            for c in range(n):
-                K[row, i, c] = x[i] * x[c]
+            for c in range(i, n):
+                K[row, i, c] = K[row, c, i] = x[i] * x[c]
         ok[row] = True
 
 
