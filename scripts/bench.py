@@ -27,8 +27,10 @@ A draw singular at its reference (q = 0; the home pose) is redrawn.
 
 Every case is checked before it is timed: batched equals one at a time to 1e-12 relative, and
 stiffpin equals the plain eq. (2) (platforms: plain IK + eq. (2) + eq. (5)) to 1e-8 relative;
-the run stops otherwise. The whole timing is repeated --runs times in one process; the table
-gives the median and, for every ratio, the spread [min-max]. The issue's targets follow, each
+the run stops otherwise. A row's four ways are timed in turns (best of 5 each, so a burst of
+load on a shared machine falls on all of them). The whole timing is repeated --runs times in
+one process; the table gives the median and, for every ratio, the spread [min-max]. The
+issue's targets follow, each
 with its value (median [min-max]), its bound and whether it is met (median, and every run):
 serial batched / floor <= 2 (arm, random chain), parallel batched (IK included) / floor <= 5
 (Gough B, random Gough), one call / plain eq. (2) <= 1 (arm, random chain), and the long chains'
@@ -157,18 +159,28 @@ def _load_text(text: str, tmp: Path, name: str):
 
 
 def _time(fn, repeat: int) -> float:
-    """Best of ``repeat`` runs of fn() [s], after one untimed run (caches, allocator), with the
-    garbage collector off (as timeit does)."""
-    best = math.inf
+    """Best of ``repeat`` runs of fn() [s] (see :func:`_times`)."""
+    return _times([fn], repeat)[0]
+
+
+def _times(fns, repeat: int) -> list[float]:
+    """Best of ``repeat`` runs of each fn() [s], after one untimed run of each (caches,
+    allocator), with the garbage collector off (as timeit does). The runs take turns (one of
+    each, ``repeat`` times over), so a burst of load on a shared machine falls on every one of
+    the times a ratio is made of, not on one of them.
+    """
+    best = [math.inf] * len(fns)
     enabled = gc.isenabled()
     gc.disable()
     try:
         if repeat > 1:
-            fn()
+            for fn in fns:
+                fn()
         for _ in range(repeat):
-            t = time.perf_counter()
-            fn()
-            best = min(best, time.perf_counter() - t)
+            for k, fn in enumerate(fns):
+                t = time.perf_counter()
+                fn()
+                best[k] = min(best[k], time.perf_counter() - t)
     finally:
         if enabled:
             gc.enable()
@@ -355,10 +367,9 @@ def build_cases(tmp: Path, sizes: dict, mechanisms: dict | None, seed: int | Non
 
 def time_case(case: Case, repeat: int) -> dict:
     """Time per configuration [µs] of the four ways, and their ratios."""
-    t_batched = _time(lambda: case.robot.stiffness_many(**case.batch_args), repeat) / case.n
-    t_one = _time(case.one_call, repeat) / case.n_one
-    t_plain = _time(case.plain, repeat) / case.n_plain
-    t_floor = _time(lambda: floor(case.chains, case.Qm), repeat) / case.n
+    t_batched, t_one, t_plain, t_floor = _times([lambda: case.robot.stiffness_many(**case.batch_args), case.one_call, case.plain,
+                                                 lambda: floor(case.chains, case.Qm)], repeat)
+    t_batched, t_one, t_plain, t_floor = t_batched / case.n, t_one / case.n_one, t_plain / case.n_plain, t_floor / case.n
     row = {"case": case.name, "label": case.label, "kind": case.kind, "n": case.n, "n_passive": case.n_passive,
            "plain_us": 1e6 * t_plain, "one_us": 1e6 * t_one, "batched_us": 1e6 * t_batched, "floor_us": 1e6 * t_floor}
     row["batched_over_floor"] = row["batched_us"] / row["floor_us"]
