@@ -74,8 +74,9 @@ def lu_factor(a, piv):
         if p != k:
             for j in range(n):
                 a[k, j], a[p, j] = a[p, j], a[k, j]
+        pivot = a[k, k]  # read once: the stores below may alias it for the compiler
         for i in range(k + 1, n):
-            f = a[i, k] / a[k, k]
+            f = a[i, k] / pivot
             a[i, k] = f
             for j in range(k + 1, n):
                 a[i, j] -= f * a[k, j]
