@@ -27,8 +27,9 @@ A draw singular at its reference (q = 0; the home pose) is redrawn.
 
 Every case is checked before it is timed: batched equals one at a time to 1e-12 relative, and
 stiffpin equals the plain eq. (2) (platforms: plain IK + eq. (2) + eq. (5)) to 1e-8 relative;
-the run stops otherwise. A row's four ways are timed in turns (best of 5 each, so a burst of
-load on a shared machine falls on all of them). The whole timing is repeated --runs times in
+the run stops otherwise. The two ways of each target are timed in turns (batched with the
+floor, one at a time with plain; best of 5 each), so a burst of load on a shared machine falls
+on both times of a ratio. The whole timing is repeated --runs times in
 one process; the table gives the median and, for every ratio, the spread [min-max]. The
 issue's targets follow, each
 with its value (median [min-max]), its bound and whether it is met (median, and every run):
@@ -367,8 +368,9 @@ def build_cases(tmp: Path, sizes: dict, mechanisms: dict | None, seed: int | Non
 
 def time_case(case: Case, repeat: int) -> dict:
     """Time per configuration [µs] of the four ways, and their ratios."""
-    t_batched, t_one, t_plain, t_floor = _times([lambda: case.robot.stiffness_many(**case.batch_args), case.one_call, case.plain,
-                                                 lambda: floor(case.chains, case.Qm)], repeat)
+    # Each target's pair in turns: batched with the floor, one at a time with the plain eq. (2).
+    t_batched, t_floor = _times([lambda: case.robot.stiffness_many(**case.batch_args), lambda: floor(case.chains, case.Qm)], repeat)
+    t_one, t_plain = _times([case.one_call, case.plain], repeat)
     t_batched, t_one, t_plain, t_floor = t_batched / case.n, t_one / case.n_one, t_plain / case.n_plain, t_floor / case.n
     row = {"case": case.name, "label": case.label, "kind": case.kind, "n": case.n, "n_passive": case.n_passive,
            "plain_us": 1e6 * t_plain, "one_us": 1e6 * t_one, "batched_us": 1e6 * t_batched, "floor_us": 1e6 * t_floor}

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from stiffpin import methods
+from stiffpin import kernels, methods
 from stiffpin import stiffness as sm
 from stiffpin.compliant import SPRING_JOINT_PREFIX, frame_id, reduced_model, thread_data
 from stiffpin.exceptions import NameNotFound
@@ -175,12 +175,42 @@ class Chain:
             J = np.fromiter(calls, dtype=np.dtype((float, (6, model.nv))), count=n)
         return J, T
 
-    def stiffness_at(self, Qm: np.ndarray, method: str = "auto") -> np.ndarray:
+    def stiffness_at(self, Qm: np.ndarray, method: str = "auto", out: np.ndarray | None = None) -> np.ndarray:
         """The chain's stiffness at configurations of its own model Qm (N, chain nq): (N, 6, 6),
         world-aligned axes at the frame; one Jacobian per configuration, the compiled kernel
-        on the whole Jacobians where ``method`` is ``auto`` (:func:`stiffpin.methods.compute_full`).
+        on the whole Jacobians where ``method`` is ``auto`` (:func:`stiffpin.methods.compute_full`),
+        for a batch of its lanes the probe's WORLD joint Jacobians (:attr:`probe`: a cheaper
+        call of Pinocchio than a frame Jacobian, moved to the frame in the kernel). Into
+        ``out`` (N, 6, 6), C order, where given.
         """
-        return methods.compute_full(method, self, self.frame_jacobians(Qm)[0])[0]
+        if method == "auto" and kernels.enabled() and self.theta_cols.size and self.kernel.lanes(Qm.shape[0], self.q_cols.size):
+            return methods.compute_world(self, self.world_jacobians(Qm), self.probe[2], Qm, out)[0]
+        K = methods.compute_full(method, self, self.frame_jacobians(Qm)[0])[0]
+        if out is None:
+            return K
+        out[...] = K
+        return out
+
+    @functools.cached_property
+    def probe(self) -> tuple[pin.Model, threading.local, np.ndarray]:
+        """The chain model with a spherical probe joint at the frame (at the identity, last in
+        q and v), its per-thread data store, and the probe's three columns: WORLD joint
+        Jacobians of it carry the frame's placement (:func:`stiffpin.kernels.serial.probe_point`).
+        """
+        model = pin.Model(self.model)
+        frame = model.frames[self.frame_id]
+        joint = model.addJoint(frame.parentJoint, pin.JointModelSpherical(), frame.placement, "stiffpin_probe")
+        return model, threading.local(), model.joints[joint].idx_v + np.arange(3, dtype=np.int64)
+
+    def world_jacobians(self, Qm: np.ndarray) -> np.ndarray:
+        """WORLD joint Jacobians of :attr:`probe` at configurations Qm (N, chain nq): (N, 6, nv + 3)."""
+        model, store, _ = self.probe
+        n = Qm.shape[0]
+        Q = np.empty((n, model.nq))
+        Q[:, : self.model.nq] = Qm
+        Q[:, self.model.nq :] = (0.0, 0.0, 0.0, 1.0)  # the probe at the identity
+        calls = map(pin.computeJointJacobians, repeat(model, n), repeat(thread_data(store, model), n), Q)
+        return np.fromiter(calls, dtype=np.dtype((float, (6, model.nv))), count=n)
 
     def stiffness_one(self, qm: np.ndarray) -> np.ndarray | None:
         """The default method's stiffness at one configuration of the chain's model, fast.

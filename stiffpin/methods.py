@@ -88,6 +88,21 @@ def compute_full(method: str, chain, J: np.ndarray) -> tuple[np.ndarray, np.ndar
     return _handed_back(chain, lambda rows: (J[rows][:, :, chain.theta_index], J[rows][:, :, chain.passive_index]), K, status)
 
 
+def compute_world(chain, W: np.ndarray, probe: np.ndarray, Qm: np.ndarray, out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``auto`` through the compiled kernel from WORLD joint Jacobians W (N, 6, nv + 3) of the
+    chain's probe model (:attr:`stiffpin.chain.Chain.probe`, whose columns are ``probe``) at
+    the chain model's configurations Qm, K into ``out`` where given; the rows it hands back
+    take their frame Jacobians from Pinocchio.
+    """
+    K, status = chain.kernel.from_world(W, probe, out)
+
+    def jacobians(rows):
+        J = chain.frame_jacobians(Qm[rows])[0]
+        return J[:, :, chain.theta_index], J[:, :, chain.passive_index]
+
+    return _handed_back(chain, jacobians, K, status)
+
+
 def auto_compiled(chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``auto`` through the compiled kernel (:mod:`stiffpin.kernels.serial`): the rows it hands
     back (a twist not surely spanned, an ill-conditioned K_C^0, a nearly redundant passive

@@ -290,7 +290,7 @@ class Robot:
                 J_theta, J_q, T = chain.jacobians(Q[part], placements=True)
                 K[part] = chain.stiffness_from_jacobians(J_theta, J_q, method)[0]
             else:
-                K[part] = chain.stiffness_at(chain.space.from_user(Q[part]), method)
+                chain.stiffness_at(chain.space.from_user(Q[part]), method, out=K[part])
             if offset is not None:
                 # Eq. (6): twists at the frame's origin from twists at the tool point, r = p - o.
                 X_inv = point_transfer(T[:, :3, :3] @ offset[:3, 3])

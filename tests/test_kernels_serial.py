@@ -309,3 +309,48 @@ def test_the_cache_is_looked_for_where_numba_writes_it(tmp_path, monkeypatch):
     places = kernels.cache_places()
     assert places[0] == Path(serial.__file__).resolve().parent / "__pycache__"
     assert places[1] == Path(wide.get_cache_path())
+
+
+def test_the_probes_world_jacobians_give_the_frames_position_and_the_same_stiffness(random_chains):
+    """A chain's probe (a spherical joint at its frame): from WORLD joint Jacobians the kernel
+    reads the frame's position (probe_point) as Pinocchio's frame placement, and its batches
+    from them (Chain.stiffness_at) equal its batches from frame Jacobians; a configuration
+    whose continuous joint is not a unit (cos, sin) pair is handed back, not misread."""
+    from stiffpin import methods
+
+    seen = 0
+    for _, robot, Q in random_chains[:8]:
+        chain = robot.chain()
+        Qm = chain.space.from_user(Q)
+        if not chain.kernel.lanes(len(Qm), chain.q_cols.size):
+            continue  # more than six passive joints: the loop, from frame Jacobians
+        seen += 1
+        W = chain.world_jacobians(Qm)
+        p = np.empty(3)
+        for i in range(0, len(Qm), 7):
+            assert serial.probe_point(W[i], chain.probe[2], p)
+            pin.framesForwardKinematics(chain.model, chain.data, Qm[i])
+            assert np.abs(p - chain.data.oMf[chain.frame_id].translation).max() < 1e-14 * max(1.0, np.abs(p).max())
+        K_frame = methods.compute_full("auto", chain, chain.frame_jacobians(Qm)[0])[0]
+        assert _relative(chain.stiffness_at(Qm), K_frame) < AGREE
+    assert seen >= 4
+
+
+def test_a_probe_off_a_rotation_is_handed_back_to_the_frame_jacobian(tmp_path):
+    """Kinova's continuous joints at (cos, sin) pairs that are not unit (Pinocchio takes them as
+    given): its frame is then not at a rotation; those configurations take the frame Jacobian."""
+    path = tmp_path / "kinova.stiffpin.xml"
+    path.write_text(erd_arms.annotation("kinova"))
+    robot = stiffpin.load(path)
+    chain = robot.chain()
+    rng = np.random.default_rng(5)
+    lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+    Q = rng.uniform(np.maximum(lo, -3.0), np.minimum(hi, 3.0), (serial.LANES, robot.nq))
+    Qm = chain.space.from_user(Q)
+    W = chain.world_jacobians(Qm)
+    assert not any(serial.probe_point(W[i], chain.probe[2], np.empty(3)) for i in range(len(Qm)))
+    _, status = chain.kernel.from_world(W, chain.probe[2])
+    assert (status == serial.HANDED_BACK).all()
+    with kernels.reference():
+        want = robot.stiffness_many(Q)
+    assert _relative(robot.stiffness_many(Q), want) < 1e-10

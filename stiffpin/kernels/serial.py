@@ -502,10 +502,44 @@ def _lanes(S, m, n_q, screen_order, screen_first, start, nb, Ct, block_start, bl
                 K[start + b, i, j] = 0.5 * (K0[i, j, b] + K0[j, i, b])
 
 
+#: How far from a rotation (largest entry of R^T R - I) a probe's axes may be for its origin to
+#: be read from them; else (a continuous joint's (cos, sin) not a unit pair, which Pinocchio
+#: takes as given) the configuration is handed back to the frame Jacobian's path.
+PROBE_ROTATION_TOLERANCE = 1e-9
+
+
 @jit
-def _batch_lanes(J, Jq, theta_cols, q_cols, split, screen_order, screen_first, Ct, block_start, block_stop, inv_scale, K, status):
+def probe_point(W, probe, p):
+    """The origin p (3,) of a probe at the identity from its WORLD columns W[:, probe]: their
+    angular parts are the frame's axes R e_c and their linear parts p x R e_c, i.e. [p]x R, so
+    [p]x = V R^T (its skew part, averaged). Returns whether R is a rotation (to
+    :data:`PROBE_ROTATION_TOLERANCE`), without which p is not read.
+    """
+    for a in range(3):
+        for b in range(a, 3):
+            d = -1.0 if a == b else 0.0
+            for c in range(3):
+                d += W[3 + c, probe[a]] * W[3 + c, probe[b]]
+            if not abs(d) <= PROBE_ROTATION_TOLERANCE:
+                return False
+    for a, b, k in ((2, 1, 0), (0, 2, 1), (1, 0, 2)):
+        s_ab = 0.0
+        s_ba = 0.0
+        for c in range(3):
+            s_ab += W[a, probe[c]] * W[3 + b, probe[c]]
+            s_ba += W[b, probe[c]] * W[3 + a, probe[c]]
+        p[k] = 0.5 * (s_ab - s_ba)
+    return True
+
+
+@jit
+def _batch_lanes(J, Jq, theta_cols, q_cols, split, probe, screen_order, screen_first, Ct, block_start, block_stop, inv_scale, K, status):
     """Lanes over a batch: from the full Jacobians J (N, 6, nv) and their columns, or
-    (``split``) from J_theta = J (N, 6, m) and J_q = Jq (N, 6, n_q).
+    (``split``) from J_theta = J (N, 6, m) and J_q = Jq (N, 6, n_q). With ``probe`` (3 column
+    indices; else empty) J holds WORLD joint Jacobians of the chain with a probe at its frame
+    (:attr:`stiffpin.chain.Chain.probe`): each column is moved to the frame's origin p (v + w x p,
+    world-aligned: what LOCAL_WORLD_ALIGNED gives), p read from the probe's columns (those
+    whose axes are not a rotation are handed back: :func:`probe_point`).
     """
     m, n_q = theta_cols.size, q_cols.size
     S = np.empty((6, m + n_q, LANES))
@@ -514,9 +548,16 @@ def _batch_lanes(J, Jq, theta_cols, q_cols, split, screen_order, screen_first, C
     v1, v2, v3 = np.empty((6, LANES)), np.empty((6, LANES)), np.empty((3, LANES))
     rel = np.empty(LANES)
     ok = np.empty(LANES, dtype=np.bool_)
+    P = np.zeros((3, LANES))
+    rotation = np.ones(LANES, dtype=np.bool_)
     n = J.shape[0]
     for start in range(0, n, LANES):
         nb = min(LANES, n - start)
+        if probe.size:
+            for b in range(nb):
+                rotation[b] = probe_point(J[start + b], probe, P[:, b])
+                if not rotation[b]:
+                    P[:, b] = 0.0
         for r in range(6):
             for k in range(m):
                 col = k if split else theta_cols[k]
@@ -530,7 +571,21 @@ def _batch_lanes(J, Jq, theta_cols, q_cols, split, screen_order, screen_first, C
                     col = q_cols[k]
                     for b in range(nb):
                         S[r, m + k, b] = J[start + b, r, col]
+        if probe.size:
+            # v + w x p, row r: w[r+1] p[r+2] - w[r+2] p[r+1] (indices mod 3).
+            for r in range(3):
+                r1, r2 = (r + 1) % 3, (r + 2) % 3
+                for k in range(m + n_q):
+                    for b in range(nb):
+                        S[r, k, b] += S[3 + r1, k, b] * P[r2, b] - S[3 + r2, k, b] * P[r1, b]
         _lanes(S, m, n_q, screen_order, screen_first, start, nb, Ct, block_start, block_stop, inv_scale, K, status, G, L, Linv, K0, Bq, v1, v2, v3, rel, ok)
+        if probe.size:
+            for b in range(nb):
+                if not rotation[b]:
+                    status[start + b] = HANDED_BACK
+
+
+_NO_PROBE = np.zeros(0, dtype=np.int64)
 
 
 def blocks(C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -566,7 +621,7 @@ class ChainKernel:
         K = np.empty((n, 6, 6))
         status = np.empty(n, dtype=np.int8)
         if self.q_cols.size <= 6 and n >= LANES:
-            _batch_lanes(J_theta, J_q, self.theta_cols, self.q_cols, True, self.screen_order, self.screen_first, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
+            _batch_lanes(J_theta, J_q, self.theta_cols, self.q_cols, True, _NO_PROBE, self.screen_order, self.screen_first, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
             return K, status
         _batch_split(J_theta, J_q, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
         return K, status
@@ -579,13 +634,30 @@ class ChainKernel:
                     self.inverse_scale, K, status)
         return None if status[0] else K[0]
 
+    @staticmethod
+    def lanes(n: int, n_q: int) -> bool:
+        """Whether a batch of n configurations with n_q passive joints takes the lanes."""
+        return n_q <= 6 and n >= LANES
+
+    def from_world(self, W: np.ndarray, probe: np.ndarray, out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """K (N, 6, 6) (into ``out`` where given, C order) and status (N,) from WORLD joint
+        Jacobians W (N, 6, nv + 3) of the chain with a probe at its frame, whose columns are
+        ``probe`` (only for :meth:`lanes` batches).
+        """
+        n = W.shape[0]
+        K = np.empty((n, 6, 6)) if out is None else out
+        status = np.empty(n, dtype=np.int8)
+        _batch_lanes(W, W, self.theta_cols, self.q_cols, False, probe, self.screen_order, self.screen_first, self.compliance,
+                     self.block_start, self.block_stop, self.inverse_scale, K, status)
+        return K, status
+
     def from_full(self, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """K (N, 6, 6) and status (N,) from the chain model's frame Jacobians J (N, 6, nv)."""
         n = J.shape[0]
         K = np.empty((n, 6, 6))
         status = np.empty(n, dtype=np.int8)
         if self.q_cols.size <= 6 and n >= LANES:
-            _batch_lanes(J, J, self.theta_cols, self.q_cols, False, self.screen_order, self.screen_first, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
+            _batch_lanes(J, J, self.theta_cols, self.q_cols, False, _NO_PROBE, self.screen_order, self.screen_first, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
             return K, status
         _batch_full(J, self.theta_cols, self.q_cols, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
         return K, status
@@ -604,3 +676,16 @@ def warm_up() -> None:
     _batch_split(J[:, :, :6], J[:, :, 6:], factor, *ends, inv, K, status)
     _batch_split(np.ascontiguousarray(J[:, :, :6]), np.ascontiguousarray(J[:, :, 6:]), factor, *ends, inv, K, status)
     _batch_full(J, np.arange(6, dtype=np.int64), np.array([6], dtype=np.int64), factor, *ends, inv, K, status)
+    # The lanes, on LANES configurations: the full Jacobians (contiguous), J_theta and J_q cut
+    # from them (views, or contiguous copies) and the probe's WORLD Jacobians.
+    W = np.zeros((LANES, 6, 10))
+    W[:, :, :6] = np.eye(6)
+    W[:, 0, 6] = 1.0
+    W[:, 3:, 7:] = np.eye(3)
+    K, status = np.empty((LANES, 6, 6)), np.empty(LANES, dtype=np.int8)
+    order = np.arange(7, dtype=np.int64)
+    theta, passive = np.arange(6, dtype=np.int64), np.array([6], dtype=np.int64)
+    for full, probe in ((W[:, :, :7].copy(), _NO_PROBE), (W, np.arange(7, 10, dtype=np.int64))):
+        _batch_lanes(full, full, theta, passive, False, probe, order, 7, factor, *ends, inv, K, status)
+    for Jt, Jq in ((W[:, :, :6], W[:, :, 6:7]), (np.ascontiguousarray(W[:, :, :6]), np.ascontiguousarray(W[:, :, 6:7]))):
+        _batch_lanes(Jt, Jq, theta, passive, True, _NO_PROBE, order, 7, factor, *ends, inv, K, status)
