@@ -178,12 +178,12 @@ class Chain:
     def stiffness_at(self, Qm: np.ndarray, method: str = "auto", out: np.ndarray | None = None) -> np.ndarray:
         """The chain's stiffness at configurations of its own model Qm (N, chain nq): (N, 6, 6),
         world-aligned axes at the frame; one Jacobian per configuration, the compiled kernel
-        on the whole Jacobians where ``method`` is ``auto`` (:func:`stiffpin.methods.compute_full`),
-        for a batch of its lanes the probe's WORLD joint Jacobians (:attr:`probe`: a cheaper
-        call of Pinocchio than a frame Jacobian, moved to the frame in the kernel). Into
+        on the whole Jacobians where ``method`` is ``auto``: the probe's WORLD joint Jacobians
+        (:attr:`probe`: a cheaper call of Pinocchio than a frame Jacobian, moved to the frame in
+        the kernel; :func:`stiffpin.methods.compute_world`). Into
         ``out`` (N, 6, 6), C order, where given.
         """
-        if method == "auto" and kernels.enabled() and self.theta_cols.size and self.kernel.lanes(Qm.shape[0], self.q_cols.size):
+        if method == "auto" and kernels.enabled() and self.theta_cols.size:
             return methods.compute_world(self, self.world_jacobians(Qm), self.probe[2], Qm, out)[0]
         K = methods.compute_full(method, self, self.frame_jacobians(Qm)[0])[0]
         if out is None:

@@ -322,9 +322,7 @@ def test_the_probes_world_jacobians_give_the_frames_position_and_the_same_stiffn
     for _, robot, Q in random_chains[:8]:
         chain = robot.chain()
         Qm = chain.space.from_user(Q)
-        if not chain.kernel.lanes(len(Qm), chain.q_cols.size):
-            continue  # more than six passive joints: the loop, from frame Jacobians
-        seen += 1
+        seen += chain.kernel.lanes(len(Qm), chain.q_cols.size)  # (else the loop, from the same Jacobians)
         W = chain.world_jacobians(Qm)
         p = np.empty(3)
         for i in range(0, len(Qm), 7):

@@ -265,18 +265,34 @@ def _batch_split(Jt, Jq, Ct, block_start, block_stop, inv_scale, K, status):
 
 
 @jit
-def _batch_full(J, theta_cols, q_cols, Ct, block_start, block_stop, inv_scale, K, status):
+def _batch_full(J, theta_cols, q_cols, probe, Ct, block_start, block_stop, inv_scale, K, status):
+    """One configuration at a time from the full Jacobians J (N, 6, nv), or (``probe``: 3 column
+    indices, else empty) from WORLD joint Jacobians with a probe at the frame, as
+    :func:`_batch_lanes`.
+    """
     G, L0, Linv, B = np.empty((6, 6)), np.empty((6, 6)), np.empty((6, 6)), np.empty((6, 6))
     w, col, t, u = np.empty(6), np.empty(6), np.empty(6), np.empty(6)
     Jt = np.empty((1, 6, theta_cols.size))
     Jq = np.empty((1, 6, q_cols.size))
     Kn = np.empty((1, 6, 6))
+    p = np.empty(3)
     for n in range(J.shape[0]):
+        if probe.size and not probe_point(J[n], probe, p):
+            status[n] = HANDED_BACK
+            continue
         for r in range(6):
             for k in range(theta_cols.size):
                 Jt[0, r, k] = J[n, r, theta_cols[k]]
             for k in range(q_cols.size):
                 Jq[0, r, k] = J[n, r, q_cols[k]]
+        if probe.size:
+            # v + w x p, row r: w[r+1] p[r+2] - w[r+2] p[r+1] (indices mod 3).
+            for r in range(3):
+                r1, r2 = (r + 1) % 3, (r + 2) % 3
+                for k in range(theta_cols.size):
+                    Jt[0, r, k] += Jt[0, 3 + r1, k] * p[r2] - Jt[0, 3 + r2, k] * p[r1]
+                for k in range(q_cols.size):
+                    Jq[0, r, k] += Jq[0, 3 + r1, k] * p[r2] - Jq[0, 3 + r2, k] * p[r1]
         status[n] = _one(0, Jt, Jq, Ct, block_start, block_stop, inv_scale, Kn, G, L0, Linv, B, w, col, t, u)
         for i in range(6):
             for j in range(6):
@@ -630,7 +646,7 @@ class ChainKernel:
         """K (6, 6) from one configuration's frame Jacobian J (6, nv), or None where handed back."""
         K = np.empty((1, 6, 6))
         status = np.empty(1, dtype=np.int8)
-        _batch_full(J.reshape(1, 6, -1), self.theta_cols, self.q_cols, self.compliance, self.block_start, self.block_stop,
+        _batch_full(J.reshape(1, 6, -1), self.theta_cols, self.q_cols, _NO_PROBE, self.compliance, self.block_start, self.block_stop,
                     self.inverse_scale, K, status)
         return None if status[0] else K[0]
 
@@ -642,13 +658,16 @@ class ChainKernel:
     def from_world(self, W: np.ndarray, probe: np.ndarray, out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """K (N, 6, 6) (into ``out`` where given, C order) and status (N,) from WORLD joint
         Jacobians W (N, 6, nv + 3) of the chain with a probe at its frame, whose columns are
-        ``probe`` (only for :meth:`lanes` batches).
+        ``probe``: in lanes (:meth:`lanes`) or one at a time.
         """
         n = W.shape[0]
         K = np.empty((n, 6, 6)) if out is None else out
         status = np.empty(n, dtype=np.int8)
-        _batch_lanes(W, W, self.theta_cols, self.q_cols, False, probe, self.screen_order, self.screen_first, self.compliance,
-                     self.block_start, self.block_stop, self.inverse_scale, K, status)
+        if self.lanes(n, self.q_cols.size):
+            _batch_lanes(W, W, self.theta_cols, self.q_cols, False, probe, self.screen_order, self.screen_first, self.compliance,
+                         self.block_start, self.block_stop, self.inverse_scale, K, status)
+        else:
+            _batch_full(W, self.theta_cols, self.q_cols, probe, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
         return K, status
 
     def from_full(self, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -659,7 +678,7 @@ class ChainKernel:
         if self.q_cols.size <= 6 and n >= LANES:
             _batch_lanes(J, J, self.theta_cols, self.q_cols, False, _NO_PROBE, self.screen_order, self.screen_first, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
             return K, status
-        _batch_full(J, self.theta_cols, self.q_cols, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
+        _batch_full(J, self.theta_cols, self.q_cols, _NO_PROBE, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
         return K, status
 
 
@@ -675,7 +694,7 @@ def warm_up() -> None:
     status = np.empty(1, dtype=np.int8)
     _batch_split(J[:, :, :6], J[:, :, 6:], factor, *ends, inv, K, status)
     _batch_split(np.ascontiguousarray(J[:, :, :6]), np.ascontiguousarray(J[:, :, 6:]), factor, *ends, inv, K, status)
-    _batch_full(J, np.arange(6, dtype=np.int64), np.array([6], dtype=np.int64), factor, *ends, inv, K, status)
+    _batch_full(J, np.arange(6, dtype=np.int64), np.array([6], dtype=np.int64), _NO_PROBE, factor, *ends, inv, K, status)
     # The lanes, on LANES configurations: the full Jacobians (contiguous), J_theta and J_q cut
     # from them (views, or contiguous copies) and the probe's WORLD Jacobians.
     W = np.zeros((LANES, 6, 10))
@@ -687,5 +706,6 @@ def warm_up() -> None:
     theta, passive = np.arange(6, dtype=np.int64), np.array([6], dtype=np.int64)
     for full, probe in ((W[:, :, :7].copy(), _NO_PROBE), (W, np.arange(7, 10, dtype=np.int64))):
         _batch_lanes(full, full, theta, passive, False, probe, order, 7, factor, *ends, inv, K, status)
+    _batch_full(W[:1], theta, passive, np.arange(7, 10, dtype=np.int64), factor, *ends, inv, K[:1], status[:1])
     for Jt, Jq in ((W[:, :, :6], W[:, :, 6:7]), (np.ascontiguousarray(W[:, :, :6]), np.ascontiguousarray(W[:, :, 6:7]))):
         _batch_lanes(Jt, Jq, theta, passive, True, _NO_PROBE, order, 7, factor, *ends, inv, K, status)
