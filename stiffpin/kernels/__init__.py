@@ -31,7 +31,7 @@ from pathlib import Path
 
 #: About how long [s] compiling every kernel takes on the 2-core machine of the README's figures
 #: (what the CLI announces on a cold cache).
-COMPILE_SECONDS = 45
+COMPILE_SECONDS = 65
 #: The environment variable that selects the NumPy reference (value ``numpy``).
 ENVIRONMENT = "STIFFPIN_KERNELS"
 _use_reference = os.environ.get(ENVIRONMENT, "").strip().lower() == "numpy"
