@@ -11,7 +11,7 @@ but the path of that row's iterations (the solutions are polished to :data:`IK_P
 they agree to round-off). Rows the kernels do not decide (an ill-conditioned leg) go back to
 the reference, as the reference itself hands them on.
 
-The module is long (about 650 lines) because each kernel is the loop form of a few lines of the
+The module is long (about 830 lines) because each kernel is the loop form of a few lines of the
 reference and is kept next to the small dense algebra (LU, Cholesky, log3) they share inlined.
 
 Layouts: a group of G alike legs at m poses is M = G m rows, row r = g m + i (leg g, pose i);

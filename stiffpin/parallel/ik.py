@@ -17,8 +17,9 @@ Jacobian at the solution so the stiffness reuses it.
 The batch has two paths: the NumPy reference and, where :func:`stiffpin.kernels.enabled`, the
 same algorithm with its per-pose work in :mod:`stiffpin.kernels.ik` (only the Pinocchio calls
 stay in Python: one per pose and iteration for all the legs of a group, on its
-:class:`ProbeTree`, where the reference makes one per leg on the leg's IK model). The module is longer than most (about 600 lines) because the two paths' drivers
-sit side by side, method by method, so that they are read and changed together.
+:class:`ProbeTree`, where the reference makes one per leg on the leg's IK model). The module
+is longer than most (about 680 lines) because the two paths' drivers sit side by side, method
+by method, so that they are read and changed together.
 """
 
 from __future__ import annotations
