@@ -352,3 +352,26 @@ def test_a_probe_off_a_rotation_is_handed_back_to_the_frame_jacobian(tmp_path):
     with kernels.reference():
         want = robot.stiffness_many(Q)
     assert _relative(robot.stiffness_many(Q), want) < 1e-10
+
+
+SERIAL_KERNELS = ("_batch_lanes", "_batch_full", "_batch_split")
+
+
+def test_warm_up_compiles_what_the_serial_paths_call(random_chains, load_urdf):
+    """After warm_up (what `stiffpin compile` runs), batches in lanes and one at a time, from the
+    probe's Jacobians or cut J_theta and J_q, and a chain of 20 passive joints compile nothing
+    more: no first call of a user compiles unannounced."""
+    serial.warm_up()
+    before = {name: set(getattr(serial, name).signatures) for name in SERIAL_KERNELS}
+    assert all(before.values())
+    _, robot, Q = random_chains[0]
+    robot.stiffness_many(Q)  # lanes, from the probe
+    robot.stiffness_many(Q[:5])  # one at a time, from the probe
+    chain = robot.chain()
+    J_theta, J_q = chain.jacobians(Q)
+    chain.stiffness_from_jacobians(J_theta, J_q)
+    chain.stiffness_from_jacobians(np.ascontiguousarray(J_theta), np.ascontiguousarray(J_q))
+    robot.stiffness(Q[0])
+    long = load_urdf(long_chain_urdf(20))
+    long.stiffness_many(np.random.default_rng(3).uniform(-1.0, 1.0, (70, long.nq)))
+    assert {name: set(getattr(serial, name).signatures) for name in SERIAL_KERNELS} == before
