@@ -187,3 +187,10 @@ class LimitError(StiffpinError):
         self.size = size
         self.limit = limit
         super().__init__(message)
+
+
+class SkippedMeshWarning(UserWarning):
+    """Mesh files of a robot's URDF that the viewer does not read (outside the URDF's package
+    tree, or not found there): :attr:`stiffpin.viz.Viewer.skipped_meshes` lists them, and
+    ``mesh_dirs=`` (``--mesh-dir``) allows a folder.
+    """

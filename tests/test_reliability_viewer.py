@@ -248,3 +248,33 @@ def test_cli_view_says_which_meshes_it_skipped(package, capsys, monkeypatch):
     skipped = [line for line in err if line.startswith("stiffpin: skipped mesh")]
     assert len(skipped) == 5 and all("--mesh-dir" in line for line in skipped)
     assert err[-1] == "stiffpin: error: stopped here: the test needs no server"
+
+
+def test_the_library_viewer_says_which_meshes_it_skipped(package):
+    """The library's Viewer lists the meshes it does not draw (Viewer.skipped_meshes) and warns
+    once (SkippedMeshWarning); with the folders allowed it neither lists nor warns."""
+    import warnings
+
+    import stiffpin.viz as viz
+    from stiffpin.exceptions import SkippedMeshWarning
+
+    robot = stiffpin.load(package / "pkg" / "urdf" / "robot.urdf")
+    with pytest.warns(SkippedMeshWarning, match=r"is not drawn: .* and 4 more .*mesh_dirs=") as caught:
+        viewer = viz.Viewer(robot)
+    with viewer:
+        assert viewer.skipped_meshes == allowed_meshes(robot)[1] and len(viewer.skipped_meshes) == 5
+    assert len([w for w in caught if w.category is SkippedMeshWarning]) == 1
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SkippedMeshWarning)
+        with viz.Viewer(robot, mesh_dirs=[package / "secret", package]) as viewer:
+            assert viewer.skipped_meshes == []
+
+
+def test_cli_view_says_each_skipped_mesh_once_and_no_warning(package, capsys):
+    """The command line prints one line a skipped mesh; the library's warning is not printed
+    again (the viewer is built: the package's robot is rigid, which only its analysis finds)."""
+    assert main(["view", str(package / "pkg" / "urdf" / "robot.urdf"), "--html", str(package / "x.html")]) == 2
+    err = capsys.readouterr().err
+    assert len([line for line in err.splitlines() if line.startswith("stiffpin: skipped mesh")]) == 5
+    assert "SkippedMeshWarning" not in err and "is not drawn" not in err
+    assert err.splitlines()[-1].startswith("stiffpin: error: chain to 'tip': the springs and passive joints do not span every twist")

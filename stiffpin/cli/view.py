@@ -10,9 +10,10 @@ from __future__ import annotations
 import math
 import os
 import sys
+import warnings
 
 from stiffpin.cli.common import add_configuration_arguments, add_robot_arguments, configuration_kwargs, load_robot, parse_grid_spec
-from stiffpin.exceptions import ConfigurationError, printable
+from stiffpin.exceptions import ConfigurationError, SkippedMeshWarning, printable
 
 
 def sweep_configurations(robot, spec: str, held: dict) -> tuple[str, list]:
@@ -119,11 +120,13 @@ def cmd_view(args) -> int:
         loaded = robot.equilibrium(**kwargs, wrench=args.wrench, gravity=args.gravity)
     options = {"host": args.host, "port": args.port, "force": args.force, "torque": args.torque, "legs": not args.no_legs,
                "mesh_dirs": args.mesh_dir or ()}
-    if args.html:  # a static page of this configuration: no control panel to serve
-        viewer = viz.Viewer(robot, **options)
-    else:
-        viewer = viz.InteractiveViewer(robot, **options, page_port=args.page_port, translation_range=args.translation_range,
-                                       rotation_range=args.rotation_range)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SkippedMeshWarning)  # said above, one line a mesh
+        if args.html:  # a static page of this configuration: no control panel to serve
+            viewer = viz.Viewer(robot, **options)
+        else:
+            viewer = viz.InteractiveViewer(robot, **options, page_port=args.page_port, translation_range=args.translation_range,
+                                           rotation_range=args.rotation_range)
     try:
         if loaded:
             viewer.show_loaded(loaded, exaggerate=args.exaggerate)

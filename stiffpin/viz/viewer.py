@@ -10,13 +10,14 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
-from stiffpin.exceptions import ConfigurationError
-from stiffpin.viz.meshes import geometry_models, parts_visualizer_class
+from stiffpin.exceptions import ConfigurationError, SkippedMeshWarning
+from stiffpin.viz.meshes import allowed_meshes, geometry_models, parts_visualizer_class
 from stiffpin.viz.scene import (
     COLORS,
     ROOT,
@@ -69,6 +70,10 @@ class Viewer:
     camera_target: array, shape (3,) [m], world: the point the camera orbits (the endpoint or
         platform at the first configuration shown); ``camera_distance`` [m] its distance.
     legend: the lines of text drawn in the scene (what each colour means, with F and M).
+    skipped_meshes: the mesh files of the URDF that are not drawn, as (file name as written,
+        reason) pairs (:func:`~stiffpin.viz.meshes.allowed_meshes`); when there are any the
+        viewer also warns once (:class:`~stiffpin.exceptions.SkippedMeshWarning`). Empty where
+        ``visual_model`` is given.
     """
 
     def __init__(
@@ -90,8 +95,15 @@ class Viewer:
         for name, value in (("force", force), ("torque", torque)):
             if value is not None and not (value > 0 and math.isfinite(value)):
                 raise ConfigurationError(f"the ellipsoid {name} scale must be a positive number, got {value!r}")
+        self.skipped_meshes: list[tuple[str, str]] = []
         if visual_model is None:
+            _, self.skipped_meshes = allowed_meshes(robot, mesh_dirs)
             visual_model, collision_model = geometry_models(robot, mesh_dirs)
+            if self.skipped_meshes:
+                name, reason = self.skipped_meshes[0]
+                more = f" and {len(self.skipped_meshes) - 1} more" if len(self.skipped_meshes) > 1 else ""
+                warnings.warn(SkippedMeshWarning(f"{robot.path}: mesh {name!r} is not drawn: {reason}{more} (Viewer.skipped_meshes lists "
+                                                 "them; pass mesh_dirs=[FOLDER] to allow a folder)"), stacklevel=2)
         #: Whether the robot is drawn as a skeleton (its URDF has no visual geometry).
         self.skeleton = len(visual_model.geometryObjects) == 0
         if self.skeleton:
