@@ -94,7 +94,7 @@ def compute_world(chain, W: np.ndarray, probe: np.ndarray, Qm: np.ndarray, out: 
     the chain model's configurations Qm, K into ``out`` where given; the rows it hands back
     take their frame Jacobians from Pinocchio.
     """
-    K, status = chain.kernel.from_world(W, probe, out)
+    K, status = chain.kernel.from_full(W, probe, out)
 
     def jacobians(rows):
         J = chain.frame_jacobians(Qm[rows])[0]

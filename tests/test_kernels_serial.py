@@ -347,7 +347,7 @@ def test_a_probe_off_a_rotation_is_handed_back_to_the_frame_jacobian(tmp_path):
     Qm = chain.space.from_user(Q)
     W = chain.world_jacobians(Qm)
     assert not any(serial.probe_point(W[i], chain.probe[2], np.empty(3)) for i in range(len(Qm)))
-    _, status = chain.kernel.from_world(W, chain.probe[2])
+    _, status = chain.kernel.from_full(W, chain.probe[2])
     assert (status == serial.HANDED_BACK).all()
     with kernels.reference():
         want = robot.stiffness_many(Q)

@@ -295,7 +295,9 @@ def tip_from_probes(W, probe, R, p):
     """A tip's rotation R (3, 3) and position p (3,) in the world from the WORLD Jacobian columns
     W[:, probe] of its probe (rotations about the tip's own x, y, z at the tip, at the
     identity): their angular parts are R's columns and their linear parts p x R e_c, i.e.
-    [p]x R, so [p]x = V R^T (its skew part, averaged).
+    [p]x R, so [p]x = V R^T (its skew part, averaged). The same sums as
+    :func:`stiffpin.kernels.serial.probe_point`, written here: numba's cache does not follow an
+    inlined function into another file, so a kernel calling it would keep a stale copy.
     """
     for c in range(3):
         for a in range(3):

@@ -636,7 +636,7 @@ class ChainKernel:
         n = J_theta.shape[0]
         K = np.empty((n, 6, 6))
         status = np.empty(n, dtype=np.int8)
-        if self.q_cols.size <= 6 and n >= LANES:
+        if self.lanes(n, self.q_cols.size):
             _batch_lanes(J_theta, J_q, self.theta_cols, self.q_cols, True, _NO_PROBE, self.screen_order, self.screen_first, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
             return K, status
         _batch_split(J_theta, J_q, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
@@ -655,30 +655,20 @@ class ChainKernel:
         """Whether a batch of n configurations with n_q passive joints takes the lanes."""
         return n_q <= 6 and n >= LANES
 
-    def from_world(self, W: np.ndarray, probe: np.ndarray, out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """K (N, 6, 6) (into ``out`` where given, C order) and status (N,) from WORLD joint
-        Jacobians W (N, 6, nv + 3) of the chain with a probe at its frame, whose columns are
-        ``probe``: in lanes (:meth:`lanes`) or one at a time.
+    def from_full(self, J: np.ndarray, probe: np.ndarray = _NO_PROBE, out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """K (N, 6, 6) (into ``out`` where given, C order) and status (N,) from the chain model's
+        frame Jacobians J (N, 6, nv), or, with ``probe`` (its three columns), from WORLD joint
+        Jacobians J (N, 6, nv + 3) of the chain with a probe at its frame: in lanes
+        (:meth:`lanes`) or one at a time.
         """
-        n = W.shape[0]
+        n = J.shape[0]
         K = np.empty((n, 6, 6)) if out is None else out
         status = np.empty(n, dtype=np.int8)
         if self.lanes(n, self.q_cols.size):
-            _batch_lanes(W, W, self.theta_cols, self.q_cols, False, probe, self.screen_order, self.screen_first, self.compliance,
+            _batch_lanes(J, J, self.theta_cols, self.q_cols, False, probe, self.screen_order, self.screen_first, self.compliance,
                          self.block_start, self.block_stop, self.inverse_scale, K, status)
         else:
-            _batch_full(W, self.theta_cols, self.q_cols, probe, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
-        return K, status
-
-    def from_full(self, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """K (N, 6, 6) and status (N,) from the chain model's frame Jacobians J (N, 6, nv)."""
-        n = J.shape[0]
-        K = np.empty((n, 6, 6))
-        status = np.empty(n, dtype=np.int8)
-        if self.q_cols.size <= 6 and n >= LANES:
-            _batch_lanes(J, J, self.theta_cols, self.q_cols, False, _NO_PROBE, self.screen_order, self.screen_first, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
-            return K, status
-        _batch_full(J, self.theta_cols, self.q_cols, _NO_PROBE, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
+            _batch_full(J, self.theta_cols, self.q_cols, probe, self.compliance, self.block_start, self.block_stop, self.inverse_scale, K, status)
         return K, status
 
 
