@@ -23,6 +23,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from lxml import etree
+from model_text import assert_same_model
 
 import stiffpin
 from stiffpin.cli import main
@@ -468,7 +469,9 @@ def test_cli_actuators_give_the_pose_they_assemble(capsys):
 
 @pytest.mark.parametrize("case", ["A", "B"])
 def test_the_gough_models_are_what_the_generator_writes(case):
-    assert (ROOT / "models" / f"gough_{case.lower()}.urdf").read_bytes() == make_gough.build(case)
+    """The same model to RTOL (model_text: another processor rounds the last digit otherwise)."""
+    assert_same_model((ROOT / "models" / f"gough_{case.lower()}.urdf").read_bytes(), make_gough.build(case),
+                      hint="regenerate with: python scripts/make_gough.py")
 
 
 def test_the_error_reports_the_failing_legs_own_residual(monkeypatch):

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from model_text import assert_same_model
 
 import stiffpin
 from stiffpin.cli import main
@@ -181,7 +182,8 @@ def test_3rpr_cli_json_and_actuators(capsys):
 
 
 def test_the_3rpr_model_is_what_the_generator_writes():
-    assert MODEL.read_bytes() == make_3rpr.build()
+    """The same model to RTOL (model_text: another processor rounds the last digit otherwise)."""
+    assert_same_model(MODEL.read_bytes(), make_3rpr.build(), hint="regenerate with: python scripts/make_3rpr.py")
 
 
 # -- what the closure refuses -------------------------------------------------------------------------

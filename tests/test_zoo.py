@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from model_text import assert_same_model
 from oracles import fea, mechanism
 from oracles.energy import energy_stiffness, own_jacobians
 from oracles.invariants import random_rotation, reframed_link, resisted_rank, reversed_legs, schur, shuffled_elements
@@ -83,7 +84,8 @@ def configurations(name, robot, n):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_committed_urdf_equals_build(name):
-    assert zoo.path(name).read_text() == ENTRIES[name].build(), f"regenerate with: python -m models.zoo ({name})"
+    """The same model to RTOL (model_text: another processor rounds the last digit otherwise)."""
+    assert_same_model(zoo.path(name).read_text(), ENTRIES[name].build(), hint=f"regenerate with: python -m models.zoo ({name})")
 
 
 @pytest.mark.parametrize("name", NAMES)
