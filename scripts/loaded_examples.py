@@ -29,11 +29,14 @@ UR5_Q = (-0.6417339066508105, -1.4832911070027776, 1.960713068052585, -2.0482175
 HINGE_K, HINGE_L = 150.0, 0.8
 
 
-def hinge_urdf(directory: Path, k: float | None = HINGE_K, length: float = HINGE_L, tip: float = 1e9) -> Path:
+def hinge_urdf(directory: Path, k: float | None = HINGE_K, length: float = HINGE_L, tip: float | None = None) -> Path:
     """A rigid rod of ``length`` [m] along x on a revolute spring ``k`` [N·m/rad] about z (a
-    passive joint when ``k`` is None), a stiff 6-D spring ``tip`` [N/m and N·m/rad] in the rod at its
-    tip, moving the tip frame (tests/test_loaded_closed_form.py uses it too)."""
+    passive joint when ``k`` is None); with ``tip``, a 6-D spring of that stiffness [N/m and
+    N·m/rad] in the rod at its tip, moving the tip frame (without it five twists of the tip are
+    rigid). tests/test_loaded_closed_form.py uses it too."""
     hinge = '<joint name="hinge" passive="true"/>' if k is None else f'<joint name="hinge" stiffness="{k}"/>'
+    spring = "" if tip is None else (f'<spring name="tip_flex" link="rod"><origin xyz="{length} 0 0"/>'
+                                     f'<stiffness diagonal="{" ".join([repr(float(tip))] * 6)}"/></spring>')
     text = f"""<?xml version="1.0"?>
 <robot name="hinge">
   <link name="base"/>
@@ -44,7 +47,7 @@ def hinge_urdf(directory: Path, k: float | None = HINGE_K, length: float = HINGE
   <link name="tip"/>
   <stiffpin version="1">
     {hinge}
-    <spring name="tip_flex" link="rod"><origin xyz="{length} 0 0"/><stiffness diagonal="{" ".join([repr(float(tip))] * 6)}"/></spring>
+    {spring}
     <endpoint frame="tip"/>
   </stiffpin>
 </robot>"""

@@ -89,3 +89,19 @@ def wrap_to_limits(model: pin.Model, Q: np.ndarray, indices=None) -> tuple[np.nd
     keep[chosen] = True
     return Q, metrics.within_limits(Q, np.where(keep, lower, -np.inf), np.where(keep, upper, np.inf))
 
+
+
+def outside_limits(model: pin.Model, periodic: np.ndarray, q: np.ndarray) -> dict:
+    """The 1-coordinate joints of ``q`` (shape (nq,)) outside their limits, by the rule of
+    :func:`check_within_limits`: {joint name: (value, lower, upper)} [rad or m], empty when none.
+    """
+    out = {}
+    for jid in range(1, model.njoints):
+        j = model.joints[jid]
+        if j.nq != 1:
+            continue
+        i = j.idx_q
+        lo, hi = model.lowerPositionLimit[i : i + 1], model.upperPositionLimit[i : i + 1]
+        if not metrics.within_limits(q[None, i : i + 1], lo, hi, periodic[i : i + 1])[0]:
+            out[model.names[jid]] = (float(q[i]), float(lo[0]), float(hi[0]))
+    return out

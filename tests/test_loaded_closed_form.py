@@ -64,11 +64,16 @@ def test_axially_loaded_link_lateral_stiffness_is_k_over_L2_minus_P_over_L(tmp_p
 
 
 def test_link_buckles_at_k_over_L(tmp_path):
+    from stiffpin.loaded import EquilibriumError
+
     robot = stiffpin.load(hinge_urdf(tmp_path))
     P_cr = exact_critical_load()
-    beyond = robot.equilibrium(wrench=[-1.2 * P_cr, 0, 0, 0, 0, 0])
-    assert beyond.stability == "unstable" and not beyond.stable
-    assert lateral_stiffness(beyond) < 0  # negative: the link would snap sideways
+    # beyond P_cr the straight rod is unstable: the loading path stops at the bifurcation, no
+    # off-path (unstable) equilibrium is returned
+    with pytest.raises(EquilibriumError, match="bifurcation") as stop:
+        robot.equilibrium(wrench=[-1.2 * P_cr, 0, 0, 0, 0, 0])
+    lo, hi = stop.value.critical.bracket
+    assert lo <= 1 / 1.2 <= hi * (1 + 1e-9) and hi - lo < 1e-9
     result = robot.equilibrium(wrench=[-0.3 * P_cr, 0, 0, 0, 0, 0], critical=True)
     assert result.stable
     assert result.critical_load_factor == pytest.approx(1 / 0.3, rel=1e-8)
@@ -89,10 +94,11 @@ def test_passive_hinge_is_stiffened_by_tension_and_unstable_in_compression(tmp_p
     assert pulled.tangent.rank == 6 and pulled.stability == "stable"
     assert lateral_stiffness(pulled) == pytest.approx(exact_lateral_stiffness(-P, k=0.0), rel=1e-9)
     assert lateral_stiffness(pulled) == pytest.approx(P / LENGTH, rel=1e-4)
-    pushed = robot.equilibrium(wrench=[-P, 0, 0, 0, 0, 0], critical=True)
-    assert pushed.stability == "unstable"
-    assert pushed.critical_load_factor < 1e-8  # any compression
-    assert lateral_stiffness(pushed) == pytest.approx(-P / LENGTH, rel=1e-4)
+    from stiffpin.loaded import EquilibriumError
+
+    with pytest.raises(EquilibriumError, match="bifurcation") as pushed:  # any compression: unstable from the start
+        robot.equilibrium(wrench=[-P, 0, 0, 0, 0, 0], critical=True)
+    assert pushed.value.critical.factor < 1e-8 and pushed.value.critical.bracket[0] == 0.0
 
 
 @pytest.mark.parametrize(("name", "q"), [("planar_arm.urdf", {"shoulder": 0.3, "elbow": -0.7}),

@@ -109,9 +109,11 @@ def test_cli_analyze_loaded_says_when_it_buckles(tmp_path, capsys):
     from test_loaded_closed_form import K_HINGE, LENGTH, hinge_urdf
 
     path = hinge_urdf(tmp_path)
-    assert main(["analyze", str(path), "--wrench", str(-1.5 * K_HINGE / LENGTH), "0", "0", "0", "0", "0", "--loaded"]) == 0
-    out = capsys.readouterr().out
-    assert "stability: unstable" in out and "WARNING" in out and "buckling" in out
+    # past the buckling load k/L the loading path stops at k/L: one line, exit 2, where and why
+    assert main(["analyze", str(path), "--wrench", str(-1.5 * K_HINGE / LENGTH), "0", "0", "0", "0", "0", "--loaded"]) == 2
+    captured = capsys.readouterr()
+    assert "0.666666666" in captured.err and "bifurcation" in captured.err and "buckling" in captured.err
+    assert captured.err.count("\n") == 1 and "Traceback" not in captured.err
 
 
 def test_cli_gravity_needs_loaded(capsys):

@@ -81,14 +81,20 @@ def test_buckled_and_failed_points_have_a_status_and_nan(tmp_path):
     assert np.isnan(m.metrics["loaded_deflection"]).all() and np.isnan(m.metrics["loaded_rotation"]).all()
     np.testing.assert_array_equal(m.metrics["loaded_stable"], [np.nan, 0.0])
     assert np.isfinite(m.metrics["deflection"][1])  # the linear metrics stay where they were
-    # a passive hinge pushed sideways: no equilibrium near it
+    # a passive hinge under a moment about its axis: nothing resists it, no equilibrium
     (tmp_path / "passive").mkdir()
     free = stiffpin.load(loaded_examples.hinge_urdf(tmp_path / "passive", None, length, 1e7))
-    m = stiffness_map(free, {"hinge": np.array([0.0, 0.3])}, wrench=[0, 10, 0, 0, 0, 0], loaded=True)
+    m = stiffness_map(free, {"hinge": np.array([0.0, 0.3])}, wrench=[0, 0, 0, 0, 0, 5.0], loaded=True)
     np.testing.assert_array_equal(m.loaded_status, [NO_EQUILIBRIUM, NO_EQUILIBRIUM])
     assert np.isnan(np.concatenate([m.metrics[n] for n in LOADED])).all()
     assert "2 no equilibrium" in m.summary("loaded_deflection")
     assert m.csv_text().splitlines()[1].split(",")[2] == LOADED_STATUS[NO_EQUILIBRIUM]
+    # pushed sideways it swings until the rod lines up with the force (hinge at pi/2): the tip
+    # moves along the chord 2 L sin((pi/2 - hinge) / 2) (plus the tip spring's 10 N / 1e7 N/m)
+    m = stiffness_map(free, {"hinge": np.array([0.0, 0.3])}, wrench=[0, 10, 0, 0, 0, 0], loaded=True)
+    np.testing.assert_array_equal(m.loaded_status, [LOADED_OK, LOADED_OK])
+    chord = 2 * length * np.sin((np.pi / 2 - np.array([0.0, 0.3])) / 2)
+    np.testing.assert_allclose(m.metrics["loaded_deflection"], chord, rtol=0, atol=2e-6)
 
 
 def test_a_map_without_loaded_keeps_its_metrics_and_file_keys(tmp_path):

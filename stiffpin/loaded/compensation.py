@@ -151,7 +151,7 @@ def _compensate_one(robot, chain, pot, target, wrench, gravity, qv, index, n):
     c = pot.command_cols
     done = False
     for it in range(1, MAX_ITERATIONS + 1):
-        state = solve.free_equilibrium(pot, qm_rest, wrench, gravity)
+        state, _ = solve.free_equilibrium(pot, qm_rest, wrench, gravity)
         ev = pot.evaluate(state.qm, qm_rest, wrench, gravity)
         e = solve.endpoint_error(target, ev.placement)
         if np.abs(e[:3]).max() < POSITION_TOLERANCE and (done or np.abs(e[3:]).max() < ROTATION_TOLERANCE):

@@ -18,10 +18,10 @@ import pinocchio as pin
 from stiffpin import stiffness as sm
 from stiffpin.analysis import StiffnessResult
 from stiffpin.exceptions import ConfigurationError
-from stiffpin.loaded import solve
+from stiffpin.loaded import solve, stability
 from stiffpin.loaded.result import LoadedResult
-from stiffpin.loaded.serial import analyze_state, checked_load, potential
-from stiffpin.loaded.stability import critical_load_factor
+from stiffpin.loaded.serial import analyze_state, checked_load, potential, robot_limit_violations
+from stiffpin.loaded.stability import critical_load
 from stiffpin.spatial import readonly
 
 #: Largest closure residual [scaled m, rad] of a configuration given as q.
@@ -43,13 +43,16 @@ def closed_configuration(robot, q=None, pose=None, actuators=None, seed=None) ->
 
 @dataclass
 class PlatformState:
-    """The platform pose and every leg's pinned state, at load factor ``factor``."""
+    """The platform pose and every leg's pinned state, at load factor ``factor``; ``loaded``: the
+    legs' :class:`~stiffpin.loaded.serial.ChainLoadedState` there, once solved.
+    """
 
     T: np.ndarray
     legs: list
     factor: float = 0.0
     iterations: int = 0
     load_steps: int = 0
+    loaded: list | None = None
 
 
 def _legs_at(pots, rests, T, gravity, leg_states):
@@ -61,11 +64,15 @@ def _legs_at(pots, rests, T, gravity, leg_states):
     return states, loaded
 
 
-def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: float):
-    """Newton on the platform pose at a fixed load; returns (PlatformState, legs' loaded states) or None."""
+def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: float, mode: str = stability.SETTLE):
+    """Newton on the platform pose at a fixed load from ``state``; a :class:`PlatformState` (its
+    ``loaded`` set) or None. ``mode`` as :func:`stiffpin.loaded.solve.newton_free`: following the
+    path, the first step is at most ``solve.MAX_CORRECTION`` and the steps contract.
+    """
     T = state.T.copy()
     leg_states = state.legs
     previous = np.inf
+    D = sm.scaling(length)
     for it in range(1, solve.MAX_ITERATIONS + 1):
         try:
             leg_states, loaded = _legs_at(pots, rests, T, gravity, leg_states)
@@ -73,12 +80,12 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
             return None
         residual = wrench - sum(s.wrench for s in leg_states)
         K = sum(ls.K_t for ls in loaded)
-        D = sm.scaling(length)
         step = D * np.linalg.lstsq(D[:, None] * K * D[None, :], D * residual, rcond=1e-13)[0]
         size = max(np.abs(step[:3]).max() / length, np.abs(step[3:]).max())
         if size < solve.STEP_TOLERANCE or solve.converged(size, previous):
-            return PlatformState(T, leg_states, state.factor, state.iterations + it), loaded
-        if not np.isfinite(size) or size > 0.5:
+            return PlatformState(T, leg_states, state.factor, state.iterations + it, loaded=loaded)
+        limit = solve.MAX_CORRECTION if it == 1 else solve.CONTRACTION * previous
+        if not np.isfinite(size) or size > 0.5 or (mode == stability.FOLLOW and size > limit and size > solve.STAGNATION_TOLERANCE):
             return None
         previous = size
         T = T.copy()
@@ -87,26 +94,66 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
     return None
 
 
+class PlatformPath:
+    """A parallel robot's platform under ``factor`` times (wrench, gravity), each leg pinned at its
+    tip: the :class:`~stiffpin.loaded.stability.PathProblem` of a parallel robot.
+    """
+
+    def __init__(self, pots, rests, wrench, gravity, length):
+        self.pots, self.rests, self.wrench, self.gravity, self.length = pots, rests, np.asarray(wrench, float), float(gravity), length
+
+    def correct(self, factor, predicted, mode):
+        start = PlatformState(predicted.T, predicted.legs, factor, 0)
+        state = platform_newton(self.pots, self.rests, factor * self.wrench, factor * self.gravity, start, self.length, mode)
+        return state, (0 if state is None else state.iterations)
+
+    def classify(self, factor, state):
+        if state.loaded is None:
+            state.legs, state.loaded = _legs_at(self.pots, self.rests, state.T, factor * self.gravity, state.legs)
+        K = sum(x.K_t for x in state.loaded)
+        return platform_stability(self.pots, state.loaded, K, _wrench_basis([p.chain for p in self.pots], state.loaded), self.length)
+
+    def extrapolate(self, before, last, ratio):
+        d = solve.endpoint_error(last.T, before.T)
+        T = last.T.copy()
+        T[:3, 3] += ratio * d[:3]
+        T[:3, :3] = pin.exp3(ratio * d[3:]) @ T[:3, :3]
+        legs = []
+        for pot, a, b in zip(self.pots, before.legs, last.legs):
+            qm = pin.integrate(pot.model, b.qm, ratio * pin.difference(pot.model, a.qm, b.qm))
+            legs.append(solve.State(qm, b.wrench + ratio * (b.wrench - a.wrench)))
+        return PlatformState(T, legs)
+
+    def point(self, state: PlatformState) -> stability.PathPoint:
+        """``state`` (an equilibrium at its factor) as a point of the path."""
+        return stability.PathPoint(state.factor, state, *self.classify(state.factor, state))
+
+
 def platform_equilibrium(pots, rests, wrench, gravity, length, start: PlatformState, to_factor: float = 1.0):
-    """Load stepping from ``start`` to ``to_factor`` times the load (see :func:`solve.free_equilibrium`)."""
-    state, lam = start, start.factor
-    step = to_factor - lam
-    span = abs(step)
-    loaded = None
-    steps = 0
-    while loaded is None or lam != to_factor:
-        target = to_factor if abs(to_factor - lam) <= abs(step) else lam + step
-        out = platform_newton(pots, rests, target * wrench, target * gravity, PlatformState(state.T, state.legs, target, state.iterations), length)
-        if out is None:
-            step *= 0.5
-            if abs(step) < solve.MIN_LOAD_STEP * span:
-                raise solve.EquilibriumError(f"no platform equilibrium found beyond {lam:.6g} times the load; reduce the load or check the stability")
-            continue
-        state, loaded = out
-        lam = target
-        steps += 1
-    state.load_steps = steps
-    return state, loaded
+    """The platform's equilibrium at ``to_factor`` times the load on the loading path from ``start``
+    (an equilibrium at its factor): (PlatformState, legs' loaded states, PathEnd).
+
+    Raises
+    ------
+    EquilibriumError: where the path stops short of ``to_factor`` (``error.critical``).
+    """
+    problem = PlatformPath(pots, rests, wrench, gravity, length)
+    end = stability.follow(problem, problem.point(start), to_factor)
+    if end.critical is not None:
+        raise solve.EquilibriumError(stability.stop_message(end.critical, "platform equilibrium"), end.critical)
+    state = end.point.state
+    state.iterations, state.load_steps = end.iterations, end.steps
+    return state, state.loaded, end
+
+
+def platform_resolve(pots, rests, wrench, gravity, length, state: PlatformState):
+    """The platform's equilibrium under (wrench, gravity) from a nearby ``state`` (a warm start after
+    a small change of the commands): (PlatformState, legs' loaded states).
+    """
+    solved = platform_newton(pots, rests, wrench, gravity, state, length, stability.SETTLE)
+    if solved is None:
+        raise solve.EquilibriumError("no platform equilibrium found near the previous one; reduce the load or the change of commands")
+    return solved, solved.loaded
 
 
 def platform_stability(pots, loaded, K_t, W, length) -> tuple[str, float]:
@@ -168,23 +215,13 @@ def equilibrium(robot, q=None, *, pose=None, actuators=None, seed=None, wrench=N
     rests = [c.space.from_user(qv[None])[0] for c in chains]
     length = robot.characteristic_length
     start = start_state(pots, rests)
-    state, loaded = platform_equilibrium(pots, rests, w, g, length, start)
-    crit = None
-    if critical:
-        def stable_at(lam, st):
-            try:
-                s, ld = platform_equilibrium(pots, rests, w, g, length, st or start, to_factor=lam)
-            except solve.EquilibriumError:
-                return False, None, None
-            K = sum(x.K_t for x in ld)
-            status, smallest = platform_stability(pots, ld, K, _wrench_basis(chains, ld), length)
-            return status != "unstable", s, smallest
-
-        crit = critical_load_factor(stable_at, start)
+    state, loaded, end = platform_equilibrium(pots, rests, w, g, length, start)
+    crit = critical_load(PlatformPath(pots, rests, w, g, length), end) if critical else None
     return _result(robot, chains, qv, state, loaded, start, w, g, crit)
 
 
 def start_state(pots, rests) -> PlatformState:
+    """The unloaded platform: every leg at its commands (a closed configuration), factor 0."""
     legs = [solve.State(r.copy(), np.zeros(6)) for r in rests]
     T0 = pots[0].evaluate(rests[0], rests[0], np.zeros(6), 0.0, hessian=False).placement
     return PlatformState(T0, legs, 0.0)
@@ -212,14 +249,17 @@ def _result(robot, chains, qv, state, loaded, start, w, g, crit) -> LoadedResult
         theta = pin.difference(chain.model, rest, leg_state.qm)
         springs.update({c.label: float(t) for c, t in zip(chain.coordinates, theta[chain.theta_cols])})
         passive.update({n: float(theta[col]) for n, col in zip(chain.passive, chain.q_cols)})
+    configuration = robot.spaces.user_from_compliant(qc)[0]
     return LoadedResult(
         frame=robot.reference_frame, wrench=readonly(w), gravity=float(g), commands=readonly(qv),
-        configuration=readonly(robot.spaces.user_from_compliant(qc)[0]), placement=readonly(state.T),
+        configuration=readonly(configuration), placement=readonly(state.T),
         unloaded_placement=readonly(start.T), deflection=readonly(solve.endpoint_error(state.T, start.T)),
         spring_deflections=springs, passive_motions=passive, tangent_stiffness=readonly(K_t), tangent=tangent,
-        unloaded=robot.analyze(qv), stability=status, smallest_eigenvalue=smallest, critical_load_factor=crit,
+        unloaded=robot.analyze(qv), stability=status, smallest_eigenvalue=smallest,
+        critical_load_factor=None if crit is None else crit.factor, critical=crit,
         iterations=state.iterations, load_steps=state.load_steps,
         extra={"leg_wrenches": {c.frame: s.wrench.tolist() for c, s in zip(chains, state.legs)}},
+        limit_violations=robot_limit_violations(robot, configuration),
     )
 
 

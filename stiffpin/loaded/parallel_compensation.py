@@ -17,7 +17,7 @@ from stiffpin.loaded.compensation import (
     Compensation,
     prioritized_step,
 )
-from stiffpin.loaded.parallel import PlatformState, platform_equilibrium, start_state
+from stiffpin.loaded.parallel import PlatformState, platform_equilibrium, platform_resolve, start_state
 from stiffpin.loaded.serial import potential
 from stiffpin.spatial import readonly
 
@@ -56,7 +56,7 @@ def compensate_parallel(robot, T_targets, W, gravity, seed) -> Compensation:
     for index, (target, w) in enumerate(zip(T_targets, W)):
         qv = robot.inverse_kinematics(target, seed=previous)
         rests = [c.space.from_user(qv[None])[0] for c in chains]
-        state, loaded = platform_equilibrium(pots, rests, w, gravity, length, start_state(pots, rests))
+        state, loaded, _ = platform_equilibrium(pots, rests, w, gravity, length, start_state(pots, rests))
         done = False
         for iterations in range(1, MAX_ITERATIONS + 1):  # noqa: B007 (the count is reported)
             e = solve.endpoint_error(target, state.T)
@@ -69,11 +69,11 @@ def compensate_parallel(robot, T_targets, W, gravity, seed) -> Compensation:
             done = np.abs(dc).max(initial=0.0) < STEP_TOLERANCE
             for (i, iq, _), d in zip(owner, dc):
                 rests[i][iq] += d
-            state, loaded = platform_equilibrium(pots, rests, w, gravity, length, PlatformState(state.T, state.legs, 1.0))
+            state, loaded = platform_resolve(pots, rests, w, gravity, length, PlatformState(state.T, state.legs, 1.0))
         else:
             raise KinematicsError(f"compensation did not reach platform target {index}: {np.linalg.norm(e[:3]):.3g} m away", residual=float(np.linalg.norm(e[:3])))
         commands = np.array([rests[i][iq] for i, iq, _ in owner])
-        unloaded, _ = platform_equilibrium(pots, rests, np.zeros(6), 0.0, length, PlatformState(state.T, state.legs, 0.0), to_factor=0.0)
+        unloaded, _ = platform_resolve(pots, rests, np.zeros(6), 0.0, length, PlatformState(state.T, state.legs, 0.0))
         previous = qv
         out["c"].append(commands)
         out["T"].append(state.T)

@@ -6,7 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from stiffpin.analysis import StiffnessResult
+from stiffpin.analysis import ComplianceResult, StiffnessResult
+from stiffpin.loaded.stability import CriticalLoad
 
 
 @dataclass(frozen=True)
@@ -30,15 +31,27 @@ class LoadedResult:
     passive_motions: {passive joint: motion from its given value [rad or m]}.
     tangent_stiffness: array, shape (6, 6), dF/dt at the equilibrium, world-aligned axes at the
         loaded endpoint [N/m, N/rad, N·m/m, N·m/rad]. Symmetric for forces and gravity; a dead
-        moment makes it non-symmetric (a constant couple in 3-D is not conservative).
-    tangent: :class:`StiffnessResult` of its symmetric part (rank, free motions, principal
-        stiffnesses); unloaded: the stiffness at the commands without load (the paper's).
+        moment makes it non-symmetric (a constant couple in 3-D is not conservative). Where the
+        springs leave twists rigid (``rigid_motions``) it is the stiffness on the twists they
+        span (zero on the wrenches the rigid twists carry as reactions).
+    tangent_compliance: array, shape (6, 6) [m/N, rad/N, m/(N·m), rad/(N·m)], dt/dF at the
+        equilibrium; None where the loaded robot has free motions. Its null space is the rigid twists.
+    rigid_motions: array, shape (6, k) [m, rad], unit twists the endpoint cannot follow (k = 0:
+        none), world-aligned axes at the loaded endpoint.
+    tangent: what the tangent tells: a :class:`StiffnessResult` of the symmetric tangent stiffness
+        (rank, free motions, principal stiffnesses) where no twist is rigid, a
+        :class:`~stiffpin.analysis.ComplianceResult` of the tangent compliance where some are,
+        None where twists are rigid and motions free at once; unloaded: the same at the commands
+        without load (the paper's stiffness, or its compliance).
     stability: ``"stable"``, ``"neutral"`` (free motions, nothing negative) or ``"unstable"``
         (buckled: the loaded Hessian is not positive semi-definite).
     smallest_eigenvalue: of the symmetric loaded Hessian, coordinates in scaled units [N·m].
     critical_load_factor: the smallest factor on the load (wrench and gravity together) at
-        which the equilibrium loses stability; ``inf`` when none up to the search's end, None
-        when not computed.
+        which the equilibrium on the loading path loses stability; ``inf`` when none up to the
+        search's end, None when not computed. ``critical``: its
+        :class:`~stiffpin.loaded.stability.CriticalLoad` (bracket, kind, method).
+    limit_violations: {joint: (value, lower, upper)} [rad or m], the joints of the loaded
+        configuration outside their limits (empty: none); the equilibrium is still the model's.
     iterations: Newton iterations in all; load_steps: load increments taken.
     """
 
@@ -53,14 +66,18 @@ class LoadedResult:
     spring_deflections: dict
     passive_motions: dict
     tangent_stiffness: np.ndarray
-    tangent: StiffnessResult
-    unloaded: StiffnessResult
+    tangent: StiffnessResult | ComplianceResult | None
+    unloaded: StiffnessResult | ComplianceResult | None
     stability: str
     smallest_eigenvalue: float
     critical_load_factor: float | None = None
     iterations: int = 0
     load_steps: int = 0
     extra: dict = field(default_factory=dict, compare=False)
+    tangent_compliance: np.ndarray | None = None
+    rigid_motions: np.ndarray = field(default_factory=lambda: np.zeros((6, 0)))
+    critical: CriticalLoad | None = None
+    limit_violations: dict = field(default_factory=dict)
 
     @property
     def stable(self) -> bool:
@@ -80,10 +97,13 @@ class LoadedResult:
             "position": self.placement[:3, 3].tolist(), "rotation": self.placement[:3, :3].tolist(),
             "deflection": self.deflection.tolist(), "q": self.configuration.tolist(), "commands": self.commands.tolist(),
             "spring_deflections": dict(self.spring_deflections), "passive_motions": dict(self.passive_motions),
-            "tangent_stiffness": self.tangent_stiffness.tolist(), "tangent_rank": self.tangent.rank,
+            "tangent_stiffness": self.tangent_stiffness.tolist(), "tangent_rank": None if self.tangent is None else self.tangent.rank,
+            "tangent_compliance": None if self.tangent_compliance is None else self.tangent_compliance.tolist(),
+            "rigid_motions": self.rigid_motions.T.tolist(), "critical": None if self.critical is None else self.critical.as_dict(),
+            "limit_violations": {k: list(v) for k, v in self.limit_violations.items()},
             "stability": self.stability, "smallest_eigenvalue": self.smallest_eigenvalue,
             "critical_load_factor": None if crit is None or not np.isfinite(crit) else crit,
-            "unloaded_stiffness": np.asarray(self.unloaded.stiffness).tolist(),
+            "unloaded_stiffness": np.asarray(self.unloaded.stiffness).tolist() if isinstance(self.unloaded, StiffnessResult) else None,
             "iterations": self.iterations, "load_steps": self.load_steps,
         }
 
@@ -98,9 +118,12 @@ class LoadedResult:
             "  loaded position      = " + " ".join(f"{x:.9g}" for x in self.placement[:3, 3]) + " m",
             f"  stability: {self.stability} (smallest loaded Hessian eigenvalue {self.smallest_eigenvalue:.4g} N·m, scaled)",
         ]
-        if self.critical_load_factor is not None:
-            lines.append(f"  critical load factor: {self.critical_load_factor:.10g}" if np.isfinite(self.critical_load_factor)
-                         else "  critical load factor: none found (stable along the load)")
+        if self.critical is not None:
+            lines.append(f"  critical load factor: {self.critical.describe()}")
+        if self.rigid_motions.shape[1]:
+            lines.append(f"  {self.rigid_motions.shape[1]} twist(s) rigid: the springs do not span them, the load along them is carried as reactions")
+        for joint, (value, lo, hi) in self.limit_violations.items():
+            lines.append(f"  WARNING: joint {joint!r} = {value:.6g} is outside its limits [{lo:.6g}, {hi:.6g}] at the loaded equilibrium")
         if self.stability == "unstable":
             lines.append("  WARNING: the loaded equilibrium is unstable (buckling or snap-through): the tangent stiffness is not positive definite")
         if self.passive_motions:
@@ -110,7 +133,15 @@ class LoadedResult:
         biggest = sorted(self.spring_deflections.items(), key=lambda kv: -abs(kv[1]))[:4]
         lines.append("  largest spring deflections: " + ", ".join(f"{k} {v:.4g}" for k, v in biggest))
         lines.append("")
-        lines.append(f"  {'tangent stiffness (loaded)':<62}  unloaded stiffness")
-        for a, b in zip(self.tangent_stiffness, np.asarray(self.unloaded.stiffness)):
+        if isinstance(self.unloaded, StiffnessResult):
+            lines.append(f"  {'tangent stiffness (loaded)':<62}  unloaded stiffness")
+            pairs = zip(self.tangent_stiffness, np.asarray(self.unloaded.stiffness))
+        elif self.tangent_compliance is not None and self.unloaded is not None:
+            lines.append(f"  {'tangent compliance (loaded)':<62}  unloaded compliance")
+            pairs = zip(self.tangent_compliance, np.asarray(self.unloaded.compliance))
+        else:
+            lines.append("  tangent stiffness (loaded), on the twists the springs span")
+            pairs = ((row, ()) for row in self.tangent_stiffness)
+        for a, b in pairs:
             lines.append("  " + " ".join(f"{x:>10.4g}" for x in a) + "  " + " ".join(f"{x:>10.4g}" for x in b))
         return "\n".join(lines)

@@ -13,13 +13,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from stiffpin import limits
 from stiffpin import stiffness as sm
-from stiffpin.analysis import StiffnessResult
-from stiffpin.exceptions import ConfigurationError
+from stiffpin.analysis import ComplianceResult, StiffnessResult
+from stiffpin.exceptions import ConfigurationError, SingularityError
 from stiffpin.loaded import solve
 from stiffpin.loaded.potential import ChainPotential, Evaluation
 from stiffpin.loaded.result import LoadedResult
-from stiffpin.loaded.stability import critical_load_factor
+from stiffpin.loaded.stability import CriticalLoad, critical_load
 from stiffpin.metrics import checked_wrench
 from stiffpin.spatial import readonly
 
@@ -47,12 +48,6 @@ class ChainLoadedState:
     load_terms: float
 
 
-def load_terms(pot: ChainPotential, wrench: np.ndarray, gravity: float) -> float:
-    """The size [N·m] of the load's Hessian terms, the scale for zero eigenvalues of S."""
-    length = pot.chain.characteristic_length
-    return float(np.abs(wrench[:3]).max() * length + np.abs(wrench[3:]).max() + abs(gravity) * pot.weight_moment)
-
-
 def analyze_state(pot: ChainPotential, qm_rest: np.ndarray, state: solve.State, wrench: np.ndarray, gravity: float) -> ChainLoadedState:
     """The tangent stiffness and stability of a chain at an equilibrium ``state``.
 
@@ -63,31 +58,23 @@ def analyze_state(pot: ChainPotential, qm_rest: np.ndarray, state: solve.State, 
     x = pot.x_cols
     A = ev.A[np.ix_(x, x)]
     K_t, parts = solve.tangent_stiffness(A, ev.J[:, x], pot.n_springs, pot.chain.characteristic_length)
-    terms = load_terms(pot, w, gravity)
-    status, smallest = solve.stability(A, pot.n_springs, parts, terms, solve.coordinate_scale(pot, x))
+    terms = solve.load_terms(pot, w, gravity)
+    status, smallest = solve.stability_of(A, pot.n_springs, terms, solve.coordinate_scale(pot, x))
     return ChainLoadedState(state, ev, K_t, parts, status, smallest, terms)
 
 
-def chain_equilibrium(chain, qm_rest, wrench, gravity) -> ChainLoadedState:
-    """:func:`solve.free_equilibrium` then :func:`analyze_state` for one chain."""
+def chain_equilibrium(chain, qm_rest, wrench, gravity) -> tuple[ChainLoadedState, object]:
+    """:func:`solve.free_equilibrium` then :func:`analyze_state` for one chain; and the path's end."""
     pot = potential(chain)
-    return analyze_state(pot, qm_rest, solve.free_equilibrium(pot, qm_rest, wrench, gravity), wrench, gravity)
+    state, end = solve.free_equilibrium(pot, qm_rest, wrench, gravity)
+    return analyze_state(pot, qm_rest, state, wrench, gravity), end
 
 
-def chain_critical_load_factor(chain, qm_rest, wrench, gravity) -> float:
-    """The critical load factor of a chain along (wrench, gravity) (:mod:`stiffpin.loaded.stability`)."""
-    pot = potential(chain)
-
-    def stable_at(lam, start):
-        state, lam0 = start if start is not None else (None, 0.0)
-        try:
-            solved = solve.free_equilibrium(pot, qm_rest, wrench, gravity, start=state, from_factor=lam0, to_factor=lam)
-        except solve.EquilibriumError:
-            return False, None, None
-        loaded = analyze_state(pot, qm_rest, solved, lam * wrench, lam * gravity)
-        return loaded.stability != "unstable", (solved, lam), loaded.smallest_eigenvalue
-
-    return critical_load_factor(stable_at)
+def chain_critical_load(chain, qm_rest, wrench, gravity, end) -> CriticalLoad:
+    """The critical load of a chain along (wrench, gravity): its loading path followed on from
+    ``end`` (the path's end at the load, :mod:`stiffpin.loaded.stability`).
+    """
+    return critical_load(solve.ChainPath(potential(chain), qm_rest, wrench, gravity), end)
 
 
 def _user_configuration(robot, qv: np.ndarray, chain, qm: np.ndarray) -> np.ndarray:
@@ -97,31 +84,68 @@ def _user_configuration(robot, qv: np.ndarray, chain, qm: np.ndarray) -> np.ndar
     return robot.spaces.user_from_compliant(qc)[0]
 
 
-def loaded_result(robot, chain, qv, loaded: ChainLoadedState, wrench, gravity, unloaded: StiffnessResult, critical=None,
+def tangent_view(K_t: np.ndarray, compliance, W: np.ndarray, rigid: np.ndarray, frame: str, length: float, T: np.ndarray):
+    """What the tangent stiffness tells, as the unloaded results tell it: a
+    :class:`StiffnessResult` of its symmetric part where no twist is rigid, a
+    :class:`ComplianceResult` of the tangent compliance where some are (and no motion is free),
+    None where twists are rigid and motions free at once (only ``tangent_stiffness`` exists there).
+    """
+    if rigid.shape[1] == 0:
+        return StiffnessResult.build(stiffness=0.5 * (K_t + K_t.T), wrench_basis=W, frame=frame, axes="world", method="loaded",
+                                     characteristic_length=length, placement=T)
+    if compliance is None:
+        return None
+    return ComplianceResult(compliance=readonly(0.5 * (compliance + compliance.T)), rank=6 - rigid.shape[1], rigid_motions=readonly(rigid),
+                            frame=frame, axes="world", characteristic_length=length, placement=readonly(T))
+
+
+def unloaded_view(analyze, analyze_compliance):
+    """The unloaded stiffness (``analyze()``), its compliance where twists are rigid
+    (``analyze_compliance()``), or None where neither exists (rigid twists and free motions).
+    """
+    try:
+        return analyze()
+    except SingularityError:
+        try:
+            return analyze_compliance()
+        except SingularityError:
+            return None
+
+
+def loaded_result(robot, chain, qv, loaded: ChainLoadedState, wrench, gravity, critical: CriticalLoad | None = None,
                   frame=None, extra=None) -> LoadedResult:
     """A :class:`LoadedResult` from a chain's loaded state (serial robots; parallel ones pass their own parts)."""
     pot = potential(chain)
     ev = loaded.evaluation
-    T, T0 = ev.placement, np.asarray(unloaded.placement)
+    qm0 = chain.space.from_user(qv[None])[0]
+    T, T0 = ev.placement, pot.evaluate(qm0, qm0, np.zeros(6), 0.0, hessian=False).placement
     deflection = solve.endpoint_error(T, T0)
     J_free = solve.free_motion_jacobian(loaded.parts, loaded.load_terms)
     W = sm.wrench_basis(J_free, sm.scaling(chain.characteristic_length))
     W = W[:, np.linalg.norm(W, axis=0) > 0]
-    K_sym = 0.5 * (loaded.K_t + loaded.K_t.T)
-    tangent = StiffnessResult.build(stiffness=K_sym, wrench_basis=W, frame=frame or chain.frame, axes="world", method="loaded",
-                                    characteristic_length=chain.characteristic_length, placement=T)
-    qm0 = chain.space.from_user(qv[None])[0]
+    compliance = solve.tangent_compliance(loaded.parts) if J_free.shape[1] == 0 else None
+    rigid = loaded.parts["rigid"]
+    tangent = tangent_view(loaded.K_t, compliance, W, rigid, frame or chain.frame, chain.characteristic_length, T)
+    unloaded = unloaded_view(lambda: robot.analyze(qv, frame=frame), lambda: robot.analyze_compliance(qv, frame=frame))
     motion = pin.difference(pot.model, qm0, loaded.state.qm)
+    configuration = _user_configuration(robot, qv, chain, loaded.state.qm)
     return LoadedResult(
         frame=frame or chain.frame, wrench=readonly(wrench), gravity=float(gravity), commands=readonly(qv),
-        configuration=readonly(_user_configuration(robot, qv, chain, loaded.state.qm)), placement=readonly(T),
+        configuration=readonly(configuration), placement=readonly(T),
         unloaded_placement=readonly(T0), deflection=readonly(deflection),
         spring_deflections={c.label: float(t) for c, t in zip(chain.coordinates, ev.theta)},
         passive_motions={name: float(motion[col]) for name, col in zip(chain.passive, chain.q_cols)},
         tangent_stiffness=readonly(loaded.K_t), tangent=tangent, unloaded=unloaded, stability=loaded.stability,
-        smallest_eigenvalue=loaded.smallest_eigenvalue, critical_load_factor=critical,
+        smallest_eigenvalue=loaded.smallest_eigenvalue, critical_load_factor=None if critical is None else critical.factor,
         iterations=loaded.state.iterations, load_steps=loaded.state.load_steps, extra=dict(extra or {}),
+        tangent_compliance=None if compliance is None else readonly(compliance), rigid_motions=readonly(rigid), critical=critical,
+        limit_violations=robot_limit_violations(robot, configuration),
     )
+
+
+def robot_limit_violations(robot, q: np.ndarray) -> dict:
+    """The joints of the loaded configuration ``q`` (user q) outside their limits (:func:`stiffpin.limits.outside_limits`)."""
+    return limits.outside_limits(robot.model, robot.periodic_coordinates, np.asarray(q, float))
 
 
 def checked_load(wrench, gravity) -> tuple[np.ndarray, float]:
@@ -141,19 +165,26 @@ def equilibrium(robot, q=None, *, wrench=None, gravity=False, frame=None, critic
         dead load; None for none.
     gravity: False, True, or a factor on the model's gravity (the URDF's inertials).
     frame: the loaded frame (default: the endpoint).
-    critical: also find the critical load factor (a search along the load: tens of equilibria).
+    critical: also find the critical load factor: the loading path followed on beyond the load
+        (:mod:`stiffpin.loaded.stability`).
 
     Returns
     -------
-    :class:`~stiffpin.loaded.result.LoadedResult`.
+    :class:`~stiffpin.loaded.result.LoadedResult`: the equilibrium reached along the loading path
+    from the unloaded state.
+
+    Raises
+    ------
+    EquilibriumError: where the loading path stops below the load (a limit point or a
+        bifurcation); ``error.critical`` is the :class:`~stiffpin.loaded.stability.CriticalLoad`.
     """
     w, g = checked_load(wrench, gravity)
     chain = robot.chain(frame)
     qv = robot.configuration(q)
     qm0 = chain.space.from_user(qv[None])[0]
-    loaded = chain_equilibrium(chain, qm0, w, g)
-    crit = chain_critical_load_factor(chain, qm0, w, g) if critical else None
-    return loaded_result(robot, chain, qv, loaded, w, g, robot.analyze(qv, frame=frame), crit)
+    loaded, end = chain_equilibrium(chain, qm0, w, g)
+    crit = chain_critical_load(chain, qm0, w, g, end) if critical else None
+    return loaded_result(robot, chain, qv, loaded, w, g, crit, frame=frame)
 
 
 @dataclass(frozen=True)
@@ -185,7 +216,7 @@ def equilibrium_many(robot, Q, *, wrench=None, gravity=False, frame=None) -> Equ
     for qv, w in zip(Q, W):
         qv = robot.configuration(qv)
         qm0 = chain.space.from_user(qv[None])[0]
-        loaded = chain_equilibrium(chain, qm0, w, g)
+        loaded, _ = chain_equilibrium(chain, qm0, w, g)
         T0 = pot.evaluate(qm0, qm0, np.zeros(6), 0.0, hessian=False).placement
         out["T"].append(loaded.evaluation.placement)
         out["d"].append(solve.endpoint_error(loaded.evaluation.placement, T0))

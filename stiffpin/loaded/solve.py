@@ -3,15 +3,15 @@
 Pure functions of a :class:`~stiffpin.loaded.potential.ChainPotential`:
 
 - :func:`free_equilibrium`: the endpoint free under a dead load (a serial robot): Newton on
-  ``G_x(q) = 0`` over the free coordinates x (springs, passive joints), the linear answer
-  ``A_x^-1 (J_x^T F - s g_x)`` as its first step from the rest configuration, load stepping
-  (the load factor raised in steps, halved where Newton fails) for large loads;
+  ``G_x(q) = 0`` over the free coordinates x (springs, passive joints) as the corrector of the
+  loading path (:class:`ChainPath`, followed by :func:`stiffpin.loaded.stability.follow`), the
+  linear answer ``A_x^-1 (J_x^T F - s g_x)`` its first step from the rest configuration;
 - :func:`pinned_equilibrium`: the endpoint held at a pose (a parallel robot's leg at its
   platform, the tests' imposed displacement): Newton on the stationarity and the pose, the
   multiplier being the wrench the endpoint receives;
 - :func:`tangent_stiffness`: dF/dt at an equilibrium, the enhanced VJM reduction of docs/loaded.md
   (the paper's eq. (4) with K_theta replaced by the loaded Hessian);
-- :func:`stability`: whether the loaded Hessian is positive definite.
+- :func:`stability_of`: whether the loaded Hessian is positive definite.
 """
 
 from __future__ import annotations
@@ -21,8 +21,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from stiffpin import metrics
 from stiffpin import stiffness as sm
-from stiffpin.exceptions import ConfigurationError, StiffpinError
+from stiffpin.exceptions import ConfigurationError
+from stiffpin.loaded import stability
+from stiffpin.loaded.stability import EquilibriumError
 from stiffpin.spatial import log3
 
 #: Newton stops when the step is below this [rad, and m / characteristic length] ...
@@ -35,14 +38,8 @@ RESIDUAL_RTOL = 1e-13
 MAX_ITERATIONS = 40
 #: A residual this small relative to the load [N·m] is round-off: a stagnating Newton step may end there.
 FLOOR_RESIDUAL_RTOL = 1e-8
-#: The smallest load step (fraction of the span asked for) before the load stepping gives up.
-MIN_LOAD_STEP = 1e-4
 #: A loaded Hessian eigenvalue within this fraction of the load's stiffness terms is zero.
 NEUTRAL_RTOL = 1e-9
-
-
-class EquilibriumError(StiffpinError):
-    """No equilibrium was found (the load exceeds a limit point, or Newton diverged)."""
 
 
 @dataclass
@@ -82,33 +79,76 @@ def coordinate_scale(pot, x_cols: np.ndarray) -> np.ndarray:
     return out
 
 
-def _newton_free(pot, qm, qm_rest, wrench, gravity):
+#: The corrector's first step, in scaled coordinates [rad, m / characteristic length], at most
+#: this when it follows the path: a larger one would leave it for another branch.
+MAX_CORRECTION = 0.25
+#: A following corrector's steps above the round-off floor shrink at least by this factor.
+CONTRACTION = 0.5
+#: A settling corrector's steps are cut to this size [scaled], and it takes at most SETTLE_ITERATIONS.
+MAX_SETTLE_STEP = 0.5
+SETTLE_ITERATIONS = 200
+
+
+def load_scale(pot, wrench, gravity) -> float:
+    """The size [N·m] of the load's generalized forces: residuals are judged against it."""
+    return float(np.abs(wrench).max() * pot.chain.characteristic_length + abs(gravity) * pot.weight_moment + 1e-300)
+
+
+def newton_free(pot, qm, qm_rest, wrench, gravity, mode: str = stability.FOLLOW):
+    """Newton on ``G_x(q) = 0`` from ``qm`` (the corrector of the loading path).
+
+    ``mode``: :data:`~stiffpin.loaded.stability.FOLLOW`, refused (None) when the first step
+    exceeds :data:`MAX_CORRECTION` or the steps stop contracting by :data:`CONTRACTION` above
+    the round-off floor; :data:`~stiffpin.loaded.stability.SETTLE`, from a state with free
+    motions: Newton on the Hessian with its eigenvalues' magnitudes (a descent direction of the
+    potential) and steps cut to :data:`MAX_SETTLE_STEP`, so the free motions fall into a minimum.
+
+    Returns
+    -------
+    (qm, iterations), qm None when refused or not converged.
+    """
     x = pot.x_cols
     scale = coordinate_scale(pot, x)
-    load_scale = np.abs(wrench).max() * pot.chain.characteristic_length + abs(gravity) * pot.weight_moment + 1e-300
+    size_of_load = load_scale(pot, wrench, gravity)
+    settle = mode == stability.SETTLE
     previous = np.inf
-    for it in range(1, MAX_ITERATIONS + 1):
+    for it in range(1, (SETTLE_ITERATIONS if settle else MAX_ITERATIONS) + 1):
         ev = pot.evaluate(qm, qm_rest, wrench, gravity)
         G = ev.G[x]
-        step = solve_or_lstsq(ev.A[np.ix_(x, x)], -G)
+        residual = np.abs(G).max(initial=0.0)
+        if residual < RESIDUAL_RTOL * size_of_load:
+            return qm, it - 1
+        A = ev.A[np.ix_(x, x)]
+        step = descent_step(A, G, scale) if settle else solve_or_lstsq(A, -G)
         if not np.all(np.isfinite(step)):
+            return None, it
+        size = np.abs(step * scale).max(initial=0.0)
+        if settle and size > MAX_SETTLE_STEP:
+            step, size = step * (MAX_SETTLE_STEP / size), MAX_SETTLE_STEP
+        elif not settle and (size > (MAX_CORRECTION if it == 1 else CONTRACTION * previous) and size > STAGNATION_TOLERANCE):
             return None, it
         dv = np.zeros(pot.model.nv)
         dv[x] = step
         qm = pin.integrate(pot.model, qm, dv)
-        size = np.abs(step * scale).max(initial=0.0)
-        if size > 0.5:  # far beyond a small-deflection step: the load step is too large
-            return None, it
-        residual = np.abs(G).max(initial=0.0)
-        if residual < RESIDUAL_RTOL * load_scale:
-            return qm, it
         # A step at the round-off floor ends Newton only where the residual is at its floor too:
         # a least-squares step of a singular Hessian (a moment about a free passive axis) is
         # small while the load stays unbalanced, and that is no equilibrium.
-        if (size < STEP_TOLERANCE or converged(size, previous)) and residual < FLOOR_RESIDUAL_RTOL * load_scale:
+        if (size < STEP_TOLERANCE or converged(size, previous)) and residual < FLOOR_RESIDUAL_RTOL * size_of_load:
             return qm, it
         previous = size
-    return None, MAX_ITERATIONS
+    return None, it
+
+
+def descent_step(A: np.ndarray, G: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """-|A|^-1 G in scaled coordinates: |A| the symmetric Hessian with its eigenvalues' magnitudes,
+    those below NEUTRAL_RTOL of the largest raised to it (a free motion moves by the force on it).
+    """
+    As = scale[:, None] ** -1 * (0.5 * (A + A.T)) * scale[None, :] ** -1  # coordinates u = x * scale
+    values, vectors = np.linalg.eigh(As)
+    floor = max(NEUTRAL_RTOL * np.abs(values).max(initial=0.0), 1e-300)
+    magnitude = np.maximum(np.abs(values), floor)
+    u = -vectors @ ((vectors.T @ (G / scale)) / magnitude)
+    return u / scale
 
 
 def converged(size: float, previous: float) -> bool:
@@ -116,8 +156,44 @@ def converged(size: float, previous: float) -> bool:
     return size < STAGNATION_TOLERANCE and size > 0.25 * previous
 
 
-def free_equilibrium(pot, qm_rest, wrench, gravity, start: State | None = None, from_factor: float = 0.0, to_factor: float = 1.0) -> State:
-    """The chain's equilibrium with its endpoint free under ``to_factor`` times the load.
+class ChainPath:
+    """A chain with its endpoint free under ``factor`` times (wrench, gravity): the
+    :class:`~stiffpin.loaded.stability.PathProblem` of a serial robot. States are :class:`State`.
+    """
+
+    def __init__(self, pot, qm_rest, wrench, gravity):
+        self.pot, self.qm_rest, self.wrench, self.gravity = pot, qm_rest, np.asarray(wrench, float), float(gravity)
+        self.scale = coordinate_scale(pot, pot.x_cols)
+
+    def correct(self, factor, predicted, mode):
+        qm, its = newton_free(self.pot, predicted.qm, self.qm_rest, factor * self.wrench, factor * self.gravity, mode)
+        return (None if qm is None else State(qm, None, its)), its
+
+    def classify(self, factor, state):
+        ev = self.pot.evaluate(state.qm, self.qm_rest, factor * self.wrench, factor * self.gravity)
+        x = self.pot.x_cols
+        A = ev.A[np.ix_(x, x)]
+        return stability_of(A, self.pot.n_springs, load_terms(self.pot, factor * self.wrench, factor * self.gravity), self.scale)
+
+    def extrapolate(self, before, last, ratio):
+        model = self.pot.model
+        return State(pin.integrate(model, last.qm, ratio * pin.difference(model, before.qm, last.qm)))
+
+    def start(self) -> stability.PathPoint:
+        """The rest configuration at factor 0."""
+        state = State(self.qm_rest.copy())
+        return stability.PathPoint(0.0, state, *self.classify(0.0, state))
+
+
+def load_terms(pot, wrench: np.ndarray, gravity: float) -> float:
+    """The size [N·m] of the load's Hessian terms, the scale for zero eigenvalues of S."""
+    length = pot.chain.characteristic_length
+    return float(np.abs(wrench[:3]).max() * length + np.abs(wrench[3:]).max() + abs(gravity) * pot.weight_moment)
+
+
+def free_equilibrium(pot, qm_rest, wrench, gravity, start: stability.PathEnd | None = None, to_factor: float = 1.0) -> tuple[State, stability.PathEnd]:
+    """The chain's equilibrium with its endpoint free under ``to_factor`` times the load, on the
+    loading path (:func:`stiffpin.loaded.stability.follow`) from the rest configuration.
 
     Parameters
     ----------
@@ -125,30 +201,22 @@ def free_equilibrium(pot, qm_rest, wrench, gravity, start: State | None = None, 
     qm_rest: array, shape (chain nq,), the commanded configuration (springs at rest).
     wrench: array, shape (6,) [N, N·m], at the endpoint, world-aligned axes (dead load).
     gravity: the factor on the model's gravity.
-    start: the equilibrium at ``from_factor`` (default: the rest configuration at 0).
+    start: a path's end to go on from (default: the rest configuration at 0).
+
+    Returns
+    -------
+    (State, PathEnd): the state's ``load_steps`` are the path's accepted steps.
 
     Raises
     ------
-    EquilibriumError: when the load stepping cannot reach ``to_factor``.
+    EquilibriumError: where the path stops short of ``to_factor`` (``error.critical``).
     """
-    qm = qm_rest.copy() if start is None else start.qm.copy()
-    lam, step = from_factor, to_factor - from_factor
-    span = abs(step)
-    iterations = steps = 0
-    while lam < to_factor if step > 0 else lam > to_factor:
-        target = to_factor if abs(to_factor - lam) <= abs(step) else lam + step
-        solved, its = _newton_free(pot, qm, qm_rest, target * wrench, target * gravity)
-        iterations += its
-        if solved is None:
-            step *= 0.5
-            if abs(step) < MIN_LOAD_STEP * span:
-                raise EquilibriumError(f"no equilibrium found beyond {lam:.6g} times the load (a limit point, or the load is too large); "
-                                       "reduce the load or check the stability")
-            continue
-        qm, lam = solved, target
-        steps += 1
-        step *= 2.0 if its <= 4 else 1.0
-    return State(qm, None, iterations, steps)
+    problem = ChainPath(pot, qm_rest, wrench, gravity)
+    end = stability.follow(problem, problem.start() if start is None else start, to_factor)
+    if end.critical is not None:
+        raise EquilibriumError(stability.stop_message(end.critical), end.critical)
+    state = end.point.state
+    return State(state.qm, None, end.iterations, end.steps), end
 
 
 def endpoint_error(T_target: np.ndarray, T: np.ndarray) -> np.ndarray:
@@ -195,13 +263,25 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     raise EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
 
 
+def schur(A: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Y = A_qt A_tt^-1 and S = A_qq - A_qt A_tt^-1 A_tq: the passive joints' loaded stiffness
+    with the springs relaxed (A over springs first, ``m`` of them).
+    """
+    Att, Atq, Aqt, Aqq = A[:m, :m], A[:m, m:], A[m:, :m], A[m:, m:]
+    Y = np.linalg.solve(Att.T, Aqt.T).T if m and Aqt.size else np.zeros((A.shape[0] - m, m))
+    return Y, Aqq - Y @ Atq
+
+
 def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_length: float) -> tuple[np.ndarray, dict]:
-    """dF/dt at an equilibrium: the reduction of docs/loaded.md.
+    """dF/dt at an equilibrium, on the twists the chain follows: the reduction of docs/loaded.md.
 
     With the loaded Hessian over (theta, q) in blocks A_tt, A_tq, A_qt, A_qq and J = [J_t, J_q]:
     C = J_t A_tt^-1 J_t^T, P = J_q - J_t A_tt^-1 A_tq, Q = J_q^T - A_qt A_tt^-1 J_t^T,
     S = A_qq - A_qt A_tt^-1 A_tq, and K_t is the top-left block of [[C, P], [Q, -S]]^-1 (at zero
-    load S = 0, P = Q^T = J_q: the paper's eq. (4)).
+    load S = 0, P = Q^T = J_q: the paper's eq. (4)). Where the springs and passive joints leave
+    twists rigid (:func:`stiffpin.metrics.rigid_twists`, rank r < 6) the system is written on an
+    orthonormal basis V (scaled units) of the r twists they span: K_t = V K_V V^T, zero on the
+    wrenches the rigid twists carry as reactions (the stiffness on the subspace the springs span).
 
     Parameters
     ----------
@@ -212,33 +292,47 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     Returns
     -------
     K_t: array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], world-aligned axes at the endpoint;
-    parts: dict with C, P, Q, S (for the free motions and the stability).
+    parts: dict with C, P, Q, S, and ``rigid``, shape (6, 6 - r), the rigid unit twists [m, rad].
     """
-    Att, Atq, Aqt, Aqq = A[:m, :m], A[:m, m:], A[m:, :m], A[m:, m:]
+    Att, Atq = A[:m, :m], A[:m, m:]
     Jt, Jq = J[:, :m], J[:, m:]
-    X = solve_or_lstsq(Att, np.hstack([Jt.T, Atq]))
+    X = solve_or_lstsq(Att, np.hstack([Jt.T, Atq])) if m else np.zeros((0, 6 + Jq.shape[1]))
     C = Jt @ X[:, :6]
     P = Jq - Jt @ X[:, 6:]
-    Y = np.linalg.solve(Att.T, Aqt.T).T if Aqt.size else np.zeros((0, m))
+    Y, S = schur(A, m)
     Q = Jq.T - Y @ Jt.T
-    S = Aqq - Y @ Atq
     p = Jq.shape[1]
     D = sm.scaling(characteristic_length)  # scaled units: t = D t_s, F = D^-1 F_s
-    Mb = np.zeros((6 + p, 6 + p))
-    Mb[:6, :6] = C / D[:, None] / D[None, :]
-    Mb[:6, 6:] = P / D[:, None]
-    Mb[6:, :6] = Q / D[None, :]
-    Mb[6:, 6:] = -S
-    rhs = np.zeros((6 + p, 6))
-    rhs[:6] = np.eye(6)
+    ranks, rigid = metrics.rigid_twists(J[None], D)
+    r = int(ranks[0])
+    Js = J / D[:, None]
+    norms = np.linalg.norm(Js, axis=0)
+    V = np.linalg.svd(Js / np.where(norms > 0, norms, 1.0), full_matrices=True)[0][:, :r] if J.size else np.zeros((6, 0))
+    Mb = np.zeros((r + p, r + p))
+    Mb[:r, :r] = V.T @ (C / D[:, None] / D[None, :]) @ V
+    Mb[:r, r:] = V.T @ (P / D[:, None])
+    Mb[r:, :r] = (Q / D[None, :]) @ V
+    Mb[r:, r:] = -S
+    rhs = np.zeros((r + p, r))
+    rhs[:r] = np.eye(r)
     try:
         Z = np.linalg.solve(Mb, rhs)
         if not np.all(np.isfinite(Z)) or np.linalg.cond(Mb) > 1e14:
             raise np.linalg.LinAlgError
     except np.linalg.LinAlgError:
         Z = np.linalg.pinv(Mb, rcond=1e-12) @ rhs
-    K = Z[:6] / D[:, None] / D[None, :]
-    return K, {"C": C, "P": P, "Q": Q, "S": S}
+    K = (V @ Z[:r] @ V.T) / D[:, None] / D[None, :]
+    return K, {"C": C, "P": P, "Q": Q, "S": S, "rigid": rigid[0][:, : 6 - r]}
+
+
+def tangent_compliance(parts: dict) -> np.ndarray:
+    """dt/dF = C + P S^-1 Q [m/N, rad/N, m/(N·m), rad/(N·m)], shape (6, 6): exists where the loaded
+    chain has no free motion (S invertible), also where twists are rigid (its null space).
+    """
+    S = parts["S"]
+    if S.shape[0] == 0:
+        return parts["C"]
+    return parts["C"] + parts["P"] @ np.linalg.solve(S, parts["Q"])
 
 
 def free_motion_jacobian(parts: dict, load_terms: float) -> np.ndarray:
@@ -255,23 +349,25 @@ def free_motion_jacobian(parts: dict, load_terms: float) -> np.ndarray:
     return P @ vectors[:, null]
 
 
-def stability(A: np.ndarray, m: int, parts: dict, load_terms: float, scale: np.ndarray) -> tuple[str, float]:
+def stability_of(A: np.ndarray, m: int, load_terms: float, scale: np.ndarray) -> tuple[str, float]:
     """``"stable"``, ``"neutral"`` (free motions, no negative stiffness) or ``"unstable"``, and the
     smallest eigenvalue of the symmetric loaded Hessian in scaled coordinates [N·m].
 
-    Stable when A (endpoint free, the dead load on it) is positive definite: A_tt positive
-    definite (a Cholesky factorization, no tolerance) and its Schur complement S positive
-    definite beyond :data:`NEUTRAL_RTOL` of the load's terms.
+    Judged on the motions the springs and passive joints allow (the free coordinates; the rigid
+    twists carry the load as reactions). Stable when A (endpoint free, the dead load on it) is
+    positive definite: A_tt positive definite (a Cholesky factorization, no tolerance) and its
+    Schur complement S positive definite beyond :data:`NEUTRAL_RTOL` of the load's terms.
     """
     As = scale[:, None] * A * scale[None, :]
     smallest = float(np.linalg.eigvalsh(0.5 * (As + As.T))[0]) if As.size else 0.0
     try:
-        np.linalg.cholesky(0.5 * (A[:m, :m] + A[:m, :m].T))
+        if m:
+            np.linalg.cholesky(0.5 * (A[:m, :m] + A[:m, :m].T))
     except np.linalg.LinAlgError:
         return "unstable", smallest
-    S = parts["S"]
-    if S.shape[0] == 0:
+    if A.shape[0] == m:
         return "stable", smallest
+    S = schur(A, m)[1]
     values = np.linalg.eigvalsh(0.5 * (S + S.T))
     tol = NEUTRAL_RTOL * max(load_terms, 1e-300)
     if values[0] < -tol:

@@ -1,74 +1,196 @@
-"""The critical load factor: how far a load can be scaled before the equilibrium loses stability.
+"""The loading path: the equilibrium followed in the load factor, where it stops, the critical load.
 
-Along the load path lambda * (wrench, gravity), the equilibrium is followed by continuation and
-its stability decided exactly (:func:`stiffpin.loaded.solve.stability`: a Cholesky factorization
-of the loaded Hessian). The first lambda where it fails is bracketed by doubling, then the
-bracket is shrunk to :data:`CRITICAL_RTOL` by the Illinois variant of regula falsi on the
-smallest eigenvalue of the loaded Hessian where both ends have an equilibrium (it crosses zero
-there), and by bisection where the upper end has none: past a limit point (snap-through) no
-equilibrium exists nearby, which counts as unstable, so limit points are found too.
+The loaded equilibrium is the one reached from the unloaded state while the load grows: the
+load factor lambda goes from 0 to 1 (or any target) along lambda * (wrench, gravity) by
+continuation, one implementation for every robot (:class:`PathProblem`: a serial chain in
+:mod:`stiffpin.loaded.solve`, a parallel robot's platform in :mod:`stiffpin.loaded.parallel`):
+
+- predictor: the secant through the last two states on the path (the state itself after a
+  start with free motions);
+- corrector: Newton at the new factor, refused when its first step is large or its steps do
+  not contract (it would leave the path for another branch), see the problems' ``correct``;
+- a stability check at each accepted state: it must be stable or neutral (the start with
+  passive joints is neutral); an unstable landing is refused;
+- the step doubles after an easy step and halves after a refusal. When it falls below
+  :data:`CRITICAL_RTOL` of the factor the path stops there: a **limit point** when no equilibrium
+  was found beyond (snap-through), a **bifurcation** when one was but unstable (buckling).
+
+A start with free motions (passive joints at zero load) is followed by a settling corrector
+(:data:`SETTLE` mode): the first loaded state is the stable one the free motions fall into, not
+the nearest root.
+
+The critical load factor is the same path followed on to :data:`MAX_LOAD_FACTOR`: the factor
+where it stops, to :data:`CRITICAL_RTOL`, bracketed by the last accepted and the first refused
+factor (:class:`CriticalLoad`), below the applied load as well as above it.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
 
-#: Relative width of the final bracket on the critical load factor.
+from stiffpin.exceptions import StiffpinError
+
+#: Relative width of the bracket on the factor where the path stops (the critical load factor).
 CRITICAL_RTOL = 1e-10
-#: The search stops doubling here: no loss of stability below this factor means ``inf``.
+#: Below this factor the bracket's width is CRITICAL_RTOL times this (a path stopping at 0).
+FACTOR_FLOOR = 1e-6
+#: The search stops here: no loss of stability below this factor means ``inf``.
 MAX_LOAD_FACTOR = 1024.0
-MAX_STEPS = 200
+#: Trials (accepted or refused steps) before the path gives up.
+MAX_TRIALS = 4000
+#: A corrector that converged in at most this many iterations lets the next step double.
+EASY_ITERATIONS = 4
+#: The corrector's modes: follow the path from a stable state, or settle from a neutral one.
+FOLLOW, SETTLE = "follow", "settle"
 
 
-def critical_load_factor(stable_at: Callable[[float, object], tuple[bool, object, float | None]], start: object = None,
-                         rtol: float = CRITICAL_RTOL, max_factor: float = MAX_LOAD_FACTOR) -> float:
-    """The smallest load factor lambda > 0 at which the equilibrium is unstable (or absent).
+class EquilibriumError(StiffpinError):
+    """No equilibrium on the loading path: a limit point or a bifurcation below the load, or Newton failed.
+
+    ``critical``: the :class:`CriticalLoad` where the path stopped, when it did (None otherwise).
+    """
+
+    def __init__(self, message: str, critical: CriticalLoad | None = None):
+        super().__init__(message)
+        self.critical = critical
+
+
+@dataclass(frozen=True)
+class CriticalLoad:
+    """Where the loading path loses stability.
+
+    Attributes
+    ----------
+    factor: the critical load factor (the bracket's middle), ``inf`` when the path stays
+        stable up to :data:`MAX_LOAD_FACTOR`.
+    bracket: (last accepted factor, first refused factor); (MAX_LOAD_FACTOR, inf) for ``inf``.
+    kind: ``"limit point"`` (no equilibrium beyond: snap-through), ``"bifurcation"`` (the
+        equilibrium beyond is unstable: buckling) or ``"none"``.
+    method: how it was found.
+    """
+
+    factor: float
+    bracket: tuple
+    kind: str
+    method: str = "continuation in the load factor (secant predictor, Newton corrector, stability at each step, step halving)"
+
+    def describe(self) -> str:
+        if self.kind == "none":
+            return f"stable along the load up to {self.bracket[0]:g} times it"
+        return f"{self.factor:.10g} times the load, a {self.kind} (bracket [{self.bracket[0]:.12g}, {self.bracket[1]:.12g}])"
+
+    def as_dict(self) -> dict:
+        return {"factor": self.factor if math.isfinite(self.factor) else None, "bracket": [float(x) if math.isfinite(x) else None for x in self.bracket],
+                "kind": self.kind, "method": self.method}
+
+
+@dataclass(frozen=True)
+class PathPoint:
+    """An accepted state on the path at load factor ``factor``, its stability and smallest eigenvalue."""
+
+    factor: float
+    state: object
+    status: str
+    indicator: float
+
+
+@dataclass(frozen=True)
+class PathEnd:
+    """Where :func:`follow` ended: ``point`` (the last accepted), ``previous`` (the one before, for
+    the secant), ``critical`` when the path stopped before the target, and the work done.
+    """
+
+    point: PathPoint
+    previous: PathPoint | None
+    critical: CriticalLoad | None
+    steps: int
+    iterations: int
+
+
+class PathProblem(Protocol):
+    """What :func:`follow` asks of a mechanism."""
+
+    def correct(self, factor: float, predicted: object, mode: str) -> tuple[object | None, int]:
+        """The equilibrium at ``factor`` from ``predicted`` (None where the corrector is refused), and its iterations."""
+
+    def classify(self, factor: float, state: object) -> tuple[str, float]:
+        """``"stable"``, ``"neutral"`` or ``"unstable"`` and the smallest eigenvalue [N·m, scaled]."""
+
+    def extrapolate(self, before: object, last: object, ratio: float) -> object:
+        """The secant predictor: ``last`` moved ``ratio`` times the way from ``before`` to ``last``."""
+
+
+def follow(problem: PathProblem, start: PathPoint | PathEnd, to_factor: float, first_step: float | None = None) -> PathEnd:
+    """Follow the equilibrium from ``start`` to ``to_factor`` (see the module's docstring).
 
     Parameters
     ----------
-    stable_at: ``(lam, from_state) -> (stable, state, indicator)``; continues the equilibrium from
-        a stable ``from_state`` to factor ``lam``. ``state`` is None when no equilibrium was found
-        (``stable`` is then False); ``indicator`` is a continuous measure that is positive where
-        stable and negative where not (the smallest eigenvalue of the loaded Hessian), or None.
-    start: the state at factor 0.
-    rtol: the bracket's final relative width.
+    start: a point on the path, or a :class:`PathEnd` to go on from (its secant kept).
+    to_factor: the target load factor (above or below the start's).
+    first_step: the first step's size (default: the whole way).
 
     Returns
     -------
-    float, or ``inf`` when the equilibrium stays stable up to ``max_factor``.
+    :class:`PathEnd`; its ``critical`` is set (and its point short of the target) when the path
+    stopped at a limit point or a bifurcation.
     """
-    lo, lo_state, f_lo = 0.0, start, None
-    hi = 1.0
-    while True:
-        ok, state, f = stable_at(hi, lo_state)
-        if not ok:
-            f_hi = f if state is not None else None
-            break
-        lo, lo_state, f_lo = hi, state, f
-        if hi >= max_factor:
-            return math.inf
-        hi *= 2.0
-    retained = None  # which end the last two steps kept (Illinois)
-    for _ in range(MAX_STEPS):
-        width = hi - lo
-        if width <= rtol * hi:
-            break
-        mid = 0.5 * (lo + hi)
-        if f_lo is not None and f_hi is not None and f_lo > 0 > f_hi:
-            guess = lo + width * f_lo / (f_lo - f_hi)
-            if lo + 1e-6 * width < guess < hi - 1e-6 * width:
-                mid = guess
-        ok, state, f = stable_at(mid, lo_state)
-        if ok:
-            lo, lo_state, f_lo = mid, state, f
-            if retained == "hi" and f_hi is not None:
-                f_hi *= 0.5
-            retained = "hi"
+    if isinstance(start, PathEnd):
+        point, previous = start.point, start.previous
+    else:
+        point, previous = start, None
+    direction = 1.0 if to_factor >= point.factor else -1.0
+    step = abs(to_factor - point.factor) if first_step is None else abs(first_step)
+    grow = True
+    steps = iterations = 0
+    refused: tuple | None = None  # (factor, whether an equilibrium was found there)
+    for _ in range(MAX_TRIALS):
+        remaining = abs(to_factor - point.factor)
+        if remaining == 0.0:
+            return PathEnd(point, previous, None, steps, iterations)
+        step = min(step, remaining)
+        factor = to_factor if step == remaining else point.factor + direction * step
+        settle = point.status == "neutral"
+        if previous is None or settle or previous.status == "neutral" or previous.factor == point.factor:
+            predicted = point.state
         else:
-            hi = mid
-            f_hi = f if state is not None else None
-            if retained == "lo" and f_lo is not None:
-                f_lo *= 0.5
-            retained = "lo"
-    return 0.5 * (lo + hi)
+            predicted = problem.extrapolate(previous.state, point.state, (factor - point.factor) / (point.factor - previous.factor))
+        state, its = problem.correct(factor, predicted, SETTLE if settle else FOLLOW)
+        iterations += its
+        status, indicator = problem.classify(factor, state) if state is not None else ("none", math.nan)
+        if state is None or status == "unstable":
+            refused = (factor, state is not None)
+            if step <= CRITICAL_RTOL * max(abs(factor), FACTOR_FLOOR):
+                lo, hi = sorted((point.factor, factor))
+                kind = "bifurcation" if refused[1] else "limit point"
+                return PathEnd(point, previous, CriticalLoad(0.5 * (lo + hi), (lo, hi), kind), steps, iterations)
+            step *= 0.5
+            grow = False
+            continue
+        previous, point = point, PathPoint(factor, state, status, indicator)
+        steps += 1
+        if grow and its <= EASY_ITERATIONS:
+            step *= 2.0
+        grow = True
+    raise EquilibriumError(f"the loading path took more than {MAX_TRIALS} steps between 0 and {to_factor:g} times the load "
+                           f"(reached {point.factor:.6g}); the load is too large for the path to be followed")
+
+
+def stop_message(critical: CriticalLoad, what: str = "equilibrium") -> str:
+    """One line on why there is no equilibrium at the load: where the path stopped, and what it is."""
+    lo = critical.bracket[0]
+    if critical.kind == "limit point":
+        why = "a limit point: no equilibrium exists beyond it near the path (snap-through)"
+    else:
+        why = "a bifurcation: the equilibrium beyond it is unstable (buckling)"
+    return (f"no stable {what} on the loading path at the load: the path stops at {lo:.10g} times it, {why}; "
+            f"reduce the load below {lo:.6g} times it (error.critical has the bracket)")
+
+
+def critical_load(problem: PathProblem, start: PathPoint | PathEnd, max_factor: float = MAX_LOAD_FACTOR) -> CriticalLoad:
+    """The critical load factor: the path followed from ``start`` to ``max_factor`` (see the module's docstring)."""
+    end = follow(problem, start, max_factor)
+    if end.critical is None:
+        return CriticalLoad(math.inf, (max_factor, math.inf), "none")
+    return end.critical

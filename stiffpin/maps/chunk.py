@@ -25,9 +25,9 @@ from stiffpin.exceptions import SingularityError, StiffpinError
 #: Status codes of a grid point.
 OK, SINGULAR, UNREACHABLE = 0, 1, 2
 #: Status codes of a grid point's loaded equilibrium (``loaded_status``, maps with ``loaded=True``):
-#: a stable (or neutral) equilibrium; an unstable one (buckled: the loaded metrics are NaN,
-#: ``loaded_stable`` 0); none found (Newton or the load stepping failed: NaN); not solved (the
-#: point is unreachable: NaN).
+#: a stable (or neutral) equilibrium; an unstable one (buckled: the loading path loses stability
+#: at a bifurcation below the load; the loaded metrics are NaN, ``loaded_stable`` 0); none found
+#: (a limit point below the load, or Newton failed: NaN); not solved (the point is unreachable: NaN).
 LOADED_OK, LOADED_UNSTABLE, NO_EQUILIBRIUM, NOT_SOLVED = 0, 1, 2, 3
 LOADED_STATUS = MappingProxyType({LOADED_OK: "ok", LOADED_UNSTABLE: "unstable", NO_EQUILIBRIUM: "no equilibrium", NOT_SOLVED: "not solved"})
 
@@ -167,6 +167,8 @@ def loaded_metrics(robot, Q: np.ndarray, reachable: np.ndarray, wrench: np.ndarr
     gravity=)`` (a parallel robot's closed configuration): one point whose equilibrium is not
     found or not stable is NaN with its status, never an exception.
     """
+    from stiffpin.loaded import EquilibriumError
+
     n = Q.shape[0]
     out = {name: np.full(n, np.nan) for name in LOADED_METRICS}
     status = np.full(n, NOT_SOLVED, dtype=np.int8)
@@ -174,6 +176,11 @@ def loaded_metrics(robot, Q: np.ndarray, reachable: np.ndarray, wrench: np.ndarr
         try:
             with np.errstate(all="ignore"):  # a diverging Newton is reported by its status
                 result = robot.equilibrium(Q[i], wrench=wrench, gravity=gravity)
+        except EquilibriumError as error:  # the loading path stopped below the load: buckled, or no equilibrium beyond a limit point
+            buckled = error.critical is not None and error.critical.kind == "bifurcation"
+            status[i] = LOADED_UNSTABLE if buckled else NO_EQUILIBRIUM
+            out["loaded_stable"][i] = 0.0 if buckled else np.nan
+            continue
         except (StiffpinError, np.linalg.LinAlgError, FloatingPointError):
             status[i] = NO_EQUILIBRIUM
             continue

@@ -1,0 +1,363 @@
+"""The loaded equilibrium on the loading path, its critical load, and mechanisms with rigid twists,
+against closed forms and oracles written here (own kinematics, scipy's minimizer, the
+independent tests/loaded_oracle.py): nothing here calls stiffpin.loaded's equations.
+
+No helper springs: the hinge rod, the column and the planar arm have only their joint springs,
+so five (rod) or three (planar chains) twists of their tip are rigid.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq, minimize
+
+import stiffpin
+from stiffpin.loaded import EquilibriumError
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
+import loaded_examples  # noqa: E402
+
+MODELS = Path(__file__).resolve().parent.parent / "models"
+#: The hinge rod of issue 29: k [N·m/rad], L [m]; it buckles at P_cr = k / L.
+K_HINGE, LENGTH = 150.0, 0.8
+P_CR = K_HINGE / LENGTH
+
+
+def planar_chain_urdf(directory: Path, lengths, stiffnesses, name: str = "planar") -> Path:
+    """Bars of ``lengths`` [m] along x, each on a revolute spring about z of ``stiffnesses``
+    [N·m/rad] at its base, the tip frame at the last bar's end; nothing else is compliant."""
+    links = ['<link name="base"/>']
+    parent = "base"
+    for i in range(len(lengths)):
+        offset = 0.0 if i == 0 else lengths[i - 1]
+        links.append(f'<joint name="j{i}" type="revolute"><parent link="{parent}"/><child link="bar{i}"/>'
+                     f'<origin xyz="{offset} 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+                     f'<link name="bar{i}"/>')
+        parent = f"bar{i}"
+    links.append(f'<joint name="tip_joint" type="fixed"><parent link="{parent}"/><child link="tip"/><origin xyz="{lengths[-1]} 0 0"/></joint>'
+                 '<link name="tip"/>')
+    springs = "".join(f'<joint name="j{i}" stiffness="{k!r}"/>' for i, k in enumerate(stiffnesses))
+    text = f'<?xml version="1.0"?><robot name="{name}">{"".join(links)}<stiffpin version="1">{springs}<endpoint frame="tip"/></stiffpin></robot>'
+    path = directory / f"{name}.urdf"
+    path.write_text(text)
+    return path
+
+
+# -- the imperfect hinge rod: the natural branch, not the nearest root ----------------------------
+
+
+def rod_force(theta: float, load: float, side: float) -> float:
+    """dV/dtheta of V = 1/2 k th^2 + P L cos th - f L sin th (P compressing along -x, f along y)."""
+    return K_HINGE * theta - load * LENGTH * np.sin(theta) - side * LENGTH * np.cos(theta)
+
+
+def rod_stiffness(theta: float, load: float, side: float) -> float:
+    """d2V/dtheta2 [N·m/rad]."""
+    return K_HINGE - load * LENGTH * np.cos(theta) + side * LENGTH * np.sin(theta)
+
+
+def rod_path(load: float, side: float, steps: int = 4000) -> float:
+    """The oracle's loading path: the load raised in ``steps`` equal increments, a scalar Newton at
+    each from the previous angle (small steps: it cannot leave the branch)."""
+    theta = 0.0
+    for s in np.linspace(0, 1, steps + 1)[1:]:
+        for _ in range(50):
+            d = rod_force(theta, s * load, s * side) / rod_stiffness(theta, s * load, s * side)
+            theta -= d
+            if abs(d) < 1e-15:
+                break
+    return theta
+
+
+@pytest.fixture
+def rod(tmp_path):
+    return stiffpin.load(loaded_examples.hinge_urdf(tmp_path, K_HINGE, LENGTH))
+
+
+def test_imperfect_rod_beyond_buckling_follows_its_natural_branch(rod):
+    P, f = 1.2 * P_CR, 0.012 * P_CR
+    natural = brentq(lambda t: rod_force(t, P, f), 0.5, 1.5)  # the root in (0, pi/2) with V'' > 0
+    assert natural == pytest.approx(1.0424, abs=1e-4) and rod_path(P, f) == pytest.approx(natural, abs=1e-12)
+    result = rod.equilibrium(wrench=[-P, f, 0, 0, 0, 0])
+    assert result.spring_deflections["hinge"] == pytest.approx(natural, abs=1e-9)
+    assert result.stability == "stable"
+    # V'' there is the loaded Hessian (one revolute coordinate: scaled units are SI)
+    assert rod_stiffness(natural, P, f) == pytest.approx(60.8, abs=0.05)
+    assert result.smallest_eigenvalue == pytest.approx(rod_stiffness(natural, P, f), rel=1e-9)
+    # the middle root a one-shot Newton from the straight rod lands on is unstable: not returned
+    middle = brentq(lambda t: rod_force(t, P, f), -0.5, -0.01)
+    assert rod_stiffness(middle, P, f) < 0 and abs(result.spring_deflections["hinge"] - middle) > 1.0
+
+
+def test_imperfect_rod_below_buckling_never_loses_stability_along_its_path(rod):
+    result = rod.equilibrium(wrench=[-0.99 * P_CR, 0.0099 * P_CR, 0, 0, 0, 0], critical=True)
+    assert result.critical_load_factor == np.inf and result.critical.kind == "none"
+    assert result.spring_deflections["hinge"] == pytest.approx(rod_path(0.99 * P_CR, 0.0099 * P_CR), abs=1e-9)
+
+
+@pytest.mark.parametrize("P", [0.0, 20.0, 90.0, 180.0])
+def test_rod_without_helper_spring_has_lateral_stiffness_k_over_L2_minus_P_over_L(rod, P):
+    """The rod alone: its tip follows one twist (rank 1, five rigid); the lateral compliance
+    C_yy = L^2 / (k -+ P L), so 1 / C_yy = k/L^2 -+ P/L; the stiffness on the twist it follows is
+    the pseudo-inverse of the compliance (scaled units)."""
+    for sign in (-1.0, 1.0):
+        result = rod.equilibrium(wrench=[sign * P, 0, 0, 0, 0, 0])
+        C = result.tangent_compliance
+        assert 1.0 / C[1, 1] == pytest.approx(K_HINGE / LENGTH**2 + sign * P / LENGTH, rel=1e-9)
+        assert result.rigid_motions.shape == (6, 5) and result.tangent.rank == 1
+        D = np.array([LENGTH] * 3 + [1.0] * 3)  # t = D t_s, F = F_s / D
+        # the wrenches dual (scaled units) to the rigid twists move nothing: reactions
+        assert np.abs(C @ (result.rigid_motions / D[:, None] ** 2)).max() < 1e-15 * np.abs(C).max()
+        Cs, Ks = C / D[:, None] / D[None, :], D[:, None] * result.tangent_stiffness * D[None, :]
+        np.testing.assert_allclose(Ks, np.linalg.pinv(Cs, rcond=1e-12), rtol=0, atol=1e-9 * np.abs(Ks).max())
+        assert result.stability == "stable"
+
+
+def test_rod_without_helper_spring_buckles_at_k_over_L(rod):
+    result = rod.equilibrium(wrench=[-0.3 * P_CR, 0, 0, 0, 0, 0], critical=True)
+    assert result.critical_load_factor * 0.3 * P_CR == pytest.approx(P_CR, rel=1e-9)
+    assert result.critical.kind == "bifurcation" and result.critical.bracket[1] - result.critical.bracket[0] < 1e-9
+    # from above the critical load too: the path stops below the load, the error says where
+    with pytest.raises(EquilibriumError, match="bifurcation") as stop:
+        rod.equilibrium(wrench=[-2.5 * P_CR, 0, 0, 0, 0, 0], critical=True)
+    assert stop.value.critical.factor * 2.5 == pytest.approx(1.0, rel=1e-9)
+
+
+# -- a column of n rigid bars on n torsion springs -------------------------------------------------
+
+
+@pytest.mark.parametrize("stiffnesses", [(400.0, 300.0, 250.0, 100.0), (50.0, 80.0, 200.0)])
+def test_column_buckles_at_the_smallest_eigenvalue_of_its_tridiagonal_stiffness(tmp_path, stiffnesses):
+    """Bars of length a along x, absolute angles phi = B theta (B lower-triangular ones); under P
+    along -x the potential 1/2 theta^T K theta + P a sum cos phi_i has the Hessian K - P a B^T B
+    at the straight column; in phi, T = B^-T K B^-1 is tridiagonal (T_ii = k_i + k_i+1,
+    T_i,i+1 = -k_i+1) and the critical loads are the eigenvalues of T / a."""
+    n, a = len(stiffnesses), 0.3
+    robot = stiffpin.load(planar_chain_urdf(tmp_path, [a] * n, stiffnesses))
+    k = np.array(stiffnesses)
+    T = np.diag(k + np.append(k[1:], 0.0)) - np.diag(k[1:], 1) - np.diag(k[1:], -1)
+    P_first = np.linalg.eigvalsh(T)[0] / a
+    P = 0.4 * P_first
+    result = robot.equilibrium(wrench=[-P, 0, 0, 0, 0, 0], critical=True)
+    assert result.critical_load_factor * P == pytest.approx(P_first, rel=1e-9)
+    # the lateral compliance there: J_y = a B^T 1, C_yy = J_y^T (K - P a B^T B)^-1 J_y
+    B = np.tril(np.ones((n, n)))
+    Jy = a * B.T @ np.ones(n)
+    Cyy = Jy @ np.linalg.solve(np.diag(k) - P * a * B.T @ B, Jy)
+    assert result.tangent_compliance[1, 1] == pytest.approx(Cyy, rel=1e-9)
+    assert result.rigid_motions.shape == (6, 4)  # z, rx, ry and, the column straight, x
+
+
+# -- a planar 3-joint arm (rank 3) against an energy minimization -----------------------------------
+
+ARM_LENGTHS, ARM_K = (0.5, 0.4, 0.25), (3.0e4, 1.5e4, 5.0e3)
+
+
+def arm_tip(theta):
+    """The planar arm's tip (x, y, phi) [m, m, rad] by its own forward kinematics."""
+    phi = np.cumsum(theta)
+    return np.array([np.dot(ARM_LENGTHS, np.cos(phi)), np.dot(ARM_LENGTHS, np.sin(phi)), phi[-1]])
+
+
+def arm_minimum(q0, load):
+    """The least potential 1/2 sum k (th - q0)^2 - (fx x + fy y + mz phi) from q0 (a local
+    minimization, scipy's trust-region method with the analytic gradient and Hessian): the
+    stable equilibrium near the start."""
+    q0 = np.asarray(q0, float)
+    k = np.array(ARM_K)
+    a = np.array(ARM_LENGTHS)
+
+    def energy(t):
+        return 0.5 * np.sum(k * (t - q0) ** 2) - np.dot(load, arm_tip(t))
+
+    def gradient(t):
+        phi = np.cumsum(t)
+        dx, dy = -a * np.sin(phi), a * np.cos(phi)
+        # d(tip)/d theta_j sums the bars from j on
+        jx, jy = np.cumsum(dx[::-1])[::-1], np.cumsum(dy[::-1])[::-1]
+        return k * (t - q0) - (load[0] * jx + load[1] * jy + load[2])
+
+    def hessian(t):
+        phi = np.cumsum(t)
+        bar = a * (load[0] * np.cos(phi) + load[1] * np.sin(phi))  # - d2(work)/dphi_i2 of bar i
+        tail = np.cumsum(bar[::-1])[::-1]  # sum over the bars beyond max(j, l)
+        return np.diag(k) + tail[np.maximum.outer(np.arange(3), np.arange(3))]
+
+    sol = minimize(energy, q0, jac=gradient, hess=hessian, method="trust-exact", options={"gtol": 1e-13})
+    assert np.abs(gradient(sol.x)).max() < 1e-12 * k.max() * 1e3  # [N·m]: angles to ~1e-12 rad
+    return sol.x
+
+
+@pytest.fixture
+def arm(tmp_path):
+    return stiffpin.load(planar_chain_urdf(tmp_path, ARM_LENGTHS, ARM_K, "arm3"))
+
+
+@pytest.mark.parametrize("load", [(800.0, -1500.0, 40.0), (-3000.0, 500.0, -120.0)])
+def test_planar_arm_equilibrium_and_compliance_match_an_energy_minimization(arm, load):
+    q0 = np.array([0.3, -0.8, 0.6])
+    load = np.array(load)
+    wrench = np.array([load[0], load[1], 0, 0, 0, load[2]])
+    result = arm.equilibrium(q0, wrench=wrench)
+    theta = arm_minimum(q0, load)
+    np.testing.assert_allclose(result.configuration, theta, rtol=0, atol=1e-8)
+    assert np.abs(theta - q0).max() > 0.02  # a large deflection: the nonlinear terms matter
+    np.testing.assert_allclose(result.placement[:2, 3], arm_tip(theta)[:2], rtol=0, atol=1e-9)
+    # dt/dF by central differences of the minimizer's tip
+    plane = [0, 1, 5]
+    C_fd = np.empty((3, 3))
+    for j, h in enumerate((1.0, 1.0, 0.1)):
+        e = np.zeros(3)
+        e[j] = h
+        C_fd[:, j] = (arm_tip(arm_minimum(q0, load + e)) - arm_tip(arm_minimum(q0, load - e))) / (2 * h)
+    C = result.tangent_compliance
+    np.testing.assert_allclose(C[np.ix_(plane, plane)], C_fd, rtol=0, atol=1e-6 * np.abs(C_fd).max())
+    assert result.rigid_motions.shape == (6, 3) and np.abs(C[2:5]).max() < 1e-12 * np.abs(C).max()
+    assert result.stability == "stable" and result.tangent.rank == 3
+
+
+def test_planar_arm_critical_load_is_the_same_force_at_every_scale():
+    """models/planar_arm.urdf at shoulder = 0.4 pushed along -x: lambda * P the same within 1e-8
+    for P = 1e3 ... 1e9 (the path and its bracket do not depend on the load's scale)."""
+    robot = stiffpin.load(MODELS / "planar_arm.urdf")
+    forces = []
+    for P in 10.0 ** np.arange(3, 10):
+        try:
+            critical = robot.equilibrium({"shoulder": 0.4}, wrench=[-P, 0, 0, 0, 0, 0], critical=True).critical
+        except EquilibriumError as error:  # above the critical load: the path stops below it
+            critical = error.critical
+        forces.append(critical.factor * P)
+    forces = np.array(forces)
+    assert np.ptp(forces) < 1e-8 * forces.mean()
+
+
+# -- the passive pendulum: free at no load, it swings into line with the force ----------------------
+
+
+@pytest.mark.parametrize("tip", [None, 1e7])
+@pytest.mark.parametrize("degrees", [30.0, 42.95, 120.0])
+def test_passive_pendulum_loaded_off_its_link_swings_to_its_stable_equilibrium(tmp_path, tip, degrees):
+    """A rod on a free hinge: under a force at ``degrees`` off the link the only stable equilibrium
+    has the rod along the force (in tension); the start (no load) is neutral."""
+    robot = stiffpin.load(loaded_examples.hinge_urdf(tmp_path, None, LENGTH, tip))
+    angle = np.radians(degrees)
+    result = robot.equilibrium(np.zeros(robot.nq), wrench=[100 * np.cos(angle), 100 * np.sin(angle), 0, 0, 0, 0])
+    assert result.passive_motions["hinge"] == pytest.approx(angle, abs=1e-9)
+    assert result.stability == "stable"
+    # the tip on the force's line through the hinge, L (+ the tip spring's stretch) away
+    stretch = 0.0 if tip is None else 100.0 / tip
+    np.testing.assert_allclose(result.placement[:2, 3], (LENGTH + stretch) * np.array([np.cos(angle), np.sin(angle)]), rtol=0, atol=1e-9)
+
+
+# -- random 4-joint chains (rank 4) against the independent oracle ----------------------------------
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_random_four_joint_chains_equilibrium_and_compliance_match_the_oracle(tmp_path, seed):
+    from conftest import random_chain, random_configuration
+    from loaded_oracle import ChainOracle
+
+    rng = np.random.default_rng(700 + seed)
+    spec = random_chain(rng, n_passive=0, n_sprung=4, n_link_springs=0)
+    robot = stiffpin.load(spec.write(tmp_path))
+    q = random_configuration(rng, spec)
+    chain = robot.chain()
+    length = robot.characteristic_length
+    C0 = robot.compliance(q)
+    direction = rng.standard_normal(6)
+    wrench = direction * 0.02 * length / np.linalg.norm((C0 @ direction)[:3])
+    result = robot.equilibrium(q, wrench=wrench)
+    assert result.rigid_motions.shape == (6, 2)
+    oracle = ChainOracle(chain, chain.space.from_user(robot.configuration(q)[None])[0])
+    u = oracle.free(wrench)
+    p, _ = oracle.tip(u)
+    assert np.linalg.norm(p - result.placement[:3, 3]) < 1e-9 * length
+    C_fd = np.empty((6, 6))
+    for k in range(6):
+        h = 1e-4 * np.abs(wrench).max()
+        e = np.zeros(6)
+        e[k] = h
+        (pp, Rp), (pm, Rm) = oracle.tip(oracle.free(wrench + e, u)), oracle.tip(oracle.free(wrench - e, u))
+        C_fd[:3, k] = (pp - pm) / (2 * h)
+        C_fd[3:, k] = loaded_oracle_log3(Rp @ Rm.T) / (2 * h)
+    D = np.array([length] * 3 + [1.0] * 3)
+    Cs, Cs_fd = result.tangent_compliance / D[:, None] / D[None, :], C_fd / D[:, None] / D[None, :]
+    assert np.abs(Cs - Cs_fd).max() < 1e-5 * np.abs(Cs).max()
+    assert result.tangent.rank == 4
+
+
+def loaded_oracle_log3(R):
+    import pinocchio as pin
+
+    return pin.log3(R)
+
+
+# -- the 3-RPS just below its limit point -----------------------------------------------------------
+
+
+def platform_stiffness_by_the_oracle(robot, result):
+    """The legs' reactions (tests/loaded_oracle.py, each leg pinned at the platform pose: MINPACK
+    from the engine's leg state, its own residual the judge) summed, and their derivative over
+    platform twists by central differences [N/m ...], world-aligned axes at the platform frame."""
+    import pinocchio as pin
+    from loaded_oracle import ChainOracle
+
+    T = np.asarray(result.placement)
+    legs, starts = [], []
+    for leg in robot.legs:
+        chain = leg.chain
+        rest = chain.space.from_user(result.commands[None])[0]
+        oracle = ChainOracle(chain, rest)
+        loaded = chain.space.from_user(result.configuration[None])[0]
+        legs.append(oracle)
+        starts.append((pin.difference(chain.model, rest, loaded)[oracle.cols], np.asarray(result.extra["leg_wrenches"][chain.frame])))
+
+    def reactions(p, R):
+        return sum(o.pinned(p, R, *start)[1] for o, start in zip(legs, starts))
+
+    total = reactions(T[:3, 3], T[:3, :3])
+    length = robot.characteristic_length
+    K = np.empty((6, 6))
+    for k in range(6):
+        t = np.zeros(6)
+        t[k] = 1e-6 * (length if k < 3 else 1.0)
+        K[:, k] = (reactions(T[:3, 3] + t[:3], pin.exp3(t[3:]) @ T[:3, :3]) - reactions(T[:3, 3] - t[:3], pin.exp3(-t[3:]) @ T[:3, :3])) / (2 * t[k])
+    return total, K
+
+
+@pytest.mark.slow
+def test_tripod_just_below_its_limit_point_is_stable_on_its_path(tmp_path):
+    """models/zoo/beam_tripod (a 3-RPS with tube legs) pressed down: its path ends at a limit point
+    lambda* (the tubes give way). Just below it the engine's equilibrium is the oracle's (the legs'
+    reactions sum to the load), stable, and the critical factor is lambda* / lambda; the oracle's
+    platform stiffness shrinks as sqrt(lambda* - lambda) there, which places lambda* on its own."""
+    from models.zoo import beam_tripod
+
+    path = tmp_path / "tripod.urdf"
+    path.write_text(beam_tripod.build())
+    robot = stiffpin.load(path)
+    pose = beam_tripod.reachable_pose(0.40, 0.0, 0.0)
+    down = np.array([0, 0, -1e3, 0, 0, 0])
+    star = robot.equilibrium(pose=pose, wrench=down, critical=True).critical
+    assert star.kind == "limit point" and star.bracket[1] - star.bracket[0] < 1e-9 * star.factor
+    D = np.array([robot.characteristic_length] * 3 + [1.0] * 3)
+    smallest = []
+    for gap in (3e-4, 12e-4):
+        load = (1 - gap) * star.factor * down
+        result = robot.equilibrium(pose=pose, wrench=load, critical=True)
+        assert result.stability == "stable"
+        assert result.critical_load_factor == pytest.approx(1 / (1 - gap), rel=1e-9)
+        total, K = platform_stiffness_by_the_oracle(robot, result)
+        assert np.abs(total - load).max() < 1e-6 * np.abs(load).max()
+        Ks = D[:, None] * 0.5 * (K + K.T) * D[None, :]
+        values = np.linalg.eigvalsh(Ks)
+        assert values[0] > 0  # stable: the oracle's stiffness is positive definite
+        smallest.append(values[0])
+    assert smallest[1] / smallest[0] == pytest.approx(2.0, rel=0.03)  # sqrt(12e-4 / 3e-4)
+    # beyond lambda* the path stops: no equilibrium is returned
+    with pytest.raises(EquilibriumError, match="limit point"):
+        robot.equilibrium(pose=pose, wrench=1.001 * star.factor * down)
