@@ -27,24 +27,31 @@ K_HINGE, LENGTH = 150.0, 0.8
 P_CR = K_HINGE / LENGTH
 
 
+def chain_urdf(directory: Path, joints, tip, name: str) -> Path:
+    """A serial chain of ``joints`` [(type, axis, origin xyz, stiffness)], each joint's origin in
+    its parent link, the tip frame at ``tip`` (xyz) in the last link; only the joint springs."""
+    parts = ['<link name="base"/>']
+    parent = "base"
+    for i, (kind, axis, origin, _) in enumerate(joints):
+        span = "-3 3" if kind == "revolute" else "-0.5 0.5"
+        lower, upper = span.split()
+        parts.append(f'<joint name="j{i}" type="{kind}"><parent link="{parent}"/><child link="l{i}"/>'
+                     f'<origin xyz="{" ".join(map(str, origin))}"/><axis xyz="{" ".join(map(str, axis))}"/>'
+                     f'<limit lower="{lower}" upper="{upper}" effort="1" velocity="1"/></joint><link name="l{i}"/>')
+        parent = f"l{i}"
+    parts.append(f'<joint name="tip_joint" type="fixed"><parent link="{parent}"/><child link="tip"/><origin xyz="{" ".join(map(str, tip))}"/></joint>'
+                 '<link name="tip"/>')
+    springs = "".join(f'<joint name="j{i}" stiffness="{k!r}"/>' for i, (_, _, _, k) in enumerate(joints))
+    path = Path(directory) / f"{name}.urdf"
+    path.write_text(f'<?xml version="1.0"?><robot name="{name}">{"".join(parts)}<stiffpin version="1">{springs}<endpoint frame="tip"/></stiffpin></robot>')
+    return path
+
+
 def planar_chain_urdf(directory: Path, lengths, stiffnesses, name: str = "planar") -> Path:
     """Bars of ``lengths`` [m] along x, each on a revolute spring about z of ``stiffnesses``
-    [N·m/rad] at its base, the tip frame at the last bar's end; nothing else is compliant."""
-    links = ['<link name="base"/>']
-    parent = "base"
-    for i in range(len(lengths)):
-        offset = 0.0 if i == 0 else lengths[i - 1]
-        links.append(f'<joint name="j{i}" type="revolute"><parent link="{parent}"/><child link="bar{i}"/>'
-                     f'<origin xyz="{offset} 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
-                     f'<link name="bar{i}"/>')
-        parent = f"bar{i}"
-    links.append(f'<joint name="tip_joint" type="fixed"><parent link="{parent}"/><child link="tip"/><origin xyz="{lengths[-1]} 0 0"/></joint>'
-                 '<link name="tip"/>')
-    springs = "".join(f'<joint name="j{i}" stiffness="{k!r}"/>' for i, k in enumerate(stiffnesses))
-    text = f'<?xml version="1.0"?><robot name="{name}">{"".join(links)}<stiffpin version="1">{springs}<endpoint frame="tip"/></stiffpin></robot>'
-    path = directory / f"{name}.urdf"
-    path.write_text(text)
-    return path
+    [N·m/rad] at its base, the tip frame at the last bar's end."""
+    joints = [("revolute", (0, 0, 1), (0.0 if i == 0 else lengths[i - 1], 0, 0), k) for i, k in enumerate(stiffnesses)]
+    return chain_urdf(directory, joints, (lengths[-1], 0, 0), name)
 
 
 # -- the imperfect hinge rod: the natural branch, not the nearest root ----------------------------
@@ -290,6 +297,50 @@ def test_random_four_joint_chains_equilibrium_and_compliance_match_the_oracle(tm
     assert result.tangent.rank == 4
 
 
+#: A SCARA (shoulder, elbow, quill, wrist: rank 4, rx and ry rigid) and a quadruped's leg (hip
+#: abduction, hip flexion, knee: rank 3 at the foot), joint springs only [N·m/rad, N/m].
+SCARA = ([("revolute", (0, 0, 1), (0, 0, 0.4), 4e4), ("revolute", (0, 0, 1), (0.35, 0, 0), 2e4),
+          ("prismatic", (0, 0, 1), (0.3, 0, 0), 5e5), ("revolute", (0, 0, 1), (0, 0, -0.1), 3e3)], (0, 0, -0.05))
+LEG = ([("revolute", (1, 0, 0), (0, 0, 0), 800.0), ("revolute", (0, 1, 0), (0, 0.05, 0), 600.0),
+        ("revolute", (0, 1, 0), (0, 0, -0.22), 500.0)], (0, 0, -0.22))
+
+
+@pytest.mark.parametrize(("spec", "q", "wrench", "rigid"), [(SCARA, [0.3, 0.9, 0.05, 0.2], [50, -80, -400, 0, 0, 5], 2),
+                                                          (LEG, [0.1, 0.6, -1.2], [10, -5, 200, 0, 0, 0], 3)])
+def test_scara_and_leg_equilibrium_compliance_and_stability_match_the_oracle(tmp_path, spec, q, wrench, rigid):
+    from loaded_oracle import ChainOracle
+
+    robot = stiffpin.load(chain_urdf(tmp_path, *spec, "chain"))
+    wrench = np.array(wrench, float)
+    result = robot.equilibrium(q, wrench=wrench, critical=True)
+    assert result.rigid_motions.shape == (6, rigid) and result.stability == "stable"
+    chain = robot.chain()
+    oracle = ChainOracle(chain, chain.space.from_user(robot.configuration(q)[None])[0])
+    u = oracle.free(wrench)
+    np.testing.assert_allclose(result.placement[:3, 3], oracle.tip(u)[0], rtol=0, atol=1e-10)
+    C_fd = np.empty((6, 6))
+    h = 1e-4 * np.abs(wrench).max()
+    for k in range(6):
+        e = np.zeros(6)
+        e[k] = h
+        (pp, Rp), (pm, Rm) = oracle.tip(oracle.free(wrench + e, u)), oracle.tip(oracle.free(wrench - e, u))
+        C_fd[:3, k], C_fd[3:, k] = (pp - pm) / (2 * h), loaded_oracle_log3(Rp @ Rm.T) / (2 * h)
+    assert np.abs(result.tangent_compliance - C_fd).max() < 1e-6 * np.abs(C_fd).max()
+    # stable: the oracle's Hessian of the potential (central differences of its generalized force) is positive definite
+    n = len(u)
+    H = np.empty((n, n))
+    for k in range(n):
+        e = np.zeros(n)
+        e[k] = 1e-6
+
+        def force(v):
+            J, grad = oracle.jacobian(v)
+            return oracle.internal_force(v) + grad - J.T @ wrench
+
+        H[:, k] = (force(u + e) - force(u - e)) / 2e-6
+    assert np.linalg.eigvalsh(0.5 * (H + H.T))[0] > 0
+
+
 def loaded_oracle_log3(R):
     import pinocchio as pin
 
@@ -361,3 +412,82 @@ def test_tripod_just_below_its_limit_point_is_stable_on_its_path(tmp_path):
     # beyond lambda* the path stops: no equilibrium is returned
     with pytest.raises(EquilibriumError, match="limit point"):
         robot.equilibrium(pose=pose, wrench=1.001 * star.factor * down)
+
+
+# -- a parallel robot with one rigid leg ------------------------------------------------------------
+
+
+def rigid_leg_3rpr(directory: Path) -> Path:
+    """models/planar_3rpr.urdf without leg 1's rod spring: leg 1 (actuator spring, two passive
+    revolutes) follows only the plane's three twists, so it holds the platform in the plane and
+    carries every out-of-plane load as a reaction."""
+    import re
+
+    text = re.sub(r'<spring name="leg1_flex".*?</spring>', "", (MODELS / "planar_3rpr.urdf").read_text(), flags=re.S)
+    assert "leg1_flex" not in text
+    path = directory / "rigid_leg_3rpr.urdf"
+    path.write_text(text)
+    return path
+
+
+class RigidLegOracle:
+    """The platform's equilibrium with leg 1 rigid out of the plane, written here: the platform pose
+    is leg 1's tip at its coordinates u (tests/loaded_oracle.py's forward kinematics), legs 2 and 3
+    pinned there (the oracle's pinned solve) receive w_2, w_3, and leg 1 balances the rest,
+    K u = J_1(u)^T (F - w_2 - w_3) (MINPACK on u)."""
+
+    def __init__(self, robot, commands):
+        from loaded_oracle import ChainOracle
+
+        self.legs = [ChainOracle(leg.chain, leg.chain.space.from_user(np.asarray(commands)[None])[0]) for leg in robot.legs]
+        self.guesses = [(np.zeros(len(o.cols)), np.zeros(6)) for o in self.legs[1:]]
+
+    def others(self, u):
+        p, R = self.legs[0].tip(u)
+        out = []
+        for i, o in enumerate(self.legs[1:]):
+            self.guesses[i] = o.pinned(p, R, *self.guesses[i])
+            out.append(self.guesses[i][1])
+        return out
+
+    def solve(self, wrench, u0=None):
+        from scipy.optimize import root
+
+        leg = self.legs[0]
+
+        def residual(u):
+            J, _ = leg.jacobian(u)
+            return leg.internal_force(u) - J.T @ (wrench - sum(self.others(u)))
+
+        sol = root(residual, np.zeros(len(leg.cols)) if u0 is None else u0, method="hybr", options={"xtol": 1e-14})
+        assert np.abs(residual(sol.x)).max() < 1e-6 * np.abs(wrench).max()
+        w2, w3 = self.others(sol.x)
+        return sol.x, leg.tip(sol.x), wrench - w2 - w3
+
+
+@pytest.mark.slow
+def test_parallel_robot_with_a_rigid_leg_matches_finite_differences_of_an_oracle(tmp_path):
+    import pinocchio as pin
+
+    robot = stiffpin.load(rigid_leg_3rpr(tmp_path))
+    pose = [0.02, -0.01, 0, 0, 0, 0.1]
+    wrench = np.array([2000.0, -1000.0, 300.0, 20.0, -15.0, 30.0])
+    result = robot.equilibrium(pose=pose, wrench=wrench)
+    assert result.rigid_motions.shape == (6, 3) and result.stability == "stable"
+    oracle = RigidLegOracle(robot, result.commands)
+    u, (p, R), w1 = oracle.solve(wrench)
+    np.testing.assert_allclose(result.placement[:3, 3], p, rtol=0, atol=1e-10)
+    assert np.linalg.norm(pin.log3(result.placement[:3, :3] @ R.T)) < 1e-9
+    # leg 1 carries the out-of-plane load (fz, mx, my) as its reaction
+    np.testing.assert_allclose(result.extra["leg_wrenches"][robot.legs[0].chain.frame], w1, rtol=0, atol=1e-6 * np.abs(wrench).max())
+    C_fd = np.empty((6, 6))
+    for k in range(6):
+        h = 1e-3 * np.abs(wrench).max()
+        e = np.zeros(6)
+        e[k] = h
+        (_, (pp, Rp), _), (_, (pm, Rm), _) = oracle.solve(wrench + e, u), oracle.solve(wrench - e, u)
+        C_fd[:3, k], C_fd[3:, k] = (pp - pm) / (2 * h), pin.log3(Rp @ Rm.T) / (2 * h)
+    D = np.array([robot.characteristic_length] * 3 + [1.0] * 3)
+    Cs, Cs_fd = result.tangent_compliance / D[:, None] / D[None, :], C_fd / D[:, None] / D[None, :]
+    assert np.abs(Cs - Cs_fd).max() < 1e-5 * np.abs(Cs).max()
+    assert np.abs(Cs[2:5]).max() < 1e-12 * np.abs(Cs).max()  # nothing moves out of the plane

@@ -16,11 +16,10 @@ import numpy as np
 import pinocchio as pin
 
 from stiffpin import stiffness as sm
-from stiffpin.analysis import StiffnessResult
 from stiffpin.exceptions import ConfigurationError
 from stiffpin.loaded import solve, stability
 from stiffpin.loaded.result import LoadedResult
-from stiffpin.loaded.serial import analyze_state, checked_load, potential, robot_limit_violations
+from stiffpin.loaded.serial import analyze_state, checked_load, potential, robot_limit_violations, tangent_view, unloaded_view
 from stiffpin.loaded.stability import critical_load
 from stiffpin.spatial import readonly
 
@@ -80,8 +79,26 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
             return None
         residual = wrench - sum(s.wrench for s in leg_states)
         K = sum(ls.K_t for ls in loaded)
-        step = D * np.linalg.lstsq(D[:, None] * K * D[None, :], D * residual, rcond=1e-13)[0]
-        size = max(np.abs(step[:3]).max() / length, np.abs(step[3:]).max())
+        rigid = [(s, s.rigid_basis) for s in leg_states if s.rigid_basis is not None]
+        Ks = D[:, None] * K * D[None, :]
+        if rigid:
+            # legs with rigid twists: the platform moves to their tips along those twists
+            # (N_i^T dT_s = -N_i^T e_i) and they carry the rest of the load as reactions N_i rho_i
+            N = np.hstack([b for _, b in rigid])
+            k = N.shape[1]
+            M = np.zeros((6 + k, 6 + k))
+            M[:6, :6], M[:6, 6:], M[6:, :6] = Ks, N, N.T
+            sol = np.linalg.lstsq(M, np.concatenate([D * residual, -np.concatenate([s.rigid_error for s, _ in rigid])]), rcond=1e-13)[0]
+            at = 6
+            for s, b in rigid:
+                s.wrench = s.wrench + (b @ sol[at : at + b.shape[1]]) / D
+                at += b.shape[1]
+            step = D * sol[:6]
+            gap = max(np.abs(s.rigid_error).max() for s, _ in rigid)
+        else:
+            step = D * np.linalg.lstsq(Ks, D * residual, rcond=1e-13)[0]
+            gap = 0.0
+        size = max(np.abs(step[:3]).max() / length, np.abs(step[3:]).max(), gap)
         if size < solve.STEP_TOLERANCE or solve.converged(size, previous):
             return PlatformState(T, leg_states, state.factor, state.iterations + it, loaded=loaded)
         limit = solve.MAX_CORRECTION if it == 1 else solve.CONTRACTION * previous
@@ -110,8 +127,8 @@ class PlatformPath:
     def classify(self, factor, state):
         if state.loaded is None:
             state.legs, state.loaded = _legs_at(self.pots, self.rests, state.T, factor * self.gravity, state.legs)
-        K = sum(x.K_t for x in state.loaded)
-        return platform_stability(self.pots, state.loaded, K, _wrench_basis([p.chain for p in self.pots], state.loaded), self.length)
+        K, _, _, Z = platform_tangent(state.legs, state.loaded, self.length)
+        return platform_stability(self.pots, state.loaded, K, _wrench_basis([p.chain for p in self.pots], state.loaded), self.length, Z)
 
     def extrapolate(self, before, last, ratio):
         d = solve.endpoint_error(last.T, before.T)
@@ -156,10 +173,12 @@ def platform_resolve(pots, rests, wrench, gravity, length, state: PlatformState)
     return solved, solved.loaded
 
 
-def platform_stability(pots, loaded, K_t, W, length) -> tuple[str, float]:
+def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str, float]:
     """Stable when every pinned leg is at a minimum (its loaded Hessian positive definite on the
     motions that keep the tip still) and the platform's symmetric tangent stiffness is positive
-    definite on the wrenches the robot resists; ``"neutral"`` when it has free motions.
+    definite on the wrenches the robot resists, among the motions the legs allow (``motions``, scaled
+    units, shape (6, z), see :func:`platform_tangent`; None: every twist); ``"neutral"`` when it
+    has free motions.
     """
     legs_smallest = np.inf
     leg_buckled = False
@@ -182,12 +201,46 @@ def platform_stability(pots, loaded, K_t, W, length) -> tuple[str, float]:
     Ks = D[:, None] * (0.5 * (K_t + K_t.T)) * D[None, :]
     U, sv, _ = np.linalg.svd(W * (1.0 / D)[:, None]) if W.size else (np.eye(6), np.zeros(0), None)
     r = int(np.sum(sv > 1e-8 * sv.max())) if sv.size else 0
-    B = U[:, :r]
+    B, full = U[:, :r], 6
+    if motions is not None and motions.shape[1] < 6:  # rigid twists: the resisted wrenches among the motions the legs allow
+        Uz, sz, _ = np.linalg.svd(motions.T @ B) if r else (np.eye(motions.shape[1]), np.zeros(0), None)
+        r = int(np.sum(sz > 1e-8 * sz.max())) if sz.size else 0
+        B, full = motions @ Uz[:, :r], motions.shape[1]
     values = np.linalg.eigvalsh(B.T @ Ks @ B) if r else np.zeros(1)
     smallest = min(float(values[0]), legs_smallest)
     if leg_buckled or values[0] < -solve.NEUTRAL_RTOL * max(np.abs(values).max(), 1e-300):
         return "unstable", min(smallest, -0.0)
-    return ("neutral" if r < 6 else "stable"), smallest
+    return ("neutral" if r < full else "stable"), smallest
+
+
+def platform_tangent(leg_states, loaded, length):
+    """The platform's tangent stiffness and compliance, on the motions its legs allow.
+
+    Each leg with rigid twists (its state's ``rigid_basis`` N_i, scaled) holds the platform to
+    motions t with N_i^T t_s = 0: Z, an orthonormal basis (scaled) of those of every leg. Then
+    K_t = Z (Z^T K_s Z) Z^T with K_s = D (sum_i K_t,i) D, the compliance Z (Z^T K_s Z)^-1 Z^T
+    (where that is invertible), in SI; the rest are the platform's rigid twists.
+
+    Returns
+    -------
+    (K_t, compliance or None, rigid unit twists (6, k) [m, rad], Z or None when nothing is rigid).
+    """
+    K = sum(ls.K_t for ls in loaded)
+    rigid = [s.rigid_basis for s in leg_states if s.rigid_basis is not None]
+    if not rigid:
+        return K, None, np.zeros((6, 0)), None
+    D = sm.scaling(length)
+    U, sv, _ = np.linalg.svd(np.hstack(rigid), full_matrices=True)
+    k = int(np.sum(sv > 1e-8 * sv.max()))
+    Z = U[:, k:]
+    Ks = D[:, None] * K * D[None, :]
+    reduced = Z.T @ Ks @ Z
+    K_t = (Z @ reduced @ Z.T) / D[:, None] / D[None, :]
+    try:
+        compliance = (Z @ np.linalg.solve(reduced, Z.T)) * D[:, None] * D[None, :] if np.linalg.cond(reduced) < 1e14 else None
+    except np.linalg.LinAlgError:
+        compliance = None
+    return K_t, compliance, solve.unit_twists(U[:, :k], D), Z
 
 
 def equilibrium(robot, q=None, *, pose=None, actuators=None, seed=None, wrench=None, gravity=False, critical: bool = False, frame=None) -> LoadedResult:
@@ -237,11 +290,13 @@ def _wrench_basis(chains, loaded) -> np.ndarray:
 
 def _result(robot, chains, qv, state, loaded, start, w, g, crit) -> LoadedResult:
     length = robot.characteristic_length
-    K_t = sum(ls.K_t for ls in loaded)
+    K_t, compliance, rigid, Z = platform_tangent(state.legs, loaded, length)
     W = _wrench_basis(chains, loaded)
-    status, smallest = platform_stability([potential(c) for c in chains], loaded, K_t, W, length)
-    tangent = StiffnessResult.build(stiffness=0.5 * (K_t + K_t.T), wrench_basis=W, frame=robot.reference_frame, axes="world",
-                                    method="loaded", characteristic_length=length, placement=state.T)
+    status, smallest = platform_stability([potential(c) for c in chains], loaded, K_t, W, length, Z)
+    if compliance is None and Z is None and status == "stable":
+        compliance = np.linalg.inv(K_t)
+    tangent = tangent_view(K_t, compliance, W, rigid, robot.reference_frame, length, state.T)
+    unloaded = unloaded_view(lambda: robot.analyze(qv), lambda: robot.analyze_compliance(qv))
     qc = robot.spaces.compliant_from_user(qv[None])
     springs, passive = {}, {}
     for chain, leg_state, rest in zip(chains, state.legs, [c.space.from_user(qv[None])[0] for c in chains]):
@@ -255,7 +310,8 @@ def _result(robot, chains, qv, state, loaded, start, w, g, crit) -> LoadedResult
         configuration=readonly(configuration), placement=readonly(state.T),
         unloaded_placement=readonly(start.T), deflection=readonly(solve.endpoint_error(state.T, start.T)),
         spring_deflections=springs, passive_motions=passive, tangent_stiffness=readonly(K_t), tangent=tangent,
-        unloaded=robot.analyze(qv), stability=status, smallest_eigenvalue=smallest,
+        unloaded=unloaded, stability=status, smallest_eigenvalue=smallest,
+        tangent_compliance=None if compliance is None else readonly(compliance), rigid_motions=readonly(rigid),
         critical_load_factor=None if crit is None else crit.factor, critical=crit,
         iterations=state.iterations, load_steps=state.load_steps,
         extra={"leg_wrenches": {c.frame: s.wrench.tolist() for c, s in zip(chains, state.legs)}},

@@ -131,14 +131,15 @@ class LoadedResult:
         for tip, w in self.extra.get("leg_wrenches", {}).items():
             lines.append(f"  leg {tip} carries " + " ".join(f"{x:.4g}" for x in w) + " [N, N·m]")
         biggest = sorted(self.spring_deflections.items(), key=lambda kv: -abs(kv[1]))[:4]
-        lines.append("  largest spring deflections: " + ", ".join(f"{k} {v:.4g}" for k, v in biggest))
+        if biggest:
+            lines.append("  largest spring deflections: " + ", ".join(f"{k} {v:.4g}" for k, v in biggest))
         lines.append("")
         if isinstance(self.unloaded, StiffnessResult):
             lines.append(f"  {'tangent stiffness (loaded)':<62}  unloaded stiffness")
             pairs = zip(self.tangent_stiffness, np.asarray(self.unloaded.stiffness))
-        elif self.tangent_compliance is not None and self.unloaded is not None:
-            lines.append(f"  {'tangent compliance (loaded)':<62}  unloaded compliance")
-            pairs = zip(self.tangent_compliance, np.asarray(self.unloaded.compliance))
+        elif self.tangent_compliance is not None:
+            lines.append(f"  {'tangent compliance (loaded)':<62}  " + ("unloaded compliance" if self.unloaded is not None else ""))
+            pairs = zip(self.tangent_compliance, np.asarray(self.unloaded.compliance) if self.unloaded is not None else [()] * 6)
         else:
             lines.append("  tangent stiffness (loaded), on the twists the springs span")
             pairs = ((row, ()) for row in self.tangent_stiffness)

@@ -50,6 +50,10 @@ class State:
     wrench: np.ndarray | None = None
     iterations: int = 0
     load_steps: int = 0
+    #: A pinned chain with rigid twists: their basis N (scaled units, shape (6, k)) and the pose
+    #: error left along them, N^T D^-1 e (the platform closes it).
+    rigid_basis: np.ndarray | None = None
+    rigid_error: np.ndarray | None = None
 
 
 def solve_or_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -224,12 +228,30 @@ def endpoint_error(T_target: np.ndarray, T: np.ndarray) -> np.ndarray:
     return np.concatenate([T_target[:3, 3] - T[:3, 3], log3(T_target[:3, :3] @ T[:3, :3].T)])
 
 
+def reachable_basis(J: np.ndarray, characteristic_length: float) -> tuple[np.ndarray, np.ndarray]:
+    """Orthonormal bases (scaled units, t = D t_s) of the twists a chain's columns J (shape (6, n))
+    span, V (6, r), and of the rigid ones, N (6, 6 - r); the rank as :func:`stiffpin.metrics.rigid_twists`
+    decides it.
+    """
+    D = sm.scaling(characteristic_length)
+    r = int(metrics.rigid_twists(J[None], D)[0][0])
+    if J.shape[1] == 0:
+        return np.zeros((6, 0)), np.eye(6)
+    Js = J / D[:, None]
+    norms = np.linalg.norm(Js, axis=0)
+    U = np.linalg.svd(Js / np.where(norms > 0, norms, 1.0), full_matrices=True)[0]
+    return U[:, :r], U[:, r:]
+
+
 def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     """The chain's equilibrium with its endpoint held at ``T_target`` (array, shape (4, 4)).
 
     The returned state's ``wrench`` is the wrench the endpoint receives [N, N·m] (world-aligned
     axes at its origin): the reaction that holds it there. Newton on the KKT system
-    ``[[A(w), J^T], [J, 0]] [dx; -dw] = [-G; e]``, from ``start``.
+    ``[[A(w), J^T], [J, 0]] [dx; -dw] = [-G; e]``, from ``start``. Where the chain leaves twists
+    rigid (:func:`reachable_basis`: V spans the twists it follows, N the rigid ones) the pose is
+    met along V only, the wrench solved along V and held along N (the rigid reaction, which the
+    platform decides: it moves no coordinate), and the error left along N is returned.
     """
     x = pot.x_cols
     n = len(x)
@@ -237,30 +259,42 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     w = np.zeros(6) if start.wrench is None else start.wrench.copy()
     scale = coordinate_scale(pot, x)
     length = pot.chain.characteristic_length
+    D = sm.scaling(length)
     previous = np.inf
     for it in range(1, MAX_ITERATIONS + 1):
         ev = pot.evaluate(qm, qm_rest, w, gravity)
         Jx = ev.J[:, x]
+        V, N = reachable_basis(Jx, length)
+        r = V.shape[1]
         e = endpoint_error(T_target, ev.placement)
+        e_along = V.T @ (e / D)  # scaled
         load_scale = np.abs(w).max() * length + abs(gravity) * pot.weight_moment + 1e-300
-        if it > 1 and np.abs(ev.G[x]).max() < RESIDUAL_RTOL * load_scale and max(np.abs(e[:3]).max() / length, np.abs(e[3:]).max()) < STEP_TOLERANCE:
-            return State(qm, w, it, 1)  # at the solution: near a bifurcation the steps stay at the round-off floor
-        M = np.zeros((n + 6, n + 6))
+        if it > 1 and np.abs(ev.G[x]).max() < RESIDUAL_RTOL * load_scale and np.abs(e_along).max(initial=0.0) < STEP_TOLERANCE:
+            return _pinned(qm, w, it, N, e, D)  # at the solution: near a bifurcation the steps stay at the round-off floor
+        JV = V.T @ (Jx / D[:, None])  # (r, n): the scaled twists along V
+        M = np.zeros((n + r, n + r))
         M[:n, :n] = ev.A[np.ix_(x, x)]
-        M[:n, n:] = Jx.T
-        M[n:, :n] = Jx
-        sol = solve_or_lstsq(M, np.concatenate([-ev.G[x], e]))
+        M[:n, n:] = JV.T
+        M[n:, :n] = JV
+        sol = solve_or_lstsq(M, np.concatenate([-ev.G[x], e_along]))
         dv = np.zeros(pot.model.nv)
         dv[x] = sol[:n]
         qm = pin.integrate(pot.model, qm, dv)
-        w = w - sol[n:]
-        size = max(np.abs(sol[:n] * scale).max(initial=0.0), np.abs(e[:3]).max() / length, np.abs(e[3:]).max())
+        w = w - (V @ sol[n:]) / D  # a scaled wrench along V: F = D^-1 F_s
+        size = max(np.abs(sol[:n] * scale).max(initial=0.0), np.abs(e_along).max(initial=0.0))
         if size < STEP_TOLERANCE or converged(size, previous):
-            return State(qm, w, it, 1)
+            ev = pot.evaluate(qm, qm_rest, w, gravity, hessian=False)
+            return _pinned(qm, w, it, reachable_basis(ev.J[:, x], length)[1], endpoint_error(T_target, ev.placement), D)
         previous = size
         if not np.isfinite(size) or size > 0.5:
             break
     raise EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
+
+
+def _pinned(qm, w, iterations, N, e, D) -> State:
+    if N.shape[1] == 0:
+        return State(qm, w, iterations, 1)
+    return State(qm, w, iterations, 1, rigid_basis=N, rigid_error=N.T @ (e / D))
 
 
 def schur(A: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -303,11 +337,8 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     Q = Jq.T - Y @ Jt.T
     p = Jq.shape[1]
     D = sm.scaling(characteristic_length)  # scaled units: t = D t_s, F = D^-1 F_s
-    ranks, rigid = metrics.rigid_twists(J[None], D)
-    r = int(ranks[0])
-    Js = J / D[:, None]
-    norms = np.linalg.norm(Js, axis=0)
-    V = np.linalg.svd(Js / np.where(norms > 0, norms, 1.0), full_matrices=True)[0][:, :r] if J.size else np.zeros((6, 0))
+    V, N = reachable_basis(J, characteristic_length)
+    r = V.shape[1]
     Mb = np.zeros((r + p, r + p))
     Mb[:r, :r] = V.T @ (C / D[:, None] / D[None, :]) @ V
     Mb[:r, r:] = V.T @ (P / D[:, None])
@@ -322,7 +353,13 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     except np.linalg.LinAlgError:
         Z = np.linalg.pinv(Mb, rcond=1e-12) @ rhs
     K = (V @ Z[:r] @ V.T) / D[:, None] / D[None, :]
-    return K, {"C": C, "P": P, "Q": Q, "S": S, "rigid": rigid[0][:, : 6 - r]}
+    return K, {"C": C, "P": P, "Q": Q, "S": S, "rigid": unit_twists(N, D)}
+
+
+def unit_twists(N: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """Scaled twists (columns of N) as unit twists in SI [m, rad], shape (6, k)."""
+    T = N * D[:, None]
+    return T / np.linalg.norm(T, axis=0) if T.size else T
 
 
 def tangent_compliance(parts: dict) -> np.ndarray:
