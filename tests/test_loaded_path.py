@@ -491,3 +491,87 @@ def test_parallel_robot_with_a_rigid_leg_matches_finite_differences_of_an_oracle
     Cs, Cs_fd = result.tangent_compliance / D[:, None] / D[None, :], C_fd / D[:, None] / D[None, :]
     assert np.abs(Cs - Cs_fd).max() < 1e-5 * np.abs(Cs).max()
     assert np.abs(Cs[2:5]).max() < 1e-12 * np.abs(Cs).max()  # nothing moves out of the plane
+
+
+# -- a tool point -----------------------------------------------------------------------------------
+
+
+def test_rod_with_a_tool_point_is_a_longer_rod(rod):
+    """tcp = (0.2, 0, 0): the load acts 0.2 m beyond the tip, the rod is L' = L + 0.2 long for it:
+    1 / C_yy = k / L'^2 - P / L' and P_cr = k / L'."""
+    longer = LENGTH + 0.2
+    P = 50.0
+    result = rod.equilibrium(wrench=[-P, 0, 0, 0, 0, 0], tcp=(0.2, 0, 0), critical=True)
+    assert 1.0 / result.tangent_compliance[1, 1] == pytest.approx(K_HINGE / longer**2 - P / longer, rel=1e-9)
+    assert result.critical_load_factor * P == pytest.approx(K_HINGE / longer, rel=1e-9)
+    np.testing.assert_allclose(result.placement[:3, 3], [longer, 0, 0], rtol=0, atol=1e-15)
+    side = rod.equilibrium(wrench=[0, 10.0, 0, 0, 0, 0], tcp=(0.2, 0, 0))
+    theta = brentq(lambda t: K_HINGE * t - 10.0 * longer * np.cos(t), 0, 1)
+    np.testing.assert_allclose(side.deflection[:2], [longer * (np.cos(theta) - 1), longer * np.sin(theta)], rtol=0, atol=1e-12)
+    assert side.extra["tcp"][:3] == pytest.approx([0.2, 0, 0])
+
+
+def test_zero_load_at_a_tool_point_is_the_unloaded_stiffness_there():
+    arm = stiffpin.load(MODELS / "planar_arm.urdf")
+    q, tcp = {"shoulder": 0.3, "elbow": -0.6}, (0.05, 0.02, 0.01, 0.1, 0, 0.3)
+    K = arm.stiffness(q, tcp=tcp)
+    result = arm.equilibrium(q, wrench=np.zeros(6), tcp=tcp)
+    assert np.abs(result.tangent_stiffness - K).max() < 1e-9 * np.abs(K).max()
+    tripod = stiffpin.load(MODELS / "planar_3rpr.urdf")
+    pose = [0.02, -0.01, 0, 0, 0, 0.1]
+    K = np.asarray(tripod.analyze(pose=pose).at_tool(tcp).stiffness)
+    result = tripod.equilibrium(pose=pose, wrench=np.zeros(6), tcp=tcp)
+    assert np.abs(result.tangent_stiffness - K).max() < 1e-9 * np.abs(K).max()
+    assert np.abs(result.tangent_compliance @ K - np.eye(6)).max() < 1e-8
+
+
+@pytest.mark.slow
+def test_parallel_load_at_a_tool_point_balances_the_legs_and_its_tangent_is_the_derivative():
+    """A 3-RPR loaded at a tool point 0.1 m off its platform centre: the oracle's legs' reactions at
+    the engine's pose sum to the load moved to the platform origin, (f, m + (R t) x f), with the
+    deflected rotation R; the tangent compliance at the tool is the derivative of the engine's
+    own equilibria (tool point displacement) over the wrench."""
+    import pinocchio as pin
+
+    robot = stiffpin.load(MODELS / "planar_3rpr.urdf")
+    pose, tcp = [0.02, -0.01, 0, 0, 0, 0.1], (0.1, 0.04, 0.0)
+    wrench = np.array([3000.0, -2000.0, 0.0, 0.0, 0.0, 40.0])
+    result = robot.equilibrium(pose=pose, wrench=wrench, tcp=tcp)
+    T_platform = result.placement @ np.linalg.inv(stiffpin.spatial.tool_offset(tcp))
+    r = T_platform[:3, :3] @ np.array(tcp)
+    moved = np.concatenate([wrench[:3], wrench[3:] + np.cross(r, wrench[:3])])
+    from loaded_oracle import ChainOracle
+
+    total = np.zeros(6)
+    for leg in robot.legs:
+        oracle = ChainOracle(leg.chain, leg.chain.space.from_user(result.commands[None])[0])
+        total += oracle.pinned(T_platform[:3, 3], T_platform[:3, :3], np.zeros(len(oracle.cols)), np.asarray(result.extra["leg_wrenches"][leg.chain.frame]))[1]
+    assert np.abs(total - moved).max() < 1e-6 * np.abs(wrench).max()
+    plane = [0, 1, 5]
+    C = np.empty((3, 3))
+    for j, k in enumerate(plane):
+        h = 1e-4 * np.abs(wrench).max()
+        e = np.zeros(6)
+        e[k] = h
+        plus, minus = (robot.equilibrium(pose=pose, wrench=wrench + s * e, tcp=tcp).placement for s in (1, -1))
+        d = np.concatenate([plus[:3, 3] - minus[:3, 3], pin.log3(plus[:3, :3] @ minus[:3, :3].T)]) / (2 * h)
+        C[:, j] = d[plane]
+    Cp = result.tangent_compliance[np.ix_(plane, plane)]
+    assert np.abs(Cp - C).max() < 1e-6 * np.abs(Cp).max()
+
+
+# -- joint limits -----------------------------------------------------------------------------------
+
+
+def test_a_loaded_configuration_outside_the_joint_limits_is_reported(tmp_path):
+    """The free pendulum (hinge limits [-3, 3] rad) pulled at 175 deg swings to 3.054 rad: the
+    result says so, in the result, its dict and its description; at 150 deg nothing is reported."""
+    robot = stiffpin.load(loaded_examples.hinge_urdf(tmp_path, None, LENGTH))
+    angle = np.radians(175.0)
+    result = robot.equilibrium(np.zeros(1), wrench=[100 * np.cos(angle), 100 * np.sin(angle), 0, 0, 0, 0])
+    value, lower, upper = result.limit_violations["hinge"]
+    assert value == pytest.approx(angle, abs=1e-9) and (lower, upper) == (-3.0, 3.0)
+    assert "outside its limits" in result.describe() and result.as_dict()["limit_violations"]["hinge"][0] == pytest.approx(angle)
+    batch = robot.equilibrium_many(np.zeros((2, 1)), wrench=[[100 * np.cos(angle), 100 * np.sin(angle), 0, 0, 0, 0], [0, 100, 0, 0, 0, 0]])
+    np.testing.assert_array_equal(batch.within_limits, [False, True])
+    assert not robot.equilibrium(np.zeros(1), wrench=[100 * np.cos(2.6), 100 * np.sin(2.6), 0, 0, 0, 0]).limit_violations

@@ -19,9 +19,17 @@ from stiffpin import stiffness as sm
 from stiffpin.exceptions import ConfigurationError
 from stiffpin.loaded import solve, stability
 from stiffpin.loaded.result import LoadedResult
-from stiffpin.loaded.serial import analyze_state, checked_load, potential, robot_limit_violations, tangent_view, unloaded_view
+from stiffpin.loaded.serial import (
+    analyze_state,
+    checked_load,
+    compliance_at_tool,
+    potential,
+    robot_limit_violations,
+    tangent_view,
+    unloaded_view,
+)
 from stiffpin.loaded.stability import critical_load
-from stiffpin.spatial import readonly
+from stiffpin.spatial import point_transfer, pose_to_coordinates, readonly, skew, tool_offset
 
 #: Largest closure residual [scaled m, rad] of a configuration given as q.
 CLOSURE_TOLERANCE = 1e-8
@@ -63,10 +71,25 @@ def _legs_at(pots, rests, T, gravity, leg_states):
     return states, loaded
 
 
-def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: float, mode: str = stability.SETTLE):
+def tool_load(T: np.ndarray, tool: np.ndarray | None, wrench: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A dead wrench at a tool point fixed in the platform (``tool``, shape (4, 4), in the platform
+    frame; None: at its origin) as the wrench at the platform frame's origin, (f, m + r x f) with
+    r = R t [m], and its derivative over platform twists: G, shape (6, 6), d(r x f) = [f]x [r]x dphi.
+    """
+    G = np.zeros((6, 6))
+    if tool is None:
+        return wrench, G
+    r = T[:3, :3] @ tool[:3, 3]
+    f = wrench[:3]
+    G[3:, 3:] = skew(f) @ skew(r)
+    return np.concatenate([f, wrench[3:] + np.cross(r, f)]), G
+
+
+def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: float, mode: str = stability.SETTLE, tool=None):
     """Newton on the platform pose at a fixed load from ``state``; a :class:`PlatformState` (its
     ``loaded`` set) or None. ``mode`` as :func:`stiffpin.loaded.solve.newton_free`: following the
-    path, the first step is at most ``solve.MAX_CORRECTION`` and the steps contract.
+    path, the first step is at most ``solve.MAX_CORRECTION`` and the steps contract. ``tool``:
+    the wrench acts at that tool point (:func:`tool_load`).
     """
     T = state.T.copy()
     leg_states = state.legs
@@ -77,8 +100,9 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
             leg_states, loaded = _legs_at(pots, rests, T, gravity, leg_states)
         except solve.EquilibriumError:
             return None
-        residual = wrench - sum(s.wrench for s in leg_states)
-        K = sum(ls.K_t for ls in loaded)
+        load, G = tool_load(T, tool, wrench)
+        residual = load - sum(s.wrench for s in leg_states)
+        K = sum(ls.K_t for ls in loaded) - G
         rigid = [(s, s.rigid_basis) for s in leg_states if s.rigid_basis is not None]
         Ks = D[:, None] * K * D[None, :]
         if rigid:
@@ -116,18 +140,20 @@ class PlatformPath:
     tip: the :class:`~stiffpin.loaded.stability.PathProblem` of a parallel robot.
     """
 
-    def __init__(self, pots, rests, wrench, gravity, length):
+    def __init__(self, pots, rests, wrench, gravity, length, tool=None):
         self.pots, self.rests, self.wrench, self.gravity, self.length = pots, rests, np.asarray(wrench, float), float(gravity), length
+        self.tool = tool
 
     def correct(self, factor, predicted, mode):
         start = PlatformState(predicted.T, predicted.legs, factor, 0)
-        state = platform_newton(self.pots, self.rests, factor * self.wrench, factor * self.gravity, start, self.length, mode)
+        state = platform_newton(self.pots, self.rests, factor * self.wrench, factor * self.gravity, start, self.length, mode, self.tool)
         return state, (0 if state is None else state.iterations)
 
     def classify(self, factor, state):
         if state.loaded is None:
             state.legs, state.loaded = _legs_at(self.pots, self.rests, state.T, factor * self.gravity, state.legs)
-        K, _, _, Z = platform_tangent(state.legs, state.loaded, self.length)
+        G = tool_load(state.T, self.tool, factor * self.wrench)[1]
+        K, _, _, Z = platform_tangent(state.legs, state.loaded, self.length, G)
         return platform_stability(self.pots, state.loaded, K, _wrench_basis([p.chain for p in self.pots], state.loaded), self.length, Z)
 
     def extrapolate(self, before, last, ratio):
@@ -146,7 +172,7 @@ class PlatformPath:
         return stability.PathPoint(state.factor, state, *self.classify(state.factor, state))
 
 
-def platform_equilibrium(pots, rests, wrench, gravity, length, start: PlatformState, to_factor: float = 1.0):
+def platform_equilibrium(pots, rests, wrench, gravity, length, start: PlatformState, to_factor: float = 1.0, tool=None):
     """The platform's equilibrium at ``to_factor`` times the load on the loading path from ``start``
     (an equilibrium at its factor): (PlatformState, legs' loaded states, PathEnd).
 
@@ -154,7 +180,7 @@ def platform_equilibrium(pots, rests, wrench, gravity, length, start: PlatformSt
     ------
     EquilibriumError: where the path stops short of ``to_factor`` (``error.critical``).
     """
-    problem = PlatformPath(pots, rests, wrench, gravity, length)
+    problem = PlatformPath(pots, rests, wrench, gravity, length, tool)
     end = stability.follow(problem, problem.point(start), to_factor)
     if end.critical is not None:
         raise solve.EquilibriumError(stability.stop_message(end.critical, "platform equilibrium"), end.critical)
@@ -213,8 +239,10 @@ def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str,
     return ("neutral" if r < full else "stable"), smallest
 
 
-def platform_tangent(leg_states, loaded, length):
+def platform_tangent(leg_states, loaded, length, G=None):
     """The platform's tangent stiffness and compliance, on the motions its legs allow.
+
+    ``G``: the load's own stiffness term (:func:`tool_load`), subtracted from the legs' sum.
 
     Each leg with rigid twists (its state's ``rigid_basis`` N_i, scaled) holds the platform to
     motions t with N_i^T t_s = 0: Z, an orthonormal basis (scaled) of those of every leg. Then
@@ -225,7 +253,7 @@ def platform_tangent(leg_states, loaded, length):
     -------
     (K_t, compliance or None, rigid unit twists (6, k) [m, rad], Z or None when nothing is rigid).
     """
-    K = sum(ls.K_t for ls in loaded)
+    K = sum(ls.K_t for ls in loaded) - (0.0 if G is None else G)
     rigid = [s.rigid_basis for s in leg_states if s.rigid_basis is not None]
     if not rigid:
         return K, None, np.zeros((6, 0)), None
@@ -243,16 +271,19 @@ def platform_tangent(leg_states, loaded, length):
     return K_t, compliance, solve.unit_twists(U[:, :k], D), Z
 
 
-def equilibrium(robot, q=None, *, pose=None, actuators=None, seed=None, wrench=None, gravity=False, critical: bool = False, frame=None) -> LoadedResult:
+def equilibrium(robot, q=None, *, pose=None, actuators=None, seed=None, wrench=None, gravity=False, critical: bool = False, frame=None,
+                tcp=None) -> LoadedResult:
     """A parallel robot's static equilibrium under a platform wrench and gravity.
 
     Parameters
     ----------
     q, pose, actuators: the commands, one of them (see ``ParallelRobot.analyze``): the actuators'
         springs rest at their values there.
-    wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the platform frame's origin, world-aligned axes,
-        a dead load.
+    wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the platform frame's origin (the tool point's
+        with ``tcp``), world-aligned axes, a dead load.
     gravity: False, True, or a factor on the model's gravity.
+    tcp: a tool point fixed in the platform frame (as for ``Robot.stiffness``): the wrench acts
+        there and the placement, deflection, tangent stiffness and compliance are the tool point's.
 
     Returns
     -------
@@ -267,10 +298,11 @@ def equilibrium(robot, q=None, *, pose=None, actuators=None, seed=None, wrench=N
     pots = [potential(c) for c in chains]
     rests = [c.space.from_user(qv[None])[0] for c in chains]
     length = robot.characteristic_length
+    tool = None if tcp is None else tool_offset(tcp)
     start = start_state(pots, rests)
-    state, loaded, end = platform_equilibrium(pots, rests, w, g, length, start)
-    crit = critical_load(PlatformPath(pots, rests, w, g, length), end) if critical else None
-    return _result(robot, chains, qv, state, loaded, start, w, g, crit)
+    state, loaded, end = platform_equilibrium(pots, rests, w, g, length, start, tool=tool)
+    crit = critical_load(PlatformPath(pots, rests, w, g, length, tool), end) if critical else None
+    return _result(robot, chains, qv, state, loaded, start, w, g, crit, tcp)
 
 
 def start_state(pots, rests) -> PlatformState:
@@ -288,15 +320,26 @@ def _wrench_basis(chains, loaded) -> np.ndarray:
     return np.hstack(W)
 
 
-def _result(robot, chains, qv, state, loaded, start, w, g, crit) -> LoadedResult:
+def _result(robot, chains, qv, state, loaded, start, w, g, crit, tcp=None) -> LoadedResult:
     length = robot.characteristic_length
-    K_t, compliance, rigid, Z = platform_tangent(state.legs, loaded, length)
+    tool = np.eye(4) if tcp is None else tool_offset(tcp)
+    K_t, compliance, rigid, Z = platform_tangent(state.legs, loaded, length, tool_load(state.T, None if tcp is None else tool, w)[1])
     W = _wrench_basis(chains, loaded)
     status, smallest = platform_stability([potential(c) for c in chains], loaded, K_t, W, length, Z)
     if compliance is None and Z is None and status == "stable":
         compliance = np.linalg.inv(K_t)
-    tangent = tangent_view(K_t, compliance, W, rigid, robot.reference_frame, length, state.T)
-    unloaded = unloaded_view(lambda: robot.analyze(qv), lambda: robot.analyze_compliance(qv))
+    # at the tool point: twists t_tool = X t, wrenches F = X^T F_tool (eq. (6), X from the platform origin to the tool)
+    T, T0 = state.T @ tool, start.T @ tool
+    X = point_transfer(state.T[:3, 3] - T[:3, 3])
+    Xinv = np.linalg.inv(X)
+    K_t = Xinv.T @ K_t @ Xinv
+    compliance = None if compliance is None else X @ compliance @ X.T
+    rigid = X @ rigid
+    rigid = rigid / np.linalg.norm(rigid, axis=0) if rigid.size else rigid
+    W = Xinv.T @ W
+    tangent = tangent_view(K_t, compliance, W, rigid, robot.reference_frame, length, T)
+    unloaded = unloaded_view(lambda: robot.analyze(qv) if tcp is None else robot.analyze(qv).at_tool(tcp),
+                             lambda: compliance_at_tool(robot.analyze_compliance(qv), tcp))
     qc = robot.spaces.compliant_from_user(qv[None])
     springs, passive = {}, {}
     for chain, leg_state, rest in zip(chains, state.legs, [c.space.from_user(qv[None])[0] for c in chains]):
@@ -307,19 +350,20 @@ def _result(robot, chains, qv, state, loaded, start, w, g, crit) -> LoadedResult
     configuration = robot.spaces.user_from_compliant(qc)[0]
     return LoadedResult(
         frame=robot.reference_frame, wrench=readonly(w), gravity=float(g), commands=readonly(qv),
-        configuration=readonly(configuration), placement=readonly(state.T),
-        unloaded_placement=readonly(start.T), deflection=readonly(solve.endpoint_error(state.T, start.T)),
+        configuration=readonly(configuration), placement=readonly(T),
+        unloaded_placement=readonly(T0), deflection=readonly(solve.endpoint_error(T, T0)),
         spring_deflections=springs, passive_motions=passive, tangent_stiffness=readonly(K_t), tangent=tangent,
         unloaded=unloaded, stability=status, smallest_eigenvalue=smallest,
         tangent_compliance=None if compliance is None else readonly(compliance), rigid_motions=readonly(rigid),
         critical_load_factor=None if crit is None else crit.factor, critical=crit,
         iterations=state.iterations, load_steps=state.load_steps,
-        extra={"leg_wrenches": {c.frame: s.wrench.tolist() for c, s in zip(chains, state.legs)}},
+        extra={"leg_wrenches": {c.frame: s.wrench.tolist() for c, s in zip(chains, state.legs)},
+               **({} if tcp is None else {"tcp": pose_to_coordinates(tool).tolist()})},
         limit_violations=robot_limit_violations(robot, configuration),
     )
 
 
-def equilibrium_many(robot, Q=None, *, poses=None, wrench=None, gravity=False):
+def equilibrium_many(robot, Q=None, *, poses=None, wrench=None, gravity=False, tcp=None):
     """:func:`equilibrium` at a batch of closed configurations Q (N, nq) or platform poses (N, 6)/(N, 4, 4)."""
     from stiffpin.loaded.serial import EquilibriumBatch, checked_wrenches
 
@@ -327,7 +371,5 @@ def equilibrium_many(robot, Q=None, *, poses=None, wrench=None, gravity=False):
         raise ConfigurationError("give Q (closed configurations) or poses=, not both")
     items = list(np.asarray(Q, float)) if Q is not None else list(np.asarray(poses, float))
     W = checked_wrenches(wrench, len(items))
-    results = [equilibrium(robot, **({"q": x} if Q is not None else {"pose": x}), wrench=w, gravity=gravity) for x, w in zip(items, W)]
-    return EquilibriumBatch(readonly(np.array([r.placement for r in results])), readonly(np.array([r.deflection for r in results])),
-                            readonly(np.array([r.tangent_stiffness for r in results])), readonly(np.array([r.stable for r in results]), bool),
-                            readonly(np.array([r.configuration for r in results])))
+    return EquilibriumBatch.of([equilibrium(robot, **({"q": x} if Q is not None else {"pose": x}), wrench=w, gravity=gravity, tcp=tcp)
+                                for x, w in zip(items, W)])

@@ -82,6 +82,9 @@ class Evaluation:
 class ChainPotential:
     """The loaded potential of a :class:`~stiffpin.chain.Chain` (see the module's docstring).
 
+    ``tool``: array, shape (4, 4), a tool frame fixed in the chain's frame; the endpoint (its load,
+    Jacobian and placement) is then the tool frame.
+
     Attributes
     ----------
     x_cols: array of int, the free coordinates in the chain model's velocity order: the spring
@@ -91,10 +94,15 @@ class ChainPotential:
         neither a link spring's nor passive (joint springs' rest values and rigid joints).
     """
 
-    def __init__(self, chain):
+    def __init__(self, chain, tool: np.ndarray | None = None):
         self.chain = chain
         self.model = chain.model
         self.frame_id = chain.frame_id
+        if tool is not None:  # the endpoint is a tool point fixed in the frame: a frame of a copy of the model
+            self.model = pin.Model(chain.model)
+            parent = self.model.frames[chain.frame_id]
+            self.frame_id = self.model.addFrame(pin.Frame(f"{parent.name}_tcp", parent.parentJoint, chain.frame_id,
+                                                          parent.placement * pin.SE3(np.asarray(tool, float)), pin.FrameType.OP_FRAME))
         self._local = threading.local()
         self.n_springs = len(chain.coordinates)
         self.x_cols = np.concatenate([chain.theta_cols, chain.q_cols]).astype(int)

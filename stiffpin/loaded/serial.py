@@ -22,17 +22,20 @@ from stiffpin.loaded.potential import ChainPotential, Evaluation
 from stiffpin.loaded.result import LoadedResult
 from stiffpin.loaded.stability import CriticalLoad, critical_load
 from stiffpin.metrics import checked_wrench
-from stiffpin.spatial import readonly
+from stiffpin.spatial import point_transfer, pose_to_coordinates, readonly, tool_offset
 
 _POTENTIALS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def potential(chain) -> ChainPotential:
-    """The chain's :class:`ChainPotential`, built once per chain."""
-    pot = _POTENTIALS.get(chain)
-    if pot is None:
-        pot = _POTENTIALS[chain] = ChainPotential(chain)
-    return pot
+def potential(chain, tool: np.ndarray | None = None) -> ChainPotential:
+    """The chain's :class:`ChainPotential` (at a tool frame ``tool``, shape (4, 4), fixed in the
+    chain's frame, when given), built once per chain and tool.
+    """
+    pots = _POTENTIALS.setdefault(chain, {})
+    key = None if tool is None else np.asarray(tool, float).tobytes()
+    if key not in pots:
+        pots[key] = ChainPotential(chain, tool)
+    return pots[key]
 
 
 @dataclass(frozen=True)
@@ -63,18 +66,17 @@ def analyze_state(pot: ChainPotential, qm_rest: np.ndarray, state: solve.State, 
     return ChainLoadedState(state, ev, K_t, parts, status, smallest, terms)
 
 
-def chain_equilibrium(chain, qm_rest, wrench, gravity) -> tuple[ChainLoadedState, object]:
-    """:func:`solve.free_equilibrium` then :func:`analyze_state` for one chain; and the path's end."""
-    pot = potential(chain)
+def chain_equilibrium(pot, qm_rest, wrench, gravity) -> tuple[ChainLoadedState, object]:
+    """:func:`solve.free_equilibrium` then :func:`analyze_state` for one chain's potential; and the path's end."""
     state, end = solve.free_equilibrium(pot, qm_rest, wrench, gravity)
     return analyze_state(pot, qm_rest, state, wrench, gravity), end
 
 
-def chain_critical_load(chain, qm_rest, wrench, gravity, end) -> CriticalLoad:
+def chain_critical_load(pot, qm_rest, wrench, gravity, end) -> CriticalLoad:
     """The critical load of a chain along (wrench, gravity): its loading path followed on from
     ``end`` (the path's end at the load, :mod:`stiffpin.loaded.stability`).
     """
-    return critical_load(solve.ChainPath(potential(chain), qm_rest, wrench, gravity), end)
+    return critical_load(solve.ChainPath(pot, qm_rest, wrench, gravity), end)
 
 
 def _user_configuration(robot, qv: np.ndarray, chain, qm: np.ndarray) -> np.ndarray:
@@ -112,10 +114,10 @@ def unloaded_view(analyze, analyze_compliance):
             return None
 
 
-def loaded_result(robot, chain, qv, loaded: ChainLoadedState, wrench, gravity, critical: CriticalLoad | None = None,
-                  frame=None, extra=None) -> LoadedResult:
+def loaded_result(robot, pot, qv, loaded: ChainLoadedState, wrench, gravity, critical: CriticalLoad | None = None,
+                  frame=None, tcp=None) -> LoadedResult:
     """A :class:`LoadedResult` from a chain's loaded state (serial robots; parallel ones pass their own parts)."""
-    pot = potential(chain)
+    chain = pot.chain
     ev = loaded.evaluation
     qm0 = chain.space.from_user(qv[None])[0]
     T, T0 = ev.placement, pot.evaluate(qm0, qm0, np.zeros(6), 0.0, hessian=False).placement
@@ -126,7 +128,8 @@ def loaded_result(robot, chain, qv, loaded: ChainLoadedState, wrench, gravity, c
     compliance = solve.tangent_compliance(loaded.parts) if J_free.shape[1] == 0 else None
     rigid = loaded.parts["rigid"]
     tangent = tangent_view(loaded.K_t, compliance, W, rigid, frame or chain.frame, chain.characteristic_length, T)
-    unloaded = unloaded_view(lambda: robot.analyze(qv, frame=frame), lambda: robot.analyze_compliance(qv, frame=frame))
+    unloaded = unloaded_view(lambda: robot.analyze(qv, frame=frame, tcp=tcp),
+                             lambda: compliance_at_tool(robot.analyze_compliance(qv, frame=frame), tcp))
     motion = pin.difference(pot.model, qm0, loaded.state.qm)
     configuration = _user_configuration(robot, qv, chain, loaded.state.qm)
     return LoadedResult(
@@ -137,10 +140,27 @@ def loaded_result(robot, chain, qv, loaded: ChainLoadedState, wrench, gravity, c
         passive_motions={name: float(motion[col]) for name, col in zip(chain.passive, chain.q_cols)},
         tangent_stiffness=readonly(loaded.K_t), tangent=tangent, unloaded=unloaded, stability=loaded.stability,
         smallest_eigenvalue=loaded.smallest_eigenvalue, critical_load_factor=None if critical is None else critical.factor,
-        iterations=loaded.state.iterations, load_steps=loaded.state.load_steps, extra=dict(extra or {}),
+        iterations=loaded.state.iterations, load_steps=loaded.state.load_steps,
+        extra={} if tcp is None else {"tcp": pose_to_coordinates(tool_offset(tcp)).tolist()},
         tangent_compliance=None if compliance is None else readonly(compliance), rigid_motions=readonly(rigid), critical=critical,
         limit_violations=robot_limit_violations(robot, configuration),
     )
+
+
+def compliance_at_tool(result: ComplianceResult, tcp) -> ComplianceResult:
+    """A :class:`ComplianceResult` moved to a tool point fixed in its frame (``tcp`` as for
+    ``Robot.stiffness``; None: unchanged): C' = X C X^T and the rigid twists X t, X the twist
+    transfer of eq. (6) from the frame's origin to the tool point (world-aligned axes).
+    """
+    if tcp is None:
+        return result
+    placement = np.asarray(result.placement) @ tool_offset(tcp)
+    X = point_transfer(np.asarray(result.placement)[:3, 3] - placement[:3, 3])
+    rigid = X @ np.asarray(result.rigid_motions)
+    rigid = rigid / np.linalg.norm(rigid, axis=0) if rigid.size else rigid
+    return ComplianceResult(compliance=readonly(X @ np.asarray(result.compliance) @ X.T), rank=result.rank, rigid_motions=readonly(rigid),
+                            frame=result.frame, axes=result.axes, characteristic_length=result.characteristic_length,
+                            placement=readonly(placement), configuration=result.configuration)
 
 
 def robot_limit_violations(robot, q: np.ndarray) -> dict:
@@ -154,17 +174,19 @@ def checked_load(wrench, gravity) -> tuple[np.ndarray, float]:
     return w, solve.checked_gravity(gravity)
 
 
-def equilibrium(robot, q=None, *, wrench=None, gravity=False, frame=None, critical: bool = False) -> LoadedResult:
+def equilibrium(robot, q=None, *, wrench=None, gravity=False, frame=None, critical: bool = False, tcp=None) -> LoadedResult:
     """A serial robot's static equilibrium under an endpoint wrench and gravity.
 
     Parameters
     ----------
     q: the commanded configuration (see ``Robot.configuration``): joint springs rest there,
         passive joints start there.
-    wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the endpoint's origin, world-aligned axes, a
-        dead load; None for none.
+    wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the endpoint's origin (the tool point's with
+        ``tcp``), world-aligned axes, a dead load; None for none.
     gravity: False, True, or a factor on the model's gravity (the URDF's inertials).
     frame: the loaded frame (default: the endpoint).
+    tcp: a tool point fixed in ``frame`` (as for ``Robot.stiffness``): the wrench acts there and
+        the placement, deflection, tangent stiffness and compliance are the tool point's.
     critical: also find the critical load factor: the loading path followed on beyond the load
         (:mod:`stiffpin.loaded.stability`).
 
@@ -180,11 +202,12 @@ def equilibrium(robot, q=None, *, wrench=None, gravity=False, frame=None, critic
     """
     w, g = checked_load(wrench, gravity)
     chain = robot.chain(frame)
+    pot = potential(chain, None if tcp is None else tool_offset(tcp))
     qv = robot.configuration(q)
     qm0 = chain.space.from_user(qv[None])[0]
-    loaded, end = chain_equilibrium(chain, qm0, w, g)
-    crit = chain_critical_load(chain, qm0, w, g, end) if critical else None
-    return loaded_result(robot, chain, qv, loaded, w, g, crit, frame=frame)
+    loaded, end = chain_equilibrium(pot, qm0, w, g)
+    crit = chain_critical_load(pot, qm0, w, g, end) if critical else None
+    return loaded_result(robot, pot, qv, loaded, w, g, crit, frame=frame, tcp=tcp)
 
 
 @dataclass(frozen=True)
@@ -192,7 +215,9 @@ class EquilibriumBatch:
     """Equilibria at a batch of configurations (arrays over the batch, first axis N).
 
     placements: (N, 4, 4); deflections: (N, 6) [m, rad]; tangent_stiffness: (N, 6, 6);
-    stable: (N,) bool; configurations: (N, nq), the loaded user q.
+    stable: (N,) bool; configurations: (N, nq), the loaded user q; tangent_compliance: (N, 6, 6),
+    NaN where the loaded robot has free motions; within_limits: (N,) bool, whether the loaded
+    configuration is within the joint limits.
     """
 
     placements: np.ndarray
@@ -200,31 +225,29 @@ class EquilibriumBatch:
     tangent_stiffness: np.ndarray
     stable: np.ndarray
     configurations: np.ndarray
+    tangent_compliance: np.ndarray | None = None
+    within_limits: np.ndarray | None = None
+
+    @classmethod
+    def of(cls, results) -> EquilibriumBatch:
+        """The batch of :class:`LoadedResult` s."""
+        nan = np.full((6, 6), np.nan)
+        return cls(readonly(np.array([r.placement for r in results]).reshape(-1, 4, 4)),
+                   readonly(np.array([r.deflection for r in results]).reshape(-1, 6)),
+                   readonly(np.array([r.tangent_stiffness for r in results]).reshape(-1, 6, 6)),
+                   readonly(np.array([r.stable for r in results], bool)),
+                   readonly(np.array([r.configuration for r in results])),
+                   readonly(np.array([nan if r.tangent_compliance is None else r.tangent_compliance for r in results]).reshape(-1, 6, 6)),
+                   readonly(np.array([not r.limit_violations for r in results], bool)))
 
 
-def equilibrium_many(robot, Q, *, wrench=None, gravity=False, frame=None) -> EquilibriumBatch:
+def equilibrium_many(robot, Q, *, wrench=None, gravity=False, frame=None, tcp=None) -> EquilibriumBatch:
     """:func:`equilibrium` at each row of Q (shape (N, nq)); ``wrench`` (6,) or (N, 6)."""
     Q = np.asarray(Q, dtype=float)
     if Q.ndim != 2 or Q.shape[1] != robot.nq:
         raise ConfigurationError(f"Q has shape {Q.shape}, expected (N, {robot.nq})")
-    n = Q.shape[0]
-    W = checked_wrenches(wrench, n)
-    g = solve.checked_gravity(gravity)
-    chain = robot.chain(frame)
-    pot = potential(chain)
-    out = {k: [] for k in ("T", "d", "K", "s", "q")}
-    for qv, w in zip(Q, W):
-        qv = robot.configuration(qv)
-        qm0 = chain.space.from_user(qv[None])[0]
-        loaded, _ = chain_equilibrium(chain, qm0, w, g)
-        T0 = pot.evaluate(qm0, qm0, np.zeros(6), 0.0, hessian=False).placement
-        out["T"].append(loaded.evaluation.placement)
-        out["d"].append(solve.endpoint_error(loaded.evaluation.placement, T0))
-        out["K"].append(loaded.K_t)
-        out["s"].append(loaded.stability != "unstable")
-        out["q"].append(_user_configuration(robot, qv, chain, loaded.state.qm))
-    return EquilibriumBatch(*(readonly(np.array(out[k]) if n else np.zeros(0)) if k != "s" else readonly(np.array(out[k], bool), bool)
-                              for k in ("T", "d", "K", "s", "q")))
+    W = checked_wrenches(wrench, Q.shape[0])
+    return EquilibriumBatch.of([equilibrium(robot, qv, wrench=w, gravity=gravity, frame=frame, tcp=tcp) for qv, w in zip(Q, W)])
 
 
 def checked_wrenches(wrench, n: int) -> np.ndarray:
