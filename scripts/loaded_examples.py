@@ -84,41 +84,43 @@ def numbers() -> dict:
 
 
 def plot(path: str) -> None:
-    """The hinge under axial load: its lateral stiffness, and its lateral deflection with a 1 % side load."""
+    """The rod on its hinge under axial load: its lateral stiffness up to the buckling load, and
+    its hinge angle with a 1 % side load along the loading path, past the buckling load."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from scipy.optimize import brentq
 
     from stiffpin.io import atomic_write
 
     P_cr = HINGE_K / HINGE_L
     with tempfile.TemporaryDirectory() as tmp:
         robot = stiffpin.load(hinge_urdf(Path(tmp)))
-        P = np.linspace(-1.0, 1.4, 48) * P_cr  # positive: compression
-        lateral = [1.0 / np.linalg.inv(robot.equilibrium(wrench=[-p, 0, 0, 0, 0, 0]).tangent_stiffness)[1, 1] for p in P]
-        Pi = np.linspace(0.0, 0.97, 40) * P_cr
-        sway, stable = [], []
-        for p in Pi:
-            r = robot.equilibrium(wrench=[-p, 0.01 * p, 0, 0, 0, 0])
-            sway.append(1e3 * r.deflection[1])
-            stable.append(r.stable)
+        P = np.linspace(-1.0, 0.98, 45) * P_cr  # positive: compression; the path stops at P_cr
+        lateral = [1.0 / robot.equilibrium(wrench=[-p, 0, 0, 0, 0, 0]).tangent_compliance[1, 1] for p in P]
+        Pi = np.linspace(0.02, 1.4, 40) * P_cr
+        angle = [robot.equilibrium(wrench=[-p, 0.01 * p, 0, 0, 0, 0]).spring_deflections["hinge"] for p in Pi]
     fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.6))
-    a.plot(P / P_cr, lateral, "o", ms=3, label="stiffpin: tangent stiffness")
-    a.plot(P / P_cr, HINGE_K / HINGE_L**2 - P / HINGE_L, "-", lw=1, label="k/L² − P/L")
+    Pl = np.linspace(-1.0, 1.4, 100) * P_cr
+    a.plot(P / P_cr, lateral, "o", ms=3, label="stiffpin: 1 / tangent compliance")
+    a.plot(Pl / P_cr, HINGE_K / HINGE_L**2 - Pl / HINGE_L, "-", lw=1, label="k/L² − P/L")
     a.axhline(0, color="0.5", lw=0.8)
     a.axvline(1, color="r", lw=0.8, ls="--")
     a.set_xlabel("axial compression P / (k/L)  (negative: tension)")
     a.set_ylabel("lateral stiffness [N/m]")
     a.legend(fontsize=8)
     a.set_title("rod on a hinge: stiffness under axial load", fontsize=9)
-    b.plot(Pi / P_cr, sway, "o-", ms=3, label="stiffpin: loaded equilibrium")
-    f = 0.01 * Pi
-    b.plot(Pi / P_cr, 1e3 * f * HINGE_L**2 / (HINGE_K - Pi * HINGE_L), "--", lw=1, label="linear × 1/(1 − P/P_cr)")
+    natural = [brentq(lambda t, p=p: HINGE_K * t - p * HINGE_L * (np.sin(t) + 0.01 * np.cos(t)), 0.0, np.pi - 1e-9) for p in Pl[Pl > 0]]
+    b.plot(Pi / P_cr, angle, "o", ms=3, label="stiffpin: on the loading path")
+    b.plot(Pl[Pl > 0] / P_cr, natural, "-", lw=1, label="closed form: kθ = PL (sin θ + 0.01 cos θ)")
+    f = 0.01 * Pl[(Pl > 0) & (Pl < 0.95 * P_cr)]
+    b.plot(f / 0.01 / P_cr, f * HINGE_L / (HINGE_K - 100 * f * HINGE_L), "--", lw=1, label="linear × 1/(1 − P/P_cr)")
+    b.axvline(1, color="r", lw=0.8, ls="--")
     b.set_xlabel("P / P_cr")
-    b.set_ylabel("tip sway [mm] (side load 1 % of P)")
+    b.set_ylabel("hinge angle [rad] (side load 1 % of P)")
     b.legend(fontsize=8)
-    b.set_title("amplification before buckling", fontsize=9)
+    b.set_title("imperfect rod: the natural branch past P_cr", fontsize=9)
     fig.tight_layout()
     atomic_write(path, writer=lambda tmp: fig.savefig(tmp, dpi=110))
     plt.close(fig)
