@@ -575,3 +575,39 @@ def test_a_loaded_configuration_outside_the_joint_limits_is_reported(tmp_path):
     batch = robot.equilibrium_many(np.zeros((2, 1)), wrench=[[100 * np.cos(angle), 100 * np.sin(angle), 0, 0, 0, 0], [0, 100, 0, 0, 0, 0]])
     np.testing.assert_array_equal(batch.within_limits, [False, True])
     assert not robot.equilibrium(np.zeros(1), wrench=[100 * np.cos(2.6), 100 * np.sin(2.6), 0, 0, 0, 0]).limit_violations
+
+
+# -- the zoo ----------------------------------------------------------------------------------------
+
+
+def zoo_names():
+    """The zoo's entries without free motions (their KNOWN rank 6, or none stated)."""
+    from models.zoo import entries
+
+    return [name for name, module in entries().items() if hasattr(module, "samples") and name != "erd_arms" and module.KNOWN.get("rank", 6) == 6]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", zoo_names())
+def test_every_zoo_mechanism_under_a_small_load_deflects_as_its_linear_compliance(name):
+    """Loads whose linear deflection is 1e-4 and 1e-5 of the reach: the loaded equilibrium is found
+    on the path, stable, and its deflection is the unloaded compliance's C w to first order (the
+    difference shrinks with the load, tenfold). Entries with free motions (rank < 6) swing on them
+    by a motion the load's scale does not set (a pendulum lines up with any force): not listed."""
+    from models.zoo import entries, path
+
+    robot = stiffpin.load(path(name))
+    sample = entries()[name].samples(np.random.default_rng(1), 1)
+    kwargs = {"pose": sample["poses"][0]} if "poses" in sample else {"q": sample["q"][0]}
+    unloaded = robot.analyze(**kwargs)
+    assert unloaded.rank == 6
+    H, W = np.asarray(unloaded.compliance_factor), np.asarray(unloaded.wrench_basis)
+    w = W @ np.linspace(1.0, -0.6, W.shape[1])
+    errors = []
+    for fraction in (1e-4, 1e-5):
+        load = w * (fraction * robot.characteristic_length / np.linalg.norm((H @ (H.T @ w))[:3]))
+        linear = H @ (H.T @ load)
+        result = robot.equilibrium(**kwargs, wrench=load)
+        assert result.stable
+        errors.append(np.linalg.norm(result.deflection[:3] - linear[:3]) / np.linalg.norm(linear[:3]))
+    assert errors[1] < 0.02 and errors[0] / errors[1] == pytest.approx(10.0, rel=0.2)

@@ -31,6 +31,8 @@ from stiffpin.loaded.serial import (
 from stiffpin.loaded.stability import critical_load
 from stiffpin.spatial import point_transfer, pose_to_coordinates, readonly, skew, tool_offset
 
+#: A settling platform Newton's steps are cut to this [scaled m, rad] (see solve.MAX_SETTLE_STEP).
+MAX_SETTLE_STEP = 0.1
 #: Largest closure residual [scaled m, rad] of a configuration given as q.
 CLOSURE_TOLERANCE = 1e-8
 
@@ -95,7 +97,7 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
     leg_states = state.legs
     previous = np.inf
     D = sm.scaling(length)
-    for it in range(1, solve.MAX_ITERATIONS + 1):
+    for it in range(1, (solve.SETTLE_ITERATIONS if mode == stability.SETTLE else solve.MAX_ITERATIONS) + 1):
         try:
             leg_states, loaded = _legs_at(pots, rests, T, gravity, leg_states)
         except solve.EquilibriumError:
@@ -126,8 +128,10 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
         if size < solve.STEP_TOLERANCE or solve.converged(size, previous):
             return PlatformState(T, leg_states, state.factor, state.iterations + it, loaded=loaded)
         limit = solve.MAX_CORRECTION if it == 1 else solve.CONTRACTION * previous
-        if not np.isfinite(size) or size > 0.5 or (mode == stability.FOLLOW and size > limit and size > solve.STAGNATION_TOLERANCE):
+        if not np.isfinite(size) or (mode == stability.FOLLOW and (size > 0.5 or (size > limit and size > solve.STAGNATION_TOLERANCE))):
             return None
+        if size > MAX_SETTLE_STEP:  # settling: free motions move by steps the legs' pinned solves can follow
+            step, size = step * (MAX_SETTLE_STEP / size), MAX_SETTLE_STEP
         previous = size
         T = T.copy()
         T[:3, 3] += step[:3]
@@ -218,11 +222,12 @@ def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str,
         Zs = np.linalg.qr(Zs)[0] if Zs.size else Zs
         reduced = 0.5 * (Zs.T @ (scale[:, None] * (A + A.T) * scale[None, :]) @ Zs)
         if reduced.size:
-            legs_smallest = min(legs_smallest, float(np.linalg.eigvalsh(reduced)[0]))
-        try:
-            np.linalg.cholesky(0.5 * (Z.T @ (A + A.T) @ Z))
-        except np.linalg.LinAlgError:
-            leg_buckled = True
+            values = np.linalg.eigvalsh(reduced)
+            legs_smallest = min(legs_smallest, float(values[0]))
+            # a self-motion of the leg (a spin about its own line) is neutral: its eigenvalue is
+            # zero to round-off of the springs' terms, or of the load's
+            tol = max(solve.NEUTRAL_RTOL * ls.load_terms, 1e-12 * np.abs(values).max())
+            leg_buckled = leg_buckled or bool(values[0] < -tol)
     D = sm.scaling(length)
     Ks = D[:, None] * (0.5 * (K_t + K_t.T)) * D[None, :]
     U, sv, _ = np.linalg.svd(W * (1.0 / D)[:, None]) if W.size else (np.eye(6), np.zeros(0), None)

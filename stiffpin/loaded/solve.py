@@ -276,7 +276,12 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
         M[:n, :n] = ev.A[np.ix_(x, x)]
         M[:n, n:] = JV.T
         M[n:, :n] = JV
-        sol = solve_or_lstsq(M, np.concatenate([-ev.G[x], e_along]))
+        rhs = np.concatenate([-ev.G[x], e_along])
+        sol = solve_or_lstsq(M, rhs)
+        if not np.abs(sol[:n] * scale).max(initial=0.0) <= 0.5:
+            # a leg's self-motion (a spin about its own line) is a null direction of M: least
+            # squares leaves it where it is (the inverse kinematics holds it at its reference)
+            sol = np.linalg.lstsq(M, rhs, rcond=1e-12)[0]
         dv = np.zeros(pot.model.nv)
         dv[x] = sol[:n]
         qm = pin.integrate(pot.model, qm, dv)

@@ -13,7 +13,8 @@ continuation, one implementation for every robot (:class:`PathProblem`: a serial
   passive joints is neutral); an unstable landing is refused;
 - the step doubles after an easy step and halves after a refusal. When it falls below
   :data:`CRITICAL_RTOL` of the factor the path stops there: a **limit point** when no equilibrium
-  was found beyond (snap-through), a **bifurcation** when one was but unstable (buckling).
+  was found beyond (snap-through), a **bifurcation** when one was but unstable (buckling);
+  from a start with free motions that finds no equilibrium at any load, **unbalanced**.
 
 A start with free motions (passive joints at zero load) is followed by a settling corrector
 (:data:`SETTLE` mode): the first loaded state is the stable one the free motions fall into, not
@@ -67,7 +68,8 @@ class CriticalLoad:
         stable up to :data:`MAX_LOAD_FACTOR`.
     bracket: (last accepted factor, first refused factor); (MAX_LOAD_FACTOR, inf) for ``inf``.
     kind: ``"limit point"`` (no equilibrium beyond: snap-through), ``"bifurcation"`` (the
-        equilibrium beyond is unstable: buckling) or ``"none"``.
+        equilibrium beyond is unstable: buckling), ``"unbalanced"`` (from a start with free
+        motions, no equilibrium at any load: the load drives a motion nothing resists) or ``"none"``.
     method: how it was found.
     """
 
@@ -163,7 +165,7 @@ def follow(problem: PathProblem, start: PathPoint | PathEnd, to_factor: float, f
             refused = (factor, state is not None)
             if step <= CRITICAL_RTOL * max(abs(factor), FACTOR_FLOOR):
                 lo, hi = sorted((point.factor, factor))
-                kind = "bifurcation" if refused[1] else "limit point"
+                kind = "bifurcation" if refused[1] else ("unbalanced" if settle and steps == 0 else "limit point")
                 return PathEnd(point, previous, CriticalLoad(0.5 * (lo + hi), (lo, hi), kind), steps, iterations)
             step *= 0.5
             grow = False
@@ -180,6 +182,9 @@ def follow(problem: PathProblem, start: PathPoint | PathEnd, to_factor: float, f
 def stop_message(critical: CriticalLoad, what: str = "equilibrium") -> str:
     """One line on why there is no equilibrium at the load: where the path stopped, and what it is."""
     lo = critical.bracket[0]
+    if critical.kind == "unbalanced":
+        return (f"no {what} under the load: it drives free motions (passive joints) that nothing balances, from the unloaded state "
+                "on; change the load's direction (a moment about a free axis has no equilibrium) or add springs")
     if critical.kind == "limit point":
         why = "a limit point: no equilibrium exists beyond it near the path (snap-through)"
     else:
