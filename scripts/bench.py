@@ -41,7 +41,8 @@ added batched cost per passive joint from 5 to 50 <= 0.1 µs (Jacobians included
 m; default 250 and 1000) in a subprocess writing no file: its wall time (target < 30 s for 10⁶
 poses), the map's own time, the peak RSS of the largest process of its tree, and the growth of
 that peak per point between the sizes (memory flat in N: about 0). With --memory it measures the
-peak memory of the batched Gough run in a fresh process for growing N. --json prints everything
+peak memory of the batched Gough run in a fresh process for growing N. --loaded times ``equilibrium_many`` against ``stiffness_many`` on the UR5 and Gough B and prints
+their ratio (issue 29's target: <= 10). --json prints everything
 (rows, formula, targets as {name, value_median, value_min, value_max, target, met, ...}, per_run,
 memory, map).
 
@@ -510,6 +511,32 @@ def map_row(side: int, jobs: int = 2) -> dict:
             "met": report["wall"] < MAP_WALL_TARGET_S if side * side >= MAP_TARGET_POINTS else None}
 
 
+#: Issue 29's target: a loaded equilibrium (batched) at most this many times the unloaded batched stiffness.
+LOADED_RATIO_TARGET = 10.0
+
+
+def loaded_row(name: str, n: int, repeat: int) -> dict:
+    """``equilibrium_many`` against ``stiffness_many`` on the same configurations [µs per
+    configuration, best of ``repeat``]: the UR5 (q about the planning example's first point, its
+    weight and a cutting wrench) or Gough B (poses in ±5 cm at z = 0.8 m, 10 kN down)."""
+    rng = np.random.default_rng(29)
+    if name == "ur5":
+        robot = stiffpin.load(ROOT / "models" / "ur5.stiffpin.xml")
+        Q = np.array([-0.64, -1.48, 1.96, -2.05, -1.57, -2.21]) + 0.2 * rng.standard_normal((n, 6))
+        unloaded, loaded = (lambda: robot.stiffness_many(Q)), (lambda: robot.equilibrium_many(Q, wrench=[0, -20, 50, 0, 0, 0], gravity=True))
+    else:
+        robot = stiffpin.load(ROOT / "models" / "gough_b.urdf")
+        P = np.zeros((n, 6))
+        P[:, :2] = rng.uniform(-0.05, 0.05, (n, 2))
+        P[:, 2] = 0.8
+        unloaded, loaded = (lambda: robot.stiffness_many(poses=P)), (lambda: robot.equilibrium_many(poses=P, wrench=[0, 0, -1e4, 0, 0, 0]))
+    unloaded()  # compiled kernels and caches warm, whatever repeat
+    t_unloaded, t_loaded = (t / n for t in _times([unloaded, loaded], repeat))
+    ratio = t_loaded / t_unloaded
+    return {"case": name, "n": n, "unloaded_us": 1e6 * t_unloaded, "loaded_us": 1e6 * t_loaded, "ratio": ratio,
+            "target": LOADED_RATIO_TARGET, "met": ratio <= LOADED_RATIO_TARGET}
+
+
 def map_memory_per_point(maps: list[dict]) -> float | None:
     """Growth of the peak RSS per map point [bytes] from the smallest to the largest map (flat: ~0)."""
     if len(maps) < 2:
@@ -577,6 +604,9 @@ def print_report(result: dict, quick: bool) -> None:
               f"peak RSS of its largest process {m['peak_rss_mib']:.0f} MiB")
     if result["map_bytes_per_point"] is not None:
         print(f"map memory growth: {result['map_bytes_per_point']:.0f} bytes per point (flat in N: about 0)")
+    for r in result.get("loaded", []):
+        print(f"loaded {r['case']} ({r['n']} configurations): equilibrium_many {r['loaded_us']:.0f} µs, stiffness_many {r['unloaded_us']:.2f} µs "
+              f"per configuration: ratio {r['ratio']:.0f} (target <= {r['target']:g}: {'met' if r['met'] else 'not met'})")
 
 
 def main(argv=None) -> int:
@@ -586,6 +616,7 @@ def main(argv=None) -> int:
     parser.add_argument("--runs", type=int, metavar="K", help="repeat the whole timing K times in this process (default 3, 1 with --quick)")
     parser.add_argument("--map", type=int, nargs="*", metavar="SIDE", help="time `stiffpin map --jobs 2` of SIDE x SIDE Gough B poses (default 250 1000)")
     parser.add_argument("--memory", type=int, nargs="*", metavar="N", help="measure peak memory for these Gough batch sizes (default 10000 100000 1000000)")
+    parser.add_argument("--loaded", action="store_true", help="time equilibrium_many against stiffness_many (UR5, Gough B) and print the ratio")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     args = parser.parse_args(argv)
     runs = args.runs if args.runs is not None else (1 if args.quick else 3)
@@ -615,6 +646,8 @@ def main(argv=None) -> int:
     result["memory"] = [memory_row(n) for n in (args.memory or (10000, 100000, 1000000))] if args.memory is not None else []
     result["map"] = [map_row(side) for side in (args.map or (250, 1000))] if args.map is not None else []
     result["map_bytes_per_point"] = map_memory_per_point(result["map"])
+    if args.loaded:
+        result["loaded"] = [loaded_row("ur5", 10 if args.quick else 100, repeat), loaded_row("gough_b", 3 if args.quick else 20, repeat)]
     if args.json:
         print(json.dumps(result, indent=2))
     else:

@@ -146,6 +146,13 @@ def trailing_twists(U: np.ndarray, rank: np.ndarray, scale: np.ndarray) -> np.nd
     return np.take_along_axis(twists, order[:, None, :], axis=2) * (column < 6 - rank[:, None])[:, None, :]
 
 
+def span_rank(S: np.ndarray) -> np.ndarray:
+    """The rank of a span from the singular values S (shape (..., k), descending) of its columns,
+    scaled and of unit length: those above :data:`RIGID_RTOL` times the largest.
+    """
+    return np.sum(S > RIGID_RTOL * np.maximum(S[..., :1], _TINY), axis=-1)
+
+
 def rigid_twists(J: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The twists a chain cannot follow: the complement of the span of its joint columns.
 
@@ -177,7 +184,7 @@ def rigid_twists(J: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarr
     check = np.nonzero(~surely_spanning(A))[0] if n >= ELEMENTWISE_MIN_BATCH and k >= 6 else np.arange(n)
     if check.size:
         U, S, _ = np.linalg.svd(A[check], full_matrices=True)
-        rank[check] = np.sum(S > RIGID_RTOL * np.maximum(S[:, :1], _TINY), axis=1)
+        rank[check] = span_rank(S)
         rigid[check] = trailing_twists(U, rank[check], scale)
     return rank, rigid
 

@@ -33,6 +33,7 @@ log map's second derivative has no Pinocchio binding). See docs/loaded.md.
 
 from __future__ import annotations
 
+import functools
 import threading
 from dataclasses import dataclass
 
@@ -40,6 +41,7 @@ import numpy as np
 import pinocchio as pin
 
 from stiffpin.compliant import thread_data
+from stiffpin.spatial import readonly
 
 #: Central-difference step [rad, m] of a link spring's Hessian (in the spring's exponential
 #: coordinates): truncation ~ step^2 |K theta|, round-off ~ 1e-16 |K theta| / step.
@@ -125,6 +127,13 @@ class ChainPotential:
         mass = sum(self.model.inertias[j].mass for j in range(1, self.model.njoints))
         #: The chain's weight times its characteristic length [N·m]: the scale of gravity's terms.
         self.weight_moment = float(mass * np.linalg.norm(self.model.gravity.linear) * chain.characteristic_length)
+
+    @functools.cached_property
+    def free_scale(self) -> np.ndarray:
+        """Per free coordinate (``x_cols``), 1/l for translations, else 1 (:func:`stiffpin.loaded.solve.coordinate_scale`)."""
+        from stiffpin.loaded.solve import coordinate_scale
+
+        return readonly(coordinate_scale(self, self.x_cols))
 
     @property
     def data(self) -> pin.Data:

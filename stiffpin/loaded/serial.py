@@ -62,7 +62,7 @@ def analyze_state(pot: ChainPotential, qm_rest: np.ndarray, state: solve.State, 
     A = ev.A[np.ix_(x, x)]
     K_t, parts = solve.tangent_stiffness(A, ev.J[:, x], pot.n_springs, pot.chain.characteristic_length)
     terms = solve.load_terms(pot, w, gravity)
-    status, smallest = solve.stability_of(A, pot.n_springs, terms, solve.coordinate_scale(pot, x))
+    status, smallest = solve.stability_of(A, pot.n_springs, terms, pot.free_scale)
     return ChainLoadedState(state, ev, K_t, parts, status, smallest, terms)
 
 

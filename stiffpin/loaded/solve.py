@@ -112,7 +112,7 @@ def newton_free(pot, qm, qm_rest, wrench, gravity, mode: str = stability.FOLLOW)
     (qm, iterations), qm None when refused or not converged.
     """
     x = pot.x_cols
-    scale = coordinate_scale(pot, x)
+    scale = pot.free_scale
     size_of_load = load_scale(pot, wrench, gravity)
     settle = mode == stability.SETTLE
     previous = np.inf
@@ -167,7 +167,7 @@ class ChainPath:
 
     def __init__(self, pot, qm_rest, wrench, gravity):
         self.pot, self.qm_rest, self.wrench, self.gravity = pot, qm_rest, np.asarray(wrench, float), float(gravity)
-        self.scale = coordinate_scale(pot, pot.x_cols)
+        self.scale = pot.free_scale
 
     def correct(self, factor, predicted, mode):
         qm, its = newton_free(self.pot, predicted.qm, self.qm_rest, factor * self.wrench, factor * self.gravity, mode)
@@ -230,16 +230,18 @@ def endpoint_error(T_target: np.ndarray, T: np.ndarray) -> np.ndarray:
 
 def reachable_basis(J: np.ndarray, characteristic_length: float) -> tuple[np.ndarray, np.ndarray]:
     """Orthonormal bases (scaled units, t = D t_s) of the twists a chain's columns J (shape (6, n))
-    span, V (6, r), and of the rigid ones, N (6, 6 - r); the rank as :func:`stiffpin.metrics.rigid_twists`
-    decides it.
+    span, V (6, r), and of the rigid ones, N (6, 6 - r); the rank decided as
+    :func:`stiffpin.metrics.rigid_twists` decides it (:func:`stiffpin.metrics.span_rank`).
     """
-    D = sm.scaling(characteristic_length)
-    r = int(metrics.rigid_twists(J[None], D)[0][0])
     if J.shape[1] == 0:
         return np.zeros((6, 0)), np.eye(6)
-    Js = J / D[:, None]
+    Js = J / sm.scaling(characteristic_length)[:, None]
     norms = np.linalg.norm(Js, axis=0)
-    U = np.linalg.svd(Js / np.where(norms > 0, norms, 1.0), full_matrices=True)[0]
+    A = Js / np.where(norms > 0, norms, 1.0)
+    if J.shape[1] >= 6 and int(metrics.span_rank(np.linalg.svd(A, compute_uv=False))) == 6:
+        return np.eye(6), np.zeros((6, 0))
+    U, S, _ = np.linalg.svd(A, full_matrices=True)
+    r = int(metrics.span_rank(S))
     return U[:, :r], U[:, r:]
 
 
@@ -257,7 +259,7 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     n = len(x)
     qm = start.qm.copy()
     w = np.zeros(6) if start.wrench is None else start.wrench.copy()
-    scale = coordinate_scale(pot, x)
+    scale = pot.free_scale
     length = pot.chain.characteristic_length
     D = sm.scaling(length)
     previous = np.inf
