@@ -611,3 +611,21 @@ def test_every_zoo_mechanism_under_a_small_load_deflects_as_its_linear_complianc
         assert result.stable
         errors.append(np.linalg.norm(result.deflection[:3] - linear[:3]) / np.linalg.norm(linear[:3]))
     assert errors[1] < 0.02 and errors[0] / errors[1] == pytest.approx(10.0, rel=0.2)
+
+
+def test_compensation_of_mechanisms_with_rigid_twists_puts_the_loaded_endpoint_on_target(tmp_path):
+    """The planar 3-joint arm (rank 3) and the 3-RPR with a rigid leg: a fresh equilibrium at the
+    compensated commands meets the target's position to 1e-9 m, and the commands aim off it."""
+    arm = stiffpin.load(planar_chain_urdf(tmp_path, ARM_LENGTHS, ARM_K, "arm3"))
+    q = np.array([0.3, -0.8, 0.6])
+    target = np.asarray(arm.analyze_compliance(q).placement)
+    wrench = [100.0, -300.0, 0, 0, 0, 5.0]
+    done = arm.compensate(target[None], wrench, seed=q)
+    again = arm.equilibrium(done.commands[0], wrench=wrench)
+    assert np.linalg.norm(again.placement[:3, 3] - target[:3, 3]) < 1e-9 and done.correction[0] > 1e-3
+    robot = stiffpin.load(rigid_leg_3rpr(tmp_path))
+    pose = [0.02, -0.01, 0, 0, 0, 0.1]
+    wrench = [2000.0, -1000.0, 300.0, 20.0, -15.0, 30.0]
+    done = robot.compensate(np.array([pose]), wrench)
+    again = robot.equilibrium(actuators=dict(zip(done.names, done.commands[0])), wrench=wrench, seed=robot.inverse_kinematics(pose))
+    assert np.linalg.norm(again.placement[:3, 3] - np.array(pose[:3])) < 1e-9 and done.correction[0] > 1e-4

@@ -17,7 +17,7 @@ from stiffpin.loaded.compensation import (
     Compensation,
     prioritized_step,
 )
-from stiffpin.loaded.parallel import PlatformState, platform_equilibrium, platform_resolve, start_state
+from stiffpin.loaded.parallel import PlatformState, platform_equilibrium, platform_resolve, platform_tangent, start_state
 from stiffpin.loaded.serial import potential
 from stiffpin.spatial import readonly
 
@@ -62,9 +62,12 @@ def compensate_parallel(robot, T_targets, W, gravity, seed) -> Compensation:
             e = solve.endpoint_error(target, state.T)
             if np.abs(e[:3]).max() < POSITION_TOLERANCE and (done or np.abs(e[3:]).max() < ROTATION_TOLERANCE):
                 break
-            K = sum(ls.K_t for ls in loaded)
+            K, compliance, _, _ = platform_tangent(state.legs, loaded, length)
             dw = np.column_stack([_reaction_sensitivity(pots[i], loaded[i], col) for i, _, col in owner])
-            dT_dc = -D[:, None] * np.linalg.solve(D[:, None] * K * D[None, :], D[:, None] * dw)
+            if compliance is None:  # no rigid leg: the whole stiffness
+                dT_dc = -D[:, None] * np.linalg.solve(D[:, None] * K * D[None, :], D[:, None] * dw)
+            else:  # on the motions the rigid legs allow; they carry the rest as reactions
+                dT_dc = -compliance @ dw
             dc = prioritized_step(dT_dc, e)
             done = np.abs(dc).max(initial=0.0) < STEP_TOLERANCE
             for (i, iq, _), d in zip(owner, dc):
