@@ -63,7 +63,7 @@ def numbers() -> dict:
     K0 = np.asarray(both.unloaded.stiffness)
     change = np.linalg.norm(both.tangent_stiffness - K0) / np.linalg.norm(K0)
     targets = np.array([pin.SE3(plan.TOOL_DOWN, p).homogeneous for p in plan.tool_path(12)])
-    comp = ur5.compensate(targets, plan.DEFAULT_WRENCH, gravity=True, seed=q)
+    comp = ur5.compensate(targets, plan.DEFAULT_WRENCH, gravity=True, reference=q)
     with tempfile.TemporaryDirectory() as tmp:
         hinge = stiffpin.load(hinge_urdf(Path(tmp)))
         crit = hinge.equilibrium(wrench=[-0.5 * HINGE_K / HINGE_L, 0, 0, 0, 0, 0], critical=True).critical_load_factor

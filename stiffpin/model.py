@@ -62,6 +62,7 @@ class Robot:
         self.endpoint = endpoint
         self._working_modes: dict = {}
         self._arms: dict = {}
+        self._reference = self.neutral()
 
     # -- configurations ------------------------------------------------------------------------
 
@@ -167,6 +168,38 @@ class Robot:
     # -- poses (stiffpin.serial_ik) --------------------------------------------------------------
 
     @property
+    def reference(self) -> np.ndarray:
+        """The reference configuration, shape (nq,): where a pose's working modes are read
+        (docs/parallel.md), where rigid joints stay and where the inverse kinematics starts.
+
+        Default the URDF's zero. Set it from a mapping {joint name: value [rad or m]} (joints
+        not named at zero) or a q array; it is checked against the joints' names and limits.
+        """
+        return self._reference.copy()
+
+    @reference.setter
+    def reference(self, value) -> None:
+        self._reference = self.reference_configuration(value)
+
+    def reference_configuration(self, reference=None) -> np.ndarray:
+        """A reference configuration, shape (nq,): ``reference`` (a mapping or a q, as for
+        :meth:`configuration`) checked against the joints' limits, or the robot's own
+        (:attr:`reference`) when None.
+        """
+        if reference is None:
+            return self._reference.copy()
+        try:
+            return self.check_within_limits(self.configuration(reference))
+        except NameNotFound as exc:
+            raise NameNotFound(exc.kind, exc.name, exc.available, where=f"{self.path}: the reference configuration") from None
+        except ConfigurationError as exc:
+            raise ConfigurationError(f"{self.path}: the reference configuration: {exc.args[0]}") from None
+
+    def reference_compliant(self, reference=None) -> np.ndarray:
+        """:meth:`reference_configuration` in the compliant model's q (springs at rest), shape (compliant nq,)."""
+        return self.spaces.compliant_from_user(self.reference_configuration(reference)[None])[0]
+
+    @property
     def working_modes(self) -> dict:
         """{frame: mode}: the working mode the pose inverse kinematics keeps a chain in
         (docs/parallel.md; default the reference configuration's). Set it to choose another.
@@ -190,43 +223,44 @@ class Robot:
             self._arms[frame] = ArmIK(self, frame)
         return self._arms[frame]
 
-    def inverse_kinematics_many(self, poses, *, frame: str | None = None, seed=None, on_failure: str = "raise"):
+    def inverse_kinematics_many(self, poses, *, frame: str | None = None, reference=None, on_failure: str = "raise"):
         """Configurations that put ``frame`` (default the endpoint) at each pose, in its working mode.
 
         Parameters
         ----------
         poses: array, shape (N, 6) (x, y, z, roll, pitch, yaw) [m, rad] or (N, 4, 4).
-        seed: the reference configuration (default the URDF's zero): the mode is read there and
-            rigid joints keep its values.
+        reference: the reference configuration, a mapping {joint name: value} or a q (default
+            :attr:`reference`): the mode is read there and rigid joints keep its values.
         on_failure: ``"raise"`` a :class:`~stiffpin.exceptions.KinematicsError` or ``"mask"``.
 
         Returns
         -------
         Q: array, shape (N, nq); ok: array of bool, shape (N,); residual: array, shape (N,).
         """
-        return self._arm(frame).solve(poses, seed, on_failure)
+        return self._arm(frame).solve(poses, reference, on_failure)
 
-    def inverse_kinematics(self, pose, *, frame: str | None = None, seed=None) -> np.ndarray:
+    def inverse_kinematics(self, pose, *, frame: str | None = None, reference=None) -> np.ndarray:
         """The configuration, shape (nq,), that puts ``frame`` at ``pose`` (its working mode)."""
         from stiffpin.spatial import pose_matrix
 
-        return self.inverse_kinematics_many(pose_matrix(pose)[None], frame=frame, seed=seed)[0][0]
+        return self.inverse_kinematics_many(pose_matrix(pose)[None], frame=frame, reference=reference)[0][0]
 
-    def _configuration_or_pose(self, q, pose, frame, seed) -> np.ndarray:
+    def _configuration_or_pose(self, q, pose, frame, reference) -> np.ndarray:
         if pose is None:
             return self.configuration(q)
         if q is not None:
             raise ConfigurationError("give q or pose, not both")
-        return self.inverse_kinematics(pose, frame=frame, seed=seed)
+        return self.inverse_kinematics(pose, frame=frame, reference=reference)
 
-    def stiffness(self, q=None, *, pose=None, frame: str | None = None, axes: str = "world", method: str = "auto", seed=None, tcp=None) -> np.ndarray:
+    def stiffness(self, q=None, *, pose=None, frame: str | None = None, axes: str = "world", method: str = "auto", reference=None, tcp=None) -> np.ndarray:
         """The Cartesian stiffness at one configuration.
 
         Parameters
         ----------
         q: see :meth:`configuration`; or
         pose: the frame's pose, x y z roll pitch yaw [m, rad] or 4x4, solved in its working
-            mode (:meth:`inverse_kinematics`; ``seed`` the reference configuration).
+            mode (:meth:`inverse_kinematics`; ``reference`` the reference configuration, a
+            mapping {joint name: value} or a q, default :attr:`reference`).
         frame: the frame whose stiffness is computed (default: the endpoint).
         axes: ``"world"`` (world-aligned axes at the frame's origin) or ``"local"`` (the frame's
             own axes).
@@ -239,7 +273,7 @@ class Robot:
         -------
         array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], order (x, y, z, rx, ry, rz).
         """
-        qv = self._configuration_or_pose(q, pose, frame, seed)
+        qv = self._configuration_or_pose(q, pose, frame, reference)
         if tcp is not None:
             return self.stiffness_many(qv[None], frame=frame, axes=axes, method=method, tcp=tcp)[0]
         if method == "auto" and axes == "world":
@@ -250,7 +284,7 @@ class Robot:
         return self.stiffness_many(qv[None], frame=frame, axes=axes, method=method)[0]
 
     def stiffness_many(self, Q: np.ndarray | None = None, *, poses=None, frame: str | None = None, axes: str = "world", method: str = "auto",
-                       seed=None, on_failure: str = "raise", tcp=None) -> np.ndarray:
+                       reference=None, on_failure: str = "raise", tcp=None) -> np.ndarray:
         """The Cartesian stiffness at a batch of configurations.
 
         Parameters
@@ -259,7 +293,7 @@ class Robot:
         poses: array, shape (N, 6) or (N, 4, 4), poses of ``frame`` solved in its working mode
             (``stiffness_many(poses=P)[i]`` equals ``stiffness(pose=P[i])``, whatever the batch).
         on_failure: with poses, ``"raise"`` on an unreachable pose or ``"nan"`` (its matrix NaN).
-        frame, axes, method, tcp: as for :meth:`stiffness`.
+        frame, axes, method, reference, tcp: as for :meth:`stiffness`.
 
         Returns
         -------
@@ -270,7 +304,7 @@ class Robot:
                 raise ConfigurationError("give Q or poses=, not both")
             if on_failure not in ("raise", "nan"):
                 raise ConfigurationError(f"on_failure={on_failure!r}; choose 'raise' or 'nan'")
-            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, seed=seed, on_failure="raise" if on_failure == "raise" else "mask")
+            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, reference=reference, on_failure="raise" if on_failure == "raise" else "mask")
             K = np.full((Q.shape[0], 6, 6), np.nan)
             if ok.any():
                 K[ok] = self.stiffness_many(Q[ok], frame=frame, axes=axes, method=method, tcp=tcp)
@@ -308,12 +342,12 @@ class Robot:
             raise ConfigurationError("Q holds a non-finite value")
         return Q
 
-    def analyze(self, q=None, *, pose=None, frame: str | None = None, axes: str = "world", method: str = "auto", wrench=None, seed=None, tcp=None):
+    def analyze(self, q=None, *, pose=None, frame: str | None = None, axes: str = "world", method: str = "auto", wrench=None, reference=None, tcp=None):
         """Stiffness and its analysis at one configuration (or at ``pose`` of the frame, see :meth:`stiffness`).
 
         Parameters
         ----------
-        q, frame, axes, method, tcp: as for :meth:`stiffness`.
+        q, pose, frame, axes, method, reference, tcp: as for :meth:`stiffness`.
         wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the frame (or the tool point): the result
             reports the deflection and the springs that give way.
 
@@ -327,8 +361,8 @@ class Robot:
         if axes not in AXES:
             raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
         chain = self.chain(frame)
-        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, seed))
-        extra = {"mode": self._arm(frame).mode(qv, seed)} if pose is not None else None
+        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, reference))
+        extra = {"mode": self._arm(frame).mode(qv, reference)} if pose is not None else None
         J_theta, J_q, T = chain.jacobians(qv[None], placements=True)
         K, used = chain.stiffness_from_jacobians(J_theta, J_q, method)
         H = methods.compliance_factor(chain, J_theta)[0]

@@ -4,8 +4,8 @@ A serial robot's chain to its endpoint is solved as a parallel robot's leg is
 (:class:`stiffpin.parallel.ik.LegsIK`): its annotated joints (sprung or passive) are the
 unknowns, rigid joints stay at the reference configuration's values, and the solution is the
 one in the arm's working mode (:mod:`stiffpin.parallel.modes`: by default the mode of the
-reference configuration, the seed or the URDF's zero; ``robot.working_modes = {endpoint:
-"-"}`` chooses another, e.g. the other elbow). A pose's result never depends on the batch it is
+reference configuration, ``reference=`` or the robot's :attr:`~stiffpin.model.Robot.reference`;
+``robot.working_modes = {endpoint: "-"}`` chooses another, e.g. the other elbow). A pose's result never depends on the batch it is
 in nor on what was solved before.
 """
 
@@ -63,16 +63,16 @@ class ArmIK:
                                urdf_tree=robot.urdf_tree, annotations=robot.annotations)
         self.ik = LegsIK(view)
 
-    def solve(self, poses, seed=None, on_failure: str = "raise"):
+    def solve(self, poses, reference=None, on_failure: str = "raise"):
         """User configurations, shape (N, nq), that put the frame at each pose; ok (N,); the residual (N,).
 
-        ``seed``: the reference configuration (a q; default the URDF's zero).
+        ``reference``: the reference configuration (a mapping or a q; default the robot's).
         """
         if on_failure not in ("raise", "mask"):
             raise ConfigurationError(f"on_failure={on_failure!r}; choose 'raise' or 'mask'")
         T = pose_matrices(poses)
         robot = self.robot
-        ref = robot.spaces.compliant_rest.copy() if seed is None else robot.spaces.compliant_from_user(robot.configuration(seed)[None])[0]
+        ref = robot.reference_compliant(reference)
         Qc, ok, residual, (_, failed_residual, failed_status), _ = self.ik.solve(T, ref)
         if on_failure == "raise" and not ok.all():
             i = int(np.flatnonzero(~ok)[0])
@@ -85,8 +85,8 @@ class ArmIK:
                                   residual=float(failed_residual[i]))
         return robot.spaces.user_from_compliant(Qc), ok, residual
 
-    def mode(self, q, seed=None) -> str:
-        """The arm's working mode (text) at a user configuration ``q``."""
+    def mode(self, q, reference=None) -> str:
+        """The arm's working mode (text) at a user configuration ``q``, read from ``reference``."""
         robot = self.robot
-        ref = robot.spaces.compliant_rest.copy() if seed is None else robot.spaces.compliant_from_user(robot.configuration(seed)[None])[0]
+        ref = robot.reference_compliant(reference)
         return self.ik.mode_names(robot.spaces.compliant_from_user(np.asarray(q, float)[None]), ref)[0][self.frame]

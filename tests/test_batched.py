@@ -201,7 +201,7 @@ def test_gough_poses_in_the_platforms_own_axes():
 
 def test_one_pose_at_a_time_along_a_path_with_jumps_equals_the_batch():
     """The single-pose path predicts each leg from the last pose; jumps (a far pose), a batched
-    call in between (which moves the last solution) and an explicit seed all give the batch's
+    call in between (which moves the last solution) and an explicit reference all give the batch's
     matrices."""
     robot = stiffpin.load("models/gough_b.urdf")
     P = np.zeros((40, 6))
@@ -214,4 +214,4 @@ def test_one_pose_at_a_time_along_a_path_with_jumps_equals_the_batch():
         if i == 30:
             robot.stiffness_many(poses=P[:3])  # the last solution is now another's
         seed = robot.neutral() if i == 35 else None
-        np.testing.assert_array_less(_rel(robot.stiffness(pose=p, seed=seed), K[i]), RTOL)
+        np.testing.assert_array_less(_rel(robot.stiffness(pose=p, reference=seed), K[i]), RTOL)

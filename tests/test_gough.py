@@ -379,9 +379,9 @@ def test_inverse_kinematics_puts_every_tip_at_the_pose_across_the_workspace(case
     for pose, q in zip(poses, Q):
         for placement in tip_placements(robot, q):
             np.testing.assert_allclose(placement, pose_matrix(pose), rtol=0, atol=1e-10)
-    # One at a time from the home seed gives the same branch.
+    # One at a time from the home reference gives the same branch.
     for pose, q in zip(poses[:5], Q[:5]):
-        np.testing.assert_allclose(robot.inverse_kinematics(pose, seed=robot.neutral()), q, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(robot.inverse_kinematics(pose, reference=robot.neutral()), q, rtol=0, atol=1e-9)
 
 
 def test_a_pose_as_4x4_equals_the_same_pose_as_xyz_rpy():
@@ -479,13 +479,13 @@ def test_the_error_reports_the_failing_legs_own_residual(monkeypatch):
     converge at all, the error names the first leg's limit, with its own residual, not the
     other leg's."""
     robot = stiffpin.load(ROOT / "models" / "gough_b.urdf")
-    qc = robot.seed_compliant(None)
+    qc = robot.reference_compliant()
     leg = robot.legs[0]
     act = robot.compliant_model.joints[robot.compliant_model.getJointId(leg.actuated[0])].idx_q
     qc[act] = 1.0  # beyond its 0.4 m stroke
     T = np.eye(4)[None]
 
-    def fake_solve_ik(T, seed):
+    def fake_solve_ik(T, reference):
         ok = np.zeros(1, bool)
         worst = np.array([0.5])  # another leg's non-convergence
         return qc[None].copy(), ok, worst, (np.array([0]), np.array([1e-15]), np.array([2])), []  # 2: a limit

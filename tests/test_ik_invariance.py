@@ -105,9 +105,9 @@ def test_an_angle_wound_by_a_turn_is_compared_with_its_limits_modulo_two_pi():
     robot = stiffpin.load(path("five_bar"))
     pose = [0.02, 0.31, 0, 0, 0, 0.3]
     wound = robot.configuration({"leg1_end": -2 * np.pi, "leg2_end": 2 * np.pi})
-    K = robot.stiffness(pose=pose, seed=wound)
+    K = robot.stiffness(pose=pose, reference=wound)
     assert relative_rows(K[None], robot.stiffness(pose=pose)[None])[0] < REL
-    q = robot.inverse_kinematics(pose, seed=wound)
+    q = robot.inverse_kinematics(pose, reference=wound)
     lower, upper = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
     assert np.all((q >= lower - 1e-9) & (q <= upper + 1e-9))
 

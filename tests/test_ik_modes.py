@@ -214,7 +214,7 @@ def test_a_rigid_joint_never_moves_and_the_pose_gives_analyze_at_the_written_con
 def test_a_rigid_joint_keeps_the_seeds_value():
     robot = stiffpin.load(path("rigid_leg"))
     seed = robot.configuration({"leg1_knee": 0.02})
-    q = robot.inverse_kinematics([0.01, 0.0, 0, 0, 0, 0.05], seed=seed)
+    q = robot.inverse_kinematics([0.01, 0.0, 0, 0, 0, 0.05], reference=seed)
     assert q[robot.spaces.user_index("leg1_knee")] == 0.02
     assert robot.closure_residual(q) < 1e-10
 

@@ -32,7 +32,7 @@ def relative_rows(A, B):
 def both_paths(robot, poses):
     """The IK and the stiffness of a batch, compiled and reference."""
     T = pose_matrices(np.asarray(poses, float))
-    seed = robot.seed_compliant(None)
+    seed = robot.reference_compliant()
     out = []
     for reference in (False, True):
         with kernels.reference() if reference else _nothing():
@@ -304,7 +304,7 @@ def test_legs_alike_in_kinematics_but_not_in_springs_share_the_ik_and_keep_their
     for leg in (1, 3, 5):
         text = text.replace(f'<joint name="leg{leg}_act" stiffness="2000000.0"/>', f'<joint name="leg{leg}_act" stiffness="4000000.0"/>')
     robot = stiffpin.load(text)
-    assert len(robot.ik.groups(robot.seed_compliant(None))) == 1  # one kinematic group of six legs
+    assert len(robot.ik.groups(robot.reference_compliant())) == 1  # one kinematic group of six legs
     rng = np.random.default_rng(12)
     poses = np.zeros((300, 6))
     poses[:, :3] = [0, 0, 0.8] + rng.uniform(-0.05, 0.05, (300, 3))
@@ -331,7 +331,7 @@ def test_a_probe_tree_gives_each_legs_tip_and_local_jacobian(name):
     pin.seed(11)  # randomConfiguration's draws
     R, p = np.empty((3, 3)), np.empty(3)
     worst_tip = worst_jacobian = 0.0
-    for group in ik.groups(robot.seed_compliant(None)):
+    for group in ik.groups(robot.reference_compliant()):
         tree = ik.probe_tree(group)
         data = tree.model.createData()
         for _ in range(10):

@@ -147,7 +147,7 @@ def test_the_kernels_decide_the_ordinary_points_of_gough_b(gough_b):
     """Not a path that hands everything back: at reachable poses of case B every point's rank
     is decided (6) and its metrics computed by the kernels."""
     poses = _gough_poses(gough_b, np.random.default_rng(9), 60)[3:]
-    _, ok, K, J_q = gough_b.stiffness_and_passive_jacobians(poses, seed=gough_b.neutral())
+    _, ok, K, J_q = gough_b.stiffness_and_passive_jacobians(poses, reference=gough_b.neutral())
     assert ok.all()
     starts = np.cumsum([0] + [J.shape[2] for J in J_q])
     assert kernel.full_rank(np.concatenate(J_q, axis=2), starts, sm.scaling(gough_b.characteristic_length)).all()
@@ -161,7 +161,7 @@ def test_one_pass_pose_chunk_equals_the_old_computation_path(gough_a, gough_b):
     for robot in (gough_a, gough_b):
         poses = np.concatenate([home_pose(robot)[None], _gough_poses(robot, rng, 30)[3:]])
         new = compute_chunk(robot, "pose", poses, WRENCH)
-        Q, ok, _ = robot.inverse_kinematics_many(poses, seed=robot.neutral(), on_failure="mask")
+        Q, ok, _ = robot.inverse_kinematics_many(poses, reference=robot.neutral(), on_failure="mask")
         assert ok.all()
         D = sm.scaling(robot.characteristic_length)
         K = robot.stiffness_many(Q)
@@ -361,12 +361,12 @@ def test_the_one_pass_gives_stiffness_many_and_each_legs_passive_columns(gough_b
     """ParallelRobot.stiffness_and_passive_jacobians: Q and ok as inverse_kinematics_many, K as
     stiffness_many(poses=), and per leg the passive columns chain.jacobians gives at Q."""
     poses = _gough_poses(gough_b, np.random.default_rng(15), 40)
-    Q, ok, K, J_q = gough_b.stiffness_and_passive_jacobians(poses, seed=gough_b.neutral())
-    Q_ik, ok_ik, _ = gough_b.inverse_kinematics_many(poses, seed=gough_b.neutral(), on_failure="mask")
+    Q, ok, K, J_q = gough_b.stiffness_and_passive_jacobians(poses, reference=gough_b.neutral())
+    Q_ik, ok_ik, _ = gough_b.inverse_kinematics_many(poses, reference=gough_b.neutral(), on_failure="mask")
     np.testing.assert_array_equal(ok, ok_ik)
     assert not ok[:3].any() and ok[3:].all()
     np.testing.assert_array_equal(Q[ok], Q_ik[ok])
-    K_many = gough_b.stiffness_many(poses=poses, seed=gough_b.neutral(), on_failure="nan")
+    K_many = gough_b.stiffness_many(poses=poses, reference=gough_b.neutral(), on_failure="nan")
     np.testing.assert_allclose(K, K_many, rtol=0, atol=1e-14 * np.nanmax(np.abs(K_many)))
     assert np.isnan(K[~ok]).all()
     assert len(J_q) == len(gough_b.legs)

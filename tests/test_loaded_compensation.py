@@ -31,7 +31,7 @@ def _path_and_seed(robot, n):
 def test_compensated_commands_put_the_loaded_tool_on_the_planning_path(gravity):
     robot = stiffpin.load(MODELS / "ur5.stiffpin.xml")
     targets, seed = _path_and_seed(robot, 8)
-    result = robot.compensate(targets, plan.DEFAULT_WRENCH, gravity=gravity, seed=seed)
+    result = robot.compensate(targets, plan.DEFAULT_WRENCH, gravity=gravity, reference=seed)
     assert result.commands.shape == (8, robot.nq)
     # checked independently of the Newton's own bookkeeping: a fresh equilibrium at each command
     for q, target in zip(result.commands, targets):
@@ -78,7 +78,7 @@ def test_cli_compensate_writes_the_commands(tmp_path, capsys):
     out = tmp_path / "cmd.csv"
     seed_args = [f"{n}={float(v)!r}" for n, v in zip(robot.joint_names, seed)]
     assert main(["compensate", str(MODELS / "ur5.stiffpin.xml"), str(path), "--wrench",
-                *map(str, plan.DEFAULT_WRENCH), "--gravity", "--seed", *seed_args, "--out", str(out)]) == 0
+                *map(str, plan.DEFAULT_WRENCH), "--gravity", "--reference", *seed_args, "--out", str(out)]) == 0
     rows = list(csv.reader(out.read_text().splitlines()))
     assert rows[0][: robot.nq] == list(robot.joint_names)
     assert len(rows) == 5

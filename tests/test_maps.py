@@ -115,7 +115,7 @@ def test_masked_points_are_the_unreachable_poses(gough_b):
     expected = np.zeros(m.shape, bool)
     for index in np.ndindex(*m.shape):
         try:
-            gough_b.inverse_kinematics(m.poses[index], seed=gough_b.neutral())
+            gough_b.inverse_kinematics(m.poses[index], reference=gough_b.neutral())
         except KinematicsError:
             expected[index] = True
     assert 0 < expected.sum() < expected.size

@@ -386,7 +386,7 @@ def test_actuator_sliders_move_the_platform_by_direct_kinematics(page, gough_han
     actuators = {a: float(page.locator(f"input[type=number][data-name={a}]").input_value()) for a in robot.actuators}
     assert abs(actuators["leg1_act"] - 0.05) < 0.004
     fresh = stiffpin.load(GOUGH)
-    pose, q = fresh.forward_kinematics(actuators, seed=fresh.inverse_kinematics(HOME))
+    pose, q = fresh.forward_kinematics(actuators, reference=fresh.inverse_kinematics(HOME))
     expected = fresh.analyze(q)
     _assert_readout_is(page, expected)
     assert page.locator("#sliders-pose").is_hidden() and page.locator("#sliders-actuators").is_visible()

@@ -295,7 +295,7 @@ def test_forward_kinematics_inverts_inverse(name, robots):
     pose = ENTRIES[name].samples(np.random.default_rng(SEED), 1)["poses"][0]
     q = robot.inverse_kinematics(pose)
     values = joint_values(robot, q)
-    T, q_again = robot.forward_kinematics({a: values[a] for a in robot.actuators}, seed=robot.neutral())
+    T, q_again = robot.forward_kinematics({a: values[a] for a in robot.actuators}, reference=robot.neutral())
     from stiffpin.spatial import pose_matrix
 
     target = pose_matrix(pose)

@@ -38,6 +38,8 @@ def load_robot(args):
     from stiffpin import load
 
     robot = load(args.file, annotations=args.annotations, characteristic_length=args.characteristic_length)
+    if getattr(args, "reference", None):
+        robot.reference = assignments(args.reference, "--reference")
     if getattr(args, "mode", None):
         robot.working_modes = {**robot.working_modes, **assignments(args.mode, "--mode", numeric=False)}
     return robot
@@ -61,6 +63,13 @@ def add_mode_argument(p: argparse.ArgumentParser) -> None:
     """``--mode TIP=MODE``: the working modes the inverse kinematics keeps (docs/parallel.md)."""
     p.add_argument("--mode", nargs="+", metavar="TIP=MODE", help="working mode of a leg (its tip link) or of a serial robot (its endpoint) "
                    "for poses: a '+'/'-' per mode function, e.g. leg1_tip=- (docs/parallel.md)")
+    add_reference_argument(p)
+
+
+def add_reference_argument(p: argparse.ArgumentParser) -> None:
+    """``--reference NAME=VALUE ...``: the reference configuration of poses (docs/parallel.md)."""
+    p.add_argument("--reference", nargs="+", metavar="NAME=VALUE", help="the reference configuration of poses [rad or m]: where the working "
+                   "modes are read and the inverse kinematics starts (joints not named at zero; default the file's <reference>, else zero)")
 
 
 def configuration_kwargs(robot, args) -> dict:

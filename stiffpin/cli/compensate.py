@@ -7,7 +7,7 @@ import io
 
 import numpy as np
 
-from stiffpin.cli.common import add_robot_arguments, assignments, load_robot
+from stiffpin.cli.common import add_reference_argument, add_robot_arguments, load_robot
 from stiffpin.exceptions import ConfigurationError
 
 POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -56,14 +56,9 @@ def cmd_compensate(args) -> int:
 
     robot = load_robot(args)
     kind, values = read_targets(args.path, robot)
-    seed = None
-    if args.seed:
-        if robot.is_parallel:
-            raise ConfigurationError("--seed takes joint values of a serial robot")
-        seed = assignments(args.seed, "--seed")
     wrench = np.zeros(6) if args.wrench is None else np.array(args.wrench)
     if kind == "poses":
-        result = robot.compensate(values, wrench, gravity=args.gravity, seed=seed)
+        result = robot.compensate(values, wrench, gravity=args.gravity)
     else:
         result = robot.compensate(wrenches=wrench, configurations=values, gravity=args.gravity)
     out = io.StringIO()
@@ -81,10 +76,10 @@ def add_parser(sub) -> None:
     """Register ``compensate``."""
     p = sub.add_parser("compensate", help="commands that cancel the loaded deflection along a path", description=cmd_compensate.__doc__)
     add_robot_arguments(p)
+    add_reference_argument(p)
     p.add_argument("path", metavar="PATH.csv", help="targets: columns x y z roll pitch yaw [m, rad], or the joint names (a serial robot's configurations)")
     p.add_argument("--wrench", nargs=6, type=float, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
                    help="the process wrench [N, N·m] at the endpoint, world-aligned axes (a dead load)")
     p.add_argument("--gravity", action="store_true", help="add the robot's own weight (the URDF's inertials)")
-    p.add_argument("--seed", nargs="+", metavar="NAME=VALUE", help="joint values to start the first pose target from (serial robots)")
     p.add_argument("--out", required=True, metavar="CMD.csv", help="where the commands go (written atomically)")
     p.set_defaults(func=cmd_compensate)

@@ -83,7 +83,7 @@ class Compensation:
     iterations: np.ndarray
 
 
-def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravity=False, seed=None, frame=None) -> Compensation:
+def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravity=False, reference=None, frame=None) -> Compensation:
     """The commands whose loaded endpoint reaches each target.
 
     Parameters
@@ -94,8 +94,10 @@ def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravi
         configurations (serial robots), which also seed the Newton iterations.
     wrenches: (6,) or (N, 6) [N, N·m], world-aligned axes at the endpoint, dead loads.
     gravity: False, True or a factor on the model's gravity.
-    seed: the first target's starting configuration (serial) or closed configuration (parallel);
-        each next target starts from the previous one's commands.
+    reference: the first target's starting configuration (serial) or reference configuration
+        (parallel), a mapping {joint name: value} or a q (default the robot's
+        :attr:`~stiffpin.model.Robot.reference`); each next target starts from the previous
+        one's commands.
 
     Raises
     ------
@@ -110,7 +112,7 @@ def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravi
         from stiffpin.loaded.parallel_compensation import compensate_parallel
 
         T = pose_matrices(np.asarray(targets, float))
-        return compensate_parallel(robot, T, checked_wrenches(wrenches, len(T)), g, seed)
+        return compensate_parallel(robot, T, checked_wrenches(wrenches, len(T)), g, reference)
     chain = robot.chain(frame)
     pot = potential(chain)
     if configurations is not None:
@@ -120,7 +122,7 @@ def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravi
         seeds = list(Q)
     else:
         T = pose_matrices(np.asarray(targets, float))
-        seeds = [robot.configuration(seed)] + [None] * (len(T) - 1)
+        seeds = [robot.reference_configuration(reference)] + [None] * (len(T) - 1)
     W = checked_wrenches(wrenches, len(T))
     out = {k: [] for k in ("c", "T", "ep", "er", "e0", "it")}
     previous = None

@@ -28,12 +28,12 @@ from stiffpin.spatial import readonly
 CLOSURE_TOLERANCE = 1e-8
 
 
-def closed_configuration(robot, q=None, pose=None, actuators=None, seed=None) -> np.ndarray:
+def closed_configuration(robot, q=None, pose=None, actuators=None, reference=None) -> np.ndarray:
     """The unloaded closed configuration (user q) from one of q, a platform pose or actuator values."""
     if sum(x is not None for x in (q, pose, actuators)) != 1:
         raise ConfigurationError("a parallel robot's equilibrium needs one of q (a closed configuration), pose= or actuators=")
     if q is None:  # the commands are a pose (inverse kinematics) or actuator values (direct kinematics)
-        return robot.inverse_kinematics(pose, seed=seed) if actuators is None else robot.forward_kinematics(actuators, seed=seed)[1]
+        return robot.inverse_kinematics(pose, reference=reference) if actuators is None else robot.forward_kinematics(actuators, reference=reference)[1]
     qv = robot.configuration(q)
     residual = robot.closure_residual(qv)
     if residual > CLOSURE_TOLERANCE:
@@ -143,7 +143,7 @@ def platform_stability(pots, loaded, K_t, W, length) -> tuple[str, float]:
     return ("neutral" if r < 6 else "stable"), smallest
 
 
-def equilibrium(robot, q=None, *, pose=None, actuators=None, seed=None, wrench=None, gravity=False, critical: bool = False, frame=None) -> LoadedResult:
+def equilibrium(robot, q=None, *, pose=None, actuators=None, reference=None, wrench=None, gravity=False, critical: bool = False, frame=None) -> LoadedResult:
     """A parallel robot's static equilibrium under a platform wrench and gravity.
 
     Parameters
@@ -162,7 +162,7 @@ def equilibrium(robot, q=None, *, pose=None, actuators=None, seed=None, wrench=N
     if frame is not None and frame != robot.reference_frame:
         raise ConfigurationError(f"a parallel robot's load is at its platform frame {robot.reference_frame!r}")
     w, g = checked_load(wrench, gravity)
-    qv = closed_configuration(robot, q, pose, actuators, seed)
+    qv = closed_configuration(robot, q, pose, actuators, reference)
     chains = [leg.chain for leg in robot.legs]
     pots = [potential(c) for c in chains]
     rests = [c.space.from_user(qv[None])[0] for c in chains]

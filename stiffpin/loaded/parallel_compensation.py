@@ -37,7 +37,7 @@ def _reaction_sensitivity(pot, loaded, col) -> np.ndarray:
     return -solve.solve_or_lstsq(M, rhs)[n:]
 
 
-def compensate_parallel(robot, T_targets, W, gravity, seed) -> Compensation:
+def compensate_parallel(robot, T_targets, W, gravity, reference) -> Compensation:
     """See :func:`stiffpin.loaded.compensation.compensate`."""
     chains = [leg.chain for leg in robot.legs]
     pots = [potential(c) for c in chains]
@@ -51,10 +51,10 @@ def compensate_parallel(robot, T_targets, W, gravity, seed) -> Compensation:
                 owner.append((i, int(j.idx_q), int(j.idx_v)))
                 break
     out = {k: [] for k in ("c", "T", "ep", "er", "e0", "it")}
-    previous = seed
+    previous = reference
     D = sm.scaling(length)
     for index, (target, w) in enumerate(zip(T_targets, W)):
-        qv = robot.inverse_kinematics(target, seed=previous)
+        qv = robot.inverse_kinematics(target, reference=previous)
         rests = [c.space.from_user(qv[None])[0] for c in chains]
         state, loaded = platform_equilibrium(pots, rests, w, gravity, length, start_state(pots, rests))
         done = False

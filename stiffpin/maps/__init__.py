@@ -5,7 +5,7 @@ A map is computed in chunks of grid points. Each chunk is one call of the batche
 one :class:`stiffpin.analysis.StiffnessResult` uses at one point: the geometric rank, the
 condition number, the principal stiffnesses and the deflection under a wrench. Chunks are
 computed in this process (``jobs=1``), over local processes (``jobs=N``) or on a Dask cluster
-(``client=``); every chunk starts from the same seed, so the three give the same arrays.
+(``client=``); every chunk starts from the same reference configuration, so the three give the same arrays.
 
 Grid coordinates are joint names for a serial robot (values [rad] or [m]) and the platform pose
 coordinates ``x, y, z`` [m] and ``roll, pitch, yaw`` [rad] (URDF convention) for a parallel one.

@@ -190,7 +190,7 @@ def loaded_metrics(robot, Q: np.ndarray, reachable: np.ndarray, wrench: np.ndarr
     return out
 
 
-def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0) -> dict:
+def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0, reference=None) -> dict:
     """Stiffness and metrics at a chunk of points.
 
     One kinematic pass per point: a pose's inverse kinematics returns the legs' Jacobians at the
@@ -210,6 +210,8 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     wrench: array, shape (6,) [N, N·m], or None.
     loaded: also solve each point's loaded equilibrium (needs ``wrench``): :func:`loaded_metrics`.
     gravity: with ``loaded``, the factor on the model's gravity (0: none).
+    reference: poses' reference configuration, a q, shape (nq,) (default the robot's
+        :attr:`~stiffpin.model.Robot.reference`).
 
     Returns
     -------
@@ -222,15 +224,15 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     D = sm.scaling(robot.characteristic_length)
     status = np.full(n, OK, dtype=np.int8)
     if kind == "pose" and robot.is_parallel:
-        # An explicit seed: the chunk's result does not depend on what was solved before.
-        Q, ok, K, J_q = robot.stiffness_and_passive_jacobians(inputs, seed=robot.neutral())
+        # An explicit reference: the chunk's result does not depend on what was solved before.
+        Q, ok, K, J_q = robot.stiffness_and_passive_jacobians(inputs, reference=reference)
         sel = np.nonzero(ok)[0]
         if sel.size < n:
             J_q = [J[sel] for J in J_q]
         factor = None
         status[ok & ~np.isfinite(K).all(axis=(1, 2))] = SINGULAR  # a leg's stiffness does not exist there
     elif kind == "pose":  # a serial robot's endpoint poses: its inverse kinematics, then one Jacobian pass
-        Q, ok, _ = robot.inverse_kinematics_many(inputs, seed=robot.neutral(), on_failure="mask")
+        Q, ok, _ = robot.inverse_kinematics_many(inputs, reference=reference, on_failure="mask")
         sel = np.nonzero(ok)[0]
         K, J_q, factor = _serial_pass(robot, Q, sel, status)
     else:

@@ -2,7 +2,7 @@
 processes (``jobs=N``) or on a Dask cluster (``client=``), then merged into a
 :class:`~stiffpin.maps.result.StiffnessMap`.
 
-Every chunk starts from the same seed, so the three ways give the same arrays.
+Every chunk starts from the same reference configuration, so the three ways give the same arrays.
 """
 
 from __future__ import annotations
@@ -142,7 +142,7 @@ _worker = threading.local()
 
 
 def run_chunk(source: RobotSource, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0,
-              matrices: bool = True) -> dict:
+              reference=None, matrices: bool = True) -> dict:
     """:func:`~stiffpin.maps.chunk.compute_chunk` in a worker: the robot is loaded once per
     worker (thread). Without ``matrices`` the 6x6 matrices are dropped before they are sent
     back.
@@ -152,7 +152,7 @@ def run_chunk(source: RobotSource, kind: str, inputs: np.ndarray, wrench=None, l
         robots = _worker.robots = {}
     if source not in robots:
         robots[source] = source.load()
-    result = compute_chunk(robots[source], kind, inputs, wrench, loaded, gravity)
+    result = compute_chunk(robots[source], kind, inputs, wrench, loaded, gravity, reference)
     if not matrices:
         del result["stiffness"]
     return result
@@ -271,6 +271,7 @@ def stiffness_map(
     wrench=None,
     loaded: bool = False,
     gravity=False,
+    reference=None,
     jobs: int = 1,
     client=None,
     chunk_size: int | None = None,
@@ -299,6 +300,9 @@ def stiffness_map(
         :attr:`StiffnessMap.loaded_status`. Needs ``wrench`` (all zeros for gravity alone).
     gravity: with ``loaded``: False, True or a factor on the model's gravity (the URDF's
         inertials) added to the load.
+    reference: a grid of poses' reference configuration, a mapping {joint name: value} or a q
+        (default the robot's :attr:`~stiffpin.model.Robot.reference`): where the working modes
+        are read (docs/parallel.md).
     jobs: number of local processes; 1 computes in this process. At most the CPUs this process
         may use (:func:`cpu_count`) unless ``oversubscribe``; never more than there are chunks.
     client: a ``distributed.Client``: the chunks run on its cluster (``jobs`` is then ignored).
@@ -329,7 +333,7 @@ def stiffness_map(
         raise ConfigurationError("a loaded map needs a wrench (give zeros, (0, 0, 0, 0, 0, 0), for gravity alone)")
     if gravity and not loaded:
         raise ConfigurationError("gravity acts in a loaded map only: pass loaded=True (--loaded) with it")
-    load = (wrench, bool(loaded), gravity)
+    load = (wrench, bool(loaded), gravity, robot.reference_configuration(reference))
     if kind == "joints":  # revolute angles by whole turns into their limits, as Robot.configuration
         inputs, _ = wrap_to_limits(robot.model, inputs)
     shape = tuple(a.values.size for a in axes)

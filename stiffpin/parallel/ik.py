@@ -139,11 +139,11 @@ class LegsIK:
             self._trees[key] = ProbeTree.build(group["legs"][0].chain.robot.compliant_model, group["legs"])  # (an arm's IK has a view of its robot)
         return self._trees[key]
 
-    def branches(self, seed: np.ndarray):
+    def branches(self, reference: np.ndarray):
         """Per leg, its :class:`~stiffpin.parallel.modes.LegBranch` at the reference
-        configuration ``seed`` (compliant q) and the signs its working mode asks for.
+        configuration ``reference`` (compliant q) and the signs its working mode asks for.
         """
-        key = seed.tobytes()
+        key = reference.tobytes()
         if key not in self._branches:
             if len(self._branches) > 16:
                 self._branches.clear()
@@ -151,12 +151,12 @@ class LegsIK:
             out = []
             modes = self.robot.working_modes
             for leg in self.legs:
-                branch = build_branch(leg, leg.chain.space.from_compliant(seed[None])[0], scale)
+                branch = build_branch(leg, leg.chain.space.from_compliant(reference[None])[0], scale)
                 out.append((branch, parse_mode(modes.get(leg.tip), branch.size, f"leg {leg.tip!r}")))
             self._branches[key] = out
         return self._branches[key]
 
-    def groups(self, seed: np.ndarray):
+    def groups(self, reference: np.ndarray):
         """Legs alike in structure and unknowns, solved as one batch. Their springs play no part
         in the kinematics: legs of one group may differ in stiffness (and in geometry: each has
         its own model), and :func:`stiffpin.parallel.aggregation.platform_stiffness_from_ik`
@@ -164,7 +164,7 @@ class LegsIK:
         """
         models = self.ik_models()
         groups = {}
-        for k, (leg, (branch, signs)) in enumerate(zip(self.legs, self.branches(seed))):
+        for k, (leg, (branch, signs)) in enumerate(zip(self.legs, self.branches(reference))):
             chain = leg.chain
             key = (chain.model.nq, chain.model.nv, tuple(branch.solve_v), tuple(branch.solve_q), tuple(leg.ik_v),
                    tuple(chain.theta_cols), tuple(chain.q_cols))
@@ -177,11 +177,11 @@ class LegsIK:
             entry["signs"].append(signs)
         return list(groups.values())
 
-    def mode_names(self, Qc: np.ndarray, seed: np.ndarray) -> list[dict]:
+    def mode_names(self, Qc: np.ndarray, reference: np.ndarray) -> list[dict]:
         """Each leg's working mode (text) at closed compliant configurations, one dict per row."""
         out = [{} for _ in range(Qc.shape[0])]
         scale = self.scale
-        for leg, (branch, _) in zip(self.legs, self.branches(seed)):
+        for leg, (branch, _) in zip(self.legs, self.branches(reference)):
             Qm = leg.chain.space.from_compliant(Qc)
             signs = branch.signs(Qm, _world_columns(leg.chain, Qm, branch.solve_v) / scale[:, None])
             for i in range(Qm.shape[0]):
@@ -190,13 +190,13 @@ class LegsIK:
 
     # -- a batch of poses ----------------------------------------------------------------------
 
-    def solve(self, T: np.ndarray, seed: np.ndarray):
+    def solve(self, T: np.ndarray, reference: np.ndarray):
         """Batched IK on the legs' own models (springs at rest), every solution checked.
 
         Parameters
         ----------
         T: array, shape (N, 4, 4), platform poses in the world.
-        seed: array, shape (compliant nq,), the reference configuration: where the working
+        reference: array, shape (compliant nq,), the reference configuration: where the working
             modes are read, where rigid joints stay and where every cold start begins.
 
         Returns
@@ -207,14 +207,14 @@ class LegsIK:
         chain-model Jacobians at the solution in the tips' own axes (LOCAL; G, N, 6, nv_leg).
         """
         n = T.shape[0]
-        Qc = np.broadcast_to(seed, (n, seed.size)).copy()
+        Qc = np.broadcast_to(reference, (n, reference.size)).copy()
         ok = np.ones(n, bool)
         residual = np.zeros(n)
         failed_leg = np.full(n, -1)
         failed_residual = np.zeros(n)
         failed_status = np.zeros(n, np.int8)
         parts = []
-        for group in self.groups(seed):
+        for group in self.groups(reference):
             q0 = np.stack([b.reference_q for b in group["branches"]])
             q, J, err = self._solve_group(group, T, q0)
             status = self._check(group, T, q, J, err)

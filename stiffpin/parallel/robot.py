@@ -79,7 +79,7 @@ class ParallelRobot(Robot):
 
     @property
     def last_solution(self):
-        """The last kinematic solution of this thread (compliant q), the next default seed."""
+        """The last kinematic solution of this thread (compliant q), the direct kinematics' next start."""
         return getattr(self._local, "last_solution", None)
 
     @last_solution.setter
@@ -97,29 +97,23 @@ class ParallelRobot(Robot):
 
     # -- kinematics ---------------------------------------------------------------------------
 
-    def seed_compliant(self, seed) -> np.ndarray:
-        """The IK's reference configuration (compliant q): ``seed`` (a q), else the URDF's zero.
-
-        Never the last solution: a pose's result must not depend on what was solved before.
+    def forward_start(self, reference=None) -> np.ndarray:
+        """The direct kinematics' start (compliant q): ``reference`` (a mapping or a q), else the
+        last solution, else the robot's :attr:`reference`.
         """
-        if seed is None:
-            return self.spaces.compliant_rest.copy()
-        return self.spaces.compliant_from_user(self.configuration(seed)[None])[0]
-
-    def seed_forward(self, seed) -> np.ndarray:
-        """The direct kinematics' start: ``seed``, else the last solution, else zero."""
-        if seed is None and self.last_solution is not None:
+        if reference is None and self.last_solution is not None:
             return self.last_solution.copy()
-        return self.seed_compliant(seed)
+        return self.reference_compliant(reference)
 
-    def inverse_kinematics_many(self, poses, *, seed=None, on_failure: str = "raise"):
+    def inverse_kinematics_many(self, poses, *, reference=None, on_failure: str = "raise"):
         """Joint configurations that put the platform at each pose.
 
         Parameters
         ----------
         poses: array, shape (N, 6) (x, y, z, roll, pitch, yaw) [m, rad] or (N, 4, 4).
-        seed: the reference configuration (default: the URDF's zero): the working modes are
-            read there, rigid joints keep its values, and every cold start begins there.
+        reference: the reference configuration, a mapping {joint name: value} or a q (default
+            :attr:`reference`): the working modes are read there, rigid joints keep its values,
+            and every cold start begins there.
         on_failure: ``"raise"`` a :class:`KinematicsError` naming the leg, or ``"mask"``: return
             the failures in ``ok``.
 
@@ -129,33 +123,34 @@ class ParallelRobot(Robot):
         residual: array, shape (N,), the worst leg's final error.
         """
         T = pose_matrices(poses)
-        Qc, ok, residual, _ = self._checked_ik(T, seed, on_failure)
+        Qc, ok, residual, _ = self._checked_ik(T, reference, on_failure)
         return self.spaces.user_from_compliant(Qc), ok, residual
 
-    def inverse_kinematics(self, pose, *, seed=None) -> np.ndarray:
+    def inverse_kinematics(self, pose, *, reference=None) -> np.ndarray:
         """The joint configuration, shape (nq,), that puts the platform at ``pose``."""
-        return self.inverse_kinematics_many(pose_matrix(pose)[None], seed=seed)[0][0]
+        return self.inverse_kinematics_many(pose_matrix(pose)[None], reference=reference)[0][0]
 
-    def _checked_ik(self, T: np.ndarray, seed, on_failure: str):
-        """:meth:`LegsIK.solve` from the reference configuration ``seed``, raising on the first
-        failure unless asked to mask; the last solution is kept as the direct kinematics' start.
+    def _checked_ik(self, T: np.ndarray, reference, on_failure: str):
+        """:meth:`LegsIK.solve` from the reference configuration ``reference``, raising on the
+        first failure unless asked to mask; the last solution is kept as the direct kinematics' start.
         """
-        Qc, ok, residual, (failed_leg, failed_residual, failed_status), parts = self.ik.solve(T, self.seed_compliant(seed))
+        qc_reference = self.reference_compliant(reference)
+        Qc, ok, residual, (failed_leg, failed_residual, failed_status), parts = self.ik.solve(T, qc_reference)
         if on_failure == "raise" and not ok.all():
             i = int(np.nonzero(~ok)[0][0])
-            raise self._ik_error(T[i], failed_leg[i], failed_residual[i], Qc[i], len(T) > 1, i, failed_status[i], seed)
+            raise self._ik_error(T[i], failed_leg[i], failed_residual[i], Qc[i], len(T) > 1, i, failed_status[i], qc_reference)
         if ok.any():
             self.last_solution = Qc[np.nonzero(ok)[0][-1]].copy()
         return Qc, ok, residual, parts
 
-    def _ik_error(self, T, leg_index, residual, qc, batch, i, status=0, seed=None) -> KinematicsError:
+    def _ik_error(self, T, leg_index, residual, qc, batch, i, status, qc_reference) -> KinematicsError:
         where = f" (pose {i} of the batch)" if batch else ""
         xyz = ", ".join(f"{x:.4g}" for x in T[:3, 3])
         leg = self.legs[max(int(leg_index), 0)]
         outside = [j for j in leg.ik_joints if not assembly.within_limits(self, qc, j)]
         if status == OTHER_MODE:
             wanted = self.working_modes.get(leg.tip) or "reference"
-            found = self.ik.mode_names(qc[None], self.seed_compliant(seed))[0][leg.tip]
+            found = self.ik.mode_names(qc[None], qc_reference)[0][leg.tip]
             msg = (f"leg {leg.tip!r} cannot reach the platform pose at ({xyz}){where} in its working mode {wanted!r}: the solutions "
                    f"found are in mode {found!r} or outside the joint limits (docs/parallel.md: choose a mode with <leg mode=...>, "
                    "working_modes or --mode)")
@@ -166,22 +161,23 @@ class ParallelRobot(Robot):
             msg = (f"leg {leg.tip!r} cannot reach the platform pose at ({xyz}){where}: joint {j!r} would be at {qc[idx]:.4g}, "
                    f"outside its limits [{lower:.4g}, {upper:.4g}]")
         else:
-            msg = f"leg {leg.tip!r} did not reach the platform pose at ({xyz}){where}: residual {residual:.3g} after {IK_MAX_ITERATIONS} iterations; the pose is out of reach or the seed is too far"
+            msg = f"leg {leg.tip!r} did not reach the platform pose at ({xyz}){where}: residual {residual:.3g} after {IK_MAX_ITERATIONS} iterations; the pose is out of reach or the reference configuration is too far from it"
         return KinematicsError(msg, leg=leg.tip, residual=float(residual))
 
-    def forward_kinematics(self, actuators: Mapping[str, float], *, seed=None):
+    def forward_kinematics(self, actuators: Mapping[str, float], *, reference=None):
         """The platform pose for given actuator values (the direct kinematics).
 
         Parameters
         ----------
         actuators: {actuated joint name: value [rad or m]}; every actuator must be given.
-        seed: a configuration to start from (default: the last solution, else zeros).
+        reference: a configuration to start from, a mapping {joint name: value} or a q
+            (default: the last solution, else :attr:`reference`).
 
         Returns
         -------
         pose: array, shape (4, 4), the platform frame in the world; q: array, shape (nq,).
         """
-        pose, qc = assembly.forward_kinematics(self, actuators, self.seed_forward(seed))
+        pose, qc = assembly.forward_kinematics(self, actuators, self.forward_start(reference))
         self.last_solution = qc.copy()
         return pose, self.spaces.user_from_compliant(qc[None])[0]
 
@@ -191,14 +187,14 @@ class ParallelRobot(Robot):
 
     # -- stiffness ----------------------------------------------------------------------------
 
-    def _resolve(self, q=None, pose=None, actuators=None, seed=None):
+    def _resolve(self, q=None, pose=None, actuators=None, reference=None):
         given = sum(x is not None for x in (q, pose, actuators))
         if given > 1:
             raise ConfigurationError("give one of q, pose or actuators")
         if pose is not None:
-            return self.inverse_kinematics(pose, seed=seed)
+            return self.inverse_kinematics(pose, reference=reference)
         if actuators is not None:
-            return self.forward_kinematics(actuators, seed=seed)[1]
+            return self.forward_kinematics(actuators, reference=reference)[1]
         qv = self.configuration(q)
         if q is not None:
             res = self.closure_residual(qv)
@@ -229,8 +225,11 @@ class ParallelRobot(Robot):
         if frame is not None and frame != self.reference_frame:
             raise ConfigurationError(f"a parallel robot's stiffness is at its platform frame {self.reference_frame!r}; use result.at_point() for another point")
 
-    def stiffness(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", method: str = "auto", seed=None) -> np.ndarray:
+    def stiffness(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", method: str = "auto", reference=None) -> np.ndarray:
         """The platform's stiffness (eq. (5)) at a pose, actuator values, or closed q.
+
+        ``reference``: the reference configuration of a pose (a mapping or a q, default
+        :attr:`reference`; :meth:`inverse_kinematics_many`) or the start of the direct kinematics.
 
         Returns
         -------
@@ -241,22 +240,22 @@ class ParallelRobot(Robot):
         if pose is not None and q is None and actuators is None:
             T = pose_matrix(pose)
             if method == "auto" and axes == "world":
-                K = self._stiffness_one_pose(T, seed)
+                K = self._stiffness_one_pose(T, reference)
                 if K is not None:
                     return K
             # The batched pose path for one pose: IK Jacobians reused, legs stacked.
-            return self.stiffness_many(poses=T[None], axes=axes, method=method, seed=seed)[0]
-        qv = self._resolve(q, pose, actuators, seed)
+            return self.stiffness_many(poses=T[None], axes=axes, method=method, reference=reference)[0]
+        qv = self._resolve(q, pose, actuators, reference)
         return self.stiffness_many(qv[None], axes=axes, method=method)[0]
 
-    def _stiffness_one_pose(self, T: np.ndarray, seed) -> np.ndarray | None:
+    def _stiffness_one_pose(self, T: np.ndarray, reference) -> np.ndarray | None:
         """One pose without batch machinery (a planner calls this in its inner loop): the
         single-pose IK, then each leg's stiffness from its converged Jacobian, summed (eq. (5)).
 
         Returns None wherever the batched path must decide (no convergence, a limit, a
         non-recursive method), so it raises or computes there.
         """
-        reference = self.seed_compliant(seed)
+        reference = self.reference_compliant(reference)
         last = getattr(self._local, "last_pose", None)
         if last is not None and (last[0] is not self.last_solution or last[3] != reference.tobytes()):
             last = None  # a warm start only from the same reference (and only as a speed path)
@@ -274,7 +273,7 @@ class ParallelRobot(Robot):
         self._local.last_pose = (qc, T, predictors, reference.tobytes())
         return 0.5 * (K + K.T)
 
-    def stiffness_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", method: str = "auto", seed=None, on_failure: str = "raise") -> np.ndarray:
+    def stiffness_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", method: str = "auto", reference=None, on_failure: str = "raise") -> np.ndarray:
         """The platform's stiffness at a batch of closed configurations or of platform poses.
 
         Parameters
@@ -283,7 +282,7 @@ class ParallelRobot(Robot):
         poses: array, shape (N, 6) (x, y, z, roll, pitch, yaw) or (N, 4, 4), solved by batched
             inverse kinematics in each leg's working mode: ``stiffness_many(poses=P)[i]`` equals
             ``stiffness(pose=P[i])`` whatever else is in P (docs/parallel.md).
-        seed: the reference configuration (default the URDF's zero).
+        reference: the reference configuration (a mapping or a q, default :attr:`reference`).
         on_failure: ``"raise"`` on an unreachable pose, or ``"nan"``: its matrix is NaN.
 
         Returns
@@ -309,18 +308,18 @@ class ParallelRobot(Robot):
         for start in range(0, n, CHUNK):
             part = slice(start, min(start + CHUNK, n))
             if poses is not None:
-                K[part] = self._stiffness_of_poses(pose_matrices(poses[part]), seed if start == 0 else None, on_failure, axes, method)
+                K[part] = self._stiffness_of_poses(pose_matrices(poses[part]), reference, on_failure, axes, method)
             else:
                 K[part] = self._stiffness_of_closed(Q[part], axes, method)
         return K
 
-    def _stiffness_of_poses(self, T, seed, on_failure, axes, method) -> np.ndarray:
+    def _stiffness_of_poses(self, T, reference, on_failure, axes, method) -> np.ndarray:
         """One chunk of poses: IK, then the legs' stiffness from the IK's last Jacobians.
 
         Those are in the tips' axes, which at the closure are the platform's: eq. (5) sums the
         legs there and the sum is turned to world-aligned axes once.
         """
-        Qc, ok, residual, parts = self._checked_ik(T, seed, on_failure)
+        Qc, ok, residual, parts = self._checked_ik(T, reference, on_failure)
         K = np.full((T.shape[0], 6, 6), np.nan)
         sel = np.nonzero(ok)[0]
         if sel.size:
@@ -337,29 +336,29 @@ class ParallelRobot(Robot):
             total = to_local_axes(total, assembly.platform_rotations(self, self.spaces.compliant_from_user(Q)))
         return 0.5 * (total + np.swapaxes(total, 1, 2))
 
-    def compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", seed=None) -> np.ndarray:
+    def compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", reference=None) -> np.ndarray:
         """The platform's compliance, shape (6, 6): the inverse of its stiffness, from the
         result's factored compliance. Raises SingularityError naming the free motions where the
         stiffness is singular, or the rigid twists of a leg whose springs leave one rigid.
         """
-        return np.asarray(self.analyze(q, pose=pose, actuators=actuators, frame=frame, axes=axes, seed=seed).compliance)
+        return np.asarray(self.analyze(q, pose=pose, actuators=actuators, frame=frame, axes=axes, reference=reference).compliance)
 
-    def compliance_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", seed=None) -> np.ndarray:
+    def compliance_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", reference=None) -> np.ndarray:
         """:meth:`compliance` at a batch of closed configurations ``Q`` (N, nq) or platform ``poses``."""
         if (Q is None) == (poses is None):
             raise ConfigurationError("give Q (configurations) or poses=, not both")
         items = [{"q": q} for q in self._check_batch(Q)] if Q is not None else [{"pose": p} for p in np.asarray(poses, float)]
-        return np.stack([self.compliance(**item, frame=frame, axes=axes, seed=seed) for item in items])
+        return np.stack([self.compliance(**item, frame=frame, axes=axes, reference=reference) for item in items])
 
-    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", seed=None):
+    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", reference=None):
         """:class:`stiffpin.analysis.ComplianceResult` of the platform (rank 6 wherever it exists)."""
         from stiffpin.analysis import ComplianceResult
 
-        result = self.analyze(q, pose=pose, actuators=actuators, frame=frame, axes=axes, seed=seed)
+        result = self.analyze(q, pose=pose, actuators=actuators, frame=frame, axes=axes, reference=reference)
         return ComplianceResult(compliance=result.compliance, rank=6, rigid_motions=np.zeros((6, 0)), frame=result.frame, axes=axes,
                                 characteristic_length=result.characteristic_length, placement=result.placement, configuration=result.configuration)
 
-    def analyze(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", method: str = "auto", wrench=None, seed=None):
+    def analyze(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", method: str = "auto", wrench=None, reference=None):
         """The platform's stiffness and its analysis, with every leg's part.
 
         Returns
@@ -370,8 +369,8 @@ class ParallelRobot(Robot):
         if axes not in AXES:
             raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
         self._check_frame(frame)
-        qv = self._resolve(q, pose, actuators, seed)
-        modes = self.ik.mode_names(self.spaces.compliant_from_user(qv[None]), self.seed_compliant(seed))[0]
+        qv = self._resolve(q, pose, actuators, reference)
+        modes = self.ik.mode_names(self.spaces.compliant_from_user(qv[None]), self.reference_compliant(reference))[0]
         K = np.zeros((6, 6))
         W, legs, used, conditions = [], [], set(), {}
         T = None
@@ -436,7 +435,7 @@ class ParallelRobot(Robot):
 
     # -- a map's chunk of poses (stiffpin.maps.chunk) -----------------------------------------
 
-    def stiffness_and_passive_jacobians(self, poses, *, seed=None, method: str = "auto"):
+    def stiffness_and_passive_jacobians(self, poses, *, reference=None, method: str = "auto"):
         """One pass over a chunk of platform poses: the inverse kinematics, the platform's
         stiffness and every leg's passive-joint Jacobian, all from the IK's own Jacobians.
 
@@ -450,7 +449,7 @@ class ParallelRobot(Robot):
         Parameters
         ----------
         poses: array, shape (N, 6) (x, y, z, roll, pitch, yaw) [m, rad] or (N, 4, 4).
-        seed: the reference configuration (default the URDF's zero), as for
+        reference: the reference configuration (default :attr:`reference`), as for
             :meth:`inverse_kinematics_many`.
         method: the stiffness method (default ``"auto"``).
 
@@ -468,7 +467,7 @@ class ParallelRobot(Robot):
 
         T = pose_matrices(poses)
         n = T.shape[0]
-        Qc, ok, _, parts = self._checked_ik(T, seed, "mask")
+        Qc, ok, _, parts = self._checked_ik(T, reference, "mask")
         K = np.full((n, 6, 6), np.nan)
         sel = np.nonzero(ok)[0]
 

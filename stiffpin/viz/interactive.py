@@ -4,7 +4,7 @@
 :mod:`stiffpin.viz.panel` (the Meshcat scene in a frame, the control panel beside it) from a
 small HTTP server in a thread of this process. A change of a control is one request, answered by
 one call of :meth:`InteractiveViewer.set`: one ``robot.analyze`` when the configuration moved
-(seeded with the configuration shown, so a drag follows one branch of the kinematics), then
+(from the configuration shown as reference, so a drag follows one branch of the kinematics), then
 ``Viewer.draw``, which sends Meshcat only the transforms that changed. Planning code calls the
 same :meth:`~InteractiveViewer.set` and reads :attr:`~InteractiveViewer.state`; the page follows
 (it long-polls for new versions of the state).
@@ -142,11 +142,13 @@ class InteractiveViewer(Viewer):
 
     # -- drawing (every path records the state) -------------------------------------------------------
 
-    def analyze(self, q=None, *, pose=None, actuators=None):
-        """As :meth:`Viewer.analyze`; a parallel robot's kinematics start from the configuration shown."""
-        if self.robot.is_parallel and self.result is not None:
-            return self.robot.analyze(q, pose=pose, actuators=actuators, seed=self.result.configuration)
-        return super().analyze(q, pose=pose, actuators=actuators)
+    def analyze(self, q=None, *, pose=None, actuators=None, reference=None):
+        """As :meth:`Viewer.analyze`; without ``reference`` a parallel robot's kinematics start
+        from the configuration shown (a drag follows its branch).
+        """
+        if reference is None and self.robot.is_parallel and self.result is not None:
+            reference = self.result.configuration
+        return super().analyze(q, pose=pose, actuators=actuators, reference=reference)
 
     @staticmethod
     def _mode_of(q, pose, actuators) -> str | None:

@@ -142,10 +142,12 @@ class Viewer:
 
     # -- configurations
 
-    def analyze(self, q=None, *, pose=None, actuators=None):
-        """The robot's analysis at a configuration (pose and actuators for parallel robots)."""
+    def analyze(self, q=None, *, pose=None, actuators=None, reference=None):
+        """The robot's analysis at a configuration (pose and actuators for parallel robots;
+        ``reference`` their reference configuration, default the robot's).
+        """
         if self._parallel:
-            return self.robot.analyze(q, pose=pose, actuators=actuators)
+            return self.robot.analyze(q, pose=pose, actuators=actuators, reference=reference)
         if pose is not None or actuators is not None:
             raise ConfigurationError(f"{self.robot.path} is a serial robot: give joint values (q), not a pose or actuator values")
         return self.robot.analyze(q)
@@ -256,9 +258,9 @@ class Viewer:
     def _display_robot(self, q: np.ndarray):
         self._guard(self.visualizer.display, q)
 
-    def show(self, q=None, *, pose=None, actuators=None, frame_camera: bool = True):
+    def show(self, q=None, *, pose=None, actuators=None, reference=None, frame_camera: bool = True):
         """Draw the robot and its stiffness at a configuration (the first call sends the meshes)."""
-        result = self.analyze(q, pose=pose, actuators=actuators)
+        result = self.analyze(q, pose=pose, actuators=actuators, reference=reference)
         self.draw(result, frame_camera=frame_camera)
         return result
 
@@ -270,7 +272,7 @@ class Viewer:
             self._deflected.follow(result)
 
     def draw(self, result, *, frame_camera: bool = True) -> None:
-        """Draw a result computed elsewhere (e.g. ``robot.analyze(..., seed=...)``) at the
+        """Draw a result computed elsewhere (e.g. ``robot.analyze(..., reference=...)``) at the
         ellipsoid scale in use; the first call sends the meshes, the camera and the legend.
         """
         if not self._built:
@@ -317,7 +319,7 @@ class Viewer:
         self._draw(self.result)
         return scale
 
-    def update(self, q=None, *, pose=None, actuators=None):
+    def update(self, q=None, *, pose=None, actuators=None, reference=None):
         """Stream a new configuration: moves the robot, ellipsoids and arrows; sends no mesh.
 
         Parameters
@@ -325,6 +327,7 @@ class Viewer:
         q: joint values (a mapping or an array in Pinocchio's order); for a parallel robot a
             closed configuration, or a platform pose given as ``pose=`` (x, y, z, roll, pitch,
             yaw) [m, rad] or a 4x4 matrix, or ``actuators=``.
+        reference: a pose's reference configuration (a mapping or a q; default the robot's).
 
         Returns
         -------
@@ -332,8 +335,8 @@ class Viewer:
         of the first configuration shown.
         """
         if not self._built:
-            return self.show(q, pose=pose, actuators=actuators)
-        result = self.analyze(q, pose=pose, actuators=actuators)
+            return self.show(q, pose=pose, actuators=actuators, reference=reference)
+        result = self.analyze(q, pose=pose, actuators=actuators, reference=reference)
         self._draw(result)
         return result
 
@@ -495,13 +498,13 @@ def _set_animated_transform(node, T: np.ndarray) -> None:
     node.set_property("scale", "vector3", [float(x) for x in s])
 
 
-def show(robot, q=None, *, pose=None, actuators=None, **options) -> Viewer:
+def show(robot, q=None, *, pose=None, actuators=None, reference=None, **options) -> Viewer:
     """Start a Meshcat server and show ``robot`` at a configuration with its stiffness.
 
     Parameters
     ----------
     robot: a :class:`stiffpin.model.Robot` or :class:`stiffpin.parallel.ParallelRobot`.
-    q, pose, actuators: the configuration, as for ``robot.analyze``.
+    q, pose, actuators, reference: the configuration, as for ``robot.analyze``.
     options: the keyword arguments of :class:`Viewer`: ``host`` (default 127.0.0.1: this machine
         only), ``port`` (default: the first free one from 7000), ``force`` and ``torque`` (the
         ellipsoid scales F [N] and M [N·m]; default automatic), ``legs`` (draw each leg's
@@ -523,7 +526,7 @@ def show(robot, q=None, *, pose=None, actuators=None, **options) -> Viewer:
         cls = Viewer
     viewer = cls(robot, **options)
     try:
-        viewer.show(q, pose=pose, actuators=actuators)
+        viewer.show(q, pose=pose, actuators=actuators, reference=reference)
     except BaseException:
         viewer.close()
         raise
