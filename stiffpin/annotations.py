@@ -12,6 +12,7 @@ root of a separate file applied to a URDF that has none::
       </spring>
       <endpoint frame="tool0"/>
       <platform name="platform"> <leg tip="leg1_tip"/> ... </platform>
+      <reference> <joint name="elbow" value="1.2"/> ... </reference>  <!-- poses' reference configuration -->
     </stiffpin>
 
 Every joint not named is rigid. Errors are :class:`~stiffpin.exceptions.AnnotationError` naming
@@ -122,6 +123,17 @@ class Platform:
 
 
 @dataclass(frozen=True)
+class Reference:
+    """The reference configuration of poses (``<reference>``): where the working modes are read.
+
+    values: ((joint name, value [rad or m]), ...); joints not named are at zero.
+    """
+
+    values: tuple = ()
+    line: int | None = None
+
+
+@dataclass(frozen=True)
 class Annotations:
     """A parsed and validated ``<stiffpin>`` block."""
 
@@ -132,6 +144,7 @@ class Annotations:
     endpoint: str | None = None
     platform: Platform | None = None
     robot: str | None = None
+    reference: Reference | None = None
     lines: dict = field(default_factory=dict, compare=False, repr=False)
 
 
@@ -445,7 +458,7 @@ def _known_attributes(ctx: _Context, element, known: tuple[str, ...]) -> None:
     for attr in element.attrib:
         if attr not in known:
             close = difflib.get_close_matches(str(attr), known, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else f"; <{element.tag}> takes {', '.join(known)}"
+            hint = f" (did you mean {close[0]!r}?)" if close else f"; <{element.tag}> takes {', '.join(known) or 'no attributes'}"
             raise ctx.error(element, f"unknown attribute {attr!r}{hint}")
 
 
@@ -474,7 +487,7 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
     if version != FORMAT_VERSION:
         raise ctx.error(block, f"version {version!r} is not supported; this stiffpin reads version {FORMAT_VERSION}")
     joint_springs, passive, link_springs, seen = [], [], [], {}
-    endpoint, platform = None, None
+    endpoint, platform, reference = None, None, None
     for el in block:
         if not isinstance(el.tag, str):
             continue
@@ -554,8 +567,12 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
             if len(legs) < 2:
                 raise ctx.error(el, "a <platform> needs at least two <leg tip=...> elements")
             platform = Platform(el.get("name", "platform"), tuple(legs), el.sourceline, tuple(modes))
+        elif el.tag == "reference":
+            if reference is not None:
+                raise ctx.error(el, "more than one <reference>")
+            reference = _reference(ctx, el, urdf)
         else:
-            raise ctx.error(el, "unknown element in <stiffpin>; expected <joint>, <spring>, <endpoint> or <platform>")
+            raise ctx.error(el, "unknown element in <stiffpin>; expected <joint>, <spring>, <endpoint>, <platform> or <reference>")
     if urdf is not None:
         dof = sum(JOINT_DOF.get(t, 0) for t in urdf.joint_types.values()) + 6 * len(link_springs)
         if dof > MAX_DOF:
@@ -569,4 +586,36 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
         endpoint=endpoint,
         platform=platform,
         robot=block.get("robot"),
+        reference=reference,
     )
+
+
+def _reference(ctx: _Context, element, urdf: UrdfTree | None) -> Reference:
+    """A ``<reference>``: ``<joint name=".." value=".."/>`` per joint not at zero [rad or m].
+
+    Names are checked here; values against the joints' limits when the robot is built.
+    """
+    _known_attributes(ctx, element, ())
+    values, seen = [], {}
+    for joint in element:
+        if not isinstance(joint.tag, str):
+            continue
+        if joint.tag != "joint":
+            raise ctx.error(joint, 'a <reference> holds only <joint name="..." value="..."/> elements')
+        _known_attributes(ctx, joint, ("name", "value"))
+        name = joint.get("name")
+        if not name:
+            raise ctx.error(joint, "a <reference> <joint> needs name=")
+        if name in seen:
+            raise ctx.error(joint, f"joint {name!r} is already in the <reference> at line {seen[name]}; give each joint once")
+        seen[name] = joint.sourceline
+        if urdf is not None:
+            moving = [n for n, t in urdf.joint_types.items() if t in MOVING_JOINT_TYPES]
+            if name not in urdf.joint_types:
+                raise ctx.error(joint, f"unknown joint {name!r}; moving joints of {urdf.path}: {', '.join(moving) or 'none'}")
+            if urdf.joint_types[name] not in MOVING_JOINT_TYPES:
+                raise ctx.error(joint, f"joint {name!r} is of type {urdf.joint_types[name]!r}; a reference gives values of revolute, continuous "
+                                       "and prismatic joints")
+        (value,) = _floats(ctx, joint, "value", 1)
+        values.append((name, value))
+    return Reference(tuple(values), element.sourceline)

@@ -120,6 +120,8 @@ class UrdfSummary:
     endpoint: str | None = None
     platform_legs: tuple[str, ...] = ()
     link_springs: tuple[tuple[str, str], ...] = ()
+    #: ((joint, value [rad or m]), ...): the annotations' ``<reference>`` (None: none given).
+    reference: tuple | None = None
     _by_name: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
@@ -190,6 +192,7 @@ class UrdfSummary:
             "movable_joints": [j.name for j in self.movable_joints], "frames": {link.name: link.position.tolist() for link in self.links},
             "chains": {k: list(v) for k, v in self.chains().items()}, "endpoint": endpoint, "endpoint_reason": reason,
             "platform_legs": list(self.platform_legs), "link_springs": [{"name": n, "link": k} for n, k in self.link_springs],
+            "reference": None if self.reference is None else dict(self.reference),
         }
 
 
@@ -300,6 +303,7 @@ def inspect_urdf(source: str | Path, annotations: str | Path | None = None) -> U
         annotations=None if ann is None else ann.source, endpoint=None if ann is None else ann.endpoint,
         platform_legs=() if ann is None or ann.platform is None else ann.platform.legs,
         link_springs=() if ann is None else tuple((s.name, s.link) for s in ann.link_springs),
+        reference=None if ann is None or ann.reference is None else ann.reference.values,
     )
 
 
@@ -315,12 +319,35 @@ class Template:
 
     text: the file's XML. endpoint: the endpoint frame written. endpoint_note: how it was chosen.
     to_fill: the joints whose stiffness is left to fill (their lines are commented).
+    reference: {joint: value [rad or m]} of the ``<reference>`` written; reference_note: how it
+        was chosen.
     """
 
     text: str
     endpoint: str | None
     endpoint_note: str
     to_fill: tuple[str, ...]
+    reference: dict = field(default_factory=dict)
+    reference_note: str = ""
+
+
+#: The fraction of its range at which :func:`generic_reference` puts each joint, in turn: spread
+#: inside the limits, off their middle and ends, and no two joints alike (golden-ratio steps),
+#: so no joint sits at the round values (0, ±π/2) where arms and legs are singular.
+GENERIC_FRACTIONS = tuple(0.3 + 0.4 * ((0.5 + 0.6180339887 * (i + 1)) % 1.0) for i in range(64))
+
+
+def generic_reference(joints) -> dict:
+    """A generic configuration inside the limits: {joint name: value [rad or m]} for each
+    movable joint of ``joints`` (:class:`JointInfo`), at :data:`GENERIC_FRACTIONS` of its range
+    (an unlimited angle's range taken as [-1.5, 1.5] rad), rounded to 4 decimals.
+    """
+    out = {}
+    for i, j in enumerate(joints):
+        lo, hi = (j.lower, j.upper) if j.lower is not None and j.upper is not None and j.upper > j.lower else (-1.5, 1.5)
+        lo, hi = max(lo, -2.5), min(hi, 2.5)  # a wide range (a ±2π wrist): a turn-sized value is not needed
+        out[j.name] = round(lo + GENERIC_FRACTIONS[i % len(GENERIC_FRACTIONS)] * (hi - lo), 4)
+    return out
 
 
 def _robot_reference(summary: UrdfSummary, out: Path | None) -> str:
@@ -336,7 +363,7 @@ def _number(value: float) -> str:
 
 
 def annotation_template(summary: UrdfSummary, *, joint_stiffness: float | dict | None = None, passive=(), endpoint: str | None = None,
-                        out: str | Path | None = None) -> Template:
+                        out: str | Path | None = None, reference: dict | None = None) -> Template:
     """The text of a first annotation file for a URDF.
 
     Every movable joint gets a line: ``stiffness=`` where one was given, ``passive="true"`` for the
@@ -353,12 +380,15 @@ def annotation_template(summary: UrdfSummary, *, joint_stiffness: float | dict |
     endpoint: the endpoint frame (default: :meth:`UrdfSummary.guess_endpoint`).
     out: where the file will be written (``robot=`` is relative to its folder; default the
         current directory).
+    reference: {joint: value [rad or m]} for the ``<reference>`` (the configuration poses'
+        working modes are read at; joints not named at zero); default
+        :func:`generic_reference` of the joints on the endpoint's chain.
 
     Raises
     ------
     NameNotFound: for a joint or frame the URDF does not have.
-    ConfigurationError: for a stiffness that is not a positive finite number, or a joint given
-        both a stiffness and passive.
+    ConfigurationError: for a stiffness that is not a positive finite number, a joint given
+        both a stiffness and passive, or a reference value outside its joint's limits.
     """
     movable = {j.name: j for j in summary.movable_joints}
     passive = tuple(passive or ())
@@ -383,6 +413,19 @@ def annotation_template(summary: UrdfSummary, *, joint_stiffness: float | dict |
     else:
         endpoint, note = summary.guess_endpoint()
     on_chain = set(summary.link(endpoint).moving_joints) if endpoint else set(movable)
+    if reference is None:
+        reference = generic_reference([j for name, j in movable.items() if name in on_chain])
+        reference_note = "a generic configuration inside the limits (poses' working modes are read there): change it to your robot's own"
+    else:
+        reference = {name: float(value) for name, value in reference.items()}
+        for name, value in reference.items():
+            if name not in movable:
+                raise NameNotFound("movable joint", name, movable, where=summary.urdf)
+            j = movable[name]
+            if not math.isfinite(value) or (j.lower is not None and j.upper is not None and not j.lower <= value <= j.upper):
+                raise ConfigurationError(f"--q {name}={value!r} is outside the joint's limits [{_number(j.lower)}, {_number(j.upper)}] {j.unit}; "
+                                         "give a value within them")
+        reference_note = "the configuration given (--q)"
     out_path = None if out is None else Path(out)
     lines = [
         '<?xml version="1.0"?>',
@@ -415,8 +458,12 @@ def annotation_template(summary: UrdfSummary, *, joint_stiffness: float | dict |
         lines.append(f'  <endpoint frame="{endpoint}"/>  <!-- {_comment_safe(note)} -->')
     else:
         lines.append(f"  <!-- <endpoint frame=\"LINK\"/> {_comment_safe(note)} -->")
+    lines.append(f"  <reference>  <!-- {_comment_safe(reference_note)}; joints not named at zero -->")
+    for name, value in reference.items():
+        lines.append(f'    <joint name="{name}" value="{_number(value)}"/>')
+    lines.append("  </reference>")
     lines.append("</stiffpin>")
-    return Template("\n".join(lines) + "\n", endpoint, note, tuple(to_fill))
+    return Template("\n".join(lines) + "\n", endpoint, note, tuple(to_fill), reference, reference_note)
 
 
 def _comment_safe(text: str) -> str:

@@ -22,7 +22,7 @@ from stiffpin import stiffness as sm
 from stiffpin.annotations import Annotations
 from stiffpin.chain import Chain
 from stiffpin.compliant import SPRING_JOINT_PREFIX, build_model, compliant_urdf, frame_id, plain_urdf, thread_data
-from stiffpin.exceptions import ConfigurationError, NameNotFound, SingularityError
+from stiffpin.exceptions import AnnotationError, ConfigurationError, NameNotFound, SingularityError
 from stiffpin.spaces import ConfigurationSpaces
 from stiffpin.spatial import axes_block, point_transfer, to_local_axes, tool_offset
 
@@ -62,7 +62,7 @@ class Robot:
         self.endpoint = endpoint
         self._working_modes: dict = {}
         self._arms: dict = {}
-        self._reference = self.neutral()
+        self._reference = self._file_reference(annotations)
 
     # -- configurations ------------------------------------------------------------------------
 
@@ -120,6 +120,16 @@ class Robot:
             raise ConfigurationError("q holds a non-finite value")
         return arr
 
+    def joint_values(self, q) -> dict:
+        """{joint name: value [rad or m]} of the 1-dof joints at a configuration (a continuous joint's angle)."""
+        qv = np.asarray(q, float)
+        out = {}
+        for jid in range(1, self.model.njoints):
+            j = self.model.joints[jid]
+            if j.nv == 1:
+                out[self.model.names[jid]] = float(np.arctan2(qv[j.idx_q + 1], qv[j.idx_q])) if j.nq == 2 else float(qv[j.idx_q])
+        return out
+
     def _within_limits(self, name: str, index: int, value: float) -> float:
         """``value`` of joint ``name`` checked against its limits, a revolute angle moved by whole turns into them."""
         return limits.checked_value(self.model, self.periodic_coordinates, name, index, value)
@@ -172,7 +182,7 @@ class Robot:
         """The reference configuration, shape (nq,): where a pose's working modes are read
         (docs/parallel.md), where rigid joints stay and where the inverse kinematics starts.
 
-        Default the URDF's zero. Set it from a mapping {joint name: value [rad or m]} (joints
+        Default the annotations' ``<reference>``, else the URDF's zero. Set it from a mapping {joint name: value [rad or m]} (joints
         not named at zero) or a q array; it is checked against the joints' names and limits.
         """
         return self._reference.copy()
@@ -180,6 +190,15 @@ class Robot:
     @reference.setter
     def reference(self, value) -> None:
         self._reference = self.reference_configuration(value)
+
+    def _file_reference(self, annotations: Annotations) -> np.ndarray:
+        """The annotations' ``<reference>`` as a q (the URDF's zero without one), checked against the limits."""
+        if annotations.reference is None:
+            return self.neutral()
+        try:
+            return self.check_within_limits(self.configuration(dict(annotations.reference.values)))
+        except ConfigurationError as exc:
+            raise AnnotationError(annotations.source, "<reference>", annotations.reference.line, exc.args[0]) from None
 
     def reference_configuration(self, reference=None) -> np.ndarray:
         """A reference configuration, shape (nq,): ``reference`` (a mapping or a q, as for
@@ -464,6 +483,8 @@ class Robot:
             "link_springs": [{"name": s.name, "link": s.link, "diagonal": np.diag(s.stiffness).tolist(), "coupled": bool(np.count_nonzero(s.stiffness - np.diag(np.diag(s.stiffness))))} for s in ann.link_springs],
             "passive_joints": [p.name for p in ann.passive_joints],
             "endpoint": self.endpoint,
+            # The reference of poses, {joint: value [rad or m]} (None: the URDF's zero, as none was given).
+            "reference": self.joint_values(self._reference) if ann.reference is not None or np.any(self._reference != self.neutral()) else None,
             "chains": [],
         }
         for frame in self.chain_frames():

@@ -111,6 +111,14 @@ def format_compliance(result) -> str:
     return "\n".join(lines)
 
 
+def reference_text(values) -> str:
+    """A reference configuration ({joint: value} or pairs; None: none given) as one line."""
+    if values is None:
+        return "the URDF's zero (none given: add <reference> to the annotations, where poses' working modes are read)"
+    shown = [f"{name}={value:.6g}" for name, value in dict(values).items() if value != 0.0]
+    return ", ".join(shown) + " (joints not named at zero)" if shown else "every joint at zero"
+
+
 def format_description(d: dict) -> str:
     """What ``stiffpin check`` prints."""
     lines = [f"{d['file']}: valid (annotations from {d['annotations']})"]
@@ -123,6 +131,7 @@ def format_description(d: dict) -> str:
         lines.append(f"  {s['name']:<24} in link {s['link']}, diagonal {' '.join(f'{v:.3g}' for v in s['diagonal'])}{' (coupled)' if s['coupled'] else ''}")
     lines.append(f"passive joints ({len(d['passive_joints'])}): {', '.join(d['passive_joints']) or 'none'}")
     lines.append(f"endpoint: {d['endpoint'] or 'none (pass --frame)'}")
+    lines.append(f"reference configuration: {reference_text(d['reference'])}")
     if "platform" in d:
         p = d["platform"]
         lines.append(f"platform {p['name']!r}, reference frame {p['reference_frame']!r}, {len(p['legs'])} legs")
@@ -197,6 +206,7 @@ def format_inspection(summary) -> str:
         if summary.platform_legs:
             lines.append(f"  platform legs (tips): {', '.join(summary.platform_legs)}")
         lines.append(f"  endpoint: {summary.endpoint or 'none (pass --frame)'}")
+        lines.append(f"  reference configuration: {reference_text(summary.reference)}")
     else:
         frame, reason = summary.guess_endpoint()
         lines.append(f"endpoint guess: {reason}")

@@ -35,9 +35,13 @@ def cmd_init(args) -> int:
     out = Path(args.output) if args.output else None
     if out is not None and out.exists() and not args.force:
         raise ConfigurationError(f"{out} exists; pass --force to replace it")
+    from stiffpin.cli.common import assignments
+
+    reference = assignments(args.q, "--q") if args.q else None
     template = annotation_template(summary, joint_stiffness=_stiffness_arguments(args.joint_stiffness), passive=args.passive or (),
-                                   endpoint=args.endpoint, out=out)
+                                   endpoint=args.endpoint, out=out, reference=reference)
     notes = [f"endpoint {template.endpoint_note}" if template.endpoint else f"no endpoint: {template.endpoint_note}"]
+    notes.append(f"reference configuration {', '.join(f'{k}={v:.6g}' for k, v in template.reference.items()) or 'at zero'}: {template.reference_note}")
     if template.to_fill:
         notes.append(f"{len(template.to_fill)} joint(s) to fill: {', '.join(template.to_fill)}")
     if out is None:
@@ -61,6 +65,8 @@ def add_parser(sub) -> None:
                    help="a stiffness [N·m/rad revolute, N/m prismatic] for every movable joint on the endpoint's chain, or NAME=K pairs")
     p.add_argument("--passive", nargs="+", metavar="NAME", help="passive joints")
     p.add_argument("--endpoint", metavar="FRAME", help="the frame whose stiffness is computed (default: guessed from the tree's leaves)")
+    p.add_argument("--q", nargs="+", metavar="NAME=VALUE", help="the <reference> configuration written [rad or m] (joints not named at zero; "
+                   "default a generic configuration inside the limits): where poses' working modes are read")
     p.add_argument("-o", "--output", metavar="OUT", help="the annotation file to write (default: stdout)")
     p.add_argument("--force", action="store_true", help="replace OUT if it exists")
     p.set_defaults(func=cmd_init)
