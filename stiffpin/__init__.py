@@ -21,6 +21,7 @@ from stiffpin.exceptions import (
     MethodError,
     NameNotFound,
     SingularityError,
+    SingularReferenceError,
     StiffpinError,
 )
 from stiffpin.model import Robot
@@ -38,6 +39,7 @@ __all__ = [
     "Robot",
     "Screw",
     "SingularityError",
+    "SingularReferenceError",
     "StiffnessResult",
     "StiffpinError",
     "load",

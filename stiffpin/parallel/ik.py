@@ -150,9 +150,11 @@ class LegsIK:
             scale = self.scale
             out = []
             modes = self.robot.working_modes
+            label = getattr(self.robot, "chain_label", "leg")  # an arm's IK (stiffpin.serial_ik) says "arm"
             for leg in self.legs:
-                branch = build_branch(leg, leg.chain.space.from_compliant(reference[None])[0], scale)
-                out.append((branch, parse_mode(modes.get(leg.tip), branch.size, f"leg {leg.tip!r}")))
+                branch = build_branch(leg, leg.chain.space.from_compliant(reference[None])[0], scale, label)
+                unknowns = [j for j in leg.ik_joints if j not in branch.held]
+                out.append((branch, parse_mode(modes.get(leg.tip), branch.size, f"{label} {leg.tip!r}", branch.function_names(unknowns))))
             self._branches[key] = out
         return self._branches[key]
 

@@ -21,8 +21,10 @@ A mode is written as one ``+`` (the sign the function has at the reference confi
 finding it (a warm start, a cold start, a multi-start) gives the same configuration: that is
 what makes a result independent of the batch.
 
-Rigid (unannotated) joints are not unknowns: they stay at their reference value. A leg whose
-annotated joints are redundant at the reference configuration (an S-P-S leg's spin about its own
+Rigid (unannotated) joints are not unknowns: they stay at their reference value. A reference configuration where a leg (or an arm) is singular, its Jacobian of lower rank there
+than elsewhere (an elbow or a knee straight) or a spherical joint at its gimbal lock, leaves its
+mode undefined (the functions vanish there): it is refused (:class:`~stiffpin.exceptions.SingularReferenceError`). A leg whose
+annotated joints are redundant at every configuration (an S-P-S leg's spin about its own
 line) holds, one at a time, the joint the reference's self-motion moves most at its reference
 value until the rest are independent (a documented solution that the stiffness does not depend
 on, since a self-motion moves no spring).
@@ -35,10 +37,16 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from stiffpin.exceptions import ConfigurationError, SingularReferenceError
 from stiffpin.metrics import JOINT_LIMIT_TOLERANCE
 
 #: Relative size of a singular value below which the reference Jacobian is rank deficient.
 RANK_TOLERANCE = 1e-8
+#: Configurations (drawn once, from a fixed seed, in the unknowns' limits) whose largest Jacobian
+#: rank is a leg's rank away from singularities: a reference of lower rank is singular.
+GENERIC_DRAWS = 4
+#: Size of a spherical joint's axes' determinant (unit axes) under which it is at its gimbal lock.
+GIMBAL_TOLERANCE = 1e-9
 #: Distance [m, relative to the characteristic length] under which joint axes meet.
 MEET_TOLERANCE = 1e-9
 TWO_PI = 2.0 * np.pi
@@ -81,6 +89,13 @@ class LegBranch:
     def size(self) -> int:
         """Number of mode functions (characters of a mode)."""
         return 1 + len(self.spherical) + len(self.universal)
+
+    def function_names(self, unknowns) -> tuple[str, ...]:
+        """What each mode function is, in order, given the unknowns' joint names (in order)."""
+        out = ["the Jacobian's minor (elbows, knees)"]
+        out += [f"spherical joint ({', '.join(unknowns[i] for i in group)})" for group in self.spherical]
+        out += [f"universal joint ({', '.join(unknowns[i] for i in group)})" for group in self.universal]
+        return tuple(out)
 
     def functions(self, q: np.ndarray, J_world: np.ndarray) -> np.ndarray:
         """The mode functions at solutions ``q`` (N, chain nq) with scaled world-aligned Jacobians
@@ -171,26 +186,82 @@ def mode_text(signs: np.ndarray) -> str:
     return "".join("+" if s > 0 else "-" if s < 0 else "0" for s in signs)
 
 
-def parse_mode(text: str, size: int, where: str) -> np.ndarray:
-    """The signs of a mode given as text (``+``/``-`` per function, or ``reference``)."""
-    from stiffpin.exceptions import ConfigurationError
-
+def parse_mode(text: str, size: int, where: str, functions=()) -> np.ndarray:
+    """The signs of a mode given as text (``+``/``-`` per function, or ``reference``);
+    ``functions`` names them for the message (:meth:`LegBranch.function_names`).
+    """
     if text in (None, "", "reference"):
         return np.ones(size)
     if len(text) != size or set(text) - {"+", "-"}:
+        named = f" ({'; '.join(functions)})" if functions else ""
         raise ConfigurationError(f"{where}: mode {text!r}; give {size} sign(s), '+' (as at the reference configuration) or '-' "
-                                 f"per mode function (docs/parallel.md), e.g. {'+' * size!r}, or 'reference'")
+                                 f"per mode function{named} (docs/parallel.md), e.g. {'+' * size!r}, or 'reference'")
     return np.array([1.0 if c == "+" else -1.0 for c in text])
 
 
-def build_branch(leg, reference_q: np.ndarray, scale: np.ndarray) -> LegBranch:
-    """The unknowns and mode functions of ``leg`` at the chain configuration ``reference_q``."""
+def _rank(Js: np.ndarray) -> int:
+    s = np.linalg.svd(Js, compute_uv=False)
+    return int(np.sum(s > RANK_TOLERANCE * max(s[0], 1e-300))) if s.size else 0
+
+
+def _unknown_values(leg, q: np.ndarray) -> dict:
+    """{joint: value [rad or m]} of the leg's unknowns at a chain configuration q."""
+    model = leg.chain.model
+    out = {}
+    for name, k in zip(leg.ik_joints, leg.ik_q):
+        continuous = model.joints[model.getJointId(name)].nq == 2
+        out[name] = float(np.arctan2(q[k + 1], q[k])) if continuous else float(q[k])
+    return out
+
+
+def generic_rank(leg, reference_q: np.ndarray, scale: np.ndarray, J_reference: np.ndarray) -> int:
+    """The rank of ``leg``'s scaled Jacobian over its unknowns away from singularities: the
+    largest at :data:`GENERIC_DRAWS` configurations, the reference's with every unknown drawn in
+    its limits (±π for an unbounded angle, ±the characteristic length for a prismatic joint).
+    ``J_reference``: the chain's frame Jacobian at the reference (a revolute's column turns).
+    """
+    chain = leg.chain
+    model, data = chain.model, chain.data
+    rng = np.random.default_rng(20261223)
+    best = 0
+    for _ in range(GENERIC_DRAWS):
+        q = np.array(reference_q, float)
+        for name, k in zip(leg.ik_joints, leg.ik_q):
+            j = model.joints[model.getJointId(name)]
+            lo, hi = model.lowerPositionLimit[k], model.upperPositionLimit[k]
+            revolute = j.nq == 2 or np.linalg.norm(J_reference[3:, j.idx_v]) > 1e-12
+            if j.nq == 2 or not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+                lo, hi = (-np.pi, np.pi) if revolute else (-float(scale[0]), float(scale[0]))
+            value = rng.uniform(lo, hi)
+            if j.nq == 2:
+                q[k : k + 2] = np.cos(value), np.sin(value)
+            else:
+                q[k] = value
+        J = pin.computeFrameJacobian(model, data, q, chain.frame_id, pin.LOCAL_WORLD_ALIGNED).reshape(6, -1)
+        best = max(best, _rank(J[:, leg.ik_v] / scale[:, None]))
+    return best
+
+
+def build_branch(leg, reference_q: np.ndarray, scale: np.ndarray, label: str = "leg") -> LegBranch:
+    """The unknowns and mode functions of ``leg`` at the chain configuration ``reference_q``.
+
+    Raises
+    ------
+    SingularReferenceError: where the reference is a singularity of the leg (``label`` says what
+        the chain is in the message: ``"leg"`` or ``"arm"``).
+    """
     chain = leg.chain
     model, data = chain.model, chain.data
     J = pin.computeFrameJacobian(model, data, np.asarray(reference_q, float), chain.frame_id, pin.LOCAL_WORLD_ALIGNED).reshape(6, -1)
     cols = list(range(len(leg.ik_v)))
     held = []
     Js = J[:, leg.ik_v] / scale[:, None]
+    rank = _rank(Js)
+    if rank < len(cols):  # a singular reference, or a leg redundant everywhere (a self-motion)
+        generic = generic_rank(leg, reference_q, scale, J)
+        if rank < generic:
+            raise SingularReferenceError(label, leg.tip, rank, generic, _unknown_values(leg, reference_q),
+                                    f"its Jacobian has rank {rank} there, {generic} elsewhere")
     while cols:
         s, Vt = np.linalg.svd(Js[:, cols])[1:]
         rank = int(np.sum(s > RANK_TOLERANCE * max(s[0], 1e-300)))
@@ -247,7 +318,13 @@ def build_branch(leg, reference_q: np.ndarray, scale: np.ndarray) -> LegBranch:
     lower[~bounded], upper[~bounded] = -np.inf, np.inf
     branch = LegBranch(solve_v, solve_q, tuple(held), np.array(reference_q, float), J_ref, tuple(spherical), tuple(universal),
                        np.ones(1 + len(spherical) + len(universal)), revolute, lower, upper, continuous)
-    ref_signs = np.sign(branch.functions(branch.reference_q[None], J_ref[None])[0])
-    ref_signs[ref_signs == 0] = 1.0
+    values = branch.functions(branch.reference_q[None], J_ref[None])[0]
+    for k, group in enumerate(spherical):
+        if abs(values[1 + k]) <= GIMBAL_TOLERANCE:
+            names = ", ".join(leg.ik_joints[cols[i]] for i in group)
+            raise SingularReferenceError(label, leg.tip, len(cols), len(cols), _unknown_values(leg, reference_q),
+                                    f"its spherical joint ({names}) is at its gimbal lock, the three axes in one plane")
+    ref_signs = np.sign(values)
+    ref_signs[ref_signs == 0] = 1.0  # (a universal joint's cosine is 1 there; the minor is positive at full rank)
     return LegBranch(solve_v, solve_q, tuple(held), branch.reference_q, J_ref, tuple(spherical), tuple(universal), ref_signs,
                      revolute, lower, upper, continuous)

@@ -14,7 +14,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from stiffpin.analysis import StiffnessResult, chain_wrench_basis, passive_condition
-from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound
+from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound, SingularReferenceError
 from stiffpin.model import AXES, Robot
 from stiffpin.parallel import aggregation, assembly
 from stiffpin.parallel.ik import IK_MAX_ITERATIONS, IK_TOLERANCE, OTHER_MODE, LegsIK
@@ -67,7 +67,9 @@ class ParallelRobot(Robot):
                 raise ConfigurationError(f"leg {tip!r}: mode {mode!r}; give a text of '+' and '-' (docs/parallel.md)")
         before, self._working_modes = self._working_modes, {**{leg.tip: leg.mode for leg in self.legs if leg.mode is not None}, **modes}
         try:
-            LegsIK(self).branches(self.spaces.compliant_rest.copy())  # every mode text checked against its leg now
+            LegsIK(self).branches(self.reference_compliant())  # every mode text checked against its leg now
+        except SingularReferenceError:
+            pass  # no mode is defined at this reference: refused, with the fix, when a pose is solved from it
         except ConfigurationError:
             self._working_modes = before
             raise
