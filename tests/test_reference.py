@@ -233,3 +233,156 @@ def test_a_copied_robot_file_keeps_its_reference(tmp_path):
     path.write_text(text)
     source = maps.run.RobotSource.of(stiffpin.load(path))
     assert source.load().reference[2] == 1.6
+
+
+# -- a reference at a singularity is refused ------------------------------------------------------
+
+
+def test_without_a_usable_reference_the_refusal_names_the_singular_reference(ur5, readme, capsys):
+    """The UR5's zero is a singularity (arm stretched, wrist 2 at zero): refused, not "cannot reach"."""
+    with pytest.raises(stiffpin.SingularReferenceError, match=r"the reference configuration \(the URDF's zero\), shoulder_pan_joint=0, .* is a "
+                       r"singularity of arm 'tool0' \(its Jacobian has rank 5 there, 6 elsewhere\).*--reference NAME=VALUE") as info:
+        ur5.stiffness(pose=readme[1])
+    assert info.value.chain == "tool0" and (info.value.rank, info.value.generic_rank) == (5, 6)
+    assert isinstance(info.value, ConfigurationError)
+    with pytest.raises(stiffpin.SingularReferenceError, match="elbow_joint=0, .*wrist_2_joint=0"):
+        ur5.stiffness(pose=readme[1], reference={"shoulder_lift_joint": -1.2})  # still stretched at elbow 0
+    assert main(["analyze", str(UR5), "--pose", *map(np.format_float_positional, README_POSE)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is a singularity of arm 'tool0'" in err and "Traceback" not in err
+    for argv in (["map", str(UR5), "--grid", "x=0.5:0.6:2", "--fixed", "z=0.3", "roll=3.14", "--quiet"],):
+        assert main(argv) == 2
+        assert "is a singularity of arm 'tool0'" in capsys.readouterr().err
+
+
+def _straight_tripteron(reference: str = "") -> str:
+    """The zoo's tripteron (models/zoo/tripteron.py) written with its legs straight at the URDF's
+    zero, as the public course model is: the same links, springs and guides, each leg's elbow
+    turned by GAMMA2 - GAMMA1 out of the joints' zero; ``reference``: a <reference> block.
+    """
+    from models.zoo import tripteron as t
+    from models.zoo.urdf import Urdf, rpy_of
+
+    u = Urdf("tripteron_straight", "the zoo's tripteron, legs straight at zero")
+    u.link("base")
+    tips = []
+    for k, R in enumerate(t.LEG_FRAMES, start=1):
+        p = f"leg{k}"
+        reach = np.array([0.0, t.A * np.cos(t.GAMMA1) + t.B * np.cos(t.GAMMA2), t.A * np.sin(t.GAMMA1) + t.B * np.sin(t.GAMMA2)])
+        origin = t.HOME - R @ (reach + np.array([-t.OFFSET, 0.0, 0.0]))
+        u.joint(f"{p}_act", "prismatic", "base", f"{p}_slider", xyz=origin, rpy=rpy_of(R), axis=(1, 0, 0), limits=(-0.5, 0.5))
+        u.joint(f"{p}_r1", "revolute", f"{p}_slider", f"{p}_link1", rpy=(t.GAMMA1, 0, 0), axis=(1, 0, 0), limits=(-np.pi, np.pi))
+        u.joint(f"{p}_r2", "revolute", f"{p}_link1", f"{p}_link2", xyz=(0, t.A, 0), axis=(1, 0, 0), limits=(-np.pi, np.pi))  # straight
+        u.joint(f"{p}_r3", "revolute", f"{p}_link2", f"{p}_end", xyz=(0, t.B, 0), rpy=(-t.GAMMA1, 0, 0), axis=(1, 0, 0), limits=(-np.pi, np.pi))
+        u.joint(f"{p}_fix", "fixed", f"{p}_end", f"{p}_tip", xyz=(-t.OFFSET, 0, 0), rpy=rpy_of(R.T))
+        u.spring(f"{p}_act", 2e6)
+        for j in ("r1", "r2", "r3"):
+            u.passive(f"{p}_{j}")
+        u.link_spring(f"{p}_flex1", f"{p}_link1", diagonal=(1e7, 1e7, 1e7, 2e4, 2e4, 2e4), xyz=(0, t.A / 2, 0))
+        u.link_spring(f"{p}_flex2", f"{p}_link2", diagonal=(1e7, 1e7, 1e7, 2e4, 2e4, 2e4), xyz=(0, t.B / 2, 0))
+        tips.append(f"{p}_tip")
+    u.platform(tips)
+    return u.text().replace("</stiffpin>", reference + "</stiffpin>")
+
+
+#: The zoo's home configuration in the straight model's joints: each elbow on the zoo's branch.
+ELBOW = {f"leg{k}_{j}": v for k in (1, 2, 3) for j, v in (("r2", 1.5), ("r3", -1.5))}
+
+
+def test_a_parallel_robot_straight_at_zero_solves_its_poses_from_a_reference_on_the_elbow_branch(tmp_path):
+    """The oracle: the zoo's tripteron, the same mechanism written bent at its zero (its own zero
+    the reference), gives the same matrices at the same poses."""
+    from models.zoo import tripteron as t
+
+    zoo = stiffpin.load(t.build())
+    poses = t.samples(np.random.default_rng(26), 40)["poses"]
+    K_zoo = zoo.stiffness_many(poses=poses)
+    block = "<reference>" + "".join(f'<joint name="{k}" value="{v}"/>' for k, v in ELBOW.items()) + "</reference>"
+    path = tmp_path / "tripteron_straight.urdf"
+    path.write_text(_straight_tripteron(block))
+    robot = stiffpin.load(path)
+    K = robot.stiffness_many(poses=poses)
+    assert max(_relative(a, b) for a, b in zip(K, K_zoo)) < RTOL
+    for i in (0, 17):  # one at a time as in the batch
+        assert _relative(robot.stiffness(pose=poses[i]), K_zoo[i]) < RTOL
+    result = robot.analyze(pose=poses[3])
+    assert all(leg.q[f"{leg.tip[:4]}_r2"] > 0.5 for leg in result.legs)  # bent as the reference (the other elbow is negative)
+    # At the URDF's zero every leg is straight: refused, naming the first leg and the reference.
+    bare = tmp_path / "bare.urdf"
+    bare.write_text(_straight_tripteron())
+    straight = stiffpin.load(bare)
+    with pytest.raises(stiffpin.SingularReferenceError, match=r"the reference configuration \(the URDF's zero\), leg1_act=0, leg1_r1=0, leg1_r2=0, "
+                       r"leg1_r3=0, is a singularity of leg 'leg1_tip' \(its Jacobian has rank 3 there, 4 elsewhere\)"):
+        straight.stiffness_many(poses=poses)
+    K_given = straight.stiffness_many(poses=poses, reference=ELBOW)  # the same, given in the call
+    assert max(_relative(a, b) for a, b in zip(K_given, K_zoo)) < RTOL
+
+
+def test_working_modes_are_checked_at_the_reference_and_wait_for_a_usable_one(tmp_path):
+    bare = tmp_path / "bare.urdf"
+    bare.write_text(_straight_tripteron())
+    robot = stiffpin.load(bare)
+    robot.working_modes = {"leg1_tip": "-"}  # no mode is defined at the singular zero: checked when a pose is solved
+    with pytest.raises(ConfigurationError, match=r"leg 'leg1_tip': mode '\+\+'; give 1 sign\(s\)"):
+        robot.reference = ELBOW
+        robot.working_modes = {"leg1_tip": "++"}
+    assert robot.working_modes == {"leg1_tip": "-"}
+
+
+def test_an_arms_mode_text_is_the_arms(readme):
+    """docs/parallel.md's serial example: a wrong mode length names the arm and its functions."""
+    robot = stiffpin.load(UR5)
+    robot.reference = README_Q
+    robot.working_modes = {"tool0": "-"}
+    with pytest.raises(ConfigurationError) as info:
+        robot.stiffness(pose=readme[1])
+    message = str(info.value)
+    assert message.startswith("arm 'tool0': mode '-'; give 3 sign(s)") and "leg" not in message.replace("elbows, knees", "")
+    assert "universal joint (wrist_1_joint, wrist_2_joint)" in message
+    robot.working_modes = {"tool0": "+-+"}  # the other elbow
+    q = robot.inverse_kinematics(readme[1])
+    assert robot.analyze(pose=readme[1]).extra["mode"] == "+-+"
+    np.testing.assert_allclose(robot.analyze(q).placement, readme[0].placement, atol=1e-12)
+
+
+# -- the inverse kinematics --------------------------------------------------------------------------
+
+
+def test_joints_come_back_in_their_limits_representative_nearest_the_reference(ur5, readme):
+    """IK from a reference whose pan and wrist 3 are 0 returns 0 for them (limits ±2π), not -2π;
+    a reference at 2π - 0.1 returns the representative near it."""
+    q = ur5.inverse_kinematics(readme[1], reference=README_Q)
+    np.testing.assert_allclose(q, ur5.configuration(README_Q), atol=1e-9)
+    Q, ok, _ = ur5.inverse_kinematics_many(np.repeat(np.asarray(readme[0].placement)[None], 70, axis=0), reference=README_Q)
+    assert ok.all()
+    np.testing.assert_allclose(Q, np.broadcast_to(ur5.configuration(README_Q), Q.shape), atol=1e-9)
+    wound = {**README_Q, "shoulder_pan_joint": 2 * np.pi - 0.1, "wrist_3_joint": -2 * np.pi + 0.2}
+    q = ur5.inverse_kinematics(readme[1], reference=wound)
+    assert q[0] == pytest.approx(2 * np.pi, abs=1e-9) and q[5] == pytest.approx(-2 * np.pi, abs=1e-9)
+
+
+@pytest.fixture(scope="module")
+def xarm7(tmp_path_factory):
+    """erd:xarm7 with the annotation 'stiffpin init' writes (its generic reference)."""
+    out = tmp_path_factory.mktemp("xarm7") / "xarm7.stiffpin.xml"
+    assert main(["init", "erd:xarm7", "--joint-stiffness", "1e5", "-o", str(out)]) == 0
+    return stiffpin.load(out)
+
+
+def test_xarm7_solves_a_pose_moved_by_1e7_as_the_exact_one(xarm7):
+    """At the URDF's zero the xArm7 is singular (joints 2 and 4 at zero): two joints were held
+    there and a pose 1e-7 m off the exact one was "no convergence" (the five left cannot reach
+    it); from init's generic reference both solve to the IK tolerance (the closure checked here
+    with the robot's forward kinematics)."""
+    rng = np.random.default_rng(7)
+    lo, hi = xarm7.model.lowerPositionLimit, xarm7.model.upperPositionLimit
+    for _ in range(12):
+        q = np.clip(xarm7.reference + rng.uniform(-0.3, 0.3, xarm7.nq), lo, hi)
+        T = np.asarray(xarm7.analyze(q).placement).copy()
+        for moved in (0.0, 1e-7, 1e-4):
+            target = T.copy()
+            target[:3, 3] += moved * rng.normal(size=3)
+            reached = np.asarray(xarm7.analyze(xarm7.inverse_kinematics(target)).placement)
+            assert np.abs(reached[:3, 3] - target[:3, 3]).max() < 1e-12 and np.abs(reached[:3, :3] - target[:3, :3]).max() < 1e-12
+    with pytest.raises(stiffpin.SingularReferenceError, match="singularity of arm 'link_eef'"):
+        xarm7.inverse_kinematics(T, reference=np.zeros(xarm7.nq))

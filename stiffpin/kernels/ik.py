@@ -517,7 +517,8 @@ def store_steps(t0, count, run, q, JF, err, q_out, J_out, err_out):
 def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, spherical, universal_k,
           universal_continuous, reference_q, reference_signs, wanted, status):
     """The checks of :meth:`LegsIK._check` for one leg (as :meth:`LegBranch.normalize` and
-    :meth:`LegBranch.signs`): converged, its plain unknowns brought back by 2π (in place) and
+    :meth:`LegBranch.signs`): converged, its plain unknowns brought by whole turns nearest the
+    reference within their limits (in place) and
     within their limits, its mode functions' signs those wanted; into status (m,).
 
     Shapes: q (m, nq); J (m, 6, nv) in the tip's axes; R (m, 3, 3) the tips' rotations; err (m,);
@@ -540,10 +541,11 @@ def check(q, J, R, err, scale, solve_v, idx, lo, hi, bounded, turn, ref, J_ref, 
         inside = True
         for j in range(idx.size):
             v = q[i, idx[j]]
+            shift = np.rint((ref[j] - v) / _TWO_PI)  # the turns nearest the reference (LegBranch.normalize)
             if bounded[j]:
-                shift = math.ceil((lo[j] - v) / _TWO_PI)
-            else:
-                shift = -np.rint((v - ref[j]) / _TWO_PI)
+                lowest = math.ceil((lo[j] - v) / _TWO_PI)
+                highest = math.floor((hi[j] - v) / _TWO_PI)
+                shift = min(max(shift, lowest), highest) if lowest <= highest else lowest
             v += turn[j] * shift * _TWO_PI
             q[i, idx[j]] = v
             if bounded[j] and not (v >= lo[j] and v <= hi[j]):

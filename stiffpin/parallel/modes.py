@@ -153,14 +153,20 @@ class LegBranch:
         return np.sign(self.functions(q, J_world)) * self.reference_signs
 
     def normalize(self, q: np.ndarray) -> np.ndarray:
-        """Bring the revolute unknowns of ``q`` (N, chain nq) back by 2π, in place: into their
-        limits where they have some (the lowest such value), else within π of the reference.
+        """Bring the revolute unknowns of ``q`` (N, chain nq) back by whole turns, in place, to
+        the value nearest the reference's: among those within their limits where they have some
+        (a wrist's 0 stays 0 in limits of ±2π, never -2π), else within π of it.
 
         Returns an array of bool, shape (N,): every unknown within its limits (± tolerance).
         """
         idx, lo, hi, bounded, turn, ref = self._plain
         v = q[:, idx]
-        shift = np.where(bounded, np.ceil((lo - v) / TWO_PI), -np.round((v - ref) / TWO_PI))
+        nearest = np.round((ref - v) / TWO_PI)
+        lowest, highest = np.ceil((lo - v) / TWO_PI), np.floor((hi - v) / TWO_PI)
+        # The turns that bring v nearest the reference inside the limits (the lowest in-limit
+        # value where no turn is inside: refused below).
+        inside_turns = np.where(lowest <= highest, np.clip(nearest, lowest, highest), lowest)
+        shift = np.where(bounded, inside_turns, nearest)
         v += turn * shift * TWO_PI
         q[:, idx] = v
         return np.all(~bounded | ((v >= lo) & (v <= hi)), axis=1)
