@@ -2,8 +2,8 @@
 
 A serial robot's grid coordinates are joint names (values [rad] or [m]); a parallel robot's are
 the platform pose coordinates ``x, y, z`` [m] and ``roll, pitch, yaw`` [rad] (URDF convention).
-Coordinates neither on the grid nor fixed are at zero (serial) or at the home pose, the pose the
-platform takes at q = 0 (parallel).
+Coordinates neither on the grid nor fixed are at zero (joints) or at the home pose, the pose the
+platform (a serial robot's endpoint) takes at the reference configuration (poses).
 """
 
 from __future__ import annotations
@@ -41,14 +41,15 @@ def joint_unit(robot, name: str) -> str:
     return "m" if kind.startswith("P") else "rad"
 
 
-def home_pose(robot) -> np.ndarray:
-    """The platform pose (x, y, z, roll, pitch, yaw) [m, rad] of a parallel robot at q = 0 (a
-    serial robot's: its endpoint's).
+def home_pose(robot, reference=None) -> np.ndarray:
+    """The platform pose (x, y, z, roll, pitch, yaw) [m, rad] of a parallel robot at its
+    reference configuration (a serial robot's: its endpoint's); ``reference``: another (a mapping
+    or a q), default the robot's :attr:`~stiffpin.model.Robot.reference`.
     """
     import pinocchio as pin
 
     data = robot.compliant_model.createData()
-    pin.framesForwardKinematics(robot.compliant_model, data, pin.neutral(robot.compliant_model))
+    pin.framesForwardKinematics(robot.compliant_model, data, robot.reference_compliant(reference))
     T = data.oMf[robot.compliant_model.getFrameId(robot.reference_frame if robot.is_parallel else robot.endpoint)]
     pose = pose_to_coordinates(T.homogeneous)
     return np.where(np.abs(pose) < 1e-12, 0.0, pose)  # round-off of the assembly, not an offset
@@ -95,13 +96,15 @@ def by_pose(robot, names, fixed) -> bool:
     return bool(names) and all(n in POSE_COORDINATES and n not in robot.joint_names for n in names)
 
 
-def grid_inputs(robot, grid, fixed=None):
+def grid_inputs(robot, grid, fixed=None, reference=None):
     """The grid axes and, per point in C order, the robot's input.
 
     Parameters
     ----------
     grid: {name: values}, or a sequence of (name, values) or :class:`GridAxis`, in axis order.
     fixed: {name: value} for coordinates held off the grid, or None.
+    reference: the reference configuration whose pose is the home of a grid of poses
+        (:func:`home_pose`).
 
     Returns
     -------
@@ -115,7 +118,7 @@ def grid_inputs(robot, grid, fixed=None):
     mesh = np.meshgrid(*[a.values for a in axes], indexing="ij")
     coords = np.stack([m.reshape(-1) for m in mesh], axis=1)  # (N, n_axes)
     if by_pose(robot, [a.name for a in axes], fixed):
-        base = home_pose(robot)
+        base = home_pose(robot, reference)
         for n, v in fixed.items():
             base[POSE_COORDINATES.index(n)] = v
         inputs = np.broadcast_to(base, (coords.shape[0], 6)).copy()

@@ -289,8 +289,8 @@ def stiffness_map(
     grid: {name: values} or a sequence of (name, values) or :class:`GridAxis`, in axis order.
         Names are joint names (serial robot; values [rad] or [m]) or pose coordinates ``x y z``
         [m], ``roll pitch yaw`` [rad] (parallel robot).
-    fixed: {name: value} for coordinates held off the grid; the others are at zero (serial) or
-        at the home pose (parallel, :func:`home_pose`).
+    fixed: {name: value} for coordinates held off the grid; the others are at zero (joints) or
+        at the home pose (poses: the pose at the reference configuration, :func:`home_pose`).
     wrench: array, shape (6,), (fx, fy, fz, mx, my, mz) [N, N·m] at the endpoint (the platform's
         reference point), world-aligned axes: adds the ``deflection`` and ``rotation`` metrics.
         Checked as the analysis checks it (:func:`stiffpin.metrics.checked_wrench`).
@@ -321,7 +321,7 @@ def stiffness_map(
     """
     jobs = check_jobs(jobs, oversubscribe)
     check_grid_points(_axis_sizes(grid))
-    axes, inputs, base, kind = grid_inputs(robot, grid, fixed)
+    axes, inputs, base, kind = grid_inputs(robot, grid, fixed, reference)
     if chunk_size is None:
         chunk_size = POSE_CHUNK_SIZE if kind == "pose" and not loaded else DEFAULT_CHUNK_SIZE
     if int(chunk_size) != chunk_size or chunk_size < 1:
