@@ -136,17 +136,12 @@ class SingularReferenceError(ConfigurationError):
     Attributes
     ----------
     chain: the leg's tip (or the arm's frame); rank, generic_rank: its Jacobian's rank at the
-    reference and away from singularities (equal for a gimbal lock); joint_values: {joint: value
-    [rad or m]} of its unknowns at the reference.
+    reference and away from singularities (equal for a spherical joint's gimbal lock).
     """
 
-    def __init__(self, label: str, chain: str, rank: int, generic_rank: int, joint_values: dict, why: str):
-        self.chain, self.rank, self.generic_rank, self.joint_values = chain, rank, generic_rank, dict(joint_values)
-        values = ", ".join(f"{k}={v:.6g}" for k, v in joint_values.items())
-        zero = " (the URDF's zero)" if not any(joint_values.values()) else ""
-        super().__init__(f"the reference configuration{zero}, {values}, is a singularity of {label} {chain!r} ({why}), so its working modes are "
-                         "undefined there; choose a reference off it: <reference><joint name=\"...\" value=\"...\"/></reference> in the "
-                         "annotations (stiffpin init writes a generic one), robot.reference, reference= or --reference NAME=VALUE")
+    def __init__(self, message: str, chain: str | None = None, rank: int | None = None, generic_rank: int | None = None):
+        self.chain, self.rank, self.generic_rank = chain, rank, generic_rank
+        super().__init__(message)
 
 
 class MethodError(StiffpinError):

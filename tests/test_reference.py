@@ -386,3 +386,21 @@ def test_xarm7_solves_a_pose_moved_by_1e7_as_the_exact_one(xarm7):
             assert np.abs(reached[:3, 3] - target[:3, 3]).max() < 1e-12 and np.abs(reached[:3, :3] - target[:3, :3]).max() < 1e-12
     with pytest.raises(stiffpin.SingularReferenceError, match="singularity of arm 'link_eef'"):
         xarm7.inverse_kinematics(T, reference=np.zeros(xarm7.nq))
+
+
+def test_a_closed_configuration_is_analyzed_whatever_the_reference(tmp_path):
+    """Modes are only read from the reference: at a given closed q the stiffness does not need
+    them, and a singular reference leaves them undefined instead of refusing the analysis."""
+    bare = tmp_path / "bare.urdf"
+    bare.write_text(_straight_tripteron())
+    robot = stiffpin.load(bare)
+    from models.zoo import tripteron as t
+
+    pose = t.samples(np.random.default_rng(3), 1)["poses"][0]
+    q = robot.inverse_kinematics(pose, reference=ELBOW)
+    result = robot.analyze(q)
+    assert [leg.mode for leg in result.legs] == ["undefined"] * 3
+    assert _relative(result.stiffness, robot.analyze(q, reference=ELBOW).stiffness) < 1e-12
+    assert [leg.mode for leg in robot.analyze(q, reference=ELBOW).legs] == ["+"] * 3
+    with pytest.raises(TypeError, match="seed"):
+        robot.stiffness_many(poses=pose[None], seed=ELBOW)

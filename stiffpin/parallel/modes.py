@@ -210,6 +210,19 @@ def _rank(Js: np.ndarray) -> int:
     return int(np.sum(s > RANK_TOLERANCE * max(s[0], 1e-300))) if s.size else 0
 
 
+def singular_reference(label: str, leg, reference_q: np.ndarray, rank: int, generic: int, why: str) -> SingularReferenceError:
+    """The refusal of a reference at a singularity of ``leg``: its unknowns' values there, the
+    leg (``label``: "leg" or "arm") and the fix, in one line.
+    """
+    values = _unknown_values(leg, reference_q)
+    zero = " (the URDF's zero)" if not any(values.values()) else ""
+    shown = ", ".join(f"{k}={v:.6g}" for k, v in values.items())
+    return SingularReferenceError(
+        f"the reference configuration{zero}, {shown}, is a singularity of {label} {leg.tip!r} ({why}), so its working modes are undefined "
+        "there; choose a reference off it: <reference><joint name=\"...\" value=\"...\"/></reference> in the annotations (stiffpin init "
+        "writes a generic one), robot.reference, reference= or --reference NAME=VALUE", leg.tip, rank, generic)
+
+
 def _unknown_values(leg, q: np.ndarray) -> dict:
     """{joint: value [rad or m]} of the leg's unknowns at a chain configuration q."""
     model = leg.chain.model
@@ -266,8 +279,7 @@ def build_branch(leg, reference_q: np.ndarray, scale: np.ndarray, label: str = "
     if rank < len(cols):  # a singular reference, or a leg redundant everywhere (a self-motion)
         generic = generic_rank(leg, reference_q, scale, J)
         if rank < generic:
-            raise SingularReferenceError(label, leg.tip, rank, generic, _unknown_values(leg, reference_q),
-                                    f"its Jacobian has rank {rank} there, {generic} elsewhere")
+            raise singular_reference(label, leg, reference_q, rank, generic, f"its Jacobian has rank {rank} there, {generic} elsewhere")
     while cols:
         s, Vt = np.linalg.svd(Js[:, cols])[1:]
         rank = int(np.sum(s > RANK_TOLERANCE * max(s[0], 1e-300)))
@@ -328,8 +340,7 @@ def build_branch(leg, reference_q: np.ndarray, scale: np.ndarray, label: str = "
     for k, group in enumerate(spherical):
         if abs(values[1 + k]) <= GIMBAL_TOLERANCE:
             names = ", ".join(leg.ik_joints[cols[i]] for i in group)
-            raise SingularReferenceError(label, leg.tip, len(cols), len(cols), _unknown_values(leg, reference_q),
-                                    f"its spherical joint ({names}) is at its gimbal lock, the three axes in one plane")
+            raise singular_reference(label, leg, reference_q, len(cols), len(cols), f"its spherical joint ({names}) is at its gimbal lock, the three axes in one plane")
     ref_signs = np.sign(values)
     ref_signs[ref_signs == 0] = 1.0  # (a universal joint's cosine is 1 there; the minor is positive at full rank)
     return LegBranch(solve_v, solve_q, tuple(held), branch.reference_q, J_ref, tuple(spherical), tuple(universal), ref_signs,

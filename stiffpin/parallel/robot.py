@@ -372,7 +372,10 @@ class ParallelRobot(Robot):
             raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
         self._check_frame(frame)
         qv = self._resolve(q, pose, actuators, reference)
-        modes = self.ik.mode_names(self.spaces.compliant_from_user(qv[None]), self.reference_compliant(reference))[0]
+        try:
+            modes = self.ik.mode_names(self.spaces.compliant_from_user(qv[None]), self.reference_compliant(reference))[0]
+        except SingularReferenceError:  # (a pose was refused already) no mode is defined from this reference
+            modes = {leg.tip: "undefined" for leg in self.legs}
         K = np.zeros((6, 6))
         W, legs, used, conditions = [], [], set(), {}
         T = None
