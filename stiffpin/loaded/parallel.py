@@ -153,6 +153,8 @@ def equilibrium(robot, q=None, *, pose=None, actuators=None, reference=None, wre
     wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the platform frame's origin, world-aligned axes,
         a dead load.
     gravity: False, True, or a factor on the model's gravity.
+    reference: a pose's reference configuration (a mapping or a q; default the robot's), or the
+        direct kinematics' start.
 
     Returns
     -------
@@ -223,15 +225,17 @@ def _result(robot, chains, qv, state, loaded, start, w, g, crit) -> LoadedResult
     )
 
 
-def equilibrium_many(robot, Q=None, *, poses=None, wrench=None, gravity=False):
-    """:func:`equilibrium` at a batch of closed configurations Q (N, nq) or platform poses (N, 6)/(N, 4, 4)."""
+def equilibrium_many(robot, Q=None, *, poses=None, wrench=None, gravity=False, reference=None):
+    """:func:`equilibrium` at a batch of closed configurations Q (N, nq) or platform poses (N, 6)/(N, 4, 4)
+    (``reference``: their reference configuration, as for :func:`equilibrium`).
+    """
     from stiffpin.loaded.serial import EquilibriumBatch, checked_wrenches
 
     if (Q is None) == (poses is None):
         raise ConfigurationError("give Q (closed configurations) or poses=, not both")
     items = list(np.asarray(Q, float)) if Q is not None else list(np.asarray(poses, float))
     W = checked_wrenches(wrench, len(items))
-    results = [equilibrium(robot, **({"q": x} if Q is not None else {"pose": x}), wrench=w, gravity=gravity) for x, w in zip(items, W)]
+    results = [equilibrium(robot, **({"q": x} if Q is not None else {"pose": x}), wrench=w, gravity=gravity, reference=reference) for x, w in zip(items, W)]
     return EquilibriumBatch(readonly(np.array([r.placement for r in results])), readonly(np.array([r.deflection for r in results])),
                             readonly(np.array([r.tangent_stiffness for r in results])), readonly(np.array([r.stable for r in results]), bool),
                             readonly(np.array([r.configuration for r in results])))
