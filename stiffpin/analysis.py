@@ -428,11 +428,22 @@ class ComplianceResult:
     placement: np.ndarray
     configuration: np.ndarray | None = None
     free_motions: np.ndarray = field(default_factory=lambda: readonly(np.zeros((6, 0))))
+    #: The wrench (fx, fy, fz, mx, my, mz) [N, N·m] given with the request, at the reference
+    #: point in the result's axes, or None.
+    wrench: np.ndarray | None = None
+    #: The tool point's offset (x, y, z, roll, pitch, yaw) [m, rad] in the frame, or None: the
+    #: reference point is then the tool point (``placement`` is the tool frame's).
+    tcp: list | None = None
 
     @property
     def origin(self) -> np.ndarray:
         """The reference point [m]: the frame's origin (in its own frame for local axes)."""
         return self.placement[:3, 3] if self.axes == "world" else np.zeros(3)
+
+    @property
+    def wrench_deflection(self) -> np.ndarray | None:
+        """The twist C w [m, rad] under the request's wrench, or None without one."""
+        return None if self.wrench is None else np.asarray(self.compliance) @ np.asarray(self.wrench)
 
     def rigid_screws(self) -> list[Screw]:
         """The rigid twists as screw axes."""
@@ -449,4 +460,9 @@ class ComplianceResult:
                "characteristic_length": self.characteristic_length, "position": self.placement[:3, 3].tolist()}
         if self.configuration is not None:
             out["q"] = np.asarray(self.configuration).tolist()
+        if self.tcp is not None:
+            out["tcp"] = list(self.tcp)
+        if self.wrench is not None:
+            out["wrench"] = np.asarray(self.wrench).tolist()
+            out["deflection"] = self.wrench_deflection.tolist()
         return out

@@ -146,6 +146,16 @@ class Chain:
         """
         return self.model_jacobians(self.space.from_user(np.asarray(Q, dtype=float)), placements)
 
+    def placements(self, Q: np.ndarray) -> np.ndarray:
+        """The frame in the world, shape (N, 4, 4), at a batch of the user's configurations (N, nq)."""
+        model, data, fid = self.model, self.data, self.frame_id
+        Qm = self.space.from_user(np.asarray(Q, dtype=float))
+        T = np.empty((Qm.shape[0], 4, 4))
+        for i, q in enumerate(Qm):
+            pin.framesForwardKinematics(model, data, q)
+            T[i] = data.oMf[fid].homogeneous
+        return T
+
     def model_jacobians(self, Qm: np.ndarray, placements: bool = False):
         """:meth:`jacobians` at a batch of the chain model's own configurations, shape (N, chain nq)."""
         J, T = self.frame_jacobians(Qm, placements)

@@ -8,6 +8,7 @@ of a chain comes from :mod:`stiffpin.methods`. Parallel robots extend it in
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import threading
@@ -23,12 +24,13 @@ from stiffpin.annotations import Annotations
 from stiffpin.chain import Chain
 from stiffpin.compliant import SPRING_JOINT_PREFIX, build_model, compliant_urdf, frame_id, plain_urdf, thread_data
 from stiffpin.exceptions import ConfigurationError, NameNotFound, SingularityError
+from stiffpin.metrics import checked_wrench
+from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, refuse, reported
 from stiffpin.spaces import ConfigurationSpaces
-from stiffpin.spatial import axes_block, point_transfer, to_local_axes, tool_offset
+from stiffpin.spatial import axes_block, readonly
 
 #: Configurations per chunk of a batch: memory stays flat in the batch size.
 BATCH_CHUNK = 2048
-AXES = ("world", "local")
 
 
 class Robot:
@@ -164,6 +166,17 @@ class Robot:
         """The length [m] that puts translations and rotations on one scale for rank decisions."""
         return self.chain().characteristic_length
 
+    @property
+    def stiffness_frame(self) -> str:
+        """The frame whose stiffness this robot reports when no ``frame=`` is given: the endpoint
+        (a parallel robot: its platform's reference frame).
+        """
+        return self.chain().frame
+
+    def frame_placements(self, Q: np.ndarray) -> np.ndarray:
+        """:attr:`stiffness_frame` in the world, shape (N, 4, 4), at configurations Q (N, nq)."""
+        return self.chain().placements(Q)
+
     # -- poses (stiffpin.serial_ik) --------------------------------------------------------------
 
     @property
@@ -198,7 +211,8 @@ class Robot:
         poses: array, shape (N, 6) (x, y, z, roll, pitch, yaw) [m, rad] or (N, 4, 4).
         seed: the reference configuration (default the URDF's zero): the mode is read there and
             rigid joints keep its values.
-        on_failure: ``"raise"`` a :class:`~stiffpin.exceptions.KinematicsError` or ``"mask"``.
+        on_failure: ``"raise"`` a :class:`~stiffpin.exceptions.KinematicsError`, or ``"nan"``:
+            a pose not reached has NaN in its row of Q and False in ``ok``.
 
         Returns
         -------
@@ -212,14 +226,16 @@ class Robot:
 
         return self.inverse_kinematics_many(pose_matrix(pose)[None], frame=frame, seed=seed)[0][0]
 
-    def _configuration_or_pose(self, q, pose, frame, seed) -> np.ndarray:
+    def _configuration_or_pose(self, q, pose, frame, seed, actuators=None) -> np.ndarray:
+        if actuators is not None:
+            raise ConfigurationError(f"actuators= (--actuators) does not apply to {self.path}, a serial robot: give joint values (q, --q) or a pose")
         if pose is None:
             return self.configuration(q)
         if q is not None:
             raise ConfigurationError("give q or pose, not both")
         return self.inverse_kinematics(pose, frame=frame, seed=seed)
 
-    def stiffness(self, q=None, *, pose=None, frame: str | None = None, axes: str = "world", method: str = "auto", seed=None, tcp=None) -> np.ndarray:
+    def stiffness(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", method: str = "auto", seed=None, tcp=None) -> np.ndarray:
         """The Cartesian stiffness at one configuration.
 
         Parameters
@@ -239,7 +255,7 @@ class Robot:
         -------
         array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], order (x, y, z, rx, ry, rz).
         """
-        qv = self._configuration_or_pose(q, pose, frame, seed)
+        qv = self._configuration_or_pose(q, pose, frame, seed, actuators)
         if tcp is not None:
             return self.stiffness_many(qv[None], frame=frame, axes=axes, method=method, tcp=tcp)[0]
         if method == "auto" and axes == "world":
@@ -268,9 +284,7 @@ class Robot:
         if poses is not None:
             if Q is not None:
                 raise ConfigurationError("give Q or poses=, not both")
-            if on_failure not in ("raise", "nan"):
-                raise ConfigurationError(f"on_failure={on_failure!r}; choose 'raise' or 'nan'")
-            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, seed=seed, on_failure="raise" if on_failure == "raise" else "mask")
+            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, seed=seed, on_failure=checked_on_failure(on_failure))
             K = np.full((Q.shape[0], 6, 6), np.nan)
             if ok.any():
                 K[ok] = self.stiffness_many(Q[ok], frame=frame, axes=axes, method=method, tcp=tcp)
@@ -278,26 +292,18 @@ class Robot:
         if Q is None:
             raise ConfigurationError("give Q (configurations) or poses=")
         Q = self._check_batch(Q)
-        if axes not in AXES:
-            raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
+        axes = checked_axes(axes)
         chain = self.chain(frame)
-        offset = None if tcp is None else tool_offset(tcp)
+        tool = ToolPoint.of(tcp)
         K = np.empty((Q.shape[0], 6, 6))
         for start in range(0, Q.shape[0], BATCH_CHUNK):
             # Chunks keep memory flat in N and the working arrays in cache.
             part = slice(start, min(start + BATCH_CHUNK, Q.shape[0]))
-            if axes == "local" or offset is not None:
+            if axes == "local" or tool is not None:
                 J_theta, J_q, T = chain.jacobians(Q[part], placements=True)
-                K[part] = chain.stiffness_from_jacobians(J_theta, J_q, method)[0]
+                K[part] = reported(chain.stiffness_from_jacobians(J_theta, J_q, method)[0], T, tool, axes)
             else:
                 chain.stiffness_at(chain.space.from_user(Q[part]), method, out=K[part])
-            if offset is not None:
-                # Eq. (6): twists at the frame's origin from twists at the tool point, r = p - o.
-                X_inv = point_transfer(T[:, :3, :3] @ offset[:3, 3])
-                K[part] = np.swapaxes(X_inv, -1, -2) @ K[part] @ X_inv
-                T = T @ offset
-            if axes == "local":
-                K[part] = to_local_axes(K[part], T[:, :3, :3])
         return K
 
     def _check_batch(self, Q) -> np.ndarray:
@@ -308,7 +314,7 @@ class Robot:
             raise ConfigurationError("Q holds a non-finite value")
         return Q
 
-    def analyze(self, q=None, *, pose=None, frame: str | None = None, axes: str = "world", method: str = "auto", wrench=None, seed=None, tcp=None):
+    def analyze(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", method: str = "auto", wrench=None, seed=None, tcp=None):
         """Stiffness and its analysis at one configuration (or at ``pose`` of the frame, see :meth:`stiffness`).
 
         Parameters
@@ -324,10 +330,9 @@ class Robot:
         """
         from stiffpin.analysis import StiffnessResult, chain_wrench_basis
 
-        if axes not in AXES:
-            raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
+        axes = checked_axes(axes)
         chain = self.chain(frame)
-        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, seed))
+        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, seed, actuators))
         extra = {"mode": self._arm(frame).mode(qv, seed)} if pose is not None else None
         J_theta, J_q, T = chain.jacobians(qv[None], placements=True)
         K, used = chain.stiffness_from_jacobians(J_theta, J_q, method)
@@ -355,59 +360,89 @@ class Robot:
             compliance_factor=H,
             extra=extra,
         )
-        return result if tcp is None else result.at_tool(tcp)
+        tool = ToolPoint.of(tcp)
+        return result if tool is None else result.at_tool(tool.offset)
 
     # -- compliance: it exists where twists are rigid, not where motions are free ---------------
 
-    def compliance(self, q=None, *, frame: str | None = None, axes: str = "world") -> np.ndarray:
+    def compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", seed=None, tcp=None) -> np.ndarray:
         """The Cartesian compliance C = J_theta K_theta^-1 J_theta^T (eq. (2)) at one configuration.
 
         It exists wherever the chain has no free motion, also where the springs leave twists
         rigid and :meth:`stiffness` raises :class:`~stiffpin.exceptions.SingularityError`.
 
+        Parameters
+        ----------
+        q, pose, frame, axes, seed, tcp: as for :meth:`stiffness` (``tcp``: the compliance at the
+            tool point, ``X C X^T``).
+
         Returns
         -------
         array, shape (6, 6) [m/N, rad/N, m/(N·m), rad/(N·m)], twist per unit wrench, axes as
-        ``axes`` at the frame's origin.
+        ``axes`` at the frame's origin (or the tool point).
 
         Raises
         ------
         SingularityError: where the chain has free motions (passive joints): named as screws.
         """
-        return self.compliance_many(self.check_within_limits(self.configuration(q))[None], frame=frame, axes=axes)[0]
+        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, seed, actuators))
+        return self.compliance_many(qv[None], frame=frame, axes=axes, tcp=tcp)[0]
 
-    def compliance_many(self, Q: np.ndarray, *, frame: str | None = None, axes: str = "world") -> np.ndarray:
-        """:meth:`compliance` at a batch of configurations, shape (N, nq) -> (N, 6, 6)."""
+    def compliance_many(self, Q: np.ndarray | None = None, *, poses=None, frame: str | None = None, axes: str = "world", seed=None,
+                        on_failure: str = "raise", tcp=None) -> np.ndarray:
+        """:meth:`compliance` at a batch of configurations ``Q`` (N, nq) or ``poses`` of the frame
+        (N, 6) or (N, 4, 4) -> (N, 6, 6); ``on_failure`` as for :meth:`stiffness_many`.
+        """
+        axes = checked_axes(axes)
+        if poses is not None:
+            if Q is not None:
+                raise ConfigurationError("give Q or poses=, not both")
+            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, seed=seed, on_failure=checked_on_failure(on_failure))
+            C = np.full((Q.shape[0], 6, 6), np.nan)
+            if ok.any():
+                C[ok] = self.compliance_many(Q[ok], frame=frame, axes=axes, tcp=tcp)
+            return C
+        if Q is None:
+            raise ConfigurationError("give Q (configurations) or poses=")
         Q = self._check_batch(Q)
-        if axes not in AXES:
-            raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
         chain = self.chain(frame)
         J_theta, J_q, T = chain.jacobians(Q, placements=True)
         self._refuse_free_motions(chain, J_q, T)
         H = methods.compliance_factor(chain, J_theta)
         C = H @ np.swapaxes(H, 1, 2)
-        C = 0.5 * (C + np.swapaxes(C, 1, 2))
-        return to_local_axes(C, T[:, :3, :3]) if axes == "local" else C
+        return reported(0.5 * (C + np.swapaxes(C, 1, 2)), T, ToolPoint.of(tcp), axes, "compliance")
 
-    def analyze_compliance(self, q=None, *, frame: str | None = None, axes: str = "world"):
+    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", seed=None, tcp=None, wrench=None):
         """The compliance at one configuration with its rank and rigid twists.
+
+        Parameters
+        ----------
+        q, pose, frame, axes, seed, tcp: as for :meth:`compliance`.
+        wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the frame's origin (or the tool point), in
+            the result's axes: the result reports the deflection C w.
 
         Returns
         -------
-        :class:`stiffpin.analysis.ComplianceResult`.
+        :class:`stiffpin.analysis.ComplianceResult` (at the tool point when ``tcp`` is given).
         """
         from stiffpin.analysis import ComplianceResult
 
-        qv = self.check_within_limits(self.configuration(q))
+        axes = checked_axes(axes)
+        tool = ToolPoint.of(tcp)
+        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, seed, actuators))
         chain = self.chain(frame)
         J_theta, J_q, T = chain.jacobians(qv[None], placements=True)
-        C = self.compliance_many(qv[None], frame=frame, axes=axes)[0]
-        rank, rigid = metrics.rigid_twists(np.concatenate([J_theta, J_q], axis=2), sm.scaling(chain.characteristic_length))
+        C = self.compliance_many(qv[None], frame=frame, axes=axes, tcp=tool)[0]
+        J = np.concatenate([J_theta, J_q], axis=2)
+        if tool is not None:  # the twists the tool point follows: X J (eq. (6))
+            J, T = tool.twist_transfer(T) @ J, tool.placements(T)
+        rank, rigid = metrics.rigid_twists(J, sm.scaling(chain.characteristic_length))
         rigid = rigid[0][:, : 6 - rank[0]]
         if axes == "local":
             rigid = axes_block(T[0][:3, :3]).T @ rigid
         return ComplianceResult(compliance=C, rank=int(rank[0]), rigid_motions=rigid, frame=chain.frame, axes=axes,
-                                characteristic_length=chain.characteristic_length, placement=T[0], configuration=qv)
+                                characteristic_length=chain.characteristic_length, placement=T[0], configuration=qv,
+                                wrench=None if wrench is None else checked_wrench(wrench), tcp=None if tool is None else tool.coordinates())
 
     def _refuse_free_motions(self, chain: Chain, J_q: np.ndarray, T: np.ndarray) -> None:
         if not chain.passive:
@@ -448,11 +483,17 @@ class Robot:
 
     # -- loaded mode (stiffpin.loaded) ----------------------------------------------------------
 
-    def equilibrium(self, q=None, **kwargs):
-        """The static equilibrium under an endpoint wrench and gravity: :func:`stiffpin.loaded.serial.equilibrium`."""
+    def equilibrium(self, q=None, *, pose=None, actuators=None, frame=None, seed=None, tcp=None, **kwargs):
+        """The static equilibrium under an endpoint wrench and gravity: :func:`stiffpin.loaded.serial.equilibrium`;
+        ``q``, ``pose`` (the frame's, solved from ``seed``) and ``frame`` as for :meth:`stiffness`.
+        """
         from stiffpin.loaded import serial
 
-        return serial.equilibrium(self, q, **kwargs)
+        if tcp is not None:
+            refuse("tcp= (--tcp)", "the loaded equilibrium", "its dead load acts at the frame's origin; give the wrench there, without a tool point")
+        if pose is not None or actuators is not None:
+            q = self._configuration_or_pose(q, pose, frame, seed, actuators)
+        return serial.equilibrium(self, q, frame=frame, **kwargs)
 
     def equilibrium_many(self, Q, **kwargs):
         """Equilibria at a batch of configurations: :func:`stiffpin.loaded.serial.equilibrium_many`."""
@@ -460,11 +501,48 @@ class Robot:
 
         return serial.equilibrium_many(self, Q, **kwargs)
 
-    def compensate(self, targets=None, wrenches=None, **kwargs):
-        """Commands whose loaded endpoint reaches each target: :func:`stiffpin.loaded.compensation.compensate`."""
-        from stiffpin.loaded import compensation
+    def compensate(self, targets=None, wrenches=None, *, configurations=None, frame=None, tcp=None, **kwargs):
+        """Commands whose loaded endpoint (or tool point) reaches each target:
+        :func:`stiffpin.loaded.compensation.compensate`.
 
-        return compensation.compensate(self, targets, wrenches, **kwargs)
+        With ``tcp`` (a tool point fixed in ``frame``, as :meth:`stiffness` takes it) the targets
+        are the tool frame's poses, the wrenches act at the tool point, and ``reached``, the
+        errors and the correction are the tool's: the frame's targets are ``target @ tcp^-1``
+        and, the frame reaching its whole pose, the wrench moves to the frame's origin with the
+        target's rotation (eq. (6)).
+        """
+        from stiffpin.loaded import compensation
+        from stiffpin.loaded.serial import checked_wrenches
+        from stiffpin.loaded.solve import endpoint_error
+        from stiffpin.spatial import pose_matrices
+
+        tool = self._tool(frame, tcp)
+        if tool is None:
+            return compensation.compensate(self, targets, wrenches, configurations=configurations, frame=frame, **kwargs)
+        if (targets is None) == (configurations is None):
+            raise ConfigurationError("give targets (poses) or configurations=, not both")
+        if configurations is not None:
+            Q = np.atleast_2d(np.asarray(configurations, float))
+            T_tool = tool.placements(self.chain(frame).placements(Q))
+        else:
+            T_tool = pose_matrices(np.asarray(targets, float))
+        T_frame = T_tool @ np.linalg.inv(tool.offset)
+        W = tool.wrench_at_frame(checked_wrenches(wrenches, len(T_tool)), T_frame)
+        found = compensation.compensate(self, None if configurations is not None else T_frame, W, configurations=configurations, frame=frame, **kwargs)
+        reached = tool.placements(found.reached)
+        e = np.array([endpoint_error(t, r) for t, r in zip(T_tool, reached)])
+        unloaded = tool.placements(self.command_placements(found.commands, frame))
+        return dataclasses.replace(found, reached=readonly(reached), position_error=readonly(np.linalg.norm(e[:, :3], axis=1)),
+                                   rotation_error=readonly(np.linalg.norm(e[:, 3:], axis=1)),
+                                   correction=readonly(np.linalg.norm(T_tool[:, :3, 3] - unloaded[:, :3, 3], axis=1)))
+
+    def _tool(self, frame, tcp):
+        """The tool point of ``tcp`` in ``frame`` (a serial robot's frame picks its chain), or None."""
+        return ToolPoint.of(tcp)
+
+    def command_placements(self, commands: np.ndarray, frame: str | None = None) -> np.ndarray:
+        """The unloaded frame's placements, shape (N, 4, 4), at commands (a serial robot's: configurations, (N, nq))."""
+        return self.chain(frame).placements(commands)
 
     def __repr__(self) -> str:
         ann = self.annotations

@@ -97,11 +97,21 @@ def format_result(result, robot=None) -> str:
 
 def format_compliance(result) -> str:
     """A :class:`~stiffpin.analysis.ComplianceResult` as a text report."""
-    where = "world-aligned axes at its origin" if result.axes == "world" else "its own axes"
-    lines = [f"compliance of frame {result.frame!r} ({where})", f"frame origin {_vec(result.placement[:3, 3])} m", ""]
-    lines.append(format_matrix(result.compliance))
+    point = "the tool point" if result.tcp is not None else "its origin"
+    where = f"world-aligned axes at {point}" if result.axes == "world" else ("the tool frame's axes" if result.tcp is not None else "its own axes")
+    lines = [f"compliance of frame {result.frame!r} ({where})"]
+    if result.tcp is not None:
+        lines.append(f"tool point {_vec(result.tcp[:3])} m in the frame, at {_vec(result.placement[:3, 3])} m")
+    else:
+        lines.append(f"frame origin {_vec(result.placement[:3, 3])} m")
+    lines += ["", format_matrix(result.compliance)]
     lines.append("  rows: dx dy dz [m], drx dry drz [rad]; columns: fx fy fz [N], mx my mz [N·m]")
     lines.append("")
+    if result.wrench is not None:
+        t = result.wrench_deflection
+        lines.append(f"under the wrench {_vec(result.wrench[:3])} N, {_vec(result.wrench[3:])} N·m:")
+        lines.append(f"  deflection {_vec(t[:3])} m, {_vec(t[3:])} rad  (|d| = {np.linalg.norm(t[:3]):.4g} m)")
+        lines.append("")
     if result.rank == 6:
         lines.append(f"rank 6: no rigid twist (scaled by l = {result.characteristic_length:.4g} m)")
     else:

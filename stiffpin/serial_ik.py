@@ -18,6 +18,7 @@ import numpy as np
 from stiffpin.exceptions import ConfigurationError, KinematicsError
 from stiffpin.parallel.ik import LIMITS, OTHER_MODE, LegsIK
 from stiffpin.parallel.legs import Leg
+from stiffpin.request import checked_on_failure
 from stiffpin.spatial import pose_matrices
 
 
@@ -66,10 +67,10 @@ class ArmIK:
     def solve(self, poses, seed=None, on_failure: str = "raise"):
         """User configurations, shape (N, nq), that put the frame at each pose; ok (N,); the residual (N,).
 
-        ``seed``: the reference configuration (a q; default the URDF's zero).
+        ``seed``: the reference configuration (a q; default the URDF's zero). ``on_failure``:
+        ``"raise"``, or ``"nan"``: the rows not reached are NaN and ``ok`` False there.
         """
-        if on_failure not in ("raise", "mask"):
-            raise ConfigurationError(f"on_failure={on_failure!r}; choose 'raise' or 'mask'")
+        on_failure = checked_on_failure(on_failure)
         T = pose_matrices(poses)
         robot = self.robot
         ref = robot.spaces.compliant_rest.copy() if seed is None else robot.spaces.compliant_from_user(robot.configuration(seed)[None])[0]
@@ -83,7 +84,9 @@ class ArmIK:
                    LIMITS: "outside the joint limits"}.get(int(failed_status[i]), f"no convergence (residual {failed_residual[i]:.3g})")
             raise KinematicsError(f"frame {self.frame!r} cannot reach the pose at ({xyz}){where}: {why}", leg=self.frame,
                                   residual=float(failed_residual[i]))
-        return robot.spaces.user_from_compliant(Qc), ok, residual
+        Q = robot.spaces.user_from_compliant(Qc)
+        Q[~ok] = np.nan  # on_failure="nan": no configuration where the pose was not reached
+        return Q, ok, residual
 
     def mode(self, q, seed=None) -> str:
         """The arm's working mode (text) at a user configuration ``q``."""

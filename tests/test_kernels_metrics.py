@@ -161,7 +161,7 @@ def test_one_pass_pose_chunk_equals_the_old_computation_path(gough_a, gough_b):
     for robot in (gough_a, gough_b):
         poses = np.concatenate([home_pose(robot)[None], _gough_poses(robot, rng, 30)[3:]])
         new = compute_chunk(robot, "pose", poses, WRENCH)
-        Q, ok, _ = robot.inverse_kinematics_many(poses, seed=robot.neutral(), on_failure="mask")
+        Q, ok, _ = robot.inverse_kinematics_many(poses, seed=robot.neutral(), on_failure="nan")
         assert ok.all()
         D = sm.scaling(robot.characteristic_length)
         K = robot.stiffness_many(Q)
@@ -362,7 +362,7 @@ def test_the_one_pass_gives_stiffness_many_and_each_legs_passive_columns(gough_b
     stiffness_many(poses=), and per leg the passive columns chain.jacobians gives at Q."""
     poses = _gough_poses(gough_b, np.random.default_rng(15), 40)
     Q, ok, K, J_q = gough_b.stiffness_and_passive_jacobians(poses, seed=gough_b.neutral())
-    Q_ik, ok_ik, _ = gough_b.inverse_kinematics_many(poses, seed=gough_b.neutral(), on_failure="mask")
+    Q_ik, ok_ik, _ = gough_b.inverse_kinematics_many(poses, seed=gough_b.neutral(), on_failure="nan")
     np.testing.assert_array_equal(ok, ok_ik)
     assert not ok[:3].any() and ok[3:].all()
     np.testing.assert_array_equal(Q[ok], Q_ik[ok])

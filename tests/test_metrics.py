@@ -28,7 +28,7 @@ def _configurations(robot, rng, n):
 
         moves = [1, 1, 0, 0, 0, 1] if "3rpr" in robot.path else [1, 1, 1, 1, 1, 1]
         poses = home_pose(robot) + np.concatenate([np.zeros((1, 6)), rng.uniform(-0.03, 0.03, (n - 1, 6)) * moves])
-        Q, ok, _ = robot.inverse_kinematics_many(poses, seed=robot.neutral(), on_failure="mask")
+        Q, ok, _ = robot.inverse_kinematics_many(poses, seed=robot.neutral(), on_failure="nan")
         assert ok.all()
         return Q
     assert robot.nq == len(robot.joint_names)  # one coordinate per joint

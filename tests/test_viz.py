@@ -261,7 +261,7 @@ def test_cli_html_export_is_written_and_names_the_scale(tmp_path, capsys):
         (["view", ARM, "--sweep", "elbow=0:1"], "NAME=START:STOP:STEPS"),
         (["view", ARM, "--sweep", "wrist=0:1:3"], "unknown joint 'wrist'"),
         (["view", GOUGH_B, "--sweep", "leg1_act=0:1:3"], "--actuators"),
-        (["view", ARM, "--pose", "0", "0", "1", "0", "0", "0"], "serial robot"),
+        (["view", ARM, "--pose", "0", "0", "1", "0", "0", "0"], "cannot reach the pose"),  # serial robots take poses, as analyze
         (["view", ARM, "--force", "-3", "--html", "x.html"], "positive"),
     ],
 )

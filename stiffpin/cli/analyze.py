@@ -5,8 +5,16 @@ from __future__ import annotations
 import json
 
 from stiffpin import methods
-from stiffpin.cli.common import add_configuration_arguments, add_robot_arguments, configuration_kwargs, load_robot
+from stiffpin.cli.common import (
+    add_configuration_arguments,
+    add_robot_arguments,
+    add_tool_arguments,
+    configuration_kwargs,
+    load_robot,
+    tool_kwargs,
+)
 from stiffpin.exceptions import ConfigurationError, StiffpinError
+from stiffpin.request import refuse
 
 
 def cmd_analyze(args) -> int:
@@ -14,28 +22,29 @@ def cmd_analyze(args) -> int:
     from stiffpin.report import format_result
 
     robot = load_robot(args)
-    kwargs = configuration_kwargs(robot, args)
-    if args.frame:
-        kwargs["frame"] = args.frame
+    kwargs = {**configuration_kwargs(robot, args), **tool_kwargs(args)}
     if args.compliance:
         from stiffpin.report import format_compliance
 
-        compliance = robot.analyze_compliance(axes=args.axes, **kwargs)
+        if args.method is not None:
+            refuse("--method", "stiffpin analyze --compliance", "the compliance is one formula, eq. (2) C = J_theta K_theta^-1 J_theta^T; drop --method")
+        if args.loaded or args.gravity:
+            refuse("--loaded" if args.loaded else "--gravity", "stiffpin analyze --compliance",
+                   "the loaded state reports its own tangent compliance (analyze --loaded)")
+        compliance = robot.analyze_compliance(axes=args.axes, wrench=args.wrench, **kwargs)
         print(json.dumps(compliance.as_dict(), indent=2, allow_nan=False) if args.json else format_compliance(compliance))
         return 0
     if args.loaded or args.gravity:
         if not args.loaded:
             raise ConfigurationError("--gravity needs --loaded (the equilibrium under the robot's weight)")
         if args.axes != "world":
-            raise ConfigurationError("--loaded reports in world-aligned axes (the load is a dead load fixed in the world); drop --axes local")
+            refuse("--axes local", "stiffpin analyze --loaded", "the load is a dead load fixed in the world, reported in world-aligned axes")
+        if args.method is not None:
+            refuse("--method", "stiffpin analyze --loaded", "the tangent stiffness of the equilibrium is one formula")
         loaded = robot.equilibrium(wrench=args.wrench, gravity=args.gravity, critical=True, **kwargs)
         print(json.dumps(loaded.as_dict(), indent=2, allow_nan=False) if args.json else loaded.describe())
         return 0
-    result = robot.analyze(axes=args.axes, method=args.method, wrench=args.wrench, **kwargs)
-    if args.tcp:
-        if len(args.tcp) not in (3, 6):
-            raise ConfigurationError(f"--tcp takes X Y Z [m] or X Y Z ROLL PITCH YAW [m, rad] in the frame's axes, got {len(args.tcp)} values")
-        result = result.at_tool(args.tcp)  # eq. (6): the same robot, seen at the tool point
+    result = robot.analyze(axes=args.axes, method=args.method or "auto", wrench=args.wrench, **kwargs)
     if args.json:
         print(json.dumps(result.as_dict(), indent=2, allow_nan=False))
     else:
@@ -79,12 +88,10 @@ def add_parsers(sub) -> None:
     p = sub.add_parser("analyze", help="stiffness at one configuration or pose", description=cmd_analyze.__doc__)
     add_robot_arguments(p)
     add_configuration_arguments(p)
-    p.add_argument("--frame", metavar="LINK", help="the frame whose stiffness is computed (default: the <endpoint>)")
-    p.add_argument("--tcp", nargs="+", type=float, metavar="V",
-                   help="a tool point fixed in the frame: X Y Z [m] or X Y Z ROLL PITCH YAW [m, rad] in the frame's axes; the stiffness is reported there")
+    add_tool_arguments(p)
     p.add_argument("--axes", choices=("world", "local"), default="world", help="world-aligned axes at the frame's origin (default) or the frame's own axes")
-    p.add_argument("--method", default="auto", choices=methods.names(), help="stiffness method (default: auto, the fastest exact one)")
-    p.add_argument("--wrench", nargs=6, type=float, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"), help="a wrench [N, N·m] at the frame: report the deflection")
+    p.add_argument("--method", default=None, choices=methods.names(), help="stiffness method (default: auto, the fastest exact one)")
+    p.add_argument("--wrench", nargs=6, type=float, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"), help="a wrench [N, N·m] at the frame (or the tool point): report the deflection")
     p.add_argument("--compliance", action="store_true",
                    help="report the compliance matrix, its rank and rigid twists (it exists where the stiffness is infinite along some twist)")
     p.add_argument("--loaded", action="store_true", help="solve the equilibrium under --wrench (a dead load): the loaded state and its tangent stiffness")

@@ -79,6 +79,33 @@ def configuration_kwargs(robot, args) -> dict:
     return kwargs
 
 
+def add_tool_arguments(p: argparse.ArgumentParser, frame: bool = True) -> None:
+    """``--frame LINK`` (where ``frame``) and ``--tcp``: where every result of the subcommand is taken."""
+    if frame:
+        p.add_argument("--frame", metavar="LINK", help="the frame whose stiffness is computed (default: the <endpoint>; a parallel robot: "
+                       "its platform frame or a frame fixed to the platform)")
+    p.add_argument("--tcp", nargs="+", type=float, metavar="V",
+                   help="a tool point fixed in the frame: X Y Z [m] or X Y Z ROLL PITCH YAW [m, rad] in the frame's axes; "
+                   "the stiffness is reported there and a --wrench acts there")
+
+
+def tool_kwargs(args) -> dict:
+    """The keyword arguments that ``--frame`` and ``--tcp`` give (``frame``, ``tcp``), checked."""
+    from stiffpin.request import ToolPoint
+
+    out = {}
+    if getattr(args, "frame", None):
+        out["frame"] = args.frame
+    if getattr(args, "tcp", None):
+        if len(args.tcp) not in (3, 6):
+            raise ConfigurationError(f"--tcp takes X Y Z [m] or X Y Z ROLL PITCH YAW [m, rad] in the frame's axes, got {len(args.tcp)} values")
+        try:
+            out["tcp"] = ToolPoint.of(args.tcp)
+        except ConfigurationError as exc:
+            raise ConfigurationError(f"--tcp {' '.join(f'{v:g}' for v in args.tcp)}: {exc}") from None
+    return out
+
+
 def parse_grid_spec(spec: str, option: str = "--grid", example: str = "x=-0.1:0.1:41", min_steps: int = 1) -> tuple[str, np.ndarray]:
     """``"NAME=START:STOP:STEPS"`` -> (name, ``linspace(START, STOP, STEPS)``).
 

@@ -7,7 +7,7 @@ import io
 
 import numpy as np
 
-from stiffpin.cli.common import add_robot_arguments, assignments, load_robot
+from stiffpin.cli.common import add_robot_arguments, add_tool_arguments, assignments, load_robot, tool_kwargs
 from stiffpin.exceptions import ConfigurationError
 
 POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -51,9 +51,10 @@ def read_targets(path: str, robot) -> tuple[str, np.ndarray]:
 
 
 def cmd_compensate(args) -> int:
-    """Commands (joint values, or a parallel robot's actuator values) whose loaded endpoint meets each target."""
+    """Commands (joint values, or a parallel robot's actuator values) whose loaded endpoint (or --tcp tool point) meets each target."""
     from stiffpin.io import atomic_write
 
+    tool = tool_kwargs(args)
     robot = load_robot(args)
     kind, values = read_targets(args.path, robot)
     seed = None
@@ -63,9 +64,9 @@ def cmd_compensate(args) -> int:
         seed = assignments(args.seed, "--seed")
     wrench = np.zeros(6) if args.wrench is None else np.array(args.wrench)
     if kind == "poses":
-        result = robot.compensate(values, wrench, gravity=args.gravity, seed=seed)
+        result = robot.compensate(values, wrench, gravity=args.gravity, seed=seed, **tool)
     else:
-        result = robot.compensate(wrenches=wrench, configurations=values, gravity=args.gravity)
+        result = robot.compensate(wrenches=wrench, configurations=values, gravity=args.gravity, **tool)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([*result.names, "position_error_m", "rotation_error_rad", "correction_m"])
@@ -82,8 +83,9 @@ def add_parser(sub) -> None:
     p = sub.add_parser("compensate", help="commands that cancel the loaded deflection along a path", description=cmd_compensate.__doc__)
     add_robot_arguments(p)
     p.add_argument("path", metavar="PATH.csv", help="targets: columns x y z roll pitch yaw [m, rad], or the joint names (a serial robot's configurations)")
+    add_tool_arguments(p)
     p.add_argument("--wrench", nargs=6, type=float, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
-                   help="the process wrench [N, N·m] at the endpoint, world-aligned axes (a dead load)")
+                   help="the process wrench [N, N·m] at the endpoint (or the tool point), world-aligned axes (a dead load)")
     p.add_argument("--gravity", action="store_true", help="add the robot's own weight (the URDF's inertials)")
     p.add_argument("--seed", nargs="+", metavar="NAME=VALUE", help="joint values to start the first pose target from (serial robots)")
     p.add_argument("--out", required=True, metavar="CMD.csv", help="where the commands go (written atomically)")

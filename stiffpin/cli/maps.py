@@ -4,8 +4,17 @@ from __future__ import annotations
 
 import sys
 
-from stiffpin.cli.common import add_mode_argument, add_robot_arguments, load_robot, parse_fixed_spec, parse_grid_spec
+from stiffpin.cli.common import (
+    add_mode_argument,
+    add_robot_arguments,
+    add_tool_arguments,
+    load_robot,
+    parse_fixed_spec,
+    parse_grid_spec,
+    tool_kwargs,
+)
 from stiffpin.exceptions import ConfigurationError, StiffpinError
+from stiffpin.request import refuse
 
 
 def cmd_map(args) -> int:
@@ -37,13 +46,19 @@ def cmd_map(args) -> int:
             raise ConfigurationError(f"--plot {args.plot}: use a .png, .svg or .pdf file name")
         if len(grid) > 2:
             raise ConfigurationError(f"--plot draws 1-D or 2-D grids; this one has {len(grid)} axes (use --out for the data)")
+    tool = tool_kwargs(args)
+    if "frame" in tool:
+        refuse("--frame", "stiffpin map", "a map is of the endpoint (<endpoint> in the file) or the platform frame; "
+               "give a point fixed to it with --tcp X Y Z")
+    if args.loaded and "tcp" in tool:
+        refuse("--tcp", "stiffpin map --loaded", "the loaded equilibrium is solved at the frame's origin; map the frame, or drop --loaded")
     robot = load_robot(args)
     progress = not args.quiet and sys.stderr.isatty()
     client = _dask_client(args.dask) if args.dask else None
     try:
         chunking = {} if args.chunk_size is None else {"chunk_size": args.chunk_size}
         result = maps.stiffness_map(robot, grid, fixed=fixed, wrench=args.wrench, loaded=args.loaded, gravity=args.gravity, jobs=args.jobs, client=client, progress=progress,
-                                     oversubscribe=args.oversubscribe, matrices=not args.no_matrices, **chunking)
+                                     oversubscribe=args.oversubscribe, matrices=not args.no_matrices, **tool, **chunking)
     finally:
         if client is not None:
             client.close()
@@ -92,13 +107,14 @@ def add_parser(sub) -> None:
     p = sub.add_parser("map", help="stiffness over a grid of joint values or platform poses", description=cmd_map.__doc__)
     add_robot_arguments(p)
     add_mode_argument(p)
+    add_tool_arguments(p)
     p.add_argument("--grid", action="append", required=True, metavar="NAME=START:STOP:STEPS",
                    help="a grid axis: a joint name (serial robot, [rad] or [m]) or x, y, z [m], roll, pitch, yaw [rad] (parallel robot); repeat for 2-D")
     p.add_argument("--fixed", nargs="+", action="extend", metavar="NAME=VALUE", help="coordinates held off the grid (default: zero joints, or the home pose)")
     p.add_argument("--metric", default="min_translational", choices=("min_translational", "max_translational", "min_rotational", "max_rotational", "deflection", "rotation", "condition", "rank",
                                                                    "loaded_deflection", "loaded_rotation", "loaded_stable"),
                    help="the metric plotted and summarized (all are saved); see the README for units")
-    p.add_argument("--wrench", nargs=6, type=float, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"), help="a wrench [N, N·m] at the endpoint: adds the deflection and rotation metrics")
+    p.add_argument("--wrench", nargs=6, type=float, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"), help="a wrench [N, N·m] at the endpoint (or the tool point): adds the deflection and rotation metrics")
     p.add_argument("--loaded", action="store_true", help="also solve the nonlinear equilibrium under --wrench at every point: "
                    "adds loaded_deflection [m], loaded_rotation [rad], loaded_stable and each point's loaded status (docs/maps.md)")
     p.add_argument("--gravity", action="store_true", help="with --loaded: the robot's weight (the URDF's inertials) is part of the load")

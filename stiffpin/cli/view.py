@@ -12,8 +12,17 @@ import os
 import sys
 import warnings
 
-from stiffpin.cli.common import add_configuration_arguments, add_robot_arguments, configuration_kwargs, load_robot, parse_grid_spec
+from stiffpin.cli.common import (
+    add_configuration_arguments,
+    add_robot_arguments,
+    add_tool_arguments,
+    configuration_kwargs,
+    load_robot,
+    parse_grid_spec,
+    tool_kwargs,
+)
 from stiffpin.exceptions import ConfigurationError, SkippedMeshWarning, printable
+from stiffpin.request import refuse
 
 
 def sweep_configurations(robot, spec: str, held: dict) -> tuple[str, list]:
@@ -102,6 +111,11 @@ def cmd_view(args) -> int:
     if args.sweep and args.path:
         raise ConfigurationError("give --sweep or --path, not both")
     loaded = _check_load_options(args)
+    tool = tool_kwargs(args)
+    if "frame" in tool:
+        refuse("--frame", "stiffpin view", "the viewer draws the endpoint's (the platform's) stiffness; give a point fixed to it with --tcp X Y Z")
+    if loaded and tool:
+        refuse("--tcp", "stiffpin view --exaggerate", "the loaded equilibrium is solved at the frame's origin; drop --tcp to draw it")
     check_address(args.host, args.port)  # before the robot is loaded
     robot = load_robot(args)
     _, skipped = allowed_meshes(robot, args.mesh_dir or ())
@@ -115,11 +129,9 @@ def cmd_view(args) -> int:
     elif args.path:
         animation = read_path(robot, args.path)
     if loaded:  # before any server starts: no equilibrium is one line, exit 2
-        if not robot.is_parallel and "pose" in kwargs:
-            raise ConfigurationError(f"{robot.path} is a serial robot: give joint values with --q, not --pose")
         loaded = robot.equilibrium(**kwargs, wrench=args.wrench, gravity=args.gravity)
     options = {"host": args.host, "port": args.port, "force": args.force, "torque": args.torque, "legs": not args.no_legs,
-               "mesh_dirs": args.mesh_dir or ()}
+               "mesh_dirs": args.mesh_dir or (), **tool}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SkippedMeshWarning)  # said above, one line a mesh
         if args.html:  # a static page of this configuration: no control panel to serve
@@ -189,6 +201,7 @@ def add_parser(sub) -> None:
     p = sub.add_parser("view", help="the robot and its stiffness ellipsoids in a browser (Meshcat)", description=cmd_view.__doc__)
     add_robot_arguments(p)
     add_configuration_arguments(p)
+    add_tool_arguments(p)
     p.add_argument("--sweep", metavar="NAME=START:STOP:STEPS", help="an animation over one joint (serial), pose coordinate x..yaw or actuator (parallel); the others from --q/--pose/--actuators")
     p.add_argument("--path", metavar="FILE.csv", help="an animation along configurations: a CSV with a header of joint names, or x,y,z,roll,pitch,yaw, or actuators; optional column t [s]")
     p.add_argument("--html", metavar="OUT.html", help="write a self-contained page (opens offline) and exit instead of serving")

@@ -21,6 +21,8 @@ import numpy as np
 from stiffpin import kernels, methods, metrics
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import SingularityError, StiffpinError
+from stiffpin.request import ToolPoint
+from stiffpin.spatial import pose_matrices
 
 #: Status codes of a grid point.
 OK, SINGULAR, UNREACHABLE = 0, 1, 2
@@ -190,7 +192,7 @@ def loaded_metrics(robot, Q: np.ndarray, reachable: np.ndarray, wrench: np.ndarr
     return out
 
 
-def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0) -> dict:
+def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0, tcp=None) -> dict:
     """Stiffness and metrics at a chunk of points.
 
     One kinematic pass per point: a pose's inverse kinematics returns the legs' Jacobians at the
@@ -210,6 +212,9 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     wrench: array, shape (6,) [N, N·m], or None.
     loaded: also solve each point's loaded equilibrium (needs ``wrench``): :func:`loaded_metrics`.
     gravity: with ``loaded``, the factor on the model's gravity (0: none).
+    tcp: a tool point fixed in the mapped frame (:class:`~stiffpin.request.ToolPoint` or what
+        ``tcp=`` takes): the stiffness, the resisted wrenches and the compliance factor are moved
+        there (eq. (6)) before any metric, so every metric and the wrench are the tool point's.
 
     Returns
     -------
@@ -230,7 +235,7 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
         factor = None
         status[ok & ~np.isfinite(K).all(axis=(1, 2))] = SINGULAR  # a leg's stiffness does not exist there
     elif kind == "pose":  # a serial robot's endpoint poses: its inverse kinematics, then one Jacobian pass
-        Q, ok, _ = robot.inverse_kinematics_many(inputs, seed=robot.neutral(), on_failure="mask")
+        Q, ok, _ = robot.inverse_kinematics_many(inputs, seed=robot.neutral(), on_failure="nan")
         sel = np.nonzero(ok)[0]
         K, J_q, factor = _serial_pass(robot, Q, sel, status)
     else:
@@ -240,6 +245,13 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
         sel = np.nonzero(ok)[0]
         K, J_q, factor = (_closed_pass if robot.is_parallel else _serial_pass)(robot, Q, sel, status)
     status[~ok] = UNREACHABLE
+    tool = ToolPoint.of(tcp)
+    if tool is not None and sel.size:
+        T = frame_placements(robot, kind, inputs[sel], Q[sel])
+        K[sel] = tool.stiffness(K[sel], T)
+        X = tool.twist_transfer(T)
+        J_q = [X @ J for J in J_q]
+        factor = None if factor is None else X @ factor
     Q = np.where(ok[:, None], Q, np.nan)
     out = {name: np.full(n, np.nan) for name in metric_names(wrench)}
     rank = np.zeros(n, dtype=int)
@@ -263,6 +275,15 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     if loaded:
         out.update(loaded_metrics(robot, Q, ok, wrench, float(gravity)))
     return out
+
+
+def frame_placements(robot, kind: str, inputs: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """The mapped frame's placements, shape (n, 4, 4), at points given as ``inputs`` (poses of
+    the frame, or configurations) whose configurations are ``Q``.
+    """
+    if kind == "pose":
+        return pose_matrices(inputs)
+    return robot.frame_placements(Q)
 
 
 def _closed_pass(robot, Q: np.ndarray, sel: np.ndarray, status: np.ndarray):

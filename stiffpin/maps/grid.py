@@ -49,7 +49,7 @@ def home_pose(robot) -> np.ndarray:
 
     data = robot.compliant_model.createData()
     pin.framesForwardKinematics(robot.compliant_model, data, pin.neutral(robot.compliant_model))
-    T = data.oMf[robot.compliant_model.getFrameId(robot.reference_frame if robot.is_parallel else robot.endpoint)]
+    T = data.oMf[robot.compliant_model.getFrameId(robot.stiffness_frame)]
     pose = pose_to_coordinates(T.homogeneous)
     return np.where(np.abs(pose) < 1e-12, 0.0, pose)  # round-off of the assembly, not an offset
 

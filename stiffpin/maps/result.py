@@ -65,6 +65,9 @@ class StiffnessMap:
     elapsed: float = field(default=0.0, compare=False)
     gravity: float | None = None
     loaded_status: np.ndarray | None = None
+    #: The tool point (x, y, z, roll, pitch, yaw) [m, rad] in ``frame`` where the stiffness and
+    #: the metrics are taken (world-aligned axes there), or None: the frame's origin.
+    tcp: tuple | None = None
 
     @property
     def loaded(self) -> bool:
@@ -118,7 +121,9 @@ class StiffnessMap:
         grid = " x ".join(f"{a.name} {a.values[0]:.4g}..{a.values[-1]:.4g} ({a.values.size})" for a in self.axes)
         m = self.masked(metric)
         lines = [
-            f"stiffness map of {self.robot}, frame {self.frame!r}: {grid} = {m.size} points in {self.elapsed:.2f} s",
+            f"stiffness map of {self.robot}, frame {self.frame!r}" + ("" if self.tcp is None else f" at the tool point "
+                                                                      f"({', '.join(f'{v:.4g}' for v in self.tcp[:3])}) m")
+            + f": {grid} = {m.size} points in {self.elapsed:.2f} s",
             f"  {self.n_unreachable} unreachable, {self.n_singular} singular",
         ]
         if self.loaded:
@@ -137,6 +142,7 @@ class StiffnessMap:
             "robot": np.array(self.robot),
             "kind": np.array(self.kind),
             "frame": np.array(self.frame),
+            **({} if self.tcp is None else {"tcp": np.asarray(self.tcp, float)}),
             "axis_names": np.array([a.name for a in self.axes]),
             "axis_units": np.array([a.unit for a in self.axes]),
             "base": np.asarray(self.base),
@@ -231,4 +237,5 @@ def load_map(path) -> StiffnessMap:
         elapsed=float(d["elapsed"]),
         gravity=float(d["gravity"]) if "gravity" in d else None,
         loaded_status=readonly(d["loaded_status"], np.int8) if "loaded_status" in d else None,
+        tcp=tuple(float(v) for v in d["tcp"]) if "tcp" in d else None,
     )

@@ -24,6 +24,7 @@ from stiffpin.maps.chunk import ALL_METRICS, compute_chunk
 from stiffpin.maps.grid import GridAxis, grid_inputs
 from stiffpin.maps.result import StiffnessMap
 from stiffpin.metrics import checked_wrench
+from stiffpin.request import ToolPoint, refuse
 from stiffpin.spatial import readonly
 
 #: Grid points per chunk: the unit of work sent to a process or a Dask worker (large enough for
@@ -141,7 +142,7 @@ class RobotSource:
 _worker = threading.local()
 
 
-def run_chunk(source: RobotSource, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0,
+def run_chunk(source: RobotSource, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0, tcp=None,
               matrices: bool = True) -> dict:
     """:func:`~stiffpin.maps.chunk.compute_chunk` in a worker: the robot is loaded once per
     worker (thread). Without ``matrices`` the 6x6 matrices are dropped before they are sent
@@ -152,7 +153,7 @@ def run_chunk(source: RobotSource, kind: str, inputs: np.ndarray, wrench=None, l
         robots = _worker.robots = {}
     if source not in robots:
         robots[source] = source.load()
-    result = compute_chunk(robots[source], kind, inputs, wrench, loaded, gravity)
+    result = compute_chunk(robots[source], kind, inputs, wrench, loaded, gravity, tcp)
     if not matrices:
         del result["stiffness"]
     return result
@@ -277,6 +278,7 @@ def stiffness_map(
     progress: bool = False,
     oversubscribe: bool = False,
     matrices: bool = True,
+    tcp=None,
 ) -> StiffnessMap:
     """The stiffness and its metrics at every point of a grid.
 
@@ -310,6 +312,10 @@ def stiffness_map(
     oversubscribe: allow more ``jobs`` than CPUs.
     matrices: keep the 6x6 matrices (:attr:`StiffnessMap.stiffness`, 288 bytes a point, most of
         a map's memory); False: ``stiffness`` is None, the metrics are the same.
+    tcp: a tool point fixed in the mapped frame, (x, y, z) [m] or (x, y, z, roll, pitch, yaw)
+        [m, rad] in the frame's axes, or 4x4 (as :meth:`stiffpin.model.Robot.stiffness` takes
+        it): the stiffness and every metric are the tool point's, and ``wrench`` acts there.
+        Pose grids stay poses of the frame.
 
     Returns
     -------
@@ -329,7 +335,10 @@ def stiffness_map(
         raise ConfigurationError("a loaded map needs a wrench (give zeros, (0, 0, 0, 0, 0, 0), for gravity alone)")
     if gravity and not loaded:
         raise ConfigurationError("gravity acts in a loaded map only: pass loaded=True (--loaded) with it")
-    load = (wrench, bool(loaded), gravity)
+    tool = ToolPoint.of(tcp)
+    if tool is not None and loaded:
+        refuse("tcp=", "a loaded map", "the loaded equilibrium is solved at the frame's origin; map the frame, or analyze one point")
+    load = (wrench, bool(loaded), gravity, tool)
     if kind == "joints":  # revolute angles by whole turns into their limits, as Robot.configuration
         inputs, _ = wrap_to_limits(robot.model, inputs)
     shape = tuple(a.values.size for a in axes)
@@ -357,7 +366,7 @@ def stiffness_map(
         axes=axes,
         base=readonly(base),
         fixed=dict(fixed or {}),
-        frame=robot.reference_frame if robot.is_parallel else robot.chain().frame,
+        frame=robot.stiffness_frame,
         characteristic_length=float(robot.characteristic_length),
         wrench=None if wrench is None else readonly(wrench),
         stiffness=None if K is None else _frozen(K),
@@ -368,4 +377,5 @@ def stiffness_map(
         elapsed=elapsed,
         gravity=gravity if loaded else None,
         loaded_status=None if loaded_status is None else readonly(loaded_status, np.int8),
+        tcp=None if tool is None else tuple(tool.coordinates()),
     )

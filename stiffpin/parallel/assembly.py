@@ -117,12 +117,12 @@ def closure_residual(robot, qc: np.ndarray) -> float:
     return worst
 
 
-def platform_rotations(robot, Qc: np.ndarray) -> np.ndarray:
-    """The platform frame's rotation at each compliant configuration, shape (N, 3, 3)."""
+def platform_placements(robot, Qc: np.ndarray) -> np.ndarray:
+    """The platform frame's placement in the world at each compliant configuration, shape (N, 4, 4)."""
     cmodel, data = robot.compliant_model, robot.compliant_data()
     fid = robot.legs[0].frame_id
-    R = np.empty((Qc.shape[0], 3, 3))
+    T = np.empty((Qc.shape[0], 4, 4))
     for i, qc in enumerate(Qc):
         pin.framesForwardKinematics(cmodel, data, qc)
-        R[i] = data.oMf[fid].rotation
-    return R
+        T[i] = data.oMf[fid].homogeneous
+    return T

@@ -9,17 +9,20 @@ stiffness is summed by :mod:`stiffpin.parallel.aggregation`.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 
 import numpy as np
 
 from stiffpin.analysis import StiffnessResult, chain_wrench_basis, passive_condition
 from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound
-from stiffpin.model import AXES, Robot
+from stiffpin.metrics import checked_wrench
+from stiffpin.model import Robot
 from stiffpin.parallel import aggregation, assembly
 from stiffpin.parallel.ik import IK_MAX_ITERATIONS, IK_TOLERANCE, OTHER_MODE, LegsIK
 from stiffpin.parallel.legs import LegResult, build_legs
-from stiffpin.spatial import axes_block, matrix_to_rpy, pose_matrices, pose_matrix, to_local_axes, to_world_axes
+from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, refuse, reported
+from stiffpin.spatial import axes_block, matrix_to_rpy, pose_matrices, pose_matrix, to_world_axes
 
 #: Poses solved per chunk of a batch: memory stays flat in the batch size.
 CHUNK = 8192
@@ -91,6 +94,15 @@ class ParallelRobot(Robot):
         return self.legs[0].chain.characteristic_length
 
     @property
+    def stiffness_frame(self) -> str:
+        """The platform's reference frame: every result of this robot is its (or a tool point's in it)."""
+        return self.reference_frame
+
+    def frame_placements(self, Q: np.ndarray) -> np.ndarray:
+        """The platform frame in the world, shape (N, 4, 4), at closed configurations Q (N, nq)."""
+        return assembly.platform_placements(self, self.spaces.compliant_from_user(np.asarray(Q, float)))
+
+    @property
     def actuators(self) -> tuple[str, ...]:
         """The actuated joints: the legs' sprung joints."""
         return tuple(j for leg in self.legs for j in leg.actuated)
@@ -120,8 +132,8 @@ class ParallelRobot(Robot):
         poses: array, shape (N, 6) (x, y, z, roll, pitch, yaw) [m, rad] or (N, 4, 4).
         seed: the reference configuration (default: the URDF's zero): the working modes are
             read there, rigid joints keep its values, and every cold start begins there.
-        on_failure: ``"raise"`` a :class:`KinematicsError` naming the leg, or ``"mask"``: return
-            the failures in ``ok``.
+        on_failure: ``"raise"`` a :class:`KinematicsError` naming the leg, or ``"nan"``: a pose
+            not reached has NaN in its row of Q and False in ``ok``.
 
         Returns
         -------
@@ -129,8 +141,10 @@ class ParallelRobot(Robot):
         residual: array, shape (N,), the worst leg's final error.
         """
         T = pose_matrices(poses)
-        Qc, ok, residual, _ = self._checked_ik(T, seed, on_failure)
-        return self.spaces.user_from_compliant(Qc), ok, residual
+        Qc, ok, residual, _ = self._checked_ik(T, seed, checked_on_failure(on_failure))
+        Q = self.spaces.user_from_compliant(Qc)
+        Q[~ok] = np.nan
+        return Q, ok, residual
 
     def inverse_kinematics(self, pose, *, seed=None) -> np.ndarray:
         """The joint configuration, shape (nq,), that puts the platform at ``pose``."""
@@ -225,29 +239,51 @@ class ParallelRobot(Robot):
                 raise ConfigurationError(f"the configuration{where} does not close the platform (tips {res:.3g} apart, scaled, above "
                                          f"{CLOSURE_TOLERANCE:g}); give a pose or actuator values instead")
 
-    def _check_frame(self, frame) -> None:
-        if frame is not None and frame != self.reference_frame:
-            raise ConfigurationError(f"a parallel robot's stiffness is at its platform frame {self.reference_frame!r}; use result.at_point() for another point")
+    def _tool(self, frame, tcp) -> ToolPoint | None:
+        """Where the platform's results are reported: its reference frame (``frame`` None or
+        that frame), or a frame fixed to the platform, with a tool point ``tcp`` in it; as one
+        :class:`~stiffpin.request.ToolPoint` from the reference frame (None: its origin).
+        """
+        if frame is None or frame == self.reference_frame:
+            return ToolPoint.of(tcp)
+        if frame not in self.frame_names:
+            raise NameNotFound("frame", frame, self.frame_names, where=self.path)
+        model = self.model
+        ref, other = model.frames[model.getFrameId(self.reference_frame)], model.frames[model.getFrameId(frame)]
+        if other.parentJoint != ref.parentJoint:
+            raise ConfigurationError(f"frame={frame!r}: a parallel robot's stiffness is its platform's; give the platform frame "
+                                     f"{self.reference_frame!r} or a frame fixed to it, and a tool point with tcp= (--tcp); result.at_point() for any other point")
+        offset = (ref.placement.inverse() * other.placement).homogeneous
+        return ToolPoint(offset if tcp is None else offset @ ToolPoint.of(tcp).offset)
 
-    def stiffness(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", method: str = "auto", seed=None) -> np.ndarray:
+    def stiffness(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", method: str = "auto", seed=None, tcp=None) -> np.ndarray:
         """The platform's stiffness (eq. (5)) at a pose, actuator values, or closed q.
+
+        Parameters
+        ----------
+        q, pose, actuators: where (one of them); pose: the platform frame's pose.
+        frame: the platform's reference frame (default) or a frame fixed to the platform.
+        tcp: a tool point fixed in ``frame`` (as for :meth:`stiffpin.model.Robot.stiffness`).
+        axes, method, seed: as for :meth:`stiffpin.model.Robot.stiffness`.
 
         Returns
         -------
-        array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], at the platform's reference point,
-        world-aligned axes (or the platform's own with ``axes="local"``).
+        array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], at the platform's reference point (or
+        the tool point), world-aligned axes (or the platform's, the tool frame's, own with
+        ``axes="local"``).
         """
-        self._check_frame(frame)
+        tool = self._tool(frame, tcp)
+        axes = checked_axes(axes)
         if pose is not None and q is None and actuators is None:
             T = pose_matrix(pose)
             if method == "auto" and axes == "world":
                 K = self._stiffness_one_pose(T, seed)
                 if K is not None:
-                    return K
+                    return K if tool is None else tool.stiffness(K, T)
             # The batched pose path for one pose: IK Jacobians reused, legs stacked.
-            return self.stiffness_many(poses=T[None], axes=axes, method=method, seed=seed)[0]
+            return self.stiffness_many(poses=T[None], axes=axes, method=method, seed=seed, tcp=tool)[0]
         qv = self._resolve(q, pose, actuators, seed)
-        return self.stiffness_many(qv[None], axes=axes, method=method)[0]
+        return self.stiffness_many(qv[None], axes=axes, method=method, tcp=tool)[0]
 
     def _stiffness_one_pose(self, T: np.ndarray, seed) -> np.ndarray | None:
         """One pose without batch machinery (a planner calls this in its inner loop): the
@@ -274,7 +310,8 @@ class ParallelRobot(Robot):
         self._local.last_pose = (qc, T, predictors, reference.tobytes())
         return 0.5 * (K + K.T)
 
-    def stiffness_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", method: str = "auto", seed=None, on_failure: str = "raise") -> np.ndarray:
+    def stiffness_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", method: str = "auto", seed=None, on_failure: str = "raise",
+                       tcp=None) -> np.ndarray:
         """The platform's stiffness at a batch of closed configurations or of platform poses.
 
         Parameters
@@ -285,15 +322,15 @@ class ParallelRobot(Robot):
             ``stiffness(pose=P[i])`` whatever else is in P (docs/parallel.md).
         seed: the reference configuration (default the URDF's zero).
         on_failure: ``"raise"`` on an unreachable pose, or ``"nan"``: its matrix is NaN.
+        frame, tcp, axes, method: as for :meth:`stiffness`.
 
         Returns
         -------
         array, shape (N, 6, 6).
         """
-        if axes not in AXES:
-            raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
-        if on_failure not in ("raise", "nan"):
-            raise ConfigurationError(f"on_failure={on_failure!r}; choose 'raise' or 'nan'")
+        axes = checked_axes(axes)
+        on_failure = checked_on_failure(on_failure)
+        tool = self._tool(frame, tcp)
         if (Q is None) == (poses is None):
             raise ConfigurationError("give Q (closed configurations) or poses=, not both")
         if poses is not None:
@@ -309,12 +346,12 @@ class ParallelRobot(Robot):
         for start in range(0, n, CHUNK):
             part = slice(start, min(start + CHUNK, n))
             if poses is not None:
-                K[part] = self._stiffness_of_poses(pose_matrices(poses[part]), seed if start == 0 else None, on_failure, axes, method)
+                K[part] = self._stiffness_of_poses(pose_matrices(poses[part]), seed if start == 0 else None, on_failure, axes, method, tool)
             else:
-                K[part] = self._stiffness_of_closed(Q[part], axes, method)
+                K[part] = self._stiffness_of_closed(Q[part], axes, method, tool)
         return K
 
-    def _stiffness_of_poses(self, T, seed, on_failure, axes, method) -> np.ndarray:
+    def _stiffness_of_poses(self, T, seed, on_failure, axes, method, tool=None) -> np.ndarray:
         """One chunk of poses: IK, then the legs' stiffness from the IK's last Jacobians.
 
         Those are in the tips' axes, which at the closure are the platform's: eq. (5) sums the
@@ -325,51 +362,68 @@ class ParallelRobot(Robot):
         sel = np.nonzero(ok)[0]
         if sel.size:
             total = aggregation.platform_stiffness_from_ik(parts, sel if sel.size < T.shape[0] else None, method)
-            if axes == "world":
-                total = to_world_axes(total, T[sel, :3, :3])
+            if axes == "world" or tool is not None:
+                total = reported(to_world_axes(total, T[sel, :3, :3]), T[sel], tool, axes)
             K[sel] = 0.5 * (total + np.swapaxes(total, 1, 2))
         return K
 
-    def _stiffness_of_closed(self, Q, axes, method) -> np.ndarray:
+    def _stiffness_of_closed(self, Q, axes, method, tool=None) -> np.ndarray:
         """One chunk of closed configurations."""
         total = aggregation.platform_stiffness(self, Q, method)
-        if axes == "local":
-            total = to_local_axes(total, assembly.platform_rotations(self, self.spaces.compliant_from_user(Q)))
+        if axes == "local" or tool is not None:
+            total = reported(total, assembly.platform_placements(self, self.spaces.compliant_from_user(Q)), tool, axes)
         return 0.5 * (total + np.swapaxes(total, 1, 2))
 
-    def compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", seed=None) -> np.ndarray:
+    def compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", seed=None, tcp=None) -> np.ndarray:
         """The platform's compliance, shape (6, 6): the inverse of its stiffness, from the
         result's factored compliance. Raises SingularityError naming the free motions where the
         stiffness is singular, or the rigid twists of a leg whose springs leave one rigid.
         """
-        return np.asarray(self.analyze(q, pose=pose, actuators=actuators, frame=frame, axes=axes, seed=seed).compliance)
+        return np.asarray(self.analyze_compliance(q, pose=pose, actuators=actuators, frame=frame, axes=axes, seed=seed, tcp=tcp).compliance)
 
-    def compliance_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", seed=None) -> np.ndarray:
-        """:meth:`compliance` at a batch of closed configurations ``Q`` (N, nq) or platform ``poses``."""
+    def compliance_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", seed=None, on_failure: str = "raise", tcp=None) -> np.ndarray:
+        """:meth:`compliance` at a batch of closed configurations ``Q`` (N, nq) or platform ``poses``;
+        ``on_failure`` as for :meth:`stiffness_many`.
+        """
+        on_failure = checked_on_failure(on_failure)
         if (Q is None) == (poses is None):
             raise ConfigurationError("give Q (configurations) or poses=, not both")
         items = [{"q": q} for q in self._check_batch(Q)] if Q is not None else [{"pose": p} for p in np.asarray(poses, float)]
-        return np.stack([self.compliance(**item, frame=frame, axes=axes, seed=seed) for item in items])
+        C = np.full((len(items), 6, 6), np.nan)
+        for i, item in enumerate(items):
+            try:
+                C[i] = self.compliance(**item, frame=frame, axes=axes, seed=seed, tcp=tcp)
+            except KinematicsError:
+                if on_failure == "raise":
+                    raise
+        return C
 
-    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", seed=None):
-        """:class:`stiffpin.analysis.ComplianceResult` of the platform (rank 6 wherever it exists)."""
+    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", seed=None, tcp=None, wrench=None):
+        """:class:`stiffpin.analysis.ComplianceResult` of the platform (rank 6 wherever it exists);
+        ``wrench`` as for :meth:`stiffpin.model.Robot.analyze_compliance`.
+        """
         from stiffpin.analysis import ComplianceResult
 
-        result = self.analyze(q, pose=pose, actuators=actuators, frame=frame, axes=axes, seed=seed)
+        result = self.analyze(q, pose=pose, actuators=actuators, frame=frame, axes=axes, seed=seed, tcp=tcp)
         return ComplianceResult(compliance=result.compliance, rank=6, rigid_motions=np.zeros((6, 0)), frame=result.frame, axes=axes,
-                                characteristic_length=result.characteristic_length, placement=result.placement, configuration=result.configuration)
+                                characteristic_length=result.characteristic_length, placement=result.placement, configuration=result.configuration,
+                                wrench=None if wrench is None else checked_wrench(wrench), tcp=result.extra.get("tcp"))
 
-    def analyze(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", method: str = "auto", wrench=None, seed=None):
+    def analyze(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", method: str = "auto", wrench=None, seed=None, tcp=None):
         """The platform's stiffness and its analysis, with every leg's part.
+
+        Parameters
+        ----------
+        frame, tcp: as for :meth:`stiffness`; the result is then at the tool point
+            (:meth:`~stiffpin.analysis.StiffnessResult.at_tool`), ``wrench`` applied there.
 
         Returns
         -------
         :class:`stiffpin.analysis.StiffnessResult` whose ``legs`` holds a :class:`LegResult`
         per leg and whose ``extra["pose"]`` is the platform pose.
         """
-        if axes not in AXES:
-            raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
-        self._check_frame(frame)
+        axes = checked_axes(axes)
+        tool = self._tool(frame, tcp)
         qv = self._resolve(q, pose, actuators, seed)
         modes = self.ik.mode_names(self.spaces.compliant_from_user(qv[None]), self.seed_compliant(seed))[0]
         K = np.zeros((6, 6))
@@ -398,7 +452,7 @@ class ParallelRobot(Robot):
             legs = [LegResult(lr.tip, lr.q, B.T @ lr.stiffness @ B, lr.rank, lr.mode) for lr in legs]
         xyz = T[:3, 3]
         rpy = matrix_to_rpy(T[:3, :3])
-        return StiffnessResult.build(
+        result = StiffnessResult.build(
             stiffness=K, wrench_basis=Wall, frame=self.reference_frame, axes=axes, method="+".join(sorted(used)),
             characteristic_length=self.characteristic_length, placement=T, configuration=qv, wrench=wrench,
             legs=tuple(legs),
@@ -406,6 +460,9 @@ class ParallelRobot(Robot):
             extra={"pose": [*xyz.tolist(), *rpy.tolist()], "platform": self.platform.name,
                    "passive_condition": max(conditions.values(), default=1.0), "leg_passive_condition": conditions},
         )
+        if tool is None:
+            return result
+        return dataclasses.replace(result.at_tool(tool.offset), frame=frame or self.reference_frame)
 
     def describe(self) -> dict:
         out = super().describe()
@@ -416,10 +473,13 @@ class ParallelRobot(Robot):
 
     # -- loaded mode (stiffpin.loaded) ----------------------------------------------------------
 
-    def equilibrium(self, q=None, **kwargs):
+    def equilibrium(self, q=None, *, frame=None, tcp=None, **kwargs):
         """The platform's equilibrium under a wrench and gravity: :func:`stiffpin.loaded.parallel.equilibrium`."""
         from stiffpin.loaded import parallel
 
+        if tcp is not None or frame not in (None, self.reference_frame):
+            refuse("tcp= (--tcp)" if tcp is not None else "frame= (--frame)", "the loaded equilibrium",
+                   "its dead load acts at the platform frame's origin; give the wrench there")
         return parallel.equilibrium(self, q, **kwargs)
 
     def equilibrium_many(self, Q=None, **kwargs):
@@ -428,11 +488,9 @@ class ParallelRobot(Robot):
 
         return parallel.equilibrium_many(self, Q, **kwargs)
 
-    def compensate(self, targets=None, wrenches=None, **kwargs):
-        """Actuator values whose loaded platform reaches each target: :func:`stiffpin.loaded.compensation.compensate`."""
-        from stiffpin.loaded import compensation
-
-        return compensation.compensate(self, targets, wrenches, **kwargs)
+    def command_placements(self, commands: np.ndarray, frame: str | None = None) -> np.ndarray:
+        """The unloaded platform frame's placements, shape (N, 4, 4), at actuator values (N, len(actuators))."""
+        return np.array([self.forward_kinematics(dict(zip(self.actuators, map(float, c))))[0] for c in np.atleast_2d(commands)])
 
     # -- a map's chunk of poses (stiffpin.maps.chunk) -----------------------------------------
 
@@ -468,7 +526,7 @@ class ParallelRobot(Robot):
 
         T = pose_matrices(poses)
         n = T.shape[0]
-        Qc, ok, _, parts = self._checked_ik(T, seed, "mask")
+        Qc, ok, _, parts = self._checked_ik(T, seed, "nan")
         K = np.full((n, 6, 6), np.nan)
         sel = np.nonzero(ok)[0]
 

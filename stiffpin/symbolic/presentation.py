@@ -176,7 +176,7 @@ def symbolic_report(
     out = [f"(recognised as a scripts/make_gough.py case {recognised} file: --gough {recognised} implied)"] if recognised else []
     out.append(format_symbolic(K, model, latex=latex, text=text))
     free = K.free_symbols - set(model.numeric_values())
-    at_its_frame = frame is None or frame == (robot.reference_frame if robot.is_parallel else robot.endpoint)
+    at_its_frame = frame is None or frame == robot.stiffness_frame
     if not free and axes == "world" and at_its_frame:
         numeric_q = None if not q else {k: float(v) for k, v in q.items()}
         out.append(f"check: at the file's numbers the formula matches the numeric engine to {model.check(K, numeric_q):.1e} (relative)")

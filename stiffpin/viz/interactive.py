@@ -145,7 +145,7 @@ class InteractiveViewer(Viewer):
     def analyze(self, q=None, *, pose=None, actuators=None):
         """As :meth:`Viewer.analyze`; a parallel robot's kinematics start from the configuration shown."""
         if self.robot.is_parallel and self.result is not None:
-            return self.robot.analyze(q, pose=pose, actuators=actuators, seed=self.result.configuration)
+            return self.robot.analyze(q, pose=pose, actuators=actuators, seed=self.result.configuration, tcp=self.tool)
         return super().analyze(q, pose=pose, actuators=actuators)
 
     @staticmethod

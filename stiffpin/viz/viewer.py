@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from stiffpin.exceptions import ConfigurationError, SkippedMeshWarning
+from stiffpin.request import ToolPoint
 from stiffpin.viz.meshes import allowed_meshes, geometry_models, parts_visualizer_class
 from stiffpin.viz.scene import (
     COLORS,
@@ -70,6 +71,7 @@ class Viewer:
     camera_target: array, shape (3,) [m], world: the point the camera orbits (the endpoint or
         platform at the first configuration shown); ``camera_distance`` [m] its distance.
     legend: the lines of text drawn in the scene (what each colour means, with F and M).
+    tool: the tool point whose stiffness is drawn (``tcp=``, as ``robot.analyze`` takes it), or None.
     skipped_meshes: the mesh files of the URDF that are not drawn, as (file name as written,
         reason) pairs (:func:`~stiffpin.viz.meshes.allowed_meshes`); when there are any the
         viewer also warns once (:class:`~stiffpin.exceptions.SkippedMeshWarning`). Empty where
@@ -89,8 +91,11 @@ class Viewer:
         collision_model=None,
         ellipsoid_opacity: float = 1.0,
         mesh_dirs=(),
+        tcp=None,
     ):
         self.robot = robot
+        #: The tool point whose stiffness is drawn (:class:`~stiffpin.request.ToolPoint`), or None: the frame's origin.
+        self.tool = ToolPoint.of(tcp)
         self._fixed_scale = (force, torque)
         for name, value in (("force", force), ("torque", torque)):
             if value is not None and not (value > 0 and math.isfinite(value)):
@@ -143,12 +148,10 @@ class Viewer:
     # -- configurations
 
     def analyze(self, q=None, *, pose=None, actuators=None):
-        """The robot's analysis at a configuration (pose and actuators for parallel robots)."""
-        if self._parallel:
-            return self.robot.analyze(q, pose=pose, actuators=actuators)
-        if pose is not None or actuators is not None:
-            raise ConfigurationError(f"{self.robot.path} is a serial robot: give joint values (q), not a pose or actuator values")
-        return self.robot.analyze(q)
+        """The robot's analysis at a configuration, a pose or (parallel robots) actuator values, at
+        the viewer's tool point.
+        """
+        return self.robot.analyze(q, pose=pose, actuators=actuators, tcp=self.tool)
 
     def _build(self, scale: EllipsoidScale):
         """Send every static object once: ellipsoid shapes, arrows, bars, scale labels."""
@@ -506,7 +509,8 @@ def show(robot, q=None, *, pose=None, actuators=None, **options) -> Viewer:
         only), ``port`` (default: the first free one from 7000), ``force`` and ``torque`` (the
         ellipsoid scales F [N] and M [N·m]; default automatic), ``legs`` (draw each leg's
         contribution; default True), ``visual_model`` and ``collision_model`` (Pinocchio geometry
-        models; default built from the robot's URDF), ``ellipsoid_opacity``; ``controls``
+        models; default built from the robot's URDF), ``ellipsoid_opacity``, ``tcp`` (a tool point
+        fixed in the frame, as ``robot.analyze`` takes it: the ellipsoids drawn there); ``controls``
         (default True: also serve the control panel, see
         :class:`~stiffpin.viz.interactive.InteractiveViewer` for its options ``page_port``,
         ``translation_range``, ``rotation_range``, ``wrench``).
