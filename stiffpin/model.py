@@ -64,6 +64,7 @@ class Robot:
         self.endpoint = endpoint
         self._working_modes: dict = {}
         self._arms: dict = {}
+        self._reference = self.neutral()
 
     # -- configurations ------------------------------------------------------------------------
 
@@ -180,6 +181,38 @@ class Robot:
     # -- poses (stiffpin.serial_ik) --------------------------------------------------------------
 
     @property
+    def reference(self) -> np.ndarray:
+        """The reference configuration, shape (nq,): where a pose's working modes are read
+        (docs/parallel.md), where rigid joints stay and where the inverse kinematics starts.
+
+        Default the URDF's zero. Set it from a mapping {joint name: value [rad or m]} (joints
+        not named at zero) or a q array; it is checked against the joints' names and limits.
+        """
+        return self._reference.copy()
+
+    @reference.setter
+    def reference(self, value) -> None:
+        self._reference = self.reference_configuration(value)
+
+    def reference_configuration(self, reference=None) -> np.ndarray:
+        """A reference configuration, shape (nq,): ``reference`` (a mapping or a q, as for
+        :meth:`configuration`) checked against the joints' limits, or the robot's own
+        (:attr:`reference`) when None.
+        """
+        if reference is None:
+            return self._reference.copy()
+        try:
+            return self.check_within_limits(self.configuration(reference))
+        except NameNotFound as exc:
+            raise NameNotFound(exc.kind, exc.name, exc.available, where=f"{self.path}: the reference configuration") from None
+        except ConfigurationError as exc:
+            raise ConfigurationError(f"{self.path}: the reference configuration: {exc.args[0]}") from None
+
+    def reference_compliant(self, reference=None) -> np.ndarray:
+        """:meth:`reference_configuration` in the compliant model's q (springs at rest), shape (compliant nq,)."""
+        return self.spaces.compliant_from_user(self.reference_configuration(reference)[None])[0]
+
+    @property
     def working_modes(self) -> dict:
         """{frame: mode}: the working mode the pose inverse kinematics keeps a chain in
         (docs/parallel.md; default the reference configuration's). Set it to choose another.
@@ -203,14 +236,14 @@ class Robot:
             self._arms[frame] = ArmIK(self, frame)
         return self._arms[frame]
 
-    def inverse_kinematics_many(self, poses, *, frame: str | None = None, seed=None, on_failure: str = "raise"):
+    def inverse_kinematics_many(self, poses, *, frame: str | None = None, reference=None, on_failure: str = "raise"):
         """Configurations that put ``frame`` (default the endpoint) at each pose, in its working mode.
 
         Parameters
         ----------
         poses: array, shape (N, 6) (x, y, z, roll, pitch, yaw) [m, rad] or (N, 4, 4).
-        seed: the reference configuration (default the URDF's zero): the mode is read there and
-            rigid joints keep its values.
+        reference: the reference configuration, a mapping {joint name: value} or a q (default
+            :attr:`reference`): the mode is read there and rigid joints keep its values.
         on_failure: ``"raise"`` a :class:`~stiffpin.exceptions.KinematicsError`, or ``"nan"``:
             a pose not reached has NaN in its row of Q and False in ``ok``.
 
@@ -218,31 +251,32 @@ class Robot:
         -------
         Q: array, shape (N, nq); ok: array of bool, shape (N,); residual: array, shape (N,).
         """
-        return self._arm(frame).solve(poses, seed, on_failure)
+        return self._arm(frame).solve(poses, reference, on_failure)
 
-    def inverse_kinematics(self, pose, *, frame: str | None = None, seed=None) -> np.ndarray:
+    def inverse_kinematics(self, pose, *, frame: str | None = None, reference=None) -> np.ndarray:
         """The configuration, shape (nq,), that puts ``frame`` at ``pose`` (its working mode)."""
         from stiffpin.spatial import pose_matrix
 
-        return self.inverse_kinematics_many(pose_matrix(pose)[None], frame=frame, seed=seed)[0][0]
+        return self.inverse_kinematics_many(pose_matrix(pose)[None], frame=frame, reference=reference)[0][0]
 
-    def _configuration_or_pose(self, q, pose, frame, seed, actuators=None) -> np.ndarray:
+    def _configuration_or_pose(self, q, pose, frame, reference, actuators=None) -> np.ndarray:
         if actuators is not None:
             raise ConfigurationError(f"actuators= (--actuators) does not apply to {self.path}, a serial robot: give joint values (q, --q) or a pose")
         if pose is None:
             return self.configuration(q)
         if q is not None:
             raise ConfigurationError("give q or pose, not both")
-        return self.inverse_kinematics(pose, frame=frame, seed=seed)
+        return self.inverse_kinematics(pose, frame=frame, reference=reference)
 
-    def stiffness(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", method: str = "auto", seed=None, tcp=None) -> np.ndarray:
+    def stiffness(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", method: str = "auto", reference=None, tcp=None) -> np.ndarray:
         """The Cartesian stiffness at one configuration.
 
         Parameters
         ----------
         q: see :meth:`configuration`; or
         pose: the frame's pose, x y z roll pitch yaw [m, rad] or 4x4, solved in its working
-            mode (:meth:`inverse_kinematics`; ``seed`` the reference configuration).
+            mode (:meth:`inverse_kinematics`; ``reference`` the reference configuration, a
+            mapping {joint name: value} or a q, default :attr:`reference`).
         frame: the frame whose stiffness is computed (default: the endpoint).
         axes: ``"world"`` (world-aligned axes at the frame's origin) or ``"local"`` (the frame's
             own axes).
@@ -255,7 +289,7 @@ class Robot:
         -------
         array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], order (x, y, z, rx, ry, rz).
         """
-        qv = self._configuration_or_pose(q, pose, frame, seed, actuators)
+        qv = self._configuration_or_pose(q, pose, frame, reference, actuators)
         if tcp is not None:
             return self.stiffness_many(qv[None], frame=frame, axes=axes, method=method, tcp=tcp)[0]
         if method == "auto" and axes == "world":
@@ -266,7 +300,7 @@ class Robot:
         return self.stiffness_many(qv[None], frame=frame, axes=axes, method=method)[0]
 
     def stiffness_many(self, Q: np.ndarray | None = None, *, poses=None, frame: str | None = None, axes: str = "world", method: str = "auto",
-                       seed=None, on_failure: str = "raise", tcp=None) -> np.ndarray:
+                       reference=None, on_failure: str = "raise", tcp=None) -> np.ndarray:
         """The Cartesian stiffness at a batch of configurations.
 
         Parameters
@@ -275,7 +309,7 @@ class Robot:
         poses: array, shape (N, 6) or (N, 4, 4), poses of ``frame`` solved in its working mode
             (``stiffness_many(poses=P)[i]`` equals ``stiffness(pose=P[i])``, whatever the batch).
         on_failure: with poses, ``"raise"`` on an unreachable pose or ``"nan"`` (its matrix NaN).
-        frame, axes, method, tcp: as for :meth:`stiffness`.
+        frame, axes, method, reference, tcp: as for :meth:`stiffness`.
 
         Returns
         -------
@@ -284,7 +318,7 @@ class Robot:
         if poses is not None:
             if Q is not None:
                 raise ConfigurationError("give Q or poses=, not both")
-            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, seed=seed, on_failure=checked_on_failure(on_failure))
+            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, reference=reference, on_failure=checked_on_failure(on_failure))
             K = np.full((Q.shape[0], 6, 6), np.nan)
             if ok.any():
                 K[ok] = self.stiffness_many(Q[ok], frame=frame, axes=axes, method=method, tcp=tcp)
@@ -314,12 +348,12 @@ class Robot:
             raise ConfigurationError("Q holds a non-finite value")
         return Q
 
-    def analyze(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", method: str = "auto", wrench=None, seed=None, tcp=None):
+    def analyze(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", method: str = "auto", wrench=None, reference=None, tcp=None):
         """Stiffness and its analysis at one configuration (or at ``pose`` of the frame, see :meth:`stiffness`).
 
         Parameters
         ----------
-        q, frame, axes, method, tcp: as for :meth:`stiffness`.
+        q, pose, frame, axes, method, reference, tcp: as for :meth:`stiffness`.
         wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the frame (or the tool point): the result
             reports the deflection and the springs that give way.
 
@@ -332,8 +366,8 @@ class Robot:
 
         axes = checked_axes(axes)
         chain = self.chain(frame)
-        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, seed, actuators))
-        extra = {"mode": self._arm(frame).mode(qv, seed)} if pose is not None else None
+        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, reference, actuators))
+        extra = {"mode": self._arm(frame).mode(qv, reference)} if pose is not None else None
         J_theta, J_q, T = chain.jacobians(qv[None], placements=True)
         K, used = chain.stiffness_from_jacobians(J_theta, J_q, method)
         H = methods.compliance_factor(chain, J_theta)[0]
@@ -365,7 +399,7 @@ class Robot:
 
     # -- compliance: it exists where twists are rigid, not where motions are free ---------------
 
-    def compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", seed=None, tcp=None) -> np.ndarray:
+    def compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", reference=None, tcp=None) -> np.ndarray:
         """The Cartesian compliance C = J_theta K_theta^-1 J_theta^T (eq. (2)) at one configuration.
 
         It exists wherever the chain has no free motion, also where the springs leave twists
@@ -373,7 +407,7 @@ class Robot:
 
         Parameters
         ----------
-        q, pose, frame, axes, seed, tcp: as for :meth:`stiffness` (``tcp``: the compliance at the
+        q, pose, frame, axes, reference, tcp: as for :meth:`stiffness` (``tcp``: the compliance at the
             tool point, ``X C X^T``).
 
         Returns
@@ -385,10 +419,10 @@ class Robot:
         ------
         SingularityError: where the chain has free motions (passive joints): named as screws.
         """
-        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, seed, actuators))
+        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, reference, actuators))
         return self.compliance_many(qv[None], frame=frame, axes=axes, tcp=tcp)[0]
 
-    def compliance_many(self, Q: np.ndarray | None = None, *, poses=None, frame: str | None = None, axes: str = "world", seed=None,
+    def compliance_many(self, Q: np.ndarray | None = None, *, poses=None, frame: str | None = None, axes: str = "world", reference=None,
                         on_failure: str = "raise", tcp=None) -> np.ndarray:
         """:meth:`compliance` at a batch of configurations ``Q`` (N, nq) or ``poses`` of the frame
         (N, 6) or (N, 4, 4) -> (N, 6, 6); ``on_failure`` as for :meth:`stiffness_many`.
@@ -397,7 +431,7 @@ class Robot:
         if poses is not None:
             if Q is not None:
                 raise ConfigurationError("give Q or poses=, not both")
-            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, seed=seed, on_failure=checked_on_failure(on_failure))
+            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, reference=reference, on_failure=checked_on_failure(on_failure))
             C = np.full((Q.shape[0], 6, 6), np.nan)
             if ok.any():
                 C[ok] = self.compliance_many(Q[ok], frame=frame, axes=axes, tcp=tcp)
@@ -412,12 +446,12 @@ class Robot:
         C = H @ np.swapaxes(H, 1, 2)
         return reported(0.5 * (C + np.swapaxes(C, 1, 2)), T, ToolPoint.of(tcp), axes, "compliance")
 
-    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", seed=None, tcp=None, wrench=None):
+    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", reference=None, tcp=None, wrench=None):
         """The compliance at one configuration with its rank and rigid twists.
 
         Parameters
         ----------
-        q, pose, frame, axes, seed, tcp: as for :meth:`compliance`.
+        q, pose, frame, axes, reference, tcp: as for :meth:`compliance`.
         wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the frame's origin (or the tool point), in
             the result's axes: the result reports the deflection C w.
 
@@ -429,7 +463,7 @@ class Robot:
 
         axes = checked_axes(axes)
         tool = ToolPoint.of(tcp)
-        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, seed, actuators))
+        qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, reference, actuators))
         chain = self.chain(frame)
         J_theta, J_q, T = chain.jacobians(qv[None], placements=True)
         C = self.compliance_many(qv[None], frame=frame, axes=axes, tcp=tool)[0]
@@ -483,16 +517,16 @@ class Robot:
 
     # -- loaded mode (stiffpin.loaded) ----------------------------------------------------------
 
-    def equilibrium(self, q=None, *, pose=None, actuators=None, frame=None, seed=None, tcp=None, **kwargs):
+    def equilibrium(self, q=None, *, pose=None, actuators=None, frame=None, reference=None, tcp=None, **kwargs):
         """The static equilibrium under an endpoint wrench and gravity: :func:`stiffpin.loaded.serial.equilibrium`;
-        ``q``, ``pose`` (the frame's, solved from ``seed``) and ``frame`` as for :meth:`stiffness`.
+        ``q``, ``pose`` (the frame's, solved from ``reference``) and ``frame`` as for :meth:`stiffness`.
         """
         from stiffpin.loaded import serial
 
         if tcp is not None:
             refuse("tcp= (--tcp)", "the loaded equilibrium", "its dead load acts at the frame's origin; give the wrench there, without a tool point")
         if pose is not None or actuators is not None:
-            q = self._configuration_or_pose(q, pose, frame, seed, actuators)
+            q = self._configuration_or_pose(q, pose, frame, reference, actuators)
         return serial.equilibrium(self, q, frame=frame, **kwargs)
 
     def equilibrium_many(self, Q, **kwargs):
