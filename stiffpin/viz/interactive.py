@@ -159,16 +159,16 @@ class InteractiveViewer(Viewer):
         """A pose given as 6 coordinates, as a tuple; None for a matrix or no pose."""
         return tuple(float(x) for x in np.ravel(pose)) if pose is not None and np.size(pose) == 6 else None
 
-    def show(self, q=None, *, pose=None, actuators=None, frame_camera: bool = True):
+    def show(self, q=None, *, pose=None, actuators=None, reference=None, frame_camera: bool = True):
         with self._lock:
-            result = super().show(q, pose=pose, actuators=actuators, frame_camera=frame_camera)
+            result = super().show(q, pose=pose, actuators=actuators, reference=reference, frame_camera=frame_camera)
             self._record(result, self._mode_of(q, pose, actuators), pose=self._pose_coordinates(pose))
             return result
 
-    def update(self, q=None, *, pose=None, actuators=None):
+    def update(self, q=None, *, pose=None, actuators=None, reference=None):
         with self._lock:
             with burst(self.meshcat.window, self._pipe):
-                result = super().update(q, pose=pose, actuators=actuators)
+                result = super().update(q, pose=pose, actuators=actuators, reference=reference)
             self._record(result, self._mode_of(q, pose, actuators), pose=self._pose_coordinates(pose))
             return result
 
