@@ -456,3 +456,17 @@ def test_cli_compensate_at_a_tool_point(arm, capsys, tmp_path):
     row = out.read_text().splitlines()[1].split(",")
     library = arm.compensate(target[None], [10, -20, -50, 0, 0, 0], tcp=TCP_RPY, reference=ARM_Q)
     np.testing.assert_allclose([float(v) for v in row[: arm.nq]], library.commands[0], atol=1e-10)
+
+
+def test_the_request_page_s_commands_run(capsys, monkeypatch):
+    """docs/request.md's shell examples run as written (from the repository's root)."""
+    import re
+    import shlex
+
+    monkeypatch.chdir(ROOT)
+    text = (ROOT / "docs" / "request.md").read_text()
+    commands = [line for block in re.findall(r"```sh\n(.*?)```", text, flags=re.S) for line in block.splitlines() if line.startswith("stiffpin ")]
+    assert len(commands) >= 3
+    for command in commands:
+        assert main(shlex.split(command)[1:]) == 0, (command, capsys.readouterr().err)
+        assert capsys.readouterr().out.strip()
