@@ -79,9 +79,7 @@ def configuration_kwargs(robot, args) -> dict:
         kwargs["q"] = assignments(args.q, "--q")
     if getattr(args, "pose", None) is not None:
         kwargs["pose"] = np.array(args.pose)
-    if getattr(args, "actuators", None):
-        if not robot.is_parallel:
-            raise ConfigurationError(f"{robot.path} is a serial robot: give joint values with --q, not --actuators")
+    if getattr(args, "actuators", None):  # a serial robot refuses them by name (Robot._configuration_or_pose)
         kwargs["actuators"] = assignments(args.actuators, "--actuators")
     if len(kwargs) > 1:
         raise ConfigurationError("give one of --q, --pose or --actuators")
