@@ -139,7 +139,7 @@ def test_cli_view_exaggerate_writes_the_page_and_prints_the_scale(tmp_path, caps
         (["--exaggerate", "10"], "--exaggerate needs a load"),
         (["--exaggerate", "0", "--gravity"], "must be a positive number"),
         (["--exaggerate", "10", "--gravity", "--sweep", "elbow=0:1:3"], "without --sweep or --path"),
-        (["--exaggerate", "10", "--gravity", "--pose", "0", "0", "0", "0", "0", "0"], "not --pose"),
+        (["--exaggerate", "10", "--gravity", "--pose", "0", "0", "0", "0", "0", "0"], "cannot reach the pose"),  # serial robots take poses (issue 26): this one is out of reach
     ],
 )
 def test_cli_bad_exaggerate_options_exit_2_with_one_line(capsys, extra, message):
