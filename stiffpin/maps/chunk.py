@@ -124,7 +124,7 @@ def resisted_wrenches(robot, Q: np.ndarray, scale: np.ndarray) -> np.ndarray:
     A chain resists null(J_q^T); a parallel robot the span of its legs' (section III). Unused
     columns are zero. ``Q``: the user's configurations, shape (n, nq).
     """
-    chains = [leg.chain for leg in robot.legs] if robot.is_parallel else [robot.chain()]
+    chains = list(robot.chains.values()) or [robot.chain()]  # the legs', or the endpoint's (chain() names a missing endpoint)
     return wrench_bases([chain.jacobians(Q)[1] for chain in chains], scale)
 
 
