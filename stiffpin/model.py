@@ -335,15 +335,7 @@ class Robot:
         array, shape (N, 6, 6).
         """
         if poses is not None:
-            if Q is not None:
-                raise ConfigurationError("give Q or poses=, not both")
-            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, reference=reference, on_failure=checked_on_failure(on_failure))
-            K = np.full((Q.shape[0], 6, 6), np.nan)
-            if ok.any():
-                K[ok] = self.stiffness_many(Q[ok], frame=frame, axes=axes, method=method, tcp=tcp)
-            return K
-        if Q is None:
-            raise ConfigurationError("give Q (configurations) or poses=")
+            return self._at_poses(Q, poses, frame, reference, on_failure, lambda Q: self.stiffness_many(Q, frame=frame, axes=axes, method=method, tcp=tcp))
         Q = self._check_batch(Q)
         axes = checked_axes(axes)
         chain = self.chain(frame)
@@ -359,7 +351,21 @@ class Robot:
                 chain.stiffness_at(chain.space.from_user(Q[part]), method, out=K[part])
         return K
 
+    def _at_poses(self, Q, poses, frame, reference, on_failure, compute) -> np.ndarray:
+        """``compute(Q)`` (N, 6, 6) at the configurations that reach ``poses`` in the frame's
+        working mode; NaN where a pose is not reached (``on_failure="nan"``).
+        """
+        if Q is not None:
+            raise ConfigurationError("give Q or poses=, not both")
+        Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, reference=reference, on_failure=checked_on_failure(on_failure))
+        out = np.full((Q.shape[0], 6, 6), np.nan)
+        if ok.any():
+            out[ok] = compute(Q[ok])
+        return out
+
     def _check_batch(self, Q) -> np.ndarray:
+        if Q is None:
+            raise ConfigurationError("give Q (configurations) or poses=")
         Q = np.asarray(Q, dtype=float)
         if Q.ndim != 2 or Q.shape[1] != self.nq:
             raise ConfigurationError(f"Q has shape {Q.shape}, expected (N, {self.nq}) in Pinocchio's order: {', '.join(self.joint_names)}")
@@ -448,15 +454,7 @@ class Robot:
         """
         axes = checked_axes(axes)
         if poses is not None:
-            if Q is not None:
-                raise ConfigurationError("give Q or poses=, not both")
-            Q, ok, _ = self.inverse_kinematics_many(poses, frame=frame, reference=reference, on_failure=checked_on_failure(on_failure))
-            C = np.full((Q.shape[0], 6, 6), np.nan)
-            if ok.any():
-                C[ok] = self.compliance_many(Q[ok], frame=frame, axes=axes, tcp=tcp)
-            return C
-        if Q is None:
-            raise ConfigurationError("give Q (configurations) or poses=")
+            return self._at_poses(Q, poses, frame, reference, on_failure, lambda Q: self.compliance_many(Q, frame=frame, axes=axes, tcp=tcp))
         Q = self._check_batch(Q)
         chain = self.chain(frame)
         J_theta, J_q, T = chain.jacobians(Q, placements=True)
