@@ -18,6 +18,7 @@ import numpy as np
 from stiffpin.exceptions import ConfigurationError, KinematicsError
 from stiffpin.parallel.ik import LIMITS, OTHER_MODE, LegsIK
 from stiffpin.parallel.legs import Leg
+from stiffpin.request import checked_on_failure
 from stiffpin.spatial import pose_matrices
 
 
@@ -67,9 +68,9 @@ class ArmIK:
         """User configurations, shape (N, nq), that put the frame at each pose; ok (N,); the residual (N,).
 
         ``reference``: the reference configuration (a mapping or a q; default the robot's).
+        ``on_failure``: ``"raise"``, or ``"nan"``: the rows not reached are NaN and ``ok`` False there.
         """
-        if on_failure not in ("raise", "mask"):
-            raise ConfigurationError(f"on_failure={on_failure!r}; choose 'raise' or 'mask'")
+        on_failure = checked_on_failure(on_failure)
         T = pose_matrices(poses)
         robot = self.robot
         ref = robot.reference_compliant(reference)
@@ -83,7 +84,9 @@ class ArmIK:
                    LIMITS: "outside the joint limits"}.get(int(failed_status[i]), f"no convergence (residual {failed_residual[i]:.3g})")
             raise KinematicsError(f"frame {self.frame!r} cannot reach the pose at ({xyz}){where}: {why}", leg=self.frame,
                                   residual=float(failed_residual[i]))
-        return robot.spaces.user_from_compliant(Qc), ok, residual
+        Q = robot.spaces.user_from_compliant(Qc)
+        Q[~ok] = np.nan  # on_failure="nan": no configuration where the pose was not reached
+        return Q, ok, residual
 
     def mode(self, q, reference=None) -> str:
         """The arm's working mode (text) at a user configuration ``q``, read from ``reference``."""

@@ -7,7 +7,7 @@ import io
 
 import numpy as np
 
-from stiffpin.cli.common import add_reference_argument, add_robot_arguments, load_robot
+from stiffpin.cli.common import add_reference_argument, add_robot_arguments, add_tool_arguments, load_robot, tool_kwargs
 from stiffpin.exceptions import ConfigurationError
 
 POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -51,16 +51,17 @@ def read_targets(path: str, robot) -> tuple[str, np.ndarray]:
 
 
 def cmd_compensate(args) -> int:
-    """Commands (joint values, or a parallel robot's actuator values) whose loaded endpoint meets each target."""
+    """Commands (joint values, or a parallel robot's actuator values) whose loaded endpoint (or --tcp tool point) meets each target."""
     from stiffpin.io import atomic_write
 
+    tool = tool_kwargs(args)
     robot = load_robot(args)
     kind, values = read_targets(args.path, robot)
     wrench = np.zeros(6) if args.wrench is None else np.array(args.wrench)
     if kind == "poses":
-        result = robot.compensate(values, wrench, gravity=args.gravity)
+        result = robot.compensate(values, wrench, gravity=args.gravity, **tool)
     else:
-        result = robot.compensate(wrenches=wrench, configurations=values, gravity=args.gravity)
+        result = robot.compensate(wrenches=wrench, configurations=values, gravity=args.gravity, **tool)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([*result.names, "position_error_m", "rotation_error_rad", "correction_m"])
@@ -78,8 +79,9 @@ def add_parser(sub) -> None:
     add_robot_arguments(p)
     add_reference_argument(p)
     p.add_argument("path", metavar="PATH.csv", help="targets: columns x y z roll pitch yaw [m, rad], or the joint names (a serial robot's configurations)")
+    add_tool_arguments(p)
     p.add_argument("--wrench", nargs=6, type=float, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
-                   help="the process wrench [N, N·m] at the endpoint, world-aligned axes (a dead load)")
+                   help="the process wrench [N, N·m] at the endpoint (or the tool point), world-aligned axes (a dead load)")
     p.add_argument("--gravity", action="store_true", help="add the robot's own weight (the URDF's inertials)")
     p.add_argument("--out", required=True, metavar="CMD.csv", help="where the commands go (written atomically)")
     p.set_defaults(func=cmd_compensate)
