@@ -61,7 +61,7 @@ class ArmIK:
         modes = getattr(robot, "working_modes", {}) or {}
         view = SimpleNamespace(legs=(self.leg,), characteristic_length=self.leg.chain.characteristic_length,
                                working_modes={frame: modes[frame]} if frame in modes else {},
-                               urdf_tree=robot.urdf_tree, annotations=robot.annotations, chain_label="arm")
+                               urdf_tree=robot.urdf_tree, annotations=robot.annotations, chain_label="arm", warm_starts=False)
         self.ik = LegsIK(view)
 
     def solve(self, poses, reference=None, on_failure: str = "raise"):

@@ -339,9 +339,10 @@ def test_an_arms_mode_text_is_the_arms(readme):
     message = str(info.value)
     assert message.startswith("arm 'tool0': mode '-'; give 3 sign(s)") and "leg" not in message.replace("elbows, knees", "")
     assert "universal joint (wrist_1_joint, wrist_2_joint)" in message
-    robot.working_modes = {"tool0": "+-+"}  # the other elbow
+    robot.working_modes = {"tool0": "-+-"}  # the other elbow (docs/parallel.md)
     q = robot.inverse_kinematics(readme[1])
-    assert robot.analyze(pose=readme[1]).extra["mode"] == "+-+"
+    assert robot.analyze(pose=readme[1]).extra["mode"] == "-+-"
+    assert q[2] == pytest.approx(-1.6, abs=1e-9)
     np.testing.assert_allclose(robot.analyze(q).placement, readme[0].placement, atol=1e-12)
 
 
@@ -404,3 +405,24 @@ def test_a_closed_configuration_is_analyzed_whatever_the_reference(tmp_path):
     assert [leg.mode for leg in robot.analyze(q, reference=ELBOW).legs] == ["+"] * 3
     with pytest.raises(TypeError, match="seed"):
         robot.stiffness_many(poses=pose[None], seed=ELBOW)
+
+
+def test_an_arms_pose_depends_on_the_pose_and_the_reference_only(ur5):
+    """A 6R arm's elbow and wrist flipped together keep every mode function's sign, so two
+    solutions can share a mode: with warm starts the batch's order picked one (9 of 383 here).
+    An arm solves each pose from the reference: batched, one at a time and reversed agree."""
+    robot = stiffpin.load(UR5)
+    robot.reference = README_Q
+    rng = np.random.default_rng(5)
+    Q = robot.reference + rng.uniform(-1, 1, (400, robot.nq))
+    T = np.array([np.asarray(robot.analyze(q).placement) for q in Q])
+    ok = robot.inverse_kinematics_many(T, on_failure="nan")[1]
+    assert ok.sum() > 350  # the poses of the reference's mode (its sign changes elsewhere)
+    T = T[ok]
+    batched = robot.inverse_kinematics_many(T)[0]
+    reversed_order = robot.inverse_kinematics_many(T[::-1])[0][::-1]
+    one_at_a_time = np.array([robot.inverse_kinematics(t) for t in T[:60]])
+    np.testing.assert_array_equal(batched, reversed_order)
+    np.testing.assert_array_equal(batched[:60], one_at_a_time)
+    K, K_one = robot.stiffness_many(poses=T[:60]), [robot.stiffness(pose=t) for t in T[:60]]
+    assert max(_relative(a, b) for a, b in zip(K, K_one)) < 1e-12  # (two stiffness paths: round-off)

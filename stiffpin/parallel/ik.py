@@ -98,6 +98,11 @@ class LegsIK:
         self._branches = {}
         self._trees = {}
         self._scale = None
+        #: Whether a batch's poses start from the solution before them (lanes); else each pose
+        #: starts from the reference. An arm's (stiffpin.serial_ik) do not: its modes may leave
+        #: two solutions in one mode (a 6R arm's elbow and wrist flips together), and a warm start
+        #: would then pick one by the batch's order.
+        self.warm_starts = getattr(robot, "warm_starts", True)
 
     @property
     def scale(self) -> np.ndarray:
@@ -314,7 +319,7 @@ class LegsIK:
         nq, nv = leg.chain.model.nq, leg.chain.model.nv
         ik_q, ik_v = group["solve_q"], group["solve_v"]
         branch = group["branches"][0]  # the unknowns' layout, the same for the group's legs
-        lanes = max(1, min(IK_LANES, n // IK_RUN))
+        lanes = max(1, min(IK_LANES, n // IK_RUN)) if self.warm_starts else n
         run = -(-n // lanes)
         scale = self.scale
         steps, delta, along, ratio = self._lanes(T, lanes, run)
@@ -386,7 +391,7 @@ class LegsIK:
         leg, branch = group["legs"][0], group["branches"][0]
         G, n = len(group["legs"]), T.shape[0]
         nq, nv = leg.chain.model.nq, leg.chain.model.nv
-        lanes = max(1, min(IK_LANES, n // compiled.IK_RUN))
+        lanes = max(1, min(IK_LANES, n // compiled.IK_RUN)) if self.warm_starts else n
         run = -(-n // lanes)
         M = G * lanes
         steps, delta, along, ratio = self._lanes(T, lanes, run)
