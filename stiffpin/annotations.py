@@ -180,12 +180,48 @@ def parse_xml(path: str | Path | None = None, text: str | bytes | None = None) -
     try:
         if text is not None:
             data = text.encode() if isinstance(text, str) else text
-            return etree.ElementTree(etree.fromstring(data, parser))
-        return etree.ElementTree(etree.fromstring(_read_limited(source), parser, base_url=source))
+            tree = etree.ElementTree(etree.fromstring(data, parser))
+        else:
+            tree = etree.ElementTree(etree.fromstring(_read_limited(source), parser, base_url=source))
     except etree.XMLSyntaxError as exc:
         line = exc.lineno if exc.lineno else None
         reason = " ".join(str(exc.msg).split())  # libxml2 messages may hold newlines
         raise AnnotationError(source, None, line, f"malformed XML: {reason}; fix the XML syntax") from None
+    return as_urdfdom_reads(tree, source)
+
+
+def urdfdom_name(element) -> str | None:
+    """The element's name as urdfdom (TinyXML, which knows no namespaces) reads it: ``joint`` for
+    ``<joint xmlns="urn:x">``, None for a prefixed ``<x:joint>`` (named "x:joint", never a URDF
+    element) and for comments and processing instructions.
+    """
+    if not isinstance(element.tag, str):
+        return None
+    if element.prefix is not None:
+        return None
+    return etree.QName(element).localname
+
+
+def as_urdfdom_reads(tree: etree._ElementTree, source: str) -> etree._ElementTree:
+    """``tree`` with every element named as urdfdom reads it, so that every check sees what
+    Pinocchio will read (issue 27): a default namespace (``xmlns="urn:x"``) is dropped from the
+    element it names, since TinyXML reads ``<axis xmlns="urn:x">`` as an ``<axis>``; prefixed
+    elements keep their namespace (TinyXML names them "x:axis", no URDF element, and so do the
+    checks). Entity declarations are refused: urdfdom expands none, stiffpin's parser neither.
+    """
+    dtd = tree.docinfo.internalDTD
+    entities = list(dtd.iterentities()) if dtd is not None else []
+    if entities:
+        raise AnnotationError(source, f"<!ENTITY {entities[0].name}>", None,
+                              "entity declarations are not read (urdfdom does not expand them); write the values out")
+    renamed = False
+    for element in tree.getroot().iter():
+        if isinstance(element.tag, str) and element.tag.startswith("{") and element.prefix is None:
+            element.tag = etree.QName(element).localname
+            renamed = True
+    if renamed:
+        etree.cleanup_namespaces(tree)
+    return tree
 
 
 _NATIVE_STDERR_LOCK = threading.RLock()  # re-entrant: a capture may nest inside another

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from lxml import etree
 
-from stiffpin.annotations import UrdfTree, find_block, parse_annotations, parse_xml
+from stiffpin.annotations import UrdfTree, find_block, parse_annotations, parse_xml, urdfdom_name
 from stiffpin.exceptions import AnnotationError, NameNotFound
 
 ERD_PREFIX = "erd:"
@@ -112,7 +112,7 @@ def _root_tag(path: Path):
     try:
         with open(path, "rb") as stream:
             for _, element in etree.iterparse(stream, events=("start",), remove_comments=True, resolve_entities=False, no_network=True):
-                return element.tag, element.get("robot"), element.sourceline
+                return urdfdom_name(element), element.get("robot"), element.sourceline
     except (OSError, etree.XMLSyntaxError):
         return None  # read_robot reports it with the file and line
     return None
