@@ -59,6 +59,13 @@ def listening(port: int) -> list[str]:
         ("127.0.0.1:8123", "null", False),
         ("127.0.0.1:8123", "file://", False),
         ("127.0.0.1:8123", "http://127.0.0.1:7000", False),  # another local page
+        # issue 27: an IP literal is not this page's origin (a page on 127.0.0.2 moved the joints)
+        ("127.0.0.1:8123", "http://203.0.113.5:8123", False),
+        ("127.0.0.1:8123", "http://127.0.0.2:8123", False),
+        ("127.0.0.1:8123", "http://localhost:8123", False),  # another origin for the browser
+        ("127.0.0.1:8123", "https://127.0.0.1:8123", False),  # the server speaks http only
+        ("127.0.0.1:8123", "http://127.0.0.1:8123/", True),
+        ("[::1]:8123", "http://[::1]:8123", True),
     ],
 )
 def test_host_and_origin_must_name_the_loopback_server(host, origin, allowed):
@@ -128,6 +135,11 @@ def test_the_page_server_refuses_a_foreign_host_or_origin(arm_handle):
     status, _ = _request(arm_handle, "POST", "/set", origin=f"http://evil.example:{port}", body={"values": {"elbow": 0.1}})
     assert status == 403
     assert arm_handle.state.joints["elbow"] != 0.1  # nothing was applied
+    # issue 27: another page on this machine (an IP literal, as Chromium sends it) may not write either
+    for foreign in (f"http://127.0.0.2:{port}", f"http://203.0.113.5:{port}", f"http://localhost:{port}"):
+        status, text = _request(arm_handle, "POST", "/set", origin=foreign, body={"mode": "q", "values": {"shoulder": 0.4, "elbow": 0.1}})
+        assert status == 403 and "Origin" in text
+        assert arm_handle.state.joints["elbow"] != 0.1
     status, text = _request(arm_handle, "POST", "/set", origin=f"http://127.0.0.1:{port}", body={"mode": "q", "values": {"shoulder": 0.4, "elbow": 0.1}})
     assert status == 200 and json.loads(text)["state"]["joints"]["elbow"] == 0.1
 

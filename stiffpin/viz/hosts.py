@@ -72,6 +72,23 @@ def origin_authority(origin: str) -> str | None:
     return rest.split("/", 1)[0]
 
 
+def same_origin(origin: str, host: str) -> bool:
+    """Whether ``Origin`` is the origin of a page this server sent under the ``Host`` it was reached
+    by: ``http://`` and the same host and port (port 80 may be left out). The servers speak http
+    only, so an ``https://`` origin is another site's page.
+    """
+    scheme, sep, _ = origin.strip().partition("://")
+    authority = origin_authority(origin)
+    if not sep or scheme.lower() != "http" or authority is None:
+        return False
+
+    def canonical(value):
+        name, port = split_host(value)
+        return name, port or "80"
+
+    return canonical(authority) == canonical(host)
+
+
 def request_refusal(host: str | None, origin: str | None, web_host: str, port: int, names=frozenset()) -> str | None:
     """Why a request must be refused, or None when it names this server.
 
@@ -79,13 +96,15 @@ def request_refusal(host: str | None, origin: str | None, web_host: str, port: i
     ----------
     host: the request's ``Host`` header (required).
     origin: its ``Origin`` header, or None when the client sent none (a navigation, a script
-        outside a browser); when sent it must name this server too.
+        outside a browser). When sent it must be this very page's origin (:func:`same_origin`):
+        another page of this machine, reached by an IP literal (``http://127.0.0.2:PORT``), is
+        another site and may neither write nor open a websocket (issue 27).
     web_host, port, names: as for :func:`allowed_host`.
     """
     if not allowed_host(host, web_host, port, names):
         return f"the Host header {host!r} does not name this server ({web_host} port {port})"
-    if origin is not None and not allowed_host(origin_authority(origin), web_host, port, names):
-        return f"the Origin {origin!r} is not this server's page"
+    if origin is not None and not same_origin(origin, host):
+        return f"the Origin {origin!r} is not this server's page (http://{host})"
     return None
 
 
