@@ -13,6 +13,7 @@ import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
@@ -386,33 +387,33 @@ def annotation_template(summary: UrdfSummary, *, joint_stiffness: float | dict |
     out_path = None if out is None else Path(out)
     lines = [
         '<?xml version="1.0"?>',
-        f"<!-- stiffpin annotations for the robot {summary.robot!r} ({summary.source}), written by 'stiffpin init'.",
+        f"<!-- stiffpin annotations for the robot {_comment_safe(repr(summary.robot))} ({_comment_safe(summary.source)}), written by 'stiffpin init'.",
         "     A joint line with stiffness=\"FILL\" is commented: uncomment it and give its stiffness",
         "     [N·m/rad revolute, N/m prismatic], or write passive=\"true\"; a joint left out is rigid.",
         "     Then: stiffpin check THIS_FILE, and stiffpin analyze THIS_FILE with the joint values. -->",
-        f'<stiffpin version="1" robot="{_robot_reference(summary, out_path)}">',
+        f'<stiffpin version="1" robot={_attribute(_robot_reference(summary, out_path))}>',
     ]
     to_fill = []
     width = max((len(n) for n in movable), default=0)
     for name, j in movable.items():
         limits = "" if j.lower is None else f", limits {_number(j.lower)} to {_number(j.upper)} {j.unit}"
         axis = "" if j.axis is None else f", axis ({', '.join(_number(v + 0.0) for v in np.round(j.axis, 6))})"
-        comment = f"<!-- {j.type}{axis}{limits}; [{j.stiffness_unit}]"
+        comment = f"{j.type}{axis}{limits}; [{j.stiffness_unit}]"
         if name not in on_chain:
             comment += f"; not on the chain to {endpoint}"
-        comment += " -->"
+        comment = f"<!-- {_comment_safe(comment)} -->"
         pad = " " * (width - len(name))
         if name in passive:
-            lines.append(f'  <joint name="{name}" passive="true"/>{pad}   {comment}')
+            lines.append(f'  <joint name={_attribute(name)} passive="true"/>{pad}   {comment}')
         elif name in per_joint or (default is not None and name in on_chain):
-            lines.append(f'  <joint name="{name}" stiffness="{_number(per_joint.get(name, default))}"/>{pad} {comment}')
+            lines.append(f'  <joint name={_attribute(name)} stiffness="{_number(per_joint.get(name, default))}"/>{pad} {comment}')
         else:
             to_fill.append(name)
-            lines.append(f'  <!-- <joint name="{name}" stiffness="{FILL}"/> -->{pad} {comment}')
+            lines.append(f'  <!-- <joint name={_attribute(name, in_comment=True)} stiffness="{FILL}"/> -->{pad} {comment}')
     for spring_name, link in summary.link_springs:
-        lines.append(f"  <!-- the source declares a link spring {spring_name!r} in {link!r}; add it here if wanted -->")
+        lines.append(f"  <!-- the source declares a link spring {_comment_safe(repr(spring_name))} in {_comment_safe(repr(link))}; add it here if wanted -->")
     if endpoint:
-        lines.append(f'  <endpoint frame="{endpoint}"/>  <!-- {_comment_safe(note)} -->')
+        lines.append(f'  <endpoint frame={_attribute(endpoint)}/>  <!-- {_comment_safe(note)} -->')
     else:
         lines.append(f"  <!-- <endpoint frame=\"LINK\"/> {_comment_safe(note)} -->")
     lines.append("</stiffpin>")
@@ -420,10 +421,20 @@ def annotation_template(summary: UrdfSummary, *, joint_stiffness: float | dict |
 
 
 def _comment_safe(text: str) -> str:
-    """XML comments may not hold ``--``."""
+    """XML comments may not hold ``--`` (so neither can they end early with ``-->``)."""
     while "--" in text:
         text = text.replace("--", "-")
     return text
+
+
+def _attribute(value: str, in_comment: bool = False) -> str:
+    """``value`` as a quoted XML attribute value, every ``&``, ``<``, ``>`` and quote escaped: a
+    name is data, never markup (issue 27). ``in_comment``: for a line written inside a comment,
+    where ``--`` may not appear, a ``-`` after another is written ``&#45;``, which the comment
+    keeps as text and the attribute reads back as ``-`` once the line is uncommented.
+    """
+    quoted = quoteattr(value)
+    return re.sub(r"(?<=-)-", "&#45;", quoted) if in_comment else quoted
 
 
 def has_annotations(source: str | Path, annotations: str | Path | None = None) -> bool:

@@ -261,7 +261,9 @@ def page(spec: dict) -> str:
         )
     legends = {"q": "Joints", "pose": "Platform pose (ranges about the home pose)", "actuators": "Actuators"}
     parts += [_fieldset(m, legends[m]) for m in modes]
-    data = json.dumps(spec, allow_nan=False).replace("</", "<\\/")
+    # In a script element "</" would end it and "<!--" swallow the page's script (issue 27): the
+    # JSON writes <, > and & as \u escapes, which it reads back as the same characters.
+    data = json.dumps(spec, allow_nan=False).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
     title = html.escape(spec["title"])
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><meta name="viewport" content="width=device-width, initial-scale=1">
