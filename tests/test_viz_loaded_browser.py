@@ -78,3 +78,55 @@ def test_the_page_draws_the_magnified_robot_and_toggles_it():
             assert _orange_pixels(page) <= 0.05 * shown  # a few of the robot's own pixels come near orange
         finally:
             browser.close()
+
+
+def _frame_world(frame, path) -> np.ndarray:
+    out = frame.evaluate(WORLD, path)
+    assert out is not None, "/".join(path)
+    return np.linalg.solve(np.array(out["scene"]).reshape(4, 4).T, np.array(out["node"]).reshape(4, 4).T)
+
+
+def test_the_loaded_panel_page_serves_the_deflected_robot_and_its_readout():
+    """Issue 26: ``view --wrench ... --exaggerate 50`` printed a page that answered ``503 nothing
+    shown yet`` forever; the page now shows the deflected robot and the loaded readout, and a
+    slider moved redraws both at the new configuration's own equilibrium."""
+    import http.client
+    import json
+
+    from playwright.sync_api import sync_playwright
+
+    assert os.path.exists(CHROMIUM), "the browser tests need Debian's chromium"
+    arm = stiffpin.load(MODELS / "planar_arm.urdf")
+    wrench = [0, -200, -100, 0, 0, 0]
+    loaded = arm.equilibrium({"shoulder": 0.4, "elbow": -0.8}, wrench=wrench)
+    with viz.InteractiveViewer(arm) as viewer, sync_playwright() as p:
+        viewer.show_loaded(loaded, exaggerate=N)
+        connection = http.client.HTTPConnection("127.0.0.1", viewer.page_server.port, timeout=10)
+        connection.request("GET", "/state?since=-1")
+        answer = json.loads(connection.getresponse().read())
+        connection.close()
+        np.testing.assert_allclose(answer["readout"]["loaded"]["deflection"], loaded.deflection, rtol=0, atol=1e-15)
+        assert answer["state"]["wrench"] == wrench and answer["state"]["joints"] == {"shoulder": 0.4, "elbow": -0.8}
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS, headless=True)
+        try:
+            page = browser.new_context(viewport={"width": 1100, "height": 700}).new_page()
+            page.goto(viewer.page_url)
+            page.wait_for_function("() => document.body.dataset.busy === 'false' && !document.getElementById('loaded').hidden")
+            shown = json.loads(page.get_attribute("#loaded-deflection", "data-value"))
+            np.testing.assert_allclose(shown, loaded.deflection, rtol=0, atol=1e-15)
+            assert f"x {N:g}" in page.text_content("#loaded-description")
+            assert page.locator("input[type=range]").count() == 2
+            frame = next(f for f in page.frames if f.url.startswith(viewer.url))
+            ball = ["meshcat", "stiffpin", "loaded", "endpoint"]
+            frame.wait_for_function(f"() => typeof viewer !== 'undefined' && ({NODE})({ball!r}) !== null", timeout=30000)
+            frame.wait_for_function(f"() => ({NODE})({ball!r}).object.matrix.elements[12] !== 0", timeout=30000)
+            np.testing.assert_allclose(_frame_world(frame, ball), viewer.exaggeration.endpoint, atol=1e-9)
+            # a slider moved: the equilibrium there, under the same load, drawn and read out
+            viewer.set(q={"elbow": -0.5})
+            moved = arm.equilibrium({"shoulder": 0.4, "elbow": -0.5}, wrench=wrench)
+            page.wait_for_function(f"() => JSON.parse(document.getElementById('loaded-deflection').dataset.value)[0] !== {shown[0]!r}", timeout=20000)
+            np.testing.assert_allclose(json.loads(page.get_attribute("#loaded-deflection", "data-value")), moved.deflection, rtol=0, atol=1e-12)
+            frame.wait_for_function(f"() => Math.abs(({NODE})({ball!r}).object.matrix.elements[12] - {float(viewer.exaggeration.endpoint[0, 3])!r}) < 1e-9",
+                                    timeout=20000)
+        finally:
+            browser.close()

@@ -234,3 +234,17 @@ def readout(result, wrench) -> dict:
     if "pose" in result.extra:
         out["pose"] = [float(x) for x in result.extra["pose"]]
     return out
+
+
+def loaded_readout(drawn) -> dict:
+    """The panel's readout of a loaded equilibrium as drawn (a
+    :class:`~stiffpin.viz.deflected.Exaggeration`), JSON-ready, SI units.
+
+    Returns
+    -------
+    {"factor": N, "wrench" [N, N·m], "gravity", "deflection": the endpoint's twist (p - p0,
+    log3(R R0^T)) [m, rad] in world-aligned axes, "stability", "description" (one line)}.
+    """
+    loaded = drawn.loaded
+    return {"factor": float(drawn.factor), "wrench": [float(x) for x in loaded.wrench], "gravity": float(loaded.gravity),
+            "deflection": [float(x) for x in loaded.deflection], "stability": str(loaded.stability), "description": drawn.describe()}

@@ -127,6 +127,8 @@ class InteractiveViewer(Viewer):
         with self._changed:
             self._state = replace(old, **fields)
             self._readout = controls.readout(result, self._state.wrench)
+            if self.exaggeration is not None:
+                self._readout["loaded"] = controls.loaded_readout(self.exaggeration)
             self._notify()
 
     def _refused(self, message: str) -> None:
@@ -162,6 +164,17 @@ class InteractiveViewer(Viewer):
             result = super().show(q, pose=pose, actuators=actuators, frame_camera=frame_camera)
             self._record(result, self._mode_of(q, pose, actuators), pose=self._pose_coordinates(pose))
             return result
+
+    def show_loaded(self, loaded, *, exaggerate: float):
+        """As :meth:`Viewer.show_loaded`, and the page's state set: its sliders at the commands, its
+        wrench the load's, its readout the unloaded stiffness with the loaded equilibrium drawn
+        (``readout["loaded"]``, :func:`~stiffpin.viz.controls.loaded_readout`). A slider moved
+        later redraws the deflected robot at its own equilibrium under the same load.
+        """
+        with self._lock:
+            drawn = super().show_loaded(loaded, exaggerate=exaggerate)
+            self._record(loaded.unloaded, wrench=tuple(float(x) for x in loaded.wrench))
+            return drawn
 
     def update(self, q=None, *, pose=None, actuators=None):
         with self._lock:

@@ -189,6 +189,14 @@ function renderReadout(r) {
     row.append(el("td", {}, l.tip), cell("td", l.rank, String(l.rank)), el("td", {}, l.mode === null ? "—" : String(l.mode)));
     return row;
   }));
+  const loaded = $("loaded");
+  loaded.hidden = !r.loaded;
+  if (r.loaded) {
+    const ld = r.loaded.deflection, lm = 1e3 * Math.max(...ld.map(Math.abs));
+    $("loaded-deflection").dataset.value = JSON.stringify(ld);
+    $("loaded-deflection").textContent = `translation ${sig(ld.slice(0, 3).map((x) => x * 1e3), lm)} mm, rotation ${sig(ld.slice(3).map((x) => x * 1e3), lm)} mrad (${r.loaded.stability})`;
+    $("loaded-description").textContent = r.loaded.description;
+  }
   $("pose").textContent = r.pose ? `pose ${vec(r.pose.slice(0, 3))} m, rpy ${vec(r.pose.slice(3))} rad` : `endpoint at ${vec(r.position)} m`;
 }
 
@@ -289,6 +297,8 @@ def page(spec: dict) -> str:
 <table id="rotational"><caption>Principal rotational stiffnesses [N·m/rad]</caption>
 <thead><tr><th>k</th><th>axis</th></tr></thead><tbody></tbody></table>
 <h2>Deflection under the wrench</h2><p id="deflection"></p>
+<div id="loaded" hidden><h2>Loaded equilibrium (the load of the command line)</h2><p id="loaded-deflection"></p>
+<p id="loaded-description"></p></div>
 <h2>Free motions</h2><ul id="free-motions"></ul>
 <div id="rigid" hidden><h2>Rigid motions</h2><ul id="rigid-motions"></ul></div>
 <table id="legs" hidden><caption>Legs</caption><thead><tr><th>leg</th><th>rank</th><th>working mode</th></tr></thead><tbody></tbody></table>
