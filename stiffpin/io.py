@@ -10,9 +10,9 @@ What :func:`atomic_write` promises (docs/guarantees.md, tests/test_reliability_i
   ``open()`` would give it.
 - Every failure (no such folder, not writable, disk full, file too large under ``ulimit -f``) is
   an :class:`~stiffpin.exceptions.OutputError`, one line naming the file, and the temporary file
-  is removed. So it is on SIGINT (``KeyboardInterrupt``) and, in the main thread, on SIGTERM:
-  the temporary file is removed, then the signal's previous handling runs (by default the process
-  ends by that signal).
+  is removed. So it is on SIGINT (``KeyboardInterrupt``) and, in the main thread, on SIGTERM and
+  SIGHUP (a closed terminal): the temporary file is removed, then the signal's previous handling
+  runs (by default the process ends by that signal).
 """
 
 from __future__ import annotations
@@ -72,39 +72,62 @@ def _destination(path: Path) -> tuple[Path, int]:
     return target, stat.S_IMODE(info.st_mode)
 
 
-class _Terminated(BaseException):
-    """SIGTERM arrived while a temporary file existed."""
+#: The signals that end a process by default and that stiffpin cleans up after: SIGTERM, and
+#: SIGHUP (the terminal closed). SIGINT is Python's KeyboardInterrupt already.
+ENDING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+
+
+class Terminated(BaseException):
+    """An ending signal (:data:`ENDING_SIGNALS`) arrived inside :func:`ending_signals_raise`.
+
+    signum: the signal; previous: its handling before the block (see :func:`deliver`).
+    """
+
+    def __init__(self, signum: int, previous):
+        super().__init__(signum)
+        self.signum, self.previous = signum, previous
 
 
 @contextlib.contextmanager
-def _sigterm_raises():
-    """In the main thread, turn SIGTERM into :class:`_Terminated` for the block's duration."""
+def ending_signals_raise():
+    """In the main thread, turn SIGTERM and SIGHUP into :class:`Terminated` for the block's
+    duration, so that it can clean up; then :func:`deliver` lets the signal do what it would have.
+    Elsewhere (another thread, an embedded interpreter) the block runs unchanged.
+    """
     if threading.current_thread() is not threading.main_thread():
-        yield None
+        yield
         return
-    previous = signal.getsignal(signal.SIGTERM)
+    previous = {}
 
     def terminated(signum, frame):
-        raise _Terminated
+        raise Terminated(signum, previous[signum])
 
     try:
-        signal.signal(signal.SIGTERM, terminated)
+        for sig in ENDING_SIGNALS:
+            previous[sig] = signal.getsignal(sig)
+            signal.signal(sig, terminated)
     except (ValueError, OSError):  # not allowed here (e.g. an embedded interpreter)
-        yield None
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        yield
         return
     try:
-        yield previous
+        yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
-def _deliver_sigterm(previous) -> None:
-    """After cleaning up, let SIGTERM do what it would have done."""
+def deliver(terminated: Terminated) -> None:
+    """After cleaning up, let the signal do what it would have done: call the handler that was
+    installed, or end the process by the signal (its default); an ignored signal returns.
+    """
+    previous = terminated.previous
     if callable(previous):
-        previous(signal.SIGTERM, None)
+        previous(terminated.signum, None)
     elif previous != signal.SIG_IGN:
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-        os.kill(os.getpid(), signal.SIGTERM)
+        signal.signal(terminated.signum, signal.SIG_DFL)
+        os.kill(os.getpid(), terminated.signum)
         signal.pause()  # pragma: no cover - the signal ends the process
 
 
@@ -135,7 +158,7 @@ def atomic_write(path: str | Path, data: bytes | str | None = None, *, writer: C
     path = Path(path)
     target, mode = _destination(path)
     tmp = None
-    with _sigterm_raises() as previous:
+    with ending_signals_raise():
         try:
             try:
                 fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent if str(target.parent) else ".")
@@ -156,7 +179,7 @@ def atomic_write(path: str | Path, data: bytes | str | None = None, *, writer: C
                 if tmp is not None:
                     with contextlib.suppress(OSError):
                         os.unlink(tmp)
-        except _Terminated:
-            _deliver_sigterm(previous)
+        except Terminated as signalled:
+            deliver(signalled)
             raise KeyboardInterrupt from None
     return path

@@ -7,8 +7,10 @@ Every chunk starts from the same seed, so the three ways give the same arrays.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import signal
 import threading
 import time
 from collections.abc import Mapping
@@ -204,6 +206,62 @@ def _run_serial(robot, kind, chunks, load, bar, gathered):
         bar.update(chunk.shape[0])
 
 
+#: [s] how often a ``--jobs`` worker checks that its parent is alive.
+PARENT_POLL = 0.5
+
+
+def _end_with_parent(parent: int) -> None:
+    """A worker's initializer: a thread that ends the worker once its parent is gone (killed by
+    SIGTERM or SIGKILL, no chance to stop it), so no worker outlives the map it computes for; the
+    resource tracker, whose pipe the workers hold, then ends too (issue 27).
+    """
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="stiffpin-parent-watch", daemon=True).start()
+
+
+def _kill_workers(pool) -> None:
+    """Send SIGTERM to a pool's worker processes (a signal is ending the map)."""
+    for pid in list(getattr(pool, "_processes", None) or {}):
+        with contextlib.suppress(OSError):
+            os.kill(pid, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def _workers_end_first(pool):
+    """In the main thread, SIGTERM and SIGHUP (:data:`stiffpin.io.ENDING_SIGNALS`) end the pool's
+    workers first, then do what they did before (by default end this process by the signal). The
+    handler raises nothing into the pool's code, whose locks an exception could leave held.
+    """
+    from stiffpin.io import ENDING_SIGNALS
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {}
+
+    def ending(signum, frame):
+        _kill_workers(pool)
+        signal.signal(signum, previous[signum])
+        if callable(previous[signum]):
+            previous[signum](signum, frame)
+        elif previous[signum] != signal.SIG_IGN:
+            os.kill(os.getpid(), signum)
+
+    try:
+        for sig in ENDING_SIGNALS:
+            previous[sig] = signal.getsignal(sig)
+            signal.signal(sig, ending)
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
 def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -212,7 +270,8 @@ def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
     ctx = multiprocessing.get_context("spawn")
     todo = iter(chunks)
     pending = {}
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_end_with_parent, initargs=(os.getpid(),)) as pool, \
+            _workers_end_first(pool):
 
         def submit_next():
             item = next(todo, None)
@@ -229,6 +288,10 @@ def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
                     gathered.add(start, future.result())
                     bar.update(chunk.shape[0])
                     submit_next()
+        except KeyboardInterrupt:
+            _kill_workers(pool)  # running chunks are dropped, not waited for
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
         except BaseException:
             pool.shutdown(wait=True, cancel_futures=True)
             raise

@@ -1,0 +1,103 @@
+"""Signals leave nothing behind (issue 27, item 4).
+
+SIGTERM to ``stiffpin map --jobs 2`` ended the parent and left both workers and multiprocessing's
+resource tracker running (still there 30 s later); SIGHUP during a write left the temporary file.
+Now every worker watches its parent and ends with it, and SIGHUP during a write is handled as
+SIGTERM is: the temporary file removed, then the signal's own handling.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+ARM = str(ROOT / "models" / "planar_arm.urdf")
+
+pytestmark = pytest.mark.slow
+
+
+def _alive(pids) -> list[int]:
+    out = []
+    for pid in pids:
+        try:
+            if psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:
+                out.append(pid)
+        except psutil.NoSuchProcess:
+            pass
+    return out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL], ids=["sigterm", "sigkill"])
+def test_no_map_worker_outlives_its_parent(tmp_path, sig):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    argv = [sys.executable, "-c", "import sys; from stiffpin.cli import main; sys.exit(main(sys.argv[1:]))", "map", ARM, "--grid", "shoulder=-2:2:4000", "--grid", "elbow=-2:2:200", "--jobs", "2",
+            "--oversubscribe", "--quiet", "--out", str(tmp_path / "m.npz")]
+    parent = subprocess.Popen(argv, env=env, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 120
+        children = []
+        while time.monotonic() < deadline:
+            children = psutil.Process(parent.pid).children(recursive=True)
+            # two workers and the resource tracker, the workers computing
+            if len(children) >= 3 and sum(c.cpu_times().user > 1.0 for c in children) >= 2:
+                break
+            time.sleep(0.2)
+        assert len(children) >= 3, children
+        pids = [c.pid for c in children]
+        parent.send_signal(sig)
+        parent.wait(timeout=30)
+        deadline = time.monotonic() + 15
+        while _alive(pids) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert _alive(pids) == [], [psutil.Process(p).cmdline() for p in _alive(pids)]
+    finally:
+        for child in psutil.Process(parent.pid).children(recursive=True) if parent.poll() is None else []:
+            child.kill()
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait()
+        parent.stderr.close()
+    assert [p.name for p in tmp_path.iterdir()] == []
+
+
+WRITER = """
+    import sys, time
+    from stiffpin.io import atomic_write
+
+    def slow(tmp):
+        with open(tmp, "wb") as fh:
+            fh.write(b"x" * 1_000_000)
+            fh.flush()
+            print("writing", flush=True)
+            time.sleep(60)
+
+    atomic_write("out.npz", writer=slow)
+"""
+
+
+def test_sighup_during_a_write_leaves_no_temporary_file(tmp_path):
+    (tmp_path / "out.npz").write_bytes(b"previous")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(WRITER)], cwd=tmp_path, env=env, stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "writing"
+        assert len(list(tmp_path.iterdir())) == 2
+        child.send_signal(signal.SIGHUP)
+        child.wait(timeout=30)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+        child.stdout.close()
+    assert child.returncode == -signal.SIGHUP
+    assert [p.name for p in tmp_path.iterdir()] == ["out.npz"]
+    assert (tmp_path / "out.npz").read_bytes() == b"previous"
