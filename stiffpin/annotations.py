@@ -38,6 +38,7 @@ from lxml import etree
 
 from stiffpin.beam import beam_source
 from stiffpin.exceptions import AnnotationError, LimitError
+from stiffpin.io import MAX_FILE_BYTES, read_limited  # noqa: F401 (MAX_FILE_BYTES: the format's limits are read here)
 from stiffpin.spatial import transform_from_xyz_rpy
 
 FORMAT_VERSION = "1"
@@ -56,9 +57,6 @@ MAX_LENGTH = 1e9
 MIN_AXIS_NORM = 1e-6
 #: Largest ratio of a 6-D spring's extreme eigenvalues: beyond it its inverse loses every digit.
 MAX_SPRING_CONDITION = 1e14
-#: Largest URDF or annotation file read [bytes]: 40 times the largest URDF of example-robot-data
-#: (tiago_dual, 206 KiB); checked before the file is parsed.
-MAX_FILE_BYTES = 8 * 1024 * 1024
 #: Most ``<joint>`` elements in a URDF (example-robot-data's largest, tiago_dual, has under 220).
 #: Pinocchio 4.1's URDF loader recurses once per joint along a chain and overflows its stack (a
 #: segfault, no message) between 3600 and 3800 joints on an 8 MiB stack, and between 700 and 1000
@@ -156,17 +154,9 @@ class _Context:
 def _read_limited(path: str) -> bytes:
     """The bytes of ``path``, refused beyond :data:`MAX_FILE_BYTES` before they are read."""
     try:
-        with open(path, "rb") as stream:
-            size = os.fstat(stream.fileno()).st_size
-            if size > MAX_FILE_BYTES:
-                raise LimitError(f"{path}: the file is {size / 2**20:.1f} MiB; stiffpin reads files of at most {MAX_FILE_BYTES / 2**20:g} MiB",
-                                 "file bytes", size, MAX_FILE_BYTES)
-            data = stream.read(MAX_FILE_BYTES + 1)  # a FIFO or device has no size: read no more
+        return read_limited(path)
     except OSError as exc:
         raise AnnotationError(path, None, None, f"cannot read the file ({exc.strerror or exc}); check the path") from None
-    if len(data) > MAX_FILE_BYTES:
-        raise LimitError(f"{path}: the file is larger than {MAX_FILE_BYTES / 2**20:g} MiB, the most stiffpin reads", "file bytes", len(data), MAX_FILE_BYTES)
-    return data
 
 
 def parse_xml(path: str | Path | None = None, text: str | bytes | None = None) -> etree._ElementTree:

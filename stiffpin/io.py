@@ -27,7 +27,31 @@ import threading
 from collections.abc import Callable
 from pathlib import Path
 
-from stiffpin.exceptions import OutputError
+from stiffpin.exceptions import LimitError, OutputError
+
+#: Largest input file read [bytes] (a URDF, an annotation file, a CSV of configurations or
+#: targets): 40 times the largest URDF of example-robot-data (tiago_dual, 206 KiB). Checked on
+#: the open file before it is read, and while reading (a FIFO or a device has no size).
+MAX_FILE_BYTES = 8 * 1024 * 1024
+
+
+def read_limited(path: str | Path) -> bytes:
+    """The bytes of ``path``, refused beyond :data:`MAX_FILE_BYTES` before they are parsed.
+
+    Raises
+    ------
+    LimitError: the file (or what a device or FIFO gives) is larger, one line naming it.
+    OSError: it cannot be opened or read (the caller names what the file was for).
+    """
+    with open(path, "rb") as stream:
+        size = os.fstat(stream.fileno()).st_size
+        if size > MAX_FILE_BYTES:
+            raise LimitError(f"{path}: the file is {size / 2**20:.1f} MiB; stiffpin reads files of at most {MAX_FILE_BYTES / 2**20:g} MiB",
+                             "file bytes", size, MAX_FILE_BYTES)
+        data = stream.read(MAX_FILE_BYTES + 1)  # a FIFO or device has no size: read no more
+    if len(data) > MAX_FILE_BYTES:
+        raise LimitError(f"{path}: the file is larger than {MAX_FILE_BYTES / 2**20:g} MiB, the most stiffpin reads", "file bytes", len(data), MAX_FILE_BYTES)
+    return data
 
 _REASONS = {
     errno.ENOSPC: "the disk is full",
@@ -70,6 +94,33 @@ def _destination(path: Path) -> tuple[Path, int]:
     if not stat.S_ISREG(info.st_mode):
         raise OutputError(str(path), "is not a regular file (a device, FIFO or socket); stiffpin replaces only regular files")
     return target, stat.S_IMODE(info.st_mode)
+
+
+def csv_rows(path: str | Path, what: str) -> list[list[str]]:
+    """The rows of a CSV file read with :func:`read_limited` (so bounded before any row is parsed),
+    blank rows dropped.
+
+    what: what the file holds, for messages ("path file", "targets").
+
+    Raises
+    ------
+    LimitError: beyond :data:`MAX_FILE_BYTES`. ConfigurationError: unreadable, or not UTF-8 text.
+    """
+    import csv
+    import io
+
+    from stiffpin.exceptions import ConfigurationError
+
+    try:
+        data = read_limited(path)
+    except OSError as exc:
+        raise ConfigurationError(f"{path}: cannot read the {what} ({exc.strerror or exc})") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise ConfigurationError(f"{path}:{line}: the {what} is not UTF-8 text") from None
+    return [row for row in csv.reader(io.StringIO(text, newline="")) if row and any(c.strip() for c in row)]
 
 
 #: The signals that end a process by default and that stiffpin cleans up after: SIGTERM, and

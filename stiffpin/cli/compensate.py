@@ -21,12 +21,9 @@ def read_targets(path: str, robot) -> tuple[str, np.ndarray]:
     -------
     ("poses", array (N, 6)) or ("configurations", array (N, nq)).
     """
-    try:
-        with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise ConfigurationError(f"{path}: cannot read the targets ({exc.strerror})") from None
-    rows = [r for r in rows if r and any(c.strip() for c in r)]
+    from stiffpin.io import csv_rows
+
+    rows = csv_rows(path, "targets")
     if len(rows) < 2:
         raise ConfigurationError(f"{path}: a header line and at least one target are needed (columns {' '.join(POSE_COLUMNS)}, or the joint names)")
     header = [h.strip() for h in rows[0]]

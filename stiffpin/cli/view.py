@@ -52,16 +52,11 @@ def read_path(robot, path: str | os.PathLike) -> tuple[str, list, list | None]:
     -------
     (kind, configurations, times or None), as :func:`stiffpin.viz.path_configurations`.
     """
-    import csv
-
     from stiffpin import viz
+    from stiffpin.io import csv_rows
 
     path = str(path)
-    try:
-        with open(path, newline="") as fh:
-            rows = [row for row in csv.reader(fh) if row and any(c.strip() for c in row)]
-    except OSError as exc:
-        raise ConfigurationError(f"{path}: cannot read the path file ({exc.strerror})") from None
+    rows = csv_rows(path, "path file")
     if len(rows) < 2:
         raise ConfigurationError(f"{path}: a path file needs a header row and at least one configuration")
     header = [h.strip() for h in rows[0]]
