@@ -35,6 +35,7 @@ COMPILE_SECONDS = 65
 #: The environment variable that selects the NumPy reference (value ``numpy``).
 ENVIRONMENT = "STIFFPIN_KERNELS"
 _use_reference = os.environ.get(ENVIRONMENT, "").strip().lower() == "numpy"
+_said_bad_cache = False  # the one line about an unreadable cache, said once a process
 
 
 @functools.cache
@@ -71,7 +72,42 @@ def jit(function, **options):
         return function
     import numba
 
-    return numba.njit(cache=True, nogil=True, error_model="numpy", **options)(function)
+    return _recompiled_on_a_bad_cache(numba.njit(cache=True, nogil=True, error_model="numpy", **options)(function))
+
+
+def _recompiled_on_a_bad_cache(dispatcher):
+    """``dispatcher`` (a numba function), made to recompile where its cache cannot be loaded.
+
+    numba loads a kernel's cache index and data with pickle and lets any failure through: a
+    truncated ``.nbi`` or ``.nbc`` (a full disk, a killed compile) made every command die with a
+    40-line UnpicklingError, ``stiffpin compile`` included (issue 27). Here such a failure removes
+    the kernel's index and says so in one line on stderr; numba then compiles the kernel and
+    writes a fresh cache (its data files are numbered anew, overwriting the old ones). A stale
+    cache (another source or numba version) numba detects and recompiles by itself.
+    """
+    cache = getattr(dispatcher, "_cache", None)
+    load = getattr(cache, "load_overload", None)
+    index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
+    if load is None or index is None:  # pragma: no cover - another numba's internals: its own behaviour
+        return dispatcher
+
+    def load_overload(signature, target_context):
+        try:
+            return load(signature, target_context)
+        except Exception as exc:  # whatever a corrupt pickle raises; recompiling is always right
+            global _said_bad_cache
+            if not _said_bad_cache:
+                import sys
+
+                _said_bad_cache = True
+                print(f"stiffpin: the compiled kernels' cache could not be read ({Path(index).name}: {type(exc).__name__}); "
+                      "recompiling the kernels whose cache is unreadable", file=sys.stderr, flush=True)
+            with contextlib.suppress(OSError):
+                os.unlink(index)
+            return None
+
+    cache.load_overload = load_overload
+    return dispatcher
 
 
 class LazyModule:

@@ -1,0 +1,76 @@
+"""A corrupt compiled-kernel cache is recompiled, with one line saying so (issue 27, item 6).
+
+A truncated numba cache file (``.nbi`` index or ``.nbc`` data: a full disk, a killed compile)
+made ``analyze``, ``map`` and ``stiffpin compile`` die with a 40-line UnpicklingError, and
+``compile``, the set-up step, could not repair it. The test copies this tree's cache into a
+private ``NUMBA_CACHE_DIR`` (the tree's own is never touched), truncates files of kernels a map
+loads, and runs the CLI in a child process.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from stiffpin import kernels
+
+ROOT = Path(__file__).resolve().parent.parent
+ARM = str(ROOT / "models" / "planar_arm.urdf")
+
+pytestmark = pytest.mark.slow
+
+
+def _cli(argv, cache: Path, cwd: Path) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONPATH=str(ROOT), NUMBA_CACHE_DIR=str(cache), MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, "-c", "import sys; from stiffpin.cli import main; sys.exit(main(sys.argv[1:]))", *argv],
+                          env=env, cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture
+def private_cache(tmp_path, monkeypatch):
+    if not kernels.enabled():
+        pytest.skip("the compiled kernels are off")
+    source = [f for f in kernels.cache_files()]
+    assert source, "run 'stiffpin compile' first"
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "cache"))
+    (place,) = kernels.cache_places()
+    place.mkdir(parents=True)
+    for index in source:
+        for f in index.parent.glob(index.name[: -len(".nbi")] + ".*"):
+            shutil.copy2(f, place / f.name)
+    return place
+
+
+def _truncate(path: Path) -> None:
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 3])  # scratch: a private copy of the cache
+
+
+def test_a_truncated_cache_is_recompiled_with_one_line(private_cache, tmp_path):
+    index = next(private_cache.glob("serial._norm-*.nbi"))
+    data = next(private_cache.glob("metrics._full_rank-*.1.nbc"))
+    _truncate(index)
+    _truncate(data)
+    argv = ["map", ARM, "--grid", "shoulder=-1:1:5", "--grid", "elbow=-1:1:3", "--quiet", "--out"]
+    first = _cli([*argv, str(tmp_path / "a.npz")], tmp_path / "cache", tmp_path)
+    assert first.returncode == 0, first.stderr[-3000:]
+    assert first.stderr.count("\n") == 1 and "recompiling" in first.stderr and "Traceback" not in first.stderr, first.stderr
+    second = _cli([*argv, str(tmp_path / "b.npz")], tmp_path / "cache", tmp_path)
+    assert second.returncode == 0 and second.stderr == "", second.stderr  # the cache was rewritten
+    with np.load(tmp_path / "a.npz") as a, np.load(tmp_path / "b.npz") as b:
+        np.testing.assert_allclose(a["stiffness"], b["stiffness"], rtol=1e-13, atol=0)
+
+
+def test_compile_repairs_a_truncated_index(private_cache, tmp_path):
+    _truncate(next(private_cache.glob("metrics._full_rank-*.nbi")))
+    done = _cli(["compile"], tmp_path / "cache", tmp_path)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert done.stderr.count("\n") == 1 and "recompiling" in done.stderr
+    again = _cli(["compile"], tmp_path / "cache", tmp_path)
+    assert again.returncode == 0 and again.stderr == ""
