@@ -331,8 +331,8 @@ def test_the_process_pool_holds_a_few_chunks_in_flight_not_the_whole_grid(monkey
     lock = threading.Lock()
 
     class CountingPool(concurrent.futures.ThreadPoolExecutor):
-        def __init__(self, max_workers, mp_context=None):
-            super().__init__(max_workers=max_workers)
+        def __init__(self, max_workers, mp_context=None, initializer=None, initargs=()):
+            super().__init__(max_workers=max_workers)  # threads of this process: no parent to watch
 
         def submit(self, fn, *args, **kwargs):
             with lock:

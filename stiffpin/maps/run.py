@@ -215,6 +215,8 @@ def _end_with_parent(parent: int) -> None:
     SIGTERM or SIGKILL, no chance to stop it), so no worker outlives the map it computes for; the
     resource tracker, whose pipe the workers hold, then ends too (issue 27).
     """
+    if os.getpid() == parent:  # not a child process (a thread pool standing in for one)
+        return
 
     def watch():
         while os.getppid() == parent:
