@@ -39,7 +39,7 @@ from lxml import etree
 from stiffpin.beam import beam_source
 from stiffpin.exceptions import AnnotationError, LimitError
 from stiffpin.io import MAX_FILE_BYTES, read_limited  # noqa: F401 (MAX_FILE_BYTES: the format's limits are read here)
-from stiffpin.spatial import transform_from_xyz_rpy
+from stiffpin.spatial import MAX_LENGTH, transform_from_xyz_rpy
 
 FORMAT_VERSION = "1"
 MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
@@ -49,9 +49,6 @@ MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 #: and every result is computed from the factored compliance J_theta L, whose accuracy does not
 #: depend on the springs' spread (measured accuracy at its ends: docs/guarantees.md).
 STIFFNESS_RANGE = (1e-100, 1e100)
-#: Largest offset accepted in an ``<origin xyz=>`` [m]: beyond any robot, and far below where
-#: products of lengths overflow float64.
-MAX_LENGTH = 1e9
 #: Shortest joint axis accepted (its length in ``<axis xyz=>``): stiffpin normalises axes itself
 #: before Pinocchio reads them, and refuses shorter ones, whose direction is round-off.
 MIN_AXIS_NORM = 1e-6

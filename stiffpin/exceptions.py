@@ -130,6 +130,12 @@ class ConfigurationError(StiffpinError):
     """A configuration, pose or wrench given by the caller is not usable."""
 
 
+class RequestError(ConfigurationError):
+    """A request to the viewer's page server is malformed: not the shape of what its page sends
+    (a field of the wrong type, an unknown field); the server answers 400 with this message.
+    """
+
+
 class MethodError(StiffpinError):
     """A stiffness method cannot be applied to this chain (e.g. ``naive`` off its domain)."""
 

@@ -34,6 +34,9 @@ def readonly(a, dtype=float) -> np.ndarray:
 #: float64 cannot say which turn a value is on to better than 1e-13 rad, so it is left as given
 #: (and a joint limit refuses it).
 MAX_WRAPPED_ANGLE = 1e3
+#: Largest offset accepted [m], in a URDF's ``<origin xyz=>`` as in a tool offset (``tcp=``): beyond
+#: any robot, and far below where products of lengths overflow float64.
+MAX_LENGTH = 1e9
 
 
 def wrap_angle(angle, lower, upper, tolerance: float = 0.0) -> np.ndarray:
@@ -151,18 +154,26 @@ def _check_rigid(T: np.ndarray, what: str) -> np.ndarray:
     return np.array(T, dtype=float)
 
 
-def pose_matrix(pose) -> np.ndarray:
-    """A 4x4 homogeneous transform from (x, y, z, roll, pitch, yaw) [m, rad] or a 4x4 array."""
+def pose_matrix(pose, what: str = "the pose") -> np.ndarray:
+    """A 4x4 homogeneous transform from (x, y, z, roll, pitch, yaw) [m, rad] or a 4x4 array.
+
+    Refused (:class:`ConfigurationError` naming ``what``): non-finite values, a translation
+    beyond :data:`MAX_LENGTH`, an angle beyond :data:`MAX_WRAPPED_ANGLE` (a target at x = 1e308
+    ran the compensation to "inf m away").
+    """
     arr = np.asarray(pose, dtype=float)
+    if arr.shape not in ((4, 4), (6,)):
+        raise ConfigurationError(f"a pose is x y z roll pitch yaw [m, rad] or a 4x4 matrix, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ConfigurationError(f"{what} holds a non-finite value")
+    offset = arr[:3, 3] if arr.shape == (4, 4) else arr[:3]
+    if np.max(np.abs(offset)) > MAX_LENGTH:
+        raise ConfigurationError(f"{what}: a translation of {np.max(np.abs(offset)):g} m is beyond {MAX_LENGTH:g} m; give it in metres")
     if arr.shape == (4, 4):
-        if not np.all(np.isfinite(arr)):
-            raise ConfigurationError("the pose holds a non-finite value")
-        return _check_rigid(arr, "a 4x4 pose")
-    if arr.shape == (6,):
-        if not np.all(np.isfinite(arr)):
-            raise ConfigurationError("the pose holds a non-finite value")
-        return transform_from_xyz_rpy(arr[:3], arr[3:])
-    raise ConfigurationError(f"a pose is x y z roll pitch yaw [m, rad] or a 4x4 matrix, got shape {arr.shape}")
+        return _check_rigid(arr, f"{what} (4x4)")
+    if np.max(np.abs(arr[3:])) > MAX_WRAPPED_ANGLE:
+        raise ConfigurationError(f"{what}: an angle of {np.max(np.abs(arr[3:])):g} rad is beyond {MAX_WRAPPED_ANGLE:g} rad; give roll, pitch, yaw in radians")
+    return transform_from_xyz_rpy(arr[:3], arr[3:])
 
 
 def pose_matrices(poses) -> np.ndarray:
@@ -234,16 +245,10 @@ def tool_offset(tcp) -> np.ndarray:
     except (TypeError, ValueError):
         T = np.array([np.nan])
     if T.shape == (3,):
-        T = transform_from_xyz_rpy(T, (0.0, 0.0, 0.0))
-    elif T.shape == (6,):
-        T = transform_from_xyz_rpy(T[:3], T[3:])
-    elif T.shape == (4, 4):
-        T = pose_matrix(T)
-    else:
+        T = np.concatenate([T, np.zeros(3)])
+    if T.shape not in ((6,), (4, 4)):
         raise ConfigurationError(f"tcp={tcp!r}: give x y z [m] or x y z roll pitch yaw [m, rad] in the frame's axes, or a 4x4 transform")
-    if not np.all(np.isfinite(T)):
-        raise ConfigurationError(f"tcp={tcp!r} holds a non-finite value")
-    return T
+    return pose_matrix(T, f"tcp={tcp!r}")
 
 
 # -- twists and wrenches -----------------------------------------------------------------------

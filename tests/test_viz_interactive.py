@@ -144,6 +144,55 @@ def test_the_page_server_refuses_a_foreign_host_or_origin(arm_handle):
     assert status == 200 and json.loads(text)["state"]["joints"]["elbow"] == 0.1
 
 
+def _raw_post(handle, body: bytes, length: str) -> tuple[int, str]:
+    connection = http.client.HTTPConnection("127.0.0.1", handle.page_server.port, timeout=10)
+    try:
+        connection.putrequest("POST", "/set")
+        connection.putheader("Content-Type", "application/json")
+        connection.putheader("Content-Length", length)
+        connection.endheaders()
+        connection.send(body)
+        response = connection.getresponse()
+        return response.status, response.read().decode()
+    finally:
+        connection.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("body", [{"wrench": 5}, {"visible": [1]}, {"values": [0.1]}, {"wrench": [1, 2, 3]}, {"visible": {"robot": 1}},
+                                  {"mode": 3}, {"force": "big"}, {"surprise": 1}])
+def test_a_malformed_set_body_is_400_and_changes_nothing(arm_handle, body):
+    """Issue 27: these were 500 (a TypeError or AttributeError inside the handle)."""
+    before = arm_handle.state
+    status, text = _request(arm_handle, "POST", "/set", body=body)
+    assert status == 400 and text.count("\n") == 1, (status, text)
+    assert arm_handle.state == before
+
+
+@pytest.mark.slow
+def test_hostile_set_requests_get_an_answer_not_a_dropped_connection(arm_handle):
+    before = arm_handle.state
+    deep = b"[" * 30000 + b"]" * 30000
+    assert _raw_post(arm_handle, deep, str(len(deep)))[0] in (400, 413)  # 60 kB: under the body limit
+    assert _raw_post(arm_handle, b"{}", "abc")[0] == 400
+    assert _raw_post(arm_handle, b"{}", "-5")[0] == 400
+    status, text = _request(arm_handle, "POST", "/set", body={"values": {"elbow": int("9" * 400)}})
+    assert status == 200 and json.loads(text)["ok"] is False and "finite" in json.loads(text)["state"]["message"]
+    assert arm_handle.state.joints == before.joints
+
+
+@pytest.mark.slow
+def test_a_zero_scale_is_refused_not_ignored(arm_handle):
+    force = arm_handle.state.force
+    status, text = _request(arm_handle, "POST", "/set", body={"force": 0})
+    answer = json.loads(text)
+    assert status == 200 and answer["ok"] is False and "force scale must be a positive number" in answer["state"]["message"]
+    assert arm_handle.state.force == force
+    with pytest.raises(stiffpin.ConfigurationError, match="force scale"):
+        arm_handle.set(force=0)
+    _request(arm_handle, "POST", "/set", body={"force": force})  # a valid request clears the message
+
+
 @pytest.mark.slow
 def test_the_page_server_listens_on_loopback_and_sends_a_page_with_nothing_external(arm_handle):
     assert listening(arm_handle.page_server.port) == ["0100007F"]  # 127.0.0.1, no IPv6 or wildcard socket

@@ -8,6 +8,7 @@ parsing of :mod:`stiffpin.cli.common`) and calls one library function; :func:`ma
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 from stiffpin.cli import analyze, compensate, compile, init, inspect, maps, symbolic, view
@@ -18,7 +19,14 @@ __all__ = ["configuration_kwargs", "get_argument_parser", "main"]
 
 
 class _Parser(argparse.ArgumentParser):
-    """An argument parser whose usage errors are one line (with the subcommand) and exit 2."""
+    """An argument parser whose usage errors are one line (with the subcommand) and exit 2, and
+    which reads ``-1e6`` (and ``-inf``) as a value, not an option: argparse's own pattern of a
+    negative number has no exponent, so ``--wrench -1e6 0 0 0 0 0`` was "expected 6 arguments".
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")

@@ -9,6 +9,7 @@ import numpy as np
 
 from stiffpin.cli.common import add_robot_arguments, assignments, load_robot
 from stiffpin.exceptions import ConfigurationError
+from stiffpin.spatial import pose_matrix
 
 POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
 
@@ -44,6 +45,8 @@ def read_targets(path: str, robot) -> tuple[str, np.ndarray]:
             raise ConfigurationError(f"{path}: line {n}: {len(columns)} numbers expected in columns {', '.join(columns)}") from None
         if not np.all(np.isfinite(values[n - 2])):
             raise ConfigurationError(f"{path}: line {n}: a value is not finite")
+        if kind == "poses":
+            pose_matrix(values[n - 2], f"{path}: line {n}: the target")  # bounded: x = 1e308 ran to "inf m away"
     return kind, values
 
 

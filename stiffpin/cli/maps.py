@@ -39,7 +39,7 @@ def cmd_map(args) -> int:
             raise ConfigurationError(f"--plot draws 1-D or 2-D grids; this one has {len(grid)} axes (use --out for the data)")
     robot = load_robot(args)
     progress = not args.quiet and sys.stderr.isatty()
-    client = _dask_client(args.dask) if args.dask else None
+    client = _dask_client(args.dask) if args.dask is not None else None
     try:
         chunking = {} if args.chunk_size is None else {"chunk_size": args.chunk_size}
         result = maps.stiffness_map(robot, grid, fixed=fixed, wrench=args.wrench, loaded=args.loaded, gravity=args.gravity, jobs=args.jobs, client=client, progress=progress,
@@ -65,14 +65,31 @@ def cmd_map(args) -> int:
 
 def _dask_client(address: str):
     """A client of the Dask scheduler at ``address``; a clear error when it cannot connect."""
+    _check_dask_address(address)
     try:
         from distributed import Client
     except ImportError:
         raise StiffpinError("--dask needs Dask distributed: pip install 'stiffpin[dask]'") from None
     try:
         return Client(address, timeout="10s")
-    except (OSError, TimeoutError, ValueError) as exc:
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise StiffpinError(f"--dask {address}: cannot connect to the Dask scheduler ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else 'no answer'})") from None
+
+
+def _check_dask_address(address: str) -> None:
+    """Refuse a ``--dask`` address stiffpin cannot connect to in one line: empty (it ran the map
+    locally without a word), ``tls://`` (it needs a security configuration the command line does
+    not take), or another protocol than ``tcp://`` (``ucx://`` was a TypeError traceback).
+    """
+    text = address.strip()
+    if not text:
+        raise ConfigurationError("--dask \"\": give the scheduler's address, e.g. tcp://HOST:8786 (leave --dask out to run here)")
+    scheme, sep, _ = text.partition("://")
+    if sep and scheme.lower() == "tls":
+        raise ConfigurationError(f"--dask {address}: a tls:// scheduler needs a security configuration; connect with distributed.Client "
+                                 "and pass it to stiffpin.maps.stiffness_map(client=...)")
+    if sep and scheme.lower() != "tcp":
+        raise ConfigurationError(f"--dask {address}: stiffpin connects to Dask schedulers over tcp:// (give tcp://HOST:PORT)")
 
 
 def parse_size(text: str) -> tuple[int, int]:

@@ -252,7 +252,7 @@ class InteractiveViewer(Viewer):
                     result = self.analyze(pose=pose)
                 elif q is not None or actuators is not None:
                     result = self.analyze(**self._merged(q, actuators))
-                scale = (force or self.scale.force, torque or self.scale.torque)
+                scale = (self.scale.force if force is None else force, self.scale.torque if torque is None else torque)
                 if scale != (self.scale.force, self.scale.torque):
                     self.set_scale(*scale)  # checks them; sends the ellipsoids anew
                     visible = {**self._state.visible, **(visible or {})}
@@ -317,6 +317,7 @@ class InteractiveViewer(Viewer):
         {"ok": bool, "state", "readout"}: on a refused configuration ``ok`` is False, the state
         (and the scene) the last valid one, and ``state["message"]`` says why.
         """
+        _check_request_shape(request)
         with self._lock:
             state = self._state
             kwargs = {}
@@ -375,13 +376,46 @@ class InteractiveViewer(Viewer):
             return super().static_html()
 
 
+#: The fields of a page's request (:meth:`InteractiveViewer.apply`) and the JSON type of each.
+REQUEST_FIELDS = {"mode": str, "values": dict, "wrench": list, "force": (int, float, type(None)), "torque": (int, float, type(None)),
+                  "visible": dict}
+
+
+def _check_request_shape(request) -> None:
+    """Refuse a request that is not the shape of what the page sends (:data:`REQUEST_FIELDS`):
+    a :class:`~stiffpin.exceptions.RequestError`, which the page server answers with 400. Values
+    of the right type but unusable (an empty entry, a zero scale) are refused by ``apply``, whose
+    answer's message the panel shows.
+    """
+    from stiffpin.exceptions import RequestError
+
+    if not isinstance(request, dict):
+        raise RequestError("send a JSON object of control values")
+    for key, value in request.items():
+        if key not in REQUEST_FIELDS:
+            raise RequestError(f"unknown field {str(key)[:40]!r}; a request holds {', '.join(REQUEST_FIELDS)}")
+        if value is not None and (isinstance(value, bool) or not isinstance(value, REQUEST_FIELDS[key])):
+            raise RequestError(f"{key}: expected {REQUEST_FIELDS[key].__name__ if isinstance(REQUEST_FIELDS[key], type) else 'a number'}, "
+                               f"got {type(value).__name__}")
+    if isinstance(request.get("wrench"), list) and len(request["wrench"]) != 6:
+        raise RequestError(f"wrench: expected 6 numbers, got {len(request['wrench'])}")
+    if any(not isinstance(v, bool) for v in (request.get("visible") or {}).values()):
+        raise RequestError("visible: expected {group: true or false}")
+
+
 def _numbers(values: dict, what: str) -> dict:
     """The request's values as floats, each a finite number (JSON's true/false and text refused)."""
     if not isinstance(values, dict):
         raise ConfigurationError(f"the {what} values must be an object of numbers")
     out = {}
     for name, value in values.items():
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise ConfigurationError(f"{what} {name}: give a finite number, got {value!r}")
-        out[name] = float(value)
+        number = math.nan
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            try:
+                number = float(value)
+            except OverflowError:  # a JSON integer of hundreds of digits
+                pass
+        if not math.isfinite(number):
+            raise ConfigurationError(f"{what} {str(name)[:40]}: give a finite number, got {str(value)[:40]}")
+        out[name] = number
     return out

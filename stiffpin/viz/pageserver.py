@@ -18,6 +18,7 @@ import threading
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from urllib.parse import parse_qs, urlsplit
 
+from stiffpin.exceptions import RequestError
 from stiffpin.viz.hosts import request_refusal, split_host
 from stiffpin.viz.panel import page
 from stiffpin.viz.server import ViewerError
@@ -172,21 +173,28 @@ def _handler(handle, address: str, names: frozenset):
             if urlsplit(self.path).path != "/set":
                 self._text(404, "stiffpin viewer: no such page")
                 return
-            length = int(self.headers.get("Content-Length") or 0)
+            try:
+                length = int(self.headers.get("Content-Length") or 0)
+            except ValueError:
+                length = -1
             if not 0 < length <= MAX_BODY:
-                self._text(413 if length else 400, f"stiffpin viewer: a request body of 1 to {MAX_BODY} bytes")
+                self._text(413 if length > MAX_BODY else 400, f"stiffpin viewer: a request body of 1 to {MAX_BODY} bytes, "
+                                                              "its Content-Length a whole number")
                 self.close_connection = True
                 return
             try:
                 request = json.loads(self.rfile.read(length))
-            except (ValueError, UnicodeDecodeError):
-                self._text(400, "stiffpin viewer: the body is not JSON")
+            except (ValueError, UnicodeDecodeError, RecursionError):  # RecursionError: arrays nested thousands deep
+                self._text(400, "stiffpin viewer: the body is not JSON (or is nested too deep)")
                 return
             if not isinstance(request, dict) or handle.state is None:
                 self._text(400, "stiffpin viewer: send a JSON object of control values")
                 return
             try:
                 answer = handle.apply(request)
+            except RequestError as exc:
+                self._text(400, f"stiffpin viewer: {exc}")
+                return
             except Exception as exc:  # a bug, not the user's input: say it in one line, keep serving
                 self._text(500, f"stiffpin viewer: {type(exc).__name__}: {exc}")
                 return

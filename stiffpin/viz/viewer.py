@@ -479,7 +479,8 @@ def _motion_axis(model, j: int) -> np.ndarray:
     data = model.createData()
     q = pin.neutral(model)
     pin.computeJointJacobians(model, data, q)
-    J = pin.getJointJacobian(model, data, j, pin.LOCAL)[:, model.joints[j].idx_v]
+    # (6, nv); Pinocchio hands a (6,) array when nv = 1 (a one-joint robot)
+    J = np.reshape(pin.getJointJacobian(model, data, j, pin.LOCAL), (6, model.nv))[:, model.joints[j].idx_v]
     return J[3:] if np.linalg.norm(J[3:]) > 1e-12 else J[:3]
 
 
