@@ -62,9 +62,13 @@ MAX_JOINTS = 500
 #: Most ``<link>`` elements in a URDF (a tree of MAX_JOINTS joints has one link more).
 MAX_LINKS = MAX_JOINTS + 1
 #: Most degrees of freedom of the compliant model: moving joints (1 each; floating 6, planar 3)
-#: plus 6 per link spring. Pinocchio 4.1's ``Data`` holds eight nv x nv x nv tensors (second-order
-#: derivatives): 139 MB at nv = 128, 1 GB at 256, 32 GB at 1000, made once per thread and chain.
-MAX_DOF = 128
+#: plus 6 per link spring. Pinocchio 4.1's ``Data`` holds tensors of nv x nv x nv (second-order
+#: derivatives), made once per thread for the compliant model and for each chain: measured on a
+#: chain of nv revolute joints (scripts/bench_limits.py), one Data takes 75 MB at nv = 128, 545 MB
+#: at 256, 1 GB at 320; loading and a first stiffness peak at 0.40 GB and 0.5 s at 128, 1.18 GB
+#: and 1.3 s at 256, 2.16 GB and 2.8 s at 320. 256 lets ordinary compliant models load (a Gough
+#: platform with beam legs has 144 to 147) and keeps a process near 1 GB.
+MAX_DOF = 256
 #: Degrees of freedom of each URDF joint type.
 JOINT_DOF = {"revolute": 1, "continuous": 1, "prismatic": 1, "fixed": 0, "floating": 6, "planar": 3}
 

@@ -220,3 +220,25 @@ def test_oversubscribed_jobs_start_no_more_processes_than_chunks(tmp_path, monke
 def test_env_cpu_count_is_the_affinity_mask():
     if hasattr(os, "sched_getaffinity"):
         assert maps.cpu_count() == len(os.sched_getaffinity(0))
+
+
+def test_a_gough_platform_with_beam_legs_of_144_dof_loads():
+    """Issue 27: 128 refused ordinary models (a Gough platform with beam legs: 144 and 147 dof).
+    Two more 6-D springs of stiffness k a leg on the shipped Gough B (72 dof) make 144. In series
+    with the rest they soften the platform by C / k to first order: the change at k = 1e10 is ten
+    times the change at 1e11, and both vanish as k grows."""
+    text = (ROOT / "models" / "gough_b.urdf").read_text()
+
+    def with_springs(k: float):
+        extra = "".join(f'<spring name="leg{i}_{link}_flex" link="leg{i}_{link}"><stiffness diagonal="{" ".join([repr(k)] * 6)}"/></spring>'
+                        for i in range(1, 7) for link in ("base", "cylinder"))
+        return stiffpin.load(text.replace("<endpoint", extra + "<endpoint", 1))
+
+    pose = [0.0, 0.0, 0.8, 0.0, 0.0, 0.0]
+    K0 = stiffpin.load(text).stiffness(pose=pose)
+    soft, stiff = with_springs(1e10), with_springs(1e11)
+    assert soft.compliant_model.nv == 144 <= MAX_DOF
+    d10, d11 = K0 - soft.stiffness(pose=pose), K0 - stiff.stiffness(pose=pose)
+    assert np.abs(d11).max() < 1e-3 * np.abs(K0).max()
+    big = np.abs(d10) > 1e-3 * np.abs(d10).max()
+    np.testing.assert_allclose(d10[big] / d11[big], 10.0, rtol=0.02)
