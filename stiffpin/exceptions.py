@@ -149,6 +149,12 @@ class SingularReferenceError(ConfigurationError):
                          "annotations (stiffpin init writes a generic one), robot.reference, reference= or --reference NAME=VALUE")
 
 
+class RequestError(ConfigurationError):
+    """A request to the viewer's page server is malformed: not the shape of what its page sends
+    (a field of the wrong type, an unknown field); the server answers 400 with this message.
+    """
+
+
 class MethodError(StiffpinError):
     """A stiffness method cannot be applied to this chain (e.g. ``naive`` off its domain)."""
 
