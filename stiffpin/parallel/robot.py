@@ -423,7 +423,10 @@ class ParallelRobot(Robot):
         axes = checked_axes(axes)
         tool = self._tool(frame, tcp)
         qv = self._resolve(q, pose, actuators, reference)
-        modes = self.ik.mode_names(self.spaces.compliant_from_user(qv[None]), self.reference_compliant(reference))[0]
+        try:
+            modes = self.ik.mode_names(self.spaces.compliant_from_user(qv[None]), self.reference_compliant(reference))[0]
+        except SingularReferenceError:  # (a pose was refused already) no mode is defined from this reference
+            modes = {leg.tip: "undefined" for leg in self.legs}
         K = np.zeros((6, 6))
         W, legs, used, conditions = [], [], set(), {}
         T = None
