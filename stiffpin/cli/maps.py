@@ -50,8 +50,6 @@ def cmd_map(args) -> int:
     if "frame" in tool:
         refuse("--frame", "stiffpin map", "a map is of the endpoint (<endpoint> in the file) or the platform frame; "
                "give a point fixed to it with --tcp X Y Z")
-    if args.loaded and "tcp" in tool:
-        refuse("--tcp", "stiffpin map --loaded", "the loaded equilibrium is solved at the frame's origin; map the frame, or drop --loaded")
     robot = load_robot(args)
     progress = not args.quiet and sys.stderr.isatty()
     client = _dask_client(args.dask) if args.dask is not None else None

@@ -26,7 +26,7 @@ from stiffpin.maps.chunk import ALL_METRICS, compute_chunk
 from stiffpin.maps.grid import GridAxis, grid_inputs
 from stiffpin.maps.result import StiffnessMap
 from stiffpin.metrics import checked_wrench
-from stiffpin.request import ToolPoint, refuse
+from stiffpin.request import ToolPoint
 from stiffpin.spatial import readonly
 
 #: Grid points per chunk: the unit of work sent to a process or a Dask worker (large enough for
@@ -405,8 +405,6 @@ def stiffness_map(
     if gravity and not loaded:
         raise ConfigurationError("gravity acts in a loaded map only: pass loaded=True (--loaded) with it")
     tool = ToolPoint.of(tcp)
-    if tool is not None and loaded:
-        refuse("tcp=", "a loaded map", "the loaded equilibrium is solved at the frame's origin; map the frame, or analyze one point")
     load = (wrench, bool(loaded), gravity, tool, robot.reference_configuration(reference))
     if kind == "joints":  # revolute angles by whole turns into their limits, as Robot.configuration
         inputs, _ = wrap_to_limits(robot.model, inputs)

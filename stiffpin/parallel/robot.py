@@ -21,7 +21,7 @@ from stiffpin.model import Robot
 from stiffpin.parallel import aggregation, assembly
 from stiffpin.parallel.ik import IK_MAX_ITERATIONS, IK_TOLERANCE, OTHER_MODE, LegsIK
 from stiffpin.parallel.legs import LegResult, build_legs
-from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, refuse, reported
+from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, reported
 from stiffpin.spatial import axes_block, matrix_to_rpy, pose_matrices, pose_matrix, to_world_axes
 
 #: Poses solved per chunk of a batch: memory stays flat in the batch size.
@@ -475,19 +475,20 @@ class ParallelRobot(Robot):
     # -- loaded mode (stiffpin.loaded) ----------------------------------------------------------
 
     def equilibrium(self, q=None, *, frame=None, tcp=None, **kwargs):
-        """The platform's equilibrium under a wrench and gravity: :func:`stiffpin.loaded.parallel.equilibrium`."""
+        """The platform's equilibrium under a wrench and gravity: :func:`stiffpin.loaded.parallel.equilibrium`;
+        ``frame`` (a frame fixed to the platform) and ``tcp`` as for :meth:`stiffness`.
+        """
         from stiffpin.loaded import parallel
 
-        if tcp is not None or frame not in (None, self.reference_frame):
-            refuse("tcp= (--tcp)" if tcp is not None else "frame= (--frame)", "the loaded equilibrium",
-                   "its dead load acts at the platform frame's origin; give the wrench there")
-        return parallel.equilibrium(self, q, **kwargs)
+        tool = self._tool(frame, tcp)
+        return parallel.equilibrium(self, q, tcp=None if tool is None else tool.offset, **kwargs)
 
-    def equilibrium_many(self, Q=None, **kwargs):
+    def equilibrium_many(self, Q=None, *, frame=None, tcp=None, **kwargs):
         """Equilibria at a batch of closed configurations or poses: :func:`stiffpin.loaded.parallel.equilibrium_many`."""
         from stiffpin.loaded import parallel
 
-        return parallel.equilibrium_many(self, Q, **kwargs)
+        tool = self._tool(frame, tcp)
+        return parallel.equilibrium_many(self, Q, tcp=None if tool is None else tool.offset, **kwargs)
 
     def command_placements(self, commands: np.ndarray, frame: str | None = None) -> np.ndarray:
         """The unloaded platform frame's placements, shape (N, 4, 4), at actuator values (N, len(actuators))."""
