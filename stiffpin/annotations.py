@@ -39,7 +39,8 @@ from lxml import etree
 
 from stiffpin.beam import beam_source
 from stiffpin.exceptions import AnnotationError, LimitError
-from stiffpin.spatial import transform_from_xyz_rpy
+from stiffpin.io import MAX_FILE_BYTES, read_limited  # noqa: F401 (MAX_FILE_BYTES: the format's limits are read here)
+from stiffpin.spatial import MAX_LENGTH, transform_from_xyz_rpy
 
 FORMAT_VERSION = "1"
 MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
@@ -49,17 +50,11 @@ MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 #: and every result is computed from the factored compliance J_theta L, whose accuracy does not
 #: depend on the springs' spread (measured accuracy at its ends: docs/guarantees.md).
 STIFFNESS_RANGE = (1e-100, 1e100)
-#: Largest offset accepted in an ``<origin xyz=>`` [m]: beyond any robot, and far below where
-#: products of lengths overflow float64.
-MAX_LENGTH = 1e9
 #: Shortest joint axis accepted (its length in ``<axis xyz=>``): stiffpin normalises axes itself
 #: before Pinocchio reads them, and refuses shorter ones, whose direction is round-off.
 MIN_AXIS_NORM = 1e-6
 #: Largest ratio of a 6-D spring's extreme eigenvalues: beyond it its inverse loses every digit.
 MAX_SPRING_CONDITION = 1e14
-#: Largest URDF or annotation file read [bytes]: 40 times the largest URDF of example-robot-data
-#: (tiago_dual, 206 KiB); checked before the file is parsed.
-MAX_FILE_BYTES = 8 * 1024 * 1024
 #: Most ``<joint>`` elements in a URDF (example-robot-data's largest, tiago_dual, has under 220).
 #: Pinocchio 4.1's URDF loader recurses once per joint along a chain and overflows its stack (a
 #: segfault, no message) between 3600 and 3800 joints on an 8 MiB stack, and between 700 and 1000
@@ -68,9 +63,13 @@ MAX_JOINTS = 500
 #: Most ``<link>`` elements in a URDF (a tree of MAX_JOINTS joints has one link more).
 MAX_LINKS = MAX_JOINTS + 1
 #: Most degrees of freedom of the compliant model: moving joints (1 each; floating 6, planar 3)
-#: plus 6 per link spring. Pinocchio 4.1's ``Data`` holds eight nv x nv x nv tensors (second-order
-#: derivatives): 139 MB at nv = 128, 1 GB at 256, 32 GB at 1000, made once per thread and chain.
-MAX_DOF = 128
+#: plus 6 per link spring. Pinocchio 4.1's ``Data`` holds tensors of nv x nv x nv (second-order
+#: derivatives), made once per thread for the compliant model and for each chain: measured on a
+#: chain of nv revolute joints (scripts/bench_limits.py), one Data takes 75 MB at nv = 128, 545 MB
+#: at 256, 1 GB at 320; loading and a first stiffness peak at 0.40 GB and 0.5 s at 128, 1.18 GB
+#: and 1.3 s at 256, 2.16 GB and 2.8 s at 320. 256 lets ordinary compliant models load (a Gough
+#: platform with beam legs has 144 to 147) and keeps a process near 1 GB.
+MAX_DOF = 256
 #: Degrees of freedom of each URDF joint type.
 JOINT_DOF = {"revolute": 1, "continuous": 1, "prismatic": 1, "fixed": 0, "floating": 6, "planar": 3}
 
@@ -169,17 +168,9 @@ class _Context:
 def _read_limited(path: str) -> bytes:
     """The bytes of ``path``, refused beyond :data:`MAX_FILE_BYTES` before they are read."""
     try:
-        with open(path, "rb") as stream:
-            size = os.fstat(stream.fileno()).st_size
-            if size > MAX_FILE_BYTES:
-                raise LimitError(f"{path}: the file is {size / 2**20:.1f} MiB; stiffpin reads files of at most {MAX_FILE_BYTES / 2**20:g} MiB",
-                                 "file bytes", size, MAX_FILE_BYTES)
-            data = stream.read(MAX_FILE_BYTES + 1)  # a FIFO or device has no size: read no more
+        return read_limited(path)
     except OSError as exc:
         raise AnnotationError(path, None, None, f"cannot read the file ({exc.strerror or exc}); check the path") from None
-    if len(data) > MAX_FILE_BYTES:
-        raise LimitError(f"{path}: the file is larger than {MAX_FILE_BYTES / 2**20:g} MiB, the most stiffpin reads", "file bytes", len(data), MAX_FILE_BYTES)
-    return data
 
 
 def parse_xml(path: str | Path | None = None, text: str | bytes | None = None) -> etree._ElementTree:
@@ -193,12 +184,48 @@ def parse_xml(path: str | Path | None = None, text: str | bytes | None = None) -
     try:
         if text is not None:
             data = text.encode() if isinstance(text, str) else text
-            return etree.ElementTree(etree.fromstring(data, parser))
-        return etree.ElementTree(etree.fromstring(_read_limited(source), parser, base_url=source))
+            tree = etree.ElementTree(etree.fromstring(data, parser))
+        else:
+            tree = etree.ElementTree(etree.fromstring(_read_limited(source), parser, base_url=source))
     except etree.XMLSyntaxError as exc:
         line = exc.lineno if exc.lineno else None
         reason = " ".join(str(exc.msg).split())  # libxml2 messages may hold newlines
         raise AnnotationError(source, None, line, f"malformed XML: {reason}; fix the XML syntax") from None
+    return as_urdfdom_reads(tree, source)
+
+
+def urdfdom_name(element) -> str | None:
+    """The element's name as urdfdom (TinyXML, which knows no namespaces) reads it: ``joint`` for
+    ``<joint xmlns="urn:x">``, None for a prefixed ``<x:joint>`` (named "x:joint", never a URDF
+    element) and for comments and processing instructions.
+    """
+    if not isinstance(element.tag, str):
+        return None
+    if element.prefix is not None:
+        return None
+    return etree.QName(element).localname
+
+
+def as_urdfdom_reads(tree: etree._ElementTree, source: str) -> etree._ElementTree:
+    """``tree`` with every element named as urdfdom reads it, so that every check sees what
+    Pinocchio will read (issue 27): a default namespace (``xmlns="urn:x"``) is dropped from the
+    element it names, since TinyXML reads ``<axis xmlns="urn:x">`` as an ``<axis>``; prefixed
+    elements keep their namespace (TinyXML names them "x:axis", no URDF element, and so do the
+    checks). Entity declarations are refused: urdfdom expands none, stiffpin's parser neither.
+    """
+    dtd = tree.docinfo.internalDTD
+    entities = list(dtd.iterentities()) if dtd is not None else []
+    if entities:
+        raise AnnotationError(source, f"<!ENTITY {entities[0].name}>", None,
+                              "entity declarations are not read (urdfdom does not expand them); write the values out")
+    renamed = False
+    for element in tree.getroot().iter():
+        if isinstance(element.tag, str) and element.tag.startswith("{") and element.prefix is None:
+            element.tag = etree.QName(element).localname
+            renamed = True
+    if renamed:
+        etree.cleanup_namespaces(tree)
+    return tree
 
 
 _NATIVE_STDERR_LOCK = threading.RLock()  # re-entrant: a capture may nest inside another

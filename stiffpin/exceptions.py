@@ -144,6 +144,12 @@ class SingularReferenceError(ConfigurationError):
         super().__init__(message)
 
 
+class RequestError(ConfigurationError):
+    """A request to the viewer's page server is malformed: not the shape of what its page sends
+    (a field of the wrong type, an unknown field); the server answers 400 with this message.
+    """
+
+
 class MethodError(StiffpinError):
     """A stiffness method cannot be applied to this chain (e.g. ``naive`` off its domain)."""
 

@@ -25,7 +25,7 @@ from stiffpin.chain import Chain
 from stiffpin.compliant import SPRING_JOINT_PREFIX, build_model, compliant_urdf, frame_id, plain_urdf, thread_data
 from stiffpin.exceptions import AnnotationError, ConfigurationError, NameNotFound, SingularityError
 from stiffpin.metrics import checked_wrench
-from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, refuse, reported
+from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, reported
 from stiffpin.spaces import ConfigurationSpaces
 from stiffpin.spatial import axes_block, readonly
 
@@ -542,17 +542,23 @@ class Robot:
         """
         from stiffpin.loaded import serial
 
-        if tcp is not None:
-            refuse("tcp= (--tcp)", "the loaded equilibrium", "its dead load acts at the frame's origin; give the wrench there, without a tool point")
         if pose is not None or actuators is not None:
             q = self._configuration_or_pose(q, pose, frame, reference, actuators)
-        return serial.equilibrium(self, q, frame=frame, **kwargs)
+        tool = self._tool(frame, tcp)
+        return serial.equilibrium(self, q, frame=frame, tcp=None if tool is None else tool.offset, **kwargs)
 
-    def equilibrium_many(self, Q, **kwargs):
-        """Equilibria at a batch of configurations: :func:`stiffpin.loaded.serial.equilibrium_many`."""
+    def equilibrium_many(self, Q=None, *, poses=None, frame=None, reference=None, tcp=None, **kwargs):
+        """Equilibria at a batch of configurations Q (N, nq) or ``poses`` of the frame (solved from
+        ``reference``): :func:`stiffpin.loaded.serial.equilibrium_many`.
+        """
         from stiffpin.loaded import serial
 
-        return serial.equilibrium_many(self, Q, **kwargs)
+        if poses is not None:
+            if Q is not None:
+                raise ConfigurationError("give Q or poses=, not both")
+            Q = self.inverse_kinematics_many(poses, frame=frame, reference=reference)[0]
+        tool = self._tool(frame, tcp)
+        return serial.equilibrium_many(self, self._check_batch(Q), frame=frame, tcp=None if tool is None else tool.offset, **kwargs)
 
     def compensate(self, targets=None, wrenches=None, *, configurations=None, frame=None, tcp=None, **kwargs):
         """Commands whose loaded endpoint (or tool point) reaches each target:

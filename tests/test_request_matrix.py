@@ -276,11 +276,14 @@ def test_a_map_at_a_tool_point_is_each_points_tool_point_analysis(where, kind):
         assert m.metrics["rank"][i] == 6
 
 
-def test_a_loaded_map_at_a_tool_point_is_refused_by_name(arm):
+def test_a_loaded_map_at_a_tool_point_is_each_points_loaded_tool(arm):
     from stiffpin.maps import stiffness_map
 
-    with pytest.raises(stiffpin.ConfigurationError, match="tcp="):
-        stiffness_map(arm, {"elbow_joint": np.array([1.4, 1.6])}, wrench=WRENCH, loaded=True, tcp=TCP)
+    m = stiffness_map(arm, {"elbow_joint": np.array([1.4, 1.6])}, fixed={k: v for k, v in ARM_Q.items() if k != "elbow_joint"}, wrench=WRENCH,
+                      loaded=True, tcp=TCP_RPY)
+    for i in range(2):
+        loaded = arm.equilibrium(m.configurations[i], wrench=WRENCH, tcp=TCP_RPY)
+        assert m.metrics["loaded_deflection"][i] == pytest.approx(np.linalg.norm(loaded.deflection[:3]), rel=1e-9)
 
 
 # -- tcp x the viewer ---------------------------------------------------------------------------------------------
@@ -324,10 +327,20 @@ def test_compensation_at_a_tool_point_puts_the_loaded_tool_on_its_target(where, 
 
 
 @pytest.mark.parametrize("kind", STIFF)
-def test_the_loaded_equilibrium_refuses_a_tool_point_by_name(where, kind):
-    robot, kwargs, _ = where[kind]
-    with pytest.raises(stiffpin.ConfigurationError, match="tcp="):
-        robot.equilibrium(**kwargs, wrench=WRENCH, tcp=TCP)
+def test_the_loaded_equilibrium_at_a_tool_point_is_the_frames_under_the_moved_load(where, kind):
+    """The dead load at the tool point is, at the loaded state, the frame's wrench
+    (f, m + (R p) x f) with R the loaded rotation: the frame's equilibrium under that wrench is the
+    same state (a fixed point, each side solved by its own path); a small load gives C_tool w."""
+    robot, kwargs, T = where[kind]
+    w = WRENCH * (0.02 if kind == "arm" else 1.0)
+    at_tool = robot.equilibrium(**kwargs, wrench=w, tcp=TCP_RPY)
+    frame_placement = np.asarray(at_tool.placement) @ np.linalg.inv(pose_matrix(TCP_RPY))
+    lever = frame_placement[:3, :3] @ TCP_RPY[:3]
+    at_frame = robot.equilibrium(**kwargs, wrench=np.concatenate([w[:3], w[3:] + np.cross(lever, w[:3])]))
+    np.testing.assert_allclose(np.asarray(at_frame.placement), frame_placement, atol=1e-9)
+    C_t = compliance_at_tool(robot.compliance(**kwargs), T, TCP_RPY)
+    np.testing.assert_allclose(at_tool.deflection, C_t @ w, rtol=0, atol=2e-3 * np.abs(C_t @ w).max())
+    np.testing.assert_allclose(np.asarray(at_tool.unloaded.placement)[:3, 3], T[:3, 3] + T[:3, :3] @ TCP_RPY[:3], atol=1e-12)
 
 
 def test_the_serial_equilibrium_takes_a_pose(where):
@@ -368,6 +381,16 @@ def refused(argv, capsys, option):
 
 
 @pytest.mark.parametrize("kind", STIFF)
+def test_cli_analyze_loaded_at_a_tool_point_is_the_librarys(where, kind, capsys):
+    robot, kwargs, _ = where[kind]
+    w = WRENCH * (0.02 if kind == "arm" else 1.0)
+    argv = ["analyze", *(arm_cli() if kind == "arm" else gough_cli()), "--loaded", "--tcp", *map(str, TCP_RPY), "--wrench", *map(str, w), "--json"]
+    out = run_json(argv, capsys)
+    expected = robot.equilibrium(**kwargs, wrench=w, tcp=TCP_RPY)
+    close(out["deflection"], expected.deflection, rtol=1e-9)
+
+
+@pytest.mark.parametrize("kind", STIFF)
 def test_cli_analyze_tcp_is_the_librarys(where, kind, capsys):
     robot, kwargs, _ = where[kind]
     argv = ["analyze", *(arm_cli() if kind == "arm" else gough_cli()), "--tcp", *map(str, TCP_RPY), "--wrench", *map(str, WRENCH), "--json"]
@@ -397,7 +420,6 @@ def test_cli_compliance_takes_tcp_wrench_and_axes(where, kind, capsys, tmp_path)
         (["--compliance", "--method", "direct"], "--method"),
         (["--compliance", "--loaded", "--wrench", "0", "0", "-1", "0", "0", "0"], "--loaded"),
         (["--loaded", "--wrench", "0", "0", "-1", "0", "0", "0", "--method", "direct"], "--method"),
-        (["--loaded", "--wrench", "0", "0", "-1", "0", "0", "0", "--tcp", "0", "0", "0.1"], "tcp"),
         (["--tcp", "0", "0"], "--tcp"),
         (["--tcp", "0", "0", "inf"], "--tcp"),
     ],
@@ -423,8 +445,6 @@ def test_cli_map_at_a_tool_point_is_the_librarys(arm, capsys, tmp_path):
     "argv, option",
     [
         (["map", str(UR5), "--grid", "elbow_joint=1.4:1.8:3", "--frame", "tool0", "--quiet"], "--frame"),
-        (["map", str(UR5), "--grid", "elbow_joint=1.4:1.8:3", "--tcp", "0", "0", "0.1", "--loaded", "--wrench", "0", "0", "-1", "0", "0", "0",
-          "--quiet"], "--tcp"),
         (["view", str(UR5), "--frame", "tool0", "--html", "x.html"], "--frame"),
         (["view", str(UR5), "--tcp", "0", "0", "0.1", "--wrench", "0", "0", "-1", "0", "0", "0", "--exaggerate", "10", "--html", "x.html"],
          "--tcp"),

@@ -59,6 +59,13 @@ def listening(port: int) -> list[str]:
         ("127.0.0.1:8123", "null", False),
         ("127.0.0.1:8123", "file://", False),
         ("127.0.0.1:8123", "http://127.0.0.1:7000", False),  # another local page
+        # issue 27: an IP literal is not this page's origin (a page on 127.0.0.2 moved the joints)
+        ("127.0.0.1:8123", "http://203.0.113.5:8123", False),
+        ("127.0.0.1:8123", "http://127.0.0.2:8123", False),
+        ("127.0.0.1:8123", "http://localhost:8123", False),  # another origin for the browser
+        ("127.0.0.1:8123", "https://127.0.0.1:8123", False),  # the server speaks http only
+        ("127.0.0.1:8123", "http://127.0.0.1:8123/", True),
+        ("[::1]:8123", "http://[::1]:8123", True),
     ],
 )
 def test_host_and_origin_must_name_the_loopback_server(host, origin, allowed):
@@ -128,8 +135,62 @@ def test_the_page_server_refuses_a_foreign_host_or_origin(arm_handle):
     status, _ = _request(arm_handle, "POST", "/set", origin=f"http://evil.example:{port}", body={"values": {"elbow": 0.1}})
     assert status == 403
     assert arm_handle.state.joints["elbow"] != 0.1  # nothing was applied
+    # issue 27: another page on this machine (an IP literal, as Chromium sends it) may not write either
+    for foreign in (f"http://127.0.0.2:{port}", f"http://203.0.113.5:{port}", f"http://localhost:{port}"):
+        status, text = _request(arm_handle, "POST", "/set", origin=foreign, body={"mode": "q", "values": {"shoulder": 0.4, "elbow": 0.1}})
+        assert status == 403 and "Origin" in text
+        assert arm_handle.state.joints["elbow"] != 0.1
     status, text = _request(arm_handle, "POST", "/set", origin=f"http://127.0.0.1:{port}", body={"mode": "q", "values": {"shoulder": 0.4, "elbow": 0.1}})
     assert status == 200 and json.loads(text)["state"]["joints"]["elbow"] == 0.1
+
+
+def _raw_post(handle, body: bytes, length: str) -> tuple[int, str]:
+    connection = http.client.HTTPConnection("127.0.0.1", handle.page_server.port, timeout=10)
+    try:
+        connection.putrequest("POST", "/set")
+        connection.putheader("Content-Type", "application/json")
+        connection.putheader("Content-Length", length)
+        connection.endheaders()
+        connection.send(body)
+        response = connection.getresponse()
+        return response.status, response.read().decode()
+    finally:
+        connection.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("body", [{"wrench": 5}, {"visible": [1]}, {"values": [0.1]}, {"wrench": [1, 2, 3]}, {"visible": {"robot": 1}},
+                                  {"mode": 3}, {"force": "big"}, {"surprise": 1}])
+def test_a_malformed_set_body_is_400_and_changes_nothing(arm_handle, body):
+    """Issue 27: these were 500 (a TypeError or AttributeError inside the handle)."""
+    before = arm_handle.state
+    status, text = _request(arm_handle, "POST", "/set", body=body)
+    assert status == 400 and text.count("\n") == 1, (status, text)
+    assert arm_handle.state == before
+
+
+@pytest.mark.slow
+def test_hostile_set_requests_get_an_answer_not_a_dropped_connection(arm_handle):
+    before = arm_handle.state
+    deep = b"[" * 30000 + b"]" * 30000
+    assert _raw_post(arm_handle, deep, str(len(deep)))[0] in (400, 413)  # 60 kB: under the body limit
+    assert _raw_post(arm_handle, b"{}", "abc")[0] == 400
+    assert _raw_post(arm_handle, b"{}", "-5")[0] == 400
+    status, text = _request(arm_handle, "POST", "/set", body={"values": {"elbow": int("9" * 400)}})
+    assert status == 200 and json.loads(text)["ok"] is False and "finite" in json.loads(text)["state"]["message"]
+    assert arm_handle.state.joints == before.joints
+
+
+@pytest.mark.slow
+def test_a_zero_scale_is_refused_not_ignored(arm_handle):
+    force = arm_handle.state.force
+    status, text = _request(arm_handle, "POST", "/set", body={"force": 0})
+    answer = json.loads(text)
+    assert status == 200 and answer["ok"] is False and "force scale must be a positive number" in answer["state"]["message"]
+    assert arm_handle.state.force == force
+    with pytest.raises(stiffpin.ConfigurationError, match="force scale"):
+        arm_handle.set(force=0)
+    _request(arm_handle, "POST", "/set", body={"force": force})  # a valid request clears the message
 
 
 @pytest.mark.slow

@@ -9,6 +9,7 @@ import numpy as np
 
 from stiffpin.cli.common import add_reference_argument, add_robot_arguments, add_tool_arguments, load_robot, tool_kwargs
 from stiffpin.exceptions import ConfigurationError
+from stiffpin.spatial import pose_matrix
 
 POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
 
@@ -21,12 +22,9 @@ def read_targets(path: str, robot) -> tuple[str, np.ndarray]:
     -------
     ("poses", array (N, 6)) or ("configurations", array (N, nq)).
     """
-    try:
-        with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise ConfigurationError(f"{path}: cannot read the targets ({exc.strerror})") from None
-    rows = [r for r in rows if r and any(c.strip() for c in r)]
+    from stiffpin.io import csv_rows
+
+    rows = csv_rows(path, "targets")
     if len(rows) < 2:
         raise ConfigurationError(f"{path}: a header line and at least one target are needed (columns {' '.join(POSE_COLUMNS)}, or the joint names)")
     header = [h.strip() for h in rows[0]]
@@ -47,6 +45,8 @@ def read_targets(path: str, robot) -> tuple[str, np.ndarray]:
             raise ConfigurationError(f"{path}: line {n}: {len(columns)} numbers expected in columns {', '.join(columns)}") from None
         if not np.all(np.isfinite(values[n - 2])):
             raise ConfigurationError(f"{path}: line {n}: a value is not finite")
+        if kind == "poses":
+            pose_matrix(values[n - 2], f"{path}: line {n}: the target")  # bounded: x = 1e308 ran to "inf m away"
     return kind, values
 
 
