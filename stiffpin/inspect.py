@@ -461,7 +461,7 @@ def annotation_template(summary: UrdfSummary, *, joint_stiffness: float | dict |
         lines.append(f"  <!-- <endpoint frame=\"LINK\"/> {_comment_safe(note)} -->")
     lines.append(f"  <reference>  <!-- {_comment_safe(reference_note)}; joints not named at zero -->")
     for name, value in reference.items():
-        lines.append(f'    <joint name="{name}" value="{_number(value)}"/>')
+        lines.append(f'    <joint name={_attribute(name)} value="{_number(value)}"/>')
     lines.append("  </reference>")
     lines.append("</stiffpin>")
     return Template("\n".join(lines) + "\n", endpoint, note, tuple(to_fill), reference, reference_note)
