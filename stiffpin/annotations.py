@@ -12,6 +12,7 @@ root of a separate file applied to a URDF that has none::
       </spring>
       <endpoint frame="tool0"/>
       <platform name="platform"> <leg tip="leg1_tip"/> ... </platform>
+      <reference> <joint name="elbow" value="1.2"/> ... </reference>  <!-- poses' reference configuration -->
     </stiffpin>
 
 Every joint not named is rigid. Errors are :class:`~stiffpin.exceptions.AnnotationError` naming
@@ -38,7 +39,8 @@ from lxml import etree
 
 from stiffpin.beam import beam_source
 from stiffpin.exceptions import AnnotationError, LimitError
-from stiffpin.spatial import transform_from_xyz_rpy
+from stiffpin.io import MAX_FILE_BYTES, read_limited  # noqa: F401 (MAX_FILE_BYTES: the format's limits are read here)
+from stiffpin.spatial import MAX_LENGTH, transform_from_xyz_rpy
 
 FORMAT_VERSION = "1"
 MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
@@ -48,17 +50,11 @@ MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 #: and every result is computed from the factored compliance J_theta L, whose accuracy does not
 #: depend on the springs' spread (measured accuracy at its ends: docs/guarantees.md).
 STIFFNESS_RANGE = (1e-100, 1e100)
-#: Largest offset accepted in an ``<origin xyz=>`` [m]: beyond any robot, and far below where
-#: products of lengths overflow float64.
-MAX_LENGTH = 1e9
 #: Shortest joint axis accepted (its length in ``<axis xyz=>``): stiffpin normalises axes itself
 #: before Pinocchio reads them, and refuses shorter ones, whose direction is round-off.
 MIN_AXIS_NORM = 1e-6
 #: Largest ratio of a 6-D spring's extreme eigenvalues: beyond it its inverse loses every digit.
 MAX_SPRING_CONDITION = 1e14
-#: Largest URDF or annotation file read [bytes]: 40 times the largest URDF of example-robot-data
-#: (tiago_dual, 206 KiB); checked before the file is parsed.
-MAX_FILE_BYTES = 8 * 1024 * 1024
 #: Most ``<joint>`` elements in a URDF (example-robot-data's largest, tiago_dual, has under 220).
 #: Pinocchio 4.1's URDF loader recurses once per joint along a chain and overflows its stack (a
 #: segfault, no message) between 3600 and 3800 joints on an 8 MiB stack, and between 700 and 1000
@@ -67,9 +63,13 @@ MAX_JOINTS = 500
 #: Most ``<link>`` elements in a URDF (a tree of MAX_JOINTS joints has one link more).
 MAX_LINKS = MAX_JOINTS + 1
 #: Most degrees of freedom of the compliant model: moving joints (1 each; floating 6, planar 3)
-#: plus 6 per link spring. Pinocchio 4.1's ``Data`` holds eight nv x nv x nv tensors (second-order
-#: derivatives): 139 MB at nv = 128, 1 GB at 256, 32 GB at 1000, made once per thread and chain.
-MAX_DOF = 128
+#: plus 6 per link spring. Pinocchio 4.1's ``Data`` holds tensors of nv x nv x nv (second-order
+#: derivatives), made once per thread for the compliant model and for each chain: measured on a
+#: chain of nv revolute joints (scripts/bench_limits.py), one Data takes 75 MB at nv = 128, 545 MB
+#: at 256, 1 GB at 320; loading and a first stiffness peak at 0.40 GB and 0.5 s at 128, 1.18 GB
+#: and 1.3 s at 256, 2.16 GB and 2.8 s at 320. 256 lets ordinary compliant models load (a Gough
+#: platform with beam legs has 144 to 147) and keeps a process near 1 GB.
+MAX_DOF = 256
 #: Degrees of freedom of each URDF joint type.
 JOINT_DOF = {"revolute": 1, "continuous": 1, "prismatic": 1, "fixed": 0, "floating": 6, "planar": 3}
 
@@ -122,6 +122,17 @@ class Platform:
 
 
 @dataclass(frozen=True)
+class Reference:
+    """The reference configuration of poses (``<reference>``): where the working modes are read.
+
+    values: ((joint name, value [rad or m]), ...); joints not named are at zero.
+    """
+
+    values: tuple = ()
+    line: int | None = None
+
+
+@dataclass(frozen=True)
 class Annotations:
     """A parsed and validated ``<stiffpin>`` block."""
 
@@ -132,6 +143,7 @@ class Annotations:
     endpoint: str | None = None
     platform: Platform | None = None
     robot: str | None = None
+    reference: Reference | None = None
     lines: dict = field(default_factory=dict, compare=False, repr=False)
 
 
@@ -156,17 +168,9 @@ class _Context:
 def _read_limited(path: str) -> bytes:
     """The bytes of ``path``, refused beyond :data:`MAX_FILE_BYTES` before they are read."""
     try:
-        with open(path, "rb") as stream:
-            size = os.fstat(stream.fileno()).st_size
-            if size > MAX_FILE_BYTES:
-                raise LimitError(f"{path}: the file is {size / 2**20:.1f} MiB; stiffpin reads files of at most {MAX_FILE_BYTES / 2**20:g} MiB",
-                                 "file bytes", size, MAX_FILE_BYTES)
-            data = stream.read(MAX_FILE_BYTES + 1)  # a FIFO or device has no size: read no more
+        return read_limited(path)
     except OSError as exc:
         raise AnnotationError(path, None, None, f"cannot read the file ({exc.strerror or exc}); check the path") from None
-    if len(data) > MAX_FILE_BYTES:
-        raise LimitError(f"{path}: the file is larger than {MAX_FILE_BYTES / 2**20:g} MiB, the most stiffpin reads", "file bytes", len(data), MAX_FILE_BYTES)
-    return data
 
 
 def parse_xml(path: str | Path | None = None, text: str | bytes | None = None) -> etree._ElementTree:
@@ -180,12 +184,48 @@ def parse_xml(path: str | Path | None = None, text: str | bytes | None = None) -
     try:
         if text is not None:
             data = text.encode() if isinstance(text, str) else text
-            return etree.ElementTree(etree.fromstring(data, parser))
-        return etree.ElementTree(etree.fromstring(_read_limited(source), parser, base_url=source))
+            tree = etree.ElementTree(etree.fromstring(data, parser))
+        else:
+            tree = etree.ElementTree(etree.fromstring(_read_limited(source), parser, base_url=source))
     except etree.XMLSyntaxError as exc:
         line = exc.lineno if exc.lineno else None
         reason = " ".join(str(exc.msg).split())  # libxml2 messages may hold newlines
         raise AnnotationError(source, None, line, f"malformed XML: {reason}; fix the XML syntax") from None
+    return as_urdfdom_reads(tree, source)
+
+
+def urdfdom_name(element) -> str | None:
+    """The element's name as urdfdom (TinyXML, which knows no namespaces) reads it: ``joint`` for
+    ``<joint xmlns="urn:x">``, None for a prefixed ``<x:joint>`` (named "x:joint", never a URDF
+    element) and for comments and processing instructions.
+    """
+    if not isinstance(element.tag, str):
+        return None
+    if element.prefix is not None:
+        return None
+    return etree.QName(element).localname
+
+
+def as_urdfdom_reads(tree: etree._ElementTree, source: str) -> etree._ElementTree:
+    """``tree`` with every element named as urdfdom reads it, so that every check sees what
+    Pinocchio will read (issue 27): a default namespace (``xmlns="urn:x"``) is dropped from the
+    element it names, since TinyXML reads ``<axis xmlns="urn:x">`` as an ``<axis>``; prefixed
+    elements keep their namespace (TinyXML names them "x:axis", no URDF element, and so do the
+    checks). Entity declarations are refused: urdfdom expands none, stiffpin's parser neither.
+    """
+    dtd = tree.docinfo.internalDTD
+    entities = list(dtd.iterentities()) if dtd is not None else []
+    if entities:
+        raise AnnotationError(source, f"<!ENTITY {entities[0].name}>", None,
+                              "entity declarations are not read (urdfdom does not expand them); write the values out")
+    renamed = False
+    for element in tree.getroot().iter():
+        if isinstance(element.tag, str) and element.tag.startswith("{") and element.prefix is None:
+            element.tag = etree.QName(element).localname
+            renamed = True
+    if renamed:
+        etree.cleanup_namespaces(tree)
+    return tree
 
 
 _NATIVE_STDERR_LOCK = threading.RLock()  # re-entrant: a capture may nest inside another
@@ -445,7 +485,7 @@ def _known_attributes(ctx: _Context, element, known: tuple[str, ...]) -> None:
     for attr in element.attrib:
         if attr not in known:
             close = difflib.get_close_matches(str(attr), known, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else f"; <{element.tag}> takes {', '.join(known)}"
+            hint = f" (did you mean {close[0]!r}?)" if close else f"; <{element.tag}> takes {', '.join(known) or 'no attributes'}"
             raise ctx.error(element, f"unknown attribute {attr!r}{hint}")
 
 
@@ -474,7 +514,7 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
     if version != FORMAT_VERSION:
         raise ctx.error(block, f"version {version!r} is not supported; this stiffpin reads version {FORMAT_VERSION}")
     joint_springs, passive, link_springs, seen = [], [], [], {}
-    endpoint, platform = None, None
+    endpoint, platform, reference = None, None, None
     for el in block:
         if not isinstance(el.tag, str):
             continue
@@ -554,8 +594,12 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
             if len(legs) < 2:
                 raise ctx.error(el, "a <platform> needs at least two <leg tip=...> elements")
             platform = Platform(el.get("name", "platform"), tuple(legs), el.sourceline, tuple(modes))
+        elif el.tag == "reference":
+            if reference is not None:
+                raise ctx.error(el, "more than one <reference>")
+            reference = _reference(ctx, el, urdf)
         else:
-            raise ctx.error(el, "unknown element in <stiffpin>; expected <joint>, <spring>, <endpoint> or <platform>")
+            raise ctx.error(el, "unknown element in <stiffpin>; expected <joint>, <spring>, <endpoint>, <platform> or <reference>")
     if urdf is not None:
         dof = sum(JOINT_DOF.get(t, 0) for t in urdf.joint_types.values()) + 6 * len(link_springs)
         if dof > MAX_DOF:
@@ -569,4 +613,36 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
         endpoint=endpoint,
         platform=platform,
         robot=block.get("robot"),
+        reference=reference,
     )
+
+
+def _reference(ctx: _Context, element, urdf: UrdfTree | None) -> Reference:
+    """A ``<reference>``: ``<joint name=".." value=".."/>`` per joint not at zero [rad or m].
+
+    Names are checked here; values against the joints' limits when the robot is built.
+    """
+    _known_attributes(ctx, element, ())
+    values, seen = [], {}
+    for joint in element:
+        if not isinstance(joint.tag, str):
+            continue
+        if joint.tag != "joint":
+            raise ctx.error(joint, 'a <reference> holds only <joint name="..." value="..."/> elements')
+        _known_attributes(ctx, joint, ("name", "value"))
+        name = joint.get("name")
+        if not name:
+            raise ctx.error(joint, "a <reference> <joint> needs name=")
+        if name in seen:
+            raise ctx.error(joint, f"joint {name!r} is already in the <reference> at line {seen[name]}; give each joint once")
+        seen[name] = joint.sourceline
+        if urdf is not None:
+            moving = [n for n, t in urdf.joint_types.items() if t in MOVING_JOINT_TYPES]
+            if name not in urdf.joint_types:
+                raise ctx.error(joint, f"unknown joint {name!r}; moving joints of {urdf.path}: {', '.join(moving) or 'none'}")
+            if urdf.joint_types[name] not in MOVING_JOINT_TYPES:
+                raise ctx.error(joint, f"joint {name!r} is of type {urdf.joint_types[name]!r}; a reference gives values of revolute, continuous "
+                                       "and prismatic joints")
+        (value,) = _floats(ctx, joint, "value", 1)
+        values.append((name, value))
+    return Reference(tuple(values), element.sourceline)

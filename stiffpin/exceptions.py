@@ -130,6 +130,26 @@ class ConfigurationError(StiffpinError):
     """A configuration, pose or wrench given by the caller is not usable."""
 
 
+class SingularReferenceError(ConfigurationError):
+    """The reference configuration is a singularity of a leg or an arm: its working modes are undefined.
+
+    Attributes
+    ----------
+    chain: the leg's tip (or the arm's frame); rank, generic_rank: its Jacobian's rank at the
+    reference and away from singularities (equal for a spherical joint's gimbal lock).
+    """
+
+    def __init__(self, message: str, chain: str | None = None, rank: int | None = None, generic_rank: int | None = None):
+        self.chain, self.rank, self.generic_rank = chain, rank, generic_rank
+        super().__init__(message)
+
+
+class RequestError(ConfigurationError):
+    """A request to the viewer's page server is malformed: not the shape of what its page sends
+    (a field of the wrong type, an unknown field); the server answers 400 with this message.
+    """
+
+
 class MethodError(StiffpinError):
     """A stiffness method cannot be applied to this chain (e.g. ``naive`` off its domain)."""
 

@@ -7,8 +7,9 @@ import io
 
 import numpy as np
 
-from stiffpin.cli.common import add_robot_arguments, assignments, load_robot
+from stiffpin.cli.common import add_reference_argument, add_robot_arguments, add_tool_arguments, load_robot, tool_kwargs
 from stiffpin.exceptions import ConfigurationError
+from stiffpin.spatial import pose_matrix
 
 POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
 
@@ -21,12 +22,9 @@ def read_targets(path: str, robot) -> tuple[str, np.ndarray]:
     -------
     ("poses", array (N, 6)) or ("configurations", array (N, nq)).
     """
-    try:
-        with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise ConfigurationError(f"{path}: cannot read the targets ({exc.strerror})") from None
-    rows = [r for r in rows if r and any(c.strip() for c in r)]
+    from stiffpin.io import csv_rows
+
+    rows = csv_rows(path, "targets")
     if len(rows) < 2:
         raise ConfigurationError(f"{path}: a header line and at least one target are needed (columns {' '.join(POSE_COLUMNS)}, or the joint names)")
     header = [h.strip() for h in rows[0]]
@@ -47,25 +45,23 @@ def read_targets(path: str, robot) -> tuple[str, np.ndarray]:
             raise ConfigurationError(f"{path}: line {n}: {len(columns)} numbers expected in columns {', '.join(columns)}") from None
         if not np.all(np.isfinite(values[n - 2])):
             raise ConfigurationError(f"{path}: line {n}: a value is not finite")
+        if kind == "poses":
+            pose_matrix(values[n - 2], f"{path}: line {n}: the target")  # bounded: x = 1e308 ran to "inf m away"
     return kind, values
 
 
 def cmd_compensate(args) -> int:
-    """Commands (joint values, or a parallel robot's actuator values) whose loaded endpoint meets each target."""
+    """Commands (joint values, or a parallel robot's actuator values) whose loaded endpoint (or --tcp tool point) meets each target."""
     from stiffpin.io import atomic_write
 
+    tool = tool_kwargs(args)
     robot = load_robot(args)
     kind, values = read_targets(args.path, robot)
-    seed = None
-    if args.seed:
-        if robot.is_parallel:
-            raise ConfigurationError("--seed takes joint values of a serial robot")
-        seed = assignments(args.seed, "--seed")
     wrench = np.zeros(6) if args.wrench is None else np.array(args.wrench)
     if kind == "poses":
-        result = robot.compensate(values, wrench, gravity=args.gravity, seed=seed)
+        result = robot.compensate(values, wrench, gravity=args.gravity, **tool)
     else:
-        result = robot.compensate(wrenches=wrench, configurations=values, gravity=args.gravity)
+        result = robot.compensate(wrenches=wrench, configurations=values, gravity=args.gravity, **tool)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([*result.names, "position_error_m", "rotation_error_rad", "correction_m"])
@@ -81,10 +77,11 @@ def add_parser(sub) -> None:
     """Register ``compensate``."""
     p = sub.add_parser("compensate", help="commands that cancel the loaded deflection along a path", description=cmd_compensate.__doc__)
     add_robot_arguments(p)
+    add_reference_argument(p)
     p.add_argument("path", metavar="PATH.csv", help="targets: columns x y z roll pitch yaw [m, rad], or the joint names (a serial robot's configurations)")
+    add_tool_arguments(p)
     p.add_argument("--wrench", nargs=6, type=float, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
-                   help="the process wrench [N, N·m] at the endpoint, world-aligned axes (a dead load)")
+                   help="the process wrench [N, N·m] at the endpoint (or the tool point), world-aligned axes (a dead load)")
     p.add_argument("--gravity", action="store_true", help="add the robot's own weight (the URDF's inertials)")
-    p.add_argument("--seed", nargs="+", metavar="NAME=VALUE", help="joint values to start the first pose target from (serial robots)")
     p.add_argument("--out", required=True, metavar="CMD.csv", help="where the commands go (written atomically)")
     p.set_defaults(func=cmd_compensate)

@@ -22,7 +22,6 @@ from stiffpin.loaded.result import LoadedResult
 from stiffpin.loaded.serial import (
     analyze_state,
     checked_load,
-    compliance_at_tool,
     potential,
     robot_limit_violations,
     tangent_view,
@@ -37,12 +36,12 @@ MAX_SETTLE_STEP = 0.1
 CLOSURE_TOLERANCE = 1e-8
 
 
-def closed_configuration(robot, q=None, pose=None, actuators=None, seed=None) -> np.ndarray:
+def closed_configuration(robot, q=None, pose=None, actuators=None, reference=None) -> np.ndarray:
     """The unloaded closed configuration (user q) from one of q, a platform pose or actuator values."""
     if sum(x is not None for x in (q, pose, actuators)) != 1:
         raise ConfigurationError("a parallel robot's equilibrium needs one of q (a closed configuration), pose= or actuators=")
     if q is None:  # the commands are a pose (inverse kinematics) or actuator values (direct kinematics)
-        return robot.inverse_kinematics(pose, seed=seed) if actuators is None else robot.forward_kinematics(actuators, seed=seed)[1]
+        return robot.inverse_kinematics(pose, reference=reference) if actuators is None else robot.forward_kinematics(actuators, reference=reference)[1]
     qv = robot.configuration(q)
     residual = robot.closure_residual(qv)
     if residual > CLOSURE_TOLERANCE:
@@ -276,7 +275,7 @@ def platform_tangent(leg_states, loaded, length, G=None):
     return K_t, compliance, solve.unit_twists(U[:, :k], D), Z
 
 
-def equilibrium(robot, q=None, *, pose=None, actuators=None, seed=None, wrench=None, gravity=False, critical: bool = False, frame=None,
+def equilibrium(robot, q=None, *, pose=None, actuators=None, reference=None, wrench=None, gravity=False, critical: bool = False, frame=None,
                 tcp=None) -> LoadedResult:
     """A parallel robot's static equilibrium under a platform wrench and gravity.
 
@@ -287,6 +286,8 @@ def equilibrium(robot, q=None, *, pose=None, actuators=None, seed=None, wrench=N
     wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the platform frame's origin (the tool point's
         with ``tcp``), world-aligned axes, a dead load.
     gravity: False, True, or a factor on the model's gravity.
+    reference: a pose's reference configuration (a mapping or a q; default the robot's), or the
+        direct kinematics' start.
     tcp: a tool point fixed in the platform frame (as for ``Robot.stiffness``): the wrench acts
         there and the placement, deflection, tangent stiffness and compliance are the tool point's.
 
@@ -298,7 +299,7 @@ def equilibrium(robot, q=None, *, pose=None, actuators=None, seed=None, wrench=N
     if frame is not None and frame != robot.reference_frame:
         raise ConfigurationError(f"a parallel robot's load is at its platform frame {robot.reference_frame!r}")
     w, g = checked_load(wrench, gravity)
-    qv = closed_configuration(robot, q, pose, actuators, seed)
+    qv = closed_configuration(robot, q, pose, actuators, reference)
     chains = [leg.chain for leg in robot.legs]
     pots = [potential(c) for c in chains]
     rests = [c.space.from_user(qv[None])[0] for c in chains]
@@ -343,8 +344,7 @@ def _result(robot, chains, qv, state, loaded, start, w, g, crit, tcp=None) -> Lo
     rigid = rigid / np.linalg.norm(rigid, axis=0) if rigid.size else rigid
     W = Xinv.T @ W
     tangent = tangent_view(K_t, compliance, W, rigid, robot.reference_frame, length, T)
-    unloaded = unloaded_view(lambda: robot.analyze(qv) if tcp is None else robot.analyze(qv).at_tool(tcp),
-                             lambda: compliance_at_tool(robot.analyze_compliance(qv), tcp))
+    unloaded = unloaded_view(lambda: robot.analyze(qv, tcp=tcp), lambda: robot.analyze_compliance(qv, tcp=tcp))
     qc = robot.spaces.compliant_from_user(qv[None])
     springs, passive = {}, {}
     for chain, leg_state, rest in zip(chains, state.legs, [c.space.from_user(qv[None])[0] for c in chains]):
@@ -368,13 +368,15 @@ def _result(robot, chains, qv, state, loaded, start, w, g, crit, tcp=None) -> Lo
     )
 
 
-def equilibrium_many(robot, Q=None, *, poses=None, wrench=None, gravity=False, tcp=None):
-    """:func:`equilibrium` at a batch of closed configurations Q (N, nq) or platform poses (N, 6)/(N, 4, 4)."""
+def equilibrium_many(robot, Q=None, *, poses=None, wrench=None, gravity=False, reference=None, tcp=None):
+    """:func:`equilibrium` at a batch of closed configurations Q (N, nq) or platform poses (N, 6)/(N, 4, 4)
+    (``reference``: their reference configuration, as for :func:`equilibrium`).
+    """
     from stiffpin.loaded.serial import EquilibriumBatch, checked_wrenches
 
     if (Q is None) == (poses is None):
         raise ConfigurationError("give Q (closed configurations) or poses=, not both")
     items = list(np.asarray(Q, float)) if Q is not None else list(np.asarray(poses, float))
     W = checked_wrenches(wrench, len(items))
-    return EquilibriumBatch.of([equilibrium(robot, **({"q": x} if Q is not None else {"pose": x}), wrench=w, gravity=gravity, tcp=tcp)
-                                for x, w in zip(items, W)])
+    return EquilibriumBatch.of([equilibrium(robot, **({"q": x} if Q is not None else {"pose": x}), wrench=w, gravity=gravity, reference=reference,
+                                            tcp=tcp) for x, w in zip(items, W)])

@@ -22,7 +22,7 @@ from stiffpin.loaded.potential import ChainPotential, Evaluation
 from stiffpin.loaded.result import LoadedResult
 from stiffpin.loaded.stability import CriticalLoad, critical_load
 from stiffpin.metrics import checked_wrench
-from stiffpin.spatial import point_transfer, pose_to_coordinates, readonly, tool_offset
+from stiffpin.spatial import pose_to_coordinates, readonly, tool_offset
 
 _POTENTIALS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
@@ -129,7 +129,7 @@ def loaded_result(robot, pot, qv, loaded: ChainLoadedState, wrench, gravity, cri
     rigid = loaded.parts["rigid"]
     tangent = tangent_view(loaded.K_t, compliance, W, rigid, frame or chain.frame, chain.characteristic_length, T)
     unloaded = unloaded_view(lambda: robot.analyze(qv, frame=frame, tcp=tcp),
-                             lambda: compliance_at_tool(robot.analyze_compliance(qv, frame=frame), tcp))
+                             lambda: robot.analyze_compliance(qv, frame=frame, tcp=tcp))
     motion = pin.difference(pot.model, qm0, loaded.state.qm)
     configuration = _user_configuration(robot, qv, chain, loaded.state.qm)
     return LoadedResult(
@@ -145,22 +145,6 @@ def loaded_result(robot, pot, qv, loaded: ChainLoadedState, wrench, gravity, cri
         tangent_compliance=None if compliance is None else readonly(compliance), rigid_motions=readonly(rigid), critical=critical,
         limit_violations=robot_limit_violations(robot, configuration),
     )
-
-
-def compliance_at_tool(result: ComplianceResult, tcp) -> ComplianceResult:
-    """A :class:`ComplianceResult` moved to a tool point fixed in its frame (``tcp`` as for
-    ``Robot.stiffness``; None: unchanged): C' = X C X^T and the rigid twists X t, X the twist
-    transfer of eq. (6) from the frame's origin to the tool point (world-aligned axes).
-    """
-    if tcp is None:
-        return result
-    placement = np.asarray(result.placement) @ tool_offset(tcp)
-    X = point_transfer(np.asarray(result.placement)[:3, 3] - placement[:3, 3])
-    rigid = X @ np.asarray(result.rigid_motions)
-    rigid = rigid / np.linalg.norm(rigid, axis=0) if rigid.size else rigid
-    return ComplianceResult(compliance=readonly(X @ np.asarray(result.compliance) @ X.T), rank=result.rank, rigid_motions=readonly(rigid),
-                            frame=result.frame, axes=result.axes, characteristic_length=result.characteristic_length,
-                            placement=readonly(placement), configuration=result.configuration)
 
 
 def robot_limit_violations(robot, q: np.ndarray) -> dict:

@@ -2,13 +2,15 @@
 processes (``jobs=N``) or on a Dask cluster (``client=``), then merged into a
 :class:`~stiffpin.maps.result.StiffnessMap`.
 
-Every chunk starts from the same seed, so the three ways give the same arrays.
+Every chunk starts from the same reference configuration, so the three ways give the same arrays.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import signal
 import threading
 import time
 from collections.abc import Mapping
@@ -24,6 +26,7 @@ from stiffpin.maps.chunk import ALL_METRICS, compute_chunk
 from stiffpin.maps.grid import GridAxis, grid_inputs
 from stiffpin.maps.result import StiffnessMap
 from stiffpin.metrics import checked_wrench
+from stiffpin.request import ToolPoint
 from stiffpin.spatial import readonly
 
 #: Grid points per chunk: the unit of work sent to a process or a Dask worker (large enough for
@@ -141,8 +144,8 @@ class RobotSource:
 _worker = threading.local()
 
 
-def run_chunk(source: RobotSource, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0,
-              matrices: bool = True) -> dict:
+def run_chunk(source: RobotSource, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0, tcp=None,
+              reference=None, matrices: bool = True) -> dict:
     """:func:`~stiffpin.maps.chunk.compute_chunk` in a worker: the robot is loaded once per
     worker (thread). Without ``matrices`` the 6x6 matrices are dropped before they are sent
     back.
@@ -152,7 +155,7 @@ def run_chunk(source: RobotSource, kind: str, inputs: np.ndarray, wrench=None, l
         robots = _worker.robots = {}
     if source not in robots:
         robots[source] = source.load()
-    result = compute_chunk(robots[source], kind, inputs, wrench, loaded, gravity)
+    result = compute_chunk(robots[source], kind, inputs, wrench, loaded, gravity, tcp, reference)
     if not matrices:
         del result["stiffness"]
     return result
@@ -204,6 +207,64 @@ def _run_serial(robot, kind, chunks, load, bar, gathered):
         bar.update(chunk.shape[0])
 
 
+#: [s] how often a ``--jobs`` worker checks that its parent is alive.
+PARENT_POLL = 0.5
+
+
+def _end_with_parent(parent: int) -> None:
+    """A worker's initializer: a thread that ends the worker once its parent is gone (killed by
+    SIGTERM or SIGKILL, no chance to stop it), so no worker outlives the map it computes for; the
+    resource tracker, whose pipe the workers hold, then ends too (issue 27).
+    """
+    if os.getpid() == parent:  # not a child process (a thread pool standing in for one)
+        return
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="stiffpin-parent-watch", daemon=True).start()
+
+
+def _kill_workers(pool) -> None:
+    """Send SIGTERM to a pool's worker processes (a signal is ending the map)."""
+    for pid in list(getattr(pool, "_processes", None) or {}):
+        with contextlib.suppress(OSError):
+            os.kill(pid, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def _workers_end_first(pool):
+    """In the main thread, SIGTERM and SIGHUP (:data:`stiffpin.io.ENDING_SIGNALS`) end the pool's
+    workers first, then do what they did before (by default end this process by the signal). The
+    handler raises nothing into the pool's code, whose locks an exception could leave held.
+    """
+    from stiffpin.io import ENDING_SIGNALS
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {}
+
+    def ending(signum, frame):
+        _kill_workers(pool)
+        signal.signal(signum, previous[signum])
+        if callable(previous[signum]):
+            previous[signum](signum, frame)
+        elif previous[signum] != signal.SIG_IGN:
+            os.kill(os.getpid(), signum)
+
+    try:
+        for sig in ENDING_SIGNALS:
+            previous[sig] = signal.getsignal(sig)
+            signal.signal(sig, ending)
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
 def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -212,7 +273,8 @@ def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
     ctx = multiprocessing.get_context("spawn")
     todo = iter(chunks)
     pending = {}
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_end_with_parent, initargs=(os.getpid(),)) as pool, \
+            _workers_end_first(pool):
 
         def submit_next():
             item = next(todo, None)
@@ -229,6 +291,10 @@ def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
                     gathered.add(start, future.result())
                     bar.update(chunk.shape[0])
                     submit_next()
+        except KeyboardInterrupt:
+            _kill_workers(pool)  # running chunks are dropped, not waited for
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
         except BaseException:
             pool.shutdown(wait=True, cancel_futures=True)
             raise
@@ -271,12 +337,14 @@ def stiffness_map(
     wrench=None,
     loaded: bool = False,
     gravity=False,
+    reference=None,
     jobs: int = 1,
     client=None,
     chunk_size: int | None = None,
     progress: bool = False,
     oversubscribe: bool = False,
     matrices: bool = True,
+    tcp=None,
 ) -> StiffnessMap:
     """The stiffness and its metrics at every point of a grid.
 
@@ -288,8 +356,8 @@ def stiffness_map(
     grid: {name: values} or a sequence of (name, values) or :class:`GridAxis`, in axis order.
         Names are joint names (serial robot; values [rad] or [m]) or pose coordinates ``x y z``
         [m], ``roll pitch yaw`` [rad] (parallel robot).
-    fixed: {name: value} for coordinates held off the grid; the others are at zero (serial) or
-        at the home pose (parallel, :func:`home_pose`).
+    fixed: {name: value} for coordinates held off the grid; the others are at zero (joints) or
+        at the home pose (poses: the pose at the reference configuration, :func:`home_pose`).
     wrench: array, shape (6,), (fx, fy, fz, mx, my, mz) [N, N·m] at the endpoint (the platform's
         reference point), world-aligned axes: adds the ``deflection`` and ``rotation`` metrics.
         Checked as the analysis checks it (:func:`stiffpin.metrics.checked_wrench`).
@@ -299,6 +367,9 @@ def stiffness_map(
         :attr:`StiffnessMap.loaded_status`. Needs ``wrench`` (all zeros for gravity alone).
     gravity: with ``loaded``: False, True or a factor on the model's gravity (the URDF's
         inertials) added to the load.
+    reference: a grid of poses' reference configuration, a mapping {joint name: value} or a q
+        (default the robot's :attr:`~stiffpin.model.Robot.reference`): where the working modes
+        are read (docs/parallel.md).
     jobs: number of local processes; 1 computes in this process. At most the CPUs this process
         may use (:func:`cpu_count`) unless ``oversubscribe``; never more than there are chunks.
     client: a ``distributed.Client``: the chunks run on its cluster (``jobs`` is then ignored).
@@ -310,6 +381,10 @@ def stiffness_map(
     oversubscribe: allow more ``jobs`` than CPUs.
     matrices: keep the 6x6 matrices (:attr:`StiffnessMap.stiffness`, 288 bytes a point, most of
         a map's memory); False: ``stiffness`` is None, the metrics are the same.
+    tcp: a tool point fixed in the mapped frame, (x, y, z) [m] or (x, y, z, roll, pitch, yaw)
+        [m, rad] in the frame's axes, or 4x4 (as :meth:`stiffpin.model.Robot.stiffness` takes
+        it): the stiffness and every metric are the tool point's, and ``wrench`` acts there.
+        Pose grids stay poses of the frame.
 
     Returns
     -------
@@ -317,7 +392,7 @@ def stiffness_map(
     """
     jobs = check_jobs(jobs, oversubscribe)
     check_grid_points(_axis_sizes(grid))
-    axes, inputs, base, kind = grid_inputs(robot, grid, fixed)
+    axes, inputs, base, kind = grid_inputs(robot, grid, fixed, reference)
     if chunk_size is None:
         chunk_size = POSE_CHUNK_SIZE if kind == "pose" and not loaded else DEFAULT_CHUNK_SIZE
     if int(chunk_size) != chunk_size or chunk_size < 1:
@@ -329,7 +404,8 @@ def stiffness_map(
         raise ConfigurationError("a loaded map needs a wrench (give zeros, (0, 0, 0, 0, 0, 0), for gravity alone)")
     if gravity and not loaded:
         raise ConfigurationError("gravity acts in a loaded map only: pass loaded=True (--loaded) with it")
-    load = (wrench, bool(loaded), gravity)
+    tool = ToolPoint.of(tcp)
+    load = (wrench, bool(loaded), gravity, tool, robot.reference_configuration(reference))
     if kind == "joints":  # revolute angles by whole turns into their limits, as Robot.configuration
         inputs, _ = wrap_to_limits(robot.model, inputs)
     shape = tuple(a.values.size for a in axes)
@@ -357,7 +433,7 @@ def stiffness_map(
         axes=axes,
         base=readonly(base),
         fixed=dict(fixed or {}),
-        frame=robot.reference_frame if robot.is_parallel else robot.chain().frame,
+        frame=robot.stiffness_frame,
         characteristic_length=float(robot.characteristic_length),
         wrench=None if wrench is None else readonly(wrench),
         stiffness=None if K is None else _frozen(K),
@@ -368,4 +444,5 @@ def stiffness_map(
         elapsed=elapsed,
         gravity=gravity if loaded else None,
         loaded_status=None if loaded_status is None else readonly(loaded_status, np.int8),
+        tcp=None if tool is None else tuple(tool.coordinates()),
     )

@@ -4,7 +4,7 @@
 :mod:`stiffpin.viz.panel` (the Meshcat scene in a frame, the control panel beside it) from a
 small HTTP server in a thread of this process. A change of a control is one request, answered by
 one call of :meth:`InteractiveViewer.set`: one ``robot.analyze`` when the configuration moved
-(seeded with the configuration shown, so a drag follows one branch of the kinematics), then
+(from the configuration shown as reference, so a drag follows one branch of the kinematics), then
 ``Viewer.draw``, which sends Meshcat only the transforms that changed. Planning code calls the
 same :meth:`~InteractiveViewer.set` and reads :attr:`~InteractiveViewer.state`; the page follows
 (it long-polls for new versions of the state).
@@ -127,6 +127,8 @@ class InteractiveViewer(Viewer):
         with self._changed:
             self._state = replace(old, **fields)
             self._readout = controls.readout(result, self._state.wrench)
+            if self.exaggeration is not None:
+                self._readout["loaded"] = controls.loaded_readout(self.exaggeration)
             self._notify()
 
     def _refused(self, message: str) -> None:
@@ -142,11 +144,13 @@ class InteractiveViewer(Viewer):
 
     # -- drawing (every path records the state) -------------------------------------------------------
 
-    def analyze(self, q=None, *, pose=None, actuators=None):
-        """As :meth:`Viewer.analyze`; a parallel robot's kinematics start from the configuration shown."""
-        if self.robot.is_parallel and self.result is not None:
-            return self.robot.analyze(q, pose=pose, actuators=actuators, seed=self.result.configuration)
-        return super().analyze(q, pose=pose, actuators=actuators)
+    def analyze(self, q=None, *, pose=None, actuators=None, reference=None):
+        """As :meth:`Viewer.analyze`; without ``reference`` a parallel robot's kinematics start
+        from the configuration shown (a drag follows its branch).
+        """
+        if reference is None and self.robot.is_parallel and self.result is not None:
+            reference = self.result.configuration
+        return super().analyze(q, pose=pose, actuators=actuators, reference=reference)
 
     @staticmethod
     def _mode_of(q, pose, actuators) -> str | None:
@@ -157,16 +161,27 @@ class InteractiveViewer(Viewer):
         """A pose given as 6 coordinates, as a tuple; None for a matrix or no pose."""
         return tuple(float(x) for x in np.ravel(pose)) if pose is not None and np.size(pose) == 6 else None
 
-    def show(self, q=None, *, pose=None, actuators=None, frame_camera: bool = True):
+    def show(self, q=None, *, pose=None, actuators=None, reference=None, frame_camera: bool = True):
         with self._lock:
-            result = super().show(q, pose=pose, actuators=actuators, frame_camera=frame_camera)
+            result = super().show(q, pose=pose, actuators=actuators, reference=reference, frame_camera=frame_camera)
             self._record(result, self._mode_of(q, pose, actuators), pose=self._pose_coordinates(pose))
             return result
 
-    def update(self, q=None, *, pose=None, actuators=None):
+    def show_loaded(self, loaded, *, exaggerate: float):
+        """As :meth:`Viewer.show_loaded`, and the page's state set: its sliders at the commands, its
+        wrench the load's, its readout the unloaded stiffness with the loaded equilibrium drawn
+        (``readout["loaded"]``, :func:`~stiffpin.viz.controls.loaded_readout`). A slider moved
+        later redraws the deflected robot at its own equilibrium under the same load.
+        """
+        with self._lock:
+            drawn = super().show_loaded(loaded, exaggerate=exaggerate)
+            self._record(loaded.unloaded, wrench=tuple(float(x) for x in loaded.wrench))
+            return drawn
+
+    def update(self, q=None, *, pose=None, actuators=None, reference=None):
         with self._lock:
             with burst(self.meshcat.window, self._pipe):
-                result = super().update(q, pose=pose, actuators=actuators)
+                result = super().update(q, pose=pose, actuators=actuators, reference=reference)
             self._record(result, self._mode_of(q, pose, actuators), pose=self._pose_coordinates(pose))
             return result
 
@@ -239,7 +254,7 @@ class InteractiveViewer(Viewer):
                     result = self.analyze(pose=pose)
                 elif q is not None or actuators is not None:
                     result = self.analyze(**self._merged(q, actuators))
-                scale = (force or self.scale.force, torque or self.scale.torque)
+                scale = (self.scale.force if force is None else force, self.scale.torque if torque is None else torque)
                 if scale != (self.scale.force, self.scale.torque):
                     self.set_scale(*scale)  # checks them; sends the ellipsoids anew
                     visible = {**self._state.visible, **(visible or {})}
@@ -304,6 +319,7 @@ class InteractiveViewer(Viewer):
         {"ok": bool, "state", "readout"}: on a refused configuration ``ok`` is False, the state
         (and the scene) the last valid one, and ``state["message"]`` says why.
         """
+        _check_request_shape(request)
         with self._lock:
             state = self._state
             kwargs = {}
@@ -362,13 +378,46 @@ class InteractiveViewer(Viewer):
             return super().static_html()
 
 
+#: The fields of a page's request (:meth:`InteractiveViewer.apply`) and the JSON type of each.
+REQUEST_FIELDS = {"mode": str, "values": dict, "wrench": list, "force": (int, float, type(None)), "torque": (int, float, type(None)),
+                  "visible": dict}
+
+
+def _check_request_shape(request) -> None:
+    """Refuse a request that is not the shape of what the page sends (:data:`REQUEST_FIELDS`):
+    a :class:`~stiffpin.exceptions.RequestError`, which the page server answers with 400. Values
+    of the right type but unusable (an empty entry, a zero scale) are refused by ``apply``, whose
+    answer's message the panel shows.
+    """
+    from stiffpin.exceptions import RequestError
+
+    if not isinstance(request, dict):
+        raise RequestError("send a JSON object of control values")
+    for key, value in request.items():
+        if key not in REQUEST_FIELDS:
+            raise RequestError(f"unknown field {str(key)[:40]!r}; a request holds {', '.join(REQUEST_FIELDS)}")
+        if value is not None and (isinstance(value, bool) or not isinstance(value, REQUEST_FIELDS[key])):
+            raise RequestError(f"{key}: expected {REQUEST_FIELDS[key].__name__ if isinstance(REQUEST_FIELDS[key], type) else 'a number'}, "
+                               f"got {type(value).__name__}")
+    if isinstance(request.get("wrench"), list) and len(request["wrench"]) != 6:
+        raise RequestError(f"wrench: expected 6 numbers, got {len(request['wrench'])}")
+    if any(not isinstance(v, bool) for v in (request.get("visible") or {}).values()):
+        raise RequestError("visible: expected {group: true or false}")
+
+
 def _numbers(values: dict, what: str) -> dict:
     """The request's values as floats, each a finite number (JSON's true/false and text refused)."""
     if not isinstance(values, dict):
         raise ConfigurationError(f"the {what} values must be an object of numbers")
     out = {}
     for name, value in values.items():
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise ConfigurationError(f"{what} {name}: give a finite number, got {value!r}")
-        out[name] = float(value)
+        number = math.nan
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            try:
+                number = float(value)
+            except OverflowError:  # a JSON integer of hundreds of digits
+                pass
+        if not math.isfinite(number):
+            raise ConfigurationError(f"{what} {str(name)[:40]}: give a finite number, got {str(value)[:40]}")
+        out[name] = number
     return out
