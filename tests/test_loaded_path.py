@@ -620,12 +620,12 @@ def test_compensation_of_mechanisms_with_rigid_twists_puts_the_loaded_endpoint_o
     q = np.array([0.3, -0.8, 0.6])
     target = np.asarray(arm.analyze_compliance(q).placement)
     wrench = [100.0, -300.0, 0, 0, 0, 5.0]
-    done = arm.compensate(target[None], wrench, seed=q)
+    done = arm.compensate(target[None], wrench, reference=q)
     again = arm.equilibrium(done.commands[0], wrench=wrench)
     assert np.linalg.norm(again.placement[:3, 3] - target[:3, 3]) < 1e-9 and done.correction[0] > 1e-3
     robot = stiffpin.load(rigid_leg_3rpr(tmp_path))
     pose = [0.02, -0.01, 0, 0, 0, 0.1]
     wrench = [2000.0, -1000.0, 300.0, 20.0, -15.0, 30.0]
     done = robot.compensate(np.array([pose]), wrench)
-    again = robot.equilibrium(actuators=dict(zip(done.names, done.commands[0])), wrench=wrench, seed=robot.inverse_kinematics(pose))
+    again = robot.equilibrium(actuators=dict(zip(done.names, done.commands[0])), wrench=wrench, reference=robot.inverse_kinematics(pose))
     assert np.linalg.norm(again.placement[:3, 3] - np.array(pose[:3])) < 1e-9 and done.correction[0] > 1e-4
