@@ -547,6 +547,17 @@ class Robot:
         tool = self._tool(frame, tcp)
         return serial.equilibrium(self, q, frame=frame, tcp=None if tool is None else tool.offset, **kwargs)
 
+    def critical_load(self, q=None, *, pose=None, actuators=None, frame=None, reference=None, tcp=None, **kwargs):
+        """The critical load of the loading path, below the load as well as above it:
+        :func:`stiffpin.loaded.serial.critical`; arguments as for :meth:`equilibrium`.
+        """
+        from stiffpin.loaded import serial
+
+        if pose is not None or actuators is not None:
+            q = self._configuration_or_pose(q, pose, frame, reference, actuators)
+        tool = self._tool(frame, tcp)
+        return serial.critical(self, q, frame=frame, tcp=None if tool is None else tool.offset, **kwargs)
+
     def equilibrium_many(self, Q=None, *, poses=None, frame=None, reference=None, tcp=None, **kwargs):
         """Equilibria at a batch of configurations Q (N, nq) or ``poses`` of the frame (solved from
         ``reference``): :func:`stiffpin.loaded.serial.equilibrium_many`.

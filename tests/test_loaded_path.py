@@ -629,3 +629,15 @@ def test_compensation_of_mechanisms_with_rigid_twists_puts_the_loaded_endpoint_o
     done = robot.compensate(np.array([pose]), wrench)
     again = robot.equilibrium(actuators=dict(zip(done.names, done.commands[0])), wrench=wrench, reference=robot.inverse_kinematics(pose))
     assert np.linalg.norm(again.placement[:3, 3] - np.array(pose[:3])) < 1e-9 and done.correction[0] > 1e-4
+
+
+def test_critical_load_is_found_below_the_load_as_above_it(rod):
+    """robot.critical_load needs no equilibrium at the load: the rod at 2.5 P_cr buckles at 0.4
+    times it (the bracket below 1), at 0.25 P_cr at 4 times; a 3-RPR's equals its equilibrium's."""
+    below = rod.critical_load(wrench=[-2.5 * P_CR, 0, 0, 0, 0, 0])
+    assert below.factor == pytest.approx(0.4, rel=1e-9) and below.bracket[1] < 1 and below.kind == "bifurcation"
+    above = rod.critical_load(wrench=[-0.25 * P_CR, 0, 0, 0, 0, 0])
+    assert above.factor == pytest.approx(4.0, rel=1e-9) and above.bracket[0] > 1
+    tripod = stiffpin.load(MODELS / "planar_3rpr.urdf")
+    kwargs = {"pose": [0.02, -0.01, 0, 0, 0, 0.1], "wrench": [2000, -1000, 0, 0, 0, 30]}
+    assert tripod.critical_load(**kwargs).factor == pytest.approx(tripod.equilibrium(**kwargs, critical=True).critical_load_factor, rel=1e-9)

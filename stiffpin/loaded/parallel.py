@@ -311,6 +311,19 @@ def equilibrium(robot, q=None, *, pose=None, actuators=None, reference=None, wre
     return _result(robot, chains, qv, state, loaded, start, w, g, crit, tcp)
 
 
+def critical(robot, q=None, *, pose=None, actuators=None, reference=None, wrench=None, gravity=False, tcp=None):
+    """The critical load of the platform's loading path (arguments as for :func:`equilibrium`),
+    below the load as well as above it: a :class:`~stiffpin.loaded.stability.CriticalLoad`.
+    """
+    w, g = checked_load(wrench, gravity)
+    qv = closed_configuration(robot, q, pose, actuators, reference)
+    chains = [leg.chain for leg in robot.legs]
+    pots = [potential(c) for c in chains]
+    rests = [c.space.from_user(qv[None])[0] for c in chains]
+    problem = PlatformPath(pots, rests, w, g, robot.characteristic_length, None if tcp is None else tool_offset(tcp))
+    return critical_load(problem, problem.point(start_state(pots, rests)))
+
+
 def start_state(pots, rests) -> PlatformState:
     """The unloaded platform: every leg at its commands (a closed configuration), factor 0."""
     legs = [solve.State(r.copy(), np.zeros(6)) for r in rests]

@@ -194,6 +194,22 @@ def equilibrium(robot, q=None, *, wrench=None, gravity=False, frame=None, critic
     return loaded_result(robot, pot, qv, loaded, w, g, crit, frame=frame, tcp=tcp)
 
 
+def critical(robot, q=None, *, wrench=None, gravity=False, frame=None, tcp=None) -> CriticalLoad:
+    """The critical load of the loading path from the unloaded state (arguments as for
+    :func:`equilibrium`), wherever it is: below the load as well as above it (up to
+    :data:`~stiffpin.loaded.stability.MAX_LOAD_FACTOR` times), no equilibrium at the load needed.
+
+    Returns
+    -------
+    :class:`~stiffpin.loaded.stability.CriticalLoad`.
+    """
+    w, g = checked_load(wrench, gravity)
+    pot = potential(robot.chain(frame), None if tcp is None else tool_offset(tcp))
+    qm0 = pot.chain.space.from_user(robot.configuration(q)[None])[0]
+    problem = solve.ChainPath(pot, qm0, w, g)
+    return critical_load(problem, problem.start())
+
+
 @dataclass(frozen=True)
 class EquilibriumBatch:
     """Equilibria at a batch of configurations (arrays over the batch, first axis N).

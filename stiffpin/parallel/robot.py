@@ -483,6 +483,15 @@ class ParallelRobot(Robot):
         tool = self._tool(frame, tcp)
         return parallel.equilibrium(self, q, tcp=None if tool is None else tool.offset, **kwargs)
 
+    def critical_load(self, q=None, *, frame=None, tcp=None, **kwargs):
+        """The critical load of the platform's loading path, below the load as well as above it:
+        :func:`stiffpin.loaded.parallel.critical`; arguments as for :meth:`equilibrium`.
+        """
+        from stiffpin.loaded import parallel
+
+        tool = self._tool(frame, tcp)
+        return parallel.critical(self, q, tcp=None if tool is None else tool.offset, **kwargs)
+
     def equilibrium_many(self, Q=None, *, frame=None, tcp=None, **kwargs):
         """Equilibria at a batch of closed configurations or poses: :func:`stiffpin.loaded.parallel.equilibrium_many`."""
         from stiffpin.loaded import parallel
