@@ -114,7 +114,8 @@ def test_rod_without_helper_spring_has_lateral_stiffness_k_over_L2_minus_P_over_
     for sign in (-1.0, 1.0):
         result = rod.equilibrium(wrench=[sign * P, 0, 0, 0, 0, 0])
         C = result.tangent_compliance
-        assert 1.0 / C[1, 1] == pytest.approx(K_HINGE / LENGTH**2 + sign * P / LENGTH, rel=1e-9)
+        lateral_stiffness = 1.0 / C[1, 1]
+        assert lateral_stiffness == pytest.approx(K_HINGE / LENGTH**2 + sign * P / LENGTH, rel=1e-9)
         assert result.rigid_motions.shape == (6, 5) and result.tangent.rank == 1
         D = np.array([LENGTH] * 3 + [1.0] * 3)  # t = D t_s, F = F_s / D
         # the wrenches dual (scaled units) to the rigid twists move nothing: reactions
@@ -502,7 +503,8 @@ def test_rod_with_a_tool_point_is_a_longer_rod(rod):
     longer = LENGTH + 0.2
     P = 50.0
     result = rod.equilibrium(wrench=[-P, 0, 0, 0, 0, 0], tcp=(0.2, 0, 0), critical=True)
-    assert 1.0 / result.tangent_compliance[1, 1] == pytest.approx(K_HINGE / longer**2 - P / longer, rel=1e-9)
+    lateral_stiffness = 1.0 / result.tangent_compliance[1, 1]
+    assert lateral_stiffness == pytest.approx(K_HINGE / longer**2 - P / longer, rel=1e-9)
     assert result.critical_load_factor * P == pytest.approx(K_HINGE / longer, rel=1e-9)
     np.testing.assert_allclose(result.placement[:3, 3], [longer, 0, 0], rtol=0, atol=1e-15)
     side = rod.equilibrium(wrench=[0, 10.0, 0, 0, 0, 0], tcp=(0.2, 0, 0))

@@ -32,7 +32,7 @@ def _alive(pids) -> list[int]:
             if psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:
                 out.append(pid)
         except psutil.NoSuchProcess:
-            pass
+            continue  # gone: not alive
     return out
 
 
