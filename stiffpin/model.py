@@ -42,6 +42,8 @@ class Robot:
 
     #: A serial robot: its chains end in free frames (a parallel robot's meet a platform).
     is_parallel = False
+    #: The legs that close at a platform: none for a serial robot.
+    legs: tuple = ()
 
     def __init__(self, path: str, tree: etree._ElementTree, annotations: Annotations, characteristic_length: float | None = None):
         self.path = str(path)
@@ -581,14 +583,13 @@ class Robot:
         and, the frame reaching its whole pose, the wrench moves to the frame's origin with the
         target's rotation (eq. (6)).
         """
-        from stiffpin.loaded import compensation
         from stiffpin.loaded.serial import checked_wrenches
         from stiffpin.loaded.solve import endpoint_error
         from stiffpin.spatial import pose_matrices
 
         tool = self._tool(frame, tcp)
         if tool is None:
-            return compensation.compensate(self, targets, wrenches, configurations=configurations, frame=frame, **kwargs)
+            return self._compensated(targets, wrenches, configurations=configurations, frame=frame, **kwargs)
         if (targets is None) == (configurations is None):
             raise ConfigurationError("give targets (poses) or configurations=, not both")
         if configurations is not None:
@@ -598,13 +599,19 @@ class Robot:
             T_tool = pose_matrices(np.asarray(targets, float))
         T_frame = T_tool @ np.linalg.inv(tool.offset)
         W = tool.wrench_at_frame(checked_wrenches(wrenches, len(T_tool)), T_frame)
-        found = compensation.compensate(self, None if configurations is not None else T_frame, W, configurations=configurations, frame=frame, **kwargs)
+        found = self._compensated(None if configurations is not None else T_frame, W, configurations=configurations, frame=frame, **kwargs)
         reached = tool.placements(found.reached)
         e = np.array([endpoint_error(t, r) for t, r in zip(T_tool, reached)])
         unloaded = tool.placements(self.command_placements(found.commands, frame))
         return dataclasses.replace(found, reached=readonly(reached), position_error=readonly(np.linalg.norm(e[:, :3], axis=1)),
                                    rotation_error=readonly(np.linalg.norm(e[:, 3:], axis=1)),
                                    correction=readonly(np.linalg.norm(T_tool[:, :3, 3] - unloaded[:, :3, 3], axis=1)))
+
+    def _compensated(self, targets, wrenches, **kwargs):
+        """The compensation of this kind of robot (a serial chain's: :func:`stiffpin.loaded.compensation.compensate`)."""
+        from stiffpin.loaded import compensation
+
+        return compensation.compensate(self, targets, wrenches, **kwargs)
 
     def _tool(self, frame, tcp):
         """The tool point of ``tcp`` in ``frame`` (a serial robot's frame picks its chain), or None."""

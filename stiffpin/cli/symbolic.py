@@ -69,7 +69,7 @@ SLOW_SYMBOLIC_JOINTS = 4
 
 def slow_note(robot, frame: str | None, gough: str | None) -> str | None:
     """The note printed on stderr before a symbolic computation that takes minutes, or None."""
-    if gough is not None or robot.is_parallel:
+    if gough is not None or robot.legs:  # a platform's legs are short chains
         return None
     joints = len(robot.chain(frame).moving_joints)
     if joints <= SLOW_SYMBOLIC_JOINTS:

@@ -84,7 +84,9 @@ class Compensation:
 
 
 def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravity=False, reference=None, frame=None) -> Compensation:
-    """The commands whose loaded endpoint reaches each target.
+    """The commands whose loaded endpoint reaches each target (a serial robot; a parallel robot's
+    own is :func:`stiffpin.loaded.parallel_compensation.compensate_parallel`, each robot kind
+    dispatching to its own through ``robot.compensate``).
 
     Parameters
     ----------
@@ -106,13 +108,6 @@ def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravi
     g = solve.checked_gravity(gravity)
     if (targets is None) == (configurations is None):
         raise ConfigurationError("give targets (poses) or configurations=, not both")
-    if robot.is_parallel:
-        if configurations is not None:
-            raise ConfigurationError("a parallel robot's compensation takes platform poses as targets")
-        from stiffpin.loaded.parallel_compensation import compensate_parallel
-
-        T = pose_matrices(np.asarray(targets, float))
-        return compensate_parallel(robot, T, checked_wrenches(wrenches, len(T)), g, reference)
     chain = robot.chain(frame)
     pot = potential(chain)
     if configurations is not None:

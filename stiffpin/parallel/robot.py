@@ -499,6 +499,19 @@ class ParallelRobot(Robot):
         tool = self._tool(frame, tcp)
         return parallel.equilibrium_many(self, Q, tcp=None if tool is None else tool.offset, **kwargs)
 
+    def _compensated(self, targets, wrenches, *, configurations=None, gravity=False, reference=None, frame=None):
+        """The platform's compensation: :func:`stiffpin.loaded.parallel_compensation.compensate_parallel`
+        (``frame`` is folded into the tool point by :meth:`compensate`).
+        """
+        from stiffpin.loaded.parallel_compensation import compensate_parallel
+        from stiffpin.loaded.serial import checked_wrenches
+        from stiffpin.loaded.solve import checked_gravity
+
+        if configurations is not None or targets is None:
+            raise ConfigurationError("a parallel robot's compensation takes platform poses as targets")
+        T = pose_matrices(np.asarray(targets, float))
+        return compensate_parallel(self, T, checked_wrenches(wrenches, len(T)), checked_gravity(gravity), reference)
+
     def command_placements(self, commands: np.ndarray, frame: str | None = None) -> np.ndarray:
         """The unloaded platform frame's placements, shape (N, 4, 4), at actuator values (N, len(actuators))."""
         return np.array([self.forward_kinematics(dict(zip(self.actuators, map(float, c))))[0] for c in np.atleast_2d(commands)])

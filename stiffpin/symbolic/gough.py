@@ -74,7 +74,7 @@ def gough_model(robot, case: str) -> SymbolicModel:
     StiffpinError: the file is not a case-``case`` platform written by the generator.
     """
     where = f"{robot.path}: not a Stewart-Gough case {case} file from scripts/make_gough.py"
-    if not robot.is_parallel or len(robot.legs) != 6:
+    if len(robot.legs) != 6:
         raise StiffpinError(f"{where} (needs a <platform> with six legs)")
     base, top = gough_points(case)
     joints = urdf_joints(robot)

@@ -118,7 +118,7 @@ def recognised_gough_case(robot) -> str | None:
     """``"A"`` or ``"B"`` when the file is a ``scripts/make_gough.py`` platform of that case
     (:func:`~stiffpin.symbolic.gough_model` accepts it), else None.
     """
-    if not robot.is_parallel or len(robot.legs) != 6:
+    if len(robot.legs) != 6:
         return None
     for case in ("A", "B"):
         try:

@@ -213,7 +213,7 @@ def stiffness(
     for name in q:
         if name not in moving:
             raise NameNotFound("joint", name, moving, where=robot.path)
-    if robot.is_parallel:
+    if robot.legs:  # eq. (5): the legs' chains summed at the platform
         if frame is not None and frame != robot.reference_frame:
             raise ConfigurationError(f"a parallel robot's stiffness is at its platform frame {robot.reference_frame!r}")
         frame = robot.reference_frame

@@ -120,8 +120,7 @@ class Viewer:
             self.visualizer = parts_visualizer_class()(robot.model, collision_model, visual_model)
             self._guard(self.visualizer.initViewer, viewer=self.meshcat)
             self._guard(self.visualizer.loadViewerModel, rootNodeName="pinocchio")
-            self._parallel = robot.is_parallel
-            self.leg_tips = tuple(leg.tip for leg in robot.legs) if (self._parallel and legs) else ()
+            self.leg_tips = tuple(leg.tip for leg in robot.legs) if legs else ()
             self._built = False
             self.result = None
             self.scale = None
