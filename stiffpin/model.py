@@ -44,6 +44,17 @@ class Robot:
     is_parallel = False
     #: The legs that close at a platform: none for a serial robot.
     legs: tuple = ()
+    #: How a viewer's sliders, a sweep or a path table give a configuration of this robot, the
+    #: default first: ``"q"`` joint values (a parallel robot: ``"pose"``, ``"actuators"``).
+    control_modes: tuple = ("q",)
+
+    def mode_coordinates(self, mode: str) -> tuple[str, ...]:
+        """The names of a control mode's coordinates (:attr:`control_modes`): the joints, the pose's
+        x, y, z, roll, pitch, yaw, or the actuators.
+        """
+        from stiffpin.spatial import POSE_COORDINATES
+
+        return {"q": self.joint_names, "pose": POSE_COORDINATES, "actuators": getattr(self, "actuators", ())}[mode]
 
     def __init__(self, path: str, tree: etree._ElementTree, annotations: Annotations, characteristic_length: float | None = None):
         self.path = str(path)

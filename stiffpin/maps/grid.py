@@ -90,7 +90,7 @@ def by_pose(robot, names, fixed) -> bool:
     """Whether the grid is over poses: always for a parallel robot; for a serial one when every
     name is a pose coordinate and none a joint (its endpoint's pose, solved in its working mode).
     """
-    if robot.is_parallel:
+    if "q" not in robot.control_modes:  # a parallel robot's grids are of its platform's poses
         return True
     names = [*names, *fixed]
     return bool(names) and all(n in POSE_COORDINATES and n not in robot.joint_names for n in names)

@@ -39,6 +39,7 @@ class ParallelRobot(Robot):
     """
 
     is_parallel = True
+    control_modes = ("pose", "actuators")
 
     def __init__(self, path, tree, annotations, characteristic_length=None):
         super().__init__(path, tree, annotations, characteristic_length)

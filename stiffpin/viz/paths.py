@@ -17,6 +17,10 @@ from stiffpin.spatial import POSE_COORDINATES
 
 #: The column of a path table that holds the time [s] of each row.
 TIME_COLUMN = "t"
+#: What a coordinate of each control mode (``robot.control_modes``) is called in messages.
+MODE_NOUNS = {"q": "joint", "pose": "pose coordinate", "actuators": "actuator"}
+#: What the columns of a path table of each control mode are.
+MODE_COLUMNS = {"q": "joint names", "pose": "all of the pose's", "actuators": "every actuator"}
 
 
 def sweep_kind(robot, name: str) -> str:
@@ -27,15 +31,11 @@ def sweep_kind(robot, name: str) -> str:
     ------
     NameNotFound: when ``name`` is none of these.
     """
-    if robot.is_parallel:
-        if name in POSE_COORDINATES:
-            return "pose"
-        if name in robot.actuators:
-            return "actuators"
-        raise NameNotFound("sweep coordinate", name, (*POSE_COORDINATES, *robot.actuators), where=robot.path)
-    if name not in robot.joint_names:
-        raise NameNotFound("joint", name, robot.joint_names, where=robot.path)
-    return "q"
+    for mode in robot.control_modes:
+        if name in robot.mode_coordinates(mode):
+            return mode
+    noun = " or ".join(MODE_NOUNS[mode] for mode in robot.control_modes)
+    raise NameNotFound(noun, name, [n for mode in robot.control_modes for n in robot.mode_coordinates(mode)], where=robot.path)
 
 
 def sweep(robot, name: str, values, *, q=None, pose=None, actuators=None) -> tuple[str, list]:
@@ -93,19 +93,13 @@ def path_kind(robot, columns: Sequence[str]) -> str:
     ------
     ConfigurationError: for any other set of columns.
     """
-    parallel = robot.is_parallel
     names = [c for c in columns if c != TIME_COLUMN]
-    if parallel and set(names) == set(POSE_COORDINATES):
-        return "pose"
-    if parallel and set(names) == set(robot.actuators):
-        return "actuators"
-    if not parallel and names and all(n in robot.joint_names for n in names):
-        return "q"
-    valid = (
-        f"x, y, z, roll, pitch, yaw, or every actuator ({', '.join(robot.actuators)})"
-        if parallel
-        else f"joint names ({', '.join(robot.joint_names)})"
-    )
+    for mode in robot.control_modes:
+        wanted = set(robot.mode_coordinates(mode))
+        # joint values may name some joints (the others at zero); a pose or actuators, all
+        if names and (set(names) <= wanted if mode == "q" else set(names) == wanted):
+            return mode
+    valid = ", or ".join(f"{MODE_COLUMNS[mode]} ({', '.join(robot.mode_coordinates(mode))})" for mode in robot.control_modes)
     raise ConfigurationError(f"header {','.join(columns)!r}: the columns must be {valid}, and optionally {TIME_COLUMN} [s]")
 
 
