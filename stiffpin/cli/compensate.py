@@ -30,12 +30,12 @@ def read_targets(path: str, robot) -> tuple[str, np.ndarray]:
     header = [h.strip() for h in rows[0]]
     if all(c in header for c in POSE_COLUMNS):
         kind, columns = "poses", POSE_COLUMNS
-    elif not robot.is_parallel and all(j in header for j in robot.joint_names):
+    elif "q" in robot.control_modes and all(j in header for j in robot.joint_names):
         kind, columns = "configurations", robot.joint_names
     else:
         missing = [c for c in POSE_COLUMNS if c not in header]
         raise ConfigurationError(f"{path}: line 1: the header needs {' '.join(POSE_COLUMNS)} (missing {', '.join(missing)})"
-                                 + ("" if robot.is_parallel else f" or every joint name ({', '.join(robot.joint_names)})"))
+                                 + (f" or every joint name ({', '.join(robot.joint_names)})" if "q" in robot.control_modes else ""))
     index = [header.index(c) for c in columns]
     values = np.empty((len(rows) - 1, len(columns)))
     for n, row in enumerate(rows[1:], start=2):

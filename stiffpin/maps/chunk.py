@@ -236,7 +236,7 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     n = inputs.shape[0]
     D = sm.scaling(robot.characteristic_length)
     status = np.full(n, OK, dtype=np.int8)
-    if kind == "pose" and robot.is_parallel:
+    if kind == "pose" and robot.legs:  # the legs' IK hands their Jacobians on
         # An explicit reference: the chunk's result does not depend on what was solved before.
         Q, ok, K, J_q = robot.stiffness_and_passive_jacobians(inputs, reference=reference)
         sel = np.nonzero(ok)[0]
@@ -253,7 +253,7 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
         # As analyze checks them: revolute angles modulo 2π.
         ok = metrics.within_limits(Q, robot.model.lowerPositionLimit, robot.model.upperPositionLimit, robot.periodic_coordinates)
         sel = np.nonzero(ok)[0]
-        K, J_q, factor = (_closed_pass if robot.is_parallel else _serial_pass)(robot, Q, sel, status)
+        K, J_q, factor = (_closed_pass if robot.legs else _serial_pass)(robot, Q, sel, status)
     status[~ok] = UNREACHABLE
     tool = ToolPoint.of(tcp)
     if tool is not None and sel.size:
