@@ -439,14 +439,18 @@ def test_defect_reference_with_q_is_refused_in_the_library(ur5):
     ["view", UR5, "--q", *REF_ARGS, "--reference", "elbow_joint=0.3", "--html", "{tmp}/v.html"],
     ["map", UR5, "--grid", "shoulder_lift_joint=-1.2:-0.4:3", "--reference", *REF_ARGS],
     ["analyze", UR5, "--q", *REF_ARGS, "--loaded"],
-], ids=["analyze --q --reference", "analyze --q --mode", "view --q --reference", "map joint grid --reference", "analyze --loaded no load"])
+    ["compensate", UR5, "{tmp}/q.csv", "--wrench", 0, 0, -50, 0, 0, 0, "--reference", "elbow_joint=0.3", "--out", "{tmp}/c.csv"],
+], ids=["analyze --q --reference", "analyze --q --mode", "view --q --reference", "map joint grid --reference", "analyze --loaded no load",
+        "compensate joint targets --reference"])
 def test_defect_cli_options_that_cannot_apply_are_refused(argv, tmp_path, capsys):
     """docs/request.md: "An option that cannot apply to an entry point is refused in one line ...
     it is never dropped silently". --reference and --mode only matter for poses; with --q (or a
     joint-value map grid) they change nothing and are accepted with exit 0. `analyze --loaded`
     with neither --wrench nor --gravity solves a zero load and reports "stable along the load up
     to 1024 times it" of nothing; `view --exaggerate` without a load is refused ("needs a load"),
-    and `analyze --loaded` should be refused the same way."""
+    and `analyze --loaded` should be refused the same way. `compensate` with a CSV of joint
+    values (configurations, no pose to solve) takes --reference and ignores it."""
+    (tmp_path / "q.csv").write_text(",".join(stiffpin.load(str(UR5)).joint_names) + "\n0,-1.2,1.6,-1.97,-1.5708,0\n")
     code, _, err = _run([str(a).replace("{tmp}", str(tmp_path)) for a in argv], capsys)
     assert code == 2, "accepted silently"
     assert err.strip().startswith("stiffpin: error:") and "Traceback" not in err
@@ -478,3 +482,28 @@ def test_defect_wrench_with_local_axes_is_world_aligned_as_documented(ur5):
     world = ur5.analyze(q, tcp=TCP6, wrench=w).deflection()
     local = ur5.analyze(q, tcp=TCP6, wrench=w, axes="local").deflection()
     assert _rel(local, _block(R).T @ world) < 1e-9
+
+
+def test_defect_viewer_show_loaded_at_a_tool_point_keeps_the_tool_point_after_update(ur5):
+    """`stiffpin view --exaggerate --tcp` is refused because the deflected robot is re-solved
+    with the load at the frame's origin; the library's Viewer(tcp=).show_loaded(equilibrium(...,
+    tcp=)) is accepted, draws the first state at the tool point, and after update(q) silently
+    re-solves the equilibrium without the tool point: the marker jumps from the tool point to the
+    frame (10 cm here) and the load moves. Either the tool point is kept when the viewer follows
+    a new configuration, or show_loaded refuses a viewer or result at a tool point, as the CLI does."""
+    from stiffpin import viz
+
+    tcp, w = [0.0, 0.0, 0.1], [0.0, -20.0, 50.0, 0.0, 0.0, 0.0]
+    q0 = ur5.configuration(REF)
+    loaded = ur5.equilibrium(q0, wrench=w, gravity=True, tcp=tcp)
+    with viz.show(ur5, q0, tcp=tcp, controls=False) as viewer:
+        try:
+            viewer.show_loaded(loaded, exaggerate=100)
+        except stiffpin.ConfigurationError:
+            return  # refused, as the CLI refuses --exaggerate with --tcp: acceptable
+        q2 = q0.copy()
+        q2[1] += 0.1
+        viewer.update(q2)
+        drawn = np.asarray(viewer.exaggeration.loaded.placement)[:3, 3]
+        expected = np.asarray(ur5.equilibrium(q2, wrench=w, gravity=True, tcp=tcp).placement)[:3, 3]
+        np.testing.assert_allclose(drawn, expected, atol=1e-9)
