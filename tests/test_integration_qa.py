@@ -247,6 +247,72 @@ def test_gough_loaded_at_tcp_zero_load_linear_and_batched(gough):
     assert _rel(np.asarray(batch.tangent_stiffness)[1], single.tangent_stiffness) < 1e-8
 
 
+def test_rigid_leg_loaded_at_tcp_tangent_compliance_by_finite_differences_and_in_a_map():
+    """A parallel robot with a rigid leg (models/zoo/rigid_leg.urdf) loaded at a 6-D tool point:
+    zero load gives compliance(tcp=); under load the whole tangent compliance is the derivative
+    of the loaded deflection (1e-4); a loaded map in two processes gives each point's
+    equilibrium(pose, tcp=) deflection."""
+    from stiffpin.maps import stiffness_map
+
+    robot = stiffpin.load(str(MODELS / "zoo" / "rigid_leg.urdf"))
+    pose = pose_to_coordinates(robot.frame_placements(np.asarray(robot.reference)[None])[0])
+    pose[0] += 0.01
+    pose[5] += 0.05
+    tcp = [0.03, 0.02, 0.0, 0.0, 0.0, 0.2]
+    assert _rel(robot.equilibrium(pose=pose, wrench=np.zeros(6), tcp=tcp).tangent_compliance, robot.compliance(pose=pose, tcp=tcp)) < 1e-7
+    w = np.array([50.0, -30.0, 0.0, 0.0, 0.0, 2.0])
+    Ct = np.asarray(robot.equilibrium(pose=pose, wrench=w, tcp=tcp).tangent_compliance)
+    h, fd = 0.01, np.zeros((6, 6))
+    for i in range(6):
+        e = np.zeros(6)
+        e[i] = h
+        plus = np.asarray(robot.equilibrium(pose=pose, wrench=w + e, tcp=tcp).deflection)
+        minus = np.asarray(robot.equilibrium(pose=pose, wrench=w - e, tcp=tcp).deflection)
+        fd[:, i] = (plus - minus) / (2 * h)
+    assert _rel(Ct, fd) < 1e-4
+    xs = pose[0] + np.linspace(-0.01, 0.01, 3)
+    M = stiffness_map(robot, {"x": xs}, fixed=dict(zip(("y", "z", "roll", "pitch", "yaw"), pose[1:])), tcp=tcp, wrench=w, loaded=True, jobs=2)
+    expected = [np.linalg.norm(np.asarray(robot.equilibrium(pose=[x, *pose[1:]], wrench=w, tcp=tcp).deflection)[:3]) for x in xs]
+    assert _rel(np.asarray(M.metrics["loaded_deflection"]).ravel(), expected) < 1e-8
+
+
+def test_gough_loaded_at_a_frame_on_the_platform_with_tcp_is_the_composed_tool_point(gough):
+    """equilibrium(frame='leg1_head', tcp=t) is equilibrium(tcp=offset of leg1_head then t) in
+    the platform frame: one dead load, one tool point, two ways of naming it."""
+    w = np.array([100.0, -200.0, -3000.0, 10.0, 20.0, 5.0])
+    head = gough.analyze(pose=GOUGH_POSE, frame="leg1_head").placement
+    offset = np.linalg.inv(pose_matrix(GOUGH_POSE)) @ head @ pose_matrix([0, 0, 0.1, 0, 0, 0])
+    a = gough.equilibrium(pose=GOUGH_POSE, wrench=w, frame="leg1_head", tcp=[0, 0, 0.1])
+    b = gough.equilibrium(pose=GOUGH_POSE, wrench=w, tcp=offset)
+    assert _rel(a.tangent_stiffness, b.tangent_stiffness) < 1e-8
+    assert _rel(a.deflection, b.deflection) < 1e-8
+
+
+def test_ur5_loaded_at_tcp_is_the_frame_loaded_under_the_moved_dead_wrench(ur5):
+    """A dead force at the tool point acts at the frame's origin with the moment p x f, p the
+    loaded lever: the frame's equilibrium under that wrench puts the frame where the tool-point
+    equilibrium put it (1e-9 m)."""
+    q0 = ur5.configuration(REF)
+    tcp = [0.0, 0.03, 0.1, 0.0, 0.0, 0.0]
+    w = np.array([20.0, 0.0, -50.0, 0.0, 0.0, 0.0])
+    frame = np.asarray(ur5.equilibrium(q0, wrench=w, tcp=tcp).placement) @ np.linalg.inv(pose_matrix(tcp))
+    lever = frame[:3, :3] @ np.array(tcp[:3])
+    moved = np.r_[w[:3], w[3:] + np.cross(lever, w[:3])]
+    np.testing.assert_allclose(np.asarray(ur5.equilibrium(q0, wrench=moved).placement)[:3, 3], frame[:3, 3], atol=1e-9)
+
+
+def test_3rpr_compensate_at_tcp_meets_the_target_under_an_independent_equilibrium(rpr):
+    """compensate(targets of the tool frame, tcp=) on a 3-RPR: at the returned actuator values
+    the loaded tool point (equilibrium(actuators=, tcp=), recomputed) is the target (1e-8 m)."""
+    tcp = [0.05, 0.01, 0.0, 0.0, 0.0, 0.3]
+    target = pose_matrix(RPR_POSE) @ pose_matrix(tcp)
+    w = np.array([200.0, -100.0, 0.0, 0.0, 0.0, 3.0])
+    found = rpr.compensate(target[None], w[None], tcp=tcp)
+    actuators = dict(zip(rpr.actuators, np.asarray(found.commands)[0]))
+    placement = np.asarray(rpr.equilibrium(actuators=actuators, wrench=w, tcp=tcp).placement)
+    assert np.linalg.norm(placement[:3, 3] - target[:3, 3]) < 1e-8
+
+
 # -- maps, compensation, the viewer, the CLI's JSON ------------------------------------------------
 
 
