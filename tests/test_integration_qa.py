@@ -573,3 +573,48 @@ def test_defect_viewer_show_loaded_at_a_tool_point_keeps_the_tool_point_after_up
         drawn = np.asarray(viewer.exaggeration.loaded.placement)[:3, 3]
         expected = np.asarray(ur5.equilibrium(q2, wrench=w, gravity=True, tcp=tcp).placement)[:3, 3]
         np.testing.assert_allclose(drawn, expected, atol=1e-9)
+
+
+def test_defect_stiffness_many_at_a_frame_without_springs_is_a_stiffpin_error(ur5):
+    """stiffness(q, frame='base_link') says "chain to 'base_link' has no spring: it is rigid, its
+    stiffness is infinite" (SingularityError); stiffness_many at the same frame raises NumPy's
+    "ValueError: Must specify length when using variable-size data-type" from
+    chain.frame_jacobians (a chain of nv = 0). A user expects the same one-line StiffpinError
+    from the batched call as from the single one."""
+    q = ur5.configuration(REF)
+    with pytest.raises(stiffpin.SingularityError):
+        ur5.stiffness(q, frame="base_link")
+    with pytest.raises(stiffpin.StiffpinError, match="base_link"):
+        ur5.stiffness_many(q[None], frame="base_link")
+
+
+@pytest.mark.parametrize("code", [
+    "robot.equilibrium(robot.configuration({}), frame='base_link', wrench=[0, 0, -1, 0, 0, 0])",
+    "robot.equilibrium_many(robot.configuration({})[None], frame='base_link', wrench=[0, 0, -1, 0, 0, 0])",
+])
+def test_defect_loaded_at_a_frame_without_springs_is_refused_not_a_segfault(code):
+    """`stiffpin analyze models/ur5.stiffpin.xml --q shoulder_lift_joint=-1.2 --frame base_link
+    --loaded --wrench 0 0 -1 0 0 0` and robot.equilibrium(q, frame='base_link', ...) end the
+    process with a segmentation fault (exit 139; Pinocchio on a chain with no degree of freedom).
+    docs/guarantees.md: bad input is one line and exit 2, never a crash; the unloaded analyze at
+    the same frame already says "chain to 'base_link' has no spring". Run in a subprocess so the
+    crash fails this test instead of killing the test run."""
+    import subprocess
+    import sys
+
+    script = f"import stiffpin\nrobot = stiffpin.load({str(UR5)!r})\ntry:\n    {code}\nexcept stiffpin.StiffpinError as e:\n    print('refused:', e)\n"
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, f"exit status {done.returncode}: {done.stderr[-300:]}"
+    assert "refused:" in done.stdout
+
+
+def test_defect_cli_loaded_at_a_frame_without_springs_exits_2():
+    """The CLI form of the crash above: exit status 2 and one line, not 139."""
+    import subprocess
+    import sys
+
+    argv = ["analyze", str(UR5), "--q", "shoulder_lift_joint=-1.2", "--frame", "base_link", "--loaded", "--wrench", "0", "0", "-1", "0", "0", "0"]
+    done = subprocess.run([sys.executable, "-c", "import sys; from stiffpin.cli import main; sys.exit(main(sys.argv[1:]))", *argv],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2, f"exit status {done.returncode}"
+    assert done.stderr.strip().startswith("stiffpin: error:") and "Traceback" not in done.stderr
