@@ -360,6 +360,28 @@ def test_ur5_pose_grid_map_with_reference_and_tcp(ur5):
     assert _rel(np.asarray(M.stiffness).reshape(-1, 6, 6), ur5.stiffness_many(poses=P, reference=REF, tcp=[0, 0, 0.1])) < 1e-10
 
 
+@pytest.mark.slow
+def test_five_bar_map_from_a_reference_on_the_other_elbow_in_two_processes():
+    """A reference on leg 2's other elbow changes the five-bar's branch (the stiffness differs by
+    7 %); a map from that reference at a tool point, in two processes, is stiffness_many(poses,
+    reference=, tcp=) point by point (the workers get the reference, not the robot's default)."""
+    from stiffpin.maps import stiffness_map
+
+    robot = stiffpin.load(str(MODELS / "zoo" / "five_bar.urdf"))
+    pose = [0.02, 0.31, 0, 0, 0, 0]
+    robot.working_modes = {"leg2_tip": "-"}
+    try:
+        reference = dict(zip(robot.joint_names, np.asarray(robot.inverse_kinematics(pose))))
+    finally:
+        robot.working_modes = {}
+    assert _rel(robot.stiffness(pose=pose, reference=reference), robot.stiffness(pose=pose)) > 1e-2
+    xs = np.linspace(0.0, 0.04, 3)
+    fixed = dict(y=0.31, z=0.0, roll=0.0, pitch=0.0, yaw=0.0)
+    M = stiffness_map(robot, {"x": xs}, fixed=fixed, reference=reference, tcp=[0, 0.05, 0], jobs=2)
+    P = np.array([[x, 0.31, 0, 0, 0, 0] for x in xs])
+    assert _rel(np.asarray(M.stiffness).reshape(-1, 6, 6), robot.stiffness_many(poses=P, reference=reference, tcp=[0, 0.05, 0])) < 1e-10
+
+
 def test_compensate_cli_at_tcp_from_reference_meets_targets_under_independent_equilibrium(ur5, tmp_path, capsys):
     """`stiffpin compensate --tcp --reference --wrench --gravity`: at each written command, the
     loaded equilibrium at the tool point (recomputed here) meets the target to 1e-7 m."""
