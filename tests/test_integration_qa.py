@@ -630,12 +630,19 @@ def test_defect_loaded_at_a_frame_without_springs_is_refused_not_a_segfault(code
     assert "refused:" in done.stdout
 
 
-def test_defect_cli_loaded_at_a_frame_without_springs_exits_2():
-    """The CLI form of the crash above: exit status 2 and one line, not 139."""
+@pytest.mark.parametrize("command", ["analyze", "compensate"])
+def test_defect_cli_loaded_at_a_frame_without_springs_exits_2(command, tmp_path):
+    """The CLI form of the crash above (`analyze --loaded --frame base_link` and `compensate
+    --frame base_link`): exit status 2 and one line, not 139."""
     import subprocess
     import sys
 
-    argv = ["analyze", str(UR5), "--q", "shoulder_lift_joint=-1.2", "--frame", "base_link", "--loaded", "--wrench", "0", "0", "-1", "0", "0", "0"]
+    if command == "analyze":
+        argv = ["analyze", str(UR5), "--q", "shoulder_lift_joint=-1.2", "--frame", "base_link", "--loaded", "--wrench", "0", "0", "-1", "0", "0", "0"]
+    else:
+        (tmp_path / "q.csv").write_text(",".join(stiffpin.load(str(UR5)).joint_names) + "\n0,-1.2,1.6,-1.97,-1.5708,0\n")
+        argv = ["compensate", str(UR5), str(tmp_path / "q.csv"), "--wrench", "0", "0", "-50", "0", "0", "0", "--frame", "base_link",
+                "--out", str(tmp_path / "c.csv")]
     done = subprocess.run([sys.executable, "-c", "import sys; from stiffpin.cli import main; sys.exit(main(sys.argv[1:]))", *argv],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 2, f"exit status {done.returncode}"
