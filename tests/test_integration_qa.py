@@ -422,6 +422,22 @@ def test_viewer_without_controls_draws_the_tool_point_of_a_pose_from_a_reference
         assert _rel(viewer.result.stiffness, ur5.stiffness(pose=moved, reference=REF, tcp=TCP6)) < 1e-10
 
 
+@pytest.mark.slow
+def test_interactive_viewer_at_tcp_follows_set_and_its_deflection_is_the_tools(ur5):
+    """The control panel's handle with a tool point: set(q=) gives stiffness(q, tcp=), and a
+    wrench entered in the panel gives the readout's deflection C_tool w."""
+    from stiffpin import viz
+
+    tcp = [0.0, 0.02, 0.1, 0.0, 0.2, 0.0]
+    with viz.show(ur5, ur5.configuration(REF), tcp=tcp) as viewer:
+        moved = dict(REF, elbow_joint=1.4)
+        viewer.set(q=moved)
+        assert _rel(viewer.result.stiffness, ur5.stiffness(moved, tcp=tcp)) < 1e-10
+        w = np.array([0.0, 0.0, -50.0, 0.0, 0.0, 0.0])
+        viewer.set(wrench=w)
+        assert _rel(viewer.readout["deflection"], ur5.compliance(moved, tcp=tcp) @ w) < 1e-9
+
+
 def test_cli_json_pose_reference_tcp_local_compliance_equals_library(ur5, capsys):
     """`analyze --pose --reference --tcp (6) --axes local --compliance --json` is the library's
     compliance at the tool point in its axes."""
