@@ -19,7 +19,7 @@ import pinocchio as pin
 from stiffpin import kernels, methods
 from stiffpin import stiffness as sm
 from stiffpin.compliant import SPRING_JOINT_PREFIX, frame_id, reduced_model, thread_data
-from stiffpin.exceptions import NameNotFound
+from stiffpin.exceptions import NameNotFound, SingularityError
 
 if TYPE_CHECKING:
     from stiffpin.model import Robot
@@ -185,6 +185,19 @@ class Chain:
             J = np.fromiter(calls, dtype=np.dtype((float, (6, model.nv))), count=n)
         return J, T
 
+    def require_springs(self) -> None:
+        """Refuse what needs a spring on a chain that has none: rigid, its stiffness infinite (or,
+        with passive joints only, free along them and rigid elsewhere).
+
+        Raises
+        ------
+        SingularityError: naming the chain.
+        """
+        if not self.theta_cols.size:
+            if self.passive:
+                raise SingularityError(f"chain to {self.frame!r} has no spring, only passive joints ({', '.join(self.passive)}): it has no stiffness")
+            raise SingularityError(f"chain to {self.frame!r} has no spring: it is rigid, its stiffness is infinite")
+
     def stiffness_at(self, Qm: np.ndarray, method: str = "auto", out: np.ndarray | None = None) -> np.ndarray:
         """The chain's stiffness at configurations of its own model Qm (N, chain nq): (N, 6, 6),
         world-aligned axes at the frame; one Jacobian per configuration, the compiled kernel
@@ -193,7 +206,8 @@ class Chain:
         the kernel; :func:`stiffpin.methods.compute_world`). Into
         ``out`` (N, 6, 6), C order, where given.
         """
-        if method == "auto" and kernels.enabled() and self.theta_cols.size:
+        self.require_springs()
+        if method == "auto" and kernels.enabled():
             return methods.compute_world(self, self.world_jacobians(Qm), self.probe[2], Qm, out)[0]
         K = methods.compute_full(method, self, self.frame_jacobians(Qm)[0])[0]
         if out is None:

@@ -66,7 +66,7 @@ def compute(method: str, chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[n
     K: array, shape (N, 6, 6); used: array of str, shape (N,).
     """
     if J_theta.shape[-1] == 0:
-        raise SingularityError(f"chain to {chain.frame!r} has no spring: it is rigid, its stiffness is infinite")
+        chain.require_springs()
     function = REGISTRY.get(method)
     if function is None:
         raise MethodError(f"unknown method {method!r}; choose one of {', '.join(names())}")

@@ -97,6 +97,8 @@ class ChainPotential:
     """
 
     def __init__(self, chain, tool: np.ndarray | None = None):
+        if chain.model.nv == 0:  # nothing on it moves (Pinocchio's Jacobians of an empty chain are not to be asked for)
+            chain.require_springs()
         self.chain = chain
         self.model = chain.model
         self.frame_id = chain.frame_id
