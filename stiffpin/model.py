@@ -25,7 +25,7 @@ from stiffpin.chain import Chain
 from stiffpin.compliant import SPRING_JOINT_PREFIX, build_model, compliant_urdf, frame_id, plain_urdf, thread_data
 from stiffpin.exceptions import AnnotationError, ConfigurationError, NameNotFound, SingularityError
 from stiffpin.metrics import checked_wrench
-from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, reported
+from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, nan_where_refused, reported
 from stiffpin.spaces import ConfigurationSpaces
 from stiffpin.spatial import axes_block, readonly
 
@@ -340,19 +340,26 @@ class Robot:
         Q: array, shape (N, nq), configurations in Pinocchio's q order; or
         poses: array, shape (N, 6) or (N, 4, 4), poses of ``frame`` solved in its working mode
             (``stiffness_many(poses=P)[i]`` equals ``stiffness(pose=P[i])``, whatever the batch).
-        on_failure: with poses, ``"raise"`` on an unreachable pose or ``"nan"`` (its matrix NaN).
+        on_failure: ``"raise"`` on an unreachable pose or where the stiffness does not exist
+            (:class:`~stiffpin.exceptions.SingularityError`), or ``"nan"``: that matrix is NaN.
         frame, axes, method, reference, tcp: as for :meth:`stiffness`.
 
         Returns
         -------
         array, shape (N, 6, 6).
         """
+        on_failure = checked_on_failure(on_failure)
         if poses is not None:
-            return self._at_poses(Q, poses, frame, reference, on_failure, lambda Q: self.stiffness_many(Q, frame=frame, axes=axes, method=method, tcp=tcp))
+            return self._at_poses(Q, poses, frame, reference, on_failure,
+                                  lambda Q: self.stiffness_many(Q, frame=frame, axes=axes, method=method, tcp=tcp, on_failure=on_failure))
         Q = self._check_batch(Q)
         axes = checked_axes(axes)
         chain = self.chain(frame)
         tool = ToolPoint.of(tcp)
+        return nan_where_refused(lambda Q: self._stiffness_of(chain, Q, axes, method, tool), Q, on_failure)
+
+    def _stiffness_of(self, chain: Chain, Q: np.ndarray, axes: str, method: str, tool) -> np.ndarray:
+        """:meth:`stiffness_many` at checked configurations Q (N, nq), chunk by chunk."""
         K = np.empty((Q.shape[0], 6, 6))
         for start in range(0, Q.shape[0], BATCH_CHUNK):
             # Chunks keep memory flat in N and the working arrays in cache.
@@ -466,9 +473,15 @@ class Robot:
         (N, 6) or (N, 4, 4) -> (N, 6, 6); ``on_failure`` as for :meth:`stiffness_many`.
         """
         axes = checked_axes(axes)
+        on_failure = checked_on_failure(on_failure)
         if poses is not None:
-            return self._at_poses(Q, poses, frame, reference, on_failure, lambda Q: self.compliance_many(Q, frame=frame, axes=axes, tcp=tcp))
+            return self._at_poses(Q, poses, frame, reference, on_failure,
+                                  lambda Q: self.compliance_many(Q, frame=frame, axes=axes, tcp=tcp, on_failure=on_failure))
         Q = self._check_batch(Q)
+        return nan_where_refused(lambda Q: self._compliance_of(Q, frame, axes, tcp), Q, on_failure)
+
+    def _compliance_of(self, Q: np.ndarray, frame, axes: str, tcp) -> np.ndarray:
+        """:meth:`compliance_many` at checked configurations Q (N, nq)."""
         chain = self.chain(frame)
         J_theta, J_q, T = chain.jacobians(Q, placements=True)
         self._refuse_free_motions(chain, J_q, T)

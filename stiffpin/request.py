@@ -37,6 +37,29 @@ def checked_on_failure(value) -> str:
     return value
 
 
+def nan_where_refused(compute, items, on_failure: str, refusals=None) -> np.ndarray:
+    """``compute(items)``, shape (N, 6, 6); with ``on_failure="nan"`` an item it refuses
+    (:class:`~stiffpin.exceptions.SingularityError`, or ``refusals``) is NaN and the others are
+    computed: the batch is tried whole, then item by item where it was refused.
+    """
+    from stiffpin.exceptions import SingularityError
+
+    refusals = refusals or (SingularityError,)
+    if checked_on_failure(on_failure) == "raise":
+        return compute(items)
+    try:
+        return compute(items)
+    except refusals:
+        pass  # one item without a result must not sink the others: item by item below
+    out = np.full((len(items), 6, 6), np.nan)
+    for i in range(len(items)):
+        try:
+            out[i] = compute(items[i : i + 1])[0]
+        except refusals:
+            continue  # NaN: this item has no result
+    return out
+
+
 def checked_axes(value) -> str:
     """``value`` if it is one of :data:`AXES`."""
     if not isinstance(value, str) or value not in AXES:

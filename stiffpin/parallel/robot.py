@@ -15,13 +15,13 @@ from collections.abc import Mapping
 import numpy as np
 
 from stiffpin.analysis import StiffnessResult, chain_wrench_basis, passive_condition
-from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound, SingularReferenceError
+from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound, SingularityError, SingularReferenceError
 from stiffpin.metrics import checked_wrench
 from stiffpin.model import Robot
 from stiffpin.parallel import aggregation, assembly
 from stiffpin.parallel.ik import IK_MAX_ITERATIONS, IK_TOLERANCE, OTHER_MODE, LegsIK
 from stiffpin.parallel.legs import LegResult, build_legs
-from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, reported
+from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, nan_where_refused, reported
 from stiffpin.spatial import axes_block, matrix_to_rpy, pose_matrices, pose_matrix, to_world_axes
 
 #: Poses solved per chunk of a batch: memory stays flat in the batch size.
@@ -320,7 +320,8 @@ class ParallelRobot(Robot):
             inverse kinematics in each leg's working mode: ``stiffness_many(poses=P)[i]`` equals
             ``stiffness(pose=P[i])`` whatever else is in P (docs/parallel.md).
         reference: the reference configuration (a mapping or a q, default :attr:`reference`).
-        on_failure: ``"raise"`` on an unreachable pose, or ``"nan"``: its matrix is NaN.
+        on_failure: ``"raise"`` on an unreachable pose or where the stiffness does not exist, or
+            ``"nan"``: that matrix is NaN.
         frame, tcp, axes, method: as for :meth:`stiffness`.
 
         Returns
@@ -345,9 +346,10 @@ class ParallelRobot(Robot):
         for start in range(0, n, CHUNK):
             part = slice(start, min(start + CHUNK, n))
             if poses is not None:
-                K[part] = self._stiffness_of_poses(pose_matrices(poses[part]), reference, on_failure, axes, method, tool)
+                K[part] = nan_where_refused(lambda T: self._stiffness_of_poses(T, reference, on_failure, axes, method, tool),
+                                            pose_matrices(poses[part]), on_failure)
             else:
-                K[part] = self._stiffness_of_closed(Q[part], axes, method, tool)
+                K[part] = nan_where_refused(lambda Q: self._stiffness_of_closed(Q, axes, method, tool), Q[part], on_failure)
         return K
 
     def _stiffness_of_poses(self, T, reference, on_failure, axes, method, tool=None) -> np.ndarray:
@@ -392,7 +394,7 @@ class ParallelRobot(Robot):
         for i, item in enumerate(items):
             try:
                 C[i] = self.compliance(**item, frame=frame, axes=axes, reference=reference, tcp=tcp)
-            except KinematicsError:
+            except (KinematicsError, SingularityError):
                 if on_failure == "raise":
                     raise
         return C
