@@ -27,7 +27,7 @@ from stiffpin.exceptions import AnnotationError, ConfigurationError, NameNotFoun
 from stiffpin.metrics import checked_wrench
 from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, nan_where_refused, reported
 from stiffpin.spaces import ConfigurationSpaces
-from stiffpin.spatial import axes_block, readonly
+from stiffpin.spatial import axes_block, pose_matrices, readonly
 
 #: Configurations per chunk of a batch: memory stays flat in the batch size.
 BATCH_CHUNK = 2048
@@ -584,18 +584,38 @@ class Robot:
         tool = self._tool(frame, tcp)
         return serial.critical(self, q, frame=frame, tcp=None if tool is None else tool.offset, **kwargs)
 
-    def equilibrium_many(self, Q=None, *, poses=None, frame=None, reference=None, tcp=None, **kwargs):
-        """Equilibria at a batch of configurations Q (N, nq) or ``poses`` of the frame (solved from
-        ``reference``): :func:`stiffpin.loaded.serial.equilibrium_many`.
-        """
-        from stiffpin.loaded import serial
+    def equilibrium_many(self, Q=None, *, poses=None, wrench=None, gravity=False, frame=None, reference=None, tcp=None, on_failure: str = "raise"):
+        """Equilibria at a batch of configurations Q (N, nq) (a parallel robot's closed ones) or
+        ``poses`` of the frame (the platform), each as :meth:`equilibrium` finds it.
 
-        if poses is not None:
-            if Q is not None:
-                raise ConfigurationError("give Q or poses=, not both")
-            Q = self.inverse_kinematics_many(poses, frame=frame, reference=reference)[0]
-        tool = self._tool(frame, tcp)
-        return serial.equilibrium_many(self, self._check_batch(Q), frame=frame, tcp=None if tool is None else tool.offset, **kwargs)
+        Parameters
+        ----------
+        wrench: (6,) or (N, 6) [N, N·m]; gravity, frame, reference, tcp: as for :meth:`equilibrium`.
+        on_failure: ``"raise"``, or ``"nan"``: an item whose pose is not reached or whose
+            equilibrium is not found (past a limit point or a bifurcation) is NaN.
+
+        Returns
+        -------
+        :class:`stiffpin.loaded.serial.EquilibriumBatch`.
+        """
+        from stiffpin.exceptions import StiffpinError
+        from stiffpin.loaded.serial import EquilibriumBatch, checked_wrenches
+
+        on_failure = checked_on_failure(on_failure)
+        if (Q is None) == (poses is None):
+            raise ConfigurationError("give Q (configurations) or poses=, not both")
+        items = [{"q": q} for q in self._check_batch(Q)] if Q is not None else [{"pose": p} for p in pose_matrices(poses)]
+        W = checked_wrenches(wrench, len(items))
+        tool = ToolPoint.of(tcp)  # checked once
+        results = []
+        for item, w in zip(items, W):
+            try:
+                results.append(self.equilibrium(**item, wrench=w, gravity=gravity, frame=frame, reference=reference, tcp=tool))
+            except StiffpinError:
+                if on_failure == "raise":
+                    raise
+                results.append(None)
+        return EquilibriumBatch.of(results, self.nq)
 
     def compensate(self, targets=None, wrenches=None, *, configurations=None, frame=None, tcp=None, **kwargs):
         """Commands whose loaded endpoint (or tool point) reaches each target:

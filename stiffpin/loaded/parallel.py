@@ -379,17 +379,3 @@ def _result(robot, chains, qv, state, loaded, start, w, g, crit, tcp=None) -> Lo
                **({} if tcp is None else {"tcp": pose_to_coordinates(tool).tolist()})},
         limit_violations=robot_limit_violations(robot, configuration),
     )
-
-
-def equilibrium_many(robot, Q=None, *, poses=None, wrench=None, gravity=False, reference=None, tcp=None):
-    """:func:`equilibrium` at a batch of closed configurations Q (N, nq) or platform poses (N, 6)/(N, 4, 4)
-    (``reference``: their reference configuration, as for :func:`equilibrium`).
-    """
-    from stiffpin.loaded.serial import EquilibriumBatch, checked_wrenches
-
-    if (Q is None) == (poses is None):
-        raise ConfigurationError("give Q (closed configurations) or poses=, not both")
-    items = list(np.asarray(Q, float)) if Q is not None else list(np.asarray(poses, float))
-    W = checked_wrenches(wrench, len(items))
-    return EquilibriumBatch.of([equilibrium(robot, **({"q": x} if Q is not None else {"pose": x}), wrench=w, gravity=gravity, reference=reference,
-                                            tcp=tcp) for x, w in zip(items, W)])

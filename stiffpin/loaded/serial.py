@@ -1,7 +1,7 @@
 """A serial robot under load: equilibrium, tangent stiffness, stability, batched.
 
-The thin ``Robot.equilibrium`` / ``equilibrium_many`` methods call :func:`equilibrium` and
-:func:`equilibrium_many`; the mechanics are in :mod:`stiffpin.loaded.potential` and
+The thin ``Robot.equilibrium`` method calls :func:`equilibrium` (``Robot.equilibrium_many``
+loops over it for serial and parallel robots alike); the mechanics are in :mod:`stiffpin.loaded.potential` and
 :mod:`stiffpin.loaded.solve`.
 """
 
@@ -229,25 +229,23 @@ class EquilibriumBatch:
     within_limits: np.ndarray | None = None
 
     @classmethod
-    def of(cls, results) -> EquilibriumBatch:
-        """The batch of :class:`LoadedResult` s."""
+    def of(cls, results, nq: int | None = None) -> EquilibriumBatch:
+        """The batch of :class:`LoadedResult` s; an item None (no equilibrium, ``on_failure="nan"``)
+        is NaN, not stable and not within limits (``nq``: the configurations' width then).
+        """
         nan = np.full((6, 6), np.nan)
-        return cls(readonly(np.array([r.placement for r in results]).reshape(-1, 4, 4)),
-                   readonly(np.array([r.deflection for r in results]).reshape(-1, 6)),
-                   readonly(np.array([r.tangent_stiffness for r in results]).reshape(-1, 6, 6)),
-                   readonly(np.array([r.stable for r in results], bool)),
-                   readonly(np.array([r.configuration for r in results])),
-                   readonly(np.array([nan if r.tangent_compliance is None else r.tangent_compliance for r in results]).reshape(-1, 6, 6)),
-                   readonly(np.array([not r.limit_violations for r in results], bool)))
+        width = nq if nq is not None else next((r.configuration.size for r in results if r is not None), 0)
 
+        def each(read, empty):
+            return [empty if r is None else read(r) for r in results]
 
-def equilibrium_many(robot, Q, *, wrench=None, gravity=False, frame=None, tcp=None) -> EquilibriumBatch:
-    """:func:`equilibrium` at each row of Q (shape (N, nq)); ``wrench`` (6,) or (N, 6)."""
-    Q = np.asarray(Q, dtype=float)
-    if Q.ndim != 2 or Q.shape[1] != robot.nq:
-        raise ConfigurationError(f"Q has shape {Q.shape}, expected (N, {robot.nq})")
-    W = checked_wrenches(wrench, Q.shape[0])
-    return EquilibriumBatch.of([equilibrium(robot, qv, wrench=w, gravity=gravity, frame=frame, tcp=tcp) for qv, w in zip(Q, W)])
+        return cls(readonly(np.array(each(lambda r: r.placement, np.full((4, 4), np.nan))).reshape(-1, 4, 4)),
+                   readonly(np.array(each(lambda r: r.deflection, np.full(6, np.nan))).reshape(-1, 6)),
+                   readonly(np.array(each(lambda r: r.tangent_stiffness, nan)).reshape(-1, 6, 6)),
+                   readonly(np.array(each(lambda r: r.stable, False), bool)),
+                   readonly(np.array(each(lambda r: r.configuration, np.full(width, np.nan))).reshape(-1, width)),
+                   readonly(np.array(each(lambda r: nan if r.tangent_compliance is None else r.tangent_compliance, nan)).reshape(-1, 6, 6)),
+                   readonly(np.array(each(lambda r: not r.limit_violations, False), bool)))
 
 
 def checked_wrenches(wrench, n: int) -> np.ndarray:

@@ -495,13 +495,6 @@ class ParallelRobot(Robot):
         tool = self._tool(frame, tcp)
         return parallel.critical(self, q, tcp=None if tool is None else tool.offset, **kwargs)
 
-    def equilibrium_many(self, Q=None, *, frame=None, tcp=None, **kwargs):
-        """Equilibria at a batch of closed configurations or poses: :func:`stiffpin.loaded.parallel.equilibrium_many`."""
-        from stiffpin.loaded import parallel
-
-        tool = self._tool(frame, tcp)
-        return parallel.equilibrium_many(self, Q, tcp=None if tool is None else tool.offset, **kwargs)
-
     def _compensated(self, targets, wrenches, *, configurations=None, gravity=False, reference=None, frame=None):
         """The platform's compensation: :func:`stiffpin.loaded.parallel_compensation.compensate_parallel`
         (``frame`` is folded into the tool point by :meth:`compensate`).
