@@ -428,8 +428,8 @@ class ComplianceResult:
     placement: np.ndarray
     configuration: np.ndarray | None = None
     free_motions: np.ndarray = field(default_factory=lambda: readonly(np.zeros((6, 0))))
-    #: The wrench (fx, fy, fz, mx, my, mz) [N, N·m] given with the request, at the reference
-    #: point in the result's axes, or None.
+    #: The wrench (fx, fy, fz, mx, my, mz) [N, N·m] given with the request (world-aligned) at the
+    #: reference point, here in the result's axes; or None.
     wrench: np.ndarray | None = None
     #: The tool point's offset (x, y, z, roll, pitch, yaw) [m, rad] in the frame, or None: the
     #: reference point is then the tool point (``placement`` is the tool frame's).

@@ -24,8 +24,7 @@ from stiffpin.annotations import Annotations
 from stiffpin.chain import Chain
 from stiffpin.compliant import SPRING_JOINT_PREFIX, build_model, compliant_urdf, frame_id, plain_urdf, thread_data
 from stiffpin.exceptions import AnnotationError, ConfigurationError, NameNotFound, SingularityError
-from stiffpin.metrics import checked_wrench
-from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, nan_where_refused, reported
+from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, nan_where_refused, refuse, reported, with_world_wrench
 from stiffpin.spaces import ConfigurationSpaces
 from stiffpin.spatial import axes_block, pose_matrices, readonly
 
@@ -294,6 +293,8 @@ class Robot:
     def _configuration_or_pose(self, q, pose, frame, reference, actuators=None) -> np.ndarray:
         if actuators is not None:
             raise ConfigurationError(f"actuators= (--actuators) does not apply to {self.path}, a serial robot: give joint values (q, --q) or a pose")
+        if pose is None and reference is not None:
+            refuse("reference= (--reference)", "a configuration given as q", "the reference is where poses are solved from; give pose= or drop it")
         if pose is None:
             return self.configuration(q)
         if q is not None:
@@ -435,12 +436,11 @@ class Robot:
             J_q=J_q,
             K_theta=chain.K_theta,
             passive=chain.passive,
-            wrench=wrench,
             compliance_factor=H,
             extra=extra,
         )
         tool = ToolPoint.of(tcp)
-        return result if tool is None else result.at_tool(tool.offset)
+        return with_world_wrench(result if tool is None else result.at_tool(tool.offset), wrench)
 
     # -- compliance: it exists where twists are rigid, not where motions are free ---------------
 
@@ -495,8 +495,8 @@ class Robot:
         Parameters
         ----------
         q, pose, frame, axes, reference, tcp: as for :meth:`compliance`.
-        wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the frame's origin (or the tool point), in
-            the result's axes: the result reports the deflection C w.
+        wrench: (fx, fy, fz, mx, my, mz) [N, N·m] at the frame's origin (or the tool point),
+            world-aligned axes: the result reports the deflection C w (in its own axes).
 
         Returns
         -------
@@ -517,9 +517,10 @@ class Robot:
         rigid = rigid[0][:, : 6 - rank[0]]
         if axes == "local":
             rigid = axes_block(T[0][:3, :3]).T @ rigid
-        return ComplianceResult(compliance=C, rank=int(rank[0]), rigid_motions=rigid, frame=chain.frame, axes=axes,
+        result = ComplianceResult(compliance=C, rank=int(rank[0]), rigid_motions=rigid, frame=chain.frame, axes=axes,
                                 characteristic_length=chain.characteristic_length, placement=T[0], configuration=qv,
-                                wrench=None if wrench is None else checked_wrench(wrench), tcp=None if tool is None else tool.coordinates())
+                                tcp=None if tool is None else tool.coordinates())
+        return with_world_wrench(result, wrench)
 
     def _refuse_free_motions(self, chain: Chain, J_q: np.ndarray, T: np.ndarray) -> None:
         if not chain.passive:
@@ -631,6 +632,8 @@ class Robot:
         from stiffpin.loaded.solve import endpoint_error
         from stiffpin.spatial import pose_matrices
 
+        if configurations is not None and kwargs.get("reference") is not None:
+            refuse("reference= (--reference)", "compensation of configurations", "each target's configuration is its own start; give pose targets or drop it")
         tool = self._tool(frame, tcp)
         if tool is None:
             return self._compensated(targets, wrenches, configurations=configurations, frame=frame, **kwargs)

@@ -130,6 +130,27 @@ class ToolPoint:
         return pose_to_coordinates(self.offset).tolist()
 
 
+def with_world_wrench(result, wrench):
+    """``result`` (a :class:`~stiffpin.analysis.StiffnessResult` or
+    :class:`~stiffpin.analysis.ComplianceResult`, already at its reference point and in its axes)
+    holding ``wrench``, given in world-aligned axes as the request's wrench always is, turned to
+    the result's axes (the frame's, the tool frame's, own for ``axes="local"``): its deflection is
+    then the same physical twist whatever the axes it is read in.
+    """
+    import dataclasses
+
+    from stiffpin.metrics import checked_wrench
+
+    if wrench is None:
+        return dataclasses.replace(result, wrench=None)
+    w = checked_wrench(wrench)
+    if result.axes == "local":
+        w = axes_block(np.asarray(result.placement)[:3, :3]).T @ w
+    w = np.array(w, float)
+    w.setflags(write=False)
+    return dataclasses.replace(result, wrench=w)
+
+
 def reported(matrix: np.ndarray, T: np.ndarray, tool: ToolPoint | None, axes: str, kind: str = "stiffness") -> np.ndarray:
     """A stiffness or compliance computed in world-aligned axes at the frame's origin, as asked:
     moved to the tool point (if any), then turned to the (tool) frame's own axes for ``axes="local"``.

@@ -175,7 +175,11 @@ def test_tcp_compliance_is_ad_c_ad_transpose(where, kind, axes):
     close(robot.compliance(**kwargs, tcp=TCP_RPY, axes=axes), expected)
     result = robot.analyze_compliance(**kwargs, tcp=TCP_RPY, axes=axes, wrench=WRENCH)
     close(result.compliance, expected)
-    close(result.wrench_deflection, expected @ WRENCH)
+    # The wrench is world-aligned whatever the axes: the deflection is C w seen in the result's axes.
+    R = tool_rotation(T, TCP_RPY) if axes == "local" else np.eye(3)
+    B = np.zeros((6, 6))
+    B[:3, :3] = B[3:, 3:] = R
+    close(result.wrench_deflection, B.T @ (C @ WRENCH))
     assert result.tcp == pytest.approx(list(TCP_RPY))
     batch = {"Q": np.stack([result.configuration] * 2)} if "q" in kwargs else {"poses": np.stack([kwargs["pose"]] * 2)}
     for row in robot.compliance_many(**batch, tcp=TCP_RPY, axes=axes):
@@ -407,7 +411,7 @@ def test_cli_compliance_takes_tcp_wrench_and_axes(where, kind, capsys, tmp_path)
     out = run_json(argv, capsys)
     expected = robot.analyze_compliance(**kwargs, tcp=TCP_RPY, wrench=WRENCH, axes="local")
     close(out["compliance"], expected.compliance)
-    close(out["deflection"], np.asarray(expected.compliance) @ WRENCH)
+    close(out["deflection"], expected.wrench_deflection)  # C w in the tool's axes: the library test checks it physically
     assert out["tcp"] == pytest.approx(list(TCP_RPY))
     assert main(["analyze", *head, "--compliance", "--tcp", *map(str, TCP)]) == 0
     text = capsys.readouterr().out

@@ -11,6 +11,7 @@ from stiffpin.cli.common import (
     add_tool_arguments,
     configuration_kwargs,
     load_robot,
+    refuse_pose_options,
     tool_kwargs,
 )
 from stiffpin.exceptions import ConfigurationError, StiffpinError
@@ -23,6 +24,7 @@ def cmd_analyze(args) -> int:
 
     robot = load_robot(args)
     kwargs = {**configuration_kwargs(robot, args), **tool_kwargs(args)}
+    refuse_pose_options(args, "stiffpin analyze", "pose" in kwargs, "actuators" in kwargs)
     if args.compliance:
         from stiffpin.report import format_compliance
 
@@ -37,6 +39,8 @@ def cmd_analyze(args) -> int:
     if args.loaded or args.gravity:
         if not args.loaded:
             raise ConfigurationError("--gravity needs --loaded (the equilibrium under the robot's weight)")
+        if args.wrench is None and not args.gravity:
+            raise ConfigurationError("--loaded needs a load: --wrench FX FY FZ MX MY MZ [N, N·m] and/or --gravity")
         if args.axes != "world":
             refuse("--axes local", "stiffpin analyze --loaded", "the load is a dead load fixed in the world, reported in world-aligned axes")
         if args.method is not None:

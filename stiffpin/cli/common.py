@@ -86,6 +86,20 @@ def configuration_kwargs(robot, args) -> dict:
     return kwargs
 
 
+def refuse_pose_options(args, entry: str, poses: bool, actuators: bool = False) -> None:
+    """Refuse ``--reference`` and ``--mode`` where nothing they act on is asked: they say how poses
+    are solved (``poses``), and ``--reference`` also where a parallel robot's direct kinematics
+    starts (``actuators``); with joint values alone they would be dropped silently.
+    """
+    from stiffpin.request import refuse
+
+    why = "it says how poses are solved, and no pose is asked here (--pose, a grid of poses, pose targets)"
+    if getattr(args, "reference", None) and not (poses or actuators):
+        refuse("--reference", entry, why)
+    if getattr(args, "mode", None) and not poses:
+        refuse("--mode", entry, why.replace("it says", "a working mode says"))
+
+
 def add_tool_arguments(p: argparse.ArgumentParser, frame: bool = True) -> None:
     """``--frame LINK`` (where ``frame``) and ``--tcp``: where every result of the subcommand is taken."""
     if frame:

@@ -7,7 +7,14 @@ import io
 
 import numpy as np
 
-from stiffpin.cli.common import add_reference_argument, add_robot_arguments, add_tool_arguments, load_robot, tool_kwargs
+from stiffpin.cli.common import (
+    add_reference_argument,
+    add_robot_arguments,
+    add_tool_arguments,
+    load_robot,
+    refuse_pose_options,
+    tool_kwargs,
+)
 from stiffpin.exceptions import ConfigurationError
 from stiffpin.spatial import pose_matrix
 
@@ -57,6 +64,7 @@ def cmd_compensate(args) -> int:
     tool = tool_kwargs(args)
     robot = load_robot(args)
     kind, values = read_targets(args.path, robot)
+    refuse_pose_options(args, "stiffpin compensate with joint-value targets", kind == "poses")
     wrench = np.zeros(6) if args.wrench is None else np.array(args.wrench)
     if kind == "poses":
         result = robot.compensate(values, wrench, gravity=args.gravity, **tool)

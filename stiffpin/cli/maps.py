@@ -11,6 +11,7 @@ from stiffpin.cli.common import (
     load_robot,
     parse_fixed_spec,
     parse_grid_spec,
+    refuse_pose_options,
     tool_kwargs,
 )
 from stiffpin.exceptions import ConfigurationError, StiffpinError
@@ -51,6 +52,9 @@ def cmd_map(args) -> int:
         refuse("--frame", "stiffpin map", "a map is of the endpoint (<endpoint> in the file) or the platform frame; "
                "give a point fixed to it with --tcp X Y Z")
     robot = load_robot(args)
+    from stiffpin.maps.grid import by_pose
+
+    refuse_pose_options(args, "stiffpin map over joint values", by_pose(robot, [name for name, _ in grid], fixed))
     progress = not args.quiet and sys.stderr.isatty()
     client = _dask_client(args.dask) if args.dask is not None else None
     try:

@@ -19,6 +19,7 @@ from stiffpin.cli.common import (
     configuration_kwargs,
     load_robot,
     parse_grid_spec,
+    refuse_pose_options,
     tool_kwargs,
 )
 from stiffpin.exceptions import ConfigurationError, SkippedMeshWarning, printable
@@ -123,6 +124,8 @@ def cmd_view(args) -> int:
         animation = (kind, configurations, None)
     elif args.path:
         animation = read_path(robot, args.path)
+    moved = {animation[0]} if animation else set(kwargs) | {robot.control_modes[0]}  # the panel's sliders move the first mode
+    refuse_pose_options(args, "stiffpin view", "pose" in moved, "actuators" in moved)
     if loaded:  # before any server starts: no equilibrium is one line, exit 2
         loaded = robot.equilibrium(**kwargs, wrench=args.wrench, gravity=args.gravity)
     options = {"host": args.host, "port": args.port, "force": args.force, "torque": args.torque, "legs": not args.no_legs,

@@ -26,7 +26,7 @@ from stiffpin.maps.chunk import ALL_METRICS, compute_chunk
 from stiffpin.maps.grid import GridAxis, grid_inputs
 from stiffpin.maps.result import StiffnessMap
 from stiffpin.metrics import checked_wrench
-from stiffpin.request import ToolPoint
+from stiffpin.request import ToolPoint, refuse
 from stiffpin.spatial import readonly
 
 #: Grid points per chunk: the unit of work sent to a process or a Dask worker (large enough for
@@ -393,6 +393,8 @@ def stiffness_map(
     jobs = check_jobs(jobs, oversubscribe)
     check_grid_points(_axis_sizes(grid))
     axes, inputs, base, kind = grid_inputs(robot, grid, fixed, reference)
+    if kind == "joints" and reference is not None:
+        refuse("reference= (--reference)", "a map over joint values", "the reference is where a grid of poses is solved from")
     if chunk_size is None:
         chunk_size = POSE_CHUNK_SIZE if kind == "pose" and not loaded else DEFAULT_CHUNK_SIZE
     if int(chunk_size) != chunk_size or chunk_size < 1:

@@ -16,12 +16,11 @@ import numpy as np
 
 from stiffpin.analysis import StiffnessResult, chain_wrench_basis, passive_condition
 from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound, SingularityError, SingularReferenceError
-from stiffpin.metrics import checked_wrench
 from stiffpin.model import Robot
 from stiffpin.parallel import aggregation, assembly
 from stiffpin.parallel.ik import IK_MAX_ITERATIONS, IK_TOLERANCE, OTHER_MODE, LegsIK
 from stiffpin.parallel.legs import LegResult, build_legs
-from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, nan_where_refused, reported
+from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, nan_where_refused, refuse, reported, with_world_wrench
 from stiffpin.spatial import axes_block, matrix_to_rpy, pose_matrices, pose_matrix, to_world_axes
 
 #: Poses solved per chunk of a batch: memory stays flat in the batch size.
@@ -212,6 +211,9 @@ class ParallelRobot(Robot):
             return self.inverse_kinematics(pose, reference=reference)
         if actuators is not None:
             return self.forward_kinematics(actuators, reference=reference)[1]
+        if reference is not None:
+            refuse("reference= (--reference)", "a closed configuration given as q", "the reference is where poses are solved from "
+                   "and the direct kinematics starts; give pose= or actuators=, or drop it")
         qv = self.configuration(q)
         if q is not None:
             res = self.closure_residual(qv)
@@ -406,9 +408,10 @@ class ParallelRobot(Robot):
         from stiffpin.analysis import ComplianceResult
 
         result = self.analyze(q, pose=pose, actuators=actuators, frame=frame, axes=axes, reference=reference, tcp=tcp)
-        return ComplianceResult(compliance=result.compliance, rank=6, rigid_motions=np.zeros((6, 0)), frame=result.frame, axes=axes,
-                                characteristic_length=result.characteristic_length, placement=result.placement, configuration=result.configuration,
-                                wrench=None if wrench is None else checked_wrench(wrench), tcp=result.extra.get("tcp"))
+        compliance = ComplianceResult(compliance=result.compliance, rank=6, rigid_motions=np.zeros((6, 0)), frame=result.frame, axes=axes,
+                                      characteristic_length=result.characteristic_length, placement=result.placement,
+                                      configuration=result.configuration, tcp=result.extra.get("tcp"))
+        return with_world_wrench(compliance, wrench)
 
     def analyze(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", method: str = "auto", wrench=None, reference=None, tcp=None):
         """The platform's stiffness and its analysis, with every leg's part.
@@ -458,15 +461,15 @@ class ParallelRobot(Robot):
         rpy = matrix_to_rpy(T[:3, :3])
         result = StiffnessResult.build(
             stiffness=K, wrench_basis=Wall, frame=self.reference_frame, axes=axes, method="+".join(sorted(used)),
-            characteristic_length=self.characteristic_length, placement=T, configuration=qv, wrench=wrench,
+            characteristic_length=self.characteristic_length, placement=T, configuration=qv,
             legs=tuple(legs),
             # The worst leg's, and each leg's (see stiffpin.analysis.passive_condition).
             extra={"pose": [*xyz.tolist(), *rpy.tolist()], "platform": self.platform.name,
                    "passive_condition": max(conditions.values(), default=1.0), "leg_passive_condition": conditions},
         )
-        if tool is None:
-            return result
-        return dataclasses.replace(result.at_tool(tool.offset), frame=frame or self.reference_frame)
+        if tool is not None:
+            result = dataclasses.replace(result.at_tool(tool.offset), frame=frame or self.reference_frame)
+        return with_world_wrench(result, wrench)
 
     def describe(self) -> dict:
         out = super().describe()

@@ -148,7 +148,7 @@ class InteractiveViewer(Viewer):
         """As :meth:`Viewer.analyze`; without ``reference`` a parallel robot's kinematics start
         from the configuration shown (a drag follows its branch).
         """
-        if reference is None and self.robot.is_parallel and self.result is not None:
+        if reference is None and self.robot.legs and self.result is not None and (pose is not None or actuators is not None):
             reference = self.result.configuration
         return super().analyze(q, pose=pose, actuators=actuators, reference=reference)
 
