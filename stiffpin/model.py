@@ -24,12 +24,24 @@ from stiffpin.annotations import Annotations
 from stiffpin.chain import Chain
 from stiffpin.compliant import SPRING_JOINT_PREFIX, build_model, compliant_urdf, frame_id, plain_urdf, thread_data
 from stiffpin.exceptions import AnnotationError, ConfigurationError, NameNotFound, SingularityError
-from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, nan_where_refused, refuse, reported, with_world_wrench
+from stiffpin.request import (
+    ToolPoint,
+    checked_axes,
+    checked_on_failure,
+    nan_where_refused,
+    refuse,
+    refuse_given,
+    reported,
+    with_world_wrench,
+)
 from stiffpin.spaces import ConfigurationSpaces
 from stiffpin.spatial import axes_block, pose_matrices, readonly
 
 #: Configurations per chunk of a batch: memory stays flat in the batch size.
 BATCH_CHUNK = 2048
+#: Why the compliance takes no method, and the loaded state no method or local axes.
+C_WHY = "the compliance is one formula, eq. (2) C = J_theta K_theta^-1 J_theta^T"
+EQ_WHY = "the loaded state is one formula, in world-aligned axes (its dead load is fixed in the world)"
 
 
 class Robot:
@@ -444,7 +456,8 @@ class Robot:
 
     # -- compliance: it exists where twists are rigid, not where motions are free ---------------
 
-    def compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", reference=None, tcp=None) -> np.ndarray:
+    def compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", reference=None, tcp=None,
+                   method=None) -> np.ndarray:
         """The Cartesian compliance C = J_theta K_theta^-1 J_theta^T (eq. (2)) at one configuration.
 
         It exists wherever the chain has no free motion, also where the springs leave twists
@@ -464,14 +477,16 @@ class Robot:
         ------
         SingularityError: where the chain has free motions (passive joints): named as screws.
         """
+        refuse_given("the compliance", C_WHY, method=method)
         qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, reference, actuators))
         return self.compliance_many(qv[None], frame=frame, axes=axes, tcp=tcp)[0]
 
     def compliance_many(self, Q: np.ndarray | None = None, *, poses=None, frame: str | None = None, axes: str = "world", reference=None,
-                        on_failure: str = "raise", tcp=None) -> np.ndarray:
+                        on_failure: str = "raise", tcp=None, method=None) -> np.ndarray:
         """:meth:`compliance` at a batch of configurations ``Q`` (N, nq) or ``poses`` of the frame
         (N, 6) or (N, 4, 4) -> (N, 6, 6); ``on_failure`` as for :meth:`stiffness_many`.
         """
+        refuse_given("the compliance", C_WHY, method=method)
         axes = checked_axes(axes)
         on_failure = checked_on_failure(on_failure)
         if poses is not None:
@@ -489,7 +504,8 @@ class Robot:
         C = H @ np.swapaxes(H, 1, 2)
         return reported(0.5 * (C + np.swapaxes(C, 1, 2)), T, ToolPoint.of(tcp), axes, "compliance")
 
-    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", reference=None, tcp=None, wrench=None):
+    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", reference=None, tcp=None, wrench=None,
+                           method=None):
         """The compliance at one configuration with its rank and rigid twists.
 
         Parameters
@@ -504,6 +520,7 @@ class Robot:
         """
         from stiffpin.analysis import ComplianceResult
 
+        refuse_given("the compliance", C_WHY, method=method)
         axes = checked_axes(axes)
         tool = ToolPoint.of(tcp)
         qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, reference, actuators))
@@ -563,29 +580,32 @@ class Robot:
 
     # -- loaded mode (stiffpin.loaded) ----------------------------------------------------------
 
-    def equilibrium(self, q=None, *, pose=None, actuators=None, frame=None, reference=None, tcp=None, **kwargs):
+    def equilibrium(self, q=None, *, pose=None, actuators=None, frame=None, reference=None, tcp=None, axes=None, method=None, **kwargs):
         """The static equilibrium under an endpoint wrench and gravity: :func:`stiffpin.loaded.serial.equilibrium`;
         ``q``, ``pose`` (the frame's, solved from ``reference``) and ``frame`` as for :meth:`stiffness`.
         """
         from stiffpin.loaded import serial
 
+        refuse_given("the loaded equilibrium", EQ_WHY, axes=axes, method=method)
         if pose is not None or actuators is not None:
             q = self._configuration_or_pose(q, pose, frame, reference, actuators)
         tool = self._tool(frame, tcp)
         return serial.equilibrium(self, q, frame=frame, tcp=None if tool is None else tool.offset, **kwargs)
 
-    def critical_load(self, q=None, *, pose=None, actuators=None, frame=None, reference=None, tcp=None, **kwargs):
+    def critical_load(self, q=None, *, pose=None, actuators=None, frame=None, reference=None, tcp=None, axes=None, method=None, **kwargs):
         """The critical load of the loading path, below the load as well as above it:
         :func:`stiffpin.loaded.serial.critical`; arguments as for :meth:`equilibrium`.
         """
         from stiffpin.loaded import serial
 
+        refuse_given("the loaded equilibrium", EQ_WHY, axes=axes, method=method)
         if pose is not None or actuators is not None:
             q = self._configuration_or_pose(q, pose, frame, reference, actuators)
         tool = self._tool(frame, tcp)
         return serial.critical(self, q, frame=frame, tcp=None if tool is None else tool.offset, **kwargs)
 
-    def equilibrium_many(self, Q=None, *, poses=None, wrench=None, gravity=False, frame=None, reference=None, tcp=None, on_failure: str = "raise"):
+    def equilibrium_many(self, Q=None, *, poses=None, wrench=None, gravity=False, frame=None, reference=None, tcp=None, on_failure: str = "raise",
+                         axes=None, method=None):
         """Equilibria at a batch of configurations Q (N, nq) (a parallel robot's closed ones) or
         ``poses`` of the frame (the platform), each as :meth:`equilibrium` finds it.
 
@@ -602,6 +622,7 @@ class Robot:
         from stiffpin.exceptions import StiffpinError
         from stiffpin.loaded.serial import EquilibriumBatch, checked_wrenches
 
+        refuse_given("the loaded equilibrium", EQ_WHY, axes=axes, method=method)
         on_failure = checked_on_failure(on_failure)
         if (Q is None) == (poses is None):
             raise ConfigurationError("give Q (configurations) or poses=, not both")

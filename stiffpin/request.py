@@ -72,6 +72,19 @@ def refuse(option: str, entry: str, why: str = "") -> None:
     raise ConfigurationError(f"{option} does not apply to {entry}" + (f": {why}" if why else ""))
 
 
+#: The values of an option that ask for nothing beyond the default (given or not, they are no request).
+NEUTRAL = {"method": (None, "auto"), "axes": (None, "world")}
+
+
+def refuse_given(entry: str, why: str, **options) -> None:
+    """Refuse each of ``options`` that asks for something (see :data:`NEUTRAL`): the request's
+    keywords are taken by every entry point, so one that cannot apply is named, not a TypeError.
+    """
+    for name, value in options.items():
+        if value not in NEUTRAL.get(name, (None,)):
+            refuse(f"{name}={value!r}", entry, why)
+
+
 @dataclass(frozen=True, eq=False)
 class ToolPoint:
     """A tool frame fixed in the analyzed frame, and how results move there (eq. (6)).

@@ -16,11 +16,20 @@ import numpy as np
 
 from stiffpin.analysis import StiffnessResult, chain_wrench_basis, passive_condition
 from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound, SingularityError, SingularReferenceError
-from stiffpin.model import Robot
+from stiffpin.model import C_WHY, EQ_WHY, Robot
 from stiffpin.parallel import aggregation, assembly
 from stiffpin.parallel.ik import IK_MAX_ITERATIONS, IK_TOLERANCE, OTHER_MODE, LegsIK
 from stiffpin.parallel.legs import LegResult, build_legs
-from stiffpin.request import ToolPoint, checked_axes, checked_on_failure, nan_where_refused, refuse, reported, with_world_wrench
+from stiffpin.request import (
+    ToolPoint,
+    checked_axes,
+    checked_on_failure,
+    nan_where_refused,
+    refuse,
+    refuse_given,
+    reported,
+    with_world_wrench,
+)
 from stiffpin.spatial import axes_block, matrix_to_rpy, pose_matrices, pose_matrix, to_world_axes
 
 #: Poses solved per chunk of a batch: memory stays flat in the batch size.
@@ -377,17 +386,20 @@ class ParallelRobot(Robot):
             total = reported(total, assembly.platform_placements(self, self.spaces.compliant_from_user(Q)), tool, axes)
         return 0.5 * (total + np.swapaxes(total, 1, 2))
 
-    def compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", reference=None, tcp=None) -> np.ndarray:
+    def compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", reference=None, tcp=None, method=None) -> np.ndarray:
         """The platform's compliance, shape (6, 6): the inverse of its stiffness, from the
         result's factored compliance. Raises SingularityError naming the free motions where the
         stiffness is singular, or the rigid twists of a leg whose springs leave one rigid.
         """
+        refuse_given("the compliance", C_WHY, method=method)
         return np.asarray(self.analyze_compliance(q, pose=pose, actuators=actuators, frame=frame, axes=axes, reference=reference, tcp=tcp).compliance)
 
-    def compliance_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", reference=None, on_failure: str = "raise", tcp=None) -> np.ndarray:
+    def compliance_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", reference=None, on_failure: str = "raise", tcp=None,
+                        method=None) -> np.ndarray:
         """:meth:`compliance` at a batch of closed configurations ``Q`` (N, nq) or platform ``poses``;
         ``on_failure`` as for :meth:`stiffness_many`.
         """
+        refuse_given("the compliance", C_WHY, method=method)
         on_failure = checked_on_failure(on_failure)
         if (Q is None) == (poses is None):
             raise ConfigurationError("give Q (configurations) or poses=, not both")
@@ -401,10 +413,12 @@ class ParallelRobot(Robot):
                     raise
         return C
 
-    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", reference=None, tcp=None, wrench=None):
+    def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame=None, axes: str = "world", reference=None, tcp=None, wrench=None,
+                           method=None):
         """:class:`stiffpin.analysis.ComplianceResult` of the platform (rank 6 wherever it exists);
         ``wrench`` as for :meth:`stiffpin.model.Robot.analyze_compliance`.
         """
+        refuse_given("the compliance", C_WHY, method=method)
         from stiffpin.analysis import ComplianceResult
 
         result = self.analyze(q, pose=pose, actuators=actuators, frame=frame, axes=axes, reference=reference, tcp=tcp)
@@ -480,21 +494,23 @@ class ParallelRobot(Robot):
 
     # -- loaded mode (stiffpin.loaded) ----------------------------------------------------------
 
-    def equilibrium(self, q=None, *, frame=None, tcp=None, **kwargs):
+    def equilibrium(self, q=None, *, frame=None, tcp=None, axes=None, method=None, **kwargs):
         """The platform's equilibrium under a wrench and gravity: :func:`stiffpin.loaded.parallel.equilibrium`;
         ``frame`` (a frame fixed to the platform) and ``tcp`` as for :meth:`stiffness`.
         """
         from stiffpin.loaded import parallel
 
+        refuse_given("the loaded equilibrium", EQ_WHY, axes=axes, method=method)
         tool = self._tool(frame, tcp)
         return parallel.equilibrium(self, q, tcp=None if tool is None else tool.offset, **kwargs)
 
-    def critical_load(self, q=None, *, frame=None, tcp=None, **kwargs):
+    def critical_load(self, q=None, *, frame=None, tcp=None, axes=None, method=None, **kwargs):
         """The critical load of the platform's loading path, below the load as well as above it:
         :func:`stiffpin.loaded.parallel.critical`; arguments as for :meth:`equilibrium`.
         """
         from stiffpin.loaded import parallel
 
+        refuse_given("the loaded equilibrium", EQ_WHY, axes=axes, method=method)
         tool = self._tool(frame, tcp)
         return parallel.critical(self, q, tcp=None if tool is None else tool.offset, **kwargs)
 
