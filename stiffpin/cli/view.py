@@ -100,6 +100,7 @@ def cmd_view(args) -> int:
     import time
 
     from stiffpin import viz
+    from stiffpin.viz.deflected import checked_drawable
     from stiffpin.viz.meshes import allowed_meshes
     from stiffpin.viz.server import check_address
 
@@ -125,6 +126,7 @@ def cmd_view(args) -> int:
         animation = read_path(robot, args.path)
     if loaded:  # before any server starts: no equilibrium is one line, exit 2
         loaded = robot.equilibrium(**kwargs, wrench=args.wrench, gravity=args.gravity)
+        checked_drawable(loaded)  # a robot with rigid twists there: one line, no server
     options = {"host": args.host, "port": args.port, "force": args.force, "torque": args.torque, "legs": not args.no_legs,
                "mesh_dirs": args.mesh_dir or (), **tool}
     with warnings.catch_warnings():

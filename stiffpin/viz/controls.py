@@ -140,6 +140,9 @@ class ViewState:
     wrench: array, shape (6,), (fx, fy, fz, mx, my, mz) [N, N·m] for the deflection.
     force, torque: the ellipsoid scales F [N], M [N·m].
     visible: {scene group: shown}.
+    loaded: whether the deflected robot is drawn at the equilibrium under ``wrench`` (and gravity).
+    exaggerate: its magnification N (None: not chosen yet).
+    gravity: the factor on the model's gravity in that load (0: none, 1: the URDF's weight).
     message: why the last request was refused (e.g. an unreachable pose), else None.
     version: counts the changes, so a page can ask for those after the one it has.
 
@@ -156,6 +159,9 @@ class ViewState:
     force: float = 1.0
     torque: float = 1.0
     visible: dict = field(default_factory=dict)
+    loaded: bool = False
+    exaggerate: float | None = None
+    gravity: float = 0.0
     message: str | None = None
     version: int = 0
 
@@ -179,7 +185,8 @@ class ViewState:
     def as_dict(self) -> dict:
         return {"mode": self.mode, "q": [float(x) for x in self.q], "joints": dict(self.joints), "pose": None if self.pose is None else list(self.pose),
                 "actuators": dict(self.actuators), "wrench": list(self.wrench), "force": self.force, "torque": self.torque,
-                "visible": dict(self.visible), "message": self.message, "version": self.version}
+                "visible": dict(self.visible), "loaded": self.loaded, "exaggerate": self.exaggerate, "gravity": self.gravity,
+                "message": self.message, "version": self.version}
 
 
 def _finite(x: float) -> float | None:
@@ -242,9 +249,16 @@ def loaded_readout(drawn) -> dict:
 
     Returns
     -------
-    {"factor": N, "wrench" [N, N·m], "gravity", "deflection": the endpoint's twist (p - p0,
-    log3(R R0^T)) [m, rad] in world-aligned axes, "stability", "description" (one line)}.
+    {"error": None, "factor": N, "wrench" [N, N·m], "gravity", "deflection": the endpoint's twist
+    (p - p0, log3(R R0^T)) [m, rad] in world-aligned axes, "stability", "description" (one line)}.
     """
     loaded = drawn.loaded
-    return {"factor": float(drawn.factor), "wrench": [float(x) for x in loaded.wrench], "gravity": float(loaded.gravity),
+    return {"error": None, "factor": float(drawn.factor), "wrench": [float(x) for x in loaded.wrench], "gravity": float(loaded.gravity),
             "deflection": [float(x) for x in loaded.deflection], "stability": str(loaded.stability), "description": drawn.describe()}
+
+
+def loaded_failure(wrench, gravity: float, error: str) -> dict:
+    """The panel's readout where no loaded equilibrium was found: {"error": one line, "wrench",
+    "gravity"} (the unloaded robot stays drawn).
+    """
+    return {"error": f"no loaded equilibrium here: {error}", "wrench": [float(x) for x in wrench], "gravity": float(gravity)}

@@ -26,6 +26,9 @@ from stiffpin.viz.scene import ROOT
 LOADED_ROOT = f"{ROOT}/loaded"
 #: Colour (RGBA) of the deflected robot and its marker: orange, half transparent.
 LOADED_COLOR = (1.0, 0.5, 0.0, 0.5)
+#: The endpoint's deflection drawn by the automatic magnification, at most this fraction of the
+#: robot's size (the characteristic length).
+AUTOMATIC_SIZE = 0.1
 
 
 def checked_factor(exaggerate) -> float:
@@ -101,13 +104,55 @@ def exaggeration(robot, loaded, factor: float) -> Exaggeration:
     return Exaggeration(factor, loaded, q, T, bool(robot.annotations.link_springs))
 
 
+def automatic_factor(loaded, characteristic_length: float) -> float:
+    """A round magnification (1, 2 or 5 x 10^n) that draws the endpoint's deflection at most
+    :data:`AUTOMATIC_SIZE` of the robot's size ``characteristic_length`` [m]; 1 where the
+    deflection is that large already, or none.
+    """
+    from stiffpin.viz.scene import nice_floor
+
+    size = float(loaded.translation)
+    return max(1.0, nice_floor(AUTOMATIC_SIZE * characteristic_length / size)) if size > 0 else 1.0
+
+
+def checked_drawable(loaded):
+    """``loaded.unloaded``, the stiffness the viewer draws at the commands, or one line on why
+    there is none: the springs leave twists rigid there (a
+    :class:`~stiffpin.analysis.ComplianceResult`), or leave twists rigid and motions free at once
+    (None); the viewer draws a stiffness, as ``stiffpin view`` without a load.
+
+    Raises
+    ------
+    ConfigurationError: no stiffness to draw.
+    """
+    unloaded = loaded.unloaded
+    if unloaded is not None and getattr(unloaded, "stiffness", None) is not None:
+        return unloaded
+    if unloaded is None:
+        why = "its springs leave twists rigid and motions free at once (neither a stiffness nor a compliance)"
+    else:
+        why = f"its springs leave {6 - int(unloaded.rank)} twist(s) rigid (a compliance, no stiffness to draw)"
+    raise ConfigurationError(f"the viewer draws the unloaded stiffness at the commands beside the deflected robot, and at these commands {why}; "
+                             "`stiffpin analyze --loaded` reports this equilibrium")
+
+
 class DeflectedRobot:
     """The deflected robot's nodes in a viewer's scene: a second copy of the robot's geometry
     (Pinocchio's visualizer, root :data:`LOADED_ROOT` ``/robot``, in :data:`LOADED_COLOR`) and the
-    endpoint marker with its arrow.
+    endpoint marker with its arrow, and the load they are drawn under.
 
     viewer: the :class:`~stiffpin.viz.viewer.Viewer` whose scene, robot and geometry it uses.
     guard: calls a function, turning a Meshcat server that does not answer into a ViewerError.
+
+    Attributes
+    ----------
+    active: whether the deflected robot is drawn (off: hidden, nothing solved).
+    wrench: array, shape (6,) [N, N·m], the dead load at the endpoint (platform), world axes.
+    gravity: the factor on the model's gravity (0: none).
+    factor: the magnification N (None: chosen at the first equilibrium, :func:`automatic_factor`).
+    loaded: the :class:`~stiffpin.loaded.LoadedResult` drawn, None where none was found.
+    exaggeration: the :class:`Exaggeration` drawn, None while hidden.
+    error: why no equilibrium was found at the configuration drawn (one line), else None.
     """
 
     def __init__(self, viewer, guard):
@@ -127,27 +172,51 @@ class DeflectedRobot:
         self.nodes["endpoint"]["ball"].set_object(mg.Sphere(0.015 * l), material)
         self.nodes["arrow"]["shaft"].set_object(mg.Cylinder(1.0, 0.004 * l), material)
         self.exaggeration: Exaggeration | None = None
-        self.factor, self.loaded = None, None
+        self.factor, self.loaded, self.error = None, None, None
+        self.active, self.wrench, self.gravity = False, np.zeros(6), 0.0
+        self._shown = None  # what was last sent: the group's visibility
 
     def load(self, loaded, exaggerate) -> None:
-        """Draw ``loaded`` magnified ``exaggerate`` times at the next :meth:`follow` of its commands."""
-        self.factor, self.loaded = checked_factor(exaggerate), loaded
+        """Draw ``loaded`` magnified ``exaggerate`` times at the next :meth:`follow` of its
+        commands, and later configurations under its wrench and gravity.
+        """
+        checked_drawable(loaded)
+        self.factor, self.loaded, self.error = checked_factor(exaggerate), loaded, None
+        self.active, self.wrench, self.gravity = True, np.array(loaded.wrench, float), float(loaded.gravity)
+
+    def set_load(self, *, active: bool, wrench, gravity: float, exaggerate=None) -> None:
+        """Draw (``active``) or hide the deflected robot under ``wrench`` [N, N·m] and ``gravity``
+        (a factor), magnified ``exaggerate`` times (None: the factor in use, or one chosen at the
+        first equilibrium), from the next :meth:`follow` on.
+        """
+        factor = None if exaggerate is None else checked_factor(exaggerate)
+        wrench = np.array(wrench, float)
+        if not (np.array_equal(wrench, self.wrench) and float(gravity) == self.gravity):
+            self.loaded = None  # solved anew at the next follow
+        self.active, self.wrench, self.gravity = bool(active), wrench, float(gravity)
+        self.factor = factor or self.factor
 
     def follow(self, result) -> None:
         """Draw the deflected robot for the configuration of ``result`` (a StiffnessResult just
-        drawn): the loaded equilibrium given, or the equilibrium there under the same wrench and
-        gravity; hidden where none is found (never a stale one).
+        drawn): the loaded equilibrium given, or the equilibrium there under the wrench and
+        gravity; hidden where none is found (never a stale one, ``error`` says why) or while not
+        :attr:`active`.
         """
-        if self.loaded is None:
+        if not self.active:
+            self.exaggeration, self.error = None, None
+            self.set_visible(False)
             return
         q = np.asarray(result.configuration)
-        if not np.array_equal(np.asarray(self.loaded.commands), q):
+        if self.loaded is None or not np.array_equal(np.asarray(self.loaded.commands), q):
             try:
-                self.loaded = self.viewer.robot.equilibrium(q, wrench=self.loaded.wrench, gravity=self.loaded.gravity)
-            except StiffpinError:
-                self.exaggeration = None
+                self.loaded = self.viewer.robot.equilibrium(q, wrench=self.wrench, gravity=self.gravity)
+            except StiffpinError as exc:  # past a limit point or a bifurcation (EquilibriumError), or no convergence
+                self.loaded, self.exaggeration, self.error = None, None, str(exc)
                 self.set_visible(False)
                 return
+        if self.factor is None:
+            self.factor = automatic_factor(self.loaded, self.viewer.robot.characteristic_length)
+        self.error = None
         self.draw(exaggeration(self.viewer.robot, self.loaded, self.factor))
 
     def draw(self, drawn: Exaggeration) -> None:
@@ -162,5 +231,7 @@ class DeflectedRobot:
         self.exaggeration = drawn
 
     def set_visible(self, visible: bool) -> None:
-        """Show or hide the deflected robot and its marker."""
-        self.guard(self.viewer.meshcat[LOADED_ROOT].set_property, "visible", bool(visible))
+        """Show or hide the deflected robot and its marker (sent only when it changes)."""
+        if self._shown is not bool(visible):
+            self.guard(self.viewer.meshcat[LOADED_ROOT].set_property, "visible", bool(visible))
+            self._shown = bool(visible)

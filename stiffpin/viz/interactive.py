@@ -124,11 +124,15 @@ class InteractiveViewer(Viewer):
             fields["wrench"] = tuple(float(x) for x in wrench)
         if visible is not None:
             fields["visible"] = {**old.visible, **visible}
+        deflected = self._deflected
+        if deflected is not None:  # the deflected robot owns its load's state
+            fields.update(loaded=deflected.active, exaggerate=deflected.factor, gravity=deflected.gravity)
         with self._changed:
             self._state = replace(old, **fields)
             self._readout = controls.readout(result, self._state.wrench)
-            if self.exaggeration is not None:
-                self._readout["loaded"] = controls.loaded_readout(self.exaggeration)
+            if deflected is not None and deflected.active:
+                self._readout["loaded"] = (controls.loaded_readout(deflected.exaggeration) if deflected.exaggeration is not None
+                                           else controls.loaded_failure(deflected.wrench, deflected.gravity, deflected.error or "not solved"))
             self._notify()
 
     def _refused(self, message: str) -> None:
@@ -170,8 +174,9 @@ class InteractiveViewer(Viewer):
     def show_loaded(self, loaded, *, exaggerate: float):
         """As :meth:`Viewer.show_loaded`, and the page's state set: its sliders at the commands, its
         wrench the load's, its readout the unloaded stiffness with the loaded equilibrium drawn
-        (``readout["loaded"]``, :func:`~stiffpin.viz.controls.loaded_readout`). A slider moved
-        later redraws the deflected robot at its own equilibrium under the same load.
+        (``readout["loaded"]``, :func:`~stiffpin.viz.controls.loaded_readout`), its loaded toggle
+        on. A slider moved later redraws the deflected robot at its own equilibrium under the
+        panel's wrench (the load's until changed).
         """
         with self._lock:
             drawn = super().show_loaded(loaded, exaggerate=exaggerate)
@@ -214,7 +219,8 @@ class InteractiveViewer(Viewer):
             return {"q": full}
         return {"q": q}
 
-    def set(self, q=None, *, pose=None, actuators=None, wrench=None, force=None, torque=None, visible=None):
+    def set(self, q=None, *, pose=None, actuators=None, wrench=None, force=None, torque=None, visible=None, loaded=None, exaggerate=None,
+            gravity=None):
         """Move the robot and change what the panel shows: the call the page's controls make.
 
         Parameters
@@ -224,9 +230,20 @@ class InteractiveViewer(Viewer):
             configuration (Pinocchio's order).
         pose: the platform pose (x, y, z, roll, pitch, yaw) [m, rad] or a 4x4 matrix (parallel).
         actuators: {actuator: value}; those not named keep their values (parallel).
-        wrench: (fx, fy, fz, mx, my, mz) [N, N·m] of the readout's deflection.
+        wrench: (fx, fy, fz, mx, my, mz) [N, N·m] of the readout's deflection, and the dead load
+            of the deflected robot.
         force, torque: the ellipsoid scales F [N], M [N·m].
         visible: {group: shown} for groups of :attr:`groups`.
+        loaded: draw (True) or hide (False) the deflected robot: the equilibrium under the wrench
+            (and gravity) at the configuration shown, magnified (``robot.equilibrium``; it is
+            solved anew at each move and each new load). Where none is found (past a limit point
+            or a bifurcation) the unloaded robot stays drawn and ``readout["loaded"]["error"]``
+            says why in one line.
+        exaggerate: the magnification N (> 0) of the deflected robot; by default a round number
+            that draws the endpoint's deflection at most a tenth of the robot's size
+            (:func:`~stiffpin.viz.deflected.automatic_factor`).
+        gravity: whether the robot's weight is part of the load (True, False, or a factor >= 0
+            on the model's gravity).
 
         Returns
         -------
@@ -246,6 +263,7 @@ class InteractiveViewer(Viewer):
             try:
                 if wrench is not None:
                     wrench = tuple(float(x) for x in checked_wrench(wrench))
+                load = self._checked_load(loaded, exaggerate, gravity, wrench)
                 unknown = set(visible or ()) - set(self.groups)
                 if unknown:
                     raise ConfigurationError(f"no scene group {sorted(unknown)[0]!r}; the groups are {', '.join(self.groups)}")
@@ -263,13 +281,38 @@ class InteractiveViewer(Viewer):
                 raise
             moved = result is not self.result
             with burst(self.meshcat.window, self._pipe):
+                if load is not None:
+                    self.deflected_robot().set_load(**load)
                 if moved:
-                    self.draw(result)
+                    self.draw(result)  # the deflected robot follows
+                elif load is not None:
+                    self._deflected.follow(result)
                 for group, shown in (visible or {}).items():
                     Viewer.set_visible(self, group, bool(shown))
             asked = self._pose_coordinates(pose) if moved else self._state.pose
             self._record(result, mode, wrench=wrench, visible=visible, pose=asked)
             return result
+
+    def _checked_load(self, loaded, exaggerate, gravity, wrench) -> dict | None:
+        """The deflected robot's load after a :meth:`set` (``DeflectedRobot.set_load`` keywords),
+        checked; None where it does not change (no deflected robot, or a wrench alone while none).
+        """
+        if loaded is not None and not isinstance(loaded, bool | np.bool_):
+            raise ConfigurationError(f"loaded: give True or False, got {loaded!r}")
+        if gravity is not None:
+            factor = float(gravity) if isinstance(gravity, bool | np.bool_ | int | float) else math.nan
+            if not (math.isfinite(factor) and factor >= 0):
+                raise ConfigurationError(f"gravity: give True, False or a factor >= 0 on the model's gravity, got {gravity!r}")
+            gravity = factor
+        if exaggerate is not None:
+            from stiffpin.viz.deflected import checked_factor
+
+            exaggerate = checked_factor(exaggerate)
+        if self._deflected is None and loaded is None and exaggerate is None and gravity is None:
+            return None
+        d, state = self._deflected, self._state
+        return {"active": bool(d is not None and d.active) if loaded is None else bool(loaded), "wrench": state.wrench if wrench is None else wrench,
+                "gravity": (d.gravity if d is not None else state.gravity) if gravity is None else gravity, "exaggerate": exaggerate}
 
     # -- what the page asks ---------------------------------------------------------------------------
 
@@ -311,8 +354,10 @@ class InteractiveViewer(Viewer):
         Parameters
         ----------
         request: {"mode": "q" | "pose" | "actuators", "values": {slider name: value}, "wrench":
-            6 numbers, "force", "torque", "visible": {group: bool}}; each key optional. Only what
-            differs from the state is applied: a configuration that moved is one analysis.
+            6 numbers, "force", "torque", "visible": {group: bool}, "loaded": bool, "exaggerate":
+            a number or null, "gravity": bool}; each key optional. Only what differs from the state
+            is applied: a configuration that moved is one analysis (and one equilibrium while
+            ``loaded``).
 
         Returns
         -------
@@ -344,6 +389,12 @@ class InteractiveViewer(Viewer):
                 if "wrench" in request and tuple(request["wrench"] or ()) != state.wrench:
                     kwargs["wrench"] = list(_numbers(dict(enumerate(request["wrench"] or ())), "wrench").values())
                 visible = {g: bool(v) for g, v in (request.get("visible") or {}).items() if state.visible.get(g) != bool(v)}
+                if request.get("loaded") is not None and request["loaded"] != state.loaded:
+                    kwargs["loaded"] = request["loaded"]
+                if request.get("gravity") is not None and request["gravity"] != (state.gravity > 0):
+                    kwargs["gravity"] = request["gravity"]
+                if request.get("exaggerate") is not None and request["exaggerate"] != state.exaggerate:
+                    kwargs["exaggerate"] = _numbers({"exaggeration": request["exaggerate"]}, "scale")["exaggeration"]
                 if visible:
                     kwargs["visible"] = visible
                 if kwargs:
@@ -380,7 +431,7 @@ class InteractiveViewer(Viewer):
 
 #: The fields of a page's request (:meth:`InteractiveViewer.apply`) and the JSON type of each.
 REQUEST_FIELDS = {"mode": str, "values": dict, "wrench": list, "force": (int, float, type(None)), "torque": (int, float, type(None)),
-                  "visible": dict}
+                  "visible": dict, "loaded": bool, "exaggerate": (int, float, type(None)), "gravity": bool}
 
 
 def _check_request_shape(request) -> None:
@@ -396,8 +447,9 @@ def _check_request_shape(request) -> None:
     for key, value in request.items():
         if key not in REQUEST_FIELDS:
             raise RequestError(f"unknown field {str(key)[:40]!r}; a request holds {', '.join(REQUEST_FIELDS)}")
-        if value is not None and (isinstance(value, bool) or not isinstance(value, REQUEST_FIELDS[key])):
-            raise RequestError(f"{key}: expected {REQUEST_FIELDS[key].__name__ if isinstance(REQUEST_FIELDS[key], type) else 'a number'}, "
+        expected = REQUEST_FIELDS[key]
+        if value is not None and (isinstance(value, bool) != (expected is bool) or not isinstance(value, expected)):
+            raise RequestError(f"{key}: expected {'true or false' if expected is bool else expected.__name__ if isinstance(expected, type) else 'a number'}, "
                                f"got {type(value).__name__}")
     if isinstance(request.get("wrench"), list) and len(request["wrench"]) != 6:
         raise RequestError(f"wrench: expected 6 numbers, got {len(request['wrench'])}")

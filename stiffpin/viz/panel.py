@@ -102,6 +102,8 @@ function request() {
     wrench: WRENCH.map((_, i) => Number($(`w-${i}`).value)),
     force: Number($("force").value), torque: Number($("torque").value),
     visible: Object.fromEntries(spec.groups.map((g, i) => [g, $(`g-${i}`).checked])),
+    loaded: $("loaded-on").checked, gravity: $("gravity").checked,
+    exaggerate: $("exaggerate").value === "" ? null : Number($("exaggerate").value),
   };
 }
 
@@ -142,8 +144,11 @@ function applyAnswer(out, pushed) {
     showMode();
     s.wrench.forEach((w, i) => { $(`w-${i}`).value = String(w); });
     spec.groups.forEach((g, i) => { $(`g-${i}`).checked = s.visible[g] !== false; });
+    $("loaded-on").checked = s.loaded; $("gravity").checked = s.gravity > 0;
   }
-  for (const id of ["force", "torque"]) if (document.activeElement !== $(id)) $(id).value = String(s[id]);  // not under the typist
+  for (const id of ["force", "torque", "exaggerate"]) {  // not under the typist
+    if (document.activeElement !== $(id)) $(id).value = s[id] === null ? "" : String(s[id]);
+  }
   seen = Math.max(seen, s.version);
   document.body.dataset.version = String(seen);
 }
@@ -191,12 +196,17 @@ function renderReadout(r) {
   }));
   const loaded = $("loaded");
   loaded.hidden = !r.loaded;
-  if (r.loaded) {
+  if (r.loaded && r.loaded.error) {  // no equilibrium here: said in one line, the unloaded robot stays drawn
+    $("loaded-deflection").dataset.value = "null";
+    $("loaded-deflection").textContent = r.loaded.error;
+    $("loaded-description").textContent = "";
+  } else if (r.loaded) {
     const ld = r.loaded.deflection, lm = 1e3 * Math.max(...ld.map(Math.abs));
     $("loaded-deflection").dataset.value = JSON.stringify(ld);
     $("loaded-deflection").textContent = `translation ${sig(ld.slice(0, 3).map((x) => x * 1e3), lm)} mm, rotation ${sig(ld.slice(3).map((x) => x * 1e3), lm)} mrad (${r.loaded.stability})`;
     $("loaded-description").textContent = r.loaded.description;
   }
+  if (r.loaded) $("loaded-deflection").dataset.error = r.loaded.error ? "true" : "false";
   $("pose").textContent = r.pose ? `pose ${vec(r.pose.slice(0, 3))} m, rpy ${vec(r.pose.slice(3))} rad` : `endpoint at ${vec(r.position)} m`;
 }
 
@@ -227,7 +237,8 @@ function build() {
     l.append(input); wrench.append(l);
   });
   $("force").value = String(spec.state.force); $("torque").value = String(spec.state.torque);
-  for (const id of ["force", "torque"]) $(id).addEventListener("change", changed);
+  $("loaded-on").checked = spec.state.loaded; $("gravity").checked = spec.state.gravity > 0;
+  for (const id of ["force", "torque", "loaded-on", "gravity", "exaggerate"]) $(id).addEventListener("change", changed);
   const groups = $("groups");
   spec.groups.forEach((g, i) => {
     const l = el("label", {});
@@ -284,6 +295,10 @@ def page(spec: dict) -> str:
 <p id="message" role="alert" hidden></p>
 {"".join(parts)}
 <fieldset id="wrench"><legend>Wrench at the reference point (world axes)</legend><div class="grid6" id="wrench-values"></div></fieldset>
+<fieldset id="load"><legend>Under load (the wrench above as a dead load)</legend>
+<label><input type="checkbox" id="loaded-on"> deflected robot (orange) at the loaded equilibrium</label><br>
+<label><input type="checkbox" id="gravity"> and the robot's weight</label>
+<div class="scales"><label>exaggeration N<input type="number" id="exaggerate" step="any" min="0" placeholder="automatic"></label></div></fieldset>
 <fieldset><legend>Ellipsoid scales</legend><div class="scales">
 <label>force F [N]<input type="number" id="force" step="any" min="0"></label>
 <label>torque M [N·m]<input type="number" id="torque" step="any" min="0"></label></div></fieldset>
@@ -297,7 +312,7 @@ def page(spec: dict) -> str:
 <table id="rotational"><caption>Principal rotational stiffnesses [N·m/rad]</caption>
 <thead><tr><th>k</th><th>axis</th></tr></thead><tbody></tbody></table>
 <h2>Deflection under the wrench</h2><p id="deflection"></p>
-<div id="loaded" hidden><h2>Loaded equilibrium (the load of the command line)</h2><p id="loaded-deflection"></p>
+<div id="loaded" hidden><h2>Loaded equilibrium under the wrench</h2><p id="loaded-deflection"></p>
 <p id="loaded-description"></p></div>
 <h2>Free motions</h2><ul id="free-motions"></ul>
 <div id="rigid" hidden><h2>Rigid motions</h2><ul id="rigid-motions"></ul></div>

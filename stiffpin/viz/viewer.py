@@ -289,14 +289,28 @@ class Viewer:
         (group ``"loaded"``; :class:`~stiffpin.viz.deflected.DeflectedRobot`). Later configurations
         redraw it at their own equilibrium under the same load. Returns the
         :class:`~stiffpin.viz.deflected.Exaggeration` drawn.
+
+        Raises
+        ------
+        ConfigurationError: before anything is drawn, where the springs leave twists rigid at the
+            commands (``loaded.unloaded`` a compliance, or None): the viewer draws a stiffness
+            (:func:`~stiffpin.viz.deflected.checked_drawable`); or a bad ``exaggerate``.
         """
+        from stiffpin.viz.deflected import checked_drawable, checked_factor
+
+        unloaded = checked_drawable(loaded)
+        checked_factor(exaggerate)
+        self.deflected_robot().load(loaded, exaggerate)
+        self.draw(unloaded)
+        return self.exaggeration
+
+    def deflected_robot(self):
+        """The :class:`~stiffpin.viz.deflected.DeflectedRobot` of this scene (its nodes sent at the first call)."""
         from stiffpin.viz.deflected import DeflectedRobot
 
         if self._deflected is None:
             self._deflected = DeflectedRobot(self, self._guard)
-        self._deflected.load(loaded, exaggerate)
-        self.draw(loaded.unloaded)
-        return self.exaggeration
+        return self._deflected
 
     @property
     def exaggeration(self):
