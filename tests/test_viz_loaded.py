@@ -357,3 +357,33 @@ def test_cli_view_exaggerate_refuses_rigid_twists_with_exit_2(tmp_path, capsys):
                  "--html", str(tmp_path / "never.html")]) == 2
     err = capsys.readouterr().err
     assert "5 twist(s) rigid" in err and len(err.strip().splitlines()) == 1 and not (tmp_path / "never.html").exists()
+
+
+def test_at_a_tool_point_the_wrench_and_the_marker_are_the_tool_points():
+    tcp = [0.05, 0.02, 0.0]
+    oracle = stiffpin.load(ARM)
+    with viz.InteractiveViewer(stiffpin.load(ARM), tcp=tcp) as viewer:
+        viewer.show(Q_ARM)
+        viewer.set(loaded=True, exaggerate=N, wrench=WRENCH)
+        expected = oracle.equilibrium(Q_ARM, wrench=WRENCH, tcp=tcp)
+        at_origin = oracle.equilibrium(Q_ARM, wrench=WRENCH)
+        assert np.abs(np.asarray(expected.configuration) - at_origin.configuration).max() > 1e-5  # the offset's moment shows
+        _assert_drawn_at(viewer, oracle, expected, N)
+        np.testing.assert_allclose(viewer.exaggeration.loaded.unloaded_placement[:3, 3], viewer.result.placement[:3, 3], atol=1e-12)
+
+
+def test_a_parallel_robots_loaded_toggle_follows_its_pose_sliders():
+    oracle = stiffpin.load(GOUGH_B)
+    wrench = [300.0, 0.0, -1000.0, 0.0, 0.0, 20.0]
+    first, second = [0.05, 0, 0.82, 0, 0, 0.1], [0.0, 0.03, 0.8, 0.05, 0, 0]
+    with viz.InteractiveViewer(stiffpin.load(GOUGH_B)) as viewer:
+        viewer.show(pose=first)
+        viewer.set(loaded=True, exaggerate=200, wrench=wrench)
+        for pose in (first, second):
+            if pose is second:
+                viewer.set(pose=pose)
+            expected = oracle.equilibrium(pose=pose, wrench=wrench)
+            np.testing.assert_allclose(viewer.exaggeration.loaded.configuration, expected.configuration, rtol=0, atol=1e-9)
+            drawn = pin.integrate(oracle.model, np.asarray(expected.commands), 200 * pin.difference(oracle.model, expected.commands, expected.configuration))
+            np.testing.assert_allclose(viewer.exaggeration.configuration, drawn, rtol=0, atol=1e-8)
+            np.testing.assert_allclose(viewer.readout["loaded"]["deflection"], expected.deflection, rtol=0, atol=1e-12)

@@ -199,7 +199,7 @@ class DeflectedRobot:
     def follow(self, result) -> None:
         """Draw the deflected robot for the configuration of ``result`` (a StiffnessResult just
         drawn): the loaded equilibrium given, or the equilibrium there under the wrench and
-        gravity; hidden where none is found (never a stale one, ``error`` says why) or while not
+        gravity (at the viewer's tool point); hidden where none is found (never a stale one, ``error`` says why) or while not
         :attr:`active`.
         """
         if not self.active:
@@ -209,7 +209,7 @@ class DeflectedRobot:
         q = np.asarray(result.configuration)
         if self.loaded is None or not np.array_equal(np.asarray(self.loaded.commands), q):
             try:
-                self.loaded = self.viewer.robot.equilibrium(q, wrench=self.wrench, gravity=self.gravity)
+                self.loaded = self.viewer.robot.equilibrium(q, wrench=self.wrench, gravity=self.gravity, tcp=self.viewer.tool)
             except StiffpinError as exc:  # past a limit point or a bifurcation (EquilibriumError), or no convergence
                 self.loaded, self.exaggeration, self.error = None, None, str(exc)
                 self.set_visible(False)
