@@ -469,7 +469,6 @@ REFUSED = [
     ["map", GOUGH_B, "--grid", "x=-0.1:0.1:3", "--fixed", "z=0.8", "--frame", "leg1_head"],
     ["map", GOUGH_B, "--grid", "x=-0.1:0.1:3", "--fixed", "z=0.8", "--gravity"],
     ["map", GOUGH_B, "--grid", "x=-0.1:0.1:3", "--fixed", "z=0.8", "--mode", "leg1_tip=-"],
-    ["view", UR5, "--q", *REF_ARGS, "--wrench", 0, -20, 50, 0, 0, 0, "--exaggerate", 100, "--tcp", 0, 0, 0.1, "--html", "{tmp}/v.html"],
     ["view", UR5, "--q", *REF_ARGS, "--frame", "wrist_3_link", "--html", "{tmp}/v.html"],
     ["view", UR5, "--q", *REF_ARGS, "--gravity", "--html", "{tmp}/v.html"],
     ["view", RPR, "--pose", *RPR_POSE, "--exaggerate", 50, "--html", "{tmp}/v.html"],

@@ -450,8 +450,6 @@ def test_cli_map_at_a_tool_point_is_the_librarys(arm, capsys, tmp_path):
     [
         (["map", str(UR5), "--grid", "elbow_joint=1.4:1.8:3", "--frame", "tool0", "--quiet"], "--frame"),
         (["view", str(UR5), "--frame", "tool0", "--html", "x.html"], "--frame"),
-        (["view", str(UR5), "--tcp", "0", "0", "0.1", "--wrench", "0", "0", "-1", "0", "0", "0", "--exaggerate", "10", "--html", "x.html"],
-         "--tcp"),
         (["analyze", str(UR5), "--actuators", "shoulder_pan_joint=0.1"], "--actuators"),
     ],
 )
@@ -461,9 +459,10 @@ def test_cli_other_subcommands_refuse_what_cannot_apply_by_name(argv, option, ca
     assert not (tmp_path / "x.html").exists()
 
 
-def test_cli_view_html_at_a_tool_point(capsys, tmp_path):
+@pytest.mark.parametrize("load", [[], ["--wrench", "0", "0", "-20", "0", "0", "0", "--exaggerate", "10"]], ids=["unloaded", "loaded"])
+def test_cli_view_html_at_a_tool_point(capsys, tmp_path, load):
     page = tmp_path / "v.html"
-    assert main(["view", *arm_cli(), "--tcp", *map(str, TCP), "--html", str(page)]) == 0, capsys.readouterr().err
+    assert main(["view", *arm_cli(), "--tcp", *map(str, TCP), *load, "--html", str(page)]) == 0, capsys.readouterr().err
     assert page.stat().st_size > 1000
 
 

@@ -111,8 +111,6 @@ def cmd_view(args) -> int:
     tool = tool_kwargs(args)
     if "frame" in tool:
         refuse("--frame", "stiffpin view", "the viewer draws the endpoint's (the platform's) stiffness; give a point fixed to it with --tcp X Y Z")
-    if loaded and tool:
-        refuse("--tcp", "stiffpin view --exaggerate", "the loaded equilibrium is solved at the frame's origin; drop --tcp to draw it")
     check_address(args.host, args.port)  # before the robot is loaded
     robot = load_robot(args)
     _, skipped = allowed_meshes(robot, args.mesh_dir or ())
@@ -128,7 +126,7 @@ def cmd_view(args) -> int:
     moved = {animation[0]} if animation else set(kwargs) | {robot.control_modes[0]}  # the panel's sliders move the first mode
     refuse_pose_options(args, "stiffpin view", "pose" in moved, "actuators" in moved)
     if loaded:  # before any server starts: no equilibrium is one line, exit 2
-        loaded = robot.equilibrium(**kwargs, wrench=args.wrench, gravity=args.gravity)
+        loaded = robot.equilibrium(**kwargs, wrench=args.wrench, gravity=args.gravity, tcp=tool.get("tcp"))
         checked_drawable(loaded)  # a robot with rigid twists there: one line, no server
     options = {"host": args.host, "port": args.port, "force": args.force, "torque": args.torque, "legs": not args.no_legs,
                "mesh_dirs": args.mesh_dir or (), **tool}

@@ -116,14 +116,19 @@ class StiffnessMap:
         values = self.metric(name)
         return np.ma.masked_array(values, mask=hide | np.isnan(values))
 
+    def _tool_text(self) -> str:
+        if self.tcp is None:
+            return ""
+        xyz, rpy = ", ".join(f"{v:.4g}" for v in self.tcp[:3]), self.tcp[3:]
+        turned = f", turned ({', '.join(f'{v:.4g}' for v in rpy)}) rad" if any(rpy) else ""
+        return f" at the tool point ({xyz}) m{turned}"
+
     def summary(self, metric: str = "min_translational") -> str:
         """A few lines for the command line."""
         grid = " x ".join(f"{a.name} {a.values[0]:.4g}..{a.values[-1]:.4g} ({a.values.size})" for a in self.axes)
         m = self.masked(metric)
         lines = [
-            f"stiffness map of {self.robot}, frame {self.frame!r}" + ("" if self.tcp is None else f" at the tool point "
-                                                                      f"({', '.join(f'{v:.4g}' for v in self.tcp[:3])}) m")
-            + f": {grid} = {m.size} points in {self.elapsed:.2f} s",
+            f"stiffness map of {self.robot}, frame {self.frame!r}{self._tool_text()}: {grid} = {m.size} points in {self.elapsed:.2f} s",
             f"  {self.n_unreachable} unreachable, {self.n_singular} singular",
         ]
         if self.loaded:
