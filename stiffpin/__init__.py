@@ -86,8 +86,32 @@ def load(path, annotations: str | Path | None = None, *, characteristic_length: 
     if ann.platform is not None:
         from stiffpin.parallel import ParallelRobot
 
-        return ParallelRobot(label, tree, ann, characteristic_length)
-    return Robot(label, tree, ann, characteristic_length)
+        robot = ParallelRobot(label, tree, ann, characteristic_length)
+    else:
+        robot = Robot(label, tree, ann, characteristic_length)
+    if characteristic_length is None:
+        _warn_if_unusual_size(label, robot.characteristic_length)
+    return robot
+
+
+#: The robot sizes [m] (its reach at the neutral configuration) beyond which :func:`load` warns
+#: that the URDF's lengths are likely not in metres (a URDF in millimetres reaches "950 m").
+USUAL_REACH = (0.01, 20.0)
+
+
+def _warn_if_unusual_size(label: str, reach: float) -> None:
+    """A :class:`~stiffpin.exceptions.LikelySlipWarning` for a reach outside :data:`USUAL_REACH`."""
+    import warnings
+
+    from stiffpin.exceptions import LikelySlipWarning
+
+    low, high = USUAL_REACH
+    if reach > high:
+        warnings.warn(f"{label}: the robot reaches {reach:.4g} m; URDF lengths are in metres (millimetres would give {reach / 1e3:.4g} m)",
+                      LikelySlipWarning, stacklevel=3)
+    elif reach < low:
+        warnings.warn(f"{label}: the robot reaches {reach:.3g} m; URDF lengths are in metres (check the file's units)", LikelySlipWarning,
+                      stacklevel=3)
 
 
 def _robot_name(text) -> str:

@@ -248,7 +248,12 @@ class StiffnessResult:
             raise ConfigurationError("spring deflections are available for serial chains")
         w = self._wrench(wrench)
         self.deflection(w)  # refuses wrenches along a free motion
-        theta = np.linalg.solve(self.K_theta, self.J_theta.T @ w)
+        J = np.asarray(self.J_theta, float)
+        load = J.T @ w
+        # A coordinate the wrench does not load, up to the dot product's round-off (16 eps of
+        # sum |J_ik w_k|), takes none: it printed shares such as "1e-40 %" (issue 27).
+        load = np.where(np.abs(load) <= 16 * np.finfo(float).eps * (np.abs(J).T @ np.abs(w)), 0.0, load)
+        theta = np.linalg.solve(self.K_theta, load)
         energy = 0.5 * theta * (self.K_theta @ theta)
         return {label: (float(t), float(e)) for label, t, e in zip(self.spring_labels, theta, energy)}
 
@@ -320,7 +325,7 @@ class StiffnessResult:
         -------
         :class:`StiffnessResult` at ``placement @ tcp``, ``extra["tcp"]`` = (x, y, z, roll, pitch, yaw).
         """
-        offset = tool_offset(tcp)
+        offset = tool_offset(tcp, reach=self.characteristic_length)
         return self._moved_to(np.asarray(self.placement, float) @ offset, {"tcp": pose_to_coordinates(offset).tolist()})
 
     def _moved_to(self, placement: np.ndarray, extra: dict) -> StiffnessResult:

@@ -414,6 +414,8 @@ class UrdfTree:
     joint_child: dict
     links: tuple
     lines: dict
+    #: {joint: the joint it follows} for ``<mimic joint=...>`` joints.
+    mimics: dict = field(default_factory=dict)
 
     @classmethod
     def from_xml(cls, tree: etree._ElementTree, path: str) -> UrdfTree:
@@ -425,7 +427,7 @@ class UrdfTree:
             raise ctx.error(root, "a <robot> needs name=")
         joints, link_elements = root.findall("joint"), root.findall("link")
         _check_counts(path, root, len(joints), len(link_elements))
-        joint_types, parent, child, lines = {}, {}, {}, {}
+        joint_types, parent, child, lines, mimics = {}, {}, {}, {}, {}
         for j in joints:
             name = j.get("name")
             if name is None:
@@ -439,6 +441,9 @@ class UrdfTree:
                 raise ctx.error(j, "a joint needs <parent link=...> and <child link=...>")
             parent[name], child[name] = p.get("link"), c.get("link")
             lines[("joint", name)] = j.sourceline
+            mimic = j.find("mimic")
+            if mimic is not None and mimic.get("joint"):
+                mimics[name] = mimic.get("joint")
         links, seen_links = [], set()  # a set: membership in the list made loading quadratic
         for link in link_elements:
             if link.get("name") is None:
@@ -452,7 +457,7 @@ class UrdfTree:
             for end in (parent[name], child[name]):
                 if end not in seen_links:
                     raise AnnotationError(path, f'<joint name="{name}">', lines[("joint", name)], f"refers to link {end!r}, which is not defined")
-        return cls(path, joint_types, parent, child, tuple(links), lines)
+        return cls(path, joint_types, parent, child, tuple(links), lines, mimics)
 
     def moving_joints_to(self, link: str) -> list[str]:
         """The revolute, continuous and prismatic joints on the path from the root to ``link``."""
@@ -520,6 +525,9 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
                 jtype = urdf.joint_types[name]
                 if jtype not in MOVING_JOINT_TYPES:
                     raise ctx.error(el, f"joint {name!r} is of type {jtype!r}; only revolute, continuous and prismatic joints can be sprung or passive")
+                if name in urdf.mimics:
+                    raise ctx.error(el, f"joint {name!r} mimics {urdf.mimics[name]!r} in the URDF; stiffpin takes a mimic joint as rigid "
+                                        f"(Pinocchio reads it as a joint of its own, its coupling is not modelled): annotate {urdf.mimics[name]!r}")
             has_stiffness, is_passive = el.get("stiffness") is not None, el.get("passive") is not None
             if is_passive and el.get("passive") not in ("true", "false", "1", "0"):
                 raise ctx.error(el, f"passive={el.get('passive')!r}; write passive=\"true\"")
@@ -583,6 +591,9 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
             platform = Platform(el.get("name", "platform"), tuple(legs), el.sourceline, tuple(modes))
         else:
             raise ctx.error(el, "unknown element in <stiffpin>; expected <joint>, <spring>, <endpoint> or <platform>")
+    if not joint_springs and not link_springs:
+        raise ctx.error(block, "the block gives no spring (no stiffness= and no <spring>): every joint is rigid and the stiffness infinite; "
+                               "give joints a stiffness (stiffpin init writes their lines commented, to fill)")
     if urdf is not None:
         dof = sum(JOINT_DOF.get(t, 0) for t in urdf.joint_types.values()) + 6 * len(link_springs)
         if dof > MAX_DOF:

@@ -200,3 +200,11 @@ class SkippedMeshWarning(UserWarning):
     tree, or not found there): :attr:`stiffpin.viz.Viewer.skipped_meshes` lists them, and
     ``mesh_dirs=`` (``--mesh-dir``) allows a folder.
     """
+
+
+class LikelySlipWarning(UserWarning):
+    """A valid input that is probably a slip, named with its likely cause: an angle beyond a turn
+    (degrees for radians), a robot whose reach is above 20 m or below 1 cm (millimetres for
+    metres), a tool offset longer than the robot's reach. The CLI prints it as one line,
+    ``stiffpin: warning: ...``.
+    """

@@ -26,6 +26,12 @@ from stiffpin.spatial import transform_from_xyz_rpy
 TOOL_WORDS = ("tcp", "tool", "end_effector", "ee", "flange", "hand")
 
 
+#: The coordinates of q each URDF joint type takes in Pinocchio: a continuous joint is (cos, sin)
+#: of its angle, a floating one a position and a unit quaternion, a planar one x, y, (cos, sin).
+Q_COORDINATES = {"revolute": ("q",), "prismatic": ("q",), "continuous": ("cos", "sin"), "fixed": (),
+                 "floating": ("x", "y", "z", "qx", "qy", "qz", "qw"), "planar": ("x", "y", "cos", "sin")}
+
+
 @dataclass(frozen=True)
 class JointInfo:
     """One URDF joint.
@@ -130,6 +136,14 @@ class UrdfSummary:
     @property
     def movable_joints(self) -> tuple[JointInfo, ...]:
         return tuple(j for j in self.joints if j.movable)
+
+    @property
+    def q_order(self) -> tuple[tuple[str, tuple[str, ...]], ...]:
+        """((joint, coordinate names), ...): Pinocchio's configuration q, joint by joint, with
+        the coordinates of each (:data:`Q_COORDINATES`); a floating root takes seven (``robot.nq``
+        counts them, issue 27).
+        """
+        return tuple((j.name, Q_COORDINATES[j.type]) for j in self.joints if Q_COORDINATES.get(j.type))
 
     @property
     def leaves(self) -> tuple[LinkInfo, ...]:

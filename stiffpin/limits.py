@@ -45,10 +45,27 @@ def checked_value(model: pin.Model, periodic: np.ndarray, name: str, index: int,
     """``value`` of a 1-coordinate joint, refused outside its limits; a revolute angle moved by
     whole turns into them (the configuration a map computes for it).
     """
+    given = value
     if periodic[index]:
         value = float(wrap_angle(value, model.lowerPositionLimit[index], model.upperPositionLimit[index], metrics.JOINT_LIMIT_TOLERANCE))
     refuse_outside(model, periodic, name, index, value)
+    if periodic[index]:
+        warn_if_degrees(name, given, value)  # accepted, a turn or more away: likely degrees
     return value
+
+
+def warn_if_degrees(name: str, value: float, computed: float) -> None:
+    """A :class:`~stiffpin.exceptions.LikelySlipWarning` for a revolute joint's value beyond a
+    turn (|value| > 2π), which is computed modulo 2π (at ``computed``) but is likely in degrees
+    (issue 27).
+    """
+    if abs(value) > 2 * np.pi:
+        import warnings
+
+        from stiffpin.exceptions import LikelySlipWarning
+
+        warnings.warn(f"joint {name!r} = {value:.6g} rad is beyond a turn, computed as {computed:.6g} rad; if it is in degrees, "
+                      f"give {np.radians(value):.6g} rad", LikelySlipWarning, stacklevel=4)
 
 
 def check_within_limits(model: pin.Model, periodic: np.ndarray, q: np.ndarray) -> np.ndarray:

@@ -281,7 +281,7 @@ class Robot:
         if axes not in AXES:
             raise ConfigurationError(f"axes={axes!r}; choose 'world' or 'local'")
         chain = self.chain(frame)
-        offset = None if tcp is None else tool_offset(tcp)
+        offset = None if tcp is None else tool_offset(tcp, reach=self.characteristic_length)
         K = np.empty((Q.shape[0], 6, 6))
         for start in range(0, Q.shape[0], BATCH_CHUNK):
             # Chunks keep memory flat in N and the working arrays in cache.

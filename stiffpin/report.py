@@ -31,10 +31,34 @@ def _vec(v) -> str:
     return "(" + ", ".join(f"{x:.4g}" for x in _zeros(v, np.max(np.abs(v)))) + ")"
 
 
+#: Conditions above this are noted as nearly singular: the softest direction's stiffness then
+#: carries about condition x 1e-16 relative error.
+NOTED_CONDITION = 1e8
+
+
 def _percent(share: float) -> str:
-    """A share as a percentage: one decimal, or two significant digits when that would read 0.0."""
+    """A share as a percentage: one decimal, or two significant digits when that would read 0.0
+    (a spring the wrench does not load has a share of exactly 0:
+    :meth:`~stiffpin.analysis.StiffnessResult.spring_deflections` drops round-off loads).
+    """
     p = 100 * share
     return f"{p:.1f}%" if abs(p) >= 0.05 or p == 0 else f"{p:.2g}%"
+
+
+def configuration_line(result, robot) -> str | None:
+    """``joint values q: shoulder=0.3 elbow=-0.5 [rad, m]``, as computed (a revolute angle given a
+    turn away is shown within its limits); None without a robot or a configuration, or for a
+    parallel robot (its legs' values are listed with the legs).
+    """
+    if robot is None or result.configuration is None or result.legs:
+        return None
+    model, q = robot.model, np.asarray(result.configuration, float)
+    parts = []
+    for jid in range(1, model.njoints):
+        joint = model.joints[jid]
+        values = q[joint.idx_q : joint.idx_q + joint.nq]
+        parts.append(f"{model.names[jid]}={values[0]:.6g}" if joint.nq == 1 else f"{model.names[jid]}=({', '.join(f'{v:.6g}' for v in values)})")
+    return f"joint values q: {' '.join(parts)} [rad, m]" if parts else None
 
 
 def format_result(result, robot=None) -> str:
@@ -55,6 +79,9 @@ def format_result(result, robot=None) -> str:
     if "pose" in result.extra:
         p = result.extra["pose"]
         lines.append(f"platform pose x y z = {_vec(p[:3])} m, roll pitch yaw = {_vec(p[3:])} rad")
+    q_line = configuration_line(result, robot)
+    if q_line:
+        lines.append(q_line)
     lines.append("")
     lines.append(format_matrix(result.stiffness))
     lines.append(f"  {UNITS}")
@@ -63,6 +90,8 @@ def format_result(result, robot=None) -> str:
     cond = f"{result.condition:.3g}" if np.isfinite(result.condition) else "inf"
     if not result.singular and not np.isfinite(result.condition):
         rank_note = "numerically singular"
+    elif not result.singular and result.condition > NOTED_CONDITION:
+        rank_note = f"non-singular, but near a singularity: condition above {NOTED_CONDITION:g}, the softest stiffness known to about {result.condition * 1e-16:.0e} relative"
     lines.append(f"rank {result.rank} ({rank_note}); condition {cond} (scaled by l = {result.characteristic_length:.4g} m)")
     for screw in result.free_screws():
         lines.append(f"  {screw.describe()}")
@@ -177,7 +206,12 @@ def format_inspection(summary) -> str:
     lines.append(summary.root)
     walk(summary.root, "  ")
     lines.append("")
-    lines.append(f"movable joints ({len(movable)}), q order: {', '.join(j.name for j in movable) or 'none'}")
+    order = summary.q_order
+    if all(coords == ("q",) for _, coords in order):
+        lines.append(f"movable joints ({len(movable)}), q order: {', '.join(j.name for j in movable) or 'none'}")
+    else:  # a floating, planar or continuous joint takes more than one coordinate
+        shown = ", ".join(name if coords == ("q",) else f"{name} ({len(coords)}: {' '.join(coords)})" for name, coords in order)
+        lines.append(f"movable joints ({len(movable)}), q order ({sum(len(c) for _, c in order)} coordinates, robot.nq): {shown}")
     lines.append("frames (link origins at the neutral configuration, world [m]):")
     width = max((len(link.name) for link in summary.links), default=0)
     for link in summary.links:

@@ -43,6 +43,10 @@ class Screw:
         """
         d = ", ".join(f"{x:.4g}" for x in _clean(self.direction))
         if self.kind == "translation":
+            v, w = self.twist[:3], self.twist[3:]
+            if np.linalg.norm(w) > 1e-9 * np.linalg.norm(v):  # read as one: the axis is far (FAR_AXIS_LENGTHS)
+                distance = np.linalg.norm(np.cross(w, v)) / (w @ w)
+                return f"{kind} translation along ({d}) (nearly: a rotation about an axis {distance:.3g} m away)"
             return f"{kind} translation along ({d})"
         p = ", ".join(f"{x:.4g}" for x in _clean(self.point))
         if self.kind == "rotation":
@@ -72,10 +76,19 @@ def _clean(a: np.ndarray, tol: float = 1e-12) -> np.ndarray:
     return np.where(np.abs(a) < tol * scale, 0.0, a) + 0.0
 
 
+#: A rotation about an axis farther than this many characteristic lengths from the reference
+#: point is read as a translation: across the robot its motion differs from one by under 1 %
+#: (a nearly pure translation was described as a rotation about a point 120 m away, issue 27).
+FAR_AXIS_LENGTHS = 100.0
+
+
 def screw_of_twist(twist: np.ndarray, origin: np.ndarray, characteristic_length: float) -> Screw:
-    """Read a twist (v, w) given at point ``origin`` as a screw axis."""
+    """Read a twist (v, w) given at point ``origin`` as a screw axis (a translation where the axis
+    lies beyond :data:`FAR_AXIS_LENGTHS` characteristic lengths).
+    """
     v, w = twist[:3], twist[3:]
-    if np.linalg.norm(w) * characteristic_length <= 1e-9 * np.linalg.norm(v):
+    far = np.linalg.norm(np.cross(w, v)) > FAR_AXIS_LENGTHS * characteristic_length * (w @ w)
+    if far or np.linalg.norm(w) * characteristic_length <= 1e-9 * np.linalg.norm(v):
         return Screw(v / np.linalg.norm(v), np.asarray(origin, float), float("inf"), twist)
     w2 = w @ w
     return Screw(w / np.sqrt(w2), np.asarray(origin, float) + np.cross(w, v) / w2, float(w @ v / w2), twist)

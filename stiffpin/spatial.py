@@ -233,8 +233,11 @@ def pose_error_from_local_jacobian(J_local: np.ndarray, p_target: np.ndarray, R_
     return e
 
 
-def tool_offset(tcp) -> np.ndarray:
+def tool_offset(tcp, reach: float | None = None) -> np.ndarray:
     """A tool offset as a 4x4 transform: (x, y, z) [m], (x, y, z, roll, pitch, yaw) [m, rad] or 4x4.
+
+    reach: the robot's size [m] (its characteristic length); an offset longer than it is likely
+    given in millimetres, and a :class:`~stiffpin.exceptions.LikelySlipWarning` says so.
 
     Raises
     ------
@@ -248,7 +251,16 @@ def tool_offset(tcp) -> np.ndarray:
         T = np.concatenate([T, np.zeros(3)])
     if T.shape not in ((6,), (4, 4)):
         raise ConfigurationError(f"tcp={tcp!r}: give x y z [m] or x y z roll pitch yaw [m, rad] in the frame's axes, or a 4x4 transform")
-    return pose_matrix(T, f"tcp={tcp!r}")
+    T = pose_matrix(T, f"tcp={tcp!r}")
+    length = float(np.linalg.norm(T[:3, 3]))
+    if reach is not None and length > reach:
+        import warnings
+
+        from stiffpin.exceptions import LikelySlipWarning
+
+        warnings.warn(f"the tool offset is {length:.4g} m long, beyond the robot's reach ({reach:.4g} m); if it is in millimetres, "
+                      f"give {length / 1e3:.4g} m", LikelySlipWarning, stacklevel=3)
+    return T
 
 
 # -- twists and wrenches -----------------------------------------------------------------------

@@ -424,6 +424,8 @@ def test_mutated_files_compute_correctly_or_are_refused_with_a_named_element(dat
         assert library_stderr == "", f"{note}: the library printed on stderr: {library_stderr!r}"
         status = main(cli_argv(urdf, annotations, config))
         out, err = capfd.readouterr()
+        # a rescaled mutant may reach 1e5 m: the CLI's one-line warning of a likely slip (issue 27)
+        err = "".join(line for line in err.splitlines(keepends=True) if not line.startswith("stiffpin: warning: "))
         if computed:
             assert status == 0 and err == "", f"{note}: status {status}, stderr {err!r}"
         else:

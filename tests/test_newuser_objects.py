@@ -54,7 +54,9 @@ def test_result_str_is_the_cli_table_and_repr_is_one_short_line(capsys):
     robot = stiffpin.load(MODELS / "planar_arm.urdf")
     result = robot.analyze(ARM_Q, wrench=[0, -50, 0, 0, 0, 0])
     assert main(["analyze", str(MODELS / "planar_arm.urdf"), "--q", "shoulder=0.4", "elbow=-0.8", "--wrench", "0", "-50", "0", "0", "0", "0"]) == 0
-    assert str(result) + "\n" == capsys.readouterr().out.replace(str(MODELS / "planar_arm.urdf"), "models/planar_arm.urdf")
+    out = capsys.readouterr().out.replace(str(MODELS / "planar_arm.urdf"), "models/planar_arm.urdf")
+    echoed = "joint values q: shoulder=0.4 elbow=-0.8 [rad, m]\n"  # the CLI names the joints (issue 27); the result has no names
+    assert echoed in out and str(result) + "\n" == out.replace(echoed, "")
     short = repr(result)
     assert "\n" not in short and len(short) < 200 and "rank 6" in short and "'tool0'" in short
     html = result._repr_html_()

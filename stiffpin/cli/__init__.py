@@ -8,8 +8,10 @@ parsing of :mod:`stiffpin.cli.common`) and calls one library function; :func:`ma
 from __future__ import annotations
 
 import argparse
+import contextlib
 import re
 import sys
+import warnings
 
 from stiffpin.cli import analyze, compensate, compile, init, inspect, maps, symbolic, view
 from stiffpin.cli.common import configuration_kwargs
@@ -71,14 +73,36 @@ def announce_compilation() -> None:
         kernels.warm_up()
 
 
+@contextlib.contextmanager
+def _slips_as_one_line():
+    """Within the block, each :class:`~stiffpin.exceptions.LikelySlipWarning` is shown (never
+    raised, whatever the filters) as one line ``stiffpin: warning: ...`` on stderr.
+    """
+    from stiffpin.exceptions import LikelySlipWarning, printable
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("default", LikelySlipWarning)
+        shown = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            if issubclass(category, LikelySlipWarning):
+                print(f"stiffpin: warning: {printable(str(message))}", file=sys.stderr)
+            else:
+                shown(message, category, filename, lineno, file, line)
+
+        warnings.showwarning = show
+        yield
+
+
 def main(argv=None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input)."""
     parser = get_argument_parser()
     args = parser.parse_args(argv)
     try:
-        if args.command in COMPUTING:
-            announce_compilation()
-        return args.func(args)
+        with _slips_as_one_line():
+            if args.command in COMPUTING:
+                announce_compilation()
+            return args.func(args)
     except StiffpinError as exc:
         print(f"stiffpin: error: {exc}", file=sys.stderr)  # one printable line (StiffpinError.__str__)
         return 2
