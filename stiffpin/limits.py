@@ -54,18 +54,25 @@ def checked_value(model: pin.Model, periodic: np.ndarray, name: str, index: int,
     return value
 
 
-def warn_if_degrees(name: str, value: float, computed: float) -> None:
-    """A :class:`~stiffpin.exceptions.LikelySlipWarning` for a revolute joint's value beyond a
-    turn (|value| > 2π), which is computed modulo 2π (at ``computed``) but is likely in degrees
-    (issue 27).
+def degrees_note(name: str, value: float, computed: float) -> str | None:
+    """The note for a revolute joint's value beyond a turn (|value| > 2π), computed modulo 2π at
+    ``computed`` but likely in degrees (issue 27); None for a value within a turn.
     """
-    if abs(value) > 2 * np.pi:
+    if not abs(value) > 2 * np.pi:
+        return None
+    return (f"joint {name!r} = {value:.6g} rad is beyond a turn, computed as {computed:.6g} rad; if it is in degrees, "
+            f"give {np.radians(value):.6g} rad")
+
+
+def warn_if_degrees(name: str, value: float, computed: float) -> None:
+    """:func:`degrees_note` as a :class:`~stiffpin.exceptions.LikelySlipWarning`."""
+    note = degrees_note(name, value, computed)
+    if note:
         import warnings
 
         from stiffpin.exceptions import LikelySlipWarning
 
-        warnings.warn(f"joint {name!r} = {value:.6g} rad is beyond a turn, computed as {computed:.6g} rad; if it is in degrees, "
-                      f"give {np.radians(value):.6g} rad", LikelySlipWarning, stacklevel=4)
+        warnings.warn(note, LikelySlipWarning, stacklevel=4)
 
 
 def check_within_limits(model: pin.Model, periodic: np.ndarray, q: np.ndarray) -> np.ndarray:

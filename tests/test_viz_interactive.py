@@ -439,6 +439,28 @@ def test_an_unreachable_pose_is_shown_and_the_scene_keeps_the_last_valid_one(pag
 
 @pytest.mark.browser
 @pytest.mark.slow
+def test_an_angle_typed_in_degrees_is_shown_as_computed_with_a_note(page, arm_handle):
+    """Issue 27: typing 45 left the entry at 45 while the robot was computed at 45 - 14 pi = 1.018 rad."""
+    _open(page, arm_handle)
+    before = _version(page)
+    entry = page.get_by_label("elbow [rad] value")
+    entry.fill("45")
+    entry.press("Enter")
+    _wait_for_answer(page, before)
+    computed = 45 - 14 * np.pi
+    assert arm_handle.state.joints["elbow"] == pytest.approx(computed, abs=1e-12)
+    assert float(entry.input_value()) == pytest.approx(computed, abs=1e-12)
+    message = page.locator("#message")
+    assert message.is_visible() and "in degrees, give 0.785398 rad" in message.text_content()
+    before = _version(page)
+    entry.fill("0.5")
+    entry.press("Enter")
+    _wait_for_answer(page, before)
+    assert message.is_hidden() and arm_handle.state.joints["elbow"] == 0.5
+
+
+@pytest.mark.browser
+@pytest.mark.slow
 def test_actuator_sliders_move_the_platform_by_direct_kinematics(page, gough_handle):
     _open(page, gough_handle)
     page.get_by_label("its actuators (direct kinematics)").check()

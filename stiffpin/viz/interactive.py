@@ -346,9 +346,10 @@ class InteractiveViewer(Viewer):
                     kwargs["visible"] = visible
                 if kwargs:
                     self.set(**kwargs)
-                if mode != self._state.mode or self._state.message is not None:  # a valid request clears the refusal
+                note = self._slips_of(kwargs.get("q"))
+                if mode != self._state.mode or self._state.message != note:  # a valid request clears the refusal
                     with self._changed:
-                        self._state = replace(self._state, mode=mode, message=None, version=self._state.version + 1)
+                        self._state = replace(self._state, mode=mode, message=note, version=self._state.version + 1)
                 ok = True
             except StiffpinError as exc:
                 if self._state.message != str(exc):
@@ -357,6 +358,17 @@ class InteractiveViewer(Viewer):
             finally:
                 self._applying = False
             return {"ok": ok, **self.answer()}
+
+    def _slips_of(self, values) -> str | None:
+        """The panel's note on joint values a user likely typed in degrees (beyond a turn: the
+        robot is drawn modulo 2π), :func:`stiffpin.limits.degrees_note`; None for none.
+        """
+        from stiffpin.limits import degrees_note
+
+        if not isinstance(values, dict) or self.robot.is_parallel:
+            return None
+        notes = [degrees_note(name, value, self._state.joints.get(name, value)) for name, value in values.items()]
+        return "; ".join(n for n in notes if n) or None
 
     def close(self) -> None:
         """Stop the page's server and Meshcat's (idempotent)."""

@@ -136,7 +136,8 @@ function applyAnswer(out, pushed) {
   const s = out.state;
   showMessage(s.message);
   renderReadout(out.readout);
-  for (const m of Object.keys(sliders)) if (pushed || m !== mode) setValues(m, stateValues(s, m));
+  // Own answers too, once nothing newer is pending: an angle typed a turn away shows as computed.
+  for (const m of Object.keys(sliders)) if (pushed || m !== mode || !dirty) setValues(m, stateValues(s, m));
   if (pushed) {
     if (sliders[s.mode]) mode = s.mode;
     showMode();
