@@ -28,6 +28,7 @@ import contextlib
 import difflib
 import math
 import os
+import re
 import tempfile
 import threading
 from dataclasses import dataclass, field
@@ -250,14 +251,40 @@ def native_stderr_captured():
                         messages.append(line)
 
 
-def _floats(ctx: _Context, element, attr: str, count: int | None = None) -> list[float]:
+#: A number as urdfdom reads it (a C++ stream in the classic locale, the whole text consumed): no
+#: ``inf``, ``nan``, ``_``, hexadecimal or other digits than 0-9, all of which Python's ``float`` takes.
+_URDFDOM_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
+
+
+def _urdfdom_numbers(raw: str, count: int | None) -> list[float] | None:
+    """``raw`` read as urdfdom reads it, or None where urdfdom refuses it: a vector (``count`` 3)
+    is split at single spaces (a tab or comma is part of a number), a single value may have
+    leading blanks but no trailing ones; a number that overflows is refused.
+    """
+    pieces = [p for p in raw.split(" ") if p] if count != 1 else [raw.lstrip(" \t\n\r\f\v")]
+    if not all(_URDFDOM_NUMBER.fullmatch(p) for p in pieces):
+        return None
+    values = [float(p) for p in pieces]
+    return values if all(math.isfinite(v) for v in values) else None
+
+
+def _floats(ctx: _Context, element, attr: str, count: int | None = None, urdf: bool = False) -> list[float]:
+    """The numbers of ``element``'s ``attr``; ``urdf``: of a URDF element, read as urdfdom reads
+    them (:func:`_urdfdom_numbers`), so that the checks see the values Pinocchio will build.
+    """
     raw = element.get(attr)
     if raw is None:
         raise ctx.error(element, f"missing attribute {attr!r}")
-    try:
-        values = [float(x) for x in raw.replace(",", " ").split()]
-    except ValueError:
-        raise ctx.error(element, f"{attr}={raw!r} is not a list of numbers") from None
+    if urdf:
+        values = _urdfdom_numbers(raw, count)
+        if values is None:
+            raise ctx.error(element, f"{attr}={raw!r} is not {'a number' if count == 1 else 'numbers separated by spaces'} as urdfdom reads them "
+                                     "(digits, '.', an exponent; no inf, nan, '_', ',' or tab)")
+    else:
+        try:
+            values = [float(x) for x in raw.replace(",", " ").split()]
+        except ValueError:
+            raise ctx.error(element, f"{attr}={raw!r} is not a list of numbers") from None
     if count is not None and len(values) != count:
         raise ctx.error(element, f"{attr} has {len(values)} values, expected {count}")
     if not all(math.isfinite(v) for v in values):
@@ -265,12 +292,14 @@ def _floats(ctx: _Context, element, attr: str, count: int | None = None) -> list
     return values
 
 
-def origin_matrix(ctx: _Context, element) -> np.ndarray:
-    """The 4x4 transform of a URDF ``<origin xyz= rpy=>`` (rpy: fixed-axis roll, pitch, yaw)."""
+def origin_matrix(ctx: _Context, element, urdf: bool = False) -> np.ndarray:
+    """The 4x4 transform of a URDF ``<origin xyz= rpy=>`` (rpy: fixed-axis roll, pitch, yaw);
+    ``urdf``: numbers read as urdfdom reads them (:func:`_floats`).
+    """
     if element is None:
         return np.eye(4)
-    xyz = _floats(ctx, element, "xyz", 3) if element.get("xyz") is not None else [0.0] * 3
-    rpy = _floats(ctx, element, "rpy", 3) if element.get("rpy") is not None else [0.0] * 3
+    xyz = _floats(ctx, element, "xyz", 3, urdf) if element.get("xyz") is not None else [0.0] * 3
+    rpy = _floats(ctx, element, "rpy", 3, urdf) if element.get("rpy") is not None else [0.0] * 3
     if max(abs(v) for v in xyz) > MAX_LENGTH:
         raise ctx.error(element, f"xyz={element.get('xyz')!r} is beyond {MAX_LENGTH:g} m; give the offset in metres")
     return transform_from_xyz_rpy(xyz, rpy)
@@ -372,10 +401,10 @@ def _check_urdf_joint_parts(ctx: _Context, joint) -> None:
     if jtype not in URDF_JOINT_TYPES:
         raise ctx.error(joint, f"type={jtype!r}; a URDF joint is one of {', '.join(URDF_JOINT_TYPES)}")
     for origin in joint.findall("origin"):
-        origin_matrix(ctx, origin)
+        origin_matrix(ctx, origin, urdf=True)
     axis = joint.find("axis")
     if jtype in MOVING_JOINT_TYPES and axis is not None and axis.get("xyz") is not None:
-        norm = math.hypot(*_floats(ctx, axis, "xyz", 3))  # hypot: no underflow of tiny components
+        norm = math.hypot(*_floats(ctx, axis, "xyz", 3, urdf=True))  # hypot: no underflow of tiny components
         if not MIN_AXIS_NORM <= norm <= MAX_LENGTH:
             raise ctx.error(axis, f"the axis xyz={axis.get('xyz')!r} has length {norm:.3g}, outside [{MIN_AXIS_NORM:g}, {MAX_LENGTH:g}]; "
                                   "give a direction such as \"0 0 1\" (stiffpin normalises it)")
@@ -385,14 +414,14 @@ def _check_urdf_joint_parts(ctx: _Context, joint) -> None:
     if limit is not None:
         for attr in ("effort", "velocity", "lower", "upper"):
             if limit.get(attr) is not None:
-                _floats(ctx, limit, attr, 1)
+                _floats(ctx, limit, attr, 1, urdf=True)
         for attr in ("effort", "velocity"):
             if jtype in ("revolute", "prismatic") and limit.get(attr) is None:
                 raise ctx.error(limit, f"missing attribute {attr!r} (urdfdom requires it)")
-            if limit.get(attr) is not None and _floats(ctx, limit, attr, 1)[0] < 0:
+            if limit.get(attr) is not None and _floats(ctx, limit, attr, 1, urdf=True)[0] < 0:
                 raise ctx.error(limit, f"{attr}={limit.get(attr)!r} must not be negative")
         if limit.get("lower") is not None and limit.get("upper") is not None and jtype in ("revolute", "prismatic"):
-            if _floats(ctx, limit, "lower", 1)[0] > _floats(ctx, limit, "upper", 1)[0]:
+            if _floats(ctx, limit, "lower", 1, urdf=True)[0] > _floats(ctx, limit, "upper", 1, urdf=True)[0]:
                 raise ctx.error(limit, f"lower={limit.get('lower')!r} is above upper={limit.get('upper')!r}")
 
 

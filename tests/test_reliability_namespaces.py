@@ -178,3 +178,30 @@ def test_a_namespaced_annotation_file_is_recognised_as_one(tmp_path):
     robot = stiffpin.load(tmp_path / "arm.xml")
     np.testing.assert_allclose(robot.compliance({"shoulder": 0.1, "elbow": 0.2}), stiffpin.load(arm()).compliance({"shoulder": 0.1, "elbow": 0.2}),
                                rtol=1e-12, atol=0)
+
+
+#: Numbers where Python's float and urdfdom's C++ stream disagree, or nearly: (axis xyz, limit lower).
+NUMBERS = [
+    ("0,0,1", "-1"), ("0 1_0 0", "-1"), ("0\t0 1", "-1"), ("0 0 1", "-1 "), ("0 0 1", " -1"), ("0 0 +1e+0", "+.5"),
+    ("0 0 1.", "-1."), ("0 0 0x1", "-1"), ("0 0 1", "-1e999"), ("0 0 1", "-1.5e-400"), ("0 0 \u0661", "-1"), ("0 0 inf", "-1"),
+    ("0 0 1", "nan"), ("0  0   1", "-1"), (" 0 0 1 ", "-1"), ("0 0 1 0", "-1"),
+]
+
+
+@pytest.mark.parametrize("axis, lower", NUMBERS)
+def test_urdf_numbers_are_read_as_urdfdom_reads_them(axis, lower):
+    """stiffpin refuses a URDF number exactly where urdfdom does, and where both read it they
+    read the same value (the checks run on what Pinocchio builds)."""
+    elbow = f'<axis xyz="{axis}"/>'
+    text = arm(elbow_axis=elbow).replace('<limit effort="1" velocity="1" lower="-2" upper="2"/></joint><link name="tool0"/>',
+                                        f'<limit effort="1" velocity="1" lower="{lower}" upper="2"/></joint><link name="tool0"/>')
+    assert f'lower="{lower}"' in text
+    try:
+        raw = pin.buildModelFromXML(without_block(text))
+    except ValueError:
+        raw = None
+    if raw is None:
+        with pytest.raises(AnnotationError, match='<joint name="elbow">'):
+            stiffpin.load(text)
+    else:
+        assert_same_models(stiffpin.load(text).model, raw)
