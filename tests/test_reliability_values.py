@@ -17,7 +17,7 @@ from reliability_helpers import one_line_status_2
 
 import stiffpin
 import stiffpin.cli
-from stiffpin.exceptions import ConfigurationError
+from stiffpin.exceptions import ConfigurationError, LikelySlipWarning
 from stiffpin.spatial import MAX_LENGTH
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -45,9 +45,10 @@ def test_the_library_refuses_a_tool_offset_float64_cannot_carry(tcp):
         result.at_tool(tcp)
 
 
-def test_a_tool_offset_at_the_bound_is_finite():
+def test_a_long_tool_offset_within_the_bound_is_finite_and_warned_of():
     arm = stiffpin.load(ARM)
-    K = arm.stiffness({"shoulder": 0.3, "elbow": -0.5}, tcp=[1e3, 0, 0])
+    with pytest.warns(LikelySlipWarning, match="beyond the robot's reach"):
+        K = arm.stiffness({"shoulder": 0.3, "elbow": -0.5}, tcp=[1e3, 0, 0])
     assert np.all(np.isfinite(K))
 
 
