@@ -439,6 +439,45 @@ def test_an_unreachable_pose_is_shown_and_the_scene_keeps_the_last_valid_one(pag
 
 @pytest.mark.browser
 @pytest.mark.slow
+def test_a_page_of_another_local_address_cannot_move_the_robot(page, arm_handle):
+    """Issue 27: in Chromium a page on 127.0.0.2 posted to /set (an IP-literal Origin was taken
+    for the page's own) and moved the joints, set the wrench to -1e100, hid the robot."""
+    from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+
+    target = f"http://127.0.0.1:{arm_handle.page_server.port}/set"
+    attack = json.dumps({"mode": "q", "values": {"shoulder": 1.0, "elbow": 1.0}, "wrench": [-1e100, 0, 0, 0, 0, 0], "visible": {"robot": False}})
+    html = f"""<!doctype html><script>
+      window.done = fetch({json.dumps(target)}, {{method: "POST", mode: "no-cors", headers: {{"Content-Type": "text/plain"}},
+                                                 body: {json.dumps(attack)}}}).then(() => "sent", (e) => "failed: " + e);
+    </script>""".encode()
+
+    class Attacker(BaseHTTPRequestHandler):
+        def do_GET(self):  # noqa: N802
+            self.send_response(200)
+            self.send_header("Content-Type", "text/html")
+            self.send_header("Content-Length", str(len(html)))
+            self.end_headers()
+            self.wfile.write(html)
+
+        def log_message(self, *args):
+            pass
+
+    server = ThreadingHTTPServer(("127.0.0.2", arm_handle.page_server.port), Attacker)  # the same port: an Origin with the right port
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        before = arm_handle.state
+        page.goto(f"http://127.0.0.2:{server.server_address[1]}/")
+        assert page.evaluate("() => window.done") == "sent"  # the browser did send it (an opaque answer)
+        time.sleep(0.3)
+        assert arm_handle.state == before  # nothing moved, nothing hidden
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+@pytest.mark.browser
+@pytest.mark.slow
 def test_an_angle_typed_in_degrees_is_shown_as_computed_with_a_note(page, arm_handle):
     """Issue 27: typing 45 left the entry at 45 while the robot was computed at 45 - 14 pi = 1.018 rad."""
     _open(page, arm_handle)
