@@ -521,6 +521,22 @@ def find_block(tree: etree._ElementTree):
     return blocks[0] if blocks else None
 
 
+def _note_mimics_of_annotated(urdf: UrdfTree, annotated: set) -> None:
+    """A :class:`~stiffpin.exceptions.LikelySlipWarning` for a mimic joint whose leader is sprung
+    or passive: stiffpin takes the follower as rigid (Pinocchio 4.1 reads it as a joint of its
+    own), so the coupling does not carry the leader's deflection.
+    """
+    followers = sorted(f for f, leader in urdf.mimics.items() if leader in annotated)
+    if followers:
+        import warnings
+
+        from stiffpin.exceptions import LikelySlipWarning
+
+        pairs = ", ".join(f"{f!r} mimics {urdf.mimics[f]!r}" for f in followers)
+        warnings.warn(f"{urdf.path}: {pairs}; stiffpin takes a mimic joint as rigid, so it does not follow its leader's deflection",
+                      LikelySlipWarning, stacklevel=4)
+
+
 def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
     """Parse and validate a ``<stiffpin>`` element.
 
@@ -620,6 +636,8 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
             platform = Platform(el.get("name", "platform"), tuple(legs), el.sourceline, tuple(modes))
         else:
             raise ctx.error(el, "unknown element in <stiffpin>; expected <joint>, <spring>, <endpoint> or <platform>")
+    if urdf is not None:
+        _note_mimics_of_annotated(urdf, {j.name for j in joint_springs} | {p.name for p in passive})
     if not joint_springs and not link_springs:
         raise ctx.error(block, "the block gives no spring (no stiffness= and no <spring>): every joint is rigid and the stiffness infinite; "
                                "give joints a stiffness (stiffpin init writes their lines commented, to fill)")

@@ -148,3 +148,12 @@ def test_a_condition_above_1e8_is_noted():
     assert "near a singularity" not in format_result(result, arm)
     text = format_result(dataclasses.replace(result, condition=8e11), arm)
     assert "non-singular, but near a singularity: condition above 1e+08" in text
+
+
+def test_a_mimic_joint_of_a_sprung_leader_is_said_to_be_rigid():
+    text = ARM.replace('<limit lower="-2.8" upper="2.8" effort="100" velocity="2"/>',
+                       '<limit lower="-2.8" upper="2.8" effort="100" velocity="2"/><mimic joint="shoulder" multiplier="1"/>')
+    text = text.replace('<joint name="elbow" stiffness="1.0e4"/>', "")
+    with pytest.warns(LikelySlipWarning, match="'elbow' mimics 'shoulder'; stiffpin takes a mimic joint as rigid"):
+        robot = stiffpin.load(text)
+    assert [s.name for s in robot.annotations.joint_springs] == ["shoulder"]
