@@ -78,18 +78,19 @@ def _dask_client(address: str):
 
 def _check_dask_address(address: str) -> None:
     """Refuse a ``--dask`` address stiffpin cannot connect to in one line: empty (it ran the map
-    locally without a word), ``tls://`` (it needs a security configuration the command line does
-    not take), or another protocol than ``tcp://`` (``ucx://`` was a TypeError traceback).
+    locally without a word), ``tls://`` or ``wss://`` (they need a security configuration the
+    command line does not take), or another protocol than ``tcp://`` and ``ws://`` (``ucx://`` was
+    a TypeError traceback).
     """
     text = address.strip()
     if not text:
         raise ConfigurationError("--dask \"\": give the scheduler's address, e.g. tcp://HOST:8786 (leave --dask out to run here)")
     scheme, sep, _ = text.partition("://")
-    if sep and scheme.lower() == "tls":
-        raise ConfigurationError(f"--dask {address}: a tls:// scheduler needs a security configuration; connect with distributed.Client "
+    if sep and scheme.lower() in ("tls", "wss"):
+        raise ConfigurationError(f"--dask {address}: a {scheme}:// scheduler needs a security configuration; connect with distributed.Client "
                                  "and pass it to stiffpin.maps.stiffness_map(client=...)")
-    if sep and scheme.lower() != "tcp":
-        raise ConfigurationError(f"--dask {address}: stiffpin connects to Dask schedulers over tcp:// (give tcp://HOST:PORT)")
+    if sep and scheme.lower() not in ("tcp", "ws"):
+        raise ConfigurationError(f"--dask {address}: stiffpin connects to Dask schedulers over tcp:// or ws:// (give tcp://HOST:PORT)")
 
 
 def parse_size(text: str) -> tuple[int, int]:
