@@ -74,3 +74,20 @@ def test_compile_repairs_a_truncated_index(private_cache, tmp_path):
     assert done.stderr.count("\n") == 1 and "recompiling" in done.stderr
     again = _cli(["compile"], tmp_path / "cache", tmp_path)
     assert again.returncode == 0 and again.stderr == ""
+
+
+def test_compile_says_it_recompiled_a_stale_cache(private_cache, tmp_path):
+    """A cache numba finds stale (here: written by another numba version) it recompiles silently;
+    ``stiffpin compile`` says how many kernels it recompiled."""
+    import pickle
+
+    index = next(private_cache.glob("metrics._full_rank-*.nbi"))
+    with open(index, "rb") as fh:
+        pickle.load(fh)  # numba's version
+        rest = fh.read()
+    index.write_bytes(pickle.dumps("0.0.0") + rest)  # scratch: a private copy of the cache
+    done = _cli(["compile"], tmp_path / "cache", tmp_path)
+    assert done.returncode == 0 and done.stderr == "", done.stderr[-3000:]
+    assert "1 recompiled (their cache was stale or unreadable)" in done.stdout, done.stdout
+    again = _cli(["compile"], tmp_path / "cache", tmp_path)
+    assert "recompiled" not in again.stdout

@@ -18,13 +18,28 @@ def cmd_compile(args) -> int:
     cached = kernels.is_cached()
     if not cached:
         print(f"stiffpin: compiling the numeric kernels, once for this installation (about {kernels.COMPILE_SECONDS} s)", file=sys.stderr, flush=True)
+    before = _stamps(kernels.cache_files())
     start = time.perf_counter()
     kernels.warm_up()
     files = kernels.cache_files()
     where = files[0].parent if files else "(no cache directory)"
     verb = "loaded" if cached else "compiled"
-    print(f"stiffpin: kernels {verb} in {time.perf_counter() - start:.1f} s; cache: {where} ({len(files)} index files)")
+    rewritten = sum(1 for path, stamp in _stamps(files).items() if before.get(path) != stamp)
+    # numba recompiles a stale cache (another source or numba version) without a word: say it
+    note = f", {rewritten} recompiled (their cache was stale or unreadable)" if cached and rewritten else ""
+    print(f"stiffpin: kernels {verb} in {time.perf_counter() - start:.1f} s{note}; cache: {where} ({len(files)} index files)")
     return 0
+
+
+def _stamps(files) -> dict:
+    """{index file: its modification time [ns]} (a rewritten index is a recompiled kernel)."""
+    out = {}
+    for path in files:
+        try:
+            out[path] = path.stat().st_mtime_ns
+        except OSError:
+            pass
+    return out
 
 
 def add_parser(sub) -> None:
