@@ -13,7 +13,9 @@ import json
 import re
 from pathlib import Path
 
+import pytest
 from lxml import etree
+from test_viz_browser import browser  # noqa: F401 (the shared fixture)
 
 import stiffpin
 from stiffpin.cli import main
@@ -89,3 +91,28 @@ def test_a_robot_whose_names_hold_comment_markup_loads(tmp_path):
     robot = stiffpin.load(out)
     assert Path(robot.path).name == "evil.urdf"
     assert [robot.model.names[j] for j in range(1, robot.model.njoints)] == NAMES
+
+
+@pytest.mark.browser
+@pytest.mark.slow
+def test_the_panel_of_a_robot_whose_names_hold_comment_markup_has_its_sliders(browser):  # noqa: F811 (the shared fixture)
+    """Chromium: joint names holding ``<!--`` and ``<script>`` (the script element's escapes)
+    swallowed the page's script; every slider is there, named as in the URDF."""
+    from stiffpin import viz
+
+    names = ["a<!--<script>", "b</script><!--"]
+    text = urdf_with_joints(names).replace("</robot>", "<stiffpin>" + "".join(f"<joint name={_attr(n)} stiffness=\"1e3\"/>" for n in names)
+                                           + '<spring name="s" link="l1"><stiffness diagonal="1e6 1e6 1e6 1e4 1e4 1e4"/></spring>'
+                                           + '<endpoint frame="l2"/></stiffpin></robot>')
+    robot = stiffpin.load(text)
+    with viz.show(robot, {names[0]: 0.2, names[1]: -0.3}) as handle:
+        context = browser.new_context()
+        try:
+            page = context.new_page()
+            page.goto(handle.page_url)
+            page.wait_for_function("() => document.body.dataset.busy === 'false' && document.getElementById('rank').textContent !== ''")
+            assert page.locator("input[type=range]").count() == 2
+            shown = [page.get_attribute(f"#s-q-{i}", "data-name") for i in range(2)]
+            assert shown == names
+        finally:
+            context.close()
