@@ -126,11 +126,21 @@ def format_result(result, robot=None) -> str:
 
 def format_compliance(result) -> str:
     """A :class:`~stiffpin.analysis.ComplianceResult` as a text report."""
-    where = "world-aligned axes at its origin" if result.axes == "world" else "its own axes"
-    lines = [f"compliance of frame {result.frame!r} ({where})", f"frame origin {_vec(result.placement[:3, 3])} m", ""]
-    lines.append(format_matrix(result.compliance))
+    point = "the tool point" if result.tcp is not None else "its origin"
+    where = f"world-aligned axes at {point}" if result.axes == "world" else ("the tool frame's axes" if result.tcp is not None else "its own axes")
+    lines = [f"compliance of frame {result.frame!r} ({where})"]
+    if result.tcp is not None:
+        lines.append(f"tool point {_vec(result.tcp[:3])} m in the frame, at {_vec(result.placement[:3, 3])} m")
+    else:
+        lines.append(f"frame origin {_vec(result.placement[:3, 3])} m")
+    lines += ["", format_matrix(result.compliance)]
     lines.append("  rows: dx dy dz [m], drx dry drz [rad]; columns: fx fy fz [N], mx my mz [N·m]")
     lines.append("")
+    if result.wrench is not None:
+        t = result.wrench_deflection
+        lines.append(f"under the wrench {_vec(result.wrench[:3])} N, {_vec(result.wrench[3:])} N·m:")
+        lines.append(f"  deflection {_vec(t[:3])} m, {_vec(t[3:])} rad  (|d| = {np.linalg.norm(t[:3]):.4g} m)")
+        lines.append("")
     if result.rank == 6:
         lines.append(f"rank 6: no rigid twist (scaled by l = {result.characteristic_length:.4g} m)")
     else:
@@ -138,6 +148,14 @@ def format_compliance(result) -> str:
     for screw in result.rigid_screws():
         lines.append(f"  {screw.describe('rigid')}")
     return "\n".join(lines)
+
+
+def reference_text(values) -> str:
+    """A reference configuration ({joint: value} or pairs; None: none given) as one line."""
+    if values is None:
+        return "the URDF's zero (none given: add <reference> to the annotations, where poses' working modes are read)"
+    shown = [f"{name}={value:.6g}" for name, value in dict(values).items() if value != 0.0]
+    return ", ".join(shown) + " (joints not named at zero)" if shown else "every joint at zero"
 
 
 def format_description(d: dict) -> str:
@@ -152,6 +170,7 @@ def format_description(d: dict) -> str:
         lines.append(f"  {s['name']:<24} in link {s['link']}, diagonal {' '.join(f'{v:.3g}' for v in s['diagonal'])}{' (coupled)' if s['coupled'] else ''}")
     lines.append(f"passive joints ({len(d['passive_joints'])}): {', '.join(d['passive_joints']) or 'none'}")
     lines.append(f"endpoint: {d['endpoint'] or 'none (pass --frame)'}")
+    lines.append(f"reference configuration: {reference_text(d['reference'])}")
     if "platform" in d:
         p = d["platform"]
         lines.append(f"platform {p['name']!r}, reference frame {p['reference_frame']!r}, {len(p['legs'])} legs")
@@ -231,6 +250,7 @@ def format_inspection(summary) -> str:
         if summary.platform_legs:
             lines.append(f"  platform legs (tips): {', '.join(summary.platform_legs)}")
         lines.append(f"  endpoint: {summary.endpoint or 'none (pass --frame)'}")
+        lines.append(f"  reference configuration: {reference_text(summary.reference)}")
     else:
         frame, reason = summary.guess_endpoint()
         lines.append(f"endpoint guess: {reason}")

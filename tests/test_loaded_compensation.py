@@ -31,7 +31,7 @@ def _path_and_seed(robot, n):
 def test_compensated_commands_put_the_loaded_tool_on_the_planning_path(gravity):
     robot = stiffpin.load(MODELS / "ur5.stiffpin.xml")
     targets, seed = _path_and_seed(robot, 8)
-    result = robot.compensate(targets, plan.DEFAULT_WRENCH, gravity=gravity, seed=seed)
+    result = robot.compensate(targets, plan.DEFAULT_WRENCH, gravity=gravity, reference=seed)
     assert result.commands.shape == (8, robot.nq)
     # checked independently of the Newton's own bookkeeping: a fresh equilibrium at each command
     for q, target in zip(result.commands, targets):
@@ -78,7 +78,7 @@ def test_cli_compensate_writes_the_commands(tmp_path, capsys):
     out = tmp_path / "cmd.csv"
     seed_args = [f"{n}={float(v)!r}" for n, v in zip(robot.joint_names, seed)]
     assert main(["compensate", str(MODELS / "ur5.stiffpin.xml"), str(path), "--wrench",
-                *map(str, plan.DEFAULT_WRENCH), "--gravity", "--seed", *seed_args, "--out", str(out)]) == 0
+                *map(str, plan.DEFAULT_WRENCH), "--gravity", "--reference", *seed_args, "--out", str(out)]) == 0
     rows = list(csv.reader(out.read_text().splitlines()))
     assert rows[0][: robot.nq] == list(robot.joint_names)
     assert len(rows) == 5
@@ -109,9 +109,11 @@ def test_cli_analyze_loaded_says_when_it_buckles(tmp_path, capsys):
     from test_loaded_closed_form import K_HINGE, LENGTH, hinge_urdf
 
     path = hinge_urdf(tmp_path)
-    assert main(["analyze", str(path), "--wrench", str(-1.5 * K_HINGE / LENGTH), "0", "0", "0", "0", "0", "--loaded"]) == 0
-    out = capsys.readouterr().out
-    assert "stability: unstable" in out and "WARNING" in out and "buckling" in out
+    # past the buckling load k/L the loading path stops at k/L: one line, exit 2, where and why
+    assert main(["analyze", str(path), "--wrench", str(-1.5 * K_HINGE / LENGTH), "0", "0", "0", "0", "0", "--loaded"]) == 2
+    captured = capsys.readouterr()
+    assert "0.666666666" in captured.err and "bifurcation" in captured.err and "buckling" in captured.err
+    assert captured.err.count("\n") == 1 and "Traceback" not in captured.err
 
 
 def test_cli_gravity_needs_loaded(capsys):

@@ -38,6 +38,8 @@ def load_robot(args):
     from stiffpin import load
 
     robot = load(args.file, annotations=args.annotations, characteristic_length=args.characteristic_length)
+    if getattr(args, "reference", None):
+        robot.reference = assignments(args.reference, "--reference")
     if getattr(args, "mode", None):
         robot.working_modes = {**robot.working_modes, **assignments(args.mode, "--mode", numeric=False)}
     return robot
@@ -61,6 +63,13 @@ def add_mode_argument(p: argparse.ArgumentParser) -> None:
     """``--mode TIP=MODE``: the working modes the inverse kinematics keeps (docs/parallel.md)."""
     p.add_argument("--mode", nargs="+", metavar="TIP=MODE", help="working mode of a leg (its tip link) or of a serial robot (its endpoint) "
                    "for poses: a '+'/'-' per mode function, e.g. leg1_tip=- (docs/parallel.md)")
+    add_reference_argument(p)
+
+
+def add_reference_argument(p: argparse.ArgumentParser) -> None:
+    """``--reference NAME=VALUE ...``: the reference configuration of poses (docs/parallel.md)."""
+    p.add_argument("--reference", nargs="+", metavar="NAME=VALUE", help="the reference configuration of poses [rad or m]: where the working "
+                   "modes are read and the inverse kinematics starts (joints not named at zero; default the file's <reference>, else zero)")
 
 
 def configuration_kwargs(robot, args) -> dict:
@@ -70,13 +79,38 @@ def configuration_kwargs(robot, args) -> dict:
         kwargs["q"] = assignments(args.q, "--q")
     if getattr(args, "pose", None) is not None:
         kwargs["pose"] = np.array(args.pose)
-    if getattr(args, "actuators", None):
-        if not robot.is_parallel:
-            raise ConfigurationError(f"{robot.path} is a serial robot: give joint values with --q, not --actuators")
+    if getattr(args, "actuators", None):  # a serial robot refuses them by name (Robot._configuration_or_pose)
         kwargs["actuators"] = assignments(args.actuators, "--actuators")
     if len(kwargs) > 1:
         raise ConfigurationError("give one of --q, --pose or --actuators")
     return kwargs
+
+
+def add_tool_arguments(p: argparse.ArgumentParser, frame: bool = True) -> None:
+    """``--frame LINK`` (where ``frame``) and ``--tcp``: where every result of the subcommand is taken."""
+    if frame:
+        p.add_argument("--frame", metavar="LINK", help="the frame whose stiffness is computed (default: the <endpoint>; a parallel robot: "
+                       "its platform frame or a frame fixed to the platform)")
+    p.add_argument("--tcp", nargs="+", type=float, metavar="V",
+                   help="a tool point fixed in the frame: X Y Z [m] or X Y Z ROLL PITCH YAW [m, rad] in the frame's axes; "
+                   "the stiffness is reported there and a --wrench acts there")
+
+
+def tool_kwargs(args) -> dict:
+    """The keyword arguments that ``--frame`` and ``--tcp`` give (``frame``, ``tcp``), checked."""
+    from stiffpin.request import ToolPoint
+
+    out = {}
+    if getattr(args, "frame", None):
+        out["frame"] = args.frame
+    if getattr(args, "tcp", None):
+        if len(args.tcp) not in (3, 6):
+            raise ConfigurationError(f"--tcp takes X Y Z [m] or X Y Z ROLL PITCH YAW [m, rad] in the frame's axes, got {len(args.tcp)} values")
+        try:
+            out["tcp"] = ToolPoint.of(args.tcp)
+        except ConfigurationError as exc:
+            raise ConfigurationError(f"--tcp {' '.join(f'{v:g}' for v in args.tcp)}: {exc}") from None
+    return out
 
 
 def parse_grid_spec(spec: str, option: str = "--grid", example: str = "x=-0.1:0.1:41", min_steps: int = 1) -> tuple[str, np.ndarray]:

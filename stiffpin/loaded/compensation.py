@@ -83,8 +83,10 @@ class Compensation:
     iterations: np.ndarray
 
 
-def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravity=False, seed=None, frame=None) -> Compensation:
-    """The commands whose loaded endpoint reaches each target.
+def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravity=False, reference=None, frame=None) -> Compensation:
+    """The commands whose loaded endpoint reaches each target (a serial robot; a parallel robot's
+    own is :func:`stiffpin.loaded.parallel_compensation.compensate_parallel`, each robot kind
+    dispatching to its own through ``robot.compensate``).
 
     Parameters
     ----------
@@ -94,8 +96,10 @@ def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravi
         configurations (serial robots), which also seed the Newton iterations.
     wrenches: (6,) or (N, 6) [N, N·m], world-aligned axes at the endpoint, dead loads.
     gravity: False, True or a factor on the model's gravity.
-    seed: the first target's starting configuration (serial) or closed configuration (parallel);
-        each next target starts from the previous one's commands.
+    reference: the first target's starting configuration (serial) or reference configuration
+        (parallel), a mapping {joint name: value} or a q (default the robot's
+        :attr:`~stiffpin.model.Robot.reference`); each next target starts from the previous
+        one's commands.
 
     Raises
     ------
@@ -104,13 +108,6 @@ def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravi
     g = solve.checked_gravity(gravity)
     if (targets is None) == (configurations is None):
         raise ConfigurationError("give targets (poses) or configurations=, not both")
-    if robot.is_parallel:
-        if configurations is not None:
-            raise ConfigurationError("a parallel robot's compensation takes platform poses as targets")
-        from stiffpin.loaded.parallel_compensation import compensate_parallel
-
-        T = pose_matrices(np.asarray(targets, float))
-        return compensate_parallel(robot, T, checked_wrenches(wrenches, len(T)), g, seed)
     chain = robot.chain(frame)
     pot = potential(chain)
     if configurations is not None:
@@ -120,7 +117,7 @@ def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravi
         seeds = list(Q)
     else:
         T = pose_matrices(np.asarray(targets, float))
-        seeds = [robot.configuration(seed)] + [None] * (len(T) - 1)
+        seeds = [robot.reference_configuration(reference)] + [None] * (len(T) - 1)
     W = checked_wrenches(wrenches, len(T))
     out = {k: [] for k in ("c", "T", "ep", "er", "e0", "it")}
     previous = None
@@ -151,7 +148,7 @@ def _compensate_one(robot, chain, pot, target, wrench, gravity, qv, index, n):
     c = pot.command_cols
     done = False
     for it in range(1, MAX_ITERATIONS + 1):
-        state = solve.free_equilibrium(pot, qm_rest, wrench, gravity)
+        state, _ = solve.free_equilibrium(pot, qm_rest, wrench, gravity)
         ev = pot.evaluate(state.qm, qm_rest, wrench, gravity)
         e = solve.endpoint_error(target, ev.placement)
         if np.abs(e[:3]).max() < POSITION_TOLERANCE and (done or np.abs(e[3:]).max() < ROTATION_TOLERANCE):

@@ -17,7 +17,7 @@ from stiffpin.loaded.compensation import (
     Compensation,
     prioritized_step,
 )
-from stiffpin.loaded.parallel import PlatformState, platform_equilibrium, start_state
+from stiffpin.loaded.parallel import PlatformState, platform_equilibrium, platform_resolve, platform_tangent, start_state
 from stiffpin.loaded.serial import potential
 from stiffpin.spatial import readonly
 
@@ -37,7 +37,7 @@ def _reaction_sensitivity(pot, loaded, col) -> np.ndarray:
     return -solve.solve_or_lstsq(M, rhs)[n:]
 
 
-def compensate_parallel(robot, T_targets, W, gravity, seed) -> Compensation:
+def compensate_parallel(robot, T_targets, W, gravity, reference) -> Compensation:
     """See :func:`stiffpin.loaded.compensation.compensate`."""
     chains = [leg.chain for leg in robot.legs]
     pots = [potential(c) for c in chains]
@@ -51,29 +51,32 @@ def compensate_parallel(robot, T_targets, W, gravity, seed) -> Compensation:
                 owner.append((i, int(j.idx_q), int(j.idx_v)))
                 break
     out = {k: [] for k in ("c", "T", "ep", "er", "e0", "it")}
-    previous = seed
+    previous = reference
     D = sm.scaling(length)
     for index, (target, w) in enumerate(zip(T_targets, W)):
-        qv = robot.inverse_kinematics(target, seed=previous)
+        qv = robot.inverse_kinematics(target, reference=previous)
         rests = [c.space.from_user(qv[None])[0] for c in chains]
-        state, loaded = platform_equilibrium(pots, rests, w, gravity, length, start_state(pots, rests))
+        state, loaded, _ = platform_equilibrium(pots, rests, w, gravity, length, start_state(pots, rests))
         done = False
         for iterations in range(1, MAX_ITERATIONS + 1):  # noqa: B007 (the count is reported)
             e = solve.endpoint_error(target, state.T)
             if np.abs(e[:3]).max() < POSITION_TOLERANCE and (done or np.abs(e[3:]).max() < ROTATION_TOLERANCE):
                 break
-            K = sum(ls.K_t for ls in loaded)
+            K, compliance, _, _ = platform_tangent(state.legs, loaded, length)
             dw = np.column_stack([_reaction_sensitivity(pots[i], loaded[i], col) for i, _, col in owner])
-            dT_dc = -D[:, None] * np.linalg.solve(D[:, None] * K * D[None, :], D[:, None] * dw)
+            if compliance is None:  # no rigid leg: the whole stiffness
+                dT_dc = -D[:, None] * np.linalg.solve(D[:, None] * K * D[None, :], D[:, None] * dw)
+            else:  # on the motions the rigid legs allow; they carry the rest as reactions
+                dT_dc = -compliance @ dw
             dc = prioritized_step(dT_dc, e)
             done = np.abs(dc).max(initial=0.0) < STEP_TOLERANCE
             for (i, iq, _), d in zip(owner, dc):
                 rests[i][iq] += d
-            state, loaded = platform_equilibrium(pots, rests, w, gravity, length, PlatformState(state.T, state.legs, 1.0))
+            state, loaded = platform_resolve(pots, rests, w, gravity, length, PlatformState(state.T, state.legs, 1.0))
         else:
             raise KinematicsError(f"compensation did not reach platform target {index}: {np.linalg.norm(e[:3]):.3g} m away", residual=float(np.linalg.norm(e[:3])))
         commands = np.array([rests[i][iq] for i, iq, _ in owner])
-        unloaded, _ = platform_equilibrium(pots, rests, np.zeros(6), 0.0, length, PlatformState(state.T, state.legs, 0.0), to_factor=0.0)
+        unloaded, _ = platform_resolve(pots, rests, np.zeros(6), 0.0, length, PlatformState(state.T, state.legs, 0.0))
         previous = qv
         out["c"].append(commands)
         out["T"].append(state.T)

@@ -33,6 +33,7 @@ log map's second derivative has no Pinocchio binding). See docs/loaded.md.
 
 from __future__ import annotations
 
+import functools
 import threading
 from dataclasses import dataclass
 
@@ -40,6 +41,7 @@ import numpy as np
 import pinocchio as pin
 
 from stiffpin.compliant import thread_data
+from stiffpin.spatial import readonly
 
 #: Central-difference step [rad, m] of a link spring's Hessian (in the spring's exponential
 #: coordinates): truncation ~ step^2 |K theta|, round-off ~ 1e-16 |K theta| / step.
@@ -82,6 +84,9 @@ class Evaluation:
 class ChainPotential:
     """The loaded potential of a :class:`~stiffpin.chain.Chain` (see the module's docstring).
 
+    ``tool``: array, shape (4, 4), a tool frame fixed in the chain's frame; the endpoint (its load,
+    Jacobian and placement) is then the tool frame.
+
     Attributes
     ----------
     x_cols: array of int, the free coordinates in the chain model's velocity order: the spring
@@ -91,10 +96,15 @@ class ChainPotential:
         neither a link spring's nor passive (joint springs' rest values and rigid joints).
     """
 
-    def __init__(self, chain):
+    def __init__(self, chain, tool: np.ndarray | None = None):
         self.chain = chain
         self.model = chain.model
         self.frame_id = chain.frame_id
+        if tool is not None:  # the endpoint is a tool point fixed in the frame: a frame of a copy of the model
+            self.model = pin.Model(chain.model)
+            parent = self.model.frames[chain.frame_id]
+            self.frame_id = self.model.addFrame(pin.Frame(f"{parent.name}_tcp", parent.parentJoint, chain.frame_id,
+                                                          parent.placement * pin.SE3(np.asarray(tool, float)), pin.FrameType.OP_FRAME))
         self._local = threading.local()
         self.n_springs = len(chain.coordinates)
         self.x_cols = np.concatenate([chain.theta_cols, chain.q_cols]).astype(int)
@@ -117,6 +127,13 @@ class ChainPotential:
         mass = sum(self.model.inertias[j].mass for j in range(1, self.model.njoints))
         #: The chain's weight times its characteristic length [N·m]: the scale of gravity's terms.
         self.weight_moment = float(mass * np.linalg.norm(self.model.gravity.linear) * chain.characteristic_length)
+
+    @functools.cached_property
+    def free_scale(self) -> np.ndarray:
+        """Per free coordinate (``x_cols``), 1/l for translations, else 1 (:func:`stiffpin.loaded.solve.coordinate_scale`)."""
+        from stiffpin.loaded.solve import coordinate_scale
+
+        return readonly(coordinate_scale(self, self.x_cols))
 
     @property
     def data(self) -> pin.Data:

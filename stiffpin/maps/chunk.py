@@ -21,13 +21,15 @@ import numpy as np
 from stiffpin import kernels, methods, metrics
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import SingularityError, StiffpinError
+from stiffpin.request import ToolPoint
+from stiffpin.spatial import pose_matrices
 
 #: Status codes of a grid point.
 OK, SINGULAR, UNREACHABLE = 0, 1, 2
 #: Status codes of a grid point's loaded equilibrium (``loaded_status``, maps with ``loaded=True``):
-#: a stable (or neutral) equilibrium; an unstable one (buckled: the loaded metrics are NaN,
-#: ``loaded_stable`` 0); none found (Newton or the load stepping failed: NaN); not solved (the
-#: point is unreachable: NaN).
+#: a stable (or neutral) equilibrium; an unstable one (buckled: the loading path loses stability
+#: at a bifurcation below the load; the loaded metrics are NaN, ``loaded_stable`` 0); none found
+#: (a limit point below the load, or Newton failed: NaN); not solved (the point is unreachable: NaN).
 LOADED_OK, LOADED_UNSTABLE, NO_EQUILIBRIUM, NOT_SOLVED = 0, 1, 2, 3
 LOADED_STATUS = MappingProxyType({LOADED_OK: "ok", LOADED_UNSTABLE: "unstable", NO_EQUILIBRIUM: "no equilibrium", NOT_SOLVED: "not solved"})
 
@@ -122,7 +124,7 @@ def resisted_wrenches(robot, Q: np.ndarray, scale: np.ndarray) -> np.ndarray:
     A chain resists null(J_q^T); a parallel robot the span of its legs' (section III). Unused
     columns are zero. ``Q``: the user's configurations, shape (n, nq).
     """
-    chains = [leg.chain for leg in robot.legs] if robot.is_parallel else [robot.chain()]
+    chains = list(robot.chains.values()) or [robot.chain()]  # the legs', or the endpoint's (chain() names a missing endpoint)
     return wrench_bases([chain.jacobians(Q)[1] for chain in chains], scale)
 
 
@@ -160,20 +162,27 @@ def point_metrics(K: np.ndarray, U: np.ndarray, rank: np.ndarray, scale: np.ndar
     return out
 
 
-def loaded_metrics(robot, Q: np.ndarray, reachable: np.ndarray, wrench: np.ndarray, gravity: float) -> dict:
+def loaded_metrics(robot, Q: np.ndarray, reachable: np.ndarray, wrench: np.ndarray, gravity: float, tcp=None) -> dict:
     """The ``loaded_*`` metrics and ``loaded_status`` (:data:`LOADED_STATUS`) at configurations Q.
 
     Each reachable row is the commanded configuration of ``robot.equilibrium(q, wrench=,
-    gravity=)`` (a parallel robot's closed configuration): one point whose equilibrium is not
+    gravity=, tcp=)`` (``tcp``: the tool point the wrench acts at and the deflection is of) (a parallel robot's closed configuration): one point whose equilibrium is not
     found or not stable is NaN with its status, never an exception.
     """
+    from stiffpin.loaded import EquilibriumError
+
     n = Q.shape[0]
     out = {name: np.full(n, np.nan) for name in LOADED_METRICS}
     status = np.full(n, NOT_SOLVED, dtype=np.int8)
     for i in np.nonzero(reachable)[0]:
         try:
             with np.errstate(all="ignore"):  # a diverging Newton is reported by its status
-                result = robot.equilibrium(Q[i], wrench=wrench, gravity=gravity)
+                result = robot.equilibrium(Q[i], wrench=wrench, gravity=gravity, tcp=tcp)
+        except EquilibriumError as error:  # the loading path stopped below the load: buckled, or no equilibrium beyond a limit point
+            buckled = error.critical is not None and error.critical.kind == "bifurcation"
+            status[i] = LOADED_UNSTABLE if buckled else NO_EQUILIBRIUM
+            out["loaded_stable"][i] = 0.0 if buckled else np.nan
+            continue
         except (StiffpinError, np.linalg.LinAlgError, FloatingPointError):
             status[i] = NO_EQUILIBRIUM
             continue
@@ -190,7 +199,8 @@ def loaded_metrics(robot, Q: np.ndarray, reachable: np.ndarray, wrench: np.ndarr
     return out
 
 
-def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0) -> dict:
+def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: bool = False, gravity: float = 0.0, tcp=None,
+                  reference=None) -> dict:
     """Stiffness and metrics at a chunk of points.
 
     One kinematic pass per point: a pose's inverse kinematics returns the legs' Jacobians at the
@@ -210,6 +220,11 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     wrench: array, shape (6,) [N, N·m], or None.
     loaded: also solve each point's loaded equilibrium (needs ``wrench``): :func:`loaded_metrics`.
     gravity: with ``loaded``, the factor on the model's gravity (0: none).
+    tcp: a tool point fixed in the mapped frame (:class:`~stiffpin.request.ToolPoint` or what
+        ``tcp=`` takes): the stiffness, the resisted wrenches and the compliance factor are moved
+        there (eq. (6)) before any metric, so every metric and the wrench are the tool point's.
+    reference: poses' reference configuration, a q, shape (nq,) (default the robot's
+        :attr:`~stiffpin.model.Robot.reference`).
 
     Returns
     -------
@@ -221,16 +236,16 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     n = inputs.shape[0]
     D = sm.scaling(robot.characteristic_length)
     status = np.full(n, OK, dtype=np.int8)
-    if kind == "pose" and robot.is_parallel:
-        # An explicit seed: the chunk's result does not depend on what was solved before.
-        Q, ok, K, J_q = robot.stiffness_and_passive_jacobians(inputs, seed=robot.neutral())
+    if kind == "pose" and robot.legs:  # the legs' IK hands their Jacobians on
+        # An explicit reference: the chunk's result does not depend on what was solved before.
+        Q, ok, K, J_q = robot.stiffness_and_passive_jacobians(inputs, reference=reference)
         sel = np.nonzero(ok)[0]
         if sel.size < n:
             J_q = [J[sel] for J in J_q]
         factor = None
         status[ok & ~np.isfinite(K).all(axis=(1, 2))] = SINGULAR  # a leg's stiffness does not exist there
     elif kind == "pose":  # a serial robot's endpoint poses: its inverse kinematics, then one Jacobian pass
-        Q, ok, _ = robot.inverse_kinematics_many(inputs, seed=robot.neutral(), on_failure="mask")
+        Q, ok, _ = robot.inverse_kinematics_many(inputs, reference=reference, on_failure="nan")
         sel = np.nonzero(ok)[0]
         K, J_q, factor = _serial_pass(robot, Q, sel, status)
     else:
@@ -238,8 +253,15 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
         # As analyze checks them: revolute angles modulo 2π.
         ok = metrics.within_limits(Q, robot.model.lowerPositionLimit, robot.model.upperPositionLimit, robot.periodic_coordinates)
         sel = np.nonzero(ok)[0]
-        K, J_q, factor = (_closed_pass if robot.is_parallel else _serial_pass)(robot, Q, sel, status)
+        K, J_q, factor = (_closed_pass if robot.legs else _serial_pass)(robot, Q, sel, status)
     status[~ok] = UNREACHABLE
+    tool = ToolPoint.of(tcp)
+    if tool is not None and sel.size:
+        T = frame_placements(robot, kind, inputs[sel], Q[sel])
+        K[sel] = tool.stiffness(K[sel], T)
+        X = tool.twist_transfer(T)
+        J_q = [X @ J for J in J_q]
+        factor = None if factor is None else X @ factor
     Q = np.where(ok[:, None], Q, np.nan)
     out = {name: np.full(n, np.nan) for name in metric_names(wrench)}
     rank = np.zeros(n, dtype=int)
@@ -261,8 +283,17 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     status[(status == OK) & (rank < 6)] = SINGULAR
     out.update(stiffness=K, q=Q, status=status)
     if loaded:
-        out.update(loaded_metrics(robot, Q, ok, wrench, float(gravity)))
+        out.update(loaded_metrics(robot, Q, ok, wrench, float(gravity), tool))
     return out
+
+
+def frame_placements(robot, kind: str, inputs: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """The mapped frame's placements, shape (n, 4, 4), at points given as ``inputs`` (poses of
+    the frame, or configurations) whose configurations are ``Q``.
+    """
+    if kind == "pose":
+        return pose_matrices(inputs)
+    return robot.frame_placements(Q)
 
 
 def _closed_pass(robot, Q: np.ndarray, sel: np.ndarray, status: np.ndarray):

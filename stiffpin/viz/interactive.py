@@ -4,7 +4,7 @@
 :mod:`stiffpin.viz.panel` (the Meshcat scene in a frame, the control panel beside it) from a
 small HTTP server in a thread of this process. A change of a control is one request, answered by
 one call of :meth:`InteractiveViewer.set`: one ``robot.analyze`` when the configuration moved
-(seeded with the configuration shown, so a drag follows one branch of the kinematics), then
+(from the configuration shown as reference, so a drag follows one branch of the kinematics), then
 ``Viewer.draw``, which sends Meshcat only the transforms that changed. Planning code calls the
 same :meth:`~InteractiveViewer.set` and reads :attr:`~InteractiveViewer.state`; the page follows
 (it long-polls for new versions of the state).
@@ -144,11 +144,13 @@ class InteractiveViewer(Viewer):
 
     # -- drawing (every path records the state) -------------------------------------------------------
 
-    def analyze(self, q=None, *, pose=None, actuators=None):
-        """As :meth:`Viewer.analyze`; a parallel robot's kinematics start from the configuration shown."""
-        if self.robot.is_parallel and self.result is not None:
-            return self.robot.analyze(q, pose=pose, actuators=actuators, seed=self.result.configuration)
-        return super().analyze(q, pose=pose, actuators=actuators)
+    def analyze(self, q=None, *, pose=None, actuators=None, reference=None):
+        """As :meth:`Viewer.analyze`; without ``reference`` a parallel robot's kinematics start
+        from the configuration shown (a drag follows its branch).
+        """
+        if reference is None and self.robot.is_parallel and self.result is not None:
+            reference = self.result.configuration
+        return super().analyze(q, pose=pose, actuators=actuators, reference=reference)
 
     @staticmethod
     def _mode_of(q, pose, actuators) -> str | None:
@@ -159,9 +161,9 @@ class InteractiveViewer(Viewer):
         """A pose given as 6 coordinates, as a tuple; None for a matrix or no pose."""
         return tuple(float(x) for x in np.ravel(pose)) if pose is not None and np.size(pose) == 6 else None
 
-    def show(self, q=None, *, pose=None, actuators=None, frame_camera: bool = True):
+    def show(self, q=None, *, pose=None, actuators=None, reference=None, frame_camera: bool = True):
         with self._lock:
-            result = super().show(q, pose=pose, actuators=actuators, frame_camera=frame_camera)
+            result = super().show(q, pose=pose, actuators=actuators, reference=reference, frame_camera=frame_camera)
             self._record(result, self._mode_of(q, pose, actuators), pose=self._pose_coordinates(pose))
             return result
 
@@ -176,10 +178,10 @@ class InteractiveViewer(Viewer):
             self._record(loaded.unloaded, wrench=tuple(float(x) for x in loaded.wrench))
             return drawn
 
-    def update(self, q=None, *, pose=None, actuators=None):
+    def update(self, q=None, *, pose=None, actuators=None, reference=None):
         with self._lock:
             with burst(self.meshcat.window, self._pipe):
-                result = super().update(q, pose=pose, actuators=actuators)
+                result = super().update(q, pose=pose, actuators=actuators, reference=reference)
             self._record(result, self._mode_of(q, pose, actuators), pose=self._pose_coordinates(pose))
             return result
 

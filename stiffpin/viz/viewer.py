@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from stiffpin.exceptions import ConfigurationError, SkippedMeshWarning
+from stiffpin.request import ToolPoint
 from stiffpin.viz.meshes import allowed_meshes, geometry_models, parts_visualizer_class
 from stiffpin.viz.scene import (
     COLORS,
@@ -70,6 +71,7 @@ class Viewer:
     camera_target: array, shape (3,) [m], world: the point the camera orbits (the endpoint or
         platform at the first configuration shown); ``camera_distance`` [m] its distance.
     legend: the lines of text drawn in the scene (what each colour means, with F and M).
+    tool: the tool point whose stiffness is drawn (``tcp=``, as ``robot.analyze`` takes it), or None.
     skipped_meshes: the mesh files of the URDF that are not drawn, as (file name as written,
         reason) pairs (:func:`~stiffpin.viz.meshes.allowed_meshes`); when there are any the
         viewer also warns once (:class:`~stiffpin.exceptions.SkippedMeshWarning`). Empty where
@@ -89,8 +91,11 @@ class Viewer:
         collision_model=None,
         ellipsoid_opacity: float = 1.0,
         mesh_dirs=(),
+        tcp=None,
     ):
         self.robot = robot
+        #: The tool point whose stiffness is drawn (:class:`~stiffpin.request.ToolPoint`), or None: the frame's origin.
+        self.tool = ToolPoint.of(tcp)
         self._fixed_scale = (force, torque)
         for name, value in (("force", force), ("torque", torque)):
             if value is not None and not (value > 0 and math.isfinite(value)):
@@ -115,8 +120,7 @@ class Viewer:
             self.visualizer = parts_visualizer_class()(robot.model, collision_model, visual_model)
             self._guard(self.visualizer.initViewer, viewer=self.meshcat)
             self._guard(self.visualizer.loadViewerModel, rootNodeName="pinocchio")
-            self._parallel = robot.is_parallel
-            self.leg_tips = tuple(leg.tip for leg in robot.legs) if (self._parallel and legs) else ()
+            self.leg_tips = tuple(leg.tip for leg in robot.legs) if legs else ()
             self._built = False
             self.result = None
             self.scale = None
@@ -142,13 +146,11 @@ class Viewer:
 
     # -- configurations
 
-    def analyze(self, q=None, *, pose=None, actuators=None):
-        """The robot's analysis at a configuration (pose and actuators for parallel robots)."""
-        if self._parallel:
-            return self.robot.analyze(q, pose=pose, actuators=actuators)
-        if pose is not None or actuators is not None:
-            raise ConfigurationError(f"{self.robot.path} is a serial robot: give joint values (q), not a pose or actuator values")
-        return self.robot.analyze(q)
+    def analyze(self, q=None, *, pose=None, actuators=None, reference=None):
+        """The robot's analysis at a configuration, a pose or (parallel robots) actuator values, at
+        the viewer's tool point (``reference``: the poses' reference configuration, default the robot's).
+        """
+        return self.robot.analyze(q, pose=pose, actuators=actuators, reference=reference, tcp=self.tool)
 
     def _build(self, scale: EllipsoidScale):
         """Send every static object once: ellipsoid shapes, arrows, bars, scale labels."""
@@ -256,9 +258,9 @@ class Viewer:
     def _display_robot(self, q: np.ndarray):
         self._guard(self.visualizer.display, q)
 
-    def show(self, q=None, *, pose=None, actuators=None, frame_camera: bool = True):
+    def show(self, q=None, *, pose=None, actuators=None, reference=None, frame_camera: bool = True):
         """Draw the robot and its stiffness at a configuration (the first call sends the meshes)."""
-        result = self.analyze(q, pose=pose, actuators=actuators)
+        result = self.analyze(q, pose=pose, actuators=actuators, reference=reference)
         self.draw(result, frame_camera=frame_camera)
         return result
 
@@ -270,7 +272,7 @@ class Viewer:
             self._deflected.follow(result)
 
     def draw(self, result, *, frame_camera: bool = True) -> None:
-        """Draw a result computed elsewhere (e.g. ``robot.analyze(..., seed=...)``) at the
+        """Draw a result computed elsewhere (e.g. ``robot.analyze(..., reference=...)``) at the
         ellipsoid scale in use; the first call sends the meshes, the camera and the legend.
         """
         if not self._built:
@@ -317,7 +319,7 @@ class Viewer:
         self._draw(self.result)
         return scale
 
-    def update(self, q=None, *, pose=None, actuators=None):
+    def update(self, q=None, *, pose=None, actuators=None, reference=None):
         """Stream a new configuration: moves the robot, ellipsoids and arrows; sends no mesh.
 
         Parameters
@@ -325,6 +327,7 @@ class Viewer:
         q: joint values (a mapping or an array in Pinocchio's order); for a parallel robot a
             closed configuration, or a platform pose given as ``pose=`` (x, y, z, roll, pitch,
             yaw) [m, rad] or a 4x4 matrix, or ``actuators=``.
+        reference: a pose's reference configuration (a mapping or a q; default the robot's).
 
         Returns
         -------
@@ -332,8 +335,8 @@ class Viewer:
         of the first configuration shown.
         """
         if not self._built:
-            return self.show(q, pose=pose, actuators=actuators)
-        result = self.analyze(q, pose=pose, actuators=actuators)
+            return self.show(q, pose=pose, actuators=actuators, reference=reference)
+        result = self.analyze(q, pose=pose, actuators=actuators, reference=reference)
         self._draw(result)
         return result
 
@@ -496,18 +499,19 @@ def _set_animated_transform(node, T: np.ndarray) -> None:
     node.set_property("scale", "vector3", [float(x) for x in s])
 
 
-def show(robot, q=None, *, pose=None, actuators=None, **options) -> Viewer:
+def show(robot, q=None, *, pose=None, actuators=None, reference=None, **options) -> Viewer:
     """Start a Meshcat server and show ``robot`` at a configuration with its stiffness.
 
     Parameters
     ----------
     robot: a :class:`stiffpin.model.Robot` or :class:`stiffpin.parallel.ParallelRobot`.
-    q, pose, actuators: the configuration, as for ``robot.analyze``.
+    q, pose, actuators, reference: the configuration, as for ``robot.analyze``.
     options: the keyword arguments of :class:`Viewer`: ``host`` (default 127.0.0.1: this machine
         only), ``port`` (default: the first free one from 7000), ``force`` and ``torque`` (the
         ellipsoid scales F [N] and M [N·m]; default automatic), ``legs`` (draw each leg's
         contribution; default True), ``visual_model`` and ``collision_model`` (Pinocchio geometry
-        models; default built from the robot's URDF), ``ellipsoid_opacity``; ``controls``
+        models; default built from the robot's URDF), ``ellipsoid_opacity``, ``tcp`` (a tool point
+        fixed in the frame, as ``robot.analyze`` takes it: the ellipsoids drawn there); ``controls``
         (default True: also serve the control panel, see
         :class:`~stiffpin.viz.interactive.InteractiveViewer` for its options ``page_port``,
         ``translation_range``, ``rotation_range``, ``wrench``).
@@ -524,7 +528,7 @@ def show(robot, q=None, *, pose=None, actuators=None, **options) -> Viewer:
         cls = Viewer
     viewer = cls(robot, **options)
     try:
-        viewer.show(q, pose=pose, actuators=actuators)
+        viewer.show(q, pose=pose, actuators=actuators, reference=reference)
     except BaseException:
         viewer.close()
         raise
