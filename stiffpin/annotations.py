@@ -655,9 +655,9 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
             raise ctx.error(el, "unknown element in <stiffpin>; expected <joint>, <spring>, <endpoint>, <platform> or <reference>")
     if urdf is not None:
         _note_mimics_of_annotated(urdf, {j.name for j in joint_springs} | {p.name for p in passive})
-    if not joint_springs and not link_springs:
-        raise ctx.error(block, "the block gives no spring (no stiffness= and no <spring>): every joint is rigid and the stiffness infinite; "
-                               "give joints a stiffness (stiffpin init writes their lines commented, to fill)")
+    if not joint_springs and not link_springs and not passive:  # a passive-only mechanism is one the loaded mode computes
+        raise ctx.error(block, "the block gives no spring and no passive joint (no stiffness=, passive= or <spring>): every joint is rigid "
+                               "and the stiffness infinite; give joints a stiffness (stiffpin init writes their lines commented, to fill)")
     if urdf is not None:
         dof = sum(JOINT_DOF.get(t, 0) for t in urdf.joint_types.values()) + 6 * len(link_springs)
         if dof > MAX_DOF:
