@@ -29,6 +29,7 @@ import contextlib
 import difflib
 import math
 import os
+import re
 import tempfile
 import threading
 from dataclasses import dataclass, field
@@ -263,14 +264,40 @@ def native_stderr_captured():
                         messages.append(line)
 
 
-def _floats(ctx: _Context, element, attr: str, count: int | None = None) -> list[float]:
+#: A number as urdfdom reads it (a C++ stream in the classic locale, the whole text consumed): no
+#: ``inf``, ``nan``, ``_``, hexadecimal or other digits than 0-9, all of which Python's ``float`` takes.
+_URDFDOM_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
+
+
+def _urdfdom_numbers(raw: str, count: int | None) -> list[float] | None:
+    """``raw`` read as urdfdom reads it, or None where urdfdom refuses it: a vector (``count`` 3)
+    is split at single spaces (a tab or comma is part of a number), a single value may have
+    leading blanks but no trailing ones; a number that overflows is refused.
+    """
+    pieces = [p for p in raw.split(" ") if p] if count != 1 else [raw.lstrip(" \t\n\r\f\v")]
+    if not all(_URDFDOM_NUMBER.fullmatch(p) for p in pieces):
+        return None
+    values = [float(p) for p in pieces]
+    return values if all(math.isfinite(v) for v in values) else None
+
+
+def _floats(ctx: _Context, element, attr: str, count: int | None = None, urdf: bool = False) -> list[float]:
+    """The numbers of ``element``'s ``attr``; ``urdf``: of a URDF element, read as urdfdom reads
+    them (:func:`_urdfdom_numbers`), so that the checks see the values Pinocchio will build.
+    """
     raw = element.get(attr)
     if raw is None:
         raise ctx.error(element, f"missing attribute {attr!r}")
-    try:
-        values = [float(x) for x in raw.replace(",", " ").split()]
-    except ValueError:
-        raise ctx.error(element, f"{attr}={raw!r} is not a list of numbers") from None
+    if urdf:
+        values = _urdfdom_numbers(raw, count)
+        if values is None:
+            raise ctx.error(element, f"{attr}={raw!r} is not {'a number' if count == 1 else 'numbers separated by spaces'} as urdfdom reads them "
+                                     "(digits, '.', an exponent; no inf, nan, '_', ',' or tab)")
+    else:
+        try:
+            values = [float(x) for x in raw.replace(",", " ").split()]
+        except ValueError:
+            raise ctx.error(element, f"{attr}={raw!r} is not a list of numbers") from None
     if count is not None and len(values) != count:
         raise ctx.error(element, f"{attr} has {len(values)} values, expected {count}")
     if not all(math.isfinite(v) for v in values):
@@ -278,12 +305,14 @@ def _floats(ctx: _Context, element, attr: str, count: int | None = None) -> list
     return values
 
 
-def origin_matrix(ctx: _Context, element) -> np.ndarray:
-    """The 4x4 transform of a URDF ``<origin xyz= rpy=>`` (rpy: fixed-axis roll, pitch, yaw)."""
+def origin_matrix(ctx: _Context, element, urdf: bool = False) -> np.ndarray:
+    """The 4x4 transform of a URDF ``<origin xyz= rpy=>`` (rpy: fixed-axis roll, pitch, yaw);
+    ``urdf``: numbers read as urdfdom reads them (:func:`_floats`).
+    """
     if element is None:
         return np.eye(4)
-    xyz = _floats(ctx, element, "xyz", 3) if element.get("xyz") is not None else [0.0] * 3
-    rpy = _floats(ctx, element, "rpy", 3) if element.get("rpy") is not None else [0.0] * 3
+    xyz = _floats(ctx, element, "xyz", 3, urdf) if element.get("xyz") is not None else [0.0] * 3
+    rpy = _floats(ctx, element, "rpy", 3, urdf) if element.get("rpy") is not None else [0.0] * 3
     if max(abs(v) for v in xyz) > MAX_LENGTH:
         raise ctx.error(element, f"xyz={element.get('xyz')!r} is beyond {MAX_LENGTH:g} m; give the offset in metres")
     return transform_from_xyz_rpy(xyz, rpy)
@@ -385,10 +414,10 @@ def _check_urdf_joint_parts(ctx: _Context, joint) -> None:
     if jtype not in URDF_JOINT_TYPES:
         raise ctx.error(joint, f"type={jtype!r}; a URDF joint is one of {', '.join(URDF_JOINT_TYPES)}")
     for origin in joint.findall("origin"):
-        origin_matrix(ctx, origin)
+        origin_matrix(ctx, origin, urdf=True)
     axis = joint.find("axis")
     if jtype in MOVING_JOINT_TYPES and axis is not None and axis.get("xyz") is not None:
-        norm = math.hypot(*_floats(ctx, axis, "xyz", 3))  # hypot: no underflow of tiny components
+        norm = math.hypot(*_floats(ctx, axis, "xyz", 3, urdf=True))  # hypot: no underflow of tiny components
         if not MIN_AXIS_NORM <= norm <= MAX_LENGTH:
             raise ctx.error(axis, f"the axis xyz={axis.get('xyz')!r} has length {norm:.3g}, outside [{MIN_AXIS_NORM:g}, {MAX_LENGTH:g}]; "
                                   "give a direction such as \"0 0 1\" (stiffpin normalises it)")
@@ -398,14 +427,14 @@ def _check_urdf_joint_parts(ctx: _Context, joint) -> None:
     if limit is not None:
         for attr in ("effort", "velocity", "lower", "upper"):
             if limit.get(attr) is not None:
-                _floats(ctx, limit, attr, 1)
+                _floats(ctx, limit, attr, 1, urdf=True)
         for attr in ("effort", "velocity"):
             if jtype in ("revolute", "prismatic") and limit.get(attr) is None:
                 raise ctx.error(limit, f"missing attribute {attr!r} (urdfdom requires it)")
-            if limit.get(attr) is not None and _floats(ctx, limit, attr, 1)[0] < 0:
+            if limit.get(attr) is not None and _floats(ctx, limit, attr, 1, urdf=True)[0] < 0:
                 raise ctx.error(limit, f"{attr}={limit.get(attr)!r} must not be negative")
         if limit.get("lower") is not None and limit.get("upper") is not None and jtype in ("revolute", "prismatic"):
-            if _floats(ctx, limit, "lower", 1)[0] > _floats(ctx, limit, "upper", 1)[0]:
+            if _floats(ctx, limit, "lower", 1, urdf=True)[0] > _floats(ctx, limit, "upper", 1, urdf=True)[0]:
                 raise ctx.error(limit, f"lower={limit.get('lower')!r} is above upper={limit.get('upper')!r}")
 
 
@@ -427,6 +456,8 @@ class UrdfTree:
     joint_child: dict
     links: tuple
     lines: dict
+    #: {joint: the joint it follows} for ``<mimic joint=...>`` joints.
+    mimics: dict = field(default_factory=dict)
 
     @classmethod
     def from_xml(cls, tree: etree._ElementTree, path: str) -> UrdfTree:
@@ -438,7 +469,7 @@ class UrdfTree:
             raise ctx.error(root, "a <robot> needs name=")
         joints, link_elements = root.findall("joint"), root.findall("link")
         _check_counts(path, root, len(joints), len(link_elements))
-        joint_types, parent, child, lines = {}, {}, {}, {}
+        joint_types, parent, child, lines, mimics = {}, {}, {}, {}, {}
         for j in joints:
             name = j.get("name")
             if name is None:
@@ -452,6 +483,9 @@ class UrdfTree:
                 raise ctx.error(j, "a joint needs <parent link=...> and <child link=...>")
             parent[name], child[name] = p.get("link"), c.get("link")
             lines[("joint", name)] = j.sourceline
+            mimic = j.find("mimic")
+            if mimic is not None and mimic.get("joint"):
+                mimics[name] = mimic.get("joint")
         links, seen_links = [], set()  # a set: membership in the list made loading quadratic
         for link in link_elements:
             if link.get("name") is None:
@@ -465,7 +499,7 @@ class UrdfTree:
             for end in (parent[name], child[name]):
                 if end not in seen_links:
                     raise AnnotationError(path, f'<joint name="{name}">', lines[("joint", name)], f"refers to link {end!r}, which is not defined")
-        return cls(path, joint_types, parent, child, tuple(links), lines)
+        return cls(path, joint_types, parent, child, tuple(links), lines, mimics)
 
     def moving_joints_to(self, link: str) -> list[str]:
         """The revolute, continuous and prismatic joints on the path from the root to ``link``."""
@@ -498,6 +532,22 @@ def find_block(tree: etree._ElementTree):
     if len(blocks) > 1:
         raise AnnotationError(str(tree.docinfo.URL), "<stiffpin>", blocks[1].sourceline, "more than one <stiffpin> block; merge them into one")
     return blocks[0] if blocks else None
+
+
+def _note_mimics_of_annotated(urdf: UrdfTree, annotated: set) -> None:
+    """A :class:`~stiffpin.exceptions.LikelySlipWarning` for a mimic joint whose leader is sprung
+    or passive: stiffpin takes the follower as rigid (Pinocchio 4.1 reads it as a joint of its
+    own), so the coupling does not carry the leader's deflection.
+    """
+    followers = sorted(f for f, leader in urdf.mimics.items() if leader in annotated)
+    if followers:
+        import warnings
+
+        from stiffpin.exceptions import LikelySlipWarning
+
+        pairs = ", ".join(f"{f!r} mimics {urdf.mimics[f]!r}" for f in followers)
+        warnings.warn(f"{urdf.path}: {pairs}; stiffpin takes a mimic joint as rigid, so it does not follow its leader's deflection",
+                      LikelySlipWarning, stacklevel=4)
 
 
 def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
@@ -533,6 +583,9 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
                 jtype = urdf.joint_types[name]
                 if jtype not in MOVING_JOINT_TYPES:
                     raise ctx.error(el, f"joint {name!r} is of type {jtype!r}; only revolute, continuous and prismatic joints can be sprung or passive")
+                if name in urdf.mimics:
+                    raise ctx.error(el, f"joint {name!r} mimics {urdf.mimics[name]!r} in the URDF; stiffpin takes a mimic joint as rigid "
+                                        f"(Pinocchio reads it as a joint of its own, its coupling is not modelled): annotate {urdf.mimics[name]!r}")
             has_stiffness, is_passive = el.get("stiffness") is not None, el.get("passive") is not None
             if is_passive and el.get("passive") not in ("true", "false", "1", "0"):
                 raise ctx.error(el, f"passive={el.get('passive')!r}; write passive=\"true\"")
@@ -600,6 +653,11 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
             reference = _reference(ctx, el, urdf)
         else:
             raise ctx.error(el, "unknown element in <stiffpin>; expected <joint>, <spring>, <endpoint>, <platform> or <reference>")
+    if urdf is not None:
+        _note_mimics_of_annotated(urdf, {j.name for j in joint_springs} | {p.name for p in passive})
+    if not joint_springs and not link_springs and not passive:  # a passive-only mechanism is one the loaded mode computes
+        raise ctx.error(block, "the block gives no spring and no passive joint (no stiffness=, passive= or <spring>): every joint is rigid "
+                               "and the stiffness infinite; give joints a stiffness (stiffpin init writes their lines commented, to fill)")
     if urdf is not None:
         dof = sum(JOINT_DOF.get(t, 0) for t in urdf.joint_types.values()) + 6 * len(link_springs)
         if dof > MAX_DOF:

@@ -45,10 +45,34 @@ def checked_value(model: pin.Model, periodic: np.ndarray, name: str, index: int,
     """``value`` of a 1-coordinate joint, refused outside its limits; a revolute angle moved by
     whole turns into them (the configuration a map computes for it).
     """
+    given = value
     if periodic[index]:
         value = float(wrap_angle(value, model.lowerPositionLimit[index], model.upperPositionLimit[index], metrics.JOINT_LIMIT_TOLERANCE))
     refuse_outside(model, periodic, name, index, value)
+    if periodic[index]:
+        warn_if_degrees(name, given, value)  # accepted, a turn or more away: likely degrees
     return value
+
+
+def degrees_note(name: str, value: float, computed: float) -> str | None:
+    """The note for a revolute joint's value beyond a turn (|value| > 2π), computed modulo 2π at
+    ``computed`` but likely in degrees (issue 27); None for a value within a turn.
+    """
+    if not abs(value) > 2 * np.pi:
+        return None
+    return (f"joint {name!r} = {value:.6g} rad is beyond a turn, computed as {computed:.6g} rad; if it is in degrees, "
+            f"give {np.radians(value):.6g} rad")
+
+
+def warn_if_degrees(name: str, value: float, computed: float) -> None:
+    """:func:`degrees_note` as a :class:`~stiffpin.exceptions.LikelySlipWarning`."""
+    note = degrees_note(name, value, computed)
+    if note:
+        import warnings
+
+        from stiffpin.exceptions import LikelySlipWarning
+
+        warnings.warn(note, LikelySlipWarning, stacklevel=4)
 
 
 def check_within_limits(model: pin.Model, periodic: np.ndarray, q: np.ndarray) -> np.ndarray:

@@ -368,7 +368,7 @@ class Robot:
         Q = self._check_batch(Q)
         axes = checked_axes(axes)
         chain = self.chain(frame)
-        tool = ToolPoint.of(tcp)
+        tool = self._tool(frame, tcp)
         return nan_where_refused(lambda Q: self._stiffness_of(chain, Q, axes, method, tool), Q, on_failure)
 
     def _stiffness_of(self, chain: Chain, Q: np.ndarray, axes: str, method: str, tool) -> np.ndarray:
@@ -451,7 +451,7 @@ class Robot:
             compliance_factor=H,
             extra=extra,
         )
-        tool = ToolPoint.of(tcp)
+        tool = self._tool(frame, tcp)
         return with_world_wrench(result if tool is None else result.at_tool(tool.offset), wrench)
 
     # -- compliance: it exists where twists are rigid, not where motions are free ---------------
@@ -502,7 +502,7 @@ class Robot:
         self._refuse_free_motions(chain, J_q, T)
         H = methods.compliance_factor(chain, J_theta)
         C = H @ np.swapaxes(H, 1, 2)
-        return reported(0.5 * (C + np.swapaxes(C, 1, 2)), T, ToolPoint.of(tcp), axes, "compliance")
+        return reported(0.5 * (C + np.swapaxes(C, 1, 2)), T, self._tool(frame, tcp), axes, "compliance")
 
     def analyze_compliance(self, q=None, *, pose=None, actuators=None, frame: str | None = None, axes: str = "world", reference=None, tcp=None, wrench=None,
                            method=None):
@@ -522,7 +522,7 @@ class Robot:
 
         refuse_given("the compliance", C_WHY, method=method)
         axes = checked_axes(axes)
-        tool = ToolPoint.of(tcp)
+        tool = self._tool(frame, tcp)
         qv = self.check_within_limits(self._configuration_or_pose(q, pose, frame, reference, actuators))
         chain = self.chain(frame)
         J_theta, J_q, T = chain.jacobians(qv[None], placements=True)
@@ -682,8 +682,10 @@ class Robot:
         return compensation.compensate(self, targets, wrenches, **kwargs)
 
     def _tool(self, frame, tcp):
-        """The tool point of ``tcp`` in ``frame`` (a serial robot's frame picks its chain), or None."""
-        return ToolPoint.of(tcp)
+        """The tool point of ``tcp`` in ``frame`` (a serial robot's frame picks its chain), or None;
+        an offset beyond the robot's reach warns of millimetres.
+        """
+        return ToolPoint.of(tcp, reach=self.characteristic_length)
 
     def command_placements(self, commands: np.ndarray, frame: str | None = None) -> np.ndarray:
         """The unloaded frame's placements, shape (N, 4, 4), at commands (a serial robot's: configurations, (N, nq))."""

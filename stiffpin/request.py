@@ -100,11 +100,13 @@ class ToolPoint:
     offset: np.ndarray
 
     @classmethod
-    def of(cls, tcp) -> ToolPoint | None:
-        """The tool point of ``tcp`` (x y z [m], x y z roll pitch yaw [m, rad] or 4x4), or None."""
+    def of(cls, tcp, reach: float | None = None) -> ToolPoint | None:
+        """The tool point of ``tcp`` (x y z [m], x y z roll pitch yaw [m, rad] or 4x4), or None;
+        ``reach``: the robot's size [m], beyond which an offset warns of millimetres (:func:`tool_offset`).
+        """
         if tcp is None or isinstance(tcp, ToolPoint):
             return tcp
-        offset = tool_offset(tcp)
+        offset = tool_offset(tcp, reach=reach)
         return cls(offset)
 
     def arm(self, T: np.ndarray) -> np.ndarray:

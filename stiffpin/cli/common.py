@@ -121,7 +121,8 @@ def tool_kwargs(args) -> dict:
         if len(args.tcp) not in (3, 6):
             raise ConfigurationError(f"--tcp takes X Y Z [m] or X Y Z ROLL PITCH YAW [m, rad] in the frame's axes, got {len(args.tcp)} values")
         try:
-            out["tcp"] = ToolPoint.of(args.tcp)
+            ToolPoint.of(args.tcp)  # checked here, so the message names the option; the robot warns of an offset beyond its reach
+            out["tcp"] = list(args.tcp)
         except ConfigurationError as exc:
             raise ConfigurationError(f"--tcp {' '.join(f'{v:g}' for v in args.tcp)}: {exc}") from None
     return out

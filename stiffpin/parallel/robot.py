@@ -255,7 +255,7 @@ class ParallelRobot(Robot):
         :class:`~stiffpin.request.ToolPoint` from the reference frame (None: its origin).
         """
         if frame is None or frame == self.reference_frame:
-            return ToolPoint.of(tcp)
+            return ToolPoint.of(tcp, reach=self.characteristic_length)
         if frame not in self.frame_names:
             raise NameNotFound("frame", frame, self.frame_names, where=self.path)
         model = self.model
