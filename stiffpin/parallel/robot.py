@@ -25,7 +25,6 @@ from stiffpin.request import (
     checked_axes,
     checked_on_failure,
     nan_where_refused,
-    refuse,
     refuse_given,
     reported,
     with_world_wrench,
@@ -220,9 +219,6 @@ class ParallelRobot(Robot):
             return self.inverse_kinematics(pose, reference=reference)
         if actuators is not None:
             return self.forward_kinematics(actuators, reference=reference)[1]
-        if reference is not None:
-            refuse("reference= (--reference)", "a closed configuration given as q", "the reference is where poses are solved from "
-                   "and the direct kinematics starts; give pose= or actuators=, or drop it")
         qv = self.configuration(q)
         if q is not None:
             res = self.closure_residual(qv)
