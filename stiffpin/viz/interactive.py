@@ -63,7 +63,7 @@ class InteractiveViewer(Viewer):
         host = options.get("host", "127.0.0.1")
         # Checked before any server starts: a bad option is one line, nothing to stop.
         self._initial_wrench = None if wrench is None else tuple(float(x) for x in checked_wrench(wrench))
-        if robot.is_parallel:
+        if "pose" in robot.control_modes:  # pose sliders
             self.pose_ranges = controls.pose_ranges(robot, translation_range, rotation_range)
         page_port = checked_port(page_port)
         super().__init__(robot, **options)
@@ -76,7 +76,7 @@ class InteractiveViewer(Viewer):
             self._pushed = 0  # the last version made from Python, which the pages are told of
             self.groups = ("robot", "ellipsoid/translational", "ellipsoid/rotational", "free_motions", *(("legs",) if self.leg_tips else ()),
                            "legend")
-            if robot.is_parallel:
+            if "pose" in robot.control_modes:
                 from stiffpin.maps import home_pose
 
                 self.home_pose = tuple(float(x) for x in home_pose(robot))
@@ -107,13 +107,13 @@ class InteractiveViewer(Viewer):
         """
         robot, old = self.robot, self._state
         if old is None:
-            mode = mode or ("pose" if robot.is_parallel else "q")
+            mode = mode or robot.control_modes[0]
             wrench = wrench or self._initial_wrench or (0.0, 0.0, -self.scale.force, 0.0, 0.0, 0.0)
             visible = {g: True for g in self.groups} | (visible or {})
             old = controls.ViewState(mode=mode, q=result.configuration, wrench=wrench, visible=visible)
         q = np.asarray(result.configuration)
         fields = {"q": q, "force": self.scale.force, "torque": self.scale.torque, "message": message, "version": old.version + 1}
-        if robot.is_parallel:
+        if "q" not in robot.control_modes:  # a platform's pose and actuators
             fields["pose"] = tuple(float(x) for x in (result.extra["pose"] if pose is None else pose))
             fields["actuators"] = {a: float(q[robot.spaces.user_index(a)]) for a in robot.actuators}
         else:
@@ -206,7 +206,7 @@ class InteractiveViewer(Viewer):
     def _merged(self, q, actuators) -> dict:
         """The configuration keywords with mappings merged into the state's values."""
         state = self._state
-        if self.robot.is_parallel:
+        if "q" not in self.robot.control_modes:
             if actuators is not None:
                 return {"actuators": {**state.actuators, **actuators}}
             return {"q": q}
@@ -320,13 +320,10 @@ class InteractiveViewer(Viewer):
         """The description of the controls the page is built from (:func:`stiffpin.viz.panel.page`)."""
         with self._lock:
             state, robot = self._state, self.robot
-            if robot.is_parallel:
-                sliders = {
-                    "pose": controls.pose_sliders(self.home_pose, state.pose, *self.pose_ranges),
-                    "actuators": controls.joint_sliders(robot, robot.actuators, state.actuators),
-                }
-            else:
-                sliders = {"q": controls.joint_sliders(robot, controls.slider_joints(robot), state.joints)}
+            make = {"pose": lambda: controls.pose_sliders(self.home_pose, state.pose, *self.pose_ranges),
+                    "actuators": lambda: controls.joint_sliders(robot, robot.actuators, state.actuators),
+                    "q": lambda: controls.joint_sliders(robot, controls.slider_joints(robot), state.joints)}
+            sliders = {mode: make[mode]() for mode in robot.control_modes}
             return {"title": Path(str(robot.path)).name, "meshcat_url": meshcat_url,
                     "sliders": {m: [s.as_dict() for s in ss] for m, ss in sliders.items()}, "groups": list(self.groups),
                     "group_labels": {g: controls.GROUP_LABELS.get(g, g) for g in self.groups},
@@ -371,7 +368,7 @@ class InteractiveViewer(Viewer):
             self._applying = True
             try:
                 mode = request.get("mode", state.mode)
-                allowed = ("pose", "actuators") if self.robot.is_parallel else ("q",)
+                allowed = self.robot.control_modes
                 if mode not in allowed:
                     raise ConfigurationError(f"mode {mode!r}: this robot's sliders are {' or '.join(allowed)}")
                 values = _numbers(request.get("values") or {}, "slider")
@@ -418,7 +415,7 @@ class InteractiveViewer(Viewer):
         """
         from stiffpin.limits import degrees_note
 
-        if not isinstance(values, dict) or self.robot.is_parallel:
+        if not isinstance(values, dict) or "q" not in self.robot.control_modes:
             return None
         notes = [degrees_note(name, value, self._state.joints.get(name, value)) for name, value in values.items()]
         return "; ".join(n for n in notes if n) or None
