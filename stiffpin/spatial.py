@@ -166,14 +166,18 @@ def pose_matrix(pose, what: str = "the pose") -> np.ndarray:
         raise ConfigurationError(f"a pose is x y z roll pitch yaw [m, rad] or a 4x4 matrix, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ConfigurationError(f"{what} holds a non-finite value")
-    offset = arr[:3, 3] if arr.shape == (4, 4) else arr[:3]
-    if np.max(np.abs(offset)) > MAX_LENGTH:
-        raise ConfigurationError(f"{what}: a translation of {np.max(np.abs(offset)):g} m is beyond {MAX_LENGTH:g} m; give it in metres")
+    _check_bounds(arr[:3, 3] if arr.shape == (4, 4) else arr[:3], None if arr.shape == (4, 4) else arr[3:], what)
     if arr.shape == (4, 4):
         return _check_rigid(arr, f"{what} (4x4)")
-    if np.max(np.abs(arr[3:])) > MAX_WRAPPED_ANGLE:
-        raise ConfigurationError(f"{what}: an angle of {np.max(np.abs(arr[3:])):g} rad is beyond {MAX_WRAPPED_ANGLE:g} rad; give roll, pitch, yaw in radians")
     return transform_from_xyz_rpy(arr[:3], arr[3:])
+
+
+def _check_bounds(translations: np.ndarray, angles: np.ndarray | None, what: str) -> None:
+    """Refuse a translation beyond :data:`MAX_LENGTH` or an angle beyond :data:`MAX_WRAPPED_ANGLE`."""
+    if translations.size and np.max(np.abs(translations)) > MAX_LENGTH:
+        raise ConfigurationError(f"{what}: a translation of {np.max(np.abs(translations)):g} m is beyond {MAX_LENGTH:g} m; give it in metres")
+    if angles is not None and angles.size and np.max(np.abs(angles)) > MAX_WRAPPED_ANGLE:
+        raise ConfigurationError(f"{what}: an angle of {np.max(np.abs(angles)):g} rad is beyond {MAX_WRAPPED_ANGLE:g} rad; give roll, pitch, yaw in radians")
 
 
 def pose_matrices(poses) -> np.ndarray:
@@ -182,12 +186,15 @@ def pose_matrices(poses) -> np.ndarray:
     if arr.ndim == 2 and arr.shape[1] == 6:
         if not np.all(np.isfinite(arr)):
             raise ConfigurationError("poses hold a non-finite value")
+        _check_bounds(arr[:, :3], arr[:, 3:], "a pose")
         T = np.zeros((arr.shape[0], 4, 4))
         T[:, :3, :3] = rpy_to_matrix(arr[:, 3:])
         T[:, :3, 3] = arr[:, :3]
         T[:, 3, 3] = 1.0
         return T
     if arr.ndim == 3 and arr.shape[1:] == (4, 4):
+        if np.all(np.isfinite(arr)):
+            _check_bounds(arr[:, :3, 3], None, "a pose")
         return _check_rigid(arr, "every 4x4 pose")
     raise ConfigurationError(f"poses are an (N, 6) array of x y z roll pitch yaw or (N, 4, 4), got shape {arr.shape}")
 

@@ -493,3 +493,15 @@ def test_the_request_page_s_commands_run(capsys, monkeypatch):
     for command in commands:
         assert main(shlex.split(command)[1:]) == 0, (command, capsys.readouterr().err)
         assert capsys.readouterr().out.strip()
+
+
+@pytest.mark.parametrize("kind", STIFF)
+def test_a_pose_beyond_float_sense_is_refused_by_every_pose_entry(where, kind):
+    """Issue 27: a target at x = 1e308 ran the library's compensation to "inf m away"; every entry
+    that takes poses reads them through the same bound (spatial.pose_matrices)."""
+    robot, kwargs, _ = where[kind]
+    far = np.array([[1e308, 0, 0.8, 0, 0, 0]])
+    for call in (lambda: robot.compensate(far, WRENCH), lambda: robot.stiffness_many(poses=far), lambda: robot.inverse_kinematics_many(far),
+                 lambda: robot.equilibrium_many(poses=far, wrench=WRENCH)):
+        with pytest.raises(stiffpin.ConfigurationError, match="beyond 1e\\+09 m"):
+            call()
