@@ -514,6 +514,26 @@ class UrdfTree:
         return found[::-1]
 
 
+def _moving_joint(ctx, el, seen: dict, urdf, what: str, again: str, only: str) -> str:
+    """The name of the moving joint ``el`` names, once among ``seen`` (name -> line), known to the
+    URDF and revolute, continuous or prismatic; each refusal names the element and its line.
+    ``what``, ``again`` (with ``{line}``) and ``only`` word the messages for the element's place.
+    """
+    name = el.get("name")
+    if not name:
+        raise ctx.error(el, f"{what} needs name=")
+    if name in seen:
+        raise ctx.error(el, f"joint {name!r} " + again.format(line=seen[name]))
+    seen[name] = el.sourceline
+    if urdf is not None:
+        if name not in urdf.joint_types:
+            moving = [n for n, t in urdf.joint_types.items() if t in MOVING_JOINT_TYPES]
+            raise ctx.error(el, f"unknown joint {name!r}; moving joints of {urdf.path}: {', '.join(moving) or 'none'}")
+        if urdf.joint_types[name] not in MOVING_JOINT_TYPES:
+            raise ctx.error(el, f"joint {name!r} is of type {urdf.joint_types[name]!r}; {only}")
+    return name
+
+
 def _known_attributes(ctx: _Context, element, known: tuple[str, ...]) -> None:
     """Refuse an attribute the format does not define, suggesting the closest known one (a typo)."""
     for attr in element.attrib:
@@ -570,19 +590,9 @@ def parse_annotations(block, path: str, urdf: UrdfTree | None) -> Annotations:
             continue
         if el.tag == "joint":
             _known_attributes(ctx, el, ("name", "stiffness", "passive"))
-            name = el.get("name")
-            if not name:
-                raise ctx.error(el, "a <joint> needs name=")
-            if name in seen:
-                raise ctx.error(el, f"joint {name!r} is already annotated at line {seen[name]}; a joint is either passive or sprung, once")
-            seen[name] = el.sourceline
+            name = _moving_joint(ctx, el, seen, urdf, "a <joint>", "is already annotated at line {line}; a joint is either passive or sprung, once",
+                                 "only revolute, continuous and prismatic joints can be sprung or passive")
             if urdf is not None:
-                if name not in urdf.joint_types:
-                    moving = [n for n, t in urdf.joint_types.items() if t in MOVING_JOINT_TYPES]
-                    raise ctx.error(el, f"unknown joint {name!r}; moving joints of {urdf.path}: {', '.join(moving) or 'none'}")
-                jtype = urdf.joint_types[name]
-                if jtype not in MOVING_JOINT_TYPES:
-                    raise ctx.error(el, f"joint {name!r} is of type {jtype!r}; only revolute, continuous and prismatic joints can be sprung or passive")
                 if name in urdf.mimics:
                     raise ctx.error(el, f"joint {name!r} mimics {urdf.mimics[name]!r} in the URDF; stiffpin takes a mimic joint as rigid "
                                         f"(Pinocchio reads it as a joint of its own, its coupling is not modelled): annotate {urdf.mimics[name]!r}")
@@ -688,19 +698,8 @@ def _reference(ctx: _Context, element, urdf: UrdfTree | None) -> Reference:
         if joint.tag != "joint":
             raise ctx.error(joint, 'a <reference> holds only <joint name="..." value="..."/> elements')
         _known_attributes(ctx, joint, ("name", "value"))
-        name = joint.get("name")
-        if not name:
-            raise ctx.error(joint, "a <reference> <joint> needs name=")
-        if name in seen:
-            raise ctx.error(joint, f"joint {name!r} is already in the <reference> at line {seen[name]}; give each joint once")
-        seen[name] = joint.sourceline
-        if urdf is not None:
-            moving = [n for n, t in urdf.joint_types.items() if t in MOVING_JOINT_TYPES]
-            if name not in urdf.joint_types:
-                raise ctx.error(joint, f"unknown joint {name!r}; moving joints of {urdf.path}: {', '.join(moving) or 'none'}")
-            if urdf.joint_types[name] not in MOVING_JOINT_TYPES:
-                raise ctx.error(joint, f"joint {name!r} is of type {urdf.joint_types[name]!r}; a reference gives values of revolute, continuous "
-                                       "and prismatic joints")
+        name = _moving_joint(ctx, joint, seen, urdf, "a <reference> <joint>", "is already in the <reference> at line {line}; give each joint once",
+                             "a reference gives values of revolute, continuous and prismatic joints")
         (value,) = _floats(ctx, joint, "value", 1)
         values.append((name, value))
     return Reference(tuple(values), element.sourceline)
