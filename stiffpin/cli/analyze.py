@@ -39,12 +39,12 @@ def cmd_analyze(args) -> int:
     if args.loaded or args.gravity:
         if not args.loaded:
             raise ConfigurationError("--gravity needs --loaded (the equilibrium under the robot's weight)")
-        if args.wrench is None and not args.gravity:
-            raise ConfigurationError("--loaded needs a load: --wrench FX FY FZ MX MY MZ [N, N·m] and/or --gravity")
         if args.axes != "world":
             refuse("--axes local", "stiffpin analyze --loaded", "the load is a dead load fixed in the world, reported in world-aligned axes")
         if args.method is not None:
             refuse("--method", "stiffpin analyze --loaded", "the tangent stiffness of the equilibrium is one formula")
+        if args.wrench is None and not args.gravity:
+            raise ConfigurationError("--loaded needs a load: --wrench FX FY FZ MX MY MZ [N, N·m] and/or --gravity")
         loaded = robot.equilibrium(wrench=args.wrench, gravity=args.gravity, critical=True, **kwargs)
         print(json.dumps(loaded.as_dict(), indent=2, allow_nan=False) if args.json else loaded.describe())
         return 0
