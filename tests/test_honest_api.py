@@ -77,7 +77,8 @@ def test_analyze_refuses_a_configuration_outside_the_limits_and_accepts_it_two_p
     with pytest.raises(ConfigurationError, match="outside its limits"):
         robot.compliance({"j2": 3.1 - 4 * np.pi})
     a = robot.analyze({"j2": -2.9})
-    b = robot.analyze({"j2": -2.9 + 2 * np.pi * 3})
+    with pytest.warns(stiffpin.exceptions.LikelySlipWarning, match="beyond a turn"):  # issue 27: degrees are the likely slip
+        b = robot.analyze({"j2": -2.9 + 2 * np.pi * 3})
     np.testing.assert_allclose(a.stiffness, b.stiffness, rtol=0, atol=1e-8 * np.abs(a.stiffness).max())
 
 

@@ -116,9 +116,11 @@ def test_a_value_at_the_limit_within_the_tolerance_is_accepted_by_both():
 def test_a_revolute_angle_a_turn_away_is_the_same_configuration_for_analyze_and_map():
     robot = stiffpin.load(ARM)
     turned = 0.3 + 2 * math.pi
-    np.testing.assert_allclose(robot.configuration({"shoulder": turned}), robot.configuration({"shoulder": 0.3}), rtol=0, atol=1e-15)
+    with pytest.warns(stiffpin.exceptions.LikelySlipWarning, match="beyond a turn"):  # issue 27: degrees are the likely slip
+        np.testing.assert_allclose(robot.configuration({"shoulder": turned}), robot.configuration({"shoulder": 0.3}), rtol=0, atol=1e-15)
     K = robot.stiffness({"shoulder": 0.3})
-    np.testing.assert_allclose(robot.stiffness({"shoulder": turned}), K, rtol=0, atol=1e-12 * np.abs(K).max())
+    with pytest.warns(stiffpin.exceptions.LikelySlipWarning):
+        np.testing.assert_allclose(robot.stiffness({"shoulder": turned}), K, rtol=0, atol=1e-12 * np.abs(K).max())
     result = maps.stiffness_map(robot, {"shoulder": [0.3, turned, -turned]})
     assert list(result.status) == [maps.OK, maps.OK, maps.OK]
     np.testing.assert_allclose(result.stiffness[1], result.stiffness[0], rtol=0, atol=1e-12 * np.abs(K).max())
