@@ -460,7 +460,7 @@ def test_a_page_of_another_local_address_cannot_move_the_robot(page, arm_handle)
             self.wfile.write(html)
 
         def log_message(self, *args):
-            pass
+            """Quiet: the test reads no server log."""
 
     server = ThreadingHTTPServer(("127.0.0.2", arm_handle.page_server.port), Attacker)  # the same port: an Origin with the right port
     thread = threading.Thread(target=server.serve_forever, daemon=True)
