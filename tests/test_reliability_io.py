@@ -158,8 +158,9 @@ WRITER = """
         (signal.SIGTERM, "", -signal.SIGTERM),  # default handling: dies by the signal, after cleaning up
         (signal.SIGTERM, "signal.signal(signal.SIGTERM, lambda *a: sys.exit(3))", 3),  # the caller's own handler still runs
         (signal.SIGINT, "", -signal.SIGINT),  # KeyboardInterrupt propagates: Python ends by SIGINT (the CLI prints "interrupted")
+        (signal.SIGHUP, "", -signal.SIGHUP),  # a closed terminal (issue 27, item 4): cleaned up as SIGTERM is
     ],
-    ids=["sigterm-default", "sigterm-handler", "sigint"],
+    ids=["sigterm-default", "sigterm-handler", "sigint", "sighup"],
 )
 def test_a_signal_during_a_write_leaves_no_temporary_file(tmp_path, sig, prelude, status):
     (tmp_path / "out.npz").write_bytes(b"previous")

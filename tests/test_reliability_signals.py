@@ -12,7 +12,6 @@ import os
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -67,37 +66,3 @@ def test_no_map_worker_outlives_its_parent(tmp_path, sig):
             parent.wait()
         parent.stderr.close()
     assert [p.name for p in tmp_path.iterdir()] == []
-
-
-WRITER = """
-    import sys, time
-    from stiffpin.io import atomic_write
-
-    def slow(tmp):
-        with open(tmp, "wb") as fh:
-            fh.write(b"x" * 1_000_000)
-            fh.flush()
-            print("writing", flush=True)
-            time.sleep(60)
-
-    atomic_write("out.npz", writer=slow)
-"""
-
-
-def test_sighup_during_a_write_leaves_no_temporary_file(tmp_path):
-    (tmp_path / "out.npz").write_bytes(b"previous")
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(WRITER)], cwd=tmp_path, env=env, stdout=subprocess.PIPE, text=True)
-    try:
-        assert child.stdout.readline().strip() == "writing"
-        assert len(list(tmp_path.iterdir())) == 2
-        child.send_signal(signal.SIGHUP)
-        child.wait(timeout=30)
-    finally:
-        if child.poll() is None:
-            child.kill()
-            child.wait()
-        child.stdout.close()
-    assert child.returncode == -signal.SIGHUP
-    assert [p.name for p in tmp_path.iterdir()] == ["out.npz"]
-    assert (tmp_path / "out.npz").read_bytes() == b"previous"
