@@ -59,7 +59,7 @@ MAX_SPRING_CONDITION = 1e14
 #: Most ``<joint>`` elements in a URDF (example-robot-data's largest, tiago_dual, has under 220).
 #: Pinocchio 4.1's URDF loader recurses once per joint along a chain and overflows its stack (a
 #: segfault, no message) between 3600 and 3800 joints on an 8 MiB stack, and between 700 and 1000
-#: in a thread with a 2 MiB stack; 500 loads in both (tests/test_reliability_limits.py).
+#: in a thread with a 2 MiB stack; 500 loads in both (tests/test_size_limits.py).
 MAX_JOINTS = 500
 #: Most ``<link>`` elements in a URDF (a tree of MAX_JOINTS joints has one link more).
 MAX_LINKS = MAX_JOINTS + 1

@@ -1,7 +1,7 @@
 """Writing files atomically: a reader never sees a half-written file, and an interrupted run
 leaves the previous file (or none) in place.
 
-What :func:`atomic_write` promises (docs/guarantees.md, tests/test_reliability_io.py):
+What :func:`atomic_write` promises (docs/guarantees.md, tests/test_output_files.py):
 
 - The destination must be a regular file or not exist. A symlink is written through: the file it
   points to is replaced (as ``open(path, "w")`` would write into it) and the link is kept. A

@@ -1,4 +1,4 @@
-"""What the tests of issue 17 (tests/test_reliability_*.py) share."""
+"""Helpers the command-line tests share: a run that must end in one error line and exit status 2."""
 
 from __future__ import annotations
 

@@ -1,15 +1,18 @@
 """Shared test helpers: random annotated serial chains and small matrix factories.
 
 Other test modules may import these directly (``from conftest import random_chain``); every
-factory takes a seeded ``numpy.random.Generator`` so a failing case can be replayed.
+factory takes a seeded ``numpy.random.Generator`` so a failing case can be replayed. Also the
+fixtures every test file may ask for: ``load_urdf`` and the browser tests' ``browser`` and ``page``.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+import browser_scene
 import numpy as np
 import pytest
 
@@ -248,3 +251,29 @@ def wide_tripteron_grid(tmp_path: Path, side: int):
     poses = np.zeros((g.size**3, 6))
     poses[:, :3] = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
     return stiffpin.load(f), poses
+
+
+# -- the browser tests' Chromium (tests/browser_scene.py) -------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Headless Chromium for the browser tests of one module, closed after them."""
+    from playwright.sync_api import sync_playwright
+
+    assert os.path.exists(browser_scene.CHROMIUM), "the browser tests need Debian's chromium (apt-get install chromium; .ci/run installs it)"
+    with sync_playwright() as p:
+        chromium = p.chromium.launch(executable_path=browser_scene.CHROMIUM, args=browser_scene.CHROMIUM_FLAGS, headless=True)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
+
+
+@pytest.fixture
+def page(browser):
+    """A fresh page (its own context) of :func:`browser`."""
+    context = browser.new_context(viewport=browser_scene.VIEWPORT)
+    page = context.new_page()
+    yield page
+    context.close()

@@ -1,12 +1,16 @@
 """The batched API equals the one-at-a-time API (issue: speed), and the batched SPD routines
 equal LAPACK."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from conftest import random_chain, random_configuration
 
 import stiffpin
 from stiffpin.batched import ELEMENTWISE_MIN_BATCH, spd_inverse, spd_solve
+
+MODELS = Path(__file__).resolve().parent.parent / "models"
 
 RTOL = 1e-12
 
@@ -32,7 +36,7 @@ def test_batched_equals_one_at_a_time_on_random_serial_chains(seed, load_urdf):
 
 
 def test_batched_equals_one_at_a_time_on_gough_poses():
-    robot = stiffpin.load("models/gough_b.urdf")
+    robot = stiffpin.load(str(MODELS / "gough_b.urdf"))
     rng = np.random.default_rng(5)
     P = np.zeros((300, 6))
     P[:, :3] = rng.uniform([-0.08, -0.08, 0.72], [0.08, 0.08, 0.88], (300, 3))
@@ -54,7 +58,7 @@ def test_batched_equals_one_at_a_time_on_gough_poses():
 
 
 def test_unreachable_poses_are_nan_in_the_batch_and_an_error_otherwise():
-    robot = stiffpin.load("models/gough_b.urdf")
+    robot = stiffpin.load(str(MODELS / "gough_b.urdf"))
     P = np.tile([0.0, 0.0, 0.8, 0.0, 0.0, 0.0], (60, 1))
     P[17, 2] = 3.0  # far beyond the actuators' stroke
     K = robot.stiffness_many(poses=P, on_failure="nan")
@@ -124,7 +128,7 @@ def test_every_leg_is_solved_on_its_own_model_under_a_free_flyer():
     any more; links named like their joints reduce like any other file)."""
     from models.zoo import path
 
-    for robot in (stiffpin.load("models/gough_b.urdf"), stiffpin.load(path("names_shared"))):
+    for robot in (stiffpin.load(str(MODELS / "gough_b.urdf")), stiffpin.load(path("names_shared"))):
         for leg, (ik_model, _, _) in zip(robot.legs, robot.ik.ik_models()):
             assert ik_model.nq == leg.chain.model.nq + 7
             assert list(ik_model.names[2:]) == list(leg.chain.model.names[1:])
@@ -184,7 +188,7 @@ def test_gough_poses_in_the_platforms_own_axes():
     one-at-a-time and analysis paths."""
     from stiffpin.spatial import pose_matrices, to_local_axes
 
-    robot = stiffpin.load("models/gough_b.urdf")
+    robot = stiffpin.load(str(MODELS / "gough_b.urdf"))
     rng = np.random.default_rng(9)
     P = np.zeros((80, 6))
     P[:, :3] = rng.uniform([-0.05, -0.05, 0.75], [0.05, 0.05, 0.85], (80, 3))
@@ -203,7 +207,7 @@ def test_one_pose_at_a_time_along_a_path_with_jumps_equals_the_batch():
     """The single-pose path predicts each leg from the last pose; jumps (a far pose), a batched
     call in between (which moves the last solution) and an explicit reference all give the batch's
     matrices."""
-    robot = stiffpin.load("models/gough_b.urdf")
+    robot = stiffpin.load(str(MODELS / "gough_b.urdf"))
     P = np.zeros((40, 6))
     P[:, 0] = np.linspace(-0.06, 0.06, 40)
     P[:, 2] = 0.8

@@ -7,7 +7,7 @@ import json
 
 import numpy as np
 import pytest
-from test_honest_defects import SPREAD_CHAIN
+from urdf_texts import SPREAD_CHAIN
 
 import stiffpin
 import stiffpin.maps

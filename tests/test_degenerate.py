@@ -25,6 +25,7 @@ import mpmath
 import numpy as np
 import pytest
 from lxml import etree
+from mp_reference import DIGITS, eigenvalues_mpmath, eq2_mpmath, mp_matrix, scaled_error
 
 import stiffpin
 import stiffpin.spatial
@@ -32,43 +33,6 @@ from stiffpin.exceptions import KinematicsError, SingularityError
 from stiffpin.stiffness import scaling
 
 ROOT = Path(__file__).resolve().parent.parent
-DIGITS = 50
-
-
-# -- references --------------------------------------------------------------------------------
-
-
-def _mp(a: np.ndarray) -> mpmath.matrix:
-    return mpmath.matrix([[mpmath.mpf(float(x)) for x in row] for row in np.atleast_2d(a)])
-
-
-def eq2_mpmath(J_theta: np.ndarray, K_theta: np.ndarray, J_q: np.ndarray) -> np.ndarray:
-    """Eq. (2) at 50 digits: the upper-left 6x6 block of [[J_theta K_theta^-1 J_theta^T, J_q], [J_q^T, 0]]^-1."""
-    with mpmath.workdps(DIGITS):
-        Jt, Jq = _mp(J_theta), _mp(J_q) if J_q.shape[1] else None
-        C0 = Jt * mpmath.inverse(_mp(K_theta)) * Jt.T
-        n_q = J_q.shape[1]
-        B = mpmath.zeros(6 + n_q, 6 + n_q)
-        for i in range(6):
-            for j in range(6):
-                B[i, j] = C0[i, j]
-            for k in range(n_q):
-                B[i, 6 + k] = B[6 + k, i] = Jq[i, k]
-        inverse = mpmath.inverse(B)
-        return np.array([[float(inverse[i, j]) for j in range(6)] for i in range(6)])
-
-
-def eigenvalues_mpmath(K: np.ndarray, D: np.ndarray) -> np.ndarray:
-    """Eigenvalues of D K D at 50 digits, ascending."""
-    with mpmath.workdps(DIGITS):
-        Ks = _mp(D[:, None] * K * D[None, :])
-        return np.sort(np.array([float(mpmath.re(v)) for v in mpmath.eigsy(Ks)[0]]))
-
-
-def scaled_error(K: np.ndarray, K_ref: np.ndarray, length: float) -> float:
-    """max |D (K - K_ref) D| / max |D K_ref D|: translations and rotations on one scale."""
-    D = scaling(length)
-    return float(np.abs(D[:, None] * (K - K_ref) * D[None, :]).max() / np.abs(D[:, None] * K_ref * D[None, :]).max())
 
 
 # -- test robots -------------------------------------------------------------------------------
@@ -403,7 +367,7 @@ def test_stiffnesses_from_1e_2_to_1e12_match_50_digit_arithmetic(tmp_path):
     assert eig_ref[-1] / eig_ref[0] > 1e14
     assert result.condition == pytest.approx(eig_ref[-1] / eig_ref[0], rel=0.05)  # an estimate: its small end is round-off limited
     with mpmath.workdps(DIGITS):
-        C_mp = _mp(J_theta) * mpmath.inverse(_mp(K_theta)) * _mp(J_theta).T
+        C_mp = mp_matrix(J_theta) * mpmath.inverse(mp_matrix(K_theta)) * mp_matrix(J_theta).T
         Dinv = mpmath.diag([1 / mpmath.mpf(float(d)) for d in D])
         compliance_ref = np.sort([float(v) for v in mpmath.eigsy(Dinv * C_mp * Dinv)[0]])[::-1]  # softest first
         C_ref = np.array([[float(C_mp[i, j]) for j in range(6)] for i in range(6)])

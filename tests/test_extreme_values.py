@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from reliability_helpers import one_line_status_2
+from cli_helpers import one_line_status_2
 
 import stiffpin
 import stiffpin.cli

@@ -32,7 +32,7 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from lxml import etree
-from test_degenerate import eq2_mpmath, scaled_error  # eq. (2) at 50 digits, the reference
+from mp_reference import eq2_mpmath, scaled_error  # eq. (2) at 50 digits, the reference
 
 import stiffpin
 from stiffpin.cli import main

@@ -14,7 +14,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from reliability_helpers import one_line_status_2
+from cli_helpers import one_line_status_2
 
 from stiffpin.io import MAX_FILE_BYTES, read_limited
 

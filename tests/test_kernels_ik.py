@@ -18,6 +18,8 @@ from stiffpin import stiffness as sm
 from stiffpin.kernels import ik as kik
 from stiffpin.spatial import pose_error_local, pose_matrices
 
+MODELS = ROOT / "models"
+
 pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="numba not installed or kernels switched off")
 
 REL = 1e-12
@@ -298,9 +300,8 @@ def test_legs_alike_in_kinematics_but_not_in_springs_share_the_ik_and_keep_their
     """The IK groups legs by structure only; the stiffness of each leg is its own springs'. Case
     B with three actuators twice as stiff: the poses' stiffness equals the closed
     configurations' (legs summed by eq. (5) one by one), with kernels on and off."""
-    from pathlib import Path
 
-    text = Path("models/gough_b.urdf").read_text()
+    text = (MODELS / "gough_b.urdf").read_text()
     for leg in (1, 3, 5):
         text = text.replace(f'<joint name="leg{leg}_act" stiffness="2000000.0"/>', f'<joint name="leg{leg}_act" stiffness="4000000.0"/>')
     robot = stiffpin.load(text)
@@ -317,7 +318,7 @@ def test_legs_alike_in_kinematics_but_not_in_springs_share_the_ik_and_keep_their
     with kernels.reference():
         reference = robot.stiffness_many(poses=poses)
     assert (np.abs(K - reference).max(axis=(1, 2)) / scale).max() < 1e-12
-    uniform = stiffpin.load("models/gough_b.urdf").stiffness_many(poses=poses)
+    uniform = stiffpin.load(str(MODELS / "gough_b.urdf")).stiffness_many(poses=poses)
     assert (np.abs(K - uniform).max(axis=(1, 2)) / scale).min() > 1e-3  # the springs do count
 
 

@@ -14,6 +14,8 @@ stiffness_many(Q), resisted_wrenches(Q), wrench_spaces and point_metrics.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -26,6 +28,8 @@ from stiffpin import stiffness as sm
 from stiffpin.kernels import metrics as kernel
 from stiffpin.maps import compute_chunk, home_pose
 from stiffpin.maps.chunk import point_metrics, resisted_wrenches
+
+MODELS = Path(__file__).resolve().parent.parent / "models"
 
 pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="numba not installed or kernels switched off (STIFFPIN_KERNELS=numpy)")
 
@@ -77,12 +81,12 @@ def kernel_and_reference(robot, kind, inputs, wrench=WRENCH):
 
 @pytest.fixture(scope="module")
 def gough_b():
-    return stiffpin.load("models/gough_b.urdf")
+    return stiffpin.load(str(MODELS / "gough_b.urdf"))
 
 
 @pytest.fixture(scope="module")
 def gough_a():
-    return stiffpin.load("models/gough_a.urdf")
+    return stiffpin.load(str(MODELS / "gough_a.urdf"))
 
 
 def _gough_poses(robot, rng, n):
@@ -293,7 +297,7 @@ def test_a_map_without_matrices_has_the_same_metrics_and_no_stiffness_in_its_fil
 
     args = [
         "map",
-        "models/gough_b.urdf",
+        str(MODELS / "gough_b.urdf"),
         "--grid",
         "x=-0.05:0.05:7",
         "--grid",

@@ -106,11 +106,12 @@ def test_cli_analyze_loaded_prints_the_loaded_state_beside_the_unloaded_stiffnes
 
 
 def test_cli_analyze_loaded_says_when_it_buckles(tmp_path, capsys):
-    from test_loaded_closed_form import K_HINGE, LENGTH, hinge_urdf
+    import loaded_examples
 
-    path = hinge_urdf(tmp_path)
+    k, length = 150.0, 0.8  # the hinge of tests/test_loaded_closed_form.py: it buckles at k/L
+    path = loaded_examples.hinge_urdf(tmp_path, k, length, 1e7)
     # past the buckling load k/L the loading path stops at k/L: one line, exit 2, where and why
-    assert main(["analyze", str(path), "--wrench", str(-1.5 * K_HINGE / LENGTH), "0", "0", "0", "0", "0", "--loaded"]) == 2
+    assert main(["analyze", str(path), "--wrench", str(-1.5 * k / length), "0", "0", "0", "0", "0", "--loaded"]) == 2
     captured = capsys.readouterr()
     assert "0.666666666" in captured.err and "bifurcation" in captured.err and "buckling" in captured.err
     assert captured.err.count("\n") == 1 and "Traceback" not in captured.err

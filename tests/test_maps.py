@@ -2,6 +2,7 @@
 the chunks run (here, local processes, a Dask cluster), masks, files and the command line."""
 
 import struct
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,9 +14,11 @@ from stiffpin.exceptions import KinematicsError, SingularityError
 from stiffpin.maps import METRICS, load_map, stiffness_map
 from stiffpin.plots import plot_map
 
-GOUGH_A = "models/gough_a.urdf"
-GOUGH_B = "models/gough_b.urdf"
-ARM = "models/planar_arm.urdf"
+MODELS = Path(__file__).resolve().parent.parent / "models"
+
+GOUGH_A = str(MODELS / "gough_a.urdf")
+GOUGH_B = str(MODELS / "gough_b.urdf")
+ARM = str(MODELS / "planar_arm.urdf")
 WRENCH = np.array([30.0, -20.0, -100.0, 2.0, -1.0, 0.5])
 
 

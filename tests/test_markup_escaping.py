@@ -15,7 +15,6 @@ from pathlib import Path
 
 import pytest
 from lxml import etree
-from test_viz_browser import browser  # noqa: F401 (the shared fixture)
 
 import stiffpin
 from stiffpin.cli import main
@@ -95,7 +94,7 @@ def test_a_robot_whose_names_hold_comment_markup_loads(tmp_path):
 
 @pytest.mark.browser
 @pytest.mark.slow
-def test_the_panel_of_a_robot_whose_names_hold_comment_markup_has_its_sliders(browser):  # noqa: F811 (the shared fixture)
+def test_the_panel_of_a_robot_whose_names_hold_comment_markup_has_its_sliders(browser):
     """Chromium: joint names holding ``<!--`` and ``<script>`` (the script element's escapes)
     swallowed the page's script; every slider is there, named as in the URDF."""
     from stiffpin import viz

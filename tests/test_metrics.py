@@ -3,6 +3,8 @@ reduce the same kernel, a batch equals its items one at a time, and the numbers 
 computations written out independently here. The checks the analysis and the maps share (the
 wrench, the joint limits) are one."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from conftest import random_chain, random_configuration
@@ -14,6 +16,8 @@ from stiffpin.exceptions import ConfigurationError, SingularityError
 from stiffpin.maps import compute_chunk, stiffness_map
 from stiffpin.maps.chunk import point_metrics, resisted_wrenches
 from stiffpin.stiffness import scaling
+
+MODELS = Path(__file__).resolve().parent.parent / "models"
 
 WRENCH = np.array([30.0, -20.0, -100.0, 2.0, -1.0, 0.5])
 VERTICAL = np.array([0.0, 0.0, -100.0, 0.0, 0.0, 0.0])  # resisted at case A's home pose
@@ -44,7 +48,7 @@ def cases(tmp_path_factory):
     rng = np.random.default_rng(11)
     out = []
     for name in ("planar_arm.urdf", "planar_3rpr.urdf", "gough_a.urdf", "gough_b.urdf", "ur5.stiffpin.xml", "panda.stiffpin.xml"):
-        robot = stiffpin.load(f"models/{name}")
+        robot = stiffpin.load(MODELS / name)
         out.append((robot, _configurations(robot, rng, 6)))
     for seed, n_passive in ((1, 2), (2, 3), (3, 4)):
         chain = random_chain(np.random.default_rng(seed), n_passive=n_passive, n_link_springs=2)
@@ -260,7 +264,7 @@ def test_the_kernel_agrees_with_computations_written_out(cases):
 def test_maps_refuse_the_wrenches_the_analysis_refuses():
     """The wrench check is one: too large a component is refused by a map as by the analysis
     (before, a map let it overflow)."""
-    arm = stiffpin.load("models/planar_arm.urdf")
+    arm = stiffpin.load(str(MODELS / "planar_arm.urdf"))
     huge = [2e100, 0, 0, 0, 0, 0]
     with pytest.raises(ConfigurationError, match="exceeds") as analysed:
         arm.analyze(wrench=huge)
@@ -278,7 +282,7 @@ def test_maps_refuse_the_wrenches_the_analysis_refuses():
 
 def test_one_joint_limit_tolerance_for_maps_and_the_inverse_kinematics():
     """A joint value within JOINT_LIMIT_TOLERANCE past its limit is in; beyond, unreachable."""
-    arm = stiffpin.load("models/planar_arm.urdf")
+    arm = stiffpin.load(str(MODELS / "planar_arm.urdf"))
     upper = arm.model.upperPositionLimit[0]
     tol = metrics.JOINT_LIMIT_TOLERANCE
     m = stiffness_map(arm, {"shoulder": [upper, upper + 0.5 * tol, upper + 2 * tol]})

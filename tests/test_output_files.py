@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 import pytest
-from reliability_helpers import one_line_status_2
+from cli_helpers import one_line_status_2
 
 from stiffpin.exceptions import OutputError
 from stiffpin.io import atomic_write

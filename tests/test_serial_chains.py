@@ -21,6 +21,8 @@ from stiffpin import spatial
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import MethodError, SingularityError
 
+MODELS = Path(__file__).resolve().parent.parent / "models"
+
 EXACT_RTOL = 1e-8
 METHODS = ("auto", *sm.EXACT_METHODS)
 CHAIN_SEEDS = range(120)
@@ -353,7 +355,7 @@ def test_planar_arm_model_numbers_in_its_comment():
     # A vertical force fz meets only the forearm spring (the joints rotate about z).
     import stiffpin
 
-    result = stiffpin.load("models/planar_arm.urdf").analyze({"shoulder": 0.0, "elbow": 0.0})
+    result = stiffpin.load(str(MODELS / "planar_arm.urdf")).analyze({"shoulder": 0.0, "elbow": 0.0})
     J_joints = np.asarray(result.J_theta)[:, :2]
     assert result.spring_labels[:2] == ("shoulder", "elbow")
     C_joints = J_joints @ np.diag([1 / 2.0e4, 1 / 1.0e4]) @ J_joints.T
@@ -364,7 +366,7 @@ def test_planar_arm_model_numbers_in_its_comment():
     C = np.asarray(result.compliance)
     assert C[1, 1] == pytest.approx(0.9**2 / 2e4 + 0.4**2 / 1e4 + spring_part, rel=1e-9)
     assert C[2, 2] == pytest.approx(spring_part, rel=1e-9)
-    text = Path("models/planar_arm.urdf").read_text()
+    text = (MODELS / "planar_arm.urdf").read_text()
     assert "dy_joint = F (0.9^2/2e4 + 0.4^2/1e4)" in text and "0.0565 mm per newton" in text
     assert spring_part * 1e3 == pytest.approx(0.0087, abs=5e-5)  # the comment's 0.0087 mm/N
     assert "dz_joint" not in text

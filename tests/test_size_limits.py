@@ -16,7 +16,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from reliability_helpers import one_line_status_2
+from cli_helpers import one_line_status_2
+from urdf_texts import chain_urdf
 
 import stiffpin
 from stiffpin import maps
@@ -25,28 +26,6 @@ from stiffpin.exceptions import LimitError
 
 ROOT = Path(__file__).resolve().parent.parent
 ARM = str(ROOT / "models" / "planar_arm.urdf")
-
-
-def chain_urdf(n: int, links: int | None = None, moving: int | None = None) -> str:
-    """A serial chain of ``n`` joints, the first ``moving`` of them revolute (about x, y, z in
-    turn, every one sprung) and the rest fixed, each 1 cm on and turned a little (so the chain is
-    not straight: a straight chain is rigid along itself); and ``links - n - 1`` loose links."""
-    moving = min(n, MAX_DOF) if moving is None else moving
-    parts = ['<robot name="chain">', '<link name="l0"/>']
-    for i in range(1, n + 1):
-        axis = ("1 0 0", "0 1 0", "0 0 1")[i % 3]
-        origin = '<origin xyz="0.01 0 0" rpy="0.3 0.2 0.1"/>'
-        if i <= moving:
-            joint = f'<joint name="j{i}" type="revolute">{origin}<axis xyz="{axis}"/><limit effort="1" velocity="1" lower="-1" upper="1"/>'
-        else:
-            joint = f'<joint name="j{i}" type="fixed">{origin}'
-        parts.append(f'<link name="l{i}"/>{joint}<parent link="l{i - 1}"/><child link="l{i}"/></joint>')
-    parts += [f'<link name="extra{k}"/>' for k in range((links or n + 1) - n - 1)]
-    springs = "".join(f'<joint name="j{i}" stiffness="1e3"/>' for i in range(1, moving + 1))
-    parts.append(f'<stiffpin>{springs}<endpoint frame="l{n}"/></stiffpin></robot>')
-    return "\n".join(parts)
-
-
 
 
 # -- joints, links, file size ------------------------------------------------------------------
@@ -111,7 +90,7 @@ CHILD = """
     sys.path.insert(0, {root!r})
     sys.path.insert(0, {tests!r})
     import pinocchio as pin
-    from test_reliability_limits import chain_urdf
+    from urdf_texts import chain_urdf
     if {thread_stack}:
         threading.stack_size({thread_stack})
         out = []

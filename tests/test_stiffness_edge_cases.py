@@ -4,16 +4,20 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import mpmath
 import numpy as np
 import pytest
+from urdf_texts import SPREAD_CHAIN
 
 import stiffpin
 from stiffpin import metrics
 from stiffpin.analysis import StiffnessResult
 from stiffpin.exceptions import AnnotationError
 from stiffpin.report import format_result
+
+MODELS = Path(__file__).resolve().parent.parent / "models"
 
 mpmath.mp.dps = 50
 
@@ -52,25 +56,6 @@ def test_three_legs_through_the_centre_keep_their_translational_stiffness(seed):
     assert values[0].min() > 0
     rv, _ = metrics.schur_principal(K[None], "rotational", D, U, rank)
     np.testing.assert_array_equal(rv[0], 0.0)  # every rotation about the centre is free
-
-
-SPREAD_CHAIN = """<?xml version="1.0"?>
-<robot name="spread">
-  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="tool"/>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.4 0.1 0.2" rpy="0.3 0.2 0.1"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="j3" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.3 -0.2 0.1" rpy="-0.2 0.4 0.3"/><axis xyz="1 0 0"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="tj" type="fixed"><parent link="c"/><child link="tool"/><origin xyz="0.2 0.1 -0.1" rpy="0.1 0.2 0.3"/></joint>
-  <stiffpin>
-    <joint name="j1" stiffness="{k!r}"/><joint name="j2" stiffness="{k!r}"/><joint name="j3" stiffness="{k!r}"/>
-    <spring name="flex" link="base"><origin xyz="0.1 0.05 0.02" rpy="0.2 0.1 0.4"/><stiffness diagonal="{s!r} {s!r} {s!r} {s!r} {s!r} {s!r}"/></spring>
-    <endpoint frame="tool"/>
-  </stiffpin>
-</robot>
-"""
 
 
 @pytest.mark.parametrize(("k", "s"), [(1e-2, 1e16), (1e-2, 1e12), (1e3, 1e7), (1e-100, 1e-90), (1e90, 1e100)])
@@ -184,7 +169,7 @@ def test_a_beam_whose_stiffness_leaves_the_range_is_refused(load_urdf):
 def test_a_link_frame_and_its_joint_frame_at_one_point_have_one_stiffness():
     # On the shipped UR5, elbow_joint and forearm_link (same point) gave rx compliance 7.6e-6
     # and 3.3e-5: the forearm spring (at the wrist 1 axis) moved the forearm link's own frame.
-    robot = stiffpin.load("models/ur5.stiffpin.xml")
+    robot = stiffpin.load(str(MODELS / "ur5.stiffpin.xml"))
     q = {"shoulder_lift_joint": -1.0, "elbow_joint": 1.2, "wrist_1_joint": -0.5}
     for joint_frame, link_frame in (("elbow_joint", "forearm_link"), ("wrist_1_joint", "wrist_1_link")):
         a, b = np.linalg.inv(robot.stiffness(q, frame=joint_frame)), np.linalg.inv(robot.stiffness(q, frame=link_frame))

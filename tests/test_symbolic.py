@@ -25,6 +25,7 @@ from stiffpin import symbolic as S
 from stiffpin.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
+MODELS = ROOT / "models"
 sys.path.insert(0, str(ROOT / "scripts"))
 
 import make_gough  # noqa: E402
@@ -294,7 +295,7 @@ def test_reduce_radicals_makes_identities_of_square_roots_exactly_zero():
 
 @pytest.mark.slow
 def test_cli_symbolic_prints_eq_10_as_text_and_latex(capsys):
-    assert main(["symbolic", "models/gough_a.urdf", "--gough", "A"]) == 0
+    assert main(["symbolic", str(MODELS / "gough_a.urdf"), "--gough", "A"]) == 0
     out = capsys.readouterr().out
     assert "K_C = 3*k_a*k_tz/(L**2*(k_a + k_tz)) *" in out
     assert r"\frac{3 k_{a} k_{tz}}{L^{2} \left(k_{a} + k_{tz}\right)} \left[\begin{matrix}" in out
@@ -306,7 +307,7 @@ def test_cli_symbolic_prints_eq_10_as_text_and_latex(capsys):
 def test_cli_symbolic_with_a_symbolic_joint_angle_and_named_numbers(capsys):
     argv = [
         "symbolic",
-        "models/planar_arm.urdf",
+        str(MODELS / "planar_arm.urdf"),
         "--q",
         "elbow=theta_2",
         "--symbol",
@@ -324,10 +325,10 @@ def test_cli_symbolic_with_a_symbolic_joint_angle_and_named_numbers(capsys):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["symbolic", "models/planar_arm.urdf", "--gough", "A"], "not a Stewart-Gough case A file"),
-        (["symbolic", "models/planar_arm.urdf", "--q", "elbow=__import__"], "not a number, a symbol name"),
-        (["symbolic", "models/planar_arm.urdf", "--symbol", "half=l"], "--symbol takes NUMBER=NAME"),
-        (["symbolic", "models/planar_arm.urdf", "--q", "wrist=1"], "unknown joint 'wrist'"),
+        (["symbolic", str(MODELS / "planar_arm.urdf"), "--gough", "A"], "not a Stewart-Gough case A file"),
+        (["symbolic", str(MODELS / "planar_arm.urdf"), "--q", "elbow=__import__"], "not a number, a symbol name"),
+        (["symbolic", str(MODELS / "planar_arm.urdf"), "--symbol", "half=l"], "--symbol takes NUMBER=NAME"),
+        (["symbolic", str(MODELS / "planar_arm.urdf"), "--q", "wrist=1"], "unknown joint 'wrist'"),
     ],
 )
 def test_cli_symbolic_bad_input_is_one_line_and_status_2(capsys, argv, message):

@@ -45,17 +45,17 @@ def test_generator_files_are_recognised_and_others_are_not(tmp_path):
 
 @pytest.mark.slow
 def test_symbolic_without_gough_on_a_generator_file_prints_eq_10(capsys):
-    assert main(["symbolic", "models/gough_a.urdf", "--format", "text"]) == 0
+    assert main(["symbolic", str(MODELS / "gough_a.urdf"), "--format", "text"]) == 0
     plain = capsys.readouterr().out
     assert plain.startswith("(recognised as a scripts/make_gough.py case A file: --gough A implied)\n")
-    assert main(["symbolic", "models/gough_a.urdf", "--gough", "A", "--format", "text"]) == 0
+    assert main(["symbolic", str(MODELS / "gough_a.urdf"), "--gough", "A", "--format", "text"]) == 0
     assert plain.split("\n", 1)[1] == capsys.readouterr().out
     assert "K_C = 3*k_a*k_tz/(L**2*(k_a + k_tz)) *" in plain and max(map(len, plain.splitlines()[2:])) <= MAX_WIDTH
 
 
 @pytest.mark.slow
 def test_a_wide_matrix_is_printed_entry_by_entry_within_the_width(capsys):
-    argv = ["symbolic", "models/planar_arm.urdf", "--q", "elbow=theta_2", "--symbol", "0.5=l_1", "0.4=l_2", "0.2=l_2/2", "--format", "text"]
+    argv = ["symbolic", str(MODELS / "planar_arm.urdf"), "--q", "elbow=theta_2", "--symbol", "0.5=l_1", "0.4=l_2", "0.2=l_2/2", "--format", "text"]
     assert main(argv) == 0
     out = capsys.readouterr().out
     lines = out.splitlines()

@@ -8,13 +8,11 @@ show the same scene. Every server and browser started here is stopped here.
 
 from __future__ import annotations
 
-import io
-import os
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
+from browser_scene import NODE, SHAPE, count_color, pixels, two_frames, wait_for_scene, world_matrix
 
 import stiffpin
 from stiffpin import viz
@@ -22,55 +20,9 @@ from stiffpin import viz
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-#: The issue's flags for software WebGL in headless Chromium (Playwright adds --headless and a
-#: fresh --user-data-dir).
-CHROMIUM_FLAGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
-VIEWPORT = {"width": 800, "height": 600}
 CONFIGURATION = {"shoulder": 0.4, "elbow": -0.8}
 FORCE = 5000.0  # [N]: the ellipsoid's largest semi-axis is then 0.28 m
 MAGENTA = np.array([255, 0, 255])
-
-NODE = """(path) => { let n = viewer.scene_tree; for (const p of path) { n = n.children[p]; if (!n) return null; } return n; }"""
-#: The matrix of a node relative to meshcat's world (the three.js scene is z-up rotated to y-up).
-MATRIX_IN_WORLD = f"""(path) => {{
-    const find = {NODE};
-    const node = find(path);
-    if (!node) return null;
-    viewer.scene.updateMatrixWorld(true);
-    return {{node: Array.from(node.object.matrixWorld.elements), scene: Array.from(viewer.scene.matrixWorld.elements),
-             visible: node.object.visible}};
-}}"""
-SHAPE = ["meshcat", "stiffpin", "ellipsoid", "translational", "shape"]
-
-
-@pytest.fixture(scope="module")
-def browser():
-    from playwright.sync_api import sync_playwright
-
-    assert os.path.exists(CHROMIUM), "the browser tests need Debian's chromium (apt-get install chromium; .ci/run installs it)"
-    with sync_playwright() as p:
-        chromium = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_FLAGS, headless=True)
-        try:
-            yield chromium
-        finally:
-            chromium.close()
-
-
-@pytest.fixture
-def page(browser):
-    context = browser.new_context(viewport=VIEWPORT)
-    page = context.new_page()
-    yield page
-    context.close()
 
 
 @pytest.fixture(scope="module")
@@ -86,46 +38,10 @@ def arm_viewer(arm):
     viewer.close()
 
 
-def _wait_for_scene(page, visuals: int, ready=SHAPE):
-    """Until the node ``ready`` (sent after the robot's meshes and transforms) has its transform
-    and every visual of the robot its mesh; then two frames."""
-    page.wait_for_function(
-        f"""() => {{ const find = {NODE};
-            const node = find({ready!r});
-            const visuals = find(["meshcat", "pinocchio", "visuals"]);
-            return node && !node.object.matrix.equals(new node.object.matrix.constructor())
-                && visuals && Object.values(visuals.children).filter(v => v.children["<object>"]).length === {visuals}; }}""",
-        timeout=30000,
-    )
-    _two_frames(page)
-
-
-def _two_frames(page):
-    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
-
-
-def _pixels(page) -> np.ndarray:
-    from PIL import Image
-
-    return np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB")).astype(int)
-
-
-def _count(image: np.ndarray, color: np.ndarray, tolerance: int = 10) -> int:
-    return int(np.sum(np.all(np.abs(image - color) <= tolerance, axis=-1)))
-
-
-def _world_matrix(page, path) -> tuple[np.ndarray, bool]:
-    out = page.evaluate(MATRIX_IN_WORLD, path)
-    assert out is not None, f"no node {'/'.join(path)} in the page"
-    node = np.array(out["node"]).reshape(4, 4).T  # three.js stores column-major
-    scene = np.array(out["scene"]).reshape(4, 4).T
-    return np.linalg.solve(scene, node), out["visible"]
-
-
 def _set_visible_and_wait(page, viewer, group: str, path, visible: bool):
     viewer.set_visible(group, visible)
     page.wait_for_function(f"(v) => ({NODE})({path!r}).object.visible === v", arg=visible, timeout=10000)
-    _two_frames(page)
+    two_frames(page)
 
 
 def _assert_ellipsoid_matches_compliance(M: np.ndarray, result, precision: float = 1e-9):
@@ -143,22 +59,22 @@ def _assert_ellipsoid_matches_compliance(M: np.ndarray, result, precision: float
 def test_ellipsoid_pixels_present_when_shown_absent_when_hidden_and_robot_drawn(page, arm_viewer):
     visuals = len(arm_viewer.visualizer.visual_model.geometryObjects)
     page.goto(arm_viewer.url)
-    _wait_for_scene(page, visuals)
-    shown = _pixels(page)
-    assert _count(shown, MAGENTA) > 300
+    wait_for_scene(page, visuals)
+    shown = pixels(page)
+    assert count_color(shown, MAGENTA) > 300
     _set_visible_and_wait(page, arm_viewer, "ellipsoid/translational", ["meshcat", "stiffpin", "ellipsoid", "translational"], False)
-    hidden = _pixels(page)
-    assert _count(hidden, MAGENTA) == 0
+    hidden = pixels(page)
+    assert count_color(hidden, MAGENTA) == 0
     _set_visible_and_wait(page, arm_viewer, "robot", ["meshcat", "pinocchio"], False)
-    no_robot = _pixels(page)
+    no_robot = pixels(page)
     changed = np.any(np.abs(hidden - no_robot) > 30, axis=-1)
     assert changed.sum() > 1000  # the robot covers that many pixels
 
 
 def test_ellipsoid_size_and_orientation_in_the_page_match_the_compliance(page, arm_viewer):
     page.goto(arm_viewer.url)
-    _wait_for_scene(page, len(arm_viewer.visualizer.visual_model.geometryObjects))
-    M, visible = _world_matrix(page, SHAPE)
+    wait_for_scene(page, len(arm_viewer.visualizer.visual_model.geometryObjects))
+    M, visible = world_matrix(page, SHAPE)
     assert visible
     _assert_ellipsoid_matches_compliance(M, arm_viewer.result)
     # streamed configurations move it: the page follows update()
@@ -172,26 +88,26 @@ def test_ellipsoid_size_and_orientation_in_the_page_match_the_compliance(page, a
         arg=[float(x) for x in target],
         timeout=10000,
     )
-    M, _ = _world_matrix(page, SHAPE)
+    M, _ = world_matrix(page, SHAPE)
     _assert_ellipsoid_matches_compliance(M, result)
 
 
 def test_html_export_opens_from_file_and_shows_the_same_scene(page, arm_viewer, tmp_path):
     visuals = len(arm_viewer.visualizer.visual_model.geometryObjects)
     page.goto(arm_viewer.url)
-    _wait_for_scene(page, visuals)
-    live = _pixels(page)
-    live_matrix, _ = _world_matrix(page, SHAPE)
+    wait_for_scene(page, visuals)
+    live = pixels(page)
+    live_matrix, _ = world_matrix(page, SHAPE)
     out = arm_viewer.save_html(tmp_path / "arm.html")
     page.goto(out.resolve().as_uri())
-    _wait_for_scene(page, visuals)
-    static = _pixels(page)
-    static_matrix, _ = _world_matrix(page, SHAPE)
+    wait_for_scene(page, visuals)
+    static = pixels(page)
+    static_matrix, _ = world_matrix(page, SHAPE)
     np.testing.assert_allclose(static_matrix, live_matrix, rtol=0, atol=1e-12)
     for name in (g.name for g in arm_viewer.visualizer.visual_model.geometryObjects):
         path = ["meshcat", "pinocchio", "visuals", name]
-        np.testing.assert_allclose(_world_matrix(page, path)[0], arm_viewer_world(arm_viewer, name), atol=1e-9)
-    magenta_live, magenta_static = _count(live, MAGENTA), _count(static, MAGENTA)
+        np.testing.assert_allclose(world_matrix(page, path)[0], arm_viewer_world(arm_viewer, name), atol=1e-9)
+    magenta_live, magenta_static = count_color(live, MAGENTA), count_color(static, MAGENTA)
     assert magenta_static > 300 and abs(magenta_static - magenta_live) <= 0.02 * magenta_live
     assert np.mean(np.any(np.abs(live - static) > 30, axis=-1)) < 0.01  # the same picture
 
@@ -211,11 +127,11 @@ def test_sweep_animation_scrubs_the_ellipsoid_through_every_configuration(page, 
         kind, configurations = viz.sweep(arm, "elbow", np.linspace(-1.2, -0.2, 4), q={"shoulder": 0.4})
         results = viewer.animate(configurations, kind=kind)
         page.goto(viewer.url)
-        _wait_for_scene(page, len(viewer.visualizer.visual_model.geometryObjects))
+        wait_for_scene(page, len(viewer.visualizer.visual_model.geometryObjects))
         page.wait_for_function("() => viewer.animator.actions.length > 0 && !viewer.animator.playing", timeout=15000)
         for k, result in enumerate(results):
             page.evaluate("(t) => viewer.animator.seek(t)", 0.1 * k)
-            M, _ = _world_matrix(page, SHAPE)
+            M, _ = world_matrix(page, SHAPE)
             _assert_ellipsoid_matches_compliance(M, result, precision=1e-6)
 
 
@@ -223,13 +139,13 @@ def test_singular_platform_shows_free_rotation_axes_not_an_ellipsoid(page):
     gough = stiffpin.load(MODELS / "gough_a.urdf")
     with viz.show(gough, pose=[0, 0, 0.8, 0, 0, 0]) as viewer:
         page.goto(viewer.url)
-        _wait_for_scene(
+        wait_for_scene(
             page, len(viewer.visualizer.visual_model.geometryObjects), ready=["meshcat", "stiffpin", "free_motions", "rotations", "2"]
         )
-        image = _pixels(page)
-        assert _count(image, MAGENTA) == 0
-        assert _count(image, np.array([255, 0, 0])) > 200  # the red axes of the three free rotations
+        image = pixels(page)
+        assert count_color(image, MAGENTA) == 0
+        assert count_color(image, np.array([255, 0, 0])) > 200  # the red axes of the three free rotations
         for i in range(3):
-            M, visible = _world_matrix(page, ["meshcat", "stiffpin", "free_motions", "rotations", str(i)])
+            M, visible = world_matrix(page, ["meshcat", "stiffpin", "free_motions", "rotations", str(i)])
             assert visible
             np.testing.assert_allclose(M[:3, 3], [0, 0, 1.6], atol=1e-9)

@@ -9,20 +9,20 @@ placements. Every server and browser started here is stopped here.
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
-import test_viz_browser as shared
-from test_viz_browser import CONFIGURATION, MODELS, NODE, _pixels, _two_frames, _wait_for_scene, _world_matrix
+from browser_scene import NODE, pixels, two_frames, wait_for_scene, world_matrix
 
 import stiffpin
 from stiffpin import viz
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
-# The browser and page fixtures of the viewer's first browser tests.
-browser, page = shared.browser, shared.page
+MODELS = Path(__file__).resolve().parent.parent / "models"
+CONFIGURATION = {"shoulder": 0.4, "elbow": -0.8}
 
 #: In the page: the orbit target, the camera's world position, and points (meshcat world) mapped
 #: through the scene's matrix and projected by the page's camera to normalized device coordinates.
@@ -54,7 +54,7 @@ def test_the_camera_orbits_the_endpoint_and_frames_every_joint(page, model, kwar
     robot = stiffpin.load(MODELS / model)
     with viz.show(robot, **kwargs) as viewer:
         page.goto(viewer.url)
-        _wait_for_scene(page, len(viewer.visualizer.visual_model.geometryObjects))
+        wait_for_scene(page, len(viewer.visualizer.visual_model.geometryObjects))
         endpoint = viewer.result.placement[:3, 3]
         np.testing.assert_allclose(viewer.camera_target, endpoint, atol=1e-12)
         joints = _joint_origins(robot, viewer.result.configuration)
@@ -72,7 +72,7 @@ def test_the_legend_is_drawn_as_text_in_the_scene(page):
     robot = stiffpin.load(MODELS / "planar_arm.urdf")
     with viz.show(robot, CONFIGURATION) as viewer:
         page.goto(viewer.url)
-        _wait_for_scene(page, len(viewer.visualizer.visual_model.geometryObjects))
+        wait_for_scene(page, len(viewer.visualizer.visual_model.geometryObjects))
         assert viewer.legend == [f"magenta: deflection, F = {viewer.scale.force:g} N", f"yellow: rotation, M = {viewer.scale.torque:g} N·m"]
         page.wait_for_function(f"() => ({NODE})(['meshcat', 'stiffpin', 'legend', '{len(viewer.legend) - 1}', '<object>'])", timeout=10000)
         inked = page.evaluate(
@@ -89,12 +89,12 @@ def test_the_legend_is_drawn_as_text_in_the_scene(page):
         )
         for geometry, count, visible in inked:
             assert geometry == "PlaneGeometry" and visible and count > 200  # letters drawn on the canvas (a blank one has none)
-        _two_frames(page)
-        shown = _pixels(page)
+        two_frames(page)
+        shown = pixels(page)
         viewer.set_visible("legend", False)
         page.wait_for_function(f"() => !({NODE})(['meshcat', 'stiffpin', 'legend']).object.visible", timeout=10000)
-        _two_frames(page)
-        hidden = _pixels(page)
+        two_frames(page)
+        hidden = pixels(page)
         changed = np.any(np.abs(shown - hidden) > 60, axis=-1)
         assert changed.sum() > 300  # the text is on screen
         top_half = changed[: changed.shape[0] // 2]
@@ -112,22 +112,22 @@ def test_a_urdf_without_visuals_is_drawn_as_a_skeleton(page, tmp_path):
         assert names == sorted(["skeleton_shoulder_link", "skeleton_shoulder_axis", "skeleton_elbow_link", "skeleton_elbow_axis",
                                 "skeleton_tool0_link"])
         page.goto(viewer.url)
-        _wait_for_scene(page, len(geometries))
+        wait_for_scene(page, len(geometries))
         vis = viewer.visualizer
         pin.updateGeometryPlacements(vis.model, vis.data, vis.visual_model, vis.visual_data)
         tool = robot.model.getFrameId("tool0")
         data = robot.model.createData()
         pin.framesForwardKinematics(robot.model, data, viewer.result.configuration)
         for g, geometry in enumerate(geometries):
-            M, visible = _world_matrix(page, ["meshcat", "pinocchio", "visuals", geometry.name])
+            M, visible = world_matrix(page, ["meshcat", "pinocchio", "visuals", geometry.name])
             assert visible
             np.testing.assert_allclose(M[:3, 3], vis.visual_data.oMg[g].translation, atol=1e-9)
             if geometry.name == "skeleton_tool0_link":
                 # The last segment ends at the tool frame: its centre is halfway from the elbow.
                 np.testing.assert_allclose(M[:3, 3], 0.5 * (data.oMi[2].translation + data.oMf[tool].translation), atol=1e-9)
-        _two_frames(page)
-        shown = _pixels(page)
+        two_frames(page)
+        shown = pixels(page)
         viewer.set_visible("robot", False)
         page.wait_for_function(f"() => !({NODE})(['meshcat', 'pinocchio']).object.visible", timeout=10000)
-        _two_frames(page)
-        assert np.any(np.abs(shown - _pixels(page)) > 30, axis=-1).sum() > 500  # the skeleton covers pixels
+        two_frames(page)
+        assert np.any(np.abs(shown - pixels(page)) > 30, axis=-1).sum() > 500  # the skeleton covers pixels

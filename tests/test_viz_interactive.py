@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_viz_browser import MATRIX_IN_WORLD, SHAPE, browser  # noqa: F401 (browser: the shared fixture)
+from browser_scene import MATRIX_IN_WORLD, SHAPE
 
 import stiffpin
 from stiffpin import viz
@@ -229,15 +229,27 @@ def test_set_merges_joints_and_an_unreachable_pose_keeps_the_last_valid_scene():
             handle.state.joints["elbow"] = 1.0  # the state changes only through the handle
         handle.update({"elbow": 0.3})
         assert handle.state.joints == {"shoulder": 0.0, "elbow": 0.3}  # update() keeps its meaning
-        # a page waiting for news is answered when Python moves the robot
-        answers = []
+        # a page waiting for news is answered when Python moves the robot, not before: the events
+        # in order (the page server's thread waits in wait_for_change, which is watched here)
+        events, answers, waiting = [], [], threading.Event()
+        wait_for_change = handle.wait_for_change
+
+        def watched(since, *args, **kwargs):
+            events.append("waiting")
+            waiting.set()
+            answer = wait_for_change(since, *args, **kwargs)
+            events.append("answered")
+            return answer
+
+        handle.wait_for_change = watched
         since = handle.answer()["pushed"]
         poller = threading.Thread(target=lambda: answers.append(_request(handle, "GET", f"/state?since={since}")))
         poller.start()
-        time.sleep(0.3)
-        assert not answers
+        assert waiting.wait(30) and events == ["waiting"]  # the poll waits: no answer yet
+        events.append("set")
         handle.set(q={"elbow": 0.5})
-        poller.join(10)
+        poller.join(30)
+        assert events == ["waiting", "set", "answered"]
         assert answers and json.loads(answers[0][1])["state"]["joints"] == {"shoulder": 0.0, "elbow": 0.5}
         port, thread = handle.page_server.port, handle.page_server.thread
     assert listening(port) == [] and not thread.is_alive()  # close() stopped the page's server
@@ -247,7 +259,7 @@ def test_set_merges_joints_and_an_unreachable_pose_keeps_the_last_valid_scene():
 
 
 @pytest.fixture
-def page(browser):  # noqa: F811 (the shared fixture)
+def page(browser):
     context = browser.new_context(viewport={"width": 1100, "height": 700})
     page = context.new_page()
     yield page
@@ -468,8 +480,8 @@ def test_a_page_of_another_local_address_cannot_move_the_robot(page, arm_handle)
     try:
         before = arm_handle.state
         page.goto(f"http://127.0.0.2:{server.server_address[1]}/")
+        # fetch() resolves when the answer arrives: the server has handled the request by then
         assert page.evaluate("() => window.done") == "sent"  # the browser did send it (an opaque answer)
-        time.sleep(0.3)
         assert arm_handle.state == before  # nothing moved, nothing hidden
     finally:
         server.shutdown()

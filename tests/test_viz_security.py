@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import http.client
 import socket
-import time
+import threading
 from pathlib import Path
 
 import pytest
-from reliability_helpers import one_line_status_2
+from cli_helpers import one_line_status_2
 
 import stiffpin
 from stiffpin.cli import main
@@ -60,16 +60,22 @@ def test_cli_view_refuses_a_bad_address_before_loading_the_robot(capsys, monkeyp
 
 
 def test_a_host_that_does_not_resolve_in_time_is_refused_in_time(monkeypatch):
-    def slow_resolver(*args, **kwargs):
-        time.sleep(3)
+    resolving, release = threading.Event(), threading.Event()
+
+    def hanging_resolver(*args, **kwargs):
+        resolving.set()
+        release.wait(60)
         raise socket.gaierror("too late")
 
     monkeypatch.setattr(viz_server, "RESOLVE_TIMEOUT", 0.3)
-    monkeypatch.setattr(socket, "getaddrinfo", slow_resolver)
-    start = time.monotonic()
-    with pytest.raises(ViewerError, match="did not resolve within 0.3 s"):
-        check_address("slow.example", None)
-    assert time.monotonic() - start < 2.5
+    monkeypatch.setattr(socket, "getaddrinfo", hanging_resolver)
+    try:
+        with pytest.raises(ViewerError, match="did not resolve within 0.3 s"):
+            check_address("slow.example", None)
+        # refused while the resolver still hangs: the refusal did not wait for the resolver
+        assert resolving.is_set() and any(t.name == "stiffpin-resolve" and t.is_alive() for t in threading.enumerate())
+    finally:
+        release.set()
 
 
 def test_a_host_that_does_not_exist_is_refused(monkeypatch):

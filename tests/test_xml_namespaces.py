@@ -19,8 +19,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from cli_helpers import one_line_status_2
 from lxml import etree
-from reliability_helpers import one_line_status_2
 
 import stiffpin
 from stiffpin.annotations import MAX_JOINTS, UrdfTree, parse_xml
