@@ -7,46 +7,65 @@ Library use::
     robot = stiffpin.load("models/planar_arm.urdf")
     K = robot.stiffness({"shoulder": 0.3, "elbow": -0.6})   # (6, 6) ndarray, SI units
     result = robot.analyze({"shoulder": 0.3})               # rank, free motions, deflection ...
+
+The top level holds :func:`load`, the two robot kinds, the result and screw types, and every
+error and warning stiffpin raises (all defined in :mod:`stiffpin.exceptions`); the rest is in
+the modules (README, "Layout").
 """
-
-from __future__ import annotations
-
-from pathlib import Path
 
 from stiffpin.analysis import StiffnessResult
 from stiffpin.exceptions import (
     AnnotationError,
     ConfigurationError,
+    EquilibriumError,
     KinematicsError,
+    LikelySlipWarning,
+    LimitError,
     MethodError,
     NameNotFound,
+    OutputError,
+    RequestError,
+    RobotNotFound,
     SingularityError,
     SingularReferenceError,
+    SkippedMeshWarning,
     StiffpinError,
+    ViewerError,
 )
 from stiffpin.model import Robot
+from stiffpin.parallel import ParallelRobot
 from stiffpin.screws import Screw
-from stiffpin.sources import read_robot
+from stiffpin.sources import USUAL_REACH
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "USUAL_REACH",
     "AnnotationError",
     "ConfigurationError",
+    "EquilibriumError",
     "KinematicsError",
+    "LikelySlipWarning",
+    "LimitError",
     "MethodError",
     "NameNotFound",
+    "OutputError",
+    "ParallelRobot",
+    "RequestError",
     "Robot",
+    "RobotNotFound",
     "Screw",
-    "SingularityError",
     "SingularReferenceError",
+    "SingularityError",
+    "SkippedMeshWarning",
     "StiffnessResult",
     "StiffpinError",
+    "ViewerError",
     "load",
 ]
 
 
-def load(path, annotations: str | Path | None = None, *, characteristic_length: float | None = None) -> Robot:
+def load(path, annotations=None, *, characteristic_length: float | None = None) -> Robot:
     """Read an annotated URDF.
 
     Parameters
@@ -72,78 +91,17 @@ def load(path, annotations: str | Path | None = None, *, characteristic_length: 
         RobotWrapper whose URDF cannot be found).
     AnnotationError, NameNotFound: for a bad file or an unknown robot.
     """
-    from stiffpin.sources import is_xml_text
+    from stiffpin import sources
 
-    path = _robot_source(path)
-    if is_xml_text(path):
-        text = path
-        label = f"<URDF string {_robot_name(text)!r}>"
-        tree, ann = read_robot(label, annotations, text=text)
+    path = sources.robot_source(path)
+    if sources.is_xml_text(path):
+        label = f"<URDF string {sources.robot_name(path)!r}>"
+        tree, ann = sources.read_robot(label, annotations, text=path)
     else:
-        from stiffpin.sources import locate
-
-        source = locate(path, annotations)
+        source = sources.locate(path, annotations)
         label = source.label
-        tree, ann = read_robot(source.urdf, source.annotations)
-    if ann.platform is not None:
-        from stiffpin.parallel import ParallelRobot
-
-        robot = ParallelRobot(label, tree, ann, characteristic_length)
-    else:
-        robot = Robot(label, tree, ann, characteristic_length)
+        tree, ann = sources.read_robot(source.urdf, source.annotations)
+    robot = (ParallelRobot if ann.platform is not None else Robot)(label, tree, ann, characteristic_length)
     if characteristic_length is None:
-        _warn_if_unusual_size(label, robot.characteristic_length)
+        sources.warn_if_unusual_size(label, robot.characteristic_length)
     return robot
-
-
-#: The robot sizes [m] (its reach at the neutral configuration) beyond which :func:`load` warns
-#: that the URDF's lengths are likely not in metres (a URDF in millimetres reaches "950 m").
-USUAL_REACH = (0.01, 20.0)
-
-
-def _warn_if_unusual_size(label: str, reach: float) -> None:
-    """A :class:`~stiffpin.exceptions.LikelySlipWarning` for a reach outside :data:`USUAL_REACH`."""
-    import warnings
-
-    from stiffpin.exceptions import LikelySlipWarning
-
-    low, high = USUAL_REACH
-    if reach > high:
-        warnings.warn(f"{label}: the robot reaches {reach:.4g} m; URDF lengths are in metres (millimetres would give {reach / 1e3:.4g} m)",
-                      LikelySlipWarning, stacklevel=3)
-    elif reach < low:
-        warnings.warn(f"{label}: the robot reaches {reach:.3g} m; URDF lengths are in metres (check the file's units)", LikelySlipWarning,
-                      stacklevel=3)
-
-
-def _robot_name(text) -> str:
-    import re
-
-    found = re.search(r"<robot[^>]*\bname=[\"']([^\"']*)", text if isinstance(text, str) else text.decode(errors="replace"))
-    return found.group(1) if found else "?"
-
-
-def _robot_source(obj):
-    """A path, ``erd:NAME`` or XML text for what :func:`load` was given."""
-    import os
-
-    if isinstance(obj, (str, bytes, os.PathLike)):
-        return obj
-    model = getattr(obj, "model", None)
-    if model is not None and type(model).__name__ == "Model" and hasattr(model, "njoints"):
-        from stiffpin.sources import available_robots, example_robot_data_urdf
-
-        urdf = getattr(obj, "urdf", None)  # example-robot-data's loader keeps its URDF path here
-        if isinstance(urdf, str) and Path(urdf).is_file():
-            for name in available_robots():
-                if example_robot_data_urdf(name) == Path(urdf).resolve():
-                    return f"erd:{name}"
-            return urdf
-        if model.name in available_robots():
-            return f"erd:{model.name}"
-        raise ConfigurationError(
-            f"this RobotWrapper (model {model.name!r}) does not say which URDF it was built from; pass the URDF's path (or erd:NAME) to stiffpin.load"
-        )
-    if type(obj).__name__ == "Model" and hasattr(obj, "njoints"):
-        raise ConfigurationError("stiffpin.load needs the URDF, not a pinocchio.Model: pass the URDF's path, its XML text, erd:NAME or the RobotWrapper")
-    raise ConfigurationError(f"stiffpin.load takes a URDF path, a URDF string, erd:NAME or a pinocchio RobotWrapper; got {type(obj).__name__}")

@@ -126,6 +126,18 @@ class NameNotFound(StiffpinError):
         super().__init__(f"{prefix}unknown {kind} {name!r}; available: {shown}")
 
 
+class RobotNotFound(NameNotFound):
+    """``erd:NAME`` names no robot of example-robot-data; ``available`` lists the valid names
+    (``prefix``: how such a name is written, :data:`stiffpin.sources.ERD_PREFIX`).
+    """
+
+    def __init__(self, name: str, available, prefix: str):
+        super().__init__("example-robot-data robot", name, available)
+        self.args = (
+            f"unknown example-robot-data robot {name!r} ({prefix}{name}); available as {prefix}NAME: {', '.join(self.available)}",
+        )
+
+
 class ConfigurationError(StiffpinError):
     """A configuration, pose or wrench given by the caller is not usable."""
 
@@ -207,6 +219,26 @@ class LimitError(StiffpinError):
         self.size = size
         self.limit = limit
         super().__init__(message)
+
+
+class ViewerError(StiffpinError):
+    """The Meshcat server could not be started or did not answer, or the robot's geometry could
+    not be loaded for it.
+    """
+
+
+class EquilibriumError(StiffpinError):
+    """No equilibrium on the loading path: a limit point or a bifurcation below the load, or Newton failed.
+
+    Attributes
+    ----------
+    critical: the :class:`~stiffpin.loaded.stability.CriticalLoad` where the path stopped, when
+        it did (None otherwise).
+    """
+
+    def __init__(self, message: str, critical=None):
+        super().__init__(message)
+        self.critical = critical
 
 
 class SkippedMeshWarning(UserWarning):

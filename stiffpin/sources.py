@@ -21,19 +21,9 @@ from pathlib import Path
 from lxml import etree
 
 from stiffpin.annotations import UrdfTree, find_block, parse_annotations, parse_xml, urdfdom_name
-from stiffpin.exceptions import AnnotationError, NameNotFound
+from stiffpin.exceptions import AnnotationError, ConfigurationError, RobotNotFound
 
 ERD_PREFIX = "erd:"
-
-
-class RobotNotFound(NameNotFound):
-    """``erd:NAME`` names no robot of example-robot-data; ``available`` lists the valid names."""
-
-    def __init__(self, name: str, available):
-        super().__init__("example-robot-data robot", name, available)
-        self.args = (
-            f"unknown example-robot-data robot {name!r} ({ERD_PREFIX}{name}); available as {ERD_PREFIX}NAME: {', '.join(self.available)}",
-        )
 
 
 @dataclass(frozen=True)
@@ -92,7 +82,7 @@ def example_robot_data_urdf(name: str) -> Path:
     """
     urdfs = _erd_urdfs()
     if name not in urdfs:
-        raise RobotNotFound(name, urdfs)
+        raise RobotNotFound(name, urdfs, ERD_PREFIX)
     return urdfs[name]
 
 
@@ -203,3 +193,65 @@ def read_robot(path: str | Path, annotations: str | Path | None = None, *, text:
     if inline is None:
         raise AnnotationError(path, "<robot>", tree.getroot().sourceline, "no <stiffpin> block; add one or pass an annotation file (--annotations)")
     return tree, parse_annotations(inline, path, urdf)
+
+
+# -- what stiffpin.load was given -------------------------------------------------------------------
+
+#: The robot sizes [m] (its reach at the neutral configuration) beyond which :func:`load` warns
+#: that the URDF's lengths are likely not in metres (a URDF in millimetres reaches "950 m").
+USUAL_REACH = (0.01, 20.0)
+
+
+def warn_if_unusual_size(label: str, reach: float) -> None:
+    """A :class:`~stiffpin.exceptions.LikelySlipWarning` for a reach [m] outside :data:`USUAL_REACH`
+    (the warning points at the caller of :func:`stiffpin.load`, which calls this).
+    """
+    import warnings
+
+    from stiffpin.exceptions import LikelySlipWarning
+
+    low, high = USUAL_REACH
+    if reach > high:
+        warnings.warn(f"{label}: the robot reaches {reach:.4g} m; URDF lengths are in metres (millimetres would give {reach / 1e3:.4g} m)",
+                      LikelySlipWarning, stacklevel=3)
+    elif reach < low:
+        warnings.warn(f"{label}: the robot reaches {reach:.3g} m; URDF lengths are in metres (check the file's units)", LikelySlipWarning,
+                      stacklevel=3)
+
+
+def robot_name(text) -> str:
+    """The ``name=`` of a URDF text's ``<robot>`` element, or ``"?"``."""
+    import re
+
+    found = re.search(r"<robot[^>]*\bname=[\"']([^\"']*)", text if isinstance(text, str) else text.decode(errors="replace"))
+    return found.group(1) if found else "?"
+
+
+def robot_source(obj):
+    """A path, ``erd:NAME`` or XML text for what :func:`stiffpin.load` was given (a path, a URDF
+    string, ``erd:NAME`` or a Pinocchio ``RobotWrapper``).
+
+    Raises
+    ------
+    ConfigurationError: for anything else.
+    """
+    import os
+
+    if isinstance(obj, (str, bytes, os.PathLike)):
+        return obj
+    model = getattr(obj, "model", None)
+    if model is not None and type(model).__name__ == "Model" and hasattr(model, "njoints"):
+        urdf = getattr(obj, "urdf", None)  # example-robot-data's loader keeps its URDF path here
+        if isinstance(urdf, str) and Path(urdf).is_file():
+            for name in available_robots():
+                if example_robot_data_urdf(name) == Path(urdf).resolve():
+                    return f"erd:{name}"
+            return urdf
+        if model.name in available_robots():
+            return f"erd:{model.name}"
+        raise ConfigurationError(
+            f"this RobotWrapper (model {model.name!r}) does not say which URDF it was built from; pass the URDF's path (or erd:NAME) to stiffpin.load"
+        )
+    if type(obj).__name__ == "Model" and hasattr(obj, "njoints"):
+        raise ConfigurationError("stiffpin.load needs the URDF, not a pinocchio.Model: pass the URDF's path, its XML text, erd:NAME or the RobotWrapper")
+    raise ConfigurationError(f"stiffpin.load takes a URDF path, a URDF string, erd:NAME or a pinocchio RobotWrapper; got {type(obj).__name__}")

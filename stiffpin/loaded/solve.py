@@ -23,9 +23,8 @@ import pinocchio as pin
 
 from stiffpin import metrics
 from stiffpin import stiffness as sm
-from stiffpin.exceptions import ConfigurationError
+from stiffpin.exceptions import ConfigurationError, EquilibriumError
 from stiffpin.loaded import stability
-from stiffpin.loaded.stability import EquilibriumError
 from stiffpin.spatial import log3
 
 #: Newton stops when the step is below this [rad, and m / characteristic length] ...

@@ -31,7 +31,7 @@ import math
 from dataclasses import dataclass
 from typing import Protocol
 
-from stiffpin.exceptions import StiffpinError
+from stiffpin.exceptions import EquilibriumError
 
 #: Relative width of the bracket on the factor where the path stops (the critical load factor).
 CRITICAL_RTOL = 1e-10
@@ -45,17 +45,6 @@ MAX_TRIALS = 4000
 EASY_ITERATIONS = 4
 #: The corrector's modes: follow the path from a stable state, or settle from a neutral one.
 FOLLOW, SETTLE = "follow", "settle"
-
-
-class EquilibriumError(StiffpinError):
-    """No equilibrium on the loading path: a limit point or a bifurcation below the load, or Newton failed.
-
-    ``critical``: the :class:`CriticalLoad` where the path stopped, when it did (None otherwise).
-    """
-
-    def __init__(self, message: str, critical: CriticalLoad | None = None):
-        super().__init__(message)
-        self.critical = critical
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from stiffpin.viz.server import ViewerError, import_meshcat
+from stiffpin.exceptions import ViewerError
+from stiffpin.viz.server import import_meshcat
 
 #: How far above the URDF's folder a ``package.xml`` marks the URDF's package (ROS layout
 #: ``pkg/package.xml``, ``pkg/urdf/robot.urdf``, example-robot-data's ``robots/NAME/urdf/``).

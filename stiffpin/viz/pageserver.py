@@ -18,10 +18,9 @@ import threading
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from urllib.parse import parse_qs, urlsplit
 
-from stiffpin.exceptions import RequestError
+from stiffpin.exceptions import RequestError, ViewerError
 from stiffpin.viz.hosts import request_refusal, split_host
 from stiffpin.viz.panel import page
-from stiffpin.viz.server import ViewerError
 
 #: [bytes] the largest request body the server reads.
 MAX_BODY = 64 * 1024

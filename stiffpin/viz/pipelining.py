@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 
-from stiffpin.viz.server import ViewerError
+from stiffpin.exceptions import ViewerError
 
 
 class PipelinedSocket:

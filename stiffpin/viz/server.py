@@ -3,7 +3,8 @@
 The web server listens on 127.0.0.1 unless ``host`` says otherwise; its ZeroMQ command socket is
 always on 127.0.0.1. The process stops with :meth:`Server.stop`, at the interpreter's exit, and
 by itself when its parent dies. Also here: importing meshcat quietly (:func:`import_meshcat`) and
-the error of a viewer that cannot start or reach its server (:class:`ViewerError`).
+the error of a viewer that cannot start or reach its server
+(:class:`~stiffpin.exceptions.ViewerError`).
 
 The address is checked before the server starts (:func:`check_address`): a host name that
 resolves (within :data:`RESOLVE_TIMEOUT`), a port in 1..65535. Every request the server answers
@@ -22,17 +23,11 @@ import subprocess
 import sys
 import tempfile
 
-from stiffpin.exceptions import StiffpinError
+from stiffpin.exceptions import ViewerError
 from stiffpin.viz.hosts import request_allowed
 
 SERVER_TIMEOUT = 30.0  # [s] for the server to start and to answer a command
 RESOLVE_TIMEOUT = 5.0  # [s] for the host name to resolve
-
-
-class ViewerError(StiffpinError):
-    """The Meshcat server could not be started or did not answer, or the robot's geometry could
-    not be loaded for it.
-    """
 
 
 def import_meshcat():
