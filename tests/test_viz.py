@@ -21,6 +21,7 @@ import stiffpin
 from stiffpin import viz
 from stiffpin.cli import main
 from stiffpin.cli.view import read_path
+from stiffpin.viz import meshes, scene
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 ARM = str(MODELS / "planar_arm.urdf")
@@ -63,7 +64,7 @@ def test_ellipsoid_matrix_maps_unit_sphere_to_scaled_compliance_image():
         Q, _ = np.linalg.qr(rng.standard_normal((3, 3)))
         c = np.exp(rng.uniform(-12, -3, 3))
         s = 10 ** rng.uniform(0, 5)
-        M = viz.ellipsoid_matrix(c, Q, s)
+        M = scene.ellipsoid_matrix(c, Q, s)
         C = (Q * c) @ Q.T
         np.testing.assert_allclose(M @ M.T, s**2 * C @ C, rtol=1e-10, atol=1e-14 * s**2 * c.max() ** 2)
         assert np.linalg.det(M) > 0
@@ -86,17 +87,17 @@ def test_drawn_translational_ellipsoid_is_force_times_compliance_block(arm):
 
 def test_auto_scale_is_a_round_number_keeping_the_ellipsoid_within_a_quarter_of_the_reach(arm):
     result = arm.analyze({"shoulder": 0.4, "elbow": -0.8})
-    scale = viz.auto_scale([result], arm.characteristic_length)
+    scale = scene.auto_scale([result], arm.characteristic_length)
     largest = scale.force / result.translational_stiffness()[0].min()
-    assert largest <= viz.TRANSLATIONAL_SIZE * arm.characteristic_length
-    assert largest > viz.TRANSLATIONAL_SIZE * arm.characteristic_length / 2.5  # the next round number is too big
+    assert largest <= scene.TRANSLATIONAL_SIZE * arm.characteristic_length
+    assert largest > scene.TRANSLATIONAL_SIZE * arm.characteristic_length / 2.5  # the next round number is too big
     mantissa = scale.force / 10 ** np.floor(np.log10(scale.force))
     assert min(abs(mantissa - m) for m in (1, 2, 5)) < 1e-9
 
 
 @pytest.mark.parametrize(("x", "expected"), [(1.0, 1.0), (7.3, 5.0), (0.0199, 0.01), (2.0, 2.0), (4999.0, 2000.0)])
 def test_nice_floor_rounds_down_to_one_two_five(x, expected):
-    assert viz.nice_floor(x) == pytest.approx(expected, rel=1e-12)
+    assert scene.nice_floor(x) == pytest.approx(expected, rel=1e-12)
 
 
 def test_singular_stiffness_hides_ellipsoids_and_draws_free_rotations_through_their_centre():
@@ -116,7 +117,7 @@ def test_singular_stiffness_hides_ellipsoids_and_draws_free_rotations_through_th
 def test_leg_lines_of_a_gough_leg_run_along_the_leg_and_sum_to_the_platform_stiffness():
     gough = stiffpin.load(GOUGH_B)
     result = gough.analyze(pose=[0.05, 0, 0.82, 0, 0, 0.1])
-    lines = viz.leg_lines(result)
+    lines = scene.leg_lines(result)
     assert set(lines) == {leg.tip for leg in gough.legs}
     for leg in result.legs:
         ((value, direction, point),) = lines[leg.tip]  # a Gough leg resists one wrench: a force along it
@@ -329,11 +330,11 @@ def test_stock_ur5_collada_meshes_are_sent_whole_part_by_part(tmp_path, monkeypa
         visuals = viewer.visualizer.visual_model.geometryObjects
         objects = [c.path.lower() for c in sent if type(c).__name__ == "SetObject"]
         for geometry in visuals:
-            parts = viz.mesh_parts(geometry.meshPath)
+            parts = meshes.mesh_parts(geometry.meshPath)
             prefix = f"/meshcat/pinocchio/visuals/{geometry.name}/part"
             assert sum(p.startswith(prefix) for p in objects) == len(parts)
         forearm = next(g for g in visuals if g.meshPath.endswith("forearm.dae"))
-        parts = viz.mesh_parts(forearm.meshPath)
+        parts = meshes.mesh_parts(forearm.meshPath)
         assert len(parts) == 4  # four materials in the file, every one sent
         assert len({tuple(np.round(rgba, 3)) for *_, rgba in parts}) >= 3  # with their own colours
 

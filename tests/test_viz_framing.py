@@ -14,6 +14,7 @@ import pytest
 
 import stiffpin
 from stiffpin import viz
+from stiffpin.viz import scene
 from stiffpin.viz.scene import CAMERA_DIRECTION, CAMERA_FOV, CAMERA_MARGIN, camera_placement, legend_placements, scale_with_sizes, skeleton
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
@@ -67,7 +68,7 @@ def test_default_scales_state_the_largest_semi_axis_as_a_fraction_of_the_robot_s
     robot = stiffpin.load(MODELS / "ur5.stiffpin.xml")
     result = robot.analyze({"shoulder_lift_joint": -1.2, "elbow_joint": 1.6, "wrist_1_joint": -1.97, "wrist_2_joint": -1.5708})
     l = robot.characteristic_length
-    scale = scale_with_sizes(viz.auto_scale([result], l), result, l)
+    scale = scale_with_sizes(scene.auto_scale([result], l), result, l)
     largest = scale.force / result.translational_stiffness()[0].min()
     assert scale.translational_axis == pytest.approx(largest, rel=1e-12)
     assert 0.1 * l / 2.5 < largest <= 0.1 * l  # at most a tenth of the robot: the wrist stays visible
@@ -84,7 +85,7 @@ def test_leg_bars_start_at_the_platform_point_not_on_the_legs():
     tips = [leg.tip for leg in gough.legs]
     nodes = viz.drawing(result, viz.EllipsoidScale(1.0, 1.0), l, tips).nodes
     origin = result.placement[:3, 3]
-    lines = viz.leg_lines(result)
+    lines = scene.leg_lines(result)
     for tip in tips:
         T, visible = nodes[f"legs/{tip}/0"]
         assert visible

@@ -21,6 +21,7 @@ from browser_scene import MATRIX_IN_WORLD, SHAPE
 import stiffpin
 from stiffpin import viz
 from stiffpin.spatial import POSE_COORDINATES
+from stiffpin.viz import hosts
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 ARM = MODELS / "planar_arm.urdf"
@@ -69,16 +70,16 @@ def listening(port: int) -> list[str]:
     ],
 )
 def test_host_and_origin_must_name_the_loopback_server(host, origin, allowed):
-    assert viz.request_allowed(host, origin, "127.0.0.1", 8123) is allowed
-    assert (viz.request_refusal(host, origin, "127.0.0.1", 8123) is None) is allowed
+    assert hosts.request_allowed(host, origin, "127.0.0.1", 8123) is allowed
+    assert (hosts.request_refusal(host, origin, "127.0.0.1", 8123) is None) is allowed
 
 
 def test_a_name_is_accepted_only_where_the_server_serves_it():
-    assert not viz.allowed_host("localhost:80", "192.168.1.5", 80)  # localhost is not that interface
-    assert viz.allowed_host("localhost", "127.0.0.1", 80)
-    assert viz.allowed_host("robothost:9000", "0.0.0.0", 9000, names={"robothost"})
-    assert not viz.allowed_host("other:9000", "0.0.0.0", 9000, names={"robothost"})
-    assert viz.allowed_host("10.1.2.3:9000", "0.0.0.0", 9000)  # an IP literal cannot be rebound
+    assert not hosts.allowed_host("localhost:80", "192.168.1.5", 80)  # localhost is not that interface
+    assert hosts.allowed_host("localhost", "127.0.0.1", 80)
+    assert hosts.allowed_host("robothost:9000", "0.0.0.0", 9000, names={"robothost"})
+    assert not hosts.allowed_host("other:9000", "0.0.0.0", 9000, names={"robothost"})
+    assert hosts.allowed_host("10.1.2.3:9000", "0.0.0.0", 9000)  # an IP literal cannot be rebound
 
 
 # -- the sliders, no server -------------------------------------------------------------------------

@@ -41,9 +41,10 @@ def sweep_configurations(robot, spec: str, held: dict) -> tuple[str, list]:
     (kind, configurations), as :func:`stiffpin.viz.sweep`.
     """
     from stiffpin import viz
+    from stiffpin.viz import paths
 
     name, values = parse_grid_spec(spec, option="--sweep", example="shoulder=0:1.5:31", min_steps=2)
-    kind = viz.sweep_kind(robot, name)
+    kind = paths.sweep_kind(robot, name)
     if kind == "pose" and set(held) - {"pose"}:
         raise ConfigurationError(f"--sweep {name} moves the platform pose: hold the others with --pose, not --q or --actuators")
     if kind == "actuators" and "actuators" not in held:
@@ -54,7 +55,7 @@ def sweep_configurations(robot, spec: str, held: dict) -> tuple[str, list]:
 def read_path(robot, path: str | os.PathLike) -> tuple[str, list, list | None]:
     """The configurations of ``--path FILE.csv``: a header row, then one configuration a row.
 
-    The columns are those of :func:`stiffpin.viz.path_kind` (joint names; or x, y, z, roll,
+    The columns are those of :func:`stiffpin.viz.paths.path_kind` (joint names; or x, y, z, roll,
     pitch, yaw; or every actuator), and optionally ``t``, the time [s] of each row. An error
     names the file and the line.
 
@@ -64,6 +65,7 @@ def read_path(robot, path: str | os.PathLike) -> tuple[str, list, list | None]:
     """
     from stiffpin import viz
     from stiffpin.io import csv_rows
+    from stiffpin.viz import paths
 
     path = str(path)
     rows = csv_rows(path, "path file")
@@ -71,7 +73,7 @@ def read_path(robot, path: str | os.PathLike) -> tuple[str, list, list | None]:
         raise ConfigurationError(f"{path}: a path file needs a header row and at least one configuration")
     header = [h.strip() for h in rows[0]]
     try:
-        viz.path_kind(robot, header)
+        paths.path_kind(robot, header)
     except ConfigurationError as exc:
         raise ConfigurationError(f"{path}:1: {exc}") from None
     table = []

@@ -31,18 +31,22 @@ The server listens on 127.0.0.1 unless ``host`` says otherwise; its ZeroMQ comma
 always on 127.0.0.1. It runs in a child process that stops with :meth:`Viewer.close`, at the
 interpreter's exit, and by itself when its parent dies.
 
-The modules, one idea each (every public name is also here, in ``stiffpin.viz``):
+Here, in ``stiffpin.viz``, are what a user calls (:func:`show`, the viewers, :func:`drawing`, the
+animations' :func:`sweep` and :func:`path_configurations`, the panel's :class:`ViewState` and
+:func:`readout`); the other names stay in their modules, one idea each:
 
 - :mod:`stiffpin.viz.scene`: the drawn geometry, NumPy only: ellipsoid matrices and scales, the
   free-motion axes and arrows, the legs' lines, colours (:func:`drawing` gives every transform);
 - :mod:`stiffpin.viz.meshes`: the robot's geometry models and mesh files, and the Pinocchio
   visualizer that sends them part by part;
 - :mod:`stiffpin.viz.server`: the Meshcat server process (host, port, start, stop, URLs);
-- :mod:`stiffpin.viz.viewer`: :class:`Viewer` and :func:`show`, which tie them together;
+- :mod:`stiffpin.viz.viewer`: :class:`Viewer`, which ties them together;
+- :mod:`stiffpin.viz.launch`: :func:`show`, which starts a viewer (the interactive one by default);
 - :mod:`stiffpin.viz.deflected`: the deflected robot magnified beside the unloaded one (:meth:`Viewer.show_loaded`);
 - :mod:`stiffpin.viz.paths`: the configurations of a sweep or a table, for :meth:`Viewer.animate`;
 - :mod:`stiffpin.viz.controls`: the control panel's sliders, state and readout, NumPy only;
-- :mod:`stiffpin.viz.panel`: the interactive page (HTML, CSS and script inline);
+- :mod:`stiffpin.viz.panel`: the interactive page, built from the package's ``page/panel.html``,
+  ``panel.css`` and ``panel.js``;
 - :mod:`stiffpin.viz.interactive`: :class:`InteractiveViewer` (what :func:`show` returns), the
   handle the page's controls call back into;
 - :mod:`stiffpin.viz.pageserver`: the page's HTTP server, a thread of this process;
@@ -62,68 +66,27 @@ Library use::
     viewer.close()
 """
 
-from __future__ import annotations
 
-from stiffpin.viz.controls import Slider, ViewState, readout
-from stiffpin.viz.hosts import allowed_host, request_allowed, request_refusal
+from stiffpin.exceptions import ViewerError
+from stiffpin.viz.controls import ViewState, readout
 from stiffpin.viz.interactive import InteractiveViewer
-from stiffpin.viz.meshes import geometry_models, mesh_parts, package_dirs, parts_visualizer_class
-from stiffpin.viz.pageserver import PageServer
-from stiffpin.viz.paths import TIME_COLUMN, path_configurations, path_kind, sweep, sweep_kind
-from stiffpin.viz.scene import (
-    COLORS,
-    ROOT,
-    ROTATIONAL_SIZE,
-    SLOTS,
-    TRANSLATIONAL_SIZE,
-    Drawing,
-    EllipsoidScale,
-    auto_scale,
-    drawing,
-    ellipsoid_matrix,
-    leg_lines,
-    nice_floor,
-    split_transform,
-)
-from stiffpin.viz.server import SERVER_TIMEOUT, Server, ViewerError, import_meshcat, serve
-from stiffpin.viz.viewer import Viewer, show
+from stiffpin.viz.launch import show
+from stiffpin.viz.paths import path_configurations, sweep
+from stiffpin.viz.scene import Drawing, EllipsoidScale, drawing
+from stiffpin.viz.server import Server
+from stiffpin.viz.viewer import Viewer
 
 __all__ = [
-    "COLORS",
-    "ROOT",
-    "ROTATIONAL_SIZE",
-    "SERVER_TIMEOUT",
-    "SLOTS",
-    "TIME_COLUMN",
-    "TRANSLATIONAL_SIZE",
     "Drawing",
     "EllipsoidScale",
     "InteractiveViewer",
-    "PageServer",
     "Server",
-    "Slider",
-    "Viewer",
     "ViewState",
+    "Viewer",
     "ViewerError",
-    "allowed_host",
-    "auto_scale",
     "drawing",
-    "ellipsoid_matrix",
-    "geometry_models",
-    "import_meshcat",
-    "leg_lines",
-    "mesh_parts",
-    "nice_floor",
-    "package_dirs",
-    "parts_visualizer_class",
     "path_configurations",
-    "path_kind",
     "readout",
-    "request_allowed",
-    "request_refusal",
-    "serve",
     "show",
-    "split_transform",
     "sweep",
-    "sweep_kind",
 ]

@@ -2,7 +2,7 @@
 
 :class:`Viewer` ties the pieces: a :class:`~stiffpin.viz.server.Server`, the robot's geometry
 (:mod:`stiffpin.viz.meshes`) sent through Pinocchio's visualizer, and the stiffness nodes placed
-as :func:`stiffpin.viz.scene.drawing` says. :func:`show` makes one and draws a configuration.
+as :func:`stiffpin.viz.scene.drawing` says. (:func:`stiffpin.viz.show` makes one, or the interactive one, and draws a configuration.)
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from stiffpin.exceptions import ConfigurationError, SkippedMeshWarning
+from stiffpin.exceptions import ConfigurationError, SkippedMeshWarning, ViewerError
 from stiffpin.request import ToolPoint
 from stiffpin.viz.meshes import allowed_meshes, geometry_models, parts_visualizer_class
 from stiffpin.viz.scene import (
@@ -33,7 +33,7 @@ from stiffpin.viz.scene import (
     skeleton,
     split_transform,
 )
-from stiffpin.viz.server import SERVER_TIMEOUT, Server, ViewerError, import_meshcat
+from stiffpin.viz.server import SERVER_TIMEOUT, Server, import_meshcat
 
 
 class Viewer:
@@ -511,39 +511,3 @@ def _set_animated_transform(node, T: np.ndarray) -> None:
     node.set_property("position", "vector3", [float(x) for x in position])
     node.set_property("quaternion", "quaternion", [float(x) for x in js_quaternion(M)])
     node.set_property("scale", "vector3", [float(x) for x in s])
-
-
-def show(robot, q=None, *, pose=None, actuators=None, reference=None, **options) -> Viewer:
-    """Start a Meshcat server and show ``robot`` at a configuration with its stiffness.
-
-    Parameters
-    ----------
-    robot: a :class:`stiffpin.model.Robot` or :class:`stiffpin.parallel.ParallelRobot`.
-    q, pose, actuators, reference: the configuration, as for ``robot.analyze``.
-    options: the keyword arguments of :class:`Viewer`: ``host`` (default 127.0.0.1: this machine
-        only), ``port`` (default: the first free one from 7000), ``force`` and ``torque`` (the
-        ellipsoid scales F [N] and M [N·m]; default automatic), ``legs`` (draw each leg's
-        contribution; default True), ``visual_model`` and ``collision_model`` (Pinocchio geometry
-        models; default built from the robot's URDF), ``ellipsoid_opacity``, ``tcp`` (a tool point
-        fixed in the frame, as ``robot.analyze`` takes it: the ellipsoids drawn there); ``controls``
-        (default True: also serve the control panel, see
-        :class:`~stiffpin.viz.interactive.InteractiveViewer` for its options ``page_port``,
-        ``translation_range``, ``rotation_range``, ``wrench``).
-
-    Returns
-    -------
-    :class:`~stiffpin.viz.interactive.InteractiveViewer` (a :class:`Viewer` with the control
-    panel at ``page_url``, ``state`` and ``set``), or a :class:`Viewer` with ``controls=False``;
-    call ``close()`` (or use it in a ``with`` block) to stop the servers.
-    """
-    if options.pop("controls", True):
-        from stiffpin.viz.interactive import InteractiveViewer as cls
-    else:
-        cls = Viewer
-    viewer = cls(robot, **options)
-    try:
-        viewer.show(q, pose=pose, actuators=actuators, reference=reference)
-    except BaseException:
-        viewer.close()
-        raise
-    return viewer
