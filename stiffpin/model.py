@@ -641,7 +641,7 @@ class Robot:
 
     def compensate(self, targets=None, wrenches=None, *, configurations=None, frame=None, tcp=None, **kwargs):
         """Commands whose loaded endpoint (or tool point) reaches each target:
-        :func:`stiffpin.loaded.compensation.compensate`.
+        :func:`stiffpin.loaded.serial_compensation.compensate`.
 
         With ``tcp`` (a tool point fixed in ``frame``, as :meth:`stiffness` takes it) the targets
         are the tool frame's poses, the wrenches act at the tool point, and ``reached``, the
@@ -676,10 +676,10 @@ class Robot:
                                    correction=readonly(np.linalg.norm(T_tool[:, :3, 3] - unloaded[:, :3, 3], axis=1)))
 
     def _compensated(self, targets, wrenches, **kwargs):
-        """The compensation of this kind of robot (a serial chain's: :func:`stiffpin.loaded.compensation.compensate`)."""
-        from stiffpin.loaded import compensation
+        """The compensation of this kind of robot (a serial chain's: :func:`stiffpin.loaded.serial_compensation.compensate`)."""
+        from stiffpin.loaded import serial_compensation
 
-        return compensation.compensate(self, targets, wrenches, **kwargs)
+        return serial_compensation.compensate(self, targets, wrenches, **kwargs)
 
     def _tool(self, frame, tcp):
         """The tool point of ``tcp`` in ``frame`` (a serial robot's frame picks its chain), or None;

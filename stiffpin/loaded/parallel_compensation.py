@@ -19,7 +19,6 @@ from stiffpin.loaded.compensation import (
 )
 from stiffpin.loaded.parallel import PlatformState, platform_equilibrium, platform_resolve, platform_tangent, start_state
 from stiffpin.loaded.serial import potential
-from stiffpin.spatial import readonly
 
 
 def _reaction_sensitivity(pot, loaded, col) -> np.ndarray:
@@ -38,7 +37,18 @@ def _reaction_sensitivity(pot, loaded, col) -> np.ndarray:
 
 
 def compensate_parallel(robot, T_targets, W, gravity, reference) -> Compensation:
-    """See :func:`stiffpin.loaded.compensation.compensate`."""
+    """The actuator values whose loaded platform reaches each target.
+
+    Parameters
+    ----------
+    T_targets: array, shape (N, 4, 4), platform poses in the world; W: array, shape (N, 6) [N, N·m],
+    dead wrenches; gravity: a factor on the model's gravity; reference: the first target's
+    reference configuration (each next one starts from the previous one's).
+
+    Raises
+    ------
+    KinematicsError: when Newton does not reach a target (naming it).
+    """
     chains = [leg.chain for leg in robot.legs]
     pots = [potential(c) for c in chains]
     names = robot.actuators
@@ -50,7 +60,7 @@ def compensate_parallel(robot, T_targets, W, gravity, reference) -> Compensation
                 j = chain.model.joints[chain.model.getJointId(name)]
                 owner.append((i, int(j.idx_q), int(j.idx_v)))
                 break
-    out = {k: [] for k in ("c", "T", "ep", "er", "e0", "it")}
+    rows = []
     previous = reference
     D = sm.scaling(length)
     for index, (target, w) in enumerate(zip(T_targets, W)):
@@ -78,11 +88,5 @@ def compensate_parallel(robot, T_targets, W, gravity, reference) -> Compensation
         commands = np.array([rests[i][iq] for i, iq, _ in owner])
         unloaded, _ = platform_resolve(pots, rests, np.zeros(6), 0.0, length, PlatformState(state.T, state.legs, 0.0))
         previous = qv
-        out["c"].append(commands)
-        out["T"].append(state.T)
-        out["ep"].append(np.linalg.norm(e[:3]))
-        out["er"].append(np.linalg.norm(e[3:]))
-        out["e0"].append(float(np.linalg.norm(target[:3, 3] - unloaded.T[:3, 3])))
-        out["it"].append(iterations)
-    return Compensation(tuple(names), readonly(np.array(out["c"])), readonly(np.array(out["T"])), readonly(np.array(out["ep"])),
-                        readonly(np.array(out["er"])), readonly(np.array(out["e0"])), readonly(np.array(out["it"]), int))
+        rows.append((commands, state.T, e, float(np.linalg.norm(target[:3, 3] - unloaded.T[:3, 3])), iterations))
+    return Compensation.of(names, rows)
