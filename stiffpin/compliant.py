@@ -23,8 +23,9 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from stiffpin.annotations import Annotations, native_stderr_captured
+from stiffpin.annotations import Annotations
 from stiffpin.exceptions import AnnotationError
+from stiffpin.process import native_stderr_captured
 from stiffpin.spatial import matrix_to_rpy, transform_from_xyz_rpy
 
 #: Names of the joints (and links) stiffpin inserts; never a user's frame.

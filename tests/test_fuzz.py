@@ -517,7 +517,7 @@ def test_what_urdfdom_complains_about_but_pinocchio_builds_stays_off_stderr(tmp_
 def test_native_stderr_captures_nest_and_restore_the_terminal(capfd):
     import os
 
-    from stiffpin.annotations import native_stderr_captured
+    from stiffpin.process import native_stderr_captured
 
     capfd.readouterr()
     with native_stderr_captured() as outer:
