@@ -1,5 +1,5 @@
 """The deflected robot in a real browser (headless Chromium through Playwright, as
-tests/test_viz_browser.py): the page's three.js scene holds the magnified robot where
+tests/test_viz_browser.py, with tests/browser_scene.py): the page's three.js scene holds the magnified robot where
 ``robot.equilibrium`` puts it, and its orange marker shows and hides with the ``loaded`` group; the
 panel's loaded box, exaggeration and wrench drive it, and a load past the bifurcation is one line."""
 
@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import io
 import os
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from browser_scene import CHROMIUM, NODE
+from browser_scene import CHROMIUM_FLAGS as FLAGS
+from browser_scene import MATRIX_IN_WORLD as WORLD
 
 import stiffpin
 from stiffpin import viz
@@ -20,12 +22,6 @@ from stiffpin import viz
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-FLAGS = ["--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-background-networking", "--disable-component-update",
-         "--disable-sync", "--no-first-run"]
-NODE = """(path) => { let n = viewer.scene_tree; for (const p of path) { n = n.children[p]; if (!n) return null; } return n; }"""
-WORLD = f"""(path) => {{ const node = ({NODE})(path); if (!node) return null; viewer.scene.updateMatrixWorld(true);
-    return {{node: Array.from(node.object.matrixWorld.elements), scene: Array.from(viewer.scene.matrixWorld.elements)}}; }}"""
 ORANGE = np.array([255, 127, 0])  # the marker's unlit colour, viz.deflected.LOADED_COLOR
 N = 30.0
 
