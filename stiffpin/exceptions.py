@@ -209,6 +209,24 @@ class LimitError(StiffpinError):
         super().__init__(message)
 
 
+class MeasurementError(StiffpinError):
+    """A measurement table (``stiffpin identify DATA``, ``robot.identify(measurements)``) is malformed.
+
+    Attributes
+    ----------
+    path: the file, or ``"<measurements>"`` for a mapping of columns.
+    line: the file's line (a mapping's row, counted from 1), or None for the whole table.
+    column: the column's name, or None.
+    problem: what is wrong and how to fix it.
+    """
+
+    def __init__(self, path: str, line: int | None, column: str | None, problem: str):
+        self.path, self.line, self.column, self.problem = str(path), line, column, problem
+        where = self.path if line is None else f"{self.path}:{line}"
+        what = "" if column is None else f" column {column!r}:"
+        super().__init__(f"{where}:{what} {problem}")
+
+
 class SkippedMeshWarning(UserWarning):
     """Mesh files of a robot's URDF that the viewer does not read (outside the URDF's package
     tree, or not found there): :attr:`stiffpin.viz.Viewer.skipped_meshes` lists them, and

@@ -639,6 +639,16 @@ class Robot:
                 results.append(None)
         return EquilibriumBatch.of(results, self.nq)
 
+    # -- identification (stiffpin.identify) ------------------------------------------------------
+
+    def identify(self, measurements, parameters=None):
+        """Spring compliances estimated from measured deflections: :func:`stiffpin.identify.identify`
+        (a CSV path or a mapping of columns; ``parameters`` the springs or entries to estimate).
+        """
+        from stiffpin.identify import identify
+
+        return identify(self, measurements, parameters)
+
     def compensate(self, targets=None, wrenches=None, *, configurations=None, frame=None, tcp=None, **kwargs):
         """Commands whose loaded endpoint (or tool point) reaches each target:
         :func:`stiffpin.loaded.compensation.compensate`.

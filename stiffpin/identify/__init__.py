@@ -1,0 +1,117 @@
+"""Identification: spring compliances from measured deflections (elastostatic calibration).
+
+A laser tracker measures targets on the end effector under known wrenches; the springs'
+compliances are fitted to those displacements by weighted least squares, with standard errors,
+95 % intervals, chi2, and the combinations the measurements cannot separate (docs/identify.md).
+
+- :mod:`~stiffpin.identify.measurements`: the measurement table (CSV or columns), checked;
+- :mod:`~stiffpin.identify.parameters`: which compliance entries are estimated;
+- :mod:`~stiffpin.identify.observation`: the displacements as functions of them, and derivatives;
+- :mod:`~stiffpin.identify.fit`: the least squares, the rank and the null-space combinations;
+- :mod:`~stiffpin.identify.result`: :class:`IdentificationResult`;
+- :mod:`~stiffpin.identify.annotation`: the annotation file with the identified values;
+- :mod:`~stiffpin.identify.report`: the text table of ``stiffpin identify``;
+- :mod:`~stiffpin.identify.design`: choosing the measurement configurations.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from stiffpin.identify.fit import combinations, solve
+from stiffpin.identify.measurements import Measurements, read_measurements
+from stiffpin.identify.observation import Observation
+from stiffpin.identify.parameters import model_values, parameters_of, scales
+from stiffpin.identify.result import Combination, EstimatedParameter, IdentificationResult, interval
+
+__all__ = ["Combination", "EstimatedParameter", "IdentificationResult", "Measurements", "identify", "read_measurements"]
+
+
+def identify(robot, measurements, parameters=None) -> IdentificationResult:
+    """Estimate spring compliances of ``robot`` from measured displacements.
+
+    Parameters
+    ----------
+    robot: a :class:`~stiffpin.model.Robot` (a chain without passive joints) or a
+        :class:`~stiffpin.parallel.ParallelRobot`; its values are the start and what is kept of
+        everything not estimated.
+    measurements: a CSV file's path or a mapping {column: values}
+        (:mod:`stiffpin.identify.measurements`).
+    parameters: names of springs or entries (:mod:`stiffpin.identify.parameters`); default every
+        spring, link springs by their diagonal.
+
+    Returns
+    -------
+    :class:`IdentificationResult`.
+
+    Raises
+    ------
+    MeasurementError: a malformed table. NameNotFound, ConfigurationError: a bad parameter.
+    SingularityError: a serial chain with passive joints (it has no compliance).
+    """
+    table = read_measurements(measurements, robot)
+    params = parameters_of(robot, parameters)
+    Q = table.configurations(robot)
+    observation = Observation(robot, Q, params, table.wrenches, table.offsets)
+    start, scale = model_values(robot, params), scales(robot, params)
+    fit = solve(observation, table.displacements, table.sigmas, start, scale)
+    return assemble(robot, params, fit, scale, table, "linear least squares" if observation.linear else "Levenberg-Marquardt")
+
+
+def _coefficient_text(names, coefficients) -> str:
+    parts = []
+    for name, a in zip(names, coefficients):
+        if a == 0:
+            continue
+        sign = "-" if a < 0 else "+"
+        magnitude = "" if abs(abs(a) - 1) < 1e-9 else f"{abs(a):.6g} "
+        parts.append(f"{sign} {magnitude}c_{name}")
+    text = " ".join(parts)
+    return text[2:] if text.startswith("+ ") else text
+
+
+def assemble(robot, params, fit, scale, table, method: str) -> IdentificationResult:
+    """The :class:`IdentificationResult` of a :class:`~stiffpin.identify.fit.Fit`."""
+    groups = combinations(fit.null_basis, scale)
+    involved = {int(i) for indices, _ in groups for i in indices}
+    models = model_values(robot, params)
+    estimates = []
+    for j, p in enumerate(params):
+        value = float(fit.values[j])
+        if j in involved:
+            estimates.append(EstimatedParameter(p.name, p.spring, p.unit, None, None, None, float(models[j]), value))
+        else:
+            std = float(np.sqrt(max(fit.covariance[j, j], 0.0)))
+            estimates.append(EstimatedParameter(p.name, p.spring, p.unit, value, std, interval(value, std), float(models[j]), value))
+    unidentifiable, no_effect = [], {}
+    for indices, functionals in groups:
+        names = [params[i].name for i in indices]
+        if not len(functionals):
+            for i in indices:
+                no_effect.setdefault(params[i].spring, []).append(params[i].name)
+            continue
+        combos = []
+        for a in functionals:
+            full = np.zeros(len(params))
+            full[indices] = a
+            estimate = float(full @ fit.values)
+            std = float(np.sqrt(max(full @ fit.covariance @ full, 0.0)))
+            combos.append({"coefficients": {n: float(c) for n, c in zip(names, a) if c != 0}, "text": _coefficient_text(names, a),
+                           "compliance": estimate, "std": std, "ci95": list(interval(estimate, std))})
+        listed = " and ".join(names) if len(names) == 2 else ", ".join(names)
+        if len(combos) == 1 and all(abs(c - 1) < 1e-9 for c in combos[0]["coefficients"].values()) and len(combos[0]["coefficients"]) == len(names):
+            note = f"{listed} act in series here: only {combos[0]['text']} is identifiable"
+        else:
+            note = f"these measurements cannot separate {listed}: only {'; '.join(c['text'] for c in combos)} {'is' if len(combos) == 1 else 'are'} identifiable"
+        unidentifiable.append(Combination(tuple(names), tuple(combos), note))
+    for names in no_effect.values():
+        listed = " and ".join(names) if len(names) == 2 else ", ".join(names)
+        verb = "has" if len(names) == 1 else "have"
+        note = f"{listed} {verb} no effect on these measurements (unloaded in every experiment, or taken up by passive joints): not identifiable from them"
+        unidentifiable.append(Combination(tuple(names), (), note))
+    return IdentificationResult(
+        parameters=tuple(estimates), rank=fit.rank, unidentifiable=tuple(unidentifiable), chi2=fit.chi2, dof=fit.rows - fit.rank,
+        covariance=fit.covariance, method=method, source=table.source, n_experiments=table.n_experiments, n_targets=table.n_targets,
+        iterations=fit.iterations, robot=robot, singular_values=fit.singular_values, specs=tuple(params),
+    )
+
