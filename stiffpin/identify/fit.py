@@ -32,9 +32,10 @@ RANK_RTOL = 1e-8
 NULL_ROW_TOL = 1e-6
 #: The two-sided 95 % quantile of the normal distribution.
 Z95 = 1.959963984540054
-#: Levenberg-Marquardt: most iterations, and the scaled step below which it has converged.
+#: Levenberg-Marquardt: most iterations, and the scaled step (a fraction of the robot's values) below which it
+#: has converged; noise-free data converge quadratically, so the last step's error is about its square.
 MAX_ITERATIONS = 200
-STEP_TOLERANCE = 1e-13
+STEP_TOLERANCE = 1e-10
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,7 @@ def solve(observation, displacements, sigmas, start, scale) -> Fit:
     r = residual(x)
     cost = float(r @ r)
     linear = observation.linear
-    damping = 0.0 if linear else 1e-3
+    damping = 0.0 if linear else 1e-6  # Gauss-Newton steps while they reduce the cost
     iterations = 0
     for iterations in range(1, MAX_ITERATIONS + 1):
         A = jacobian(x) * scale

@@ -58,6 +58,7 @@ class Observation:
         self.transfer[..., :3] = np.eye(3)
         self.transfer[..., 3:] = -skew(r_world)
         self.scale = sm.scaling(self.chains[0].characteristic_length)
+        self._last = None
 
     @property
     def n_rows(self) -> int:
@@ -71,6 +72,13 @@ class Observation:
         SingularityError: the values give no compliance (a leg's springs not positive definite, a
             platform with free motions).
         """
+        key = np.asarray(values, float).tobytes()
+        if self._last is not None and self._last[0] == key:  # the Jacobian is asked where the residual was just taken
+            return self._last[1]
+        self._last = (key, self._compliance(values))
+        return self._last[1]
+
+    def _compliance(self, values):
         blocks = compliance_blocks(self.robot, self.parameters, values)
         if self.linear:
             J_theta = self.jacobians[0][0]
