@@ -13,7 +13,7 @@ import re
 import sys
 import warnings
 
-from stiffpin.cli import analyze, compensate, compile, init, inspect, maps, symbolic, view
+from stiffpin.cli import analyze, compensate, compile, identify, init, inspect, maps, symbolic, view
 from stiffpin.cli.common import configuration_kwargs
 from stiffpin.exceptions import StiffpinError
 
@@ -47,6 +47,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     view.add_parser(sub)
     symbolic.add_parser(sub)
     compensate.add_parser(sub)
+    identify.add_parser(sub)
     compile.add_parser(sub)
     return parser
 
@@ -58,7 +59,7 @@ def _version() -> str:
 
 
 #: The subcommands that run the compiled kernels (:mod:`stiffpin.kernels`).
-COMPUTING = frozenset({"analyze", "map", "view", "compensate"})
+COMPUTING = frozenset({"analyze", "map", "view", "compensate", "identify"})
 
 
 def announce_compilation() -> None:
