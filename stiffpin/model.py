@@ -649,6 +649,14 @@ class Robot:
 
         return identify(self, measurements, parameters)
 
+    def design_experiment(self, candidates=None, n=None, **kwargs):
+        """The measurement configurations of an identification: :func:`stiffpin.identify.design.design_experiment`
+        (``candidates`` configurations or poses, or ``limits=`` to draw them; ``test_poses``, ``criterion``).
+        """
+        from stiffpin.identify.design import design_experiment
+
+        return design_experiment(self, candidates, n, **kwargs)
+
     def compensate(self, targets=None, wrenches=None, *, configurations=None, frame=None, tcp=None, **kwargs):
         """Commands whose loaded endpoint (or tool point) reaches each target:
         :func:`stiffpin.loaded.compensation.compensate`.

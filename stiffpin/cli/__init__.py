@@ -48,6 +48,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     symbolic.add_parser(sub)
     compensate.add_parser(sub)
     identify.add_parser(sub)
+    identify.add_design_parser(sub)
     compile.add_parser(sub)
     return parser
 
@@ -59,7 +60,7 @@ def _version() -> str:
 
 
 #: The subcommands that run the compiled kernels (:mod:`stiffpin.kernels`).
-COMPUTING = frozenset({"analyze", "map", "view", "compensate", "identify"})
+COMPUTING = frozenset({"analyze", "map", "view", "compensate", "identify", "design"})
 
 
 def announce_compilation() -> None:
