@@ -641,13 +641,14 @@ class Robot:
 
     # -- identification (stiffpin.identify) ------------------------------------------------------
 
-    def identify(self, measurements, parameters=None):
+    def identify(self, measurements, parameters=None, *, loaded: bool = False, gravity=False):
         """Spring compliances estimated from measured deflections: :func:`stiffpin.identify.identify`
-        (a CSV path or a mapping of columns; ``parameters`` the springs or entries to estimate).
+        (a CSV path or a mapping of columns; ``parameters`` the springs or entries to estimate;
+        ``loaded`` for the loaded equilibria, with ``gravity``).
         """
         from stiffpin.identify import identify
 
-        return identify(self, measurements, parameters)
+        return identify(self, measurements, parameters, loaded=loaded, gravity=gravity)
 
     def design_experiment(self, candidates=None, n=None, **kwargs):
         """The measurement configurations of an identification: :func:`stiffpin.identify.design.design_experiment`

@@ -20,7 +20,7 @@ def cmd_identify(args) -> int:
     robot = load_robot(args)
     table = read_measurements(args.data, robot)
     refuse_pose_options(args, "stiffpin identify with joint columns", table.where == "pose")
-    result = robot.identify(table, parameters=args.parameters)
+    result = robot.identify(table, parameters=args.parameters, loaded=args.loaded, gravity=args.gravity)
     changes = result.write_annotations(args.output, data=args.data) if args.output else []
     if args.json:
         print(json.dumps(result.as_dict(), indent=2))
@@ -44,6 +44,9 @@ def add_parser(sub) -> None:
     p.add_argument("-o", "--output", metavar="OUT.xml", help="write an annotation file with the identified values (atomically; it names its robot)")
     p.add_argument("--parameters", nargs="+", metavar="NAME", help="what to estimate: joint springs, SPRING (its diagonal), SPRING:full (21 entries), "
                    "SPRING.tz (one entry); default every spring, link springs by their diagonal")
+    p.add_argument("--loaded", action="store_true", help="model each displacement by the loaded equilibrium (loads that change the geometry; "
+                   "slower: central differences over equilibria)")
+    p.add_argument("--gravity", action="store_true", help="with --loaded: the robot's own weight on both readings (the URDF's inertials)")
     p.add_argument("--json", action="store_true", help="print the result as JSON (compliances in SI)")
     add_mode_argument(p)
     p.set_defaults(func=cmd_identify)

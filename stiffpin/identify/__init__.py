@@ -7,6 +7,7 @@ compliances are fitted to those displacements by weighted least squares, with st
 - :mod:`~stiffpin.identify.measurements`: the measurement table (CSV or columns), checked;
 - :mod:`~stiffpin.identify.parameters`: which compliance entries are estimated;
 - :mod:`~stiffpin.identify.observation`: the displacements as functions of them, and derivatives;
+- :mod:`~stiffpin.identify.loaded`: the same from loaded equilibria;
 - :mod:`~stiffpin.identify.fit`: the least squares, the rank and the null-space combinations;
 - :mod:`~stiffpin.identify.result`: :class:`IdentificationResult`;
 - :mod:`~stiffpin.identify.annotation`: the annotation file with the identified values;
@@ -27,7 +28,7 @@ from stiffpin.identify.result import Combination, EstimatedParameter, Identifica
 __all__ = ["Combination", "EstimatedParameter", "IdentificationResult", "Measurements", "identify", "read_measurements"]
 
 
-def identify(robot, measurements, parameters=None) -> IdentificationResult:
+def identify(robot, measurements, parameters=None, *, loaded: bool = False, gravity=False) -> IdentificationResult:
     """Estimate spring compliances of ``robot`` from measured displacements.
 
     Parameters
@@ -39,6 +40,9 @@ def identify(robot, measurements, parameters=None) -> IdentificationResult:
         (:mod:`stiffpin.identify.measurements`).
     parameters: names of springs or entries (:mod:`stiffpin.identify.parameters`); default every
         spring, link springs by their diagonal.
+    loaded: model each displacement by the loaded equilibrium (:mod:`stiffpin.identify.loaded`)
+        instead of the unloaded compliance: for loads that change the geometry.
+    gravity: with ``loaded``, the robot's own weight on both readings (False, True or a factor).
 
     Returns
     -------
@@ -52,10 +56,21 @@ def identify(robot, measurements, parameters=None) -> IdentificationResult:
     table = read_measurements(measurements, robot)
     params = parameters_of(robot, parameters)
     Q = table.configurations(robot)
-    observation = Observation(robot, Q, params, table.wrenches, table.offsets)
+    if loaded:
+        from stiffpin.identify.loaded import LoadedObservation
+
+        observation = LoadedObservation(robot, Q, params, table.wrenches, table.offsets, gravity)
+        method = "Levenberg-Marquardt on loaded equilibria"
+    else:
+        if gravity:
+            from stiffpin.exceptions import ConfigurationError
+
+            raise ConfigurationError("gravity= (--gravity) needs loaded=True (--loaded): the unloaded model has no weight")
+        observation = Observation(robot, Q, params, table.wrenches, table.offsets)
+        method = "linear least squares" if observation.linear else "Levenberg-Marquardt"
     start, scale = model_values(robot, params), scales(robot, params)
     fit = solve(observation, table.displacements, table.sigmas, start, scale)
-    return assemble(robot, params, fit, scale, table, "linear least squares" if observation.linear else "Levenberg-Marquardt")
+    return assemble(robot, params, fit, scale, table, method)
 
 
 def _coefficient_text(names, coefficients) -> str:
