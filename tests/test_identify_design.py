@@ -105,3 +105,33 @@ def test_cli_design_prints_writes_the_plan_and_the_plot(tmp_path, capsys):
     assert plan.read_text().count("\n") == 9 and plot.stat().st_size > 5000
     assert main(["design", str(UR5), "-n", "8", "--criterion", "test-pose", "-o", str(tmp_path / "x.csv")]) == 2
     assert "needs test poses" in capsys.readouterr().err and not (tmp_path / "x.csv").exists()
+
+
+def test_a_parallel_robots_design_is_measured_and_identified():
+    """3-RPR: candidates drawn in a box of platform poses. A D-optimal plan, filled by the tests'
+    simulator, identifies all six parameters; a test-pose plan for an out-of-plane load at one pose
+    spends nothing on the actuators, which that load does not bear: only the legs' out-of-plane
+    compliances come out, and they are what the test pose's deflection needs."""
+    from identify_oracle import truth_of
+
+    rpr = stiffpin.load(ROOT / "models" / "planar_3rpr.urdf")
+    params = ["leg1_act", "leg2_act", "leg3_act", "leg1_flex.tz", "leg2_flex.tz", "leg3_flex.tz"]
+    box = {"x": (-0.04, 0.04), "y": (-0.04, 0.04), "yaw": (-0.3, 0.3)}
+    P = np.broadcast_to(np.asarray(OFFSETS), (6, 2, 3)).copy()
+
+    def measured(design):
+        Q, W = np.asarray(design.configurations), np.asarray(design.wrenches)
+        return rpr.identify(table(rpr, Q, W, P, displacements(rpr, Q, W, P), SIGMA), parameters=params)
+
+    d_design = rpr.design_experiment(n=6, limits=box, criterion="D", n_candidates=40, parameters=params, offsets=OFFSETS)
+    assert d_design.value > d_design.random_median
+    result = measured(d_design)
+    assert result.rank == 6
+    np.testing.assert_allclose(result.values, truth_of(rpr, params), rtol=1e-9)
+    test_design = rpr.design_experiment(n=6, limits=box, test_poses=[[0.01, 0, 0, 0, 0, 0.1]], test_wrenches=[0, 0, -50, 0, 0, 0],
+                                        n_candidates=40, parameters=params, offsets=OFFSETS)
+    assert test_design.random_median > test_design.value
+    result = measured(test_design)
+    assert {p.name for p in result.parameters if p.identifiable} >= set(params[3:])
+    for name in params[3:]:
+        assert result.parameter(name).compliance == pytest.approx(truth_of(rpr, [name])[0], rel=1e-9)

@@ -164,3 +164,30 @@ def test_cli_unwritable_output_exits_2(columns, tmp_path, capsys):
     data = write_csv(tmp_path / "data.csv", columns)
     assert main(["identify", str(UR5), str(data), "-o", str(tmp_path / "no" / "out.xml")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_cli_empty_file_exits_2(tmp_path, capsys):
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    assert main(["identify", str(UR5), str(empty), "-o", str(tmp_path / "out.xml")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "the file is empty" in err and not (tmp_path / "out.xml").exists()
+
+
+def test_endpoint_poses_give_what_the_joints_give(ur5, columns):
+    """The configuration as x y z roll pitch yaw of the endpoint, solved in its working mode from the
+    robot's reference, is the joints' (the poses taken at the joints' configurations, reference there)."""
+    from stiffpin.spatial import matrix_to_rpy
+
+    Q = np.column_stack([columns[j] for j in ur5.joint_names])
+    T = ur5.frame_placements(Q)
+    poses = np.column_stack([T[:, :3, 3], [matrix_to_rpy(t[:3, :3]) for t in T]])
+    joints = ur5.identify(columns, parameters=list(ur5.joint_names))
+    for i in range(3):  # each pose solved from its own configuration as the reference: the same branch
+        robot = stiffpin.load(UR5)
+        robot.reference = Q[i]
+        one = {k: v[i : i + 1] for k, v in columns.items() if k not in ur5.joint_names} | dict(zip(("x", "y", "z", "roll", "pitch", "yaw"), poses[i : i + 1].T))
+        from stiffpin.identify import read_measurements
+
+        assert np.allclose(read_measurements(one, robot).configurations(robot)[0], Q[i], atol=1e-8)
+    assert joints.rank == 6
