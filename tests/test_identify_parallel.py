@@ -142,3 +142,19 @@ def test_gough_actuator_and_leg_spring_in_series_give_their_sum():
         assert combo["compliance"] == pytest.approx(truth_of(gough, list(group.parameters)).sum(), rel=1e-9)
     idle = [g for g in result.unidentifiable if not g.combinations]
     assert len(idle) == 6 and all("no effect" in g.note and len(g.parameters) == 5 for g in idle)
+
+
+def test_a_urdf_holding_its_block_is_written_whole_with_the_identified_values(rpr, tmp_path):
+    """The 3-RPR's URDF holds its <stiffpin> block: the output is that URDF with the block's values
+    replaced (an annotation file naming it would be refused, the URDF having a block already)."""
+    _, Q, W, P = rpr_experiments(rpr, 10, 6)
+    source = tmp_path / "guess.urdf"
+    source.write_text(rpr_text(act="1600000.0", tz="700000"))
+    guess = stiffpin.load(source)
+    result = guess.identify(table(rpr, Q, W, P, displacements(rpr, Q, W, P), SIGMA), parameters=PARAMETERS)
+    out = tmp_path / "identified.urdf"
+    result.write_annotations(out)
+    identified = stiffpin.load(out)
+    assert identified.is_parallel and "<robot" in out.read_text() and "95 %" in out.read_text()
+    for q in Q[:3]:
+        assert np.allclose(identified.compliance(q), rpr.compliance(q), rtol=1e-8, atol=1e-9 * np.abs(rpr.compliance(q)).max())

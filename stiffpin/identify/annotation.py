@@ -1,6 +1,7 @@
 """The annotation file of an identification: the robot's own ``<stiffpin>`` block with the
 identified values written in, a comment before each giving its interval, standing alone
-(``<stiffpin robot=...>``), checked by loading it before it is written atomically.
+(``<stiffpin robot=...>``; a robot whose URDF holds its block gets a copy of that URDF with the
+block replaced), checked by loading it before it is written atomically.
 """
 
 from __future__ import annotations
@@ -28,8 +29,8 @@ def _comment(text: str) -> etree._Comment:
 
 
 def _block_and_robot(robot, out: Path):
-    """The robot's ``<stiffpin>`` element (comments kept), what ``robot=`` must say from ``out``,
-    and the robot to load the new block on (a URDF path or ``erd:NAME``).
+    """The robot's ``<stiffpin>`` element (comments kept, a copy) and, for a block inline in a URDF,
+    that URDF's root (a copy holding the block); else what ``robot=`` must say from ``out``.
     """
     from stiffpin.annotations import as_urdfdom_reads
     from stiffpin.io import read_limited
@@ -39,20 +40,30 @@ def _block_and_robot(robot, out: Path):
         raise ConfigurationError(f"{robot.path}: the annotations came from {source}, not a file; load the robot from a file to write its identified annotations")
     parser = etree.XMLParser(remove_comments=False, resolve_entities=False, no_network=True)
     tree = as_urdfdom_reads(etree.ElementTree(etree.fromstring(read_limited(source), parser)), source)
-    root = tree.getroot()
-    if root.tag == "stiffpin":
-        block, named = root, root.get("robot")
-        if named and named.startswith(ERD_PREFIX):
-            target = named
-        elif named:
-            target = str((Path(source).parent / named).resolve())
-        else:
-            target = robot.path if robot.path.startswith(ERD_PREFIX) else str(Path(robot.path).resolve())
+    root = copy.deepcopy(tree.getroot())
+    if root.tag != "stiffpin":  # the block is inline: the output is the URDF with its block replaced
+        _refuse_moved_meshes(root, Path(source), out)
+        return next(root.iter("stiffpin")), root, None
+    named = root.get("robot")
+    if named and named.startswith(ERD_PREFIX):
+        target = named
+    elif named:
+        target = str((Path(source).parent / named).resolve())
     else:
-        block = next(root.iter("stiffpin"))
-        target = str(Path(source).resolve())
+        target = robot.path if robot.path.startswith(ERD_PREFIX) else str(Path(robot.path).resolve())
     said = target if target.startswith(ERD_PREFIX) else os.path.relpath(target, out.resolve().parent)
-    return copy.deepcopy(block), said, target
+    return root, None, said
+
+
+def _refuse_moved_meshes(root, source: Path, out: Path) -> None:
+    """A URDF written elsewhere than its source must not carry mesh paths relative to the source's folder."""
+    if out.resolve().parent == source.resolve().parent:
+        return
+    for mesh in root.iter("mesh"):
+        name = mesh.get("filename", "")
+        if name and "://" not in name and not Path(name).is_absolute():
+            raise ConfigurationError(f"{out}: {source} holds its own <stiffpin> block, so the identified file is a copy of the URDF, and its mesh "
+                                     f"{name!r} is relative to {source.parent}; write OUT in that folder")
 
 
 def _find(block, tag: str, name: str):
@@ -76,8 +87,9 @@ def write_identified(result, path, *, data: str | None = None) -> list[str]:
 
     robot = result.robot
     out = Path(path)
-    block, said, _ = _block_and_robot(robot, out)
-    block.set("robot", said)
+    block, urdf_root, said = _block_and_robot(robot, out)
+    if said is not None:
+        block.set("robot", said)
     params = result.specs
     blocks = compliance_blocks(robot, params, result.values)
     chains = list(robot.chains.values())
@@ -130,16 +142,22 @@ def write_identified(result, path, *, data: str | None = None) -> list[str]:
             f"{result.n_experiments} experiments, rank {result.rank}, chi2 {result.chi2:.4g} on {result.dof} dof ({result.method})"]
     head += [g.note for g in result.unidentifiable]
     text = '<?xml version="1.0"?>\n' + "\n".join(f"<!-- {line.replace('--', '- -')} -->" for line in head) + "\n"
-    text += etree.tostring(block, encoding="unicode") + "\n"
-    _check(robot, text, str(out))  # the file is valid before it is written
+    text += etree.tostring(block if urdf_root is None else urdf_root, encoding="unicode") + "\n"
+    _check(robot, text, str(out), urdf_root is not None)  # the file is valid before it is written
     atomic_write(out, text)
     return changes
 
 
 
-def _check(robot, text: str, out: str) -> None:
+def _check(robot, text: str, out: str, urdf: bool) -> None:
     """Parse ``text``'s block as the format does and build the robot on it (raises what a reader would)."""
     from stiffpin.annotations import UrdfTree, parse_annotations, parse_xml
+
+    if urdf:
+        from stiffpin import load
+
+        load(text)
+        return
 
     block = parse_xml(text=text).getroot()
     annotations = parse_annotations(block, out, UrdfTree.from_xml(robot.urdf_tree, robot.path))
