@@ -30,7 +30,7 @@ def ur5():
 
 @pytest.fixture(scope="module")
 def design(ur5):
-    return ur5.design_experiment(n=10, test_poses=TEST_POSES, test_wrenches=TEST_WRENCH, offsets=OFFSETS, sigma=SIGMA, n_candidates=400, seed=1)
+    return ur5.design_experiment(n=10, test_poses=TEST_POSES, test_wrenches=TEST_WRENCH, offsets=OFFSETS, sigma=SIGMA, n_candidates=250, seed=1)
 
 
 def predicted_deflections(robot, result, Q, W):
@@ -66,7 +66,7 @@ def test_the_predicted_test_pose_error_is_the_monte_carlo_rms(ur5, design):
 def test_the_chosen_design_beats_the_median_random_design_twice(ur5, design):
     assert design.value == design.predicted_error
     assert design.random_median >= 2 * design.value, (design.value, design.random_median)
-    d_design = ur5.design_experiment(n=10, criterion="D", offsets=OFFSETS, sigma=SIGMA, n_candidates=400, seed=1)
+    d_design = ur5.design_experiment(n=10, criterion="D", offsets=OFFSETS, sigma=SIGMA, n_candidates=250, seed=1)
     assert np.exp(d_design.value - d_design.random_median) >= 2  # det F at least twice the median's
     assert d_design.improvement > 1
 

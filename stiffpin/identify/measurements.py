@@ -93,16 +93,31 @@ class Measurements:
                 except StiffpinError as exc:
                     raise MeasurementError(self.source, int(self.lines[i]), None, f"the experiment's pose: {exc}") from None
             return Q
-        Q = np.empty((self.n_experiments, robot.nq))
-        for i, row in enumerate(self.values):
+        Q = np.tile(robot.neutral(), (self.n_experiments, 1))
+        plain = True  # every column a 1-coordinate joint: set at once, limits checked at once
+        for j, name in enumerate(self.joints):
+            joint = robot.model.joints[robot.model.getJointId(name)]
+            plain &= joint.nq == 1
+            if joint.nq == 1:
+                Q[:, joint.idx_q] = self.values[:, j]
+        from stiffpin import metrics
+
+        model = robot.model
+        fine = plain and metrics.within_limits(Q, model.lowerPositionLimit, model.upperPositionLimit, robot.periodic_coordinates).all()
+        if fine and not np.any(robot.periodic_coordinates & (np.abs(Q) > np.pi)):
+            rows = []
+        else:  # one by one, for the message (and a revolute angle moved by whole turns into its limits)
+            rows = range(self.n_experiments)
+        for i in rows:
             try:
-                Q[i] = robot.check_within_limits(robot.configuration(dict(zip(self.joints, row))))
+                Q[i] = robot.check_within_limits(robot.configuration(dict(zip(self.joints, self.values[i]))))
             except StiffpinError as exc:
                 raise MeasurementError(self.source, int(self.lines[i]), None, f"the experiment's configuration: {exc}") from None
-            if robot.is_parallel:
-                from stiffpin.parallel.robot import CLOSURE_TOLERANCE
+        if robot.is_parallel:
+            from stiffpin.parallel.robot import CLOSURE_TOLERANCE
 
-                residual = robot.closure_residual(Q[i])
+            for i, q in enumerate(Q):
+                residual = robot.closure_residual(q)
                 if not residual <= CLOSURE_TOLERANCE:
                     raise MeasurementError(self.source, int(self.lines[i]), None, f"the joint values do not close the platform (tips {residual:.3g} "
                                            "apart, scaled); give every joint of a closed configuration, or the pose x y z roll pitch yaw")
