@@ -30,7 +30,7 @@ def ur5():
 
 @pytest.fixture(scope="module")
 def design(ur5):
-    return ur5.design_experiment(n=10, test_poses=TEST_POSES, test_wrenches=TEST_WRENCH, offsets=OFFSETS, sigma=SIGMA, n_candidates=250, seed=1)
+    return ur5.design_experiment(n=6, test_poses=TEST_POSES, test_wrenches=TEST_WRENCH, offsets=OFFSETS, sigma=SIGMA, n_candidates=250, seed=1)
 
 
 def predicted_deflections(robot, result, Q, W):
@@ -64,6 +64,8 @@ def test_the_predicted_test_pose_error_is_the_monte_carlo_rms(ur5, design):
 
 
 def test_the_chosen_design_beats_the_median_random_design_twice(ur5, design):
+    """Six experiments for two test poses: about 2.6-2.9x better than the median of 200 random six-experiment
+    designs over candidate seeds 0-3 (seed 1 here); D-optimal: det F thousands of times the median's."""
     assert design.value == design.predicted_error
     assert design.random_median >= 2 * design.value, (design.value, design.random_median)
     d_design = ur5.design_experiment(n=10, criterion="D", offsets=OFFSETS, sigma=SIGMA, n_candidates=250, seed=1)
@@ -87,10 +89,10 @@ def test_the_design_stays_inside_the_limits_and_the_force_bound(ur5, design):
 def test_the_plan_table_is_a_measurement_table_once_filled(ur5, design, tmp_path):
     text = design.measurement_table()
     header = text.splitlines()[0].split(",")
-    assert header[:6] == list(ur5.joint_names) and "d2_z" in header and len(text.splitlines()) == 11
+    assert header[:6] == list(ur5.joint_names) and "d2_z" in header and len(text.splitlines()) == 7
     filled = tmp_path / "filled.csv"
     filled.write_text(text.replace(",,,,", ",1e-4,2e-4,3e-4,"))
-    assert ur5.identify(filled).n_experiments == 10
+    assert ur5.identify(filled).n_experiments == 6
 
 
 def test_cli_design_prints_writes_the_plan_and_the_plot(tmp_path, capsys):

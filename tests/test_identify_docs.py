@@ -69,7 +69,7 @@ def test_the_worked_example_runs_and_prints_what_the_doc_quotes(tmp_path, monkey
     import json
 
     elbow = next(p for p in json.loads(joints)["parameters"] if p["name"] == "elbow_joint")
-    assert f"{elbow['compliance']:.3g}" == "4.2e-05" and "4.20e-5 ± 0.02e-5" in DOC and f"{elbow['std']:.1g}" == "2e-07"
+    assert f"{elbow['compliance']:.3g}" == "4.15e-05" and "4.15e-5 ± 0.02e-5" in DOC and f"{elbow['std']:.1g}" == "2e-07"
     assert "rank 6" in analyze and (tmp_path / "design.png").stat().st_size > 5000
     [python] = _blocks("python")
     exec(compile(python, "docs/identify.md", "exec"), {})

@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from stiffpin import metrics
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import ConfigurationError
 from stiffpin.identify.observation import Observation
@@ -76,6 +75,8 @@ class Design:
     log_det: float
     parameters: tuple = ()
     joint_names: tuple = ()
+    #: Each experiment's {joint: value [rad or m]} (a continuous joint's angle).
+    joint_values: tuple = ()
     n_candidates: int = 0
     n_configurations: int = 0
 
@@ -96,7 +97,7 @@ class Design:
     def as_dict(self) -> dict:
         return {"criterion": self.criterion, "value": self.value, "random_median": self.random_median, "improvement": self.improvement,
                 "predicted_error": None if np.isnan(self.predicted_error) else self.predicted_error, "log_det": self.log_det,
-                "configurations": [dict(zip(self.joint_names, map(float, q))) for q in self.configurations],
+                "configurations": [dict(v) for v in self.joint_values],
                 "poses": self.poses.tolist(), "wrenches": self.wrenches.tolist(), "offsets": self.offsets.tolist(), "sigma": self.sigma,
                 "parameters": list(self.parameters), "candidates": self.n_candidates, "candidate_configurations": self.n_configurations}
 
@@ -121,8 +122,8 @@ class Design:
         w = csv.writer(out, lineterminator="\n")
         targets = range(1, len(self.offsets) + 1)
         w.writerow([*self.joint_names, *WRENCH_COLUMNS, *[f"{c}{k}_{a}" for k in targets for c in "pd" for a in "xyz"], *[f"s{k}" for k in targets]])
-        for q, wrench in zip(self.configurations, self.wrenches):
-            row = [repr(float(v)) for v in q] + [repr(float(v)) for v in wrench]
+        for values, wrench in zip(self.joint_values, self.wrenches):
+            row = [repr(float(values[name])) for name in self.joint_names] + [repr(float(v)) for v in wrench]
             for p in self.offsets:
                 row += [repr(float(v)) for v in p] + ["", "", ""]
             w.writerow(row + [repr(self.sigma)] * len(self.offsets))
@@ -236,8 +237,8 @@ def candidate_configurations(robot, limits=None, n=500, seed=0, max_condition=1e
     bounds = {}
     for name in robot.joint_names:
         j = model.joints[model.getJointId(name)]
-        if name in on_chain and j.nq == 1:
-            lo, hi = model.lowerPositionLimit[j.idx_q], model.upperPositionLimit[j.idx_q]
+        if name in on_chain and j.nv == 1:
+            lo, hi = (model.lowerPositionLimit[j.idx_q], model.upperPositionLimit[j.idx_q]) if j.nq == 1 else (-np.pi, np.pi)
             if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
                 lo, hi = -np.pi, np.pi
             bounds[name] = (max(lo, -np.pi), min(hi, np.pi))
@@ -248,15 +249,17 @@ def candidate_configurations(robot, limits=None, n=500, seed=0, max_condition=1e
 
                 raise NameNotFound("joint", name, robot.joint_names, where="the design's limits")
         bounds = {name: tuple(map(float, limits[name])) for name in limits}
-    Q = np.tile(robot.neutral(), (n, 1))
-    for name, (lo, hi) in bounds.items():
-        Q[:, model.joints[model.getJointId(name)].idx_q] = rng.uniform(lo, hi, n)
-    Q = Q[metrics.within_limits(Q, model.lowerPositionLimit, model.upperPositionLimit, robot.periodic_coordinates)]
+    names = list(bounds)
+    samples = rng.uniform([bounds[k][0] for k in names], [bounds[k][1] for k in names], (n, len(names)))
+    try:  # through the robot's own reading of joint values: continuous joints, limits
+        Q = np.array([robot.check_within_limits(robot.configuration(dict(zip(names, row)))) for row in samples])
+    except ConfigurationError as exc:
+        raise ConfigurationError(f"the design's limits: {exc}") from None
     J = chain.jacobians(Q)[0]
     joint_cols = [i for i, c in enumerate(chain.coordinates) if c.kind == "joint"]
     D_inv = 1.0 / sm.scaling(chain.characteristic_length)
     s = np.linalg.svd(D_inv[None, :, None] * J[:, :, joint_cols], compute_uv=False)
-    keep = s[:, -1] * max_condition >= s[:, 0] if len(joint_cols) >= 6 else np.ones(len(Q), bool)
+    keep = s[:, -1] * max_condition >= s[:, 0]  # the joints' columns (at most 6 singular values) far from dependent
     Q = Q[keep]
     return Q, _poses(robot, Q)
 
@@ -401,5 +404,6 @@ def design_experiment(robot, candidates=None, n=None, *, limits=None, test_poses
     return Design(configurations=readonly(Q[at]), poses=readonly(np.asarray(poses)[at]), indices=readonly(indices),
                   wrenches=readonly(wrenches[load]), offsets=readonly(offsets), sigma=float(sigma), criterion=criterion, value=float(value),
                   random=readonly(random), predicted_error=info.test_error(current) if G is not None else float("nan"), log_det=log_det,
-                  parameters=tuple(p.name for p in params), joint_names=tuple(robot.joint_names), n_candidates=m,
+                  parameters=tuple(p.name for p in params), joint_names=tuple(robot.joint_values(Q[0])), n_candidates=m,
+                  joint_values=tuple(robot.joint_values(q) for q in Q[at]),
                   n_configurations=n_configurations)
