@@ -137,3 +137,13 @@ def test_a_parallel_robots_design_is_measured_and_identified():
     assert {p.name for p in result.parameters if p.identifiable} >= set(params[3:])
     for name in params[3:]:
         assert result.parameter(name).compliance == pytest.approx(truth_of(rpr, [name])[0], rel=1e-9)
+
+
+def test_all_wrenches_measures_each_chosen_configuration_under_every_force(ur5):
+    design = ur5.design_experiment(n=4, test_poses=TEST_POSES, test_wrenches=TEST_WRENCH, offsets=OFFSETS, n_candidates=100, all_wrenches=True)
+    Q, W = np.asarray(design.configurations), np.asarray(design.wrenches)
+    assert len(Q) == 12 and len(np.unique(Q, axis=0)) == 4
+    for q in np.unique(Q, axis=0):
+        loads = W[np.all(Q == q, axis=1)]
+        np.testing.assert_array_equal(np.sort(np.abs(loads[:, :3]).argmax(axis=1)), [0, 1, 2])
+    assert "4 configurations (each under 3 wrenches)" in str(design) and design.random_median > design.value

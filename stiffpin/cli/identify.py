@@ -113,7 +113,8 @@ def cmd_design(args) -> int:
     offsets = args.target or [[0.0, 0.0, 0.0]]
     design = robot.design_experiment(n=args.n, limits=limits or None, test_poses=test_poses, test_wrenches=test_wrenches, criterion=args.criterion,
                                      parameters=args.parameters, max_force=args.max_force, offsets=offsets, sigma=args.sigma,
-                                     n_candidates=args.candidates, seed=args.seed, progress=sys.stderr.isatty())
+                                     n_candidates=args.candidates, seed=args.seed, all_wrenches=args.all_wrenches,
+                                     progress=sys.stderr.isatty())
     if args.output:
         atomic_write(args.output, design.measurement_table())
     if args.plot:
@@ -143,6 +144,7 @@ def add_design_parser(sub) -> None:
                    "pitch yaw); default the joints' limits")
     p.add_argument("--candidates", type=int, default=500, metavar="M", help="candidate configurations drawn (default 500)")
     p.add_argument("--max-force", type=float, default=100.0, metavar="F", help="the force applied in each experiment, along x, y or z [N] (default 100)")
+    p.add_argument("--all-wrenches", action="store_true", help="measure each chosen configuration under every force (x, y, z): N counts configurations")
     p.add_argument("--target", nargs=3, type=float, action="append", metavar=("X", "Y", "Z"),
                    help="a measured target on the end effector [m], endpoint axes (repeat for more; default its origin)")
     p.add_argument("--sigma", type=float, default=1e-5, metavar="S", help="the tracker's standard deviation [m] (default 1e-5)")

@@ -55,7 +55,8 @@ class Design:
     configurations: array, shape (n, nq), each experiment's configuration; poses: (n, 6) their
         stiffness frame's poses [m, rad] (a parallel robot's: as given or drawn).
     wrenches: array, shape (n, 6) [N, N·m], each experiment's wrench.
-    indices: the chosen candidate experiments (configuration index x number of wrenches + wrench index).
+    indices: the chosen candidates: experiments (configuration index x number of wrenches + wrench
+        index), or with ``all_wrenches`` configurations.
     offsets: array, shape (T, 3), the targets. sigma: the tracker's deviation [m].
     criterion: its name; value: the chosen design's; random: shape (RANDOM_DESIGNS,), random designs'.
     predicted_error: the expected RMS test-pose deflection error [m] (NaN without test poses).
@@ -79,6 +80,8 @@ class Design:
     joint_values: tuple = ()
     n_candidates: int = 0
     n_configurations: int = 0
+    #: Each chosen configuration under every wrench of the set (``all_wrenches``).
+    all_wrenches: bool = False
 
     @property
     def random_median(self) -> float:
@@ -99,12 +102,17 @@ class Design:
                 "predicted_error": None if np.isnan(self.predicted_error) else self.predicted_error, "log_det": self.log_det,
                 "configurations": [dict(v) for v in self.joint_values],
                 "poses": self.poses.tolist(), "wrenches": self.wrenches.tolist(), "offsets": self.offsets.tolist(), "sigma": self.sigma,
-                "parameters": list(self.parameters), "candidates": self.n_candidates, "candidate_configurations": self.n_configurations}
+                "parameters": list(self.parameters), "candidates": self.n_candidates, "candidate_configurations": self.n_configurations,
+                "all_wrenches": self.all_wrenches}
 
     def __str__(self) -> str:
         unit = "m RMS" if self.criterion == "test-pose" else "(log det)"
-        lines = [f"{len(self.configurations)} experiments chosen from {self.n_candidates} candidates (configurations x wrenches) by the "
-                 f"{self.criterion} criterion, {len(self.offsets)} target(s) each, s = {self.sigma:g} m",
+        if self.all_wrenches:
+            k = len(np.unique(np.asarray(self.wrenches), axis=0))
+            what = f"{len(self.configurations) // k} configurations (each under {k} wrenches) chosen from {self.n_candidates} candidate configurations"
+        else:
+            what = f"{len(self.configurations)} experiments chosen from {self.n_candidates} candidates (configurations x wrenches)"
+        lines = [f"{what} by the {self.criterion} criterion, {len(self.offsets)} target(s) each, s = {self.sigma:g} m",
                  f"chosen design: {self.value:.4g} {unit}; median of {len(self.random)} random designs of the same size: {self.random_median:.4g} {unit} "
                  f"({self.improvement:.3g}x better)"]
         if not np.isnan(self.predicted_error):
@@ -287,7 +295,8 @@ def _test_configurations(robot, test_poses) -> np.ndarray:
 
 def design_experiment(robot, candidates=None, n=None, *, limits=None, test_poses=None, test_wrenches=None, criterion: str = "test-pose",
                       parameters=None, wrenches=None, max_force: float = 100.0, offsets=((0.0, 0.0, 0.0),), sigma: float = 1e-5,
-                      n_candidates: int = 500, seed: int = 0, max_condition: float = 1e3, progress: bool = False) -> Design:
+                      n_candidates: int = 500, seed: int = 0, max_condition: float = 1e3, all_wrenches: bool = False,
+                      progress: bool = False) -> Design:
     """Choose ``n`` measurement configurations (see the module).
 
     Parameters
@@ -302,6 +311,8 @@ def design_experiment(robot, candidates=None, n=None, *, limits=None, test_poses
     wrenches: the wrenches an experiment may apply, (k, 6) [N, N·m], each force within
         ``max_force`` [N]; default ``max_force`` along x, y or z.
     offsets: the targets on the end effector, (T, 3) [m], stiffness frame's axes; sigma [m].
+    all_wrenches: measure each chosen configuration under every wrench of the set: ``n`` then
+        counts configurations (the design has ``n`` x k experiments).
     progress: a progress bar (tqdm, on stderr) over the greedy steps and exchange passes.
 
     Returns
@@ -350,7 +361,7 @@ def design_experiment(robot, candidates=None, n=None, *, limits=None, test_poses
         A = Observation(robot, Q, params, np.tile(w, (m, 1)), np.broadcast_to(offsets, (m, T, 3))).derivatives(values)
         A = A.reshape(m, -1, len(params)) * scale / sigma
         per_candidate[:, j] = np.einsum("mri,mrj->mij", A, A)
-    per_candidate = per_candidate.reshape(m * k, len(params), len(params))
+    per_candidate = per_candidate.sum(axis=1) if all_wrenches else per_candidate.reshape(m * k, len(params), len(params))
     G = None
     if test_poses is not None:
         Qt = _test_configurations(robot, test_poses)
@@ -361,7 +372,8 @@ def design_experiment(robot, candidates=None, n=None, *, limits=None, test_poses
     info = _Information(per_candidate, G)
     n_configurations, m = len(Q), len(per_candidate)
     if n is None or not 1 <= int(n) <= m:
-        raise ConfigurationError(f"n = {n!r}: choose between 1 and the {m} candidate experiments (configurations x wrenches)")
+        what = "candidate configurations" if all_wrenches else "candidate experiments (configurations x wrenches)"
+        raise ConfigurationError(f"n = {n!r}: choose between 1 and the {m} {what}")
     n = int(n)
     chosen: list[int] = []
     current = np.zeros((info.rank, info.rank))
@@ -400,10 +412,13 @@ def design_experiment(robot, candidates=None, n=None, *, limits=None, test_poses
     indices = np.array(chosen)
     w = np.linalg.eigvalsh(current)
     log_det = float(np.sum(np.log(w))) if w[0] > 0 else -np.inf
-    at, load = indices // k, indices % k
+    if all_wrenches:  # each chosen configuration under every wrench
+        at, load = np.repeat(indices, k), np.tile(np.arange(k), len(indices))
+    else:
+        at, load = indices // k, indices % k
     return Design(configurations=readonly(Q[at]), poses=readonly(np.asarray(poses)[at]), indices=readonly(indices),
                   wrenches=readonly(wrenches[load]), offsets=readonly(offsets), sigma=float(sigma), criterion=criterion, value=float(value),
                   random=readonly(random), predicted_error=info.test_error(current) if G is not None else float("nan"), log_det=log_det,
                   parameters=tuple(p.name for p in params), joint_names=tuple(robot.joint_values(Q[0])), n_candidates=m,
                   joint_values=tuple(robot.joint_values(q) for q in Q[at]),
-                  n_configurations=n_configurations)
+                  n_configurations=n_configurations, all_wrenches=bool(all_wrenches))
