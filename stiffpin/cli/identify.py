@@ -113,7 +113,7 @@ def cmd_design(args) -> int:
     offsets = args.target or [[0.0, 0.0, 0.0]]
     design = robot.design_experiment(n=args.n, limits=limits or None, test_poses=test_poses, test_wrenches=test_wrenches, criterion=args.criterion,
                                      parameters=args.parameters, max_force=args.max_force, offsets=offsets, sigma=args.sigma,
-                                     n_candidates=args.candidates, seed=args.seed, all_wrenches=args.all_wrenches,
+                                     n_candidates=args.candidates, seed=args.seed, all_wrenches=args.all_wrenches, max_condition=args.max_condition,
                                      progress=sys.stderr.isatty())
     if args.output:
         atomic_write(args.output, design.measurement_table())
@@ -143,6 +143,8 @@ def add_design_parser(sub) -> None:
     p.add_argument("--limits", nargs="+", metavar="NAME=LOW:HIGH", help="where candidates are drawn: joints [rad or m] (a parallel robot: x y z roll "
                    "pitch yaw); default the joints' limits")
     p.add_argument("--candidates", type=int, default=500, metavar="M", help="candidate configurations drawn (default 500)")
+    p.add_argument("--max-condition", type=float, default=1e3, metavar="C", help="candidates nearer a singularity are dropped: the condition of "
+                   "a serial arm's joint Jacobian (scaled), of a parallel robot's stiffness, above C (default 1e3)")
     p.add_argument("--max-force", type=float, default=100.0, metavar="F", help="the force applied in each experiment, along x, y or z [N] (default 100)")
     p.add_argument("--all-wrenches", action="store_true", help="measure each chosen configuration under every force (x, y, z): N counts configurations")
     p.add_argument("--target", nargs=3, type=float, action="append", metavar=("X", "Y", "Z"),
