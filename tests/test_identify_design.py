@@ -147,3 +147,19 @@ def test_all_wrenches_measures_each_chosen_configuration_under_every_force(ur5):
         loads = W[np.all(Q == q, axis=1)]
         np.testing.assert_array_equal(np.sort(np.abs(loads[:, :3]).argmax(axis=1)), [0, 1, 2])
     assert "4 configurations (each under 3 wrenches)" in str(design) and design.random_median > design.value
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["-n", "0", "--criterion", "D"], "n = 0: choose between 1 and"),
+    (["-n", "3", "--criterion", "D", "--limits", "elbow_joint=1:0"], "--limits elbow_joint=1:0: LOW must be below HIGH"),
+    (["-n", "3", "--criterion", "D", "--limits", "elbow=0:1"], "unknown joint 'elbow'"),
+    (["-n", "3", "--criterion", "D", "--max-force", "-5"], "max_force -5.0: give a positive force bound"),
+    (["-n", "3", "--criterion", "D", "--candidates", "0"], "n_candidates 0"),
+    (["-n", "3", "--criterion", "D", "--plot", "x.gif"], "the plot format comes from the suffix"),
+])
+def test_cli_design_bad_options_exit_2_in_one_line(argv, message, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["design", str(UR5), *argv, "-o", "plan.csv"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
+    assert not (tmp_path / "plan.csv").exists()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -97,6 +98,11 @@ def cmd_design(args) -> int:
     from stiffpin.exceptions import ConfigurationError
     from stiffpin.io import atomic_write
 
+    if args.plot:
+        from stiffpin.plots import FORMATS
+
+        if Path(args.plot).suffix.lstrip(".").lower() not in FORMATS:
+            raise ConfigurationError(f"{args.plot}: the plot format comes from the suffix; use .png, .svg or .pdf")
     robot = load_robot(args)
     limits = {}
     for name, text in assignments(args.limits, "--limits", numeric=False).items():
@@ -115,10 +121,15 @@ def cmd_design(args) -> int:
                                      parameters=args.parameters, max_force=args.max_force, offsets=offsets, sigma=args.sigma,
                                      n_candidates=args.candidates, seed=args.seed, all_wrenches=args.all_wrenches, max_condition=args.max_condition,
                                      progress=sys.stderr.isatty())
-    if args.output:
-        atomic_write(args.output, design.measurement_table())
     if args.plot:
         design.plot(args.plot)
+    if args.output:
+        try:
+            atomic_write(args.output, design.measurement_table())
+        except BaseException:
+            if args.plot:  # the two outputs come together or not at all
+                Path(args.plot).unlink(missing_ok=True)
+            raise
     if args.json:
         print(json.dumps(design.as_dict(), indent=2))
         stream = sys.stderr

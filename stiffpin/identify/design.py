@@ -325,6 +325,10 @@ def design_experiment(robot, candidates=None, n=None, *, limits=None, test_poses
         raise ConfigurationError(f"criterion {criterion!r}: choose one of {', '.join(CRITERIA)}")
     if not (np.isfinite(max_force) and max_force > 0):
         raise ConfigurationError(f"max_force {max_force!r}: give a positive force bound [N]")
+    if not (np.isfinite(max_condition) and max_condition >= 1):
+        raise ConfigurationError(f"max_condition {max_condition!r}: give a condition number of at least 1 (default 1e3)")
+    if not (isinstance(n_candidates, (int, np.integer)) and 1 <= n_candidates <= 100_000):
+        raise ConfigurationError(f"n_candidates {n_candidates!r}: give a number of candidates between 1 and 100000")
     if not (np.isfinite(sigma) and sigma > 0):
         raise ConfigurationError(f"sigma {sigma!r}: give the tracker's positive standard deviation [m]")
     if wrenches is None:
