@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from identify_oracle import displacements, table
 
 import stiffpin
@@ -191,3 +193,36 @@ def test_endpoint_poses_give_what_the_joints_give(ur5, columns):
 
         assert np.allclose(read_measurements(one, robot).configurations(robot)[0], Q[i], atol=1e-8)
     assert joints.rank == 6
+
+
+_CELLS = ["", "x", "nan", "inf", "-1", "0", "1e-5", "1e400", "0x10", " 3 ", "1,2", '"', "\u202e1", "-0", "1e-320"]
+
+
+@settings(max_examples=120, deadline=None, database=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow], derandomize=True)
+@given(data=st.data())
+def test_fuzzed_tables_fail_only_as_one_line_stiffpin_errors(ur5, columns, tmp_path, data):
+    """A valid table with random cells, header names and rows replaced: identify() returns or raises a
+    StiffpinError whose message is one printable line (never another exception)."""
+    from stiffpin.exceptions import StiffpinError
+
+    header = list(columns)
+    rows = [[repr(float(v)) for v in values] for values in zip(*columns.values())]
+    for _ in range(data.draw(st.integers(1, 4))):
+        what = data.draw(st.sampled_from(["cell", "name", "drop row", "extra cell", "text"]))
+        if what == "cell":
+            rows[data.draw(st.integers(0, len(rows) - 1))][data.draw(st.integers(0, len(header) - 1))] = data.draw(st.sampled_from(_CELLS))
+        elif what == "name":
+            header[data.draw(st.integers(0, len(header) - 1))] = data.draw(st.sampled_from(["", "fx", "p9_x", "s0", "x", "d1_w", "joint"]))
+        elif what == "drop row" and len(rows) > 1:
+            rows.pop(data.draw(st.integers(0, len(rows) - 1)))
+        elif what == "extra cell":
+            rows[0].append("1")
+        else:
+            rows[0][0] = data.draw(st.text(max_size=20))
+    path = tmp_path / "fuzz.csv"
+    with open(path, "w", newline="") as fh:
+        csv.writer(fh).writerows([header, *rows])
+    try:
+        ur5.identify(path, parameters=list(ur5.joint_names))
+    except StiffpinError as exc:
+        assert "\n" not in str(exc) and str(exc)
