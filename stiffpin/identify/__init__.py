@@ -125,8 +125,31 @@ def assemble(robot, params, fit, scale, table, method: str) -> IdentificationRes
         note = f"{listed} {verb} no effect on these measurements (unloaded in every experiment, or taken up by passive joints): not identifiable from them"
         unidentifiable.append(Combination(tuple(names), (), note))
     return IdentificationResult(
+        notes=_unwritable(robot, params, fit.values),
         parameters=tuple(estimates), rank=fit.rank, unidentifiable=tuple(unidentifiable), chi2=fit.chi2, dof=fit.rows - fit.rank,
         covariance=fit.covariance, method=method, source=table.source, n_experiments=table.n_experiments, n_targets=table.n_targets,
         iterations=fit.iterations, robot=robot, singular_values=fit.singular_values, specs=tuple(params),
     )
 
+
+
+def _unwritable(robot, params, values) -> tuple:
+    """What the estimates cannot be written as: a joint compliance that is not positive, a link
+    spring's compliance block that is not positive definite (then projected when written).
+    """
+    from stiffpin.identify.parameters import compliance_blocks
+
+    notes = []
+    blocks = compliance_blocks(robot, params, values)
+    chains = list(robot.chains.values())
+    for spring in dict.fromkeys(p.spring for p in params):
+        p0 = next(p for p in params if p.spring == spring)
+        cols = [i for i, c in enumerate(chains[p0.chain].coordinates) if c.spring == spring]
+        block = blocks[p0.chain][np.ix_(cols, cols)]
+        smallest = float(np.linalg.eigvalsh(0.5 * (block + block.T))[0])
+        if smallest <= 0:
+            what = "compliance" if p0.kind == "joint" else "compliance block's smallest eigenvalue"
+            notes.append(f"{spring}: the estimated {what} is {smallest:.3g}, not positive: the annotation file keeps the model's value"
+                         if p0.kind == "joint" else f"{spring}: the estimated {what} is {smallest:.3g}: the annotation file projects it onto "
+                         "the positive definite matrices")
+    return tuple(notes)

@@ -33,4 +33,6 @@ def result_table(result) -> str:
             lines.append(f"  {group.note}")
             for c in group.combinations:
                 lines.append(f"    {c['text']} = {c['compliance']:.4g} (std {c['std']:.3g}, 95 %: [{c['ci95'][0]:.4g}, {c['ci95'][1]:.4g}])")
+    for note in result.notes:
+        lines.append(f"note: {note}")
     return "\n".join(lines)

@@ -69,7 +69,8 @@ class IdentificationResult:
     covariance: array, shape (P, P) [units of the parameters], on the identifiable subspace.
     method: ``"linear least squares"`` (a serial chain) or ``"Levenberg-Marquardt"``.
     source: the measurements' file; n_experiments, n_targets: the table's size.
-    notes: what the annotation file had to change (a negative estimate, a matrix projected).
+    notes: what the estimates cannot be written as (a compliance that is not positive, a link
+        spring's block that is not positive definite): :meth:`write_annotations` changes them so.
     """
 
     parameters: tuple
@@ -87,6 +88,7 @@ class IdentificationResult:
     singular_values: np.ndarray = field(default=None, repr=False)
     #: The :class:`~stiffpin.identify.parameters.Parameter` s, in the order of :attr:`parameters`.
     specs: tuple = field(default=(), repr=False)
+    notes: tuple = ()
 
     @property
     def values(self) -> np.ndarray:
@@ -121,6 +123,7 @@ class IdentificationResult:
             "experiments": self.n_experiments,
             "targets": self.n_targets,
             "source": self.source,
+            "notes": list(self.notes),
         }
 
     def write_annotations(self, path, *, data: str | None = None):
