@@ -159,19 +159,21 @@ def test_written_annotations_load_and_predict_the_identified_compliance(truth, g
 
 
 def test_full_link_spring_is_projected_to_positive_semidefinite(truth, tmp_path):
-    """A full 6x6 estimate (21 entries) of a tube whose translations are not all observed is written
-    positive definite, and the file says it was projected."""
+    """A full 6x6 estimate (21 entries) of the forearm tube: its axial compliance (1e-8 m/N) is below
+    what 10 µm resolves, so the estimated block has a negative eigenvalue; the result says so, and
+    the file is written positive definite, saying it was projected."""
     Q, W, P = experiments(truth, 20, 7)
     rng = np.random.default_rng(8)
     d = displacements(truth, Q, W, P) + rng.normal(0, SIGMA, (20, 2, 3))
     result = truth.identify(table(truth, Q, W, P, d, SIGMA), parameters=["forearm_tube:full"])
-    assert len(result.parameters) == 21
+    assert len(result.parameters) == 21 and result.rank == 21
+    [note] = result.notes
+    assert note.startswith("forearm_tube: the estimated compliance block's smallest eigenvalue is -")
     out = tmp_path / "full.xml"
-    changes = result.write_annotations(out)
+    [change] = result.write_annotations(out)
+    assert "projected onto the positive semidefinite" in change and "projected" in out.read_text()
     spring = stiffpin.load(out).annotations.link_springs[1]
     assert spring.name == "forearm_tube" and np.all(np.linalg.eigvalsh(spring.stiffness) > 0)
-    if changes:
-        assert "projected onto the positive semidefinite" in changes[0] and "projected" in out.read_text()
 
 
 def test_as_dict_is_the_issue_json(truth, guess):
