@@ -19,13 +19,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from stiffpin.identify.design import Design, design_experiment
 from stiffpin.identify.fit import combinations, solve
 from stiffpin.identify.measurements import Measurements, read_measurements
 from stiffpin.identify.observation import Observation
 from stiffpin.identify.parameters import model_values, parameters_of, scales
 from stiffpin.identify.result import Combination, EstimatedParameter, IdentificationResult, interval
 
-__all__ = ["Combination", "EstimatedParameter", "IdentificationResult", "Measurements", "identify", "read_measurements"]
+__all__ = ["Combination", "Design", "EstimatedParameter", "IdentificationResult", "Measurements", "design_experiment", "identify", "read_measurements"]
 
 
 def identify(robot, measurements, parameters=None, *, loaded: bool = False, gravity=False) -> IdentificationResult:
