@@ -94,7 +94,7 @@ def test_noise_free_data_recovers_the_true_values(rpr):
     np.testing.assert_allclose(guess.identify(by_pose, parameters=PARAMETERS).values, truth_of(rpr, PARAMETERS), rtol=1e-9)
 
 
-@pytest.mark.slow  # about 30 s on a loaded 2-core machine; CI runs the slow tests
+@pytest.mark.slow  # about 10 s on a loaded 2-core machine; CI runs the slow tests
 def test_monte_carlo_coverage_of_a_parallel_robot(rpr):
     """300 simulated campaigns on the 3-RPR (6 parameters, nonlinear): unbiased within the standard
     errors, reported errors matching the spread, 95 % intervals covering 93-97 % pooled."""

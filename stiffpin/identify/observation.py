@@ -83,7 +83,7 @@ class Observation:
         if self.linear:
             J_theta = self.jacobians[0][0]
             return sm.spring_compliance(J_theta, blocks[0]), [J_theta]
-        K_legs = [sm.nullspace(J_theta, C_theta, J_q, self.scale) for (J_theta, J_q), C_theta in zip(self.jacobians, blocks)]
+        K_legs = self._leg_stiffnesses(blocks)
         K = sm.aggregate(np.stack(K_legs, axis=-3))
         D = np.diag(self.scale)
         scaled = D @ K @ D
@@ -93,6 +93,24 @@ class Observation:
         C = np.linalg.inv(K)
         C = 0.5 * (C + np.swapaxes(C, 1, 2))
         return C, [C @ K_i @ J_theta for K_i, (J_theta, _) in zip(K_legs, self.jacobians)]
+
+    def _leg_stiffnesses(self, blocks) -> list:
+        """Each leg's K_C^(i) (N, 6, 6) from its Jacobians and compliance: one null-space call for
+        all the legs of one shape (the legs' batches stacked, each with its own C_theta).
+        """
+        out = [None] * len(self.chains)
+        shapes: dict[tuple, list[int]] = {}
+        for i, (J_theta, J_q) in enumerate(self.jacobians):
+            shapes.setdefault((J_theta.shape[2], J_q.shape[2]), []).append(i)
+        n = self.wrenches.shape[0]
+        for legs in shapes.values():
+            J_theta = np.concatenate([self.jacobians[i][0] for i in legs])
+            J_q = np.concatenate([self.jacobians[i][1] for i in legs])
+            C_theta = np.concatenate([np.broadcast_to(blocks[i], (n, *blocks[i].shape)) for i in legs])
+            K = sm.nullspace(J_theta, C_theta, J_q, self.scale).reshape(len(legs), n, 6, 6)
+            for k, i in enumerate(legs):
+                out[i] = K[k]
+        return out
 
     def predict(self, values) -> np.ndarray:
         """The targets' displacements, shape (N, T, 3) [m], world axes."""
