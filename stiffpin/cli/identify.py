@@ -22,15 +22,14 @@ def cmd_identify(args) -> int:
     table = read_measurements(args.data, robot)
     refuse_pose_options(args, "stiffpin identify with joint columns", table.where == "pose")
     result = robot.identify(table, parameters=args.parameters, loaded=args.loaded, gravity=args.gravity)
-    changes = result.write_annotations(args.output, data=args.data) if args.output else []
+    if args.output:
+        result.write_annotations(args.output, data=args.data)  # what it changes is in result.notes, printed below, and in its comments
     if args.json:
         print(json.dumps(result.as_dict(), indent=2))
         stream = sys.stderr
     else:
         print(result)
         stream = sys.stdout
-    for change in changes:
-        print(f"note: {change}", file=stream)
     if args.output:
         print(f"wrote {args.output}", file=stream)
     return 0
