@@ -25,6 +25,7 @@ from stiffpin.identify.measurements import Measurements, read_measurements
 from stiffpin.identify.observation import Observation
 from stiffpin.identify.parameters import model_values, parameters_of, scales
 from stiffpin.identify.result import Combination, EstimatedParameter, IdentificationResult, interval
+from stiffpin.spatial import readonly
 
 __all__ = ["Combination", "Design", "EstimatedParameter", "IdentificationResult", "Measurements", "design_experiment", "identify", "read_measurements"]
 
@@ -128,8 +129,8 @@ def assemble(robot, params, fit, scale, table, method: str) -> IdentificationRes
     return IdentificationResult(
         notes=_unwritable(robot, params, fit.values),
         parameters=tuple(estimates), rank=fit.rank, unidentifiable=tuple(unidentifiable), chi2=fit.chi2, dof=fit.rows - fit.rank,
-        covariance=fit.covariance, method=method, source=table.source, n_experiments=table.n_experiments, n_targets=table.n_targets,
-        iterations=fit.iterations, robot=robot, singular_values=fit.singular_values, specs=tuple(params),
+        covariance=readonly(fit.covariance), method=method, source=table.source, n_experiments=table.n_experiments, n_targets=table.n_targets,
+        iterations=fit.iterations, robot=robot, singular_values=readonly(fit.singular_values), specs=tuple(params),
     )
 
 
