@@ -55,6 +55,7 @@ def identify(robot, measurements, parameters=None, *, loaded: bool = False, grav
     MeasurementError: a malformed table. NameNotFound, ConfigurationError: a bad parameter.
     SingularityError: a serial chain with passive joints (it has no compliance).
     """
+    _ = robot.stiffness_frame  # a robot without an endpoint is refused here, with the fix
     table = read_measurements(measurements, robot)
     params = parameters_of(robot, parameters)
     Q = table.configurations(robot)

@@ -343,6 +343,7 @@ def design_experiment(robot, candidates=None, n=None, *, limits=None, test_poses
     offsets = np.atleast_2d(np.asarray(offsets, float))
     if criterion == "test-pose" and test_poses is None:
         raise ConfigurationError("the test-pose criterion needs test poses (test_poses=, --test) and their wrenches (test_wrenches=)")
+    _ = robot.stiffness_frame  # a robot without an endpoint is refused here, with the fix
     params = parameters_of(robot, parameters)
     values, scale = model_values(robot, params), scales(robot, params)
     if candidates is None:
