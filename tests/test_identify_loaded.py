@@ -81,3 +81,25 @@ def test_gravity_needs_loaded(truth):
     Q, W, P = experiments(2, 2, 100)
     with pytest.raises(ConfigurationError, match="needs loaded=True"):
         truth.identify(table(truth, Q, W, P, np.zeros(P.shape), 1e-5), gravity=True)
+
+
+def test_cli_loaded_identifies_from_a_csv(truth, tmp_path, capsys):
+    import csv
+
+    from stiffpin.cli import main
+
+    Q, W, P = experiments(3, 3, 1000)
+    cols = table(truth, Q, W, P, oracle_displacements(truth, Q, W, P), 1e-5)
+    data = tmp_path / "loaded.csv"
+    with open(data, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(list(cols))
+        writer.writerows([[repr(float(v)) for v in row] for row in zip(*cols.values())])
+    assert main(["identify", str(UR5), str(data), "--loaded", "--parameters", "shoulder_lift_joint", "elbow_joint", "--json"]) == 0
+    import json
+
+    result = json.loads(capsys.readouterr().out)
+    assert result["method"] == "Levenberg-Marquardt on loaded equilibria" and result["rank"] == 2
+    np.testing.assert_allclose([p["compliance"] for p in result["parameters"]], truth_of(truth, ["shoulder_lift_joint", "elbow_joint"]), rtol=1e-8)
+    assert main(["identify", str(UR5), str(data), "--gravity"]) == 2
+    assert "needs loaded=True" in capsys.readouterr().err
