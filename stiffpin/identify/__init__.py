@@ -128,7 +128,8 @@ def assemble(robot, params, fit, scale, table, method: str) -> IdentificationRes
         note = f"{listed} {verb} no effect on these measurements (unloaded in every experiment, or taken up by passive joints): not identifiable from them"
         unidentifiable.append(Combination(tuple(names), (), note))
     return IdentificationResult(
-        notes=_unwritable(robot, params, fit.values),
+        notes=_unwritable(robot, params, fit.values) + (() if fit.converged else (
+            f"{method} stopped after {fit.iterations} iterations without converging: the estimates are the last iterate's",)),
         parameters=tuple(estimates), rank=fit.rank, unidentifiable=tuple(unidentifiable), chi2=fit.chi2, dof=fit.rows - fit.rank,
         covariance=readonly(fit.covariance), method=method, source=table.source, n_experiments=table.n_experiments, n_targets=table.n_targets,
         iterations=fit.iterations, robot=robot, singular_values=readonly(fit.singular_values), specs=tuple(params),

@@ -53,6 +53,7 @@ class Fit:
     rows: int
     iterations: int
     residual: np.ndarray
+    converged: bool = True
 
 
 def weighted_problem(observation, displacements, sigmas):
@@ -78,7 +79,7 @@ def solve(observation, displacements, sigmas, start, scale) -> Fit:
     cost = float(r @ r)
     linear = observation.linear
     damping = 0.0 if linear else 1e-6  # Gauss-Newton steps while they reduce the cost
-    iterations = 0
+    iterations, converged = 0, False
     for iterations in range(1, MAX_ITERATIONS + 1):
         A = jacobian(x) * scale
         U, s, Vt = np.linalg.svd(A, full_matrices=False)
@@ -107,6 +108,7 @@ def solve(observation, displacements, sigmas, start, scale) -> Fit:
         cost = new_cost
         damping /= 10
         if (linear and iterations >= 2) or small or (stalled and not linear and iterations > 1):
+            converged = True
             break
     A = jacobian(x) * scale
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
@@ -115,7 +117,7 @@ def solve(observation, displacements, sigmas, start, scale) -> Fit:
     V_r = Vt[keep].T
     covariance = (scale[:, None] * (V_r / s[keep] ** 2) @ V_r.T) * scale[None, :]
     null = _null_basis(Vt, keep, A.shape[1])
-    return Fit(x, covariance, rank, null, s, cost, A.shape[0], iterations, r)
+    return Fit(x, covariance, rank, null, s, cost, A.shape[0], iterations, r, converged)
 
 
 def _null_basis(Vt, keep, p) -> np.ndarray:
