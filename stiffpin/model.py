@@ -639,6 +639,25 @@ class Robot:
                 results.append(None)
         return EquilibriumBatch.of(results, self.nq)
 
+    # -- identification (stiffpin.identify) ------------------------------------------------------
+
+    def identify(self, measurements, parameters=None, *, loaded: bool = False, gravity=False):
+        """Spring compliances estimated from measured deflections: :func:`stiffpin.identify.identify`
+        (a CSV path or a mapping of columns; ``parameters`` the springs or entries to estimate;
+        ``loaded`` for the loaded equilibria, with ``gravity``).
+        """
+        from stiffpin.identify import identify
+
+        return identify(self, measurements, parameters, loaded=loaded, gravity=gravity)
+
+    def design_experiment(self, candidates=None, n=None, **kwargs):
+        """The measurement configurations of an identification: :func:`stiffpin.identify.design.design_experiment`
+        (``candidates`` configurations or poses, or ``limits=`` to draw them; ``test_poses``, ``criterion``).
+        """
+        from stiffpin.identify.design import design_experiment
+
+        return design_experiment(self, candidates, n, **kwargs)
+
     def compensate(self, targets=None, wrenches=None, *, configurations=None, frame=None, tcp=None, **kwargs):
         """Commands whose loaded endpoint (or tool point) reaches each target:
         :func:`stiffpin.loaded.serial_compensation.compensate`.
