@@ -119,13 +119,18 @@ def outside_limits(model: pin.Model, periodic: np.ndarray, q: np.ndarray) -> dic
     """The 1-coordinate joints of ``q`` (shape (nq,)) outside their limits, by the rule of
     :func:`check_within_limits`: {joint name: (value, lower, upper)} [rad or m], empty when none.
     """
+    return named_outside_limits(model, periodic, {model.names[j.id]: float(q[j.idx_q]) for j in model.joints[1:] if j.nq == 1})
+
+
+def named_outside_limits(model: pin.Model, periodic: np.ndarray, values) -> dict:
+    """The joints of ``values`` ({1-coordinate joint name: value [rad or m]}, e.g. a parallel
+    robot's actuator commands) outside their limits, by the rule of :func:`check_within_limits`:
+    {joint name: (value, lower, upper)}, in the order given, empty when none.
+    """
     out = {}
-    for jid in range(1, model.njoints):
-        j = model.joints[jid]
-        if j.nq != 1:
-            continue
-        i = j.idx_q
+    for name, value in values.items():
+        i = model.joints[model.getJointId(name)].idx_q
         lo, hi = model.lowerPositionLimit[i : i + 1], model.upperPositionLimit[i : i + 1]
-        if not metrics.within_limits(q[None, i : i + 1], lo, hi, periodic[i : i + 1])[0]:
-            out[model.names[jid]] = (float(q[i]), float(lo[0]), float(hi[0]))
+        if not metrics.within_limits(np.array([[value]]), lo, hi, periodic[i : i + 1])[0]:
+            out[name] = (float(value), float(lo[0]), float(hi[0]))
     return out

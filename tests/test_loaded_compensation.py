@@ -176,3 +176,60 @@ def test_parallel_equilibrium_many_matches_one_at_a_time_in_batch_order():
         np.testing.assert_allclose(batch.tangent_stiffness[i], K, rtol=0, atol=1e-9 * np.abs(K).max())
     with pytest.raises(stiffpin.StiffpinError, match="not both"):
         robot.equilibrium_many()
+
+
+# -- joint limits of the commands ---------------------------------------------------------------------
+
+
+def _hinge_target(angle):
+    """The hinge rod's tip pose at ``angle`` [rad] (tests/loaded examples: L = 0.8 m, limits ±3 rad)."""
+    from loaded_examples import HINGE_L
+
+    return np.array([[HINGE_L * np.cos(angle), HINGE_L * np.sin(angle), 0.0, 0.0, 0.0, angle]])
+
+
+def test_compensated_commands_outside_the_joint_limits_are_reported(tmp_path, capsys):
+    """The hinge rod (k = 150 N·m/rad, limits ±3 rad) held at 2.95 rad against 20 N along +y: the
+    spring gives way by k⁻¹ L cos θ F, so the command is beyond 3 rad — the result names the joint,
+    its value and limits; at 2.5 rad nothing is reported; the CLI warns on stderr and counts them."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    from loaded_examples import HINGE_K, HINGE_L, hinge_urdf
+
+    path = hinge_urdf(tmp_path)
+    robot = stiffpin.load(path)
+    force = 20.0
+    wrench = [0.0, force, 0.0, 0.0, 0.0, 0.0]
+    result = robot.compensate(_hinge_target(2.95), wrench, reference={"hinge": 2.9})
+    expected = 2.95 - HINGE_L * np.cos(2.95) * force / HINGE_K  # the spring's torque balances the load's at the target
+    assert result.commands[0, 0] == pytest.approx(expected, abs=1e-9)
+    value, lower, upper = result.limit_violations[0]["hinge"]
+    assert value == pytest.approx(expected, abs=1e-9) and (lower, upper) == (-3.0, 3.0)
+    np.testing.assert_array_equal(result.within_limits, [False])
+    inside = robot.compensate(_hinge_target(2.5), wrench, reference={"hinge": 2.5})
+    assert inside.limit_violations == ({},) and inside.within_limits.tolist() == [True]
+
+    targets = tmp_path / "targets.csv"
+    targets.write_text("x,y,z,roll,pitch,yaw\n" + "\n".join(",".join(repr(float(v)) for v in _hinge_target(a)[0]) for a in (2.5, 2.95)) + "\n")
+    assert main(["compensate", str(path), str(targets), "--wrench", "0", str(force), "0", "0", "0", "0",
+                 "--reference", "hinge=2.5", "--out", str(tmp_path / "cmd.csv")]) == 0
+    captured = capsys.readouterr()
+    assert "target 1: joint 'hinge'" in captured.err and "outside its limits [-3, 3]" in captured.err
+    assert "1 of 2 targets need commands outside the joint limits" in captured.out
+
+
+def test_parallel_compensated_actuators_outside_their_limits_are_reported():
+    """The 3-RPR's actuators with their upper limits moved just below the compensated commands:
+    each is reported with its command and limits."""
+    robot = stiffpin.load(MODELS / "planar_3rpr.urdf")
+    poses = np.array([[0.02, -0.01, 0, 0, 0, 0.1]])
+    wrench = [2000.0, -1000.0, 0.0, 0.0, 0.0, 30.0]
+    free = robot.compensate(poses, wrench)
+    assert free.limit_violations == ({},)
+    name = robot.actuators[0]
+    index = robot.model.joints[robot.model.getJointId(name)].idx_q
+    robot.model.upperPositionLimit[index] = free.commands[0, 0] - 1e-3
+    robot.model.lowerPositionLimit[index] = min(robot.model.lowerPositionLimit[index], free.commands[0, 0] - 1.0)
+    again = robot.compensate(poses, wrench)
+    value, _, upper = again.limit_violations[0][name]
+    assert value == pytest.approx(free.commands[0, 0], abs=1e-12) and upper == pytest.approx(free.commands[0, 0] - 1e-3)
+    assert list(again.limit_violations[0]) == [name] and again.within_limits.tolist() == [False]

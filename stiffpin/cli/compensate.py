@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import sys
 
 import numpy as np
 
@@ -76,8 +77,13 @@ def cmd_compensate(args) -> int:
     for c, ep, er, corr in zip(result.commands, result.position_error, result.rotation_error, result.correction):
         writer.writerow([repr(float(v)) for v in c] + [f"{ep:.3e}", f"{er:.3e}", f"{corr:.6e}"])
     atomic_write(args.out, out.getvalue())
+    for index, violations in enumerate(result.limit_violations):
+        for joint, (value, lo, hi) in violations.items():
+            print(f"WARNING: target {index}: joint {joint!r} command {value:.6g} is outside its limits [{lo:.6g}, {hi:.6g}]", file=sys.stderr)
+    outside = int(np.count_nonzero(~result.within_limits))
     print(f"{len(result.commands)} targets compensated: largest miss {result.position_error.max():.3g} m, "
-          f"largest correction {1e3 * result.correction.max():.4g} mm; commands written to {args.out}")
+          f"largest correction {1e3 * result.correction.max():.4g} mm; commands written to {args.out}"
+          + (f"; {outside} of {len(result.commands)} targets need commands outside the joint limits (stderr names them)" if outside else ""))
     return 0
 
 

@@ -73,6 +73,10 @@ class Compensation:
     correction: array, shape (N,) [m], the distance from the target of the unloaded endpoint at
         the commands: how far the commands aim off the target to cancel the deflection.
     iterations: array, shape (N,), Newton steps per target.
+    limit_violations: tuple of N dicts {joint: (command, lower, upper)} [rad or m], the commands
+        of each target outside their joints' limits (the rule of :mod:`stiffpin.limits`); empty
+        dicts where every command is within them. The loaded endpoint still reaches the target:
+        the commands are the model's, and a controller would refuse them.
     """
 
     names: tuple
@@ -82,14 +86,22 @@ class Compensation:
     rotation_error: np.ndarray
     correction: np.ndarray
     iterations: np.ndarray
+    limit_violations: tuple = ()
+
+    @property
+    def within_limits(self) -> np.ndarray:
+        """Whether every command of each target is within its joint's limits: array of bool, shape (N,)."""
+        return readonly(np.array([not v for v in self.limit_violations], bool), bool)
 
     @classmethod
-    def of(cls, names, rows) -> Compensation:
+    def of(cls, names, rows, violations) -> Compensation:
         """From one row per target: (commands, reached (4, 4), the reached pose's error from the
-        target (6,) [m, rad], correction [m], iterations).
+        target (6,) [m, rad], correction [m], iterations), and ``violations(commands)``, the
+        commands outside their joints' limits (:func:`stiffpin.limits.named_outside_limits`).
         """
         columns = [list(column) for column in zip(*rows)] if rows else [[] for _ in range(5)]
         commands, reached, errors, correction, iterations = columns
         errors = np.array(errors, float).reshape(-1, 6)
         return cls(tuple(names), readonly(np.array(commands)), readonly(np.array(reached)), readonly(np.linalg.norm(errors[:, :3], axis=1)),
-                   readonly(np.linalg.norm(errors[:, 3:], axis=1)), readonly(np.array(correction)), readonly(np.array(iterations), int))
+                   readonly(np.linalg.norm(errors[:, 3:], axis=1)), readonly(np.array(correction)), readonly(np.array(iterations), int),
+                   tuple(violations(c) for c in commands))

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from stiffpin import limits
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import KinematicsError
 from stiffpin.loaded import solve
@@ -89,4 +90,4 @@ def compensate_parallel(robot, T_targets, W, gravity, reference) -> Compensation
         unloaded, _ = platform_resolve(pots, rests, np.zeros(6), 0.0, length, PlatformState(state.T, state.legs, 0.0))
         previous = qv
         rows.append((commands, state.T, e, float(np.linalg.norm(target[:3, 3] - unloaded.T[:3, 3])), iterations))
-    return Compensation.of(names, rows)
+    return Compensation.of(names, rows, lambda c: limits.named_outside_limits(robot.model, robot.periodic_coordinates, dict(zip(names, c))))

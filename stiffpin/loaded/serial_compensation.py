@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from stiffpin import limits
 from stiffpin.exceptions import ConfigurationError, KinematicsError
 from stiffpin.loaded import solve
 from stiffpin.loaded.compensation import (
@@ -63,7 +64,7 @@ def compensate(robot, targets=None, wrenches=None, *, configurations=None, gravi
         previous = qv
         rows.append((qv, reached, solve.endpoint_error(target, reached), float(np.linalg.norm(target[:3, 3] - rigid[:3, 3])), its))
     names = tuple(robot.joint_names) if robot.model.nq == robot.model.nv else tuple(f"q{i}" for i in range(robot.nq))
-    return Compensation.of(names, rows)
+    return Compensation.of(names, rows, lambda q: limits.outside_limits(robot.model, robot.periodic_coordinates, q))
 
 
 def _user_q(robot, chain, qv, qm_rest):
