@@ -163,12 +163,6 @@ def build_model(xml: bytes, path: str) -> pin.Model:
     raise AnnotationError(path, "<robot>", None, f"Pinocchio cannot build the model: {message}")
 
 
-def build_floating_model(tree: etree._ElementTree, annotations: Annotations) -> pin.Model:
-    """The compliant model under a free-flyer root joint (the inverse kinematics' evaluation trick)."""
-    with native_stderr_captured():  # what urdfdom complains about was reported (or dropped) at load
-        return pin.buildModelFromXML(compliant_urdf(tree, annotations).decode(), pin.JointModelFreeFlyer())
-
-
 def thread_data(store: threading.local, model: pin.Model) -> pin.Data:
     """Pinocchio data for ``model``, one per thread, kept in ``store`` (Pinocchio data is not thread safe)."""
     data = getattr(store, "data", None)

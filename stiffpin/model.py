@@ -212,7 +212,7 @@ class Robot:
         """:attr:`stiffness_frame` in the world, shape (N, 4, 4), at configurations Q (N, nq)."""
         return self.chain().placements(Q)
 
-    # -- poses (stiffpin.serial_ik) --------------------------------------------------------------
+    # -- poses (stiffpin.ik.arm) -----------------------------------------------------------------
 
     @property
     def reference(self) -> np.ndarray:
@@ -272,7 +272,7 @@ class Robot:
         self._arms = {}
 
     def _arm(self, frame):
-        from stiffpin.serial_ik import ArmIK
+        from stiffpin.ik.arm import ArmIK
 
         frame = self.chain(frame).frame
         if frame not in self._arms:

@@ -1,14 +1,12 @@
 """The configuration spaces of a robot and the maps between them, in one owner.
 
-Four coordinate vectors describe one configuration, each in Pinocchio's q order of a model:
+Three coordinate vectors describe one configuration, each in Pinocchio's q order of a model:
 
 - **user**: q of ``robot.model``, the URDF as written: what users give and get back.
 - **compliant**: q of ``robot.compliant_model``, the user's joints plus a free-flyer (7
   coordinates) at every link spring; springs at rest are the free-flyers' identity.
 - **chain**: q of one chain's own model, the compliant model with every joint off the chain
   locked (a parallel robot's leg); :class:`ChainSpace` places it in the other two.
-- **ik**: q of a leg's inverse-kinematics model, a free-flyer root at the identity followed by
-  the chain's q (see :mod:`stiffpin.parallel.ik`).
 
 Every map takes a batch, shape (N, size), and is a gather or a scatter of index arrays built
 once: no other module keeps index maps between these spaces.
@@ -18,10 +16,6 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-
-#: The free-flyer root's configuration at the identity: position, then quaternion (x, y, z, w).
-ROOT_IDENTITY = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
-ROOT_NQ = 7
 
 
 class ConfigurationSpaces:
@@ -130,15 +124,3 @@ class ChainSpace:
             Qm = np.broadcast_to(self._rest, Q.shape[:-1] + self._rest.shape).copy()
         Qm[..., self._from_user_dst] = Q[..., self._from_user_src]
         return Qm
-
-    def ik_from_chain(self, Qm: np.ndarray) -> np.ndarray:
-        """IK-model configurations (a free-flyer root at the identity, then the chain's q): (N, chain nq) -> (N, 7 + chain nq)."""
-        QF = np.empty((Qm.shape[0], ROOT_NQ + self.nq))
-        QF[:, :ROOT_NQ] = ROOT_IDENTITY
-        QF[:, ROOT_NQ:] = Qm
-        return QF
-
-    @staticmethod
-    def chain_from_ik(QF: np.ndarray) -> np.ndarray:
-        """The chain part of IK-model configurations, a view: (N, 7 + chain nq) -> (N, chain nq)."""
-        return QF[:, ROOT_NQ:]

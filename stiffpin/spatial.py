@@ -219,27 +219,6 @@ def pose_error_local(T_target: np.ndarray, T_current: np.ndarray) -> np.ndarray:
     return e
 
 
-def pose_error_from_local_jacobian(J_local: np.ndarray, p_target: np.ndarray, R_target: np.ndarray) -> np.ndarray:
-    """:func:`pose_error_local` of frames read from the root block of their LOCAL Jacobian.
-
-    A free-flyer root's LOCAL Jacobian starts with W = R^T = J[:3, :3] and X = -R^T [p]x =
-    J[:3, 3:6], so X W^T = -[R^T p]x gives R^T p = -(X_2 . W_1, X_0 . W_2, X_1 . W_0), and the
-    error is (W p_target - R^T p, log3(W R_target)).
-
-    Parameters
-    ----------
-    J_local: array, shape (N, 6, nv), LOCAL frame Jacobians of a model under a free-flyer root.
-    p_target: array, shape (N, 3) [m]; R_target: array, shape (N, 3, 3).
-    """
-    W, X = J_local[:, :3, :3], J_local[:, :3, 3:6]
-    e = np.empty((J_local.shape[0], 6))
-    e[:, :3] = np.einsum("nij,nj->ni", W, p_target)
-    for i, (a, b) in enumerate(((2, 1), (0, 2), (1, 0))):
-        e[:, i] += np.einsum("nk,nk->n", X[:, a], W[:, b])
-    e[:, 3:] = log3(W @ R_target)
-    return e
-
-
 def tool_offset(tcp, reach: float | None = None) -> np.ndarray:
     """A tool offset as a 4x4 transform: (x, y, z) [m], (x, y, z, roll, pitch, yaw) [m, rad] or 4x4.
 

@@ -101,34 +101,20 @@ def test_chunked_batches_equal_one_chunk(monkeypatch, load_urdf):
     np.testing.assert_allclose(robot.stiffness_many(Q, axes="local")[3], robot.stiffness(Q[3], axes="local"), rtol=1e-12, atol=1e-12 * np.abs(whole[3]).max())
 
 
-def test_tip_error_read_from_the_jacobian_root_block_equals_pose_error_local():
-    import pinocchio as pin
-
-    from stiffpin.spatial import pose_error_from_local_jacobian, pose_error_local
-
-    rng = np.random.default_rng(11)
-    n = 40
-    current, target = np.tile(np.eye(4), (n, 1, 1)), np.tile(np.eye(4), (n, 1, 1))
-    JF = rng.standard_normal((n, 6, 9))  # only the root block is read
-    for i in range(n):
-        current[i, :3, :3], current[i, :3, 3] = pin.exp3(rng.normal(size=3)), rng.normal(size=3)
-        target[i, :3, :3] = current[i, :3, :3] @ pin.exp3(0.3 * rng.normal(size=3))
-        target[i, :3, 3] = current[i, :3, 3] + 0.1 * rng.normal(size=3)
-        Ad_inverse = pin.SE3(current[i, :3, :3], current[i, :3, 3]).inverse().action
-        JF[i, :, :6] = Ad_inverse  # a free-flyer root's LOCAL columns
-    np.testing.assert_allclose(pose_error_from_local_jacobian(JF, target[:, :3, 3], target[:, :3, :3]), pose_error_local(target, current), atol=1e-14)
-
-
-def test_every_leg_is_solved_on_its_own_model_under_a_free_flyer():
-    """Issue 14: a leg's model never falls back to the whole robot (there is no fallback path
-    any more; links named like their joints reduce like any other file)."""
+def test_every_leg_is_solved_on_its_own_joints_in_its_groups_probe_tree():
+    """Issue 14: a leg's evaluation model never falls back to the whole robot: its group's probe
+    tree holds the group's legs' joints and one probe per tip, nothing else (links named like
+    their joints reduce like any other file)."""
     from models.zoo import path
 
     for robot in (stiffpin.load("models/gough_b.urdf"), stiffpin.load(path("names_shared"))):
-        for leg, (ik_model, _, _) in zip(robot.legs, robot.ik.ik_models()):
-            assert ik_model.nq == leg.chain.model.nq + 7
-            assert list(ik_model.names[2:]) == list(leg.chain.model.names[1:])
-            assert leg.chain.model.nq < robot.compliant_model.nq
+        solver = robot.ik
+        for group in solver.groups(robot.reference_compliant()):
+            tree = solver.probe_tree(group).model
+            joints = [name for leg in group["legs"] for name in leg.chain.model.names[1:]]
+            probes = [f"stiffpin_probe_{leg.tip}" for leg in group["legs"]]
+            assert sorted(tree.names[1:]) == sorted(joints + probes)
+            assert tree.nq == sum(leg.chain.model.nq for leg in group["legs"]) + 4 * len(probes)  # a spherical probe: 4
 
 
 @pytest.mark.parametrize("seed", [1001, 1017, 1018, 1025, 1031])

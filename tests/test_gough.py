@@ -27,7 +27,7 @@ from model_text import assert_same_model
 
 import stiffpin
 from stiffpin.cli import main
-from stiffpin.parallel import IK_LANES
+from stiffpin.ik import IK_LANES
 from stiffpin.spatial import pose_matrix
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -474,28 +474,26 @@ def test_the_gough_models_are_what_the_generator_writes(case):
                       hint="regenerate with: python scripts/make_gough.py")
 
 
-def test_the_error_reports_the_failing_legs_own_residual(monkeypatch):
+def test_the_error_reports_the_failing_legs_own_residual():
     """When the first failing leg converged but left its limits, and another leg did not
     converge at all, the error names the first leg's limit, with its own residual, not the
-    other leg's."""
-    robot = stiffpin.load(ROOT / "models" / "gough_b.urdf")
-    qc = robot.reference_compliant()
-    leg = robot.legs[0]
-    act = robot.compliant_model.joints[robot.compliant_model.getJointId(leg.actuated[0])].idx_q
-    qc[act] = 1.0  # beyond its 0.4 m stroke
-    T = np.eye(4)[None]
-
-    def fake_solve_ik(T, reference):
-        ok = np.zeros(1, bool)
-        worst = np.array([0.5])  # another leg's non-convergence
-        return qc[None].copy(), ok, worst, (np.array([0]), np.array([1e-15]), np.array([2])), []  # 2: a limit
-
-    monkeypatch.setattr(robot.ik, "solve", fake_solve_ik)
+    other leg's. A five-bar whose first actuator may turn 0.05 rad from home, at a point 0.40 m
+    from its base (within its 0.45 m reach: it converges, past that limit) and 0.58 m from the
+    second leg's base (beyond its reach: it does not converge)."""
+    text = (ROOT / "models" / "zoo" / "five_bar.urdf").read_text()
+    joint = text.index('<joint name="leg1_act"')
+    limit = text.index("<limit ", joint)
+    end = text.index("/>", limit)
+    text = text[:limit] + '<limit lower="-0.05" upper="0.05" effort="0" velocity="1"' + text[end:]
+    robot = stiffpin.load(text)
+    pose = [-0.45, 0.2, 0.0, 0.0, 0.0, 0.0]
+    _, ok, residual = robot.inverse_kinematics_many([pose], on_failure="nan")
+    assert not ok[0] and residual[0] > 1e-3  # the worst leg's: the second leg's miss
     with pytest.raises(stiffpin.KinematicsError) as info:
-        robot.inverse_kinematics(T[0])
-    assert info.value.leg == leg.tip
-    assert "outside its limits" in str(info.value) and leg.actuated[0] in str(info.value)
-    assert info.value.residual == pytest.approx(1e-15)
+        robot.inverse_kinematics(pose)
+    assert info.value.leg == "leg1_tip"
+    assert "outside its limits" in str(info.value) and "leg1_act" in str(info.value)
+    assert info.value.residual <= 1e-13
 
 
 def test_parallel_results_carry_each_legs_passive_condition():

@@ -1,7 +1,8 @@
-"""The compiled kernels of the parallel batched path (:mod:`stiffpin.kernels.ik`) against the NumPy
-reference (``kernels.reference()``) on every parallel zoo entry, the batch invariance with them on,
-and each kernel against an independent computation (LAPACK through NumPy, Pinocchio's log3, the
-null-space formula of :func:`stiffpin.stiffness.nullspace`).
+"""The compiled kernels of the inverse kinematics (:mod:`stiffpin.ik.kernels`) and of the legs'
+stiffness (:mod:`stiffpin.kernels.legs`) against the NumPy reference (``kernels.reference()``) on
+every parallel zoo entry, the batch invariance with them on, and each kernel against an
+independent computation (LAPACK through NumPy, Pinocchio's log3, the null-space formula of
+:func:`stiffpin.stiffness.nullspace`, Pinocchio's frame placements and Jacobians for the probes).
 """
 
 from __future__ import annotations
@@ -15,8 +16,13 @@ import stiffpin
 from models.zoo import entries, path
 from stiffpin import kernels
 from stiffpin import stiffness as sm
-from stiffpin.kernels import ik as kik
+from stiffpin.ik import kernels as kik
+from stiffpin.ik.probe import tips_and_local_jacobians
+from stiffpin.ik.status import NOT_CONVERGED
+from stiffpin.kernels import dense
+from stiffpin.kernels import legs as leg_kernels
 from stiffpin.spatial import pose_error_local, pose_matrices
+from stiffpin.tolerances import IK_TOLERANCE
 
 pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="numba not installed or kernels switched off")
 
@@ -36,7 +42,8 @@ def both_paths(robot, poses):
     out = []
     for reference in (False, True):
         with kernels.reference() if reference else _nothing():
-            Qc, ok, residual, failure, _ = robot.ik.solve(T, seed)
+            s = robot.ik.solve(T, seed)
+            Qc, ok, residual, failure = s.Qc, s.ok, s.residual, (s.failed_leg, s.failed_residual, s.failed_status)
             K = robot.stiffness_many(poses=poses, on_failure="nan")
         out.append((Qc, ok, residual, failure, K))
     return out
@@ -56,7 +63,7 @@ def assert_same_results(compiled, reference):
     for got, want in zip(failure[::2], failure0[::2]):  # the failing leg and why (its residual may differ)
         assert np.array_equal(got, want)
     assert np.abs(Qc[ok] - Qc0[ok]).max(initial=0.0) <= REL * max(1.0, np.abs(Qc0[ok]).max(initial=0.0))
-    assert np.all(residual[ok] <= kik.IK_TOLERANCE) and np.all(residual0[ok] <= kik.IK_TOLERANCE)
+    assert np.all(residual[ok] <= IK_TOLERANCE) and np.all(residual0[ok] <= IK_TOLERANCE)
     reached = np.isfinite(K0).all(axis=(1, 2))
     assert np.array_equal(np.isfinite(K).all(axis=(1, 2)), reached)
     if reached.any():
@@ -87,7 +94,7 @@ def test_a_pose_out_of_reach_fails_as_in_the_reference():
     compiled, reference = both_paths(robot, poses)
     assert_same_results(compiled, reference)
     assert list(compiled[1]) == [False, True, False, True]
-    assert compiled[3][2][0] == kik.NOT_CONVERGED
+    assert compiled[3][2][0] == NOT_CONVERGED
 
 
 def test_a_requested_working_mode_is_found_as_in_the_reference():
@@ -136,12 +143,12 @@ def test_lu_solve_and_determinant_match_lapack():
     for _ in range(50):
         A = rng.standard_normal((6, 6))
         b = rng.standard_normal(6)
-        assert kik.lu_solve(A, b, x, a, piv)
+        assert dense.lu_solve(A, b, x, a, piv)
         np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-9 * np.linalg.cond(A), atol=0)
-        assert kik.determinant(A.copy(), piv) == pytest.approx(np.linalg.det(A), rel=1e-12 * np.linalg.cond(A))
+        assert dense.determinant(A.copy(), piv) == pytest.approx(np.linalg.det(A), rel=1e-12 * np.linalg.cond(A))
     singular = np.ones((6, 6))
-    assert not kik.lu_solve(singular, np.ones(6), x, a, piv)
-    assert kik.determinant(np.zeros((6, 6)), piv) == 0.0
+    assert not dense.lu_solve(singular, np.ones(6), x, a, piv)
+    assert dense.determinant(np.zeros((6, 6)), piv) == 0.0
 
 
 def test_damped_and_gauss_newton_steps_match_their_normal_equations():
@@ -218,7 +225,7 @@ def test_nullspace_complement_matches_the_nullspace_formula(passive):
     J[:, :, ik_v] = np.stack([leg[0][:, ik_v] for leg in legs])
     K, ok = np.empty((20, 6, 6)), np.empty(20, bool)
     others = np.array([i for i in range(6) if i not in positions], np.int64)
-    kik.nullspace_complement(J, theta, C, ik_v, others, K, ok)
+    leg_kernels.nullspace_complement(J, theta, C, ik_v, others, K, ok)
     assert ok.all()
     want = sm.nullspace(J[:, :, theta], C, J[:, :, ik_v[positions]])
     assert relative_rows(K, want).max() < 1e-10
@@ -231,7 +238,7 @@ def test_nullspace_complement_hands_back_a_singular_leg():
     J = np.stack([J, J])
     J[1][:, ik_v[1]] = J[1][:, ik_v[0]]  # two equal columns: A singular
     K, ok = np.empty((2, 6, 6)), np.empty(2, bool)
-    kik.nullspace_complement(J, theta, C, ik_v, np.array([5]), K, ok)
+    leg_kernels.nullspace_complement(J, theta, C, ik_v, np.array([5]), K, ok)
     assert list(ok) == [True, False]
 
 
@@ -257,8 +264,8 @@ def test_nullspace_complement_of_one_column_gives_the_general_kernels_numbers_an
     for C in (C_full, C_diagonal, np.zeros((7, 7))):
         K, K_general = np.full((40, 6, 6), -1.0), np.full((40, 6, 6), -1.0)
         ok, ok_general = np.empty(40, bool), np.empty(40, bool)
-        kik.nullspace_complement(J, theta, C, ik_v, others, K, ok)
-        kik.nullspace_complement_general(J, theta, C, ik_v, others, K_general, ok_general)
+        leg_kernels.nullspace_complement(J, theta, C, ik_v, others, K, ok)
+        leg_kernels.nullspace_complement_general(J, theta, C, ik_v, others, K_general, ok_general)
         assert np.array_equal(ok, ok_general)
         assert np.array_equal(K, K_general)  # bit for bit, the refused rows untouched
         if not C.any():
@@ -273,25 +280,26 @@ def test_aggregate_is_the_symmetric_sum_of_the_legs():
     rng = np.random.default_rng(6)
     K_legs = rng.standard_normal((4, 7, 6, 6))
     total = np.empty((7, 6, 6))
-    kik.aggregate(K_legs, total)
+    leg_kernels.aggregate(K_legs, total)
     want = K_legs.sum(axis=0)
     np.testing.assert_allclose(total, 0.5 * (want + np.swapaxes(want, 1, 2)), rtol=1e-14, atol=1e-14)
 
 
-KERNELS = ("newton_iteration", "predict", "corrections", "tree_configurations", "store_steps", "check", "nullspace_complement", "aggregate")
+KERNELS = ((kik, "newton_iteration"), (kik, "predict"), (kik, "corrections"), (kik, "store_steps"), (kik, "check"),
+           (leg_kernels, "nullspace_complement"), (leg_kernels, "aggregate"))
 
 
 def test_warm_up_compiles_what_the_batched_path_calls():
     """After warm_up, a batch with fall-backs (a pose out of reach) compiles nothing more."""
-    kik.warm_up()
-    before = {name: set(getattr(kik, name).signatures) for name in KERNELS}
+    kernels.warm_up()
+    before = {name: set(getattr(module, name).signatures) for module, name in KERNELS}
     assert all(before.values())
     robot = stiffpin.load(path("ups6_spin"))
     poses = entries()["ups6_spin"].samples(np.random.default_rng(7), 40)["poses"]
     poses[3, 2] += 10.0  # out of reach: solved again from the reference and the fixed starts
     K = robot.stiffness_many(poses=poses, on_failure="nan")
     assert np.isnan(K[3]).all() and np.isfinite(np.delete(K, 3, axis=0)).all()
-    assert {name: set(getattr(kik, name).signatures) for name in KERNELS} == before
+    assert {name: set(getattr(module, name).signatures) for module, name in KERNELS} == before
 
 
 def test_legs_alike_in_kinematics_but_not_in_springs_share_the_ik_and_keep_their_own_stiffness():
@@ -323,9 +331,10 @@ def test_legs_alike_in_kinematics_but_not_in_springs_share_the_ik_and_keep_their
 
 @pytest.mark.parametrize("name", ["gough_b", "ups6_spin", "delta"])
 def test_a_probe_tree_gives_each_legs_tip_and_local_jacobian(name):
-    """One joint-Jacobian call of a probe tree, turned by the kernels into each leg's tip
-    placement and LOCAL Jacobian, equals that leg's own chain model evaluated by Pinocchio's
-    frame placement and LOCAL frame Jacobian, at random configurations of every leg at once."""
+    """One joint-Jacobian call of a probe tree, turned by the kernels (and by the NumPy
+    backend's :func:`tips_and_local_jacobians`) into each leg's tip placement and LOCAL
+    Jacobian, equals that leg's own chain model evaluated by Pinocchio's frame placement and
+    LOCAL frame Jacobian, at random configurations of every leg at once."""
     robot = stiffpin.load(ROOT / "models" / "gough_b.urdf" if name == "gough_b" else path(name))
     ik = robot.ik
     pin.seed(11)  # randomConfiguration's draws
@@ -349,4 +358,7 @@ def test_a_probe_tree_gives_each_legs_tip_and_local_jacobian(name):
                 for c, col in enumerate(tree.v_map[g]):
                     kik.local_column(W, col, R, p, J, c)
                 worst_jacobian = max(worst_jacobian, np.abs(J - want).max() / np.abs(want).max())
+                R_numpy, p_numpy, J_numpy = tips_and_local_jacobians(W[None], tree.probe_v[g], tree.v_map[g])
+                worst_tip = max(worst_tip, np.abs(R_numpy[0] - placement.rotation).max(), np.abs(p_numpy[0] - placement.translation).max())
+                worst_jacobian = max(worst_jacobian, np.abs(J_numpy[0] - want).max() / np.abs(want).max())
     assert worst_tip < 1e-14 and worst_jacobian < 1e-13

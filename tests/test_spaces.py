@@ -63,6 +63,3 @@ def test_chain_space_gathers_the_chain_models_joints(name):
         back = np.zeros_like(Qc)
         space.into_compliant(back, Qm)
         np.testing.assert_array_equal(back[:, space.compliant_index], Qc[:, space.compliant_index])
-        QF = space.ik_from_chain(Qm)
-        np.testing.assert_array_equal(QF[:, :7], np.tile([0, 0, 0, 0, 0, 0, 1.0], (5, 1)))
-        np.testing.assert_array_equal(space.chain_from_ik(QF), Qm)

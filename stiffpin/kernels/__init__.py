@@ -1,7 +1,7 @@
 """Compiled kernels: the per-configuration work of the batched paths, in numba.
 
 The NumPy code of :mod:`stiffpin.stiffness`, :mod:`stiffpin.methods`, :mod:`stiffpin.metrics`
-and :mod:`stiffpin.parallel.ik` is the reference: every kernel here computes what it computes,
+and :mod:`stiffpin.ik.backends` is the reference: every kernel here computes what it computes,
 configuration by configuration in compiled loops (NumPy's per-call cost on 6x6 matrices, about
 a microsecond, is what the batched NumPy path loses to), and hands back to it whatever it does
 not decide itself (a rigid twist, an ill-conditioned K_C^0, a nearly redundant passive joint), so
@@ -111,7 +111,7 @@ def _recompiled_on_a_bad_cache(dispatcher):
 
 
 class LazyModule:
-    """A kernel module imported on first use (see :func:`available`): ``lazy("stiffpin.kernels.ik").check``."""
+    """A kernel module imported on first use (see :func:`available`): ``lazy("stiffpin.ik.kernels").check``."""
 
     def __init__(self, name: str):
         self.name = name
@@ -164,8 +164,10 @@ def warm_up() -> None:
     """Compile (or load from the cache) every kernel now, on small inputs."""
     if not enabled():
         return
-    from stiffpin.kernels import ik, metrics, serial
+    from stiffpin.ik import kernels as ik
+    from stiffpin.kernels import legs, metrics, serial
 
     serial.warm_up()
     ik.warm_up()
+    legs.warm_up()
     metrics.warm_up()

@@ -1,14 +1,14 @@
 """Parallel robots: legs closing at a platform (section III of the reference paper).
 
 - :mod:`~stiffpin.parallel.legs`: the legs, their joints and springs, and which are alike;
-- :mod:`~stiffpin.parallel.ik`: inverse kinematics of the legs, batched and single;
 - :mod:`~stiffpin.parallel.assembly`: direct kinematics and the closure residual;
 - :mod:`~stiffpin.parallel.aggregation`: the legs' stiffness summed at the platform (eq. (5));
 - :mod:`~stiffpin.parallel.robot`: :class:`ParallelRobot`, which ties them together.
+
+The legs' inverse kinematics is :mod:`stiffpin.ik`'s, as an arm's.
 """
 
-from stiffpin.parallel.ik import IK_LANES, IK_MAX_ITERATIONS, IK_TOLERANCE, LegsIK
 from stiffpin.parallel.legs import Leg, LegResult
 from stiffpin.parallel.robot import ParallelRobot
 
-__all__ = ["IK_LANES", "IK_MAX_ITERATIONS", "IK_TOLERANCE", "Leg", "LegResult", "LegsIK", "ParallelRobot"]
+__all__ = ["Leg", "LegResult", "ParallelRobot"]

@@ -14,7 +14,7 @@ from stiffpin import kernels
 from stiffpin import stiffness as sm
 from stiffpin.parallel.legs import Leg, stiffness_groups
 
-compiled = kernels.lazy("stiffpin.kernels.ik")  # imported with numba on the compiled path's first call
+compiled = kernels.lazy("stiffpin.kernels.legs")  # imported with numba on the compiled path's first call
 
 
 def leg_stiffness(leg: Leg, J: np.ndarray, method: str, out: np.ndarray | None = None) -> np.ndarray:
@@ -53,7 +53,7 @@ def leg_stiffness(leg: Leg, J: np.ndarray, method: str, out: np.ndarray | None =
 
 
 def platform_stiffness_from_ik(parts, select: np.ndarray | None, method: str) -> np.ndarray:
-    """Eq. (5) from the inverse kinematics' Jacobians (:meth:`stiffpin.parallel.ik.LegsIK.solve`).
+    """Eq. (5) from the inverse kinematics' Jacobians (:meth:`stiffpin.ik.solver.IKSolver.solve`).
 
     Parameters
     ----------

@@ -12,8 +12,8 @@ import pinocchio as pin
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound
 from stiffpin.metrics import JOINT_LIMIT_TOLERANCE
-from stiffpin.parallel.ik import IK_MAX_ITERATIONS, IK_TOLERANCE
 from stiffpin.spatial import log3
+from stiffpin.tolerances import IK_MAX_ITERATIONS, IK_TOLERANCE
 
 
 def within_limits(robot, qc: np.ndarray, joint: str) -> bool:

@@ -47,7 +47,7 @@ class LegResult:
     q: {joint name: value [rad or m]} for the leg's joints.
     stiffness: array, shape (6, 6), the leg's K_C^(i) at the platform reference point (its tip).
     rank: its rank (a Gough leg: 1, along the leg).
-    mode: its working mode, one ``+``/``-`` per mode function (:mod:`stiffpin.parallel.modes`).
+    mode: its working mode, one ``+``/``-`` per mode function (:mod:`stiffpin.ik.modes`).
     """
 
     tip: str

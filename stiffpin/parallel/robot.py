@@ -2,7 +2,7 @@
 
 The platform's reference frame is the tip frame of the first leg; with the closure holding,
 every tip coincides with it. Configurations come from a platform pose (inverse kinematics,
-:mod:`stiffpin.parallel.ik`), from actuator values (direct kinematics,
+:mod:`stiffpin.ik`), from actuator values (direct kinematics,
 :mod:`stiffpin.parallel.assembly`) or as a full q that satisfies the closure; the legs'
 stiffness is summed by :mod:`stiffpin.parallel.aggregation`.
 """
@@ -16,9 +16,10 @@ import numpy as np
 
 from stiffpin.analysis import StiffnessResult, chain_wrench_basis, passive_condition
 from stiffpin.exceptions import ConfigurationError, KinematicsError, NameNotFound, SingularityError, SingularReferenceError
+from stiffpin.ik.solver import IKSolver
+from stiffpin.ik.status import OTHER_MODE
 from stiffpin.model import C_WHY, EQ_WHY, Robot
 from stiffpin.parallel import aggregation, assembly
-from stiffpin.parallel.ik import IK_MAX_ITERATIONS, IK_TOLERANCE, OTHER_MODE, LegsIK
 from stiffpin.parallel.legs import LegResult, build_legs
 from stiffpin.request import (
     ToolPoint,
@@ -30,6 +31,7 @@ from stiffpin.request import (
     with_world_wrench,
 )
 from stiffpin.spatial import axes_block, matrix_to_rpy, pose_matrices, pose_matrix, to_world_axes
+from stiffpin.tolerances import IK_MAX_ITERATIONS, IK_TOLERANCE
 
 #: Poses solved per chunk of a batch: memory stays flat in the batch size.
 CHUNK = 8192
@@ -55,9 +57,12 @@ class ParallelRobot(Robot):
         self.reference_frame = self.platform.legs[0]
         if self.endpoint is None:
             self.endpoint = self.reference_frame
-        self._working_modes = {leg.tip: leg.mode for leg in self.legs if leg.mode is not None}
-        #: The legs' inverse kinematics.
-        self.ik = LegsIK(self)
+        #: The legs' inverse kinematics: its caches, working modes and last solution.
+        self.ik = IKSolver(self.legs, self._file_modes())
+
+    def _file_modes(self) -> dict:
+        """{leg tip: mode} of the file's ``<leg mode="...">``."""
+        return {leg.tip: leg.mode for leg in self.legs if leg.mode is not None}
 
     @property
     def working_modes(self) -> dict:
@@ -65,7 +70,7 @@ class ParallelRobot(Robot):
         named takes its reference configuration's mode. Set it to choose (``"-"``: a five-bar
         leg's other elbow); the file's ``<leg mode="...">`` gives the default.
         """
-        return dict(self._working_modes)
+        return self.ik.working_modes
 
     @working_modes.setter
     def working_modes(self, modes) -> None:
@@ -76,28 +81,10 @@ class ParallelRobot(Robot):
                 raise NameNotFound("leg tip", tip, sorted(tips), where=self.path)
             if not isinstance(mode, str):
                 raise ConfigurationError(f"leg {tip!r}: mode {mode!r}; give a text of '+' and '-' (docs/parallel.md)")
-        before, self._working_modes = self._working_modes, {**{leg.tip: leg.mode for leg in self.legs if leg.mode is not None}, **modes}
-        try:
-            LegsIK(self).branches(self.reference_compliant())  # every mode text checked against its leg now
-        except SingularReferenceError:
-            pass  # no mode is defined at this reference: refused, with the fix, when a pose is solved from it
-        except ConfigurationError:
-            self._working_modes = before
-            raise
-        self.ik = LegsIK(self)
-        self._local.last_pose = None
+        self.ik.set_working_modes({**self._file_modes(), **modes}, self.reference_compliant())
 
     def chain_frames(self) -> tuple[str, ...]:
         return tuple(self.platform.legs)
-
-    @property
-    def last_solution(self):
-        """The last kinematic solution of this thread (compliant q), the direct kinematics' next start."""
-        return getattr(self._local, "last_solution", None)
-
-    @last_solution.setter
-    def last_solution(self, qc):
-        self._local.last_solution = qc
 
     @property
     def characteristic_length(self) -> float:
@@ -123,8 +110,9 @@ class ParallelRobot(Robot):
         """The direct kinematics' start (compliant q): ``reference`` (a mapping or a q), else the
         last solution, else the robot's :attr:`reference`.
         """
-        if reference is None and self.last_solution is not None:
-            return self.last_solution.copy()
+        last = self.ik.last_solution
+        if reference is None and last is not None:
+            return last.copy()
         return self.reference_compliant(reference)
 
     def inverse_kinematics_many(self, poses, *, reference=None, on_failure: str = "raise"):
@@ -155,17 +143,16 @@ class ParallelRobot(Robot):
         return self.inverse_kinematics_many(pose_matrix(pose)[None], reference=reference)[0][0]
 
     def _checked_ik(self, T: np.ndarray, reference, on_failure: str):
-        """:meth:`LegsIK.solve` from the reference configuration ``reference``, raising on the
-        first failure unless asked to mask; the last solution is kept as the direct kinematics' start.
+        """:meth:`~stiffpin.ik.solver.IKSolver.solve` from the reference configuration
+        ``reference``, raising on the first failure unless asked to mask (the solver keeps the
+        last solution as the direct kinematics' start).
         """
         qc_reference = self.reference_compliant(reference)
-        Qc, ok, residual, (failed_leg, failed_residual, failed_status), parts = self.ik.solve(T, qc_reference)
-        if on_failure == "raise" and not ok.all():
-            i = int(np.nonzero(~ok)[0][0])
-            raise self._ik_error(T[i], failed_leg[i], failed_residual[i], Qc[i], len(T) > 1, i, failed_status[i], qc_reference)
-        if ok.any():
-            self.last_solution = Qc[np.nonzero(ok)[0][-1]].copy()
-        return Qc, ok, residual, parts
+        s = self.ik.solve(T, qc_reference)
+        if on_failure == "raise" and not s.ok.all():
+            i = int(np.nonzero(~s.ok)[0][0])
+            raise self._ik_error(T[i], s.failed_leg[i], s.failed_residual[i], s.Qc[i], len(T) > 1, i, s.failed_status[i], qc_reference)
+        return s.Qc, s.ok, s.residual, s.parts
 
     def _ik_error(self, T, leg_index, residual, qc, batch, i, status, qc_reference) -> KinematicsError:
         where = f" (pose {i} of the batch)" if batch else ""
@@ -202,7 +189,7 @@ class ParallelRobot(Robot):
         pose: array, shape (4, 4), the platform frame in the world; q: array, shape (nq,).
         """
         pose, qc = assembly.forward_kinematics(self, actuators, self.forward_start(reference))
-        self.last_solution = qc.copy()
+        self.ik.last_solution = qc.copy()
         return pose, self.spaces.user_from_compliant(qc[None])[0]
 
     def closure_residual(self, q) -> float:
@@ -281,40 +268,11 @@ class ParallelRobot(Robot):
         tool = self._tool(frame, tcp)
         axes = checked_axes(axes)
         if pose is not None and q is None and actuators is None:
+            # A batch of one pose: the IK's Jacobians reused, legs stacked.
             T = pose_matrix(pose)
-            if method == "auto" and axes == "world":
-                K = self._stiffness_one_pose(T, reference)
-                if K is not None:
-                    return K if tool is None else tool.stiffness(K, T)
-            # The batched pose path for one pose: IK Jacobians reused, legs stacked.
             return self.stiffness_many(poses=T[None], axes=axes, method=method, reference=reference, tcp=tool)[0]
         qv = self._resolve(q, pose, actuators, reference)
         return self.stiffness_many(qv[None], axes=axes, method=method, tcp=tool)[0]
-
-    def _stiffness_one_pose(self, T: np.ndarray, reference) -> np.ndarray | None:
-        """One pose without batch machinery (a planner calls this in its inner loop): the
-        single-pose IK, then each leg's stiffness from its converged Jacobian, summed (eq. (5)).
-
-        Returns None wherever the batched path must decide (no convergence, a limit, a
-        non-recursive method), so it raises or computes there.
-        """
-        reference = self.reference_compliant(reference)
-        last = getattr(self._local, "last_pose", None)
-        if last is not None and (last[0] is not self.last_solution or last[3] != reference.tobytes()):
-            last = None  # a warm start only from the same reference (and only as a speed path)
-        solved = self.ik.solve_single(T, reference, last)
-        if solved is None:
-            return None
-        qc, leg_jacobians, predictors = solved
-        K = np.zeros((6, 6))
-        for leg, J in zip(self.legs, leg_jacobians):
-            K_leg = leg.chain.stiffness_from_jacobian(J)
-            if K_leg is None:
-                return None
-            K += K_leg  # eq. (5): every tip at the reference point
-        self.last_solution = qc
-        self._local.last_pose = (qc, T, predictors, reference.tobytes())
-        return 0.5 * (K + K.T)
 
     def stiffness_many(self, Q=None, *, poses=None, frame=None, axes: str = "world", method: str = "auto", reference=None, on_failure: str = "raise",
                        tcp=None) -> np.ndarray:
@@ -535,7 +493,7 @@ class ParallelRobot(Robot):
 
         The IK's acceptance is the closure check (every tip within ``IK_TOLERANCE`` of the pose),
         so no closure residual is computed again, and the legs' Jacobians are not recomputed: the
-        chain-model Jacobians :meth:`LegsIK.solve` returns at each solution, in the tips' axes
+        chain-model Jacobians :meth:`stiffpin.ik.solver.IKSolver.solve` returns at each solution, in the tips' axes
         (the platform's at the closure), give eq. (5)'s sum and, turned to world-aligned axes
         with the pose's rotation, the passive columns whose null space each leg resists. The
         stiffness is the one :meth:`stiffness_many` returns for ``poses=``.

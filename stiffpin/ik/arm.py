@@ -1,9 +1,9 @@
-"""Poses for serial robots: the inverse kinematics of an arm with the parallel legs' branch rule.
+"""Poses for serial robots: the inverse kinematics of an arm, solved as a parallel robot's leg.
 
-A serial robot's chain to its endpoint is solved as a parallel robot's leg is
-(:class:`stiffpin.parallel.ik.LegsIK`): its annotated joints (sprung or passive) are the
-unknowns, rigid joints stay at the reference configuration's values, and the solution is the
-one in the arm's working mode (:mod:`stiffpin.parallel.modes`: by default the mode of the
+A serial robot's chain to a frame is one chain of an :class:`~stiffpin.ik.solver.IKSolver`
+(as a parallel robot's leg is): its annotated joints (sprung or passive) are the unknowns,
+rigid joints stay at the reference configuration's values, and the solution is the one in the
+arm's working mode (:mod:`stiffpin.ik.modes`: by default the mode of the
 reference configuration, ``reference=`` or the robot's :attr:`~stiffpin.model.Robot.reference`;
 ``robot.working_modes = {endpoint: "-"}`` chooses another, e.g. the other elbow). A pose's result never depends on the batch it is
 in nor on what was solved before.
@@ -11,12 +11,11 @@ in nor on what was solved before.
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 
 from stiffpin.exceptions import ConfigurationError, KinematicsError
-from stiffpin.parallel.ik import LIMITS, OTHER_MODE, LegsIK
+from stiffpin.ik.solver import IKSolver
+from stiffpin.ik.status import LIMITS, OTHER_MODE
 from stiffpin.parallel.legs import Leg
 from stiffpin.request import checked_on_failure
 from stiffpin.spatial import pose_matrices
@@ -58,11 +57,9 @@ class ArmIK:
     def __init__(self, robot, frame: str):
         self.robot, self.frame = robot, frame
         self.leg = arm_leg(robot, frame)
-        modes = getattr(robot, "working_modes", {}) or {}
-        view = SimpleNamespace(legs=(self.leg,), characteristic_length=self.leg.chain.characteristic_length,
-                               working_modes={frame: modes[frame]} if frame in modes else {},
-                               urdf_tree=robot.urdf_tree, annotations=robot.annotations, chain_label="arm", warm_starts=False)
-        self.ik = LegsIK(view)
+        modes = robot.working_modes
+        #: The chain's solver (its caches; its state).
+        self.ik = IKSolver((self.leg,), {frame: modes[frame]} if frame in modes else {}, label="arm", warm_starts=False)
 
     def solve(self, poses, reference=None, on_failure: str = "raise"):
         """User configurations, shape (N, nq), that put the frame at each pose; ok (N,); the residual (N,).
@@ -74,12 +71,13 @@ class ArmIK:
         T = pose_matrices(poses)
         robot = self.robot
         ref = robot.reference_compliant(reference)
-        Qc, ok, residual, (_, failed_residual, failed_status), _ = self.ik.solve(T, ref)
+        solution = self.ik.solve(T, ref)
+        Qc, ok, residual, failed_residual, failed_status = solution.Qc, solution.ok, solution.residual, solution.failed_residual, solution.failed_status
         if on_failure == "raise" and not ok.all():
             i = int(np.flatnonzero(~ok)[0])
             where = f" (pose {i} of the batch)" if T.shape[0] > 1 else ""
             xyz = ", ".join(f"{x:.4g}" for x in T[i, :3, 3])
-            wanted = getattr(robot, "working_modes", {}).get(self.frame) or "reference"
+            wanted = robot.working_modes.get(self.frame) or "reference"
             why = {OTHER_MODE: f"not in the arm's working mode {wanted!r} (docs/parallel.md: choose another with working_modes or --mode)",
                    LIMITS: "outside the joint limits"}.get(int(failed_status[i]), f"no convergence (residual {failed_residual[i]:.3g})")
             raise KinematicsError(f"frame {self.frame!r} cannot reach the pose at ({xyz}){where}: {why}", leg=self.frame,

@@ -1,4 +1,4 @@
-"""Working modes of a parallel robot's legs: which inverse-kinematics solution a leg takes.
+"""Working modes of a chain (a parallel robot's leg, an arm): which inverse-kinematics solution it takes.
 
 A leg's inverse kinematics has several solutions for one platform pose (a five-bar's two
 elbows, a spherical joint's two Euler solutions, ...). stiffpin defines a leg's **working mode**
@@ -39,16 +39,13 @@ import pinocchio as pin
 
 from stiffpin.exceptions import ConfigurationError, SingularReferenceError
 from stiffpin.metrics import JOINT_LIMIT_TOLERANCE
+from stiffpin.tolerances import IK_GIMBAL_TOLERANCE as GIMBAL_TOLERANCE
+from stiffpin.tolerances import IK_MEET_TOLERANCE as MEET_TOLERANCE
+from stiffpin.tolerances import IK_RANK_TOLERANCE as RANK_TOLERANCE
 
-#: Relative size of a singular value below which the reference Jacobian is rank deficient.
-RANK_TOLERANCE = 1e-8
 #: Configurations (drawn once, from a fixed seed, in the unknowns' limits) whose largest Jacobian
 #: rank is a leg's rank away from singularities: a reference of lower rank is singular.
 GENERIC_DRAWS = 4
-#: Size of a spherical joint's axes' determinant (unit axes) under which it is at its gimbal lock.
-GIMBAL_TOLERANCE = 1e-9
-#: Distance [m, relative to the characteristic length] under which joint axes meet.
-MEET_TOLERANCE = 1e-9
 TWO_PI = 2.0 * np.pi
 
 
@@ -68,8 +65,8 @@ class LegBranch:
     continuous: array of bool, shape (n,): a continuous joint, its q the pair (cos, sin) at
         ``solve_q`` and the next index.
     kernel_unknowns, kernel_checks: (derived) the same as contiguous arrays in the order the
-        compiled kernels take them (:func:`stiffpin.kernels.ik.newton_iteration`,
-        :func:`stiffpin.kernels.ik.check`).
+        compiled kernels take them (:func:`stiffpin.ik.kernels.newton_iteration`,
+        :func:`stiffpin.ik.kernels.check`).
     """
 
     solve_v: np.ndarray
@@ -176,7 +173,7 @@ class LegBranch:
         idx = self.solve_q[plain]
         object.__setattr__(self, "_plain", (idx, self.lower[plain] - JOINT_LIMIT_TOLERANCE, self.upper[plain] + JOINT_LIMIT_TOLERANCE,
                                             np.isfinite(self.lower[plain]), self.revolute[plain].astype(float), self.reference_q[idx]))
-        # The arrays the compiled kernels take (stiffpin.kernels.ik): the unknowns, then the checks.
+        # The arrays the compiled kernels take (stiffpin.ik.kernels): the unknowns, then the checks.
         solve_v, solve_q = np.ascontiguousarray(self.solve_v, np.int64), np.ascontiguousarray(self.solve_q, np.int64)
         continuous = np.ascontiguousarray(self.continuous, np.bool_)
         object.__setattr__(self, "kernel_unknowns", (solve_v, solve_q, continuous))

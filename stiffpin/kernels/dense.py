@@ -1,0 +1,180 @@
+"""Small dense linear algebra inlined into the compiled kernels: LU with partial pivoting and its
+solves, the determinant, Cholesky, a transposed product, Gaussian elimination on an augmented
+system.
+
+Hand-written rather than numba's ``np.linalg``, which allocates and calls LAPACK per matrix: on
+the kernels' 6x6 systems ``python scripts/bench_ik_algebra.py`` measured np.linalg 5.9x slower
+for a solve, 3.0x for a determinant and 2.0x for a damped (Cholesky) solve (2026-12-24, the
+README's machine), and the Newton steps take one solve per leg, pose and iteration.
+
+numba's cache does not follow an inlined function into another file: after a change here, the
+kernels that inline it (:mod:`stiffpin.kernels.legs`, :mod:`stiffpin.ik.kernels`) keep their
+cached copy until their own file changes or the cache is removed (``__pycache__/*.nbi``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from stiffpin import kernels
+
+
+def inline(function):
+    """:func:`stiffpin.kernels.jit` for the small helpers, inlined into their callers (a call
+    between compiled functions passing arrays costs their reference counts: more than a 6x6
+    solve).
+    """
+    return kernels.jit(function, inline="always")
+
+
+@inline
+def lu_factor(a, piv):
+    """LU with partial pivoting of the square a, in place (unit lower part below the diagonal),
+    the row swaps into piv (n,); False where a pivot is zero or not finite.
+    """
+    n = a.shape[0]
+    for k in range(n):
+        p = k
+        big = abs(a[k, k])
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > big:
+                big = abs(a[i, k])
+                p = i
+        piv[k] = p
+        if big == 0.0 or not math.isfinite(big):
+            return False
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+        pivot = a[k, k]  # read once: the stores below may alias it for the compiler
+        for i in range(k + 1, n):
+            f = a[i, k] / pivot
+            a[i, k] = f
+            for j in range(k + 1, n):
+                a[i, j] -= f * a[k, j]
+    return True
+
+
+@inline
+def forward_substitute(L, x, unit):
+    """X <- L^-1 x for lower triangular L (its diagonal taken as ones where ``unit``), in place."""
+    for i in range(x.size):
+        s = x[i]
+        for j in range(i):
+            s -= L[i, j] * x[j]
+        x[i] = s if unit else s / L[i, i]
+
+
+@inline
+def back_substitute(U, x):
+    """X <- U^-1 x for upper triangular U, in place."""
+    for i in range(x.size - 1, -1, -1):
+        s = x[i]
+        for j in range(i + 1, x.size):
+            s -= U[i, j] * x[j]
+        x[i] = s / U[i, i]
+
+
+@inline
+def lu_apply(a, piv, b, x):
+    """Solve with the factors of :func:`lu_factor`: x = A^-1 b, into x (b not changed)."""
+    n = a.shape[0]
+    x[:] = b
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            x[k], x[p] = x[p], x[k]
+    forward_substitute(a, x, True)
+    back_substitute(a, x)
+
+
+@inline
+def transposed_product(A, B, out):
+    """Out = A^T B (A (k, m), B (k, p), out (m, p)); A.T for the plain product."""
+    for i in range(out.shape[0]):
+        for c in range(out.shape[1]):
+            t = 0.0
+            for k in range(A.shape[0]):
+                t += A[k, i] * B[k, c]
+            out[i, c] = t
+
+
+@inline
+def cholesky(H, L):
+    """The Cholesky factor of the symmetric H into L (lower; H = L L^T), and the smallest relative
+    pivot d_j / H_jj (as :func:`stiffpin.batched.cholesky_factor`: not positive where H is not
+    positive definite, L then meaningless).
+    """
+    n = H.shape[0]
+    relative = np.inf
+    for j in range(n):
+        d = H[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        relative = min(relative, d / H[j, j] if H[j, j] > 0 else -np.inf)
+        root = math.sqrt(d) if d > 0 else 1.0
+        L[j, j] = root
+        for i in range(j + 1, n):
+            t = H[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / root
+    return relative
+
+
+@inline
+def lu_solve(A, b, x, a, piv):
+    """Solve A x = b (n x n) by LU with partial pivoting, into x; False where a pivot is zero or
+    not finite. A and b are not changed; a (n, n) and piv (n,) hold the factors after.
+    """
+    a[:, :] = A
+    if not lu_factor(a, piv):
+        return False
+    lu_apply(a, piv, b, x)
+    return True
+
+
+@inline
+def determinant(a, piv):
+    """det(a) of a square matrix by LU with partial pivoting (0 on a zero pivot); a is
+    overwritten by its factors, piv (n,) by the row swaps.
+    """
+    if not lu_factor(a, piv):
+        return 0.0
+    det = 1.0
+    for k in range(a.shape[0]):
+        det *= a[k, k] if piv[k] == k else -a[k, k]
+    return det
+
+
+@inline
+def eliminate(a, x, n):
+    """Gaussian elimination with partial pivoting of a (n, n) in place, the same row operations
+    on x (n,): a's upper triangle becomes U (the multipliers are not kept), x becomes L^-1 P x.
+    The operations and their order are :func:`lu_factor`'s then :func:`lu_apply`'s forward
+    substitution (the same numbers), the pivot read once a step (the stores may alias it for
+    the compiler: read again in the inner loop, a 6 x 6 took about twice as long).
+
+    Returns False where a pivot is zero or not finite (a and x then meaningless).
+    """
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > abs(a[p, k]):
+                p = i
+        pivot = a[p, k]
+        if pivot == 0.0 or not math.isfinite(pivot):
+            return False
+        if p != k:
+            for j in range(k, n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+            x[k], x[p] = x[p], x[k]
+        x_k = x[k]
+        for i in range(k + 1, n):
+            f = a[i, k] / pivot
+            for j in range(k + 1, n):
+                a[i, j] -= f * a[k, j]
+            x[i] -= f * x_k
+    return True
