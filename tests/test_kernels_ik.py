@@ -17,6 +17,7 @@ from models.zoo import entries, path
 from stiffpin import kernels
 from stiffpin import stiffness as sm
 from stiffpin.ik import kernels as kik
+from stiffpin.ik.backends import difference, integrate
 from stiffpin.ik.probe import tips_and_local_jacobians
 from stiffpin.ik.status import NOT_CONVERGED
 from stiffpin.kernels import dense
@@ -200,8 +201,13 @@ def test_tip_error_matches_the_numpy_local_pose_error():
 
 def test_integrate_turns_a_continuous_joints_cosine_and_sine():
     q = np.array([0.3, np.cos(1.2), np.sin(1.2), -0.4])
+    start = q.copy()
     kik.integrate(q, np.array([0.5, 0.7, 0.1]), np.array([0, 1, 3]), np.array([False, True, False]))
     np.testing.assert_allclose(q, [0.8, np.cos(1.9), np.sin(1.9), -0.3], rtol=0, atol=1e-15)
+    rows = np.stack([start, start])  # the NumPy backend's, and its inverse
+    integrate(rows, np.array([[0.5, 0.7, 0.1], [0.5, 0.7, 0.1]]), np.array([0, 1, 3]), np.array([False, True, False]))
+    np.testing.assert_allclose(rows, [q, q], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(difference(rows, start[None], np.array([0, 1, 3]), np.array([False, True, False])), [[0.5, 0.7, 0.1]] * 2, atol=1e-15)
 
 
 def random_leg(rng, passive):
@@ -285,7 +291,7 @@ def test_aggregate_is_the_symmetric_sum_of_the_legs():
     np.testing.assert_allclose(total, 0.5 * (want + np.swapaxes(want, 1, 2)), rtol=1e-14, atol=1e-14)
 
 
-KERNELS = ((kik, "newton_iteration"), (kik, "predict"), (kik, "corrections"), (kik, "store_steps"), (kik, "check"),
+KERNELS = ((kik, "newton_iteration"), (kik, "predict"), (kik, "corrections"), (kik, "check"),
            (leg_kernels, "nullspace_complement"), (leg_kernels, "aggregate"))
 
 

@@ -1,21 +1,24 @@
-"""The inverse kinematics' two backends, one driver each: the NumPy reference and numba.
+"""The inverse kinematics' two backends: the NumPy reference and numba, one small protocol.
 
-Both implement one small protocol on the same evaluation model (:class:`~stiffpin.ik.probe.ProbeTree`:
-one Pinocchio call per pose and iteration for every chain of a group) and the same thresholds
-(:mod:`stiffpin.tolerances`):
+The driver (:class:`~stiffpin.ik.solver.IKSolver`: the Newton loop, the lanes, the checks) is
+one; a backend implements its per-row steps on the same evaluation model
+(:class:`~stiffpin.ik.probe.ProbeTree`) and the same thresholds (:mod:`stiffpin.tolerances`):
 
-- ``newton(solver, group, T, q0)``: Gauss-Newton on the SE(3) error of a group of G alike
-  chains at m poses T (m, 4, 4) from q0 (G, m, nq): q (G, m, nq), their LOCAL Jacobians
-  J (G, m, 6, nv) (the tips' axes) and the scaled residuals err (G, m), inf where not finite;
-- ``check(solver, group, T, q, J, err)``: the status of each solution (G, m)
-  (:mod:`stiffpin.ik.status`): converged, within its limits (angles brought back by 2π, in
-  place), in the chain's working mode;
-- ``solve_group(solver, group, T, q0)``: ``newton`` over a batch in lanes
-  (:mod:`stiffpin.ik.lanes`), each pose started from the one before it moved by a predictor.
+- ``run``: poses per lane (:mod:`stiffpin.ik.lanes`);
+- ``newton_iteration(evaluated, poses, T, scale, layout, unknowns, state, factors, final, Q_tree,
+  moved) -> count``: one Gauss-Newton iteration of the rows still active at ``poses``
+  (:func:`stiffpin.ik.kernels.newton_iteration` documents the arguments);
+- ``predict(previous, lanes, steps, corrected, cold, scale, unknowns, q_init, first_order,
+  factors)``: the lanes' starts of the next step (:func:`stiffpin.ik.kernels.predict`);
+- ``corrections(q, first_order, err, err_prev, unknowns, corrected)``: the predictor's error;
+- ``check(q, J, R, err, scale, branch, wanted, status)``: one chain's solutions converged,
+  within their limits (angles brought back by 2π, in place), in the working mode, into
+  ``status`` (:mod:`stiffpin.ik.status`).
 
-The NumPy backend does each step for every row at once; the numba backend the same row by row in
-:mod:`stiffpin.ik.kernels`, its lanes in ring buffers of :data:`STORE_STEPS` steps and longer
-runs (its steps cost less). :func:`backend_of` is the one place the choice is read.
+The NumPy backend does each step for every row at once (one decision per batch where the
+compiled one decides per row: the plain or the damped Gauss-Newton step; the solutions are
+polished to ``IK_POLISH``, so they agree to round-off); the numba backend is the compiled
+kernels of :mod:`stiffpin.ik.kernels`. :func:`backend_of` is the one place the choice is read.
 """
 
 from __future__ import annotations
@@ -24,14 +27,12 @@ import numpy as np
 
 from stiffpin import kernels
 from stiffpin.batched import spd_solve
-from stiffpin.ik.lanes import lane_count, lane_steps
 from stiffpin.ik.probe import tips_and_local_jacobians
 from stiffpin.ik.status import LIMITS, NOT_CONVERGED, OK, OTHER_MODE
 from stiffpin.spatial import pose_error_local
 from stiffpin.tolerances import (
     IK_DAMPING,
     IK_DAMPING_SLOPE,
-    IK_MAX_ITERATIONS,
     IK_PLAIN_STEP_BOUND,
     IK_POLISH,
     IK_PREDICTOR_DAMPING,
@@ -40,9 +41,6 @@ from stiffpin.tolerances import (
 )
 
 compiled = kernels.lazy("stiffpin.ik.kernels")  # imported with numba on the compiled path's first call
-
-#: Steps of the compiled lanes kept before they are stored in batch order, together.
-STORE_STEPS = 16
 
 
 def backend_of(robot) -> NumpyBackend | NumbaBackend:
@@ -74,217 +72,148 @@ def gauss_newton_step(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:
     return damped_solve(A, e, damping)
 
 
+def integrate(q: np.ndarray, dq: np.ndarray, solve_q: np.ndarray, continuous: np.ndarray) -> None:
+    """Move the unknowns (at ``solve_q``) of q (N, chain nq) by dq (N, n) [rad or m], in place (a
+    continuous joint's (cos, sin) turned by its angle).
+    """
+    if not continuous.any():
+        q[:, solve_q] += dq
+        return
+    plain = ~continuous
+    q[:, solve_q[plain]] += dq[:, plain]
+    for i in np.flatnonzero(continuous):
+        k = solve_q[i]
+        c, s, d = q[:, k].copy(), q[:, k + 1].copy(), dq[:, i]
+        q[:, k], q[:, k + 1] = c * np.cos(d) - s * np.sin(d), s * np.cos(d) + c * np.sin(d)
+
+
+def difference(q: np.ndarray, q0: np.ndarray, solve_q: np.ndarray, continuous: np.ndarray) -> np.ndarray:
+    """The unknowns' step from q0 to q (N, chain nq each): shape (N, n) [rad or m], a continuous
+    joint's wrapped to (-π, π].
+    """
+    out = q[:, solve_q] - q0[:, solve_q]
+    for i in np.flatnonzero(continuous):
+        k = solve_q[i]
+        d = np.arctan2(q[:, k + 1], q[:, k]) - np.arctan2(q0[:, k + 1], q0[:, k])
+        out[:, i] = np.arctan2(np.sin(d), np.cos(d))
+    return out
+
+
 class NumpyBackend:
-    """The reference: each Newton step, check and predictor for every row at once, in NumPy."""
+    """The reference: each step for every row at once, in NumPy (LU factors are not reused)."""
 
     name = "numpy"
-    #: Poses per lane: a step costs a NumPy call per row block, so shorter runs, more lanes.
+    #: Poses per lane: a step costs NumPy calls per block of rows, so shorter runs, more lanes.
     run = 32
 
-    def newton(self, solver, group, T: np.ndarray, q0: np.ndarray):
-        G, m, nq = q0.shape
-        branch = group["branches"][0]  # the unknowns' layout, the same for the group's legs
-        tree = solver.probe_tree(group)
-        nv = group["legs"][0].chain.model.nv
-        scale = solver.scale
-        q = q0.reshape(G * m, nq).copy()
-        Q_tree = tree.configurations(q, m)
-        J = np.empty((G * m, 6, nv))
-        err = np.full(G * m, np.inf)
-        active = np.ones(G * m, bool)
-        current = np.broadcast_to(np.eye(4), (m, 4, 4)).copy()
-        for iteration in range(IK_MAX_ITERATIONS + 1):
-            poses = np.flatnonzero(active.reshape(G, m).any(axis=0))
-            if not poses.size:
-                break
-            W = tree.evaluate(Q_tree[poses])
-            todo, errors = [], []
-            for g in range(G):
-                mine = active[g * m + poses]
-                at = poses[mine]
-                if not at.size:
-                    continue
-                R, p, J[g * m + at] = tips_and_local_jacobians(W[mine], tree.probe_v[g], tree.v_map[g])
-                current[at, :3, :3], current[at, :3, 3] = R, p
-                errors.append(pose_error_local(T[at], current[at]) / scale)
-                todo.append(g * m + at)
-            todo, e = np.concatenate(todo), np.concatenate(errors)
-            before = err[todo]
-            err[todo] = now = np.sqrt(np.einsum("ij,ij->i", e, e))
-            still = (now > IK_POLISH) & ~((now <= IK_TOLERANCE) & (now > 0.5 * before))
-            active[todo[~still]] = False
-            if not still.any() or iteration == IK_MAX_ITERATIONS:
-                break
-            todo, e = todo[still], e[still]
-            A = J[todo][:, :, branch.solve_v] / scale[:, None]
-            dq = gauss_newton_step(A, e, IK_DAMPING + IK_DAMPING_SLOPE * np.minimum(err[todo], 1.0))
-            # A non-finite step (a pose beyond float range) stops its row, which then fails.
-            big = np.abs(dq).max(axis=1)
-            wild = ~np.isfinite(big)
-            if wild.any():
-                err[todo[wild]], active[todo[wild]] = np.inf, False
-                todo, dq, big = todo[~wild], dq[~wild], big[~wild]
-            dq *= np.minimum(1.0, IK_STEP_LIMIT / np.maximum(big, 1e-300))[:, None]
-            moved = q[todo]
-            branch.integrate(moved, dq)
-            q[todo] = moved
-            for g, columns in enumerate(tree.q_map):
-                rows = todo[(todo >= g * m) & (todo < (g + 1) * m)]
-                Q_tree[np.ix_(rows - g * m, columns)] = q[rows]
-        err[~np.isfinite(err)] = np.inf
-        return q.reshape(G, m, nq), J.reshape(G, m, 6, nv), err.reshape(G, m)
+    @staticmethod
+    def newton_iteration(evaluated, poses, T, scale, layout, unknowns, state, factors, final, Q_tree, moved) -> int:
+        q_map, v_map, probe_v = layout
+        solve_v, solve_q, continuous = unknowns
+        q, JF, err, active = state
+        m = Q_tree.shape[0]
+        todo, errors = [], []
+        for g in range(q_map.shape[0]):
+            mine = active[g * m + poses]
+            at = poses[mine]
+            if not at.size:
+                continue
+            R, p, JF[g * m + at] = tips_and_local_jacobians(evaluated[mine], probe_v[g], v_map[g])
+            current = np.broadcast_to(np.eye(4), (at.size, 4, 4)).copy()
+            current[:, :3, :3], current[:, :3, 3] = R, p
+            errors.append(pose_error_local(T[at], current) / scale)
+            todo.append(g * m + at)
+        if not todo:
+            return 0
+        todo, e = np.concatenate(todo), np.concatenate(errors)
+        before = err[todo]
+        err[todo] = now = np.sqrt(np.einsum("ij,ij->i", e, e))
+        still = (now > IK_POLISH) & ~((now <= IK_TOLERANCE) & (now > 0.5 * before)) & (not final)
+        active[todo[~still]] = False
+        todo, e = todo[still], e[still]
+        if not todo.size:
+            return 0
+        A = JF[todo][:, :, solve_v] / scale[:, None]
+        dq = gauss_newton_step(A, e, IK_DAMPING + IK_DAMPING_SLOPE * np.minimum(err[todo], 1.0))
+        # A non-finite step (a pose beyond float range) stops its row, which then fails.
+        big = np.abs(dq).max(axis=1)
+        wild = ~np.isfinite(big)
+        if wild.any():
+            err[todo[wild]], active[todo[wild]] = np.inf, False
+            todo, dq, big = todo[~wild], dq[~wild], big[~wild]
+        dq *= np.minimum(1.0, IK_STEP_LIMIT / np.maximum(big, 1e-300))[:, None]
+        moving = q[todo]
+        integrate(moving, dq, solve_q, continuous)
+        q[todo] = moving
+        for g, columns in enumerate(q_map):
+            rows = todo[(todo >= g * m) & (todo < (g + 1) * m)]
+            Q_tree[np.ix_(rows - g * m, columns)] = q[rows]
+        poses_moved = np.unique(todo % m)
+        moved[: poses_moved.size] = poses_moved
+        return poses_moved.size
 
-    def check(self, solver, group, T, q, J, err) -> np.ndarray:
-        scale = solver.scale
-        R = T[:, :3, :3]
-        status = np.where(err <= IK_TOLERANCE, OK, NOT_CONVERGED).astype(np.int8)
-        for g, (branch, signs) in enumerate(zip(group["branches"], group["signs"])):
-            inside = branch.normalize(q[g])
-            status[g][(status[g] == OK) & ~inside] = LIMITS
-            rows = np.flatnonzero(status[g] == OK)  # converged: finite, so the signs are defined
-            J_local = J[g][rows][:, :, branch.solve_v]
-            Rr = R[rows]
-            Jw = np.concatenate([Rr @ J_local[:, :3], Rr @ J_local[:, 3:]], axis=1) / scale[:, None]
-            same = np.all(branch.signs(q[g][rows], Jw) == signs, axis=1)
-            status[g][rows[~same]] = OTHER_MODE
-        return status
+    @staticmethod
+    def predict(previous, lanes, steps, corrected, cold, scale, unknowns, q_init, first_order, factors) -> None:
+        q_prev, J_prev, err_prev = previous
+        delta, along, ratio = steps
+        correction, has_correction = corrected
+        solve_v, solve_q, continuous = unknowns
+        lane = np.arange(q_prev.shape[0]) % lanes
+        # From the previous solution moved by the predictor where that pose converged; from
+        # the reference where it did not. (Speed only: every solution is checked after.)
+        dq = gauss_newton_step(J_prev[:, :, solve_v] / scale[:, None], delta[lane], IK_PREDICTOR_DAMPING)
+        first_order[:] = q_prev
+        integrate(first_order, dq, solve_q, continuous)
+        q_init[:] = first_order
+        smooth = has_correction & along[lane]
+        integrate(q_init, np.where(smooth[:, None], correction * ratio[lane][:, None], 0.0), solve_q, continuous)
+        cold_rows = ~(err_prev <= IK_TOLERANCE)
+        q_init[cold_rows] = cold[cold_rows]
 
-    def solve_group(self, solver, group, T: np.ndarray, q0: np.ndarray):
-        """Within a run the next pose starts from the previous solution moved by its Jacobian
-        towards the new pose (a first-order predictor), plus, where the run goes on in the same
-        direction, the previous predictor's own error scaled by the step (the second-order
-        term), so smooth batches converge in one Newton step. The working arrays are laid out
-        step-major, so a step reads and writes contiguous slices.
-        """
-        leg, branch = group["legs"][0], group["branches"][0]
-        G, n = len(group["legs"]), T.shape[0]
-        nq, nv = leg.chain.model.nq, leg.chain.model.nv
-        lanes = lane_count(n, self.run, solver.warm_starts)
-        scale = solver.scale
-        steps, delta, along, ratio = lane_steps(T, lanes, scale)
-        run = steps.shape[0]
-        q_all = np.empty((run, G, lanes, nq))
-        J_all = np.empty((run, G, lanes, 6, nv))
-        err_all = np.empty((run, G, lanes))
-        correction = np.zeros((G, lanes, branch.solve_q.size))
-        has_correction = np.zeros((G, lanes), bool)
-        cold = np.broadcast_to(q0[:, None, :], (G, lanes, nq))
-        for t in range(run):
-            if t == 0:
-                q_init = cold.copy()
-            else:
-                # Each lane continues from its previous pose, moved by the predictor where that
-                # pose converged; from the reference where it did not.
-                warm = err_all[t - 1] <= IK_TOLERANCE
-                A = J_all[t - 1][..., branch.solve_v] / scale[:, None]
-                e = np.broadcast_to(delta[t - 1], (G, lanes, 6))
-                dq = gauss_newton_step(A.reshape(G * lanes, 6, -1), e.reshape(G * lanes, 6), IK_PREDICTOR_DAMPING).reshape(G, lanes, -1)
-                first_order = q_all[t - 1].reshape(G * lanes, nq).copy()
-                branch.integrate(first_order, dq.reshape(G * lanes, -1))
-                smooth = has_correction & along[t - 1]
-                q_init = first_order.copy()
-                branch.integrate(q_init, np.where(smooth[..., None], correction * ratio[t - 1][:, None], 0.0).reshape(G * lanes, -1))
-                q_init = np.where(warm[..., None], q_init.reshape(G, lanes, nq), cold)
-            q_all[t], J_all[t], err_all[t] = self.newton(solver, group, steps[t], q_init)
-            if t:
-                correction = branch.difference(q_all[t].reshape(G * lanes, nq), first_order).reshape(G, lanes, -1)
-                has_correction = (err_all[t] <= IK_TOLERANCE) & warm
+    @staticmethod
+    def corrections(q, first_order, err, err_prev, unknowns, corrected) -> None:
+        _, solve_q, continuous = unknowns
+        correction, has_correction = corrected
+        correction[:] = difference(q, first_order, solve_q, continuous)
+        has_correction[:] = (err <= IK_TOLERANCE) & (err_prev <= IK_TOLERANCE)
 
-        def unlaned(a):
-            a = np.moveaxis(a, 0, 2)  # (G, lanes, run, ...)
-            return a.reshape(G, lanes * run, *a.shape[3:])[:, :n]
-
-        return unlaned(q_all), unlaned(J_all), unlaned(err_all)
+    @staticmethod
+    def check(q, J, R, err, scale, branch, wanted, status) -> None:
+        status[:] = np.where(err <= IK_TOLERANCE, OK, NOT_CONVERGED)
+        inside = branch.normalize(q)
+        status[(status == OK) & ~inside] = LIMITS
+        rows = np.flatnonzero(status == OK)  # converged: finite, so the signs are defined
+        J_local = J[rows][:, :, branch.solve_v]
+        Rr = R[rows]
+        J_world = np.concatenate([Rr @ J_local[:, :3], Rr @ J_local[:, 3:]], axis=1) / scale[:, None]
+        same = np.all(branch.signs(q[rows], J_world) == wanted, axis=1)
+        status[rows[~same]] = OTHER_MODE
 
 
 class NumbaBackend:
-    """The compiled backend: the per-row work of :class:`NumpyBackend` in :mod:`stiffpin.ik.kernels`."""
+    """The compiled backend: :mod:`stiffpin.ik.kernels`, row by row (a plain step's LU factors
+    reused by the next pose's predictor).
+    """
 
     name = "numba"
     #: Poses per lane: its steps cost less, so it takes longer runs and fewer cold starts.
     run = 128
 
-    def newton(self, solver, group, T: np.ndarray, q0: np.ndarray):
-        G, m, nq = q0.shape
-        nv = group["legs"][0].chain.model.nv
-        q = np.array(q0, float).reshape(G * m, nq)
-        JF = np.empty((G * m, 6, nv))
-        err = np.empty(G * m)
-        self._newton_into(solver, group, T, q, JF, err, _factors(G * m, group["branches"][0].solve_v.size))
-        return q.reshape(G, m, nq), JF.reshape(G, m, 6, nv), err.reshape(G, m)
+    @staticmethod
+    def newton_iteration(*args) -> int:
+        return compiled.newton_iteration(*args)
 
-    def _newton_into(self, solver, group, T: np.ndarray, q: np.ndarray, JF: np.ndarray, err: np.ndarray, factors) -> None:
-        """The Newton iterations in place: q (G m, nq) the chains' configurations (C order),
-        from the starts to the solutions; JF (G m, 6, nv) their LOCAL Jacobians there; err
-        (G m,) the scaled residuals (inf where not finite); ``factors`` the rows' LU factors of
-        their last plain step (:func:`_factors`).
-        """
-        m = T.shape[0]
-        T = np.ascontiguousarray(T)
-        err[:] = np.inf
-        active = np.ones(q.shape[0], bool)
-        moved = np.empty(m, np.int64)
-        tree = solver.probe_tree(group)
-        Q_tree = tree.configurations(q, m)
-        unknowns = group["branches"][0].kernel_unknowns
-        state = (q, JF, err, active)
-        poses = np.arange(m)
-        for iteration in range(IK_MAX_ITERATIONS + 1):
-            evaluated = tree.evaluate(Q_tree if poses.size == m else Q_tree[poses])
-            count = compiled.newton_iteration(evaluated, poses, T, solver.scale, tree.layout, unknowns, state, factors,
-                                              iteration == IK_MAX_ITERATIONS, Q_tree, moved)
-            if not count:
-                break
-            poses = moved[:count].copy()
-        err[~np.isfinite(err)] = np.inf
+    @staticmethod
+    def predict(*args) -> None:
+        compiled.predict(*args)
 
-    def check(self, solver, group, T, q, J, err) -> np.ndarray:
-        status = np.empty(err.shape, np.int8)
-        R = np.ascontiguousarray(T[:, :3, :3])
-        for g, (branch, signs) in enumerate(zip(group["branches"], group["signs"])):
-            compiled.check(q[g], J[g], R, err[g], solver.scale, branch.kernel_checks, signs, status[g])
-        return status
+    @staticmethod
+    def corrections(*args) -> None:
+        compiled.corrections(*args)
 
-    def solve_group(self, solver, group, T: np.ndarray, q0: np.ndarray):
-        """:meth:`NumpyBackend.solve_group` compiled: the working arrays hold :data:`STORE_STEPS`
-        steps of G lanes (the step before predicts the next), stored together into the
-        batch-ordered results (each lane's poses are consecutive there).
-        """
-        leg, branch = group["legs"][0], group["branches"][0]
-        G, n = len(group["legs"]), T.shape[0]
-        nq, nv = leg.chain.model.nq, leg.chain.model.nv
-        lanes = lane_count(n, self.run, solver.warm_starts)
-        M = G * lanes
-        steps, delta, along, ratio = lane_steps(T, lanes, solver.scale)
-        run = steps.shape[0]
-        cold = np.repeat(q0, lanes, axis=0)  # (M, nq): row g * lanes + lane
-        ring = min(run, STORE_STEPS)
-        Q = np.empty((ring, M, nq))  # step t in Q[t % ring]
-        Q[0] = cold
-        JF = np.empty((ring, M, 6, nv))
-        err = np.empty((ring, M))
-        q_out, J_out, err_out = np.empty((G, n, nq)), np.empty((G, n, 6, nv)), np.empty((G, n))
-        unknowns = branch.kernel_unknowns
-        corrected = (np.zeros((M, unknowns[0].size)), np.zeros(M, bool))
-        first_order = np.empty((M, nq))
-        factors = _factors(M, unknowns[0].size)
-        for t in range(run):
-            now, before = t % ring, (t - 1) % ring
-            if t:
-                compiled.predict((Q[before], JF[before], err[before]), lanes, (delta[t - 1], along[t - 1], ratio[t - 1]), corrected, cold,
-                                 solver.scale, unknowns, Q[now], first_order, factors)
-            factors[2][:] = False
-            self._newton_into(solver, group, steps[t], Q[now], JF[now], err[now], factors)
-            if t:
-                compiled.corrections(Q[now], first_order, err[now], err[before], unknowns, corrected)
-            if now == ring - 1 or t == run - 1:
-                compiled.store_steps(t - now, now + 1, run, Q, JF, err, q_out, J_out, err_out)
-        return q_out, J_out, err_out
-
-
-def _factors(rows: int, n: int):
-    """Room for each row's LU factors of its last plain Newton step (n unknowns)."""
-    return np.empty((rows, n, n)), np.empty((rows, n), np.int64), np.zeros(rows, bool)
+    @staticmethod
+    def check(q, J, R, err, scale, branch, wanted, status) -> None:
+        compiled.check(q, J, R, err, scale, branch.kernel_checks, wanted, status)
 
 
 NUMPY, NUMBA = NumpyBackend(), NumbaBackend()

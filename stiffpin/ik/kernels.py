@@ -15,7 +15,7 @@ Layouts: a group of G alike legs at m poses is M = G m rows, row r = g m + i (le
 ``q`` (M, chain nq) the legs' configurations. Pinocchio evaluates a pose once for all G legs, on
 the group's probe tree (WORLD joint Jacobians); :func:`newton_iteration` reads each tip's
 placement from its probes (:func:`tip_from_probes`) and turns its columns into the tip's axes
-(:func:`local_column`). Arguments travel in the tuples the drivers build once: ``layout``
+(:func:`local_column`). Arguments travel in the tuples the driver builds once: ``layout``
 (q_map, v_map, probe_v) of the probe tree, ``unknowns`` (solve_v, solve_q, continuous) and
 ``checks`` of a :class:`~stiffpin.ik.modes.LegBranch`, ``factors`` (lu_rows, piv_rows, factored).
 """
@@ -131,7 +131,7 @@ def log3(R, out):
 
 @inline
 def integrate(q, dq, solve_q, continuous):
-    """Move the unknowns of one configuration q by dq, in place (as :meth:`LegBranch.integrate`)."""
+    """Move the unknowns of one configuration q by dq, in place (as :func:`stiffpin.ik.backends.integrate`)."""
     for i in range(solve_q.size):
         k = solve_q[i]
         if continuous[i]:
@@ -207,8 +207,8 @@ def local_column(W, col, R, p, J, c):
 
 @kernels.jit
 def newton_iteration(evaluated, poses, T, scale, layout, unknowns, state, factors, final, Q_tree, moved):
-    """One Newton iteration (:meth:`stiffpin.ik.backends.NumpyBackend.newton`'s) for a group's
-    legs at ``poses`` of T (m, 4, 4), evaluated by its probe tree
+    """One Newton iteration (:meth:`stiffpin.ik.backends.NumpyBackend.newton_iteration`,
+    compiled) for a group's legs at ``poses`` of T (m, 4, 4), evaluated by its probe tree
     (:class:`stiffpin.ik.probe.ProbeTree`, ``layout``; Q_tree (m, tree nq) its configurations).
 
     ``evaluated`` (k, 6, tree nv) holds the tree's WORLD joint Jacobians at those poses (one per
@@ -300,7 +300,7 @@ def newton_iteration(evaluated, poses, T, scale, layout, unknowns, state, factor
 
 @kernels.jit
 def predict(previous, lanes, steps, corrected, cold, scale, unknowns, q_init, first_order, factors):
-    """The starts of one step of :meth:`stiffpin.ik.backends.NumpyBackend.solve_group`'s lanes,
+    """The starts of one step of the lanes of :meth:`stiffpin.ik.solver.IKSolver._solve_group`,
     into q_init and first_order.
 
     Rows r = g lanes + lane: cold, q_init, first_order (M, nq); ``previous`` (q_prev (M, nq),
@@ -365,29 +365,6 @@ def corrections(q, first_order, err, err_prev, unknowns, corrected):
             else:
                 correction[r, b] = q[r, k] - first_order[r, k]
         has_correction[r] = err[r] <= IK_TOLERANCE and err_prev[r] <= IK_TOLERANCE
-
-
-@kernels.jit
-def store_steps(t0, count, run, q, JF, err, q_out, J_out, err_out):
-    """Steps t0 .. t0 + count - 1 of the lanes, kept in q (S, M, nq), JF (S, M, 6, nv),
-    err (S, M) at their index less t0 (rows g lanes + lane), into the batch-ordered results
-    q_out (G, n, nq), J_out (G, n, 6, nv), err_out (G, n): pose
-    lane * run + t, where that is in the batch (not the padding).
-    """
-    G, n = q_out.shape[:2]
-    lanes = q.shape[1] // G
-    for g in range(G):
-        for lane in range(lanes):
-            r = g * lanes + lane
-            for s in range(count):
-                i = lane * run + t0 + s
-                if i >= n:
-                    break
-                q_out[g, i] = q[s, r]
-                err_out[g, i] = err[s, r]
-                for a in range(6):
-                    for b in range(J_out.shape[3]):
-                        J_out[g, i, a, b] = JF[s, r, a, b]
 
 
 # -- the checks --------------------------------------------------------------------------------
@@ -482,7 +459,7 @@ def check(q, J, R, err, scale, checks, wanted, status):
 
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel of this module on tiny inputs laid out as
-    :class:`stiffpin.ik.backends.NumbaBackend` passes them (contiguous arrays: the lanes' working
+    :class:`stiffpin.ik.solver.IKSolver` passes them (contiguous arrays: the lanes' working
     arrays, the batch-ordered results and their rows).
     """
     if not kernels.enabled():
@@ -511,7 +488,6 @@ def warm_up() -> None:
     predict((q, J, err), 2, (np.zeros((2, 6)), np.zeros(2, np.bool_), np.ones(2)), corrected, q, np.ones(6), unknowns, q.copy(),
             np.empty_like(q), factors)
     corrections(q, q.copy(), err, err, unknowns, (np.empty((2, 6)), np.empty(2, np.bool_)))
-    store_steps(0, 1, 1, q[None], J[None], err[None], np.empty((1, 2, 6)), np.empty((1, 2, 6, 6)), np.empty((1, 2)))
     none = np.zeros(0, np.int64)
     checks = (idx, idx, -np.ones(6), np.ones(6), np.ones(6, np.bool_), np.ones(6), np.zeros(6), A, np.zeros((0, 3), np.int64), none,
               np.zeros(0, np.bool_), np.zeros(6), np.ones(1))

@@ -117,27 +117,6 @@ class LegBranch:
         k = self.solve_q[i]
         return np.arctan2(q[:, k + 1], q[:, k]) if self.continuous[i] else q[:, k]
 
-    def integrate(self, q: np.ndarray, dq: np.ndarray) -> None:
-        """Move the unknowns of q (N, chain nq) by dq (N, n) [rad or m], in place (a continuous
-        joint's (cos, sin) turned by its angle).
-        """
-        if not self.continuous.any():
-            q[:, self.solve_q] += dq
-            return
-        plain = ~self.continuous
-        q[:, self.solve_q[plain]] += dq[:, plain]
-        for i in np.flatnonzero(self.continuous):
-            k = self.solve_q[i]
-            c, s, d = q[:, k].copy(), q[:, k + 1].copy(), dq[:, i]
-            q[:, k], q[:, k + 1] = c * np.cos(d) - s * np.sin(d), s * np.cos(d) + c * np.sin(d)
-
-    def difference(self, q: np.ndarray, q0: np.ndarray) -> np.ndarray:
-        """The unknowns' step from q0 to q (N, chain nq each): shape (N, n) [rad or m]."""
-        out = q[:, self.solve_q] - q0[:, self.solve_q]
-        for i in np.flatnonzero(self.continuous):
-            out[:, i] = np.angle(np.exp(1j * (self.angle(q, i) - self.angle(q0, i))))
-        return out
-
     def set_values(self, q: np.ndarray, values: np.ndarray) -> None:
         """Set the unknowns of q (N, chain nq) to values (N, n) [rad or m], in place."""
         q[:, self.solve_q] = values

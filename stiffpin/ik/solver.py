@@ -11,8 +11,9 @@ never depends on the batch it was in, nor on what was solved before; one pose is
 
 :class:`IKSolver` is the solver a robot owns (``robot.ik`` for a parallel robot, one per chain
 for a serial robot): its caches (the chains' branches at a reference, the probe trees) and its
-state (the last solution of each thread) live in it. The per-row work is a backend's
-(:mod:`stiffpin.ik.backends`: the NumPy reference or numba).
+state (the last solution of each thread) live in it, and it is the one driver of both
+backends (:mod:`stiffpin.ik.backends`: the NumPy reference and numba), which do the per-row
+steps: the Newton iterations, the lanes' predictor, the checks.
 """
 
 from __future__ import annotations
@@ -26,13 +27,17 @@ import numpy as np
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import ConfigurationError, SingularReferenceError
 from stiffpin.ik.backends import backend_of
+from stiffpin.ik.lanes import lane_count, lane_steps
 from stiffpin.ik.modes import build_branch, mode_text, parse_mode
 from stiffpin.ik.probe import ProbeTree
 from stiffpin.ik.status import OK
+from stiffpin.tolerances import IK_MAX_ITERATIONS
 
 #: Starts tried, after the reference configuration, for a pose whose solution is not found
 #: from it in the chain's working mode (drawn once, in each unknown's limits, from a fixed seed).
 IK_STARTS = 48
+#: Steps of the lanes kept before they are stored in batch order, together.
+STORE_STEPS = 16
 
 
 class IKSolution(NamedTuple):
@@ -207,8 +212,8 @@ class IKSolver:
         parts = []
         for group in self.groups(reference):
             q0 = np.stack([b.reference_q for b in group["branches"]])
-            q, J, err = backend.solve_group(self, group, T, q0)
-            status = backend.check(self, group, T, q, J, err)
+            q, J, err = self._solve_group(backend, group, T, q0)
+            status = self._check(backend, group, T, q, J, err)
             self._fall_back(backend, group, T, q0, q, J, err, status)
             for g, (k, leg) in enumerate(zip(group["index"], group["legs"])):
                 leg.chain.space.into_compliant(Qc, q[g])
@@ -232,8 +237,8 @@ class IKSolver:
             if not rows.size:
                 return
             init = np.broadcast_to((q0 if start is None else start)[:, None, :], (q0.shape[0], rows.size, q0.shape[1])).copy()
-            q_r, J_r, err_r = backend.newton(self, group, T[rows], init)
-            status_r = backend.check(self, group, T[rows], q_r, J_r, err_r)
+            q_r, J_r, err_r = self._newton(backend, group, T[rows], init)
+            status_r = self._check(backend, group, T[rows], q_r, J_r, err_r)
             better = (status_r == OK) & (status[:, rows] != OK)
             for g in range(q0.shape[0]):
                 take = rows[better[g]]
@@ -257,3 +262,104 @@ class IKSolver:
                 hi = np.where(np.isfinite(branch.upper), branch.upper, np.where(branch.revolute, np.pi, length))
                 branch.set_values(start[g : g + 1], rng.uniform(lo, hi)[None])
             yield start
+
+    def _solve_group(self, backend, group, T: np.ndarray, q0: np.ndarray):
+        """IK of a group of G alike chains over a batch of poses T (N, 4, 4) from q0 (G, nq), in
+        lanes (:mod:`stiffpin.ik.lanes`), each pose predicted.
+
+        Within a run the next pose starts from the previous solution moved by its Jacobian
+        towards the new pose (a first-order predictor), plus, where the run goes on in the same
+        direction, the previous predictor's own error scaled by the step (the second-order
+        term), so smooth batches converge in one Newton step. The working arrays hold
+        :data:`STORE_STEPS` steps of the G lanes (rows g lanes + lane; the step before predicts
+        the next), then stored together in batch order. Everything runs in the tips' own axes.
+
+        Returns q (G, N, nq), J (G, N, 6, nv) in the tips' axes (LOCAL), err (G, N).
+        """
+        leg, branch = group["legs"][0], group["branches"][0]
+        G, n = len(group["legs"]), T.shape[0]
+        nq, nv = leg.chain.model.nq, leg.chain.model.nv
+        lanes = lane_count(n, backend.run, self.warm_starts)
+        M = G * lanes
+        steps, delta, along, ratio = lane_steps(T, lanes, self.scale)
+        run = steps.shape[0]
+        cold = np.repeat(q0, lanes, axis=0)  # (M, nq): row g * lanes + lane
+        ring = min(run, STORE_STEPS)
+        Q = np.empty((ring, M, nq))  # step t in Q[t % ring]
+        Q[0] = cold
+        JF = np.empty((ring, M, 6, nv))
+        err = np.empty((ring, M))
+        # Batch order, padded: pose lane * run + t.
+        q_out, J_out, err_out = np.empty((G, lanes, run, nq)), np.empty((G, lanes, run, 6, nv)), np.empty((G, lanes, run))
+        unknowns = branch.kernel_unknowns
+        corrected = (np.zeros((M, unknowns[0].size)), np.zeros(M, bool))
+        first_order = np.empty((M, nq))
+        factors = _factors(M, unknowns[0].size)
+        for t in range(run):
+            now, before = t % ring, (t - 1) % ring
+            if t:
+                backend.predict((Q[before], JF[before], err[before]), lanes, (delta[t - 1], along[t - 1], ratio[t - 1]), corrected, cold,
+                                self.scale, unknowns, Q[now], first_order, factors)
+            factors[2][:] = False
+            self._newton_into(backend, group, steps[t], Q[now], JF[now], err[now], factors)
+            if t:
+                backend.corrections(Q[now], first_order, err[now], err[before], unknowns, corrected)
+            if now == ring - 1 or t == run - 1:
+                t0, count = t - now, now + 1
+                q_out[:, :, t0 : t0 + count] = Q[:count].reshape(count, G, lanes, nq).transpose(1, 2, 0, 3)
+                J_out[:, :, t0 : t0 + count] = JF[:count].reshape(count, G, lanes, 6, nv).transpose(1, 2, 0, 3, 4)
+                err_out[:, :, t0 : t0 + count] = err[:count].reshape(count, G, lanes).transpose(1, 2, 0)
+        return q_out.reshape(G, -1, nq)[:, :n], J_out.reshape(G, -1, 6, nv)[:, :n], err_out.reshape(G, -1)[:, :n]
+
+    def _newton(self, backend, group, T: np.ndarray, q0: np.ndarray):
+        """Gauss-Newton on the SE(3) error of a group of G chains at poses T (m, 4, 4) from q0
+        (G, m, nq): q (G, m, nq), J (G, m, 6, nv) in the tips' axes (LOCAL), err (G, m).
+        """
+        G, m, nq = q0.shape
+        nv = group["legs"][0].chain.model.nv
+        q = np.array(q0, float).reshape(G * m, nq)
+        JF = np.empty((G * m, 6, nv))
+        err = np.empty(G * m)
+        self._newton_into(backend, group, T, q, JF, err, _factors(G * m, group["branches"][0].solve_v.size))
+        return q.reshape(G, m, nq), JF.reshape(G, m, 6, nv), err.reshape(G, m)
+
+    def _newton_into(self, backend, group, T: np.ndarray, q: np.ndarray, JF: np.ndarray, err: np.ndarray, factors) -> None:
+        """The Newton iterations in place: q (G m, nq) the chains' configurations (C order),
+        from the starts to the solutions; JF (G m, 6, nv) their LOCAL Jacobians there; err
+        (G m,) the scaled residuals (inf where not finite); ``factors`` the rows' LU factors of
+        their last plain step (:func:`_factors`). The group's probe tree is one Pinocchio call
+        per pose and iteration for all its chains.
+        """
+        m = T.shape[0]
+        T = np.ascontiguousarray(T)
+        err[:] = np.inf
+        active = np.ones(q.shape[0], bool)
+        moved = np.empty(m, np.int64)
+        tree = self.probe_tree(group)
+        Q_tree = tree.configurations(q, m)
+        unknowns = group["branches"][0].kernel_unknowns
+        state = (q, JF, err, active)
+        poses = np.arange(m)
+        for iteration in range(IK_MAX_ITERATIONS + 1):
+            evaluated = tree.evaluate(Q_tree if poses.size == m else Q_tree[poses])
+            count = backend.newton_iteration(evaluated, poses, T, self.scale, tree.layout, unknowns, state, factors,
+                                             iteration == IK_MAX_ITERATIONS, Q_tree, moved)
+            if not count:
+                break
+            poses = moved[:count].copy()
+        err[~np.isfinite(err)] = np.inf
+
+    def _check(self, backend, group, T, q, J, err) -> np.ndarray:
+        """Converged, within limits (angles brought back by 2π, in place), in the working mode:
+        the status of each chain's solution, shape (G, m).
+        """
+        status = np.empty(err.shape, np.int8)
+        R = np.ascontiguousarray(T[:, :3, :3])
+        for g, (branch, signs) in enumerate(zip(group["branches"], group["signs"])):
+            backend.check(q[g], J[g], R, err[g], self.scale, branch, signs, status[g])
+        return status
+
+
+def _factors(rows: int, n: int):
+    """Room for each row's LU factors of its last plain Newton step (n unknowns)."""
+    return np.empty((rows, n, n)), np.empty((rows, n), np.int64), np.zeros(rows, bool)
