@@ -137,8 +137,8 @@ def test_threads_sharing_a_gough_platform_get_the_single_thread_results():
         return out
 
     orders = [rng.permutation(n) for _ in range(THREADS)]
-    # Inverse kinematics is warm-started from the calling thread's last solution, so the
-    # converged joints may differ from the reference in the last bits: compare to 1e-9.
+    # A batch's poses are warm-started from the pose before them in their lane, so the
+    # converged joints may differ from the single calls' in the last bits: compare to 1e-9.
     for out in run_in_threads(work, orders):
         for kind, key, value in out:
             if kind == "stiffness":
@@ -152,6 +152,30 @@ def test_threads_sharing_a_gough_platform_get_the_single_thread_results():
                 assert value[1] == ref_rank[key]
             else:
                 np.testing.assert_allclose(value, ref[list(key)], rtol=0, atol=1e-9 * scale)
+
+
+def test_each_thread_starts_the_direct_kinematics_from_its_own_last_solution():
+    """The robot's IK solver keeps the last solution per thread: threads solving the direct
+    kinematics of different actuator values at once each find their own assembly, and each
+    thread's last solution is the configuration it was last given, never another thread's."""
+    robot = stiffpin.load(ROOT / "models" / "gough_b.urdf")
+    poses = [[0.03, -0.02, 0.79, 0.02, -0.03, 0.04], [-0.03, 0.02, 0.82, -0.04, 0.02, -0.03], [0.0, 0.03, 0.8, 0.03, 0.03, 0.0],
+             [0.02, 0.0, 0.77, 0.0, -0.02, 0.05]]
+    configurations = [robot.inverse_kinematics(p) for p in poses]
+    index = [robot.model.joints[robot.model.getJointId(name)].idx_q for name in robot.actuators]
+    actuators = [dict(zip(robot.actuators, q[index].tolist())) for q in configurations]
+
+    def work(k):
+        out = []
+        for _ in range(ROUNDS * 4):
+            _, q = robot.forward_kinematics(actuators[k])
+            mine = robot.spaces.user_from_compliant(robot.ik.last_solution[None])[0]
+            out.append((np.abs(q - configurations[k]).max(), np.abs(mine - q).max()))
+        return out
+
+    for out in run_in_threads(lambda order: work(order[0]), [[k] for k in range(THREADS)]):
+        for to_pose, to_last in out:
+            assert to_pose < 1e-9 and to_last == 0.0
 
 
 def test_threads_loading_robots_at_once_get_clean_errors_and_results(tmp_path):

@@ -111,8 +111,8 @@ class IKSolver:
 
     @property
     def last_solution(self):
-        """The last solution of this thread (compliant q, the last reached pose of its last batch),
-        or None: the direct kinematics' next start.
+        """The last kinematic solution of this thread (compliant q), or None: the direct
+        kinematics' next start (its robot records it).
         """
         return getattr(self._local, "last_solution", None)
 
@@ -192,8 +192,7 @@ class IKSolver:
     # -- solving -------------------------------------------------------------------------------
 
     def solve(self, T: np.ndarray, reference: np.ndarray) -> IKSolution:
-        """Every chain's solution at each pose, checked; the last reached one kept as
-        :attr:`last_solution`.
+        """Every chain's solution at each pose, checked.
 
         Parameters
         ----------
@@ -224,8 +223,6 @@ class IKSolver:
                 residual = np.maximum(residual, err[g])
             ok &= (status == OK).all(axis=0)
             parts.append((group["legs"], J))
-        if ok.any():
-            self.last_solution = Qc[np.flatnonzero(ok)[-1]].copy()
         return IKSolution(Qc, ok, residual, failed_leg, failed_residual, failed_status, parts)
 
     def _fall_back(self, backend, group, T, q0, q, J, err, status) -> None:

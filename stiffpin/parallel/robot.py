@@ -144,14 +144,16 @@ class ParallelRobot(Robot):
 
     def _checked_ik(self, T: np.ndarray, reference, on_failure: str):
         """:meth:`~stiffpin.ik.solver.IKSolver.solve` from the reference configuration
-        ``reference``, raising on the first failure unless asked to mask (the solver keeps the
-        last solution as the direct kinematics' start).
+        ``reference``, raising on the first failure unless asked to mask; the last solution is
+        kept in the solver as the direct kinematics' start.
         """
         qc_reference = self.reference_compliant(reference)
         s = self.ik.solve(T, qc_reference)
         if on_failure == "raise" and not s.ok.all():
             i = int(np.nonzero(~s.ok)[0][0])
             raise self._ik_error(T[i], s.failed_leg[i], s.failed_residual[i], s.Qc[i], len(T) > 1, i, s.failed_status[i], qc_reference)
+        if s.ok.any():
+            self.ik.last_solution = s.Qc[np.flatnonzero(s.ok)[-1]].copy()
         return s.Qc, s.ok, s.residual, s.parts
 
     def _ik_error(self, T, leg_index, residual, qc, batch, i, status, qc_reference) -> KinematicsError:
