@@ -13,6 +13,10 @@ What :func:`atomic_write` promises (docs/guarantees.md, tests/test_reliability_i
   is removed. So it is on SIGINT (``KeyboardInterrupt``) and, in the main thread, on SIGTERM and
   SIGHUP (a closed terminal): the temporary file is removed, then the signal's previous handling
   runs (by default the process ends by that signal).
+
+:func:`atomic_file` gives the open temporary file itself, for a file written piece by piece while
+it is computed (a map's ``.npz``). Where the system allows (Linux, ``O_TMPFILE``) that file has no
+name until it is complete, so even SIGKILL, which nothing can catch, leaves nothing behind.
 """
 
 from __future__ import annotations
@@ -94,6 +98,13 @@ def _destination(path: Path) -> tuple[Path, int]:
     if not stat.S_ISREG(info.st_mode):
         raise OutputError(str(path), "is not a regular file (a device, FIFO or socket); stiffpin replaces only regular files")
     return target, stat.S_IMODE(info.st_mode)
+
+
+def check_destination(path: str | Path) -> None:
+    """Refuse, before any work, a ``path`` that :func:`atomic_write` would refuse (no such folder,
+    a directory, a device, FIFO or socket): an :class:`~stiffpin.exceptions.OutputError`.
+    """
+    _destination(Path(path))
 
 
 def csv_rows(path: str | Path, what: str) -> list[list[str]]:
@@ -182,9 +193,101 @@ def deliver(terminated: Terminated) -> None:
         signal.pause()  # pragma: no cover - the signal ends the process
 
 
-def _output_error(path: Path, exc: OSError) -> OutputError:
+def output_error(path: str | Path, exc: OSError) -> OutputError:
+    """The one-line :class:`~stiffpin.exceptions.OutputError` for an ``OSError`` met writing ``path``."""
     reason = _REASONS.get(exc.errno) or exc.strerror or str(exc) or type(exc).__name__
     return OutputError(str(path), f"cannot write the file: {reason}")
+
+
+def _unnamed_file(folder: Path) -> int | None:
+    """A file descriptor of a new file in ``folder`` with no name (Linux ``O_TMPFILE``), or None
+    where the system or the file system cannot make one, or ``/proc/self/fd`` (needed to give it
+    a name) is missing.
+    """
+    flag = getattr(os, "O_TMPFILE", None)
+    if flag is None or not os.path.isdir("/proc/self/fd"):
+        return None
+    try:
+        return os.open(folder, flag | os.O_RDWR, 0o600)
+    except OSError as exc:
+        if exc.errno in (errno.EOPNOTSUPP, errno.EISDIR, errno.EINVAL, errno.ENOENT):
+            return None  # no O_TMPFILE here: a named temporary file instead
+        raise
+
+
+def _link_unnamed(fd: int, target: Path) -> None:
+    """Give the unnamed file ``fd`` the name ``target``, replacing it (link to a fresh name beside
+    it, then rename: ``link`` never replaces a file). A folder descriptor makes ``os.link`` call
+    ``linkat`` with ``AT_SYMLINK_FOLLOW``, which links the file behind ``/proc/self/fd/N``.
+    """
+    folder = os.open(target.parent if str(target.parent) else ".", os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        for _ in range(100):
+            name = f".{target.name}.{os.urandom(6).hex()}"
+            try:
+                os.link(f"/proc/self/fd/{fd}", name, dst_dir_fd=folder, follow_symlinks=True)
+            except FileExistsError:
+                continue
+            try:
+                os.replace(name, target.name, src_dir_fd=folder, dst_dir_fd=folder)
+            except BaseException:
+                with contextlib.suppress(OSError):
+                    os.unlink(name, dir_fd=folder)
+                raise
+            return
+        raise FileExistsError(errno.EEXIST, "no free temporary name", str(target.parent))  # pragma: no cover
+    finally:
+        os.close(folder)
+
+
+@contextlib.contextmanager
+def atomic_file(path: str | Path):
+    """An open temporary file (binary, read and write, seekable) that replaces ``path`` when the
+    block ends without an exception; on an exception or an ending signal it is removed and
+    ``path`` is left as it was (see the module's docstring for what is refused and kept).
+
+    The file has no name while it is written where the system allows (Linux ``O_TMPFILE``), so
+    nothing of it outlives a process ended by SIGKILL; elsewhere it is ``.NAME.XXXX`` beside
+    ``path``. The destination is checked before the block runs, so a wrong path is refused before
+    any work is done. ``OSError`` raised by the open, the rename and the permission bits become
+    :class:`~stiffpin.exceptions.OutputError`; a writer turns its own with :func:`output_error`.
+
+    Yields
+    ------
+    The file object; closed by the block's end (a memory map of it stays valid).
+    """
+    path = Path(path)
+    target, mode = _destination(path)
+    folder = target.parent if str(target.parent) else Path(".")
+    with ending_signals_raise():
+        try:
+            named = None
+            try:
+                fd = _unnamed_file(folder)
+                if fd is None:
+                    fd, named = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=folder)
+            except OSError as exc:
+                raise output_error(path, exc) from None
+            try:
+                with os.fdopen(fd, "w+b") as fh:
+                    yield fh
+                    fh.flush()
+                    try:
+                        os.fchmod(fh.fileno(), mode)
+                        if named is None:
+                            _link_unnamed(fh.fileno(), target)
+                        else:
+                            os.replace(named, target)
+                            named = None
+                    except OSError as exc:
+                        raise output_error(path, exc) from None
+            finally:
+                if named is not None:
+                    with contextlib.suppress(OSError):
+                        os.unlink(named)
+        except Terminated as signalled:
+            deliver(signalled)
+            raise KeyboardInterrupt from None
 
 
 def atomic_write(path: str | Path, data: bytes | str | None = None, *, writer: Callable[[str], None] | None = None) -> Path:
@@ -194,9 +297,9 @@ def atomic_write(path: str | Path, data: bytes | str | None = None, *, writer: C
     Parameters
     ----------
     path: the destination: a regular file, a symlink to one (written through), or a new name.
-    data: the bytes or text to write.
+    data: the bytes or text to write (through :func:`atomic_file`, flushed to the disk).
     writer: a function that writes the file at the path it is given (for libraries that want a
-        file name, such as matplotlib or numpy). The temporary name keeps the suffix of ``path``.
+        file name, such as matplotlib). The temporary name keeps the suffix of ``path``.
 
     Returns
     -------
@@ -207,25 +310,28 @@ def atomic_write(path: str | Path, data: bytes | str | None = None, *, writer: C
     OutputError: the file cannot be written; nothing is left behind.
     """
     path = Path(path)
+    if writer is None:
+        with atomic_file(path) as fh:
+            try:
+                fh.write(data.encode() if isinstance(data, str) else data)
+                fh.flush()
+                os.fsync(fh.fileno())
+            except OSError as exc:
+                raise output_error(path, exc) from None
+        return path
     target, mode = _destination(path)
     tmp = None
     with ending_signals_raise():
         try:
             try:
                 fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent if str(target.parent) else ".")
-                if writer is None:
-                    with os.fdopen(fd, "wb") as fh:
-                        fh.write(data.encode() if isinstance(data, str) else data)
-                        fh.flush()
-                        os.fsync(fh.fileno())
-                else:
-                    os.close(fd)
-                    writer(tmp)
+                os.close(fd)
+                writer(tmp)
                 os.chmod(tmp, mode)
                 os.replace(tmp, target)
                 tmp = None
             except OSError as exc:
-                raise _output_error(path, exc) from None
+                raise output_error(path, exc) from None
             finally:
                 if tmp is not None:
                     with contextlib.suppress(OSError):

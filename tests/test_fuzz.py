@@ -714,8 +714,9 @@ def _direct_writes(path: Path) -> list[str]:
 def test_stiffpin_and_its_scripts_write_files_only_through_atomic_write():
     sources = [p for p in sorted((ROOT / "stiffpin").rglob("*.py")) if p.name != "io.py"] + sorted((ROOT / "scripts").glob("*.py"))
     offenders = [hit for p in sources for hit in _direct_writes(p)]
-    # A writer function handed to atomic_write receives the temporary name and may open it.
-    allowed = _writers_passed_to_atomic_write(sources)
+    # A writer function handed to atomic_write receives the temporary name and may open it; the
+    # block of ``with atomic_file(...)`` writes into the temporary file it is given.
+    allowed = _writers_passed_to_atomic_write(sources) | _writes_in_atomic_file_blocks(sources)
     offenders = [hit for hit in offenders if hit.split(" ")[0] not in allowed]
     assert offenders == [], f"files written outside stiffpin.io.atomic_write: {offenders}"
 
@@ -737,4 +738,17 @@ def _writers_passed_to_atomic_write(sources: list[Path]) -> set[str]:
         bodies += [n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef)) and n.name in names]
         for body in bodies:
             allowed.update(f"{path.name}:{inner.lineno}" for inner in ast.walk(body) if isinstance(inner, ast.Call))
+    return allowed
+
+
+def _writes_in_atomic_file_blocks(sources: list[Path]) -> set[str]:
+    """file:line of calls inside a ``with atomic_file(...)`` block."""
+    allowed = set()
+    for path in sources:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.With) and any(
+                isinstance(item.context_expr, ast.Call) and getattr(item.context_expr.func, "id", getattr(item.context_expr.func, "attr", "")) == "atomic_file"
+                for item in node.items
+            ):
+                allowed.update(f"{path.name}:{inner.lineno}" for stmt in node.body for inner in ast.walk(stmt) if isinstance(inner, ast.Call))
     return allowed

@@ -2,6 +2,7 @@
 the chunks run (here, local processes, a Dask cluster), masks, files and the command line."""
 
 import struct
+import zipfile
 
 import numpy as np
 import pytest
@@ -244,17 +245,146 @@ def test_npz_holds_axes_metrics_and_matrices_and_reads_back(tmp_path, gough_b):
     assert len(lines) == 1 + 12 and sum(",unreachable," in line for line in lines) == m.n_unreachable > 0
 
 
-def test_an_interrupted_write_leaves_no_file(tmp_path, gough_b, monkeypatch):
-    m = stiffness_map(gough_b, {"x": np.linspace(-0.05, 0.05, 3)})
+def _assert_same_maps(a, b, *, elapsed: bool = True):
+    """Two maps hold the same arrays (``elapsed`` aside unless asked), key for key and dtype for dtype."""
+    x, y = a.arrays(), b.arrays()
+    assert sorted(x) == sorted(y)
+    for key in x:
+        if key != "elapsed" or elapsed:
+            assert x[key].dtype == y[key].dtype, key
+            np.testing.assert_array_equal(x[key], y[key], err_msg=key)
 
-    def interrupted(fh, **arrays):
+
+def test_a_map_written_as_it_is_computed_holds_the_arrays_of_the_map_in_memory(tmp_path, gough_b):
+    grid = {"x": np.linspace(-0.1, 0.1, 7), "y": np.linspace(-0.1, 0.1, 5)}
+    kwargs = {"fixed": {"z": 0.8}, "wrench": WRENCH, "chunk_size": 8}  # five chunks, the last one short
+    memory = stiffness_map(gough_b, grid, **kwargs)
+    path = tmp_path / "m.npz"
+    streamed = stiffness_map(gough_b, grid, out=path, **kwargs)
+    _assert_same_maps(streamed, memory, elapsed=False)
+    assert isinstance(streamed.stiffness, np.memmap) and not streamed.stiffness.flags.writeable  # the file's member, not a copy
+    assert not isinstance(memory.stiffness, np.memmap)
+    _assert_same_maps(load_map(path), streamed)
+    with zipfile.ZipFile(path) as archive:
+        assert archive.testzip() is None  # every member's CRC-32 right
+        assert {i.compress_type for i in archive.infolist()} == {zipfile.ZIP_STORED}
+
+
+def test_chunks_that_come_out_of_order_are_written_in_grid_order(tmp_path):
+    from stiffpin.io import atomic_file
+    from stiffpin.maps.npz import NpzWriter
+    from stiffpin.maps.run import _Streamed
+
+    rng = np.random.default_rng(28)
+    n, size = 23, 4
+    full = {"stiffness": rng.standard_normal((n, 6, 6)), "q": rng.standard_normal((n, 5)), "status": rng.integers(0, 3, n).astype(np.int8),
+            "rank": rng.integers(0, 7, n).astype(float)}
+    starts = list(range(0, n, size))
+    with atomic_file(tmp_path / "m.npz") as fh:
+        writer = NpzWriter(fh, "m.npz")
+        sink = _Streamed(n, True, (n,), writer, fh)
+        for start in rng.permutation(starts):
+            sink.add(int(start), {k: v[start : start + size].copy() for k, v in full.items()})
+            assert len(sink.waiting) <= len(starts)
+        assert sink.waiting == {} and sink.written == n
+        views = {k: np.array(v) for k, v in sink.arrays.items()}
+        writer.close()
+    for key, expected in full.items():
+        np.testing.assert_array_equal(views[key], expected, err_msg=key)
+    with np.load(tmp_path / "m.npz") as z:
+        assert sorted(z.files) == ["configurations", "rank", "status", "stiffness"]
+        np.testing.assert_array_equal(z["configurations"], full["q"])
+        np.testing.assert_array_equal(z["stiffness"], full["stiffness"])
+
+
+def test_stored_compressed_and_earlier_releases_files_read_back_as_the_same_map(tmp_path, gough_b):
+    m = stiffness_map(gough_b, {"x": np.linspace(-0.05, 0.05, 3), "z": np.linspace(0.7, 2.0, 4)}, wrench=WRENCH)
+    m.save_npz(tmp_path / "stored.npz")
+    m.save_npz(tmp_path / "compressed.npz", compress=True)
+    with open(tmp_path / "old.npz", "wb") as fh:  # scratch: a file as earlier releases wrote it, in pytest's folder
+        np.savez_compressed(fh, **m.arrays())
+    for name in ("stored", "compressed", "old"):
+        _assert_same_maps(load_map(tmp_path / f"{name}.npz"), m)
+    with zipfile.ZipFile(tmp_path / "compressed.npz") as archive:
+        assert {i.compress_type for i in archive.infolist()} == {zipfile.ZIP_DEFLATED}
+    with zipfile.ZipFile(tmp_path / "stored.npz") as archive:
+        assert archive.testzip() is None and {i.compress_type for i in archive.infolist()} == {zipfile.ZIP_STORED}
+
+
+def test_every_member_of_a_stored_file_starts_on_64_bytes(tmp_path, gough_b):
+    m = stiffness_map(gough_b, {"x": np.linspace(-0.05, 0.05, 3)}, fixed={"z": 0.8})
+    m.save_npz(tmp_path / "m.npz")
+    data = (tmp_path / "m.npz").read_bytes()
+    with zipfile.ZipFile(tmp_path / "m.npz") as archive:
+        for info in archive.infolist():
+            name_length, extra_length = struct.unpack("<2H", data[info.header_offset + 26 : info.header_offset + 30])
+            start = info.header_offset + 30 + name_length + extra_length
+            with archive.open(info) as member:
+                version = np.lib.format.read_magic(member)
+                {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}[version](member)
+                header = member.tell()  # the .npy header's length: the array's data follows
+            assert (start + header) % 64 == 0, info.filename
+
+
+@pytest.mark.parametrize("compress", [False, True], ids=["stored", "compressed"])
+def test_an_interrupted_write_leaves_the_previous_file(tmp_path, gough_b, monkeypatch, compress):
+    from stiffpin.maps.npz import NpzWriter
+
+    m = stiffness_map(gough_b, {"x": np.linspace(-0.05, 0.05, 3)})
+    (tmp_path / "m.npz").write_bytes(b"previous")
+    real = NpzWriter.append
+
+    def half_compressed(fh, **arrays):
         fh.write(b"PK\x03\x04 half a zip")
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(np, "savez_compressed", interrupted)
+    def half_stored(writer, name, rows):
+        real(writer, name, rows)  # the first member's rows are in the file
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(np, "savez_compressed", half_compressed)
+    monkeypatch.setattr(NpzWriter, "append", half_stored)
     with pytest.raises(KeyboardInterrupt):
-        m.save_npz(tmp_path / "m.npz")
-    assert list(tmp_path.iterdir()) == []
+        m.save_npz(tmp_path / "m.npz", compress=compress)
+    assert [p.name for p in tmp_path.iterdir()] == ["m.npz"] and (tmp_path / "m.npz").read_bytes() == b"previous"
+
+
+def test_a_map_interrupted_while_its_file_is_written_leaves_the_previous_file(tmp_path, gough_b, monkeypatch):
+    import stiffpin.maps.run as run
+
+    (tmp_path / "m.npz").write_bytes(b"previous")
+    real, calls = run.compute_chunk, []
+
+    def second_fails(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(run, "compute_chunk", second_fails)
+    with pytest.raises(KeyboardInterrupt):
+        stiffness_map(gough_b, {"x": np.linspace(-0.05, 0.05, 9)}, fixed={"z": 0.8}, chunk_size=4, out=tmp_path / "m.npz")
+    assert len(calls) == 2
+    assert [p.name for p in tmp_path.iterdir()] == ["m.npz"] and (tmp_path / "m.npz").read_bytes() == b"previous"
+
+
+@pytest.mark.parametrize("compress", [False, True], ids=["stored", "compressed"])
+def test_a_bad_out_path_is_refused_before_the_map_is_computed(tmp_path, gough_b, monkeypatch, compress):
+    import stiffpin.maps.run as run
+    from stiffpin.exceptions import OutputError
+
+    def never(*args, **kwargs):
+        raise AssertionError("the map was computed before its file was checked")
+
+    monkeypatch.setattr(run, "compute_chunk", never)
+    with pytest.raises(OutputError, match="does not exist"):
+        stiffness_map(gough_b, {"x": np.linspace(-0.05, 0.05, 3)}, out=tmp_path / "nodir" / "m.npz", compress=compress)
+
+
+def test_compress_without_out_exits_2_with_one_line(capsys):
+    assert main(["map", GOUGH_B, "--grid", "x=-0.1:0.1:3", "--compress", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--compress" in err and "--out" in err
 
 
 @pytest.mark.parametrize(

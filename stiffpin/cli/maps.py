@@ -38,6 +38,8 @@ def cmd_map(args) -> int:
     maps.check_jobs(args.jobs, args.oversubscribe)
     if args.dask and args.jobs > 1:
         raise ConfigurationError("give --jobs or --dask, not both")
+    if args.compress and not args.out:
+        raise ConfigurationError("--compress compresses the --out file: give --out FILE.npz with it")
     size = None
     if args.plot:
         from stiffpin.plots import FORMATS
@@ -60,12 +62,10 @@ def cmd_map(args) -> int:
     try:
         chunking = {} if args.chunk_size is None else {"chunk_size": args.chunk_size}
         result = maps.stiffness_map(robot, grid, fixed=fixed, wrench=args.wrench, loaded=args.loaded, gravity=args.gravity, jobs=args.jobs, client=client, progress=progress,
-                                     oversubscribe=args.oversubscribe, matrices=not args.no_matrices, **tool, **chunking)
+                                     oversubscribe=args.oversubscribe, matrices=not args.no_matrices, out=args.out, compress=args.compress, **tool, **chunking)
     finally:
         if client is not None:
             client.close()
-    if args.out:
-        result.save_npz(args.out)
     if args.csv:
         result.save_csv(args.csv)
     if args.plot:
@@ -138,7 +138,10 @@ def add_parser(sub) -> None:
     p.add_argument("--loaded", action="store_true", help="also solve the nonlinear equilibrium under --wrench at every point: "
                    "adds loaded_deflection [m], loaded_rotation [rad], loaded_stable and each point's loaded status (docs/maps.md)")
     p.add_argument("--gravity", action="store_true", help="with --loaded: the robot's weight (the URDF's inertials) is part of the load")
-    p.add_argument("--out", metavar="FILE.npz", help="write the axes, metrics and 6x6 matrices (numpy .npz)")
+    p.add_argument("--out", metavar="FILE.npz", help="write the axes, metrics, configurations and 6x6 matrices (numpy .npz, read by numpy.load "
+                   "or stiffpin.maps.load_map): uncompressed, written as the map is computed")
+    p.add_argument("--compress", action="store_true", help="zlib-compress the --out file: about a fifth smaller for a platform's map "
+                   "(its floats barely compress), but written after the map, at about 25 MB/s (some 20 s for 10^6 poses)")
     p.add_argument("--no-matrices", action="store_true", help="do not keep the 6x6 matrices (288 bytes a point, most of a large map's "
                    "memory): --out then holds the metrics, statuses and configurations only")
     p.add_argument("--csv", metavar="FILE.csv", help="write one row per point: coordinates, status, metrics")

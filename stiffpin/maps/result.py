@@ -1,5 +1,6 @@
 """The result of a map, :class:`StiffnessMap`: the grid, the matrices and the metrics at every
-point, with masks, a summary, and its files (``.npz``, read back by :func:`load_map`; CSV).
+point, with masks, a summary, and its files (``.npz``, stored or compressed, read back by
+:func:`load_map`; CSV).
 """
 
 from __future__ import annotations
@@ -16,6 +17,15 @@ from stiffpin.exceptions import NameNotFound, StiffpinError
 from stiffpin.maps.chunk import ALL_METRICS, LOADED_STATUS, OK, SINGULAR, UNREACHABLE
 from stiffpin.maps.grid import GridAxis
 from stiffpin.spatial import readonly
+
+#: The ``.npz`` member of a chunk's result (:func:`~stiffpin.maps.chunk.compute_chunk`'s keys)
+#: where it is not the key itself (the metrics, ``stiffness``, ``status``, ``loaded_status``).
+_MEMBERS = MappingProxyType({"q": "configurations"})
+
+
+def file_member(key: str) -> str:
+    """The map file's member that holds a chunk's result ``key`` (``q``: ``configurations``)."""
+    return _MEMBERS.get(key, key)
 
 
 @dataclass(frozen=True, eq=False)  # arrays inside: compare .arrays() with numpy, not ==
@@ -177,19 +187,32 @@ class StiffnessMap:
             out["gravity"] = np.array(float(self.gravity))
         return out
 
-    def save_npz(self, path) -> None:
-        """Write :meth:`arrays` to a compressed ``.npz`` atomically (read it with
-        ``numpy.load(path)`` or :func:`load_map`).
+    def save_npz(self, path, compress: bool = False) -> None:
+        """Write :meth:`arrays` to an ``.npz`` atomically (read it with ``numpy.load(path)`` or
+        :func:`load_map`): stored members (:class:`~stiffpin.maps.npz.NpzWriter`) by default,
+        zlib-compressed ones (``numpy.savez_compressed``) with ``compress``, about a fifth
+        smaller for a platform's map and several times slower to write.
         """
-        from stiffpin.io import atomic_write
+        from stiffpin.io import atomic_file, output_error
+        from stiffpin.maps.npz import NpzWriter
 
-        arrays = self.arrays()
+        with atomic_file(path) as fh:
+            if compress:
+                try:
+                    np.savez_compressed(fh, **self.arrays())
+                except OSError as exc:
+                    raise output_error(path, exc) from None
+            else:
+                self.finish_npz(NpzWriter(fh, str(path)))
 
-        def write(tmp):
-            with open(tmp, "wb") as fh:  # a file object: numpy would add ".npz" to a name
-                np.savez_compressed(fh, **arrays)
-
-        atomic_write(path, writer=write)
+    def finish_npz(self, writer) -> None:
+        """Add the members of :meth:`arrays` that ``writer`` (a
+        :class:`~stiffpin.maps.npz.NpzWriter`) does not hold yet, and close its file's directory.
+        """
+        for name, array in self.arrays().items():
+            if name not in writer:
+                writer.add(name, array)
+        writer.close()
 
     def csv_text(self) -> str:
         """One row per point: grid coordinates, status, metrics (header with units)."""
@@ -217,7 +240,9 @@ class StiffnessMap:
 
 
 def load_map(path) -> StiffnessMap:
-    """Read a map written by :meth:`StiffnessMap.save_npz`."""
+    """Read a map written by :meth:`StiffnessMap.save_npz` or ``stiffness_map(out=...)``,
+    stored or compressed (the files of earlier releases were compressed).
+    """
     try:
         with np.load(path, allow_pickle=False) as z:
             d = {k: z[k] for k in z.files}

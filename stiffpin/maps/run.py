@@ -20,11 +20,12 @@ from types import MappingProxyType
 import numpy as np
 
 from stiffpin.exceptions import ConfigurationError, LimitError
+from stiffpin.io import atomic_file, check_destination
 from stiffpin.limits import wrap_to_limits
 from stiffpin.loaded.solve import checked_gravity
 from stiffpin.maps.chunk import ALL_METRICS, compute_chunk
 from stiffpin.maps.grid import GridAxis, grid_inputs
-from stiffpin.maps.result import StiffnessMap
+from stiffpin.maps.result import StiffnessMap, file_member
 from stiffpin.metrics import checked_wrench
 from stiffpin.request import ToolPoint, refuse
 from stiffpin.spatial import readonly
@@ -165,7 +166,7 @@ class _Gathered:
     """The chunks' results written into the map's arrays as they come (no chunk kept after).
 
     n: the grid's points; the arrays are made on the first result, with its keys, dtypes and
-    trailing shapes.
+    trailing shapes. Without ``matrices`` the 6x6 matrices are dropped as they come.
     """
 
     def __init__(self, n: int, matrices: bool):
@@ -176,10 +177,43 @@ class _Gathered:
     def add(self, start: int, result: dict) -> None:
         if not self.matrices:
             result.pop("stiffness", None)
+        self._put(start, result)
+
+    def _put(self, start: int, result: dict) -> None:
         if self.arrays is None:
             self.arrays = {k: np.empty((self.n, *np.shape(v)[1:]), np.asarray(v).dtype) for k, v in result.items()}
         for k, v in result.items():
             self.arrays[k][start : start + len(v)] = v
+
+
+class _Streamed(_Gathered):
+    """The chunks' results written into the map's ``.npz`` as they come, in grid order: a chunk
+    done before the ones ahead of it waits in memory until they are written. The map's arrays are
+    then the file's members, memory-mapped (:meth:`~stiffpin.maps.npz.NpzWriter.view`).
+
+    shape: the grid's shape; writer: the :class:`~stiffpin.maps.npz.NpzWriter` of the open file fh.
+    """
+
+    def __init__(self, n: int, matrices: bool, shape: tuple, writer, fh):
+        super().__init__(n, matrices)
+        self.shape, self.writer, self.fh = shape, writer, fh
+        self.waiting: dict[int, dict] = {}
+        self.written = 0  # grid points written, in order
+        self.keys: list | None = None
+
+    def _put(self, start: int, result: dict) -> None:
+        if self.keys is None:  # the file's members laid out at their full size
+            self.keys = list(result)
+            for k, v in result.items():
+                self.writer.reserve(file_member(k), (*self.shape, *np.shape(v)[1:]), np.asarray(v).dtype)
+        self.waiting[start] = result
+        while self.written in self.waiting:
+            chunk = self.waiting.pop(self.written)
+            for k in self.keys:
+                self.writer.append(file_member(k), chunk[k])
+            self.written += len(chunk["status"])
+        if self.written == self.n:
+            self.arrays = {k: self.writer.view(self.fh, file_member(k)) for k in self.keys}
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -269,6 +303,8 @@ def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
+    from stiffpin.io import Terminated
+
     # 'spawn': a fresh interpreter, no copy of this process's Pinocchio state or threads.
     ctx = multiprocessing.get_context("spawn")
     todo = iter(chunks)
@@ -291,7 +327,7 @@ def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
                     gathered.add(start, future.result())
                     bar.update(chunk.shape[0])
                     submit_next()
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, Terminated):  # Terminated: SIGTERM or SIGHUP while a file is written
             _kill_workers(pool)  # running chunks are dropped, not waited for
             pool.shutdown(wait=True, cancel_futures=True)
             raise
@@ -345,6 +381,8 @@ def stiffness_map(
     oversubscribe: bool = False,
     matrices: bool = True,
     tcp=None,
+    out=None,
+    compress: bool = False,
 ) -> StiffnessMap:
     """The stiffness and its metrics at every point of a grid.
 
@@ -385,6 +423,14 @@ def stiffness_map(
         [m, rad] in the frame's axes, or 4x4 (as :meth:`stiffpin.model.Robot.stiffness` takes
         it): the stiffness and every metric are the tool point's, and ``wrench`` acts there.
         Pose grids stay poses of the frame.
+    out: a file to write the map to (``.npz``, what :meth:`StiffnessMap.save_npz` writes),
+        atomically: checked before the map starts, unnamed while it is computed, in place once
+        complete. Uncompressed, its members are written as the chunks come and the returned
+        map's arrays are read-only memory maps of the file, so this process never holds the
+        matrices and configurations (576 MB for 10^6 Gough poses).
+    compress: with ``out``: zlib-compressed members (``numpy.savez_compressed``), written once
+        the map is complete (compression needs each array whole): smaller by about a fifth
+        for a platform's map, slower to write by about 20 s a 10^6-point map (docs/maps.md).
 
     Returns
     -------
@@ -413,38 +459,55 @@ def stiffness_map(
     shape = tuple(a.values.size for a in axes)
     n = inputs.shape[0]
     chunks = [(i, inputs[i : i + int(chunk_size)]) for i in range(0, n, int(chunk_size))]  # views, not copies
-    gathered = _Gathered(n, bool(matrices))
+    run = (robot, kind, chunks, load, client, jobs, progress)
+    fields = {"robot": robot.path, "kind": kind, "axes": axes, "base": readonly(base), "fixed": dict(fixed or {}), "frame": robot.stiffness_frame,
+              "characteristic_length": float(robot.characteristic_length), "wrench": None if wrench is None else readonly(wrench),
+              "poses": _frozen(inputs.reshape(*shape, 6)) if kind == "pose" else None, "gravity": gravity if loaded else None,
+              "tcp": None if tool is None else tuple(tool.coordinates())}
+    if out is None or compress:  # compressed: zlib needs each array whole, so the file is written last
+        if out is not None:
+            check_destination(out)  # before the work, not after it
+        result = _merged(_computed(*run, _Gathered(n, bool(matrices))), shape, loaded, fields)
+        if out is not None:
+            result.save_npz(out, compress=True)
+        return result
+    from stiffpin.maps.npz import NpzWriter
+
+    with atomic_file(out) as fh:
+        writer = NpzWriter(fh, str(out))
+        result = _merged(_computed(*run, _Streamed(n, bool(matrices), shape, writer, fh)), shape, loaded, fields)
+        result.finish_npz(writer)
+    return result
+
+
+def _computed(robot, kind, chunks, load, client, jobs, progress, gathered):
+    """Every chunk computed into ``gathered``; the elapsed time [s] is set on it."""
     start = time.perf_counter()
-    with _progress_bar(n, progress) as bar:
+    with _progress_bar(gathered.n, progress) as bar:
         if client is not None:
             _run_dask(client, RobotSource.of(robot), kind, chunks, load, bar, gathered)
         elif jobs > 1 and len(chunks) > 1:
             _run_processes(RobotSource.of(robot), kind, chunks, load, min(jobs, len(chunks)), bar, gathered)
         else:
             _run_serial(robot, kind, chunks, load, bar, gathered)
-    elapsed = time.perf_counter() - start
-    merged = gathered.arrays
+    gathered.elapsed = time.perf_counter() - start
+    return gathered
+
+
+def _merged(gathered, shape: tuple, loaded: bool, fields: dict) -> StiffnessMap:
+    """The :class:`StiffnessMap` of the gathered chunks' arrays, shaped as the grid."""
+    merged = dict(gathered.arrays)
     status = merged.pop("status").reshape(shape)
-    K = merged.pop("stiffness").reshape(*shape, 6, 6) if matrices else None
+    K = merged.pop("stiffness").reshape(*shape, 6, 6) if "stiffness" in merged else None
     Q = merged.pop("q").reshape(*shape, -1)
     loaded_status = merged.pop("loaded_status").reshape(shape) if loaded else None
     metrics = {name: merged[name].reshape(shape) for name in ALL_METRICS if name in merged}
     return StiffnessMap(
-        robot=robot.path,
-        kind=kind,
-        axes=axes,
-        base=readonly(base),
-        fixed=dict(fixed or {}),
-        frame=robot.stiffness_frame,
-        characteristic_length=float(robot.characteristic_length),
-        wrench=None if wrench is None else readonly(wrench),
+        **fields,
         stiffness=None if K is None else _frozen(K),
         configurations=_frozen(Q),
-        poses=_frozen(inputs.reshape(*shape, 6)) if kind == "pose" else None,
         metrics=MappingProxyType({k: _frozen(v) for k, v in metrics.items()}),
         status=_frozen(status),
-        elapsed=elapsed,
-        gravity=gravity if loaded else None,
+        elapsed=gathered.elapsed,
         loaded_status=None if loaded_status is None else readonly(loaded_status, np.int8),
-        tcp=None if tool is None else tuple(tool.coordinates()),
     )
