@@ -37,10 +37,12 @@ serial batched / floor <= 2 (arm, random chain), parallel batched (IK included) 
 (Gough B, random Gough), one call / plain eq. (2) <= 1 (arm, random chain), and the long chains'
 added batched cost per passive joint from 5 to 50 <= 0.1 µs (Jacobians included; formula alone).
 
---map times ``stiffpin map --jobs 2`` of SIDE x SIDE Gough B poses (x, y in ±0.1 m at z = 0.8
-m; default 250 and 1000) in a subprocess writing no file: its wall time (target < 30 s for 10⁶
-poses), the map's own time, the peak RSS of the largest process of its tree, and the growth of
-that peak per point between the sizes (memory flat in N: about 0). With --memory it measures the
+--map times ``stiffpin map --jobs 2 --out FILE.npz`` of SIDE x SIDE Gough B poses (x, y in ±0.1 m
+at z = 0.8 m; default 250 and 1000) in a subprocess, as a user runs it, its file written into a
+temporary folder: its wall time (target < 30 s for 10⁶ poses, the file included), the map's own
+time, the peak RSS of the largest process of its tree, the file's size, and the growth of that
+peak per point between the sizes (memory flat in N: about 0); --map-compress times each with
+``--compress`` too. With --memory it measures the
 peak memory of the batched Gough run in a fresh process for growing N. --loaded times ``equilibrium_many`` against ``stiffness_many`` on the UR5 and Gough B and prints
 their ratio (issue 29's target: <= 10). --json prints everything
 (rows, formula, targets as {name, value_median, value_min, value_max, target, met, ...}, per_run,
@@ -493,21 +495,26 @@ _MAP_WRAPPER = (
 _CLI = "import sys; from stiffpin.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
-def map_row(side: int, jobs: int = 2) -> dict:
+def map_row(side: int, jobs: int = 2, compress: bool = False) -> dict:
     """``stiffpin map`` of a side x side raster of Gough B poses (x, y in ±0.1 m at z = 0.8 m)
-    with ``--jobs``, in a subprocess, writing no file (no --out/--csv/--plot): its wall time [s]
-    (interpreter start and imports included), the map's own time from its summary [s], and the
-    peak RSS of the largest process of its tree [MiB]."""
-    cli = [sys.executable, "-c", _CLI, "map", str(ROOT / "models" / "gough_b.urdf"), "--grid", f"x=-0.1:0.1:{side}",
-           "--grid", f"y=-0.1:0.1:{side}", "--fixed", "z=0.8", "--jobs", str(jobs)]
-    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    done = subprocess.run([sys.executable, "-c", _MAP_WRAPPER, *cli], capture_output=True, text=True, check=True, cwd=ROOT, env=env)
-    report = json.loads(done.stdout)
-    if report["rc"] != 0:
-        raise SystemExit(f"stiffpin map {side} x {side} failed (exit {report['rc']}): {report['stderr'].strip()}")
+    with ``--jobs`` and ``--out FILE.npz`` (``--compress`` too if asked), as a user runs it, in a
+    subprocess: its wall time [s] (interpreter start, imports and the file included), the map's
+    own time from its summary [s], the peak RSS of the largest process of its tree [MiB] and the
+    file's size [MB]."""
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder) / "map.npz"
+        cli = [sys.executable, "-c", _CLI, "map", str(ROOT / "models" / "gough_b.urdf"), "--grid", f"x=-0.1:0.1:{side}",
+               "--grid", f"y=-0.1:0.1:{side}", "--fixed", "z=0.8", "--jobs", str(jobs), "--out", str(out), *(["--compress"] if compress else [])]
+        env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+        done = subprocess.run([sys.executable, "-c", _MAP_WRAPPER, *cli], capture_output=True, text=True, check=True, cwd=ROOT, env=env)
+        report = json.loads(done.stdout)
+        if report["rc"] != 0:
+            raise SystemExit(f"stiffpin map {side} x {side} failed (exit {report['rc']}): {report['stderr'].strip()}")
+        file_mb = out.stat().st_size / 1e6
     found = re.search(r"points in ([0-9.]+) s", report["stdout"])
-    return {"side": side, "points": side * side, "jobs": jobs, "wall_s": report["wall"], "map_s": float(found.group(1)) if found else None,
-            "peak_rss_mib": report["maxrss_kib"] / 1024, "target_wall_s": MAP_WALL_TARGET_S if side * side >= MAP_TARGET_POINTS else None,
+    return {"side": side, "points": side * side, "jobs": jobs, "compress": compress, "wall_s": report["wall"], "map_s": float(found.group(1)) if found else None,
+            "peak_rss_mib": report["maxrss_kib"] / 1024, "file_mb": file_mb, "load_average": os.getloadavg()[0],
+            "target_wall_s": MAP_WALL_TARGET_S if side * side >= MAP_TARGET_POINTS else None,
             "met": report["wall"] < MAP_WALL_TARGET_S if side * side >= MAP_TARGET_POINTS else None}
 
 
@@ -539,6 +546,7 @@ def loaded_row(name: str, n: int, repeat: int) -> dict:
 
 def map_memory_per_point(maps: list[dict]) -> float | None:
     """Growth of the peak RSS per map point [bytes] from the smallest to the largest map (flat: ~0)."""
+    maps = [m for m in maps if not m["compress"]]
     if len(maps) < 2:
         return None
     small, large = min(maps, key=lambda m: m["points"]), max(maps, key=lambda m: m["points"])
@@ -600,8 +608,9 @@ def print_report(result: dict, quick: bool) -> None:
     for m in result["map"]:
         own = f", map {m['map_s']:.1f} s" if m["map_s"] is not None else ""
         target = "" if m["met"] is None else f" (target < {m['target_wall_s']:g} s: {'met' if m['met'] else 'not met'})"
-        print(f"stiffpin map of {m['side']} x {m['side']} Gough B poses, --jobs {m['jobs']}: wall {m['wall_s']:.1f} s{own}{target}, "
-              f"peak RSS of its largest process {m['peak_rss_mib']:.0f} MiB")
+        out = "--out FILE.npz --compress" if m["compress"] else "--out FILE.npz"
+        print(f"stiffpin map of {m['side']} x {m['side']} Gough B poses, --jobs {m['jobs']} {out}: wall {m['wall_s']:.1f} s{own}{target}, "
+              f"peak RSS of its largest process {m['peak_rss_mib']:.0f} MiB, file {m['file_mb']:.0f} MB, load average {m['load_average']:.1f} after")
     if result["map_bytes_per_point"] is not None:
         print(f"map memory growth: {result['map_bytes_per_point']:.0f} bytes per point (flat in N: about 0)")
     for r in result.get("loaded", []):
@@ -614,7 +623,8 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="small sizes, one run: checks every row is produced")
     parser.add_argument("--random", type=int, metavar="SEED", help="also draw a random chain and a random Stewart-Gough platform from SEED")
     parser.add_argument("--runs", type=int, metavar="K", help="repeat the whole timing K times in this process (default 3, 1 with --quick)")
-    parser.add_argument("--map", type=int, nargs="*", metavar="SIDE", help="time `stiffpin map --jobs 2` of SIDE x SIDE Gough B poses (default 250 1000)")
+    parser.add_argument("--map", type=int, nargs="*", metavar="SIDE", help="time `stiffpin map --jobs 2 --out FILE.npz` of SIDE x SIDE Gough B poses (default 250 1000)")
+    parser.add_argument("--map-compress", action="store_true", help="with --map: also time each map with --compress")
     parser.add_argument("--memory", type=int, nargs="*", metavar="N", help="measure peak memory for these Gough batch sizes (default 10000 100000 1000000)")
     parser.add_argument("--loaded", action="store_true", help="time equilibrium_many against stiffness_many (UR5, Gough B) and print the ratio")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
@@ -644,7 +654,8 @@ def main(argv=None) -> int:
     result.update(summarize(per_run))
     result["per_run"] = [{"rows": r["rows"], "formula": r["formula"]} for r in per_run]
     result["memory"] = [memory_row(n) for n in (args.memory or (10000, 100000, 1000000))] if args.memory is not None else []
-    result["map"] = [map_row(side) for side in (args.map or (250, 1000))] if args.map is not None else []
+    kinds = (False, True) if args.map_compress else (False,)
+    result["map"] = [map_row(side, compress=c) for side in (args.map or (250, 1000)) for c in kinds] if args.map is not None else []
     result["map_bytes_per_point"] = map_memory_per_point(result["map"])
     if args.loaded:
         result["loaded"] = [loaded_row("ur5", 10 if args.quick else 100, repeat), loaded_row("gough_b", 3 if args.quick else 20, repeat)]

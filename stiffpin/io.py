@@ -229,10 +229,10 @@ def _link_unnamed(fd: int, target: Path) -> None:
             except FileExistsError:
                 continue
             try:
-                os.replace(name, target.name, src_dir_fd=folder, dst_dir_fd=folder)
+                os.replace(target.parent / name, target)
             except BaseException:
                 with contextlib.suppress(OSError):
-                    os.unlink(name, dir_fd=folder)
+                    os.unlink(target.parent / name)
                 raise
             return
         raise FileExistsError(errno.EEXIST, "no free temporary name", str(target.parent))  # pragma: no cover

@@ -22,7 +22,7 @@ import pytest
 from reliability_helpers import one_line_status_2
 
 from stiffpin.exceptions import OutputError
-from stiffpin.io import atomic_write
+from stiffpin.io import atomic_file, atomic_write
 
 ROOT = Path(__file__).resolve().parent.parent
 ARM = str(ROOT / "models" / "planar_arm.urdf")
@@ -105,15 +105,45 @@ def test_a_new_file_honours_the_umask(tmp_path, umask):
         assert stat.S_IMODE(os.stat(tmp_path / name).st_mode) == 0o666 & ~umask
 
 
-def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, monkeypatch, capsys):
+@pytest.mark.parametrize("compress", [False, True], ids=["stored", "compressed"])
+def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, monkeypatch, capsys, compress):
     import numpy as np
 
     def full(*args, **kwargs):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(np, "savez_compressed", full)
-    one_line_status_2(capsys, [*MAP, "--out", str(tmp_path / "x.npz")], "x.npz", "the disk is full")
+    monkeypatch.setattr(os, "pwrite", full)  # the stored file's writes
+    one_line_status_2(capsys, [*MAP, "--out", str(tmp_path / "x.npz"), *(["--compress"] if compress else [])], "x.npz", "the disk is full")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_atomic_file_has_no_name_while_written_and_replaces_the_target(tmp_path):
+    (tmp_path / "out.npz").write_bytes(b"previous")
+    os.chmod(tmp_path / "out.npz", 0o640)
+    with atomic_file(tmp_path / "out.npz") as fh:
+        fh.write(b"new")
+        assert [p.name for p in tmp_path.iterdir()] == ["out.npz"]  # no temporary name beside it
+        assert (tmp_path / "out.npz").read_bytes() == b"previous"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.npz"] and (tmp_path / "out.npz").read_bytes() == b"new"
+    assert stat.S_IMODE(os.stat(tmp_path / "out.npz").st_mode) == 0o640
+
+
+@pytest.mark.parametrize("unnamed", [True, False], ids=["o_tmpfile", "named"])
+def test_atomic_file_removes_its_file_on_an_exception(tmp_path, monkeypatch, unnamed):
+    import stiffpin.io
+
+    if not unnamed:  # a system or file system without O_TMPFILE: a named temporary file
+        monkeypatch.setattr(stiffpin.io, "_unnamed_file", lambda folder: None)
+    (tmp_path / "out.npz").write_bytes(b"previous")
+    with pytest.raises(ValueError, match="halfway"), atomic_file(tmp_path / "out.npz") as fh:
+        fh.write(b"half")
+        assert len(list(tmp_path.iterdir())) == (1 if unnamed else 2)
+        raise ValueError("halfway")
+    assert [p.name for p in tmp_path.iterdir()] == ["out.npz"] and (tmp_path / "out.npz").read_bytes() == b"previous"
+    with atomic_file(tmp_path / "out.npz") as fh:
+        fh.write(b"whole")
+    assert [p.name for p in tmp_path.iterdir()] == ["out.npz"] and (tmp_path / "out.npz").read_bytes() == b"whole"
 
 
 def _run_child(code: str, tmp_path: Path, **kwargs) -> subprocess.CompletedProcess:
@@ -137,7 +167,7 @@ def test_efbig_under_a_file_size_limit_isone_line_status_2(tmp_path):
 
 WRITER = """
     import os, signal, sys, time
-    from stiffpin.io import atomic_write
+    from stiffpin.io import atomic_file, atomic_write
 
     def slow(tmp):
         with open(tmp, "wb") as fh:
@@ -184,9 +214,48 @@ def test_a_signal_during_a_write_leaves_no_temporary_file(tmp_path, sig, prelude
 
 
 @pytest.mark.slow
-def test_sigint_during_a_cli_write_prints_interrupted_and_leaves_nothing(tmp_path):
-    code = f"""
-        import sys, time
+def test_sigkill_while_a_file_is_written_leaves_the_previous_file_and_nothing_else(tmp_path):
+    (tmp_path / "out.npz").write_bytes(b"previous")
+    code = """
+        import time
+        from stiffpin.io import atomic_file
+
+        with atomic_file("out.npz") as fh:
+            fh.write(b"x" * 1_000_000)
+            fh.flush()
+            print("writing", flush=True)
+            time.sleep(60)
+    """
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "writing"
+        child.kill()
+        child.wait(timeout=30)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+        child.stdout.close()
+        child.stderr.close()
+    assert child.returncode == -signal.SIGKILL
+    assert [p.name for p in tmp_path.iterdir()] == ["out.npz"] and (tmp_path / "out.npz").read_bytes() == b"previous"
+
+
+#: A map's --out written slowly: the stored file's directory (after every row is in), or zlib's whole file.
+_SLOW_WRITES = {
+    "stored": """
+        from stiffpin.maps.npz import NpzWriter
+        real = NpzWriter.close
+
+        def slow(writer):
+            print("writing", flush=True)
+            time.sleep(60)
+            real(writer)
+
+        NpzWriter.close = slow
+    """,
+    "compressed": """
         import numpy as np
         real = np.savez_compressed
 
@@ -196,11 +265,17 @@ def test_sigint_during_a_cli_write_prints_interrupted_and_leaves_nothing(tmp_pat
             time.sleep(60)
 
         np.savez_compressed = slow
-        from stiffpin.cli import main
-        sys.exit(main(["map", {ARM!r}, "--grid", "shoulder=-1:1:3", "--quiet", "--out", "x.npz"]))
-    """
+    """,
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", sorted(_SLOW_WRITES))
+def test_sigint_during_a_cli_write_prints_interrupted_and_leaves_nothing(tmp_path, kind):
+    argv = [*MAP[:-1], "--quiet", "--out", "x.npz", *(["--compress"] if kind == "compressed" else [])]
+    code = "import sys, time\n" + textwrap.dedent(_SLOW_WRITES[kind]) + f"from stiffpin.cli import main\nsys.exit(main({argv!r}))\n"
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    child = subprocess.Popen([sys.executable, "-c", code], cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert child.stdout.readline().strip() == "writing"
         time.sleep(0.1)

@@ -269,10 +269,12 @@ def _kill_workers(pool) -> None:
 
 
 @contextlib.contextmanager
-def _workers_end_first(pool):
+def _workers_end_first(pool, received: list):
     """In the main thread, SIGTERM and SIGHUP (:data:`stiffpin.io.ENDING_SIGNALS`) end the pool's
-    workers first, then do what they did before (by default end this process by the signal). The
-    handler raises nothing into the pool's code, whose locks an exception could leave held.
+    workers first, then do what they did before: by default end this process by the signal; in
+    :func:`stiffpin.io.atomic_file` raise, so that the file being written is removed, then end
+    it. Each signal is appended to ``received``: the pool must then not be waited for (a worker
+    ended while it sent a chunk's result leaves the pool's reader waiting for the rest forever).
     """
     from stiffpin.io import ENDING_SIGNALS
 
@@ -283,6 +285,7 @@ def _workers_end_first(pool):
 
     def ending(signum, frame):
         _kill_workers(pool)
+        received.append(signum)
         signal.signal(signum, previous[signum])
         if callable(previous[signum]):
             previous[signum](signum, frame)
@@ -303,21 +306,20 @@ def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-    from stiffpin.io import Terminated
-
     # 'spawn': a fresh interpreter, no copy of this process's Pinocchio state or threads.
     ctx = multiprocessing.get_context("spawn")
     todo = iter(chunks)
     pending = {}
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_end_with_parent, initargs=(os.getpid(),)) as pool, \
-            _workers_end_first(pool):
+    signalled = []
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_end_with_parent, initargs=(os.getpid(),))
 
-        def submit_next():
-            item = next(todo, None)
-            if item is not None:
-                pending[pool.submit(run_chunk, source, kind, item[1], *load, matrices=gathered.matrices)] = item
+    def submit_next():
+        item = next(todo, None)
+        if item is not None:
+            pending[pool.submit(run_chunk, source, kind, item[1], *load, matrices=gathered.matrices)] = item
 
-        try:
+    try:
+        with _workers_end_first(pool, signalled):
             for _ in range(IN_FLIGHT_PER_JOB * jobs):
                 submit_next()
             while pending:
@@ -327,13 +329,14 @@ def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
                     gathered.add(start, future.result())
                     bar.update(chunk.shape[0])
                     submit_next()
-        except (KeyboardInterrupt, Terminated):  # Terminated: SIGTERM or SIGHUP while a file is written
-            _kill_workers(pool)  # running chunks are dropped, not waited for
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise
-        except BaseException:
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise
+    except KeyboardInterrupt:
+        _kill_workers(pool)  # running chunks are dropped, not waited for
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    except BaseException:
+        pool.shutdown(wait=not signalled, cancel_futures=True)  # after a signal: the workers are gone, wait for nothing
+        raise
+    pool.shutdown(wait=True)
 
 
 def _run_dask(client, source, kind, chunks, load, bar, gathered):
