@@ -19,6 +19,7 @@ Modules, one idea each:
 - :mod:`stiffpin.maps.run`: :func:`stiffness_map`, the chunks run serially, over processes or
   on Dask.
 - :mod:`stiffpin.maps.result`: :class:`StiffnessMap`, its masks and files, :func:`load_map`.
+- :mod:`stiffpin.maps.npz`: the map's ``.npz`` written while it is computed (``out=``).
 """
 
 from stiffpin.maps.chunk import (

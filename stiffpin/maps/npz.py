@@ -96,10 +96,10 @@ class NpzWriter:
         except OSError as exc:
             raise output_error(self.label, exc) from None
 
-    def _local_header(self, member: _Member, padding: int) -> bytes:
+    def _local_header(self, member: _Member) -> bytes:
         extra = struct.pack("<2H2Q", _ZIP64, 16, member.size, member.size)
-        if padding:
-            extra += struct.pack("<2H", _PADDING, padding - 4) + bytes(padding - 4)
+        if member.padding:
+            extra += struct.pack("<2H", _PADDING, member.padding - 4) + bytes(member.padding - 4)
         fields = (b"PK\x03\x04", _VERSION, 0, member.flags, 0, self._time, self._date, member.crc, _FULL32, _FULL32, len(member.name), len(extra))
         return _LOCAL.pack(*fields) + member.name + extra
 
@@ -161,7 +161,7 @@ class NpzWriter:
         for name, member in self._members.items():
             if member.written != member.size:
                 raise ValueError(f"{self.label}: the member {name!r} has {member.written} of its {member.size} bytes")
-            self._pwrite(self._local_header(member, member.padding), member.offset)
+            self._pwrite(self._local_header(member), member.offset)
             extra = struct.pack("<2H3Q", _ZIP64, 24, member.size, member.size, member.offset)
             central.append(_CENTRAL.pack(b"PK\x01\x02", _VERSION, _UNIX, _VERSION, 0, member.flags, 0, self._time, self._date, member.crc,
                                          _FULL32, _FULL32, len(member.name), len(extra), 0, 0, 0, 0o600 << 16, _FULL32) + member.name + extra)
