@@ -38,6 +38,18 @@ def test_bench_memory_row_runs_in_a_fresh_process():
     assert row["result_mib"] > 0
 
 
+@pytest.mark.parametrize("compress", [False, True], ids=["stored", "compressed"])
+def test_bench_map_row_runs_the_map_with_its_out_file(compress):
+    sys.path.insert(0, str(ROOT))
+    from scripts.bench import map_row
+
+    row = map_row(6, jobs=2, compress=compress)  # 36 poses: one chunk, one process
+    assert row["points"] == 36 and row["compress"] is compress and row["met"] is None
+    assert row["file_mb"] > 0.01 and row["map_s"] is not None and row["peak_rss_mib"] > 0
+    stored = 36 * 8 * (36 + 36)  # the matrices and configurations alone
+    assert (row["file_mb"] * 1e6 < stored) is compress  # only zlib makes the file smaller than its floats
+
+
 @pytest.mark.slow
 def test_bench_random_quick_json_gives_every_target_finite():
     """--quick --random 7 --json: the random rows are produced and checked, and the targets list
