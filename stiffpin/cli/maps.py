@@ -140,8 +140,8 @@ def add_parser(sub) -> None:
     p.add_argument("--gravity", action="store_true", help="with --loaded: the robot's weight (the URDF's inertials) is part of the load")
     p.add_argument("--out", metavar="FILE.npz", help="write the axes, metrics, configurations and 6x6 matrices (numpy .npz, read by numpy.load "
                    "or stiffpin.maps.load_map): uncompressed, written as the map is computed")
-    p.add_argument("--compress", action="store_true", help="zlib-compress the --out file: about a fifth smaller for a platform's map "
-                   "(its floats barely compress), but written after the map, at about 25 MB/s (some 20 s for 10^6 poses)")
+    p.add_argument("--compress", action="store_true", help="zlib-compress the --out file: a third smaller for Gough B (its floats "
+                   "barely compress), but written after the map, at about 30 MB/s of the main process's CPU (some 22 s for 10^6 poses)")
     p.add_argument("--no-matrices", action="store_true", help="do not keep the 6x6 matrices (288 bytes a point, most of a large map's "
                    "memory): --out then holds the metrics, statuses and configurations only")
     p.add_argument("--csv", metavar="FILE.csv", help="write one row per point: coordinates, status, metrics")

@@ -190,7 +190,7 @@ class StiffnessMap:
     def save_npz(self, path, compress: bool = False) -> None:
         """Write :meth:`arrays` to an ``.npz`` atomically (read it with ``numpy.load(path)`` or
         :func:`load_map`): stored members (:class:`~stiffpin.maps.npz.NpzWriter`) by default,
-        zlib-compressed ones (``numpy.savez_compressed``) with ``compress``, about a fifth
+        zlib-compressed ones (``numpy.savez_compressed``) with ``compress``, a third
         smaller for a platform's map and several times slower to write.
         """
         from stiffpin.io import atomic_file, output_error

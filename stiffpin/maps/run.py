@@ -432,8 +432,8 @@ def stiffness_map(
         map's arrays are read-only memory maps of the file, so this process never holds the
         matrices and configurations (576 MB for 10^6 Gough poses).
     compress: with ``out``: zlib-compressed members (``numpy.savez_compressed``), written once
-        the map is complete (compression needs each array whole): smaller by about a fifth
-        for a platform's map, slower to write by about 20 s a 10^6-point map (docs/maps.md).
+        the map is complete (compression needs each array whole): a third smaller for Gough
+        B, some 22 s more for 10^6 poses (docs/maps.md).
 
     Returns
     -------
