@@ -173,6 +173,7 @@ class _Gathered:
         self.n = n
         self.matrices = matrices
         self.arrays: dict | None = None
+        self.elapsed = 0.0  # [s] the chunks' wall time, set once they are all in
 
     def add(self, start: int, result: dict) -> None:
         if not self.matrices:
