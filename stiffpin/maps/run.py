@@ -431,7 +431,9 @@ def stiffness_map(
         atomically: checked before the map starts, unnamed while it is computed, in place once
         complete. Uncompressed, its members are written as the chunks come and the returned
         map's arrays are read-only memory maps of the file, so this process never holds the
-        matrices and configurations (576 MB for 10^6 Gough poses).
+        matrices and configurations (576 MB for 10^6 Gough poses). A file replaced later (as
+        stiffpin replaces files) leaves them valid; one truncated in place while the map is in
+        use does not.
     compress: with ``out``: zlib-compressed members (``numpy.savez_compressed``), written once
         the map is complete (compression needs each array whole): a third smaller for Gough
         B, some 22 s more for 10^6 poses (docs/maps.md).
