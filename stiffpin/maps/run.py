@@ -20,11 +20,12 @@ from types import MappingProxyType
 import numpy as np
 
 from stiffpin.exceptions import ConfigurationError, LimitError
+from stiffpin.io import atomic_file, check_destination
 from stiffpin.limits import wrap_to_limits
 from stiffpin.loaded.solve import checked_gravity
 from stiffpin.maps.chunk import ALL_METRICS, compute_chunk
 from stiffpin.maps.grid import GridAxis, grid_inputs
-from stiffpin.maps.result import StiffnessMap
+from stiffpin.maps.result import StiffnessMap, file_member
 from stiffpin.metrics import checked_wrench
 from stiffpin.request import ToolPoint, refuse
 from stiffpin.spatial import readonly
@@ -165,21 +166,55 @@ class _Gathered:
     """The chunks' results written into the map's arrays as they come (no chunk kept after).
 
     n: the grid's points; the arrays are made on the first result, with its keys, dtypes and
-    trailing shapes.
+    trailing shapes. Without ``matrices`` the 6x6 matrices are dropped as they come.
     """
 
     def __init__(self, n: int, matrices: bool):
         self.n = n
         self.matrices = matrices
         self.arrays: dict | None = None
+        self.elapsed = 0.0  # [s] the chunks' wall time, set once they are all in
 
     def add(self, start: int, result: dict) -> None:
         if not self.matrices:
             result.pop("stiffness", None)
+        self._put(start, result)
+
+    def _put(self, start: int, result: dict) -> None:
         if self.arrays is None:
             self.arrays = {k: np.empty((self.n, *np.shape(v)[1:]), np.asarray(v).dtype) for k, v in result.items()}
         for k, v in result.items():
             self.arrays[k][start : start + len(v)] = v
+
+
+class _Streamed(_Gathered):
+    """The chunks' results written into the map's ``.npz`` as they come, in grid order: a chunk
+    done before the ones ahead of it waits in memory until they are written. The map's arrays are
+    then the file's members, memory-mapped (:meth:`~stiffpin.maps.npz.NpzWriter.view`).
+
+    shape: the grid's shape; writer: the :class:`~stiffpin.maps.npz.NpzWriter` of the open file fh.
+    """
+
+    def __init__(self, n: int, matrices: bool, shape: tuple, writer, fh):
+        super().__init__(n, matrices)
+        self.shape, self.writer, self.fh = shape, writer, fh
+        self.waiting: dict[int, dict] = {}
+        self.written = 0  # grid points written, in order
+        self.keys: list | None = None
+
+    def _put(self, start: int, result: dict) -> None:
+        if self.keys is None:  # the file's members laid out at their full size
+            self.keys = list(result)
+            for k, v in result.items():
+                self.writer.reserve(file_member(k), (*self.shape, *np.shape(v)[1:]), np.asarray(v).dtype)
+        self.waiting[start] = result
+        while self.written in self.waiting:
+            chunk = self.waiting.pop(self.written)
+            for k in self.keys:
+                self.writer.append(file_member(k), chunk[k])
+            self.written += len(chunk["status"])
+        if self.written == self.n:
+            self.arrays = {k: self.writer.view(self.fh, file_member(k)) for k in self.keys}
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -235,10 +270,12 @@ def _kill_workers(pool) -> None:
 
 
 @contextlib.contextmanager
-def _workers_end_first(pool):
+def _workers_end_first(pool, received: list):
     """In the main thread, SIGTERM and SIGHUP (:data:`stiffpin.io.ENDING_SIGNALS`) end the pool's
-    workers first, then do what they did before (by default end this process by the signal). The
-    handler raises nothing into the pool's code, whose locks an exception could leave held.
+    workers first, then do what they did before: by default end this process by the signal; in
+    :func:`stiffpin.io.atomic_file` raise, so that the file being written is removed, then end
+    it. Each signal is appended to ``received``: the pool must then not be waited for (a worker
+    ended while it sent a chunk's result leaves the pool's reader waiting for the rest forever).
     """
     from stiffpin.io import ENDING_SIGNALS
 
@@ -249,6 +286,7 @@ def _workers_end_first(pool):
 
     def ending(signum, frame):
         _kill_workers(pool)
+        received.append(signum)
         signal.signal(signum, previous[signum])
         if callable(previous[signum]):
             previous[signum](signum, frame)
@@ -273,15 +311,16 @@ def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
     ctx = multiprocessing.get_context("spawn")
     todo = iter(chunks)
     pending = {}
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_end_with_parent, initargs=(os.getpid(),)) as pool, \
-            _workers_end_first(pool):
+    signalled = []
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_end_with_parent, initargs=(os.getpid(),))
 
-        def submit_next():
-            item = next(todo, None)
-            if item is not None:
-                pending[pool.submit(run_chunk, source, kind, item[1], *load, matrices=gathered.matrices)] = item
+    def submit_next():
+        item = next(todo, None)
+        if item is not None:
+            pending[pool.submit(run_chunk, source, kind, item[1], *load, matrices=gathered.matrices)] = item
 
-        try:
+    try:
+        with _workers_end_first(pool, signalled):
             for _ in range(IN_FLIGHT_PER_JOB * jobs):
                 submit_next()
             while pending:
@@ -291,13 +330,14 @@ def _run_processes(source, kind, chunks, load, jobs, bar, gathered):
                     gathered.add(start, future.result())
                     bar.update(chunk.shape[0])
                     submit_next()
-        except KeyboardInterrupt:
-            _kill_workers(pool)  # running chunks are dropped, not waited for
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise
-        except BaseException:
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise
+    except KeyboardInterrupt:
+        _kill_workers(pool)  # running chunks are dropped, not waited for
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    except BaseException:
+        pool.shutdown(wait=not signalled, cancel_futures=True)  # after a signal: the workers are gone, wait for nothing
+        raise
+    pool.shutdown(wait=True)
 
 
 def _run_dask(client, source, kind, chunks, load, bar, gathered):
@@ -345,6 +385,8 @@ def stiffness_map(
     oversubscribe: bool = False,
     matrices: bool = True,
     tcp=None,
+    out=None,
+    compress: bool = False,
 ) -> StiffnessMap:
     """The stiffness and its metrics at every point of a grid.
 
@@ -385,6 +427,16 @@ def stiffness_map(
         [m, rad] in the frame's axes, or 4x4 (as :meth:`stiffpin.model.Robot.stiffness` takes
         it): the stiffness and every metric are the tool point's, and ``wrench`` acts there.
         Pose grids stay poses of the frame.
+    out: a file to write the map to (``.npz``, what :meth:`StiffnessMap.save_npz` writes),
+        atomically: checked before the map starts, unnamed while it is computed, in place once
+        complete. Uncompressed, its members are written as the chunks come and the returned
+        map's arrays are read-only memory maps of the file, so this process never holds the
+        matrices and configurations (576 MB for 10^6 Gough poses). A file replaced later (as
+        stiffpin replaces files) leaves them valid; one truncated in place while the map is in
+        use does not.
+    compress: with ``out``: zlib-compressed members (``numpy.savez_compressed``), written once
+        the map is complete (compression needs each array whole): a third smaller for Gough
+        B, some 22 s more for 10^6 poses (docs/maps.md).
 
     Returns
     -------
@@ -413,38 +465,55 @@ def stiffness_map(
     shape = tuple(a.values.size for a in axes)
     n = inputs.shape[0]
     chunks = [(i, inputs[i : i + int(chunk_size)]) for i in range(0, n, int(chunk_size))]  # views, not copies
-    gathered = _Gathered(n, bool(matrices))
+    run = (robot, kind, chunks, load, client, jobs, progress)
+    fields = {"robot": robot.path, "kind": kind, "axes": axes, "base": readonly(base), "fixed": dict(fixed or {}), "frame": robot.stiffness_frame,
+              "characteristic_length": float(robot.characteristic_length), "wrench": None if wrench is None else readonly(wrench),
+              "poses": _frozen(inputs.reshape(*shape, 6)) if kind == "pose" else None, "gravity": gravity if loaded else None,
+              "tcp": None if tool is None else tuple(tool.coordinates())}
+    if out is None or compress:  # compressed: zlib needs each array whole, so the file is written last
+        if out is not None:
+            check_destination(out)  # before the work, not after it
+        result = _merged(_computed(*run, _Gathered(n, bool(matrices))), shape, loaded, fields)
+        if out is not None:
+            result.save_npz(out, compress=True)
+        return result
+    from stiffpin.maps.npz import NpzWriter
+
+    with atomic_file(out) as fh:
+        writer = NpzWriter(fh, str(out))
+        result = _merged(_computed(*run, _Streamed(n, bool(matrices), shape, writer, fh)), shape, loaded, fields)
+        result.finish_npz(writer)
+    return result
+
+
+def _computed(robot, kind, chunks, load, client, jobs, progress, gathered):
+    """Every chunk computed into ``gathered``; the elapsed time [s] is set on it."""
     start = time.perf_counter()
-    with _progress_bar(n, progress) as bar:
+    with _progress_bar(gathered.n, progress) as bar:
         if client is not None:
             _run_dask(client, RobotSource.of(robot), kind, chunks, load, bar, gathered)
         elif jobs > 1 and len(chunks) > 1:
             _run_processes(RobotSource.of(robot), kind, chunks, load, min(jobs, len(chunks)), bar, gathered)
         else:
             _run_serial(robot, kind, chunks, load, bar, gathered)
-    elapsed = time.perf_counter() - start
-    merged = gathered.arrays
+    gathered.elapsed = time.perf_counter() - start
+    return gathered
+
+
+def _merged(gathered, shape: tuple, loaded: bool, fields: dict) -> StiffnessMap:
+    """The :class:`StiffnessMap` of the gathered chunks' arrays, shaped as the grid."""
+    merged = dict(gathered.arrays)
     status = merged.pop("status").reshape(shape)
-    K = merged.pop("stiffness").reshape(*shape, 6, 6) if matrices else None
+    K = merged.pop("stiffness").reshape(*shape, 6, 6) if "stiffness" in merged else None
     Q = merged.pop("q").reshape(*shape, -1)
     loaded_status = merged.pop("loaded_status").reshape(shape) if loaded else None
     metrics = {name: merged[name].reshape(shape) for name in ALL_METRICS if name in merged}
     return StiffnessMap(
-        robot=robot.path,
-        kind=kind,
-        axes=axes,
-        base=readonly(base),
-        fixed=dict(fixed or {}),
-        frame=robot.stiffness_frame,
-        characteristic_length=float(robot.characteristic_length),
-        wrench=None if wrench is None else readonly(wrench),
+        **fields,
         stiffness=None if K is None else _frozen(K),
         configurations=_frozen(Q),
-        poses=_frozen(inputs.reshape(*shape, 6)) if kind == "pose" else None,
         metrics=MappingProxyType({k: _frozen(v) for k, v in metrics.items()}),
         status=_frozen(status),
-        elapsed=elapsed,
-        gravity=gravity if loaded else None,
+        elapsed=gathered.elapsed,
         loaded_status=None if loaded_status is None else readonly(loaded_status, np.int8),
-        tcp=None if tool is None else tuple(tool.coordinates()),
     )
