@@ -54,13 +54,7 @@ def simulate(robot, plan: str, seed: int = 0) -> str:
         rows = [row for row in csv.reader(fh) if row]
     header, body = rows[0], rows[1:]
     filled = [[c if c.strip() else "0" for c in row] for row in body]  # the empty d cells, for reading the rest
-    text = io.StringIO()
-    csv.writer(text, lineterminator="\n").writerows([header, *filled])
-    scratch = Path(tempfile.mkdtemp()) / "plan.csv"
-    scratch.write_text(text.getvalue())
-    table = read_measurements(scratch, robot)
-    scratch.unlink()
-    scratch.parent.rmdir()
+    table = read_measurements({name.strip(): np.array([float(row[i]) for row in filled]) for i, name in enumerate(header)}, robot)
     Q = table.configurations(robot)
     C = robot.compliance_many(Q)
     twist = np.einsum("nij,nj->ni", C, table.wrenches)
