@@ -46,7 +46,7 @@ __all__ = [
 ]
 
 
-def load(path, annotations: str | Path | None = None, *, characteristic_length: float | None = None) -> Robot:
+def load(path, annotations: str | Path | None = None, *, characteristic_length: float | None = None, backend: str | None = None) -> Robot:
     """Read an annotated URDF.
 
     Parameters
@@ -60,6 +60,8 @@ def load(path, annotations: str | Path | None = None, *, characteristic_length: 
     annotations: a separate file (or XML string) whose root element is ``<stiffpin>``.
     characteristic_length: the length l [m] that scales rotations against translations for
         rank decisions; default: the robot's reach at its neutral configuration.
+    backend: who computes the batches, ``"numpy"`` (the reference) or ``"numba"`` (compiled);
+        default None: numba where it is installed (:func:`stiffpin.backends.default_name`).
 
     Returns
     -------
@@ -88,9 +90,9 @@ def load(path, annotations: str | Path | None = None, *, characteristic_length: 
     if ann.platform is not None:
         from stiffpin.parallel import ParallelRobot
 
-        robot = ParallelRobot(label, tree, ann, characteristic_length)
+        robot = ParallelRobot(label, tree, ann, characteristic_length, backend=backend)
     else:
-        robot = Robot(label, tree, ann, characteristic_length)
+        robot = Robot(label, tree, ann, characteristic_length, backend=backend)
     if characteristic_length is None:
         _warn_if_unusual_size(label, robot.characteristic_length)
     return robot

@@ -11,18 +11,14 @@ import functools
 import threading
 from dataclasses import dataclass
 from itertools import repeat
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
-from stiffpin import kernels, methods
+from stiffpin import methods
 from stiffpin import stiffness as sm
 from stiffpin.compliant import SPRING_JOINT_PREFIX, frame_id, reduced_model, thread_data
 from stiffpin.exceptions import NameNotFound, SingularityError
-
-if TYPE_CHECKING:
-    from stiffpin.model import Robot
 
 
 def column_index(cols: np.ndarray):
@@ -56,7 +52,7 @@ class Chain:
     model: the chain's own Pinocchio model (the compliant model, joints off the chain locked).
     """
 
-    def __init__(self, robot: Robot, frame: str):
+    def __init__(self, robot, frame: str):
         self.robot = robot
         cmodel = robot.compliant_model
         if not cmodel.existFrame(frame):
@@ -112,6 +108,11 @@ class Chain:
         self.characteristic_length = float(length)
         #: 1 / diag(l, l, l, 1, 1, 1): twists to scaled units.
         self.inverse_scale = 1.0 / sm.scaling(self.characteristic_length)
+
+    @property
+    def backend(self):
+        """The robot's backend (:mod:`stiffpin.backends`), which computes this chain's batches."""
+        return self.robot.backend
 
     @functools.cached_property
     def kernel(self):
@@ -200,14 +201,14 @@ class Chain:
 
     def stiffness_at(self, Qm: np.ndarray, method: str = "auto", out: np.ndarray | None = None) -> np.ndarray:
         """The chain's stiffness at configurations of its own model Qm (N, chain nq): (N, 6, 6),
-        world-aligned axes at the frame; one Jacobian per configuration, the compiled kernel
-        on the whole Jacobians where ``method`` is ``auto``: the probe's WORLD joint Jacobians
-        (:attr:`probe`: a cheaper call of Pinocchio than a frame Jacobian, moved to the frame in
-        the kernel; :func:`stiffpin.methods.compute_world`). Into
+        world-aligned axes at the frame; one Jacobian per configuration, the backend on the
+        whole Jacobians where ``method`` is ``auto``: the probe's WORLD joint Jacobians where the
+        backend takes them (:attr:`probe`: a cheaper call of Pinocchio than a frame Jacobian,
+        moved to the frame in the kernel; :func:`stiffpin.methods.compute_world`). Into
         ``out`` (N, 6, 6), C order, where given.
         """
         self.require_springs()
-        if method == "auto" and kernels.enabled():
+        if method == "auto" and self.backend.world_jacobians:
             return methods.compute_world(self, self.world_jacobians(Qm), self.probe[2], Qm, out)[0]
         K = methods.compute_full(method, self, self.frame_jacobians(Qm)[0])[0]
         if out is None:

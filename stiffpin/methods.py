@@ -7,28 +7,26 @@ Each entry maps ``(chain, J_theta, J_q)`` to ``(K, used)``: the stiffness matric
 per configuration: eq. (7) on an orthonormal basis of the passive span where K_C^0 is accurate,
 the factored null-space form elsewhere (Remark 1 of the paper).
 
-:func:`auto_single` is the same selection for one configuration, through LAPACK directly on the
-small matrices (a planner's inner loop); it returns None wherever the batched selection must
-decide.
+``auto`` goes through the chain's backend first (:mod:`stiffpin.backends`): the rows it decides
+are done, the rows it hands back are decided here, by the NumPy reference.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import numpy as np
-from scipy.linalg import lapack as _lapack
 
-from stiffpin import kernels, metrics
+from stiffpin import metrics
 from stiffpin import stiffness as sm
+from stiffpin import tolerances as tol
 from stiffpin.batched import spd_inverse
 from stiffpin.exceptions import MethodError, SingularityError
 
-#: Below this relative pivot of J_theta K_theta^-1 J_theta^T (about 1/condition), forming and
-#: inverting it would cost more than 1e-8 of accuracy: the factored null-space form is used.
-ACCURATE_BELOW_PIVOT = 1e-5
-_TINY = np.finfo(float).tiny
+#: See :data:`stiffpin.tolerances.ACCURATE_BELOW_PIVOT`.
+ACCURATE_BELOW_PIVOT = tol.ACCURATE_BELOW_PIVOT
+#: See :data:`stiffpin.tolerances.NEAR_DEPENDENT_RTOL`.
+NEAR_DEPENDENT_RTOL = tol.NEAR_DEPENDENT_RTOL
 
 Method = Callable[..., tuple[np.ndarray, np.ndarray]]
 #: name -> method; see :func:`register`.
@@ -70,31 +68,31 @@ def compute(method: str, chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[n
     function = REGISTRY.get(method)
     if function is None:
         raise MethodError(f"unknown method {method!r}; choose one of {', '.join(names())}")
-    if function is auto and kernels.enabled():
-        return auto_compiled(chain, J_theta, J_q)
+    if function is auto:
+        return _handed_back(chain, lambda rows: (J_theta[rows], J_q[rows]), *chain.backend.serial_split(chain, J_theta, J_q))
     require_no_rigid_twist(chain, J_theta, J_q)
     return function(chain, J_theta, J_q)
 
 
 def compute_full(method: str, chain, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`compute` from the chain model's whole frame Jacobians J (N, 6, nv): the compiled
-    kernel gathers the spring and passive columns itself (``auto``); every other method, and
-    the rows the kernel hands back, take J_theta and J_q cut from J (only those rows: where the
-    columns are not contiguous the cut is a copy, which would cost as much as the kernel).
+    """:func:`compute` from the chain model's whole frame Jacobians J (N, 6, nv): the backend
+    gathers the spring and passive columns itself (``auto``); every other method, and the rows
+    the backend hands back, take J_theta and J_q cut from J (only those rows: where the columns
+    are not contiguous the cut is a copy, which would cost as much as the compiled kernel).
     """
-    if method != "auto" or not kernels.enabled() or not chain.theta_cols.size:
+    if method != "auto" or not chain.theta_cols.size:
         return compute(method, chain, J[:, :, chain.theta_index], J[:, :, chain.passive_index])
-    K, status = chain.kernel.from_full(J)
+    K, status = chain.backend.serial(chain, J)
     return _handed_back(chain, lambda rows: (J[rows][:, :, chain.theta_index], J[rows][:, :, chain.passive_index]), K, status)
 
 
 def compute_world(chain, W: np.ndarray, probe: np.ndarray, Qm: np.ndarray, out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """``auto`` through the compiled kernel from WORLD joint Jacobians W (N, 6, nv + 3) of the
+    """``auto`` through a backend that takes WORLD joint Jacobians W (N, 6, nv + 3) of the
     chain's probe model (:attr:`stiffpin.chain.Chain.probe`, whose columns are ``probe``) at
     the chain model's configurations Qm, K into ``out`` where given; the rows it hands back
     take their frame Jacobians from Pinocchio.
     """
-    K, status = chain.kernel.from_full(W, probe, out)
+    K, status = chain.backend.serial(chain, W, probe, out)
 
     def jacobians(rows):
         J = chain.frame_jacobians(Qm[rows])[0]
@@ -103,16 +101,8 @@ def compute_world(chain, W: np.ndarray, probe: np.ndarray, Qm: np.ndarray, out: 
     return _handed_back(chain, jacobians, K, status)
 
 
-def auto_compiled(chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``auto`` through the compiled kernel (:mod:`stiffpin.kernels.serial`): the rows it hands
-    back (a twist not surely spanned, an ill-conditioned K_C^0, a nearly redundant passive
-    joint) are decided by the NumPy reference, :func:`require_no_rigid_twist` then :func:`auto`.
-    """
-    return _handed_back(chain, lambda rows: (J_theta[rows], J_q[rows]), *chain.kernel.from_split(J_theta, J_q))
-
-
 def _handed_back(chain, jacobians, K, status) -> tuple[np.ndarray, np.ndarray]:
-    """The kernel's K where it is done, the NumPy reference's where it handed a row back
+    """The backend's K where it is done, the NumPy reference's where it handed a row back
     (``jacobians(rows)``: their J_theta and J_q).
     """
     used = np.full(K.shape[0], "recursive", dtype="<U9")
@@ -238,75 +228,14 @@ def naive_released(chain, J_theta: np.ndarray, J_q: np.ndarray) -> list[int]:
 
 
 def auto_single(chain, J: np.ndarray) -> np.ndarray | None:
-    """``auto`` at one configuration from the chain model's frame Jacobian, shape (6, nv).
-
-    K_C^0 = C0^-1 from the Cholesky factor of C0 = (J_theta L)(J_theta L)^T (C_theta = L L^T);
-    then eq. (4) for all passive joints at once, with their twists replaced by an orthonormal
-    basis of the same span (the QR factor of the scaled J_q; K_C depends on the span only),
-    which keeps eq. (4) accurate however close to dependent the joints are:
-    K_C = K0 - U (T^T U)^-1 U^T with U = K0 T. Every product is X X^T, so K_C is exactly
-    symmetric. Returns None where the batched selection would not take this path (no K_C^0 or
-    an ill-conditioned one, a redundant or nearly redundant passive joint), so the caller
-    takes the general path.
+    """``auto`` at one configuration from the chain model's frame Jacobian, shape (6, nv): the
+    backend's one lane (:meth:`stiffpin.backends.Backend.serial`), or None where it hands the
+    configuration back (the NumPy backend always does), so the caller takes the batched path.
     """
     if not chain.theta_cols.size:
         return None
-    if kernels.enabled():
-        return chain.kernel.one(J)
-    if not spans_every_twist(chain, J):
-        return None  # a rigid twist: the batched path names it
-    W = J @ chain.padded_factor  # J_theta L
-    C0 = W @ W.T
-    L, info = _lapack.dpotrf(C0, lower=1, clean=1)
-    d = L.diagonal()
-    if info or (d * d / C0.diagonal()).min() <= ACCURATE_BELOW_PIVOT:
-        return None
-    L_inv, info = _lapack.dtrtri(L, lower=1)
-    K0 = L_inv.T @ L_inv
-    n_q = chain.q_cols.size
-    if not n_q:
-        return K0
-    inverse_scale = chain.inverse_scale
-    A = J[:, chain.q_cols] * inverse_scale[:, None]
-    B = orthonormal_span(A)
-    if B is None:
-        return None  # a nearly redundant passive joint: the general path decides
-    if not B.shape[1]:
-        return K0
-    T = B / inverse_scale[:, None]
-    U = K0 @ T
-    Lm, info = _lapack.dpotrf(T.T @ U, lower=1, clean=1)
-    if info:
-        return None
-    V, info = _lapack.dtrtrs(Lm, U.T, lower=1)  # V = Lm^-1 U^T: U M^-1 U^T = V^T V
-    return K0 - V.T @ V
-
-
-def spans_every_twist(chain, J: np.ndarray) -> bool:
-    """Whether the chain's spring and passive columns of J (6, nv) span every twist, decided as
-    :func:`stiffpin.metrics.rigid_twists` decides (scaled, unit columns, :data:`~stiffpin.metrics.RIGID_RTOL`).
-    """
-    cols = J[:, np.concatenate([chain.theta_cols, chain.q_cols])] * chain.inverse_scale[:, None]
-    norms = np.sqrt(np.einsum("ij,ij->j", cols, cols))
-    if cols.shape[1] < 6:
-        return False
-    A = cols / np.where(norms > 0, norms, 1.0)
-    # The determinant bound of metrics.surely_spanning first (one 6x6 Cholesky), the SVD only
-    # where it cannot decide; LAPACK directly: a planner's inner loop.
-    G = A @ A.T
-    L, info = _lapack.dpotrf(G, lower=1, clean=1)
-    if not info:
-        d = L.diagonal()
-        if 2.0 * np.log(d).sum() - 6.0 * math.log(G.trace()) > 2.0 * math.log(metrics.RIGID_RTOL):
-            return True
-    S = _lapack.dgesdd(A, compute_uv=0)[1]
-    return bool(S[5] > metrics.RIGID_RTOL * S[0])
-
-
-#: A passive column whose part independent of the previous ones is shorter than this (relative,
-#: scaled units) but not negligible (GEOMETRIC_RTOL): the problem itself is then ill-conditioned
-#: (a wrist near gimbal lock) and the factored null-space form is used, which loses least.
-NEAR_DEPENDENT_RTOL = 1e-4
+    K, status = chain.backend.serial(chain, J.reshape(1, 6, -1))
+    return None if status[0] else K[0]
 
 
 def passive_span(J_q: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -325,47 +254,6 @@ def passive_span(J_q: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.nda
     basis, filled, ratio = sm.column_basis(J_q / scale[:, None])
     near = np.any((ratio > sm.GEOMETRIC_RTOL) & (ratio < NEAR_DEPENDENT_RTOL), axis=-1)
     return basis * scale[:, None], filled, near
-
-
-def orthonormal_span(A: np.ndarray) -> np.ndarray | None:
-    """For one configuration: an orthonormal basis of the span of the scaled passive columns A
-    (6, n_q), with the decisions of :func:`stiffpin.stiffness.column_basis` (Gram-Schmidt in
-    column order, redundant columns skipped); None where a column is nearly redundant.
-
-    All independent (the common case): the QR factor, whose |R_jj| / |a_j| are the
-    Gram-Schmidt ratios. Otherwise Gram-Schmidt by blocks: the residuals of all remaining
-    columns at once, up to the next independent one, so that the cost stays flat in n_q.
-    """
-    n_q = A.shape[1]
-    norms = np.sqrt(np.einsum("ij,ij->j", A, A))
-    if n_q <= 6:
-        qr, tau, _, info = _lapack.dgeqrf(A)
-        ratios = [abs(qr[j, j]) / max(norms[j], _TINY) for j in range(n_q)]
-        if min(ratios) >= NEAR_DEPENDENT_RTOL:
-            return _lapack.dorgqr(qr, tau)[0][:, :n_q]
-    B = np.empty((6, 6))
-    rank = start = 0
-    while start < n_q and rank < 6:
-        R = A[:, start:]
-        if rank:
-            Bv = B[:, :rank]
-            R = R - Bv @ (Bv.T @ R)
-            rn = np.sqrt(np.einsum("ij,ij->j", R, R))
-        else:
-            rn = norms[start:]
-        new = rn > sm.GEOMETRIC_RTOL * norms[start:]
-        j = int(new.argmax())
-        if not new[j]:
-            break  # every remaining column is redundant
-        if rn[j] < NEAR_DEPENDENT_RTOL * norms[start + j]:
-            return None
-        b = R[:, j]
-        if rank:
-            b = b - Bv @ (Bv.T @ b)  # re-orthogonalised, as in column_basis
-        B[:, rank] = b / math.sqrt(b @ b)
-        rank += 1
-        start += j + 1
-    return B[:, :rank]
 
 
 def independent_passive(J_q: np.ndarray, scale: np.ndarray) -> np.ndarray:

@@ -22,12 +22,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from stiffpin import tolerances as tol
 from stiffpin.batched import ELEMENTWISE_MIN_BATCH, cholesky_factor
 from stiffpin.exceptions import ConfigurationError
 from stiffpin.spatial import canonical_eigenvectors, wrap_angle
 
 #: Relative tolerance on singular values of scaled, orthonormal-ish bases for rank decisions.
-RANK_RTOL = 1e-8
+RANK_RTOL = tol.RANK_RTOL
 #: Largest wrench component accepted [N, N·m]: beyond it deflections and spring energies
 #: overflow float64 (and a linear stiffness means nothing long before).
 MAX_WRENCH = 1e100
@@ -39,11 +40,11 @@ JOINT_LIMIT_TOLERANCE = 1e-9
 #: units, each column of unit length) is at most this fraction of the largest
 #: (:func:`rigid_twists`). Within it the stiffness matrix loses about eps / RIGID_RTOL = 2e-10 of
 #: its norm (eps times the condition of J); beyond it only the compliance is accurate.
-RIGID_RTOL = 1e-6
+RIGID_RTOL = tol.RIGID_RTOL
 #: A free twist's block part (translation or rotation, scaled units) shorter than this fraction
 #: of the whole twist is round-off: that block has no free direction there.
 ZERO_STIFFNESS_RTOL = 1e-9
-_TINY = np.finfo(float).tiny
+_TINY = tol.TINY
 #: A wrench whose part along the free motions exceeds this fraction of it drives them.
 FREE_PUSH_RTOL = 1e-9
 
@@ -299,7 +300,7 @@ def compliance_factor(K: np.ndarray, U: np.ndarray, rank: np.ndarray, scale: np.
     H = np.zeros((K.shape[0], 6, 6))
     for sel, B, M in resisted_blocks(K, U, rank, scale):
         ev, V = np.linalg.eigh(M)
-        ev = np.maximum(ev, np.finfo(float).eps * np.maximum(ev[:, -1:], _TINY))
+        ev = np.maximum(ev, tol.EPS * np.maximum(ev[:, -1:], _TINY))
         H[sel, :, : B.shape[2]] = scale[None, :, None] * ((B @ V) / np.sqrt(ev)[:, None, :])
     return H
 

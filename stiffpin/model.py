@@ -18,9 +18,10 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from stiffpin import limits, methods, metrics
+from stiffpin import backends, limits, methods, metrics
 from stiffpin import stiffness as sm
 from stiffpin.annotations import Annotations
+from stiffpin.backends import Backend
 from stiffpin.chain import Chain
 from stiffpin.compliant import SPRING_JOINT_PREFIX, build_model, compliant_urdf, frame_id, plain_urdf, thread_data
 from stiffpin.exceptions import AnnotationError, ConfigurationError, NameNotFound, SingularityError
@@ -67,7 +68,9 @@ class Robot:
 
         return {"q": self.joint_names, "pose": POSE_COORDINATES, "actuators": getattr(self, "actuators", ())}[mode]
 
-    def __init__(self, path: str, tree: etree._ElementTree, annotations: Annotations, characteristic_length: float | None = None):
+    def __init__(self, path: str, tree: etree._ElementTree, annotations: Annotations, characteristic_length: float | None = None,
+                 backend: str | None = None):
+        self.backend = backend
         self.path = str(path)
         self.urdf_tree = tree
         self.annotations = annotations
@@ -89,6 +92,18 @@ class Robot:
         self._working_modes: dict = {}
         self._arms: dict = {}
         self._reference = self._file_reference(annotations)
+
+    @property
+    def backend(self) -> Backend:
+        """Who computes this robot's batches (:mod:`stiffpin.backends`): the NumPy reference or
+        numba. Set it by name (``robot.backend = "numpy"``; None: the default, numba where it is
+        installed); every result is the same to round-off (tests: 1e-12 on the zoo).
+        """
+        return self._backend
+
+    @backend.setter
+    def backend(self, name: str | Backend | None) -> None:
+        self._backend = backends.get(name)
 
     # -- configurations ------------------------------------------------------------------------
 

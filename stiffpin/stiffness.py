@@ -36,11 +36,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from stiffpin import tolerances as tol
+from stiffpin.batched import spd_inverse
 from stiffpin.exceptions import MethodError, SingularityError
 from stiffpin.spatial import point_transfer
 
-#: Relative tolerance under which a scaled Jacobian column counts as dependent on the previous.
-GEOMETRIC_RTOL = 1e-9
+#: See :data:`stiffpin.tolerances.GEOMETRIC_RTOL`.
+GEOMETRIC_RTOL = tol.GEOMETRIC_RTOL
 
 EXACT_METHODS = ("recursive", "nullspace", "frobenius", "direct")
 METHODS = (*EXACT_METHODS, "naive")
@@ -70,14 +72,11 @@ def spring_compliance(J_theta: np.ndarray, C_theta: np.ndarray) -> np.ndarray:
 
 
 def _inv_spd(a: np.ndarray, what: str) -> np.ndarray:
-    """Inverse of a batch of symmetric positive definite matrices via Cholesky."""
-    try:
-        L = np.linalg.cholesky(a)
-    except np.linalg.LinAlgError as exc:
-        raise SingularityError(f"{what} is singular or not positive definite") from exc
-    eye = np.broadcast_to(np.eye(a.shape[-1]), a.shape)
-    Linv = np.linalg.solve(L, eye)
-    return _t(Linv) @ Linv
+    """Inverse of a batch of symmetric positive definite matrices (:func:`stiffpin.batched.spd_inverse`)."""
+    inverse, pivot = spd_inverse(a)
+    if not np.all(pivot > 0):
+        raise SingularityError(f"{what} is singular or not positive definite")
+    return inverse
 
 
 def stiffness_without_passive(J_theta: np.ndarray, C_theta: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
@@ -224,7 +223,7 @@ def column_basis(A: np.ndarray, rtol: float = GEOMETRIC_RTOL) -> tuple[np.ndarra
     """
     n, k = A.shape[-2:]
     batch = A.shape[:-2]
-    tiny = np.finfo(float).tiny
+    tiny = tol.TINY
     s = min(k, n)
     if k == 0:
         return np.zeros((*batch, n, 0)), np.zeros((*batch, 0), bool), np.zeros((*batch, 0))
@@ -283,15 +282,26 @@ def passive_reduction_step(K: np.ndarray, J_q: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    K: array, shape (..., 6, 6).
+    K: array, shape (..., 6, 6) (floats, or SymPy expressions in an object array).
     J_q: array, shape (..., 6, g), the group's columns.
     """
     if J_q.shape[-1] == 1:
-        u = (K @ J_q)[..., 0]
-        mu = np.einsum("...i,...i->...", J_q[..., 0], u)
-        return K - u[..., :, None] * u[..., None, :] / mu[..., None, None]
+        return _rank_one_step(K, J_q[..., 0])
     KJ = K @ J_q
     return K - KJ @ np.linalg.solve(_t(J_q) @ KJ, _t(KJ))
+
+
+def _rank_one_step(K: np.ndarray, col: np.ndarray, step: np.ndarray | None = None) -> np.ndarray:
+    """Eq. (7): K - u u^T / mu with u = K col and mu = col^T u. With ``step`` (bool, shape (...)),
+    only where it holds and mu > 0 (elsewhere K is kept: a redundant column removes nothing).
+    """
+    u = (K @ col[..., :, None])[..., 0]
+    mu = (col[..., None, :] @ u[..., :, None])[..., 0, 0]
+    if step is None:
+        return K - u[..., :, None] * u[..., None, :] / mu[..., None, None]
+    step = step & (mu > 0)
+    weight = np.where(step, 1.0 / np.where(step, mu, 1.0), 0.0)
+    return K - (u * weight[..., None])[..., :, None] * u[..., None, :]
 
 
 def trivial_reduction_step(K: np.ndarray, p: int) -> np.ndarray:
@@ -349,13 +359,8 @@ def reduce_passive(K0: np.ndarray, J_q: np.ndarray, independent: np.ndarray | No
     for i in range(J_q.shape[-1]):
         if independent is not None and not independent[..., i].any():
             continue  # redundant everywhere in the batch: nothing to remove
-        col = J_q[..., :, i]
-        u = np.einsum("...ij,...j->...i", K, col)
-        mu = np.einsum("...i,...i->...", col, u)
-        step = independent[..., i] if independent is not None else np.ones(mu.shape, bool)
-        step = step & (mu > 0)
-        scale = np.where(step, 1.0 / np.where(step, mu, 1.0), 0.0)
-        K = K - (u * scale[..., None])[..., :, None] * u[..., None, :]
+        step = independent[..., i] if independent is not None else np.ones(np.broadcast_shapes(K.shape[:-2], J_q.shape[:-2]), bool)
+        K = _rank_one_step(K, J_q[..., :, i], step)
     return _sym(K)
 
 
@@ -455,8 +460,6 @@ def nullspace_complement(J_theta: np.ndarray, C_theta: np.ndarray, A: np.ndarray
     K: array, shape (..., 6, 6); ok: array of bool, shape (...): False where A or N^T C0 N is
     singular or ill-conditioned (then use :func:`nullspace`).
     """
-    from stiffpin.batched import spd_inverse
-
     n = A.shape[-1]
     others = [i for i in range(n) if i not in set(passive_positions)]
     E = np.zeros((n, len(others)))
@@ -476,7 +479,7 @@ def nullspace_complement(J_theta: np.ndarray, C_theta: np.ndarray, A: np.ndarray
         w = N[..., :, 0] / np.sqrt(np.where(ok, s, np.nan))[..., None]
         return w[..., :, None] * w[..., None, :], ok
     inner_inv, pivot = spd_inverse(_sym(inner))
-    ok = (pivot > 1e-10) & finite
+    ok = (pivot > tol.PIVOT_TOLERANCE) & finite
     K = N @ inner_inv @ _t(N)
     return _sym(K), ok
 

@@ -1,13 +1,14 @@
 """The compiled serial kernel (stiffpin.kernels.serial) against the NumPy reference and against
 independent computations.
 
-The reference is the same library with ``kernels.reference()`` (every path NumPy); the
-independent oracle is eq. (2)'s bordered inverse solved here with ``np.linalg.lstsq`` on the
+The reference is the same robot on the NumPy backend (``robot.backend = "numpy"``); the
+zoo-wide comparison of the two backends is tests/test_backends.py. The independent oracle is eq. (2)'s bordered inverse solved here with ``np.linalg.lstsq`` on the
 chain's own Pinocchio Jacobians, and for the screen an SVD of the scaled unit columns.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
@@ -23,9 +24,9 @@ import stiffpin
 from models import zoo
 from models.zoo import erd_arms
 from scripts.bench import long_chain_urdf, plain_eq2
-from stiffpin import kernels
+from stiffpin import backends, kernels
 from stiffpin import stiffness as sm
-from stiffpin.exceptions import SingularityError
+from stiffpin.exceptions import ConfigurationError, SingularityError
 from stiffpin.kernels import serial
 
 pytestmark = pytest.mark.skipif(not kernels.available(), reason="numba is a dependency; this guards a broken install only")
@@ -39,8 +40,19 @@ def _relative(A, B):
     return float((np.abs(A - B).max(axis=(-1, -2)) / scale).max())
 
 
-def _reference(function):
-    with kernels.reference():
+@contextlib.contextmanager
+def numpy_backend(robot):
+    """Within the block ``robot`` computes on the NumPy reference."""
+    before = robot.backend
+    robot.backend = "numpy"
+    try:
+        yield
+    finally:
+        robot.backend = before
+
+
+def _reference(robot, function):
+    with numpy_backend(robot):
         return function()
 
 
@@ -67,7 +79,7 @@ def test_compiled_batches_equal_the_numpy_reference_and_single_calls_on_random_c
     compared = 0
     for seed, robot, Q in random_chains:
         try:
-            ref = _reference(lambda robot=robot, Q=Q: robot.stiffness_many(Q))
+            ref = _reference(robot, lambda robot=robot, Q=Q: robot.stiffness_many(Q))
         except SingularityError as error:
             # The same refusal, naming the same configuration, from the compiled path.
             with pytest.raises(SingularityError) as compiled:
@@ -103,8 +115,8 @@ def test_compiled_kernel_matches_eq2_solved_independently(random_chains):
 
 
 def test_lanes_and_one_at_a_time_agree_across_batch_sizes_and_order(random_chains):
-    # Batches below serial.LANES take the configuration-by-configuration loop, larger ones the
-    # lanes; any batch, any order, the same matrix for a configuration.
+    # Batches below serial.LANES fill part of one block of lanes, larger ones several; any
+    # batch, any order, the same matrix for a configuration.
     _, robot, Q = next((s, r, q) for s, r, q in random_chains if _has_stiffness(r, q))
     full = robot.stiffness_many(Q)
     rng = np.random.default_rng(3)
@@ -130,7 +142,7 @@ def test_erd_arms_compiled_equal_the_reference_including_refusals(name, tmp_path
     lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
     Q = rng.uniform(np.maximum(lo, -3.0), np.minimum(hi, 3.0), (200, robot.nq))
     K = robot.stiffness_many(Q)
-    R = _reference(lambda: robot.stiffness_many(Q))
+    R = _reference(robot, lambda: robot.stiffness_many(Q))
     # Random configurations come close to these arms' singularities, where C0's condition
     # reaches 1e6: there any two correct evaluations (the reference's own batched and LAPACK
     # paths among them) differ by about eps * cond. Each configuration's bound says so, and
@@ -151,19 +163,9 @@ def test_erd_arms_compiled_equal_the_reference_including_refusals(name, tmp_path
     with pytest.raises(SingularityError) as compiled:
         robot.stiffness_many(Q)
     with pytest.raises(SingularityError) as reference:
-        _reference(lambda: robot.stiffness_many(Q))
+        _reference(robot, lambda: robot.stiffness_many(Q))
     assert str(compiled.value) == str(reference.value)
     assert compiled.value.index == reference.value.index == 123
-
-
-def test_every_serial_zoo_entry_compiled_equals_the_reference(tmp_path):
-    entries = [m for m in zoo.entries().values() if m.KIND == "serial"]
-    assert entries
-    for module in entries:
-        robot = stiffpin.load(zoo.path(module.NAME))
-        Q = np.asarray(module.samples(np.random.default_rng(5), 100)["q"], float)
-        K = robot.stiffness_many(Q)
-        assert _relative(K, _reference(lambda robot=robot, Q=Q: robot.stiffness_many(Q))) < AGREE, module.NAME
 
 
 def test_ill_conditioned_springs_and_near_redundant_passive_joints_are_handed_back(load_urdf):
@@ -183,17 +185,17 @@ def test_ill_conditioned_springs_and_near_redundant_passive_joints_are_handed_ba
     K, status = chain.kernel.from_split(J_theta, J_q)
     assert status[:50].all() and status[50:].all()
     got, used = chain.stiffness_from_jacobians(J_theta, J_q)
-    ref, ref_used = _reference(lambda: chain.stiffness_from_jacobians(J_theta, J_q))
+    ref, ref_used = _reference(robot, lambda: chain.stiffness_from_jacobians(J_theta, J_q))
     assert (used == ref_used).all() and set(used) == {"nullspace"}
     assert _relative(got, ref) < AGREE
 
 
-def test_long_chains_with_more_than_six_passive_joints_take_the_loop_and_agree(load_urdf):
+def test_long_chains_with_more_than_six_passive_joints_take_the_lanes_and_agree(load_urdf):
     for n_q in (8, 20):
         robot = load_urdf(long_chain_urdf(n_q))
         Q = np.random.default_rng(n_q).uniform(-1.0, 1.0, (100, robot.nq))
         K = robot.stiffness_many(Q)
-        assert _relative(K, _reference(lambda robot=robot, Q=Q: robot.stiffness_many(Q))) < AGREE
+        assert _relative(K, _reference(robot, lambda robot=robot, Q=Q: robot.stiffness_many(Q))) < AGREE
         chain = robot.chain()
         J_theta, J_q = chain.jacobians(Q[:5])
         for i in range(5):
@@ -202,25 +204,27 @@ def test_long_chains_with_more_than_six_passive_joints_take_the_loop_and_agree(l
 
 
 def test_the_screen_never_passes_a_span_an_svd_calls_rigid():
-    """serial._surely_spanning is sufficient: where it passes, the scaled unit columns' singular
-    values are above RIGID_RTOL of the largest (decided here by LAPACK's SVD)."""
+    """The lanes' determinant bound (serial._screen_lanes) is sufficient: where it passes, the
+    scaled unit columns' singular values are above RIGID_RTOL of the largest (decided here by
+    LAPACK's SVD)."""
     rng = np.random.default_rng(4)
-    G, L, s = np.empty((6, 6)), np.empty((6, 6)), np.empty(6)
     inv_scale = 1.0 / sm.scaling(0.7)
     passed = refused = 0
     for trial in range(3000):
         k = int(rng.integers(6, 12))
-        J = rng.normal(size=(1, 6, k))
+        J = rng.normal(size=(6, k))
         # Push the span towards rank 5 at every scale, so both outcomes are exercised.
-        J[0, :, -1] = J[0, :, 0] * (1 + 10.0 ** rng.uniform(-12, 0) * rng.normal())
+        J[:, -1] = J[:, 0] * (1 + 10.0 ** rng.uniform(-12, 0) * rng.normal())
         if trial % 2:
             u = rng.normal(size=6)
-            J[0] -= np.outer(u, u @ J[0]) / (u @ u) * (1 - 10.0 ** rng.uniform(-9, -3))
-        ok = serial._surely_spanning(0, J[:, :, :4], J[:, :, 4:], inv_scale, G, L, s)  # noqa: SLF001
-        A = J[0] * inv_scale[:, None]
+            J -= np.outer(u, u @ J) / (u @ u) * (1 - 10.0 ** rng.uniform(-9, -3))
+        A = J * inv_scale[:, None]
         A = A / np.linalg.norm(A, axis=0)
+        G = np.ascontiguousarray((A @ A.T)[:, :, None])
+        ok = np.ones(1, dtype=bool)
+        serial._screen_lanes(G, np.empty((6, 6, 1)), np.empty(1), np.empty((3, 1)), ok, 1, k, False)  # noqa: SLF001
         sv = np.linalg.svd(A, compute_uv=False)
-        if ok:
+        if ok[0]:
             passed += 1
             assert sv[5] > 1e-6 * sv[0]
         else:
@@ -228,15 +232,20 @@ def test_the_screen_never_passes_a_span_an_svd_calls_rigid():
     assert passed > 100 and refused > 100
 
 
-def test_the_switches_select_the_numpy_reference():
-    assert kernels.enabled()
-    with kernels.reference():
-        assert not kernels.enabled()
-    assert kernels.enabled()
-    code = "import stiffpin.kernels as k; print(k.enabled(), k.available())"
-    env = dict(os.environ, STIFFPIN_KERNELS="numpy")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout.split()
-    assert out == ["False", "True"]
+def test_the_backend_is_a_robot_setting_with_an_environment_default(tmp_path):
+    robot = stiffpin.load(zoo.path("beam_arm"))
+    assert robot.backend.name == "numba" and robot.chain().backend is robot.backend
+    robot.backend = "numpy"
+    assert robot.backend.name == "numpy"
+    assert stiffpin.load(zoo.path("beam_arm"), backend="numpy").backend.name == "numpy"
+    with pytest.raises(ConfigurationError, match="backend 'fortran': choose one of numpy, numba"):
+        robot.backend = "fortran"
+    code = "from stiffpin import backends; print(backends.default_name())"
+    for value, want in (("numpy", "numpy"), ("0", "numpy"), ("", "numba")):
+        env = dict(os.environ, STIFFPIN_KERNELS=value)
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout.split()
+        assert out == [want], value
+    assert backends.default_name() == "numba"
 
 
 def test_a_kernel_compiled_once_is_loaded_from_the_cache_by_the_next_process(tmp_path):
@@ -272,7 +281,7 @@ def test_stiffpin_compile_fills_the_cache_and_the_cli_announces_only_a_cold_one(
 def test_the_lanes_screen_decides_as_the_loop_when_a_link_spring_alone_does_not_span(random_chains):
     """The lanes try a link spring's six columns first; where those do not prove the span (here
     scaled to nothing on half the rows, or on one row of each lane) every column decides, as
-    the configuration-by-configuration loop decides."""
+    a batch of one configuration decides."""
     for seed, robot, Q in random_chains:
         chain = robot.chain()
         if sum(c.kind == "link" for c in chain.coordinates) < 6:
@@ -318,11 +327,9 @@ def test_the_probes_world_jacobians_give_the_frames_position_and_the_same_stiffn
     whose continuous joint is not a unit (cos, sin) pair is handed back, not misread."""
     from stiffpin import methods
 
-    seen = 0
     for _, robot, Q in random_chains[:8]:
         chain = robot.chain()
         Qm = chain.space.from_user(Q)
-        seen += chain.kernel.lanes(len(Qm), chain.q_cols.size)  # (else the loop, from the same Jacobians)
         W = chain.world_jacobians(Qm)
         p = np.empty(3)
         for i in range(0, len(Qm), 7):
@@ -331,7 +338,6 @@ def test_the_probes_world_jacobians_give_the_frames_position_and_the_same_stiffn
             assert np.abs(p - chain.data.oMf[chain.frame_id].translation).max() < 1e-14 * max(1.0, np.abs(p).max())
         K_frame = methods.compute_full("auto", chain, chain.frame_jacobians(Qm)[0])[0]
         assert _relative(chain.stiffness_at(Qm), K_frame) < AGREE
-    assert seen >= 4
 
 
 def test_a_probe_off_a_rotation_is_handed_back_to_the_frame_jacobian(tmp_path):
@@ -347,26 +353,25 @@ def test_a_probe_off_a_rotation_is_handed_back_to_the_frame_jacobian(tmp_path):
     Qm = chain.space.from_user(Q)
     W = chain.world_jacobians(Qm)
     assert not any(serial.probe_point(W[i], chain.probe[2], np.empty(3)) for i in range(len(Qm)))
-    _, status = chain.kernel.from_full(W, chain.probe[2])
+    _, status = chain.kernel.stiffness(W, chain.probe[2])
     assert (status == serial.HANDED_BACK).all()
-    with kernels.reference():
-        want = robot.stiffness_many(Q)
+    want = _reference(robot, lambda: robot.stiffness_many(Q))
     assert _relative(robot.stiffness_many(Q), want) < 1e-10
 
 
-SERIAL_KERNELS = ("_batch_lanes", "_batch_full", "_batch_split")
+SERIAL_KERNELS = ("_batch",)
 
 
 def test_warm_up_compiles_what_the_serial_paths_call(random_chains, load_urdf):
-    """After warm_up (what `stiffpin compile` runs), batches in lanes and one at a time, from the
-    probe's Jacobians or cut J_theta and J_q, and a chain of 20 passive joints compile nothing
-    more: no first call of a user compiles unannounced."""
+    """After warm_up (what `stiffpin compile` runs), batches of any size, from the probe's
+    Jacobians or cut J_theta and J_q, and a chain of 20 passive joints compile nothing more: no
+    first call of a user compiles unannounced; the one path has one signature."""
     serial.warm_up()
     before = {name: set(getattr(serial, name).signatures) for name in SERIAL_KERNELS}
-    assert all(before.values())
+    assert all(len(signatures) == 1 for signatures in before.values())
     _, robot, Q = random_chains[0]
     robot.stiffness_many(Q)  # lanes, from the probe
-    robot.stiffness_many(Q[:5])  # one at a time, from the probe
+    robot.stiffness_many(Q[:5])  # part of one block of lanes, from the probe
     chain = robot.chain()
     J_theta, J_q = chain.jacobians(Q)
     chain.stiffness_from_jacobians(J_theta, J_q)

@@ -53,7 +53,7 @@ def _truncate(path: Path) -> None:
 
 
 def test_a_truncated_cache_is_recompiled_with_one_line(private_cache, tmp_path):
-    index = next(private_cache.glob("serial._norm-*.nbi"))
+    index = next(private_cache.glob("serial._lengths-*.nbi"))
     data = next(private_cache.glob("metrics._full_rank-*.1.nbc"))
     _truncate(index)
     _truncate(data)

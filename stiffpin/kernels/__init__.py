@@ -1,12 +1,13 @@
-"""Compiled kernels: the per-configuration work of the batched paths, in numba.
+"""Compiled kernels: the numba backend's per-configuration work (:mod:`stiffpin.backends`).
 
 The NumPy code of :mod:`stiffpin.stiffness`, :mod:`stiffpin.methods`, :mod:`stiffpin.metrics`
 and :mod:`stiffpin.parallel.ik` is the reference: every kernel here computes what it computes,
 configuration by configuration in compiled loops (NumPy's per-call cost on 6x6 matrices, about
-a microsecond, is what the batched NumPy path loses to), and hands back to it whatever it does
-not decide itself (a rigid twist, an ill-conditioned K_C^0, a nearly redundant passive joint), so
-every decision and every error stays where the reference makes it. Tests compare the two to
-1e-12 on the zoo.
+a microsecond, is what the batched NumPy path loses to), with the thresholds of
+:mod:`stiffpin.tolerances` (a kernel imports no NumPy module of the library), and hands back to
+it whatever it does not decide itself (a rigid twist, an ill-conditioned K_C^0, a nearly
+redundant passive joint), so every decision and every error stays where the reference makes it.
+Tests compare the two to 1e-12 on the zoo (tests/test_backends.py).
 
 Compilation: each kernel is compiled on its first call and cached on disk (numba's
 ``cache=True``: beside the module in ``__pycache__``, or in the user's cache directory where that
@@ -14,9 +15,10 @@ is not writable; ``NUMBA_CACHE_DIR`` moves it). The first call on a fresh instal
 README says how long); later processes load the cache. :func:`warm_up` compiles every kernel at
 once, e.g. in a build step; the CLI announces a cold cache on stderr before it compiles.
 
-Switches: ``STIFFPIN_KERNELS=numpy`` in the environment, or the :func:`reference` context
-manager, make every path take the NumPy reference (benchmarks and tests compare the two). Where
-numba is not installed the reference is used.
+Which backend computes is the robot's setting (``Robot.backend``; its default is numba where it
+is installed and ``STIFFPIN_KERNELS`` is not ``numpy`` or ``0``). The inverse kinematics of
+:mod:`stiffpin.parallel.ik` still asks :func:`enabled`, which :func:`reference` switches off for a
+block (until it takes the robot's backend too).
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from pathlib import Path
 COMPILE_SECONDS = 65
 #: The environment variable that selects the NumPy reference (value ``numpy``).
 ENVIRONMENT = "STIFFPIN_KERNELS"
-_use_reference = os.environ.get(ENVIRONMENT, "").strip().lower() == "numpy"
+_use_reference = os.environ.get(ENVIRONMENT, "").strip().lower() in ("numpy", "0")
 _said_bad_cache = False  # the one line about an unreadable cache, said once a process
 
 
@@ -48,13 +50,15 @@ def available() -> bool:
 
 
 def enabled() -> bool:
-    """Whether the batched paths take the compiled kernels (numba installed, not switched off)."""
+    """Whether the inverse kinematics takes the compiled kernels (numba installed, not switched off)."""
     return not _use_reference and available()
 
 
 @contextlib.contextmanager
 def reference() -> Iterator[None]:
-    """Within the block every path takes the NumPy reference (process-wide, not thread-local)."""
+    """Within the block the inverse kinematics takes the NumPy reference (process-wide, not
+    thread-local); the stiffness follows the robot's backend.
+    """
     global _use_reference
     before = _use_reference
     _use_reference = True
@@ -162,7 +166,7 @@ def is_cached() -> bool:
 
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel now, on small inputs."""
-    if not enabled():
+    if not available():
         return
     from stiffpin.kernels import ik, metrics, serial
 

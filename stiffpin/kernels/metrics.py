@@ -32,14 +32,11 @@ from __future__ import annotations
 import numpy as np
 
 from stiffpin import kernels
-from stiffpin.metrics import RANK_RTOL
-from stiffpin.stiffness import GEOMETRIC_RTOL
+from stiffpin import tolerances as tol
+from stiffpin.tolerances import DECISION_MARGIN, GEOMETRIC_RTOL, RANK_RTOL
 
-#: How far (a factor) a quantity must be from the reference's threshold for a kernel to decide
-#: it: round-off moves the ratios by about 1e-15, so 10 leaves the decision where it is.
-DECISION_MARGIN = 10.0
-_EPS = float(np.finfo(float).eps)
-_TINY = float(np.finfo(float).tiny)
+_EPS = tol.EPS
+_TINY = tol.TINY
 #: Largest condition of C = H H^T (or of a 3 x 3 block) whose eigenvalues give a metric; beyond
 #: it the singular values of H do (eps times it, 2e-13, bounds the difference to the reference).
 COND_LIMIT = 1e3
@@ -78,7 +75,7 @@ def _full_rank(J_q, starts, scale, rtol, rank_rtol, margin):  # pragma: no cover
                 for a in range(6):
                     norm += column[a] * column[a]
                 norm = np.sqrt(norm)
-                ratio = norm / max(norm0, 2.2250738585072014e-308)
+                ratio = norm / max(norm0, _TINY)
                 if rtol / margin < ratio <= rtol * margin:
                     decided = False  # too close to call: the reference decides
                 if ratio > rtol and count < 6:
@@ -150,58 +147,11 @@ def full_rank(J_q: np.ndarray, starts: np.ndarray, scale: np.ndarray) -> np.ndar
 
 
 @kernels.jit
-def _symmetric_eigenvalues(A, n, V, vectors):  # pragma: no cover - compiled
-    """Cyclic Jacobi on the leading n x n block of the symmetric A (overwritten): its
-    eigenvalues ascending in A's diagonal order returned; with ``vectors`` V's columns the
-    eigenvectors (V set to the identity first). Accurate to eps times ||A||, without allocating
-    beyond the result.
-    """
-    if vectors:
-        for a in range(n):
-            for b in range(n):
-                V[a, b] = 1.0 if a == b else 0.0
-    for _ in range(60):
-        rotated = False
-        for p in range(n - 1):
-            for q in range(p + 1, n):
-                apq = A[p, q]
-                if apq == 0.0 or abs(apq) <= 1e-18 * np.sqrt(abs(A[p, p] * A[q, q])):
-                    continue
-                rotated = True
-                tau = (A[q, q] - A[p, p]) / (2.0 * apq)
-                t = (1.0 if tau >= 0.0 else -1.0) / (abs(tau) + np.sqrt(1.0 + tau * tau))
-                c = 1.0 / np.sqrt(1.0 + t * t)
-                s = t * c
-                for k in range(n):  # A <- A J
-                    akp, akq = A[k, p], A[k, q]
-                    A[k, p] = c * akp - s * akq
-                    A[k, q] = s * akp + c * akq
-                for k in range(n):  # A <- J^T A
-                    apk, aqk = A[p, k], A[q, k]
-                    A[p, k] = c * apk - s * aqk
-                    A[q, k] = s * apk + c * aqk
-                A[p, q] = 0.0
-                A[q, p] = 0.0
-                if vectors:
-                    for k in range(n):
-                        vkp, vkq = V[k, p], V[k, q]
-                        V[k, p] = c * vkp - s * vkq
-                        V[k, q] = s * vkp + c * vkq
-        if not rotated:
-            break
-    ev = np.empty(n)
-    for a in range(n):
-        ev[a] = A[a, a]
-    return ev
-
-
-@kernels.jit
 def _factor_from_stiffness(K, scale, margin):  # pragma: no cover - compiled
     n = K.shape[0]
     H = np.zeros((n, 6, 6))
     ok = np.zeros(n, dtype=np.bool_)
     M = np.empty((6, 6))
-    V = np.empty((6, 6))
     for i in range(n):
         finite = True
         for a in range(6):
@@ -211,9 +161,9 @@ def _factor_from_stiffness(K, scale, margin):  # pragma: no cover - compiled
                     finite = False
         if not finite:
             continue
-        ev = _symmetric_eigenvalues(M, 6, V, True)
+        ev, V = np.linalg.eigh(M)
         low, high = ev.min(), ev.max()
-        if not low > margin * 2.220446049250313e-16 * high:
+        if not low > margin * _EPS * high:
             continue  # the reference would clamp an eigenvalue: it decides
         for a in range(6):
             for j in range(6):
@@ -240,14 +190,14 @@ def factor_from_stiffness(K: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray,
 
 
 @kernels.jit
-def _block_values(H, C, first, cond_limit, A, work):  # pragma: no cover - compiled
+def _block_values(H, C, first, cond_limit, A):  # pragma: no cover - compiled
     """Ascending 1 / sigma^2 over the singular values of H's rows first..first+2, from the 3 x 3
     block of C = H H^T where it is well conditioned, else from an SVD of those rows.
     """
     for a in range(3):
         for b in range(3):
             A[a, b] = C[first + a, first + b]
-    ev = _symmetric_eigenvalues(A, 3, work, False)
+    ev = np.linalg.eigvalsh(A)
     low, high = ev.min(), ev.max()
     if low > 0.0 and high <= cond_limit * low:
         return 1.0 / high, 1.0 / low
@@ -262,7 +212,6 @@ def _rank6_metrics(H, scale, wrench, with_wrench, cond_limit):  # pragma: no cov
     C = np.empty((6, 6))
     Cs = np.empty((6, 6))
     A = np.empty((3, 3))
-    work = np.empty((6, 6))
     for i in range(n):
         Hi = H[i]
         for a in range(6):
@@ -272,12 +221,12 @@ def _rank6_metrics(H, scale, wrench, with_wrench, cond_limit):  # pragma: no cov
                     c += Hi[a, j] * Hi[b, j]
                 C[a, b] = c
                 C[b, a] = c
-        out[i, 0], out[i, 1] = _block_values(Hi, C, 0, cond_limit, A, work)
-        out[i, 2], out[i, 3] = _block_values(Hi, C, 3, cond_limit, A, work)
+        out[i, 0], out[i, 1] = _block_values(Hi, C, 0, cond_limit, A)
+        out[i, 2], out[i, 3] = _block_values(Hi, C, 3, cond_limit, A)
         for a in range(6):
             for b in range(6):
                 Cs[a, b] = C[a, b] / (scale[a] * scale[b])
-        ev = _symmetric_eigenvalues(Cs, 6, work, False)
+        ev = np.linalg.eigvalsh(Cs)
         low, high = ev.min(), ev.max()
         if low > 0.0 and high <= cond_limit * low:
             out[i, 4] = high / low
@@ -335,7 +284,7 @@ def rank6_metrics(H: np.ndarray, scale: np.ndarray, wrench: np.ndarray | None = 
 
 def warm_up() -> None:
     """Compile (or load from the cache) this module's kernels on tiny inputs."""
-    if not kernels.enabled():
+    if not kernels.available():
         return
     scale = np.array([0.5, 0.5, 0.5, 1.0, 1.0, 1.0])
     J_q = np.zeros((1, 6, 1))

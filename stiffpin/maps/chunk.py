@@ -18,7 +18,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from stiffpin import kernels, methods, metrics
+from stiffpin import methods, metrics
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import SingularityError, StiffpinError
 from stiffpin.request import ToolPoint
@@ -206,8 +206,8 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     One kinematic pass per point: a pose's inverse kinematics returns the legs' Jacobians at the
     solution (:meth:`~stiffpin.parallel.ParallelRobot.stiffness_and_passive_jacobians`), a
     configuration's chain Jacobians are computed once; the stiffness, the resisted wrenches and
-    (serial) the compliance factor J_theta L all come from them. Where the compiled kernels are
-    enabled (:func:`stiffpin.kernels.enabled`) the points of rank 6 take
+    (serial) the compliance factor J_theta L all come from them. Where the robot's backend is
+    compiled (:attr:`stiffpin.backends.Backend.map_metrics`) the points of rank 6 take
     :mod:`stiffpin.kernels.metrics`; every other point (lower rank, too close to a threshold to
     call) takes the NumPy reference, :func:`stiffpin.metrics.wrench_spaces` and
     :func:`point_metrics`.
@@ -267,7 +267,7 @@ def compute_chunk(robot, kind: str, inputs: np.ndarray, wrench=None, loaded: boo
     rank = np.zeros(n, dtype=int)
     has_K = ok & np.isfinite(K).all(axis=(1, 2))
     reference = np.ones(sel.size, dtype=bool)  # the selected points the NumPy reference decides
-    if sel.size and kernels.enabled():
+    if sel.size and robot.backend.map_metrics:
         reference = _kernel_points(K, J_q, factor, sel, has_K, D, wrench, rank, out)
     chosen = sel[reference]
     if chosen.size:

@@ -10,11 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from stiffpin import kernels
 from stiffpin import stiffness as sm
 from stiffpin.parallel.legs import Leg, stiffness_groups
-
-compiled = kernels.lazy("stiffpin.kernels.ik")  # imported with numba on the compiled path's first call
 
 
 def leg_stiffness(leg: Leg, J: np.ndarray, method: str, out: np.ndarray | None = None) -> np.ndarray:
@@ -35,13 +32,7 @@ def leg_stiffness(leg: Leg, J: np.ndarray, method: str, out: np.ndarray | None =
     ik = list(leg.ik_v)
     if method == "auto" and len(ik) == 6 and set(chain.q_cols) <= set(ik) and len(chain.q_cols) < 6:
         positions = [ik.index(c) for c in chain.q_cols]
-        if kernels.enabled():
-            K, ok = np.empty((J.shape[0], 6, 6)) if out is None else out, np.empty(J.shape[0], bool)
-            others = np.array([i for i in range(6) if i not in positions], np.int64)
-            compiled.nullspace_complement(J, np.asarray(chain.theta_cols, np.int64), np.ascontiguousarray(chain.C_theta, float),
-                                          np.asarray(leg.ik_v, np.int64), others, K, ok)
-        else:
-            K, ok = sm.nullspace_complement(J_theta, chain.C_theta, J[:, :, leg.ik_v], positions)
+        K, ok = chain.backend.nullspace_complement(chain, J, leg.ik_v, positions, out)
         if not ok.all():
             K[~ok] = chain.stiffness_from_jacobians(J_theta[~ok], J[~ok][:, :, chain.q_cols], method)[0]
     else:
@@ -75,11 +66,7 @@ def platform_stiffness_from_ik(parts, select: np.ndarray | None, method: str) ->
         for g, leg in enumerate(legs):
             leg_stiffness(leg, J[g], method, out=K_legs[k])
             k += 1
-    if kernels.enabled():
-        total = np.empty(K_legs.shape[1:])
-        compiled.aggregate(K_legs, total)
-        return total
-    return sm.aggregate(np.moveaxis(K_legs, 0, -3))
+    return parts[0][0][0].chain.backend.aggregate(K_legs)
 
 
 def platform_stiffness(robot, Q: np.ndarray, method: str) -> np.ndarray:

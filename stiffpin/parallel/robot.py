@@ -48,8 +48,8 @@ class ParallelRobot(Robot):
     is_parallel = True
     control_modes = ("pose", "actuators")
 
-    def __init__(self, path, tree, annotations, characteristic_length=None):
-        super().__init__(path, tree, annotations, characteristic_length)
+    def __init__(self, path, tree, annotations, characteristic_length=None, backend=None):
+        super().__init__(path, tree, annotations, characteristic_length, backend)
         self.platform = annotations.platform
         self.legs = build_legs(self)
         self.reference_frame = self.platform.legs[0]
