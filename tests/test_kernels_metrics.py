@@ -1,6 +1,6 @@
 """The compiled map kernels (stiffpin.kernels.metrics) against the NumPy reference.
 
-A map's chunk computed with the kernels equals the same chunk under ``kernels.reference()``
+A map's chunk computed with the kernels equals the same chunk on the NumPy backend (``robot.backend``)
 (every point through stiffpin.metrics and maps.chunk.point_metrics) to 1e-12 relative on the
 zoo's serial and parallel entries (their own samples, plus unreachable inputs), on the
 example-robot-data arms (random and singular configurations), and on Gough platforms A (rank 5
@@ -70,8 +70,12 @@ def assert_same_chunk(actual: dict, expected: dict, rtol: float = RTOL, what: st
 
 def kernel_and_reference(robot, kind, inputs, wrench=WRENCH):
     on = compute_chunk(robot, kind, inputs, wrench)
-    with kernels.reference():
-        off = compute_chunk(robot, kind, inputs, wrench)
+    before, robot.backend = robot.backend, "numpy"
+    try:
+        with kernels.reference():  # the inverse kinematics' switch, until it takes the robot's backend
+            off = compute_chunk(robot, kind, inputs, wrench)
+    finally:
+        robot.backend = before
     return on, off
 
 
