@@ -97,24 +97,10 @@ def _full_rank(J_q, starts, scale, rtol, rank_rtol, margin):  # pragma: no cover
             trace += P[a, a]
         if not trace > 0.0:
             continue
-        # det P by Cholesky; a non-positive pivot: not surely full rank.
-        log_det = 0.0
-        positive = True
-        for j in range(6):
-            d = P[j, j]
-            for k in range(j):
-                d -= P[j, k] * P[j, k]
-            if not d > 0.0:
-                positive = False
-                break
-            ljj = np.sqrt(d)
-            log_det += 2.0 * np.log(ljj)
-            P[j, j] = ljj
-            for r in range(j + 1, 6):
-                s = P[r, j]
-                for k in range(j):
-                    s -= P[r, k] * P[j, k]
-                P[r, j] = s / ljj
+        # det P from its eigenvalues (numba's LAPACK); one not positive: not surely full rank.
+        ev = np.linalg.eigvalsh(P)
+        positive = ev.min() > 0.0
+        log_det = np.log(ev).sum() if positive else 0.0
         if positive and log_det - 6.0 * np.log(trace) > 2.0 * np.log(rank_rtol) + np.log(margin):
             out[i] = True
     return out
