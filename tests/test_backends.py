@@ -99,3 +99,12 @@ def test_the_kernels_import_only_the_tolerances_of_the_library():
     for name in ("stiffpin.kernels.serial", "stiffpin.kernels.metrics"):
         assert graph[name] <= {"stiffpin.kernels", "stiffpin.tolerances"}, (name, graph[name])
     assert graph["stiffpin.tolerances"] == set()
+
+
+def test_a_maps_worker_rebuilds_the_robot_on_its_backend():
+    from stiffpin.maps.run import RobotSource
+
+    for backend in ("numpy", "numba"):
+        robot = stiffpin.load(zoo.path("beam_arm"), backend=backend)
+        assert RobotSource.of(robot).load().backend.name == backend
+    assert RobotSource.of(stiffpin.load(zoo.path("beam_arm"), backend="numpy")) != RobotSource.of(stiffpin.load(zoo.path("beam_arm")))

@@ -28,6 +28,7 @@ make their arrays so, which keeps the cold compile to one variant of each.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -129,7 +130,7 @@ def _screen_lanes(G, L, rel, v3, ok, nb, total, partial):
     return every
 
 
-@jit
+@functools.partial(jit, inline="always")
 def _lanes(S, nb, chain, K, status, start):
     """Items start .. start + nb - 1 of a batch into K (N, 6, 6) and status (N,).
 
@@ -319,7 +320,7 @@ def probe_point(W, probe, p):
 
 
 @jit
-def _batch(J, Jq, columns, probe, chain, K, status):
+def _batch(J, Jq, columns, probe, Ct, block_start, block_stop, inv_scale, screen_order, screen_first, K, status):
     """The stiffness of a batch, :data:`LANES` configurations at a time, into K (N, 6, 6).
 
     ``columns``: the spring then the passive columns of J (N, 6, nv) to gather, an index past
@@ -327,8 +328,11 @@ def _batch(J, Jq, columns, probe, chain, K, status):
     (3 column indices; else empty) J holds WORLD joint Jacobians of the chain with a probe at its
     frame (:attr:`stiffpin.chain.Chain.probe`): each column is moved to the frame's origin p
     (v + w x p, world-aligned: what LOCAL_WORLD_ALIGNED gives), p read from the probe's columns
-    (those whose axes are not a rotation are handed back: :func:`probe_point`).
+    (those whose axes are not a rotation are handed back: :func:`probe_point`). The chain's
+    layout (C_theta and the others) as :func:`_lanes` takes it, one argument each: numba types
+    plain arrays faster than a tuple of them at each call.
     """
+    chain = (Ct, block_start, block_stop, inv_scale, screen_order, screen_first)
     n, nv, width = J.shape[0], J.shape[2], columns.size
     lanes = min(LANES, max(n, 1))
     S = np.empty((6, width, lanes))
@@ -402,13 +406,14 @@ class ChainKernel:
         screen_order = np.array(link + rest, dtype=np.int64)
         screen_first = len(link) if len(link) == 6 else len(screen_order)
         self.chain = (compliance, *blocks(compliance), _c(chain.inverse_scale), screen_order, screen_first)
+        self._no_columns = np.zeros((0, 6, 0))  # Jq where J holds every column
 
     def stiffness(self, J: np.ndarray, probe: np.ndarray = _NO_PROBE, out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """K (N, 6, 6) (into ``out`` where given and C-ordered) and status (N,) from the chain
         model's frame Jacobians J (N, 6, nv), or, with ``probe`` (its three columns), from WORLD
         joint Jacobians J (N, 6, nv + 3) of the chain with a probe at its frame.
         """
-        return self._run(_c(J), _c(J[:, :, :0]), self.columns, probe, out)
+        return self._run(_c(J), self._no_columns, self.columns, probe, out)
 
     def from_split(self, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """K (N, 6, 6) and status (N,) from J_theta (N, 6, m) and J_q (N, 6, n_q)."""
@@ -421,7 +426,7 @@ class ChainKernel:
         direct = out is not None and out.flags.c_contiguous and out.dtype == float
         K = out if direct else np.empty((n, 6, 6))
         status = np.empty(n, dtype=np.int8)
-        _batch(J, Jq, columns, np.asarray(probe, dtype=np.int64), self.chain, K, status)
+        _batch(J, Jq, columns, probe, *self.chain, K, status)
         if out is not None and not direct:
             out[...] = K
             K = out

@@ -107,6 +107,8 @@ class RobotSource:
     digest: str
     #: ((leg tip, mode), ...): the working modes chosen on the robot (docs/parallel.md).
     working_modes: tuple = ()
+    #: The robot's backend's name (:mod:`stiffpin.backends`).
+    backend: str | None = None
 
     @classmethod
     def of(cls, robot) -> RobotSource:
@@ -120,9 +122,10 @@ class RobotSource:
         length = robot.given_characteristic_length
         modes = tuple(sorted(robot.working_modes.items()))
         digest = hashlib.sha256()
-        for part in (type(robot).__qualname__.encode(), urdf, pickle.dumps(robot.annotations), repr(length).encode(), repr(modes).encode()):
+        backend = robot.backend.name
+        for part in (type(robot).__qualname__.encode(), urdf, pickle.dumps(robot.annotations), repr(length).encode(), repr(modes).encode(), backend.encode()):
             digest.update(len(part).to_bytes(8, "little") + part)
-        return cls(type(robot), robot.path, urdf, robot.annotations, length, digest.hexdigest(), modes)
+        return cls(type(robot), robot.path, urdf, robot.annotations, length, digest.hexdigest(), modes, backend)
 
     def __eq__(self, other) -> bool:
         return isinstance(other, RobotSource) and other.digest == self.digest
@@ -135,7 +138,7 @@ class RobotSource:
         from stiffpin.annotations import parse_xml
 
         tree = parse_xml(text=self.urdf)
-        robot = self.robot_class(self.label, tree, self.annotations, self.characteristic_length)
+        robot = self.robot_class(self.label, tree, self.annotations, self.characteristic_length, backend=self.backend)
         if self.working_modes:
             robot.working_modes = dict(self.working_modes)
         return robot
