@@ -134,7 +134,7 @@ def _screen_lanes(G, L, rel, v3, ok, nb, total, partial):
 def _lanes(S, nb, chain, K, status, start):
     """Items start .. start + nb - 1 of a batch into K (N, 6, 6) and status (N,).
 
-    S (6, m + n_q, lanes): their J_theta then J_q columns, gathered batch last. ``chain``:
+    S (m + n_q, 6, lanes): their J_theta then J_q columns, gathered batch last. ``chain``:
     (C_theta (m, m), block_start, block_stop (m,): column c's block is rows block_start[c] ..
     block_stop[c] - 1, inverse scale (6,), screen_order (m + n_q,), screen_first), see
     :class:`ChainKernel`. The passive basis fills its six slots in the order of the independent
@@ -142,7 +142,7 @@ def _lanes(S, nb, chain, K, status, start):
     """
     Ct, block_start, block_stop, inv_scale, screen_order, screen_first = chain
     m = block_start.size
-    n_q = S.shape[1] - m
+    n_q = S.shape[0] - m
     lanes = S.shape[2]
     G, L, Linv, K0 = np.empty((6, 6, lanes)), np.empty((6, 6, lanes)), np.zeros((6, 6, lanes)), np.empty((6, 6, lanes))
     Bq = np.zeros((6, 6, lanes))
@@ -170,7 +170,7 @@ def _lanes(S, nb, chain, K, status, start):
             v3[0, b] = 0.0
         for r in range(6):
             for b in range(nb):
-                x = S[r, c, b] * inv_scale[r]
+                x = S[c, r, b] * inv_scale[r]
                 v1[r, b] = x
                 v3[0, b] += x * x
         for b in range(nb):
@@ -187,18 +187,20 @@ def _lanes(S, nb, chain, K, status, start):
         for j in range(i + 1):
             for b in range(nb):
                 G[i, j, b] = 0.0
+    flat = 6 * lanes  # a column of S, rows and lanes in one loop (lanes past nb: unused)
+    v1_flat = v1.reshape(flat)
     for c in range(m):
-        for r in range(6):
-            for b in range(nb):
-                v1[r, b] = 0.0
-            for k in range(block_start[c], block_stop[c]):
-                f = Ct[k, c]
-                for b in range(nb):
-                    v1[r, b] += S[r, k, b] * f
+        for x in range(flat):
+            v1_flat[x] = 0.0
+        for k in range(block_start[c], block_stop[c]):
+            f = Ct[k, c]
+            column = S[k].reshape(flat)
+            for x in range(flat):
+                v1_flat[x] += column[x] * f
         for i in range(6):
             for j in range(i + 1):
                 for b in range(nb):
-                    G[i, j, b] += v1[i, b] * S[j, c, b]
+                    G[i, j, b] += v1[i, b] * S[c, j, b]
     for i in range(6):
         for j in range(i):
             for b in range(nb):
@@ -240,7 +242,7 @@ def _lanes(S, nb, chain, K, status, start):
             break  # every lane's basis is complete: the remaining columns are redundant
         for r in range(6):
             for b in range(nb):
-                v1[r, b] = S[r, m + c, b] * inv_scale[r]
+                v1[r, b] = S[m + c, r, b] * inv_scale[r]
         _lengths(v1, v3[0], nb)  # the column's length
         filled = min(c, 6)
         for sweep in range(2 if c else 1):
@@ -335,7 +337,7 @@ def _batch(J, Jq, columns, probe, Ct, block_start, block_stop, inv_scale, screen
     chain = (Ct, block_start, block_stop, inv_scale, screen_order, screen_first)
     n, nv, width = J.shape[0], J.shape[2], columns.size
     lanes = min(LANES, max(n, 1))
-    S = np.empty((6, width, lanes))
+    S = np.zeros((width, 6, lanes))
     P = np.zeros((3, lanes))
     rotation = np.ones(lanes, dtype=np.bool_)
     for start in range(0, n, lanes):
@@ -350,17 +352,17 @@ def _batch(J, Jq, columns, probe, Ct, block_start, block_stop, inv_scale, screen
                 col = columns[k]
                 if col < nv:
                     for b in range(nb):
-                        S[r, k, b] = J[start + b, r, col]
+                        S[k, r, b] = J[start + b, r, col]
                 else:
                     for b in range(nb):
-                        S[r, k, b] = Jq[start + b, r, col - nv]
+                        S[k, r, b] = Jq[start + b, r, col - nv]
         if probe.size:
             # v + w x p, row r: w[r+1] p[r+2] - w[r+2] p[r+1] (indices mod 3).
             for r in range(3):
                 r1, r2 = (r + 1) % 3, (r + 2) % 3
                 for k in range(width):
                     for b in range(nb):
-                        S[r, k, b] += S[3 + r1, k, b] * P[r2, b] - S[3 + r2, k, b] * P[r1, b]
+                        S[k, r, b] += S[k, 3 + r1, b] * P[r2, b] - S[k, 3 + r2, b] * P[r1, b]
         _lanes(S, nb, chain, K, status, start)
         if probe.size:
             for b in range(nb):
