@@ -244,7 +244,9 @@ def _lanes(S, nb, chain, K, status, start):
             for b in range(nb):
                 v1[r, b] = S[m + c, r, b] * inv_scale[r]
         _lengths(v1, v3[0], nb)  # the column's length
-        filled = min(c, 6)
+        filled = 0  # the slots some lane has filled (the others are zero in every lane)
+        for b in range(nb):
+            filled = max(filled, count[b])
         for sweep in range(2 if c else 1):
             for p in range(filled):
                 for b in range(nb):
