@@ -67,7 +67,7 @@ __all__ = [
 ]
 
 
-def load(path, annotations=None, *, characteristic_length: float | None = None) -> Robot:
+def load(path, annotations=None, *, characteristic_length: float | None = None, backend: str | None = None) -> Robot:
     """Read an annotated URDF.
 
     Parameters
@@ -81,6 +81,8 @@ def load(path, annotations=None, *, characteristic_length: float | None = None) 
     annotations: a separate file (or XML string) whose root element is ``<stiffpin>``.
     characteristic_length: the length l [m] that scales rotations against translations for
         rank decisions; default: the robot's reach at its neutral configuration.
+    backend: who computes the batches, ``"numpy"`` (the reference) or ``"numba"`` (compiled);
+        default None: numba where it is installed (:func:`stiffpin.backends.default_name`).
 
     Returns
     -------
@@ -103,7 +105,7 @@ def load(path, annotations=None, *, characteristic_length: float | None = None) 
         source = sources.locate(path, annotations)
         label = source.label
         tree, ann = sources.read_robot(source.urdf, source.annotations)
-    robot = (ParallelRobot if ann.platform is not None else Robot)(label, tree, ann, characteristic_length)
+    robot = (ParallelRobot if ann.platform is not None else Robot)(label, tree, ann, characteristic_length, backend=backend)
     if characteristic_length is None:
         sources.warn_if_unusual_size(label, robot.characteristic_length)
     return robot

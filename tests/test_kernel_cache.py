@@ -34,8 +34,8 @@ def _cli(argv, cache: Path, cwd: Path) -> subprocess.CompletedProcess:
 
 @pytest.fixture
 def private_cache(tmp_path, monkeypatch):
-    if not kernels.enabled():
-        pytest.skip("the compiled kernels are off")
+    if not kernels.available():
+        pytest.skip("numba is not installed")
     source = [f for f in kernels.cache_files()]
     assert source, "run 'stiffpin compile' first"
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "cache"))
@@ -53,7 +53,7 @@ def _truncate(path: Path) -> None:
 
 
 def test_a_truncated_cache_is_recompiled_with_one_line(private_cache, tmp_path):
-    index = next(private_cache.glob("serial._norm-*.nbi"))
+    index = next(private_cache.glob("serial._lengths-*.nbi"))
     data = next(private_cache.glob("metrics._full_rank-*.1.nbc"))
     _truncate(index)
     _truncate(data)

@@ -1,5 +1,5 @@
 """The compiled kernels of the inverse kinematics (:mod:`stiffpin.ik.kernels`) and of the legs'
-stiffness (:mod:`stiffpin.kernels.legs`) against the NumPy reference (``kernels.reference()``) on
+stiffness (:mod:`stiffpin.kernels.legs`) against the NumPy reference (the robot's ``backend="numpy"``) on
 every parallel zoo entry, the batch invariance with them on, and each kernel against an
 independent computation (LAPACK through NumPy, Pinocchio's log3, the null-space formula of
 :func:`stiffpin.stiffness.nullspace`, Pinocchio's frame placements and Jacobians for the probes).
@@ -27,7 +27,7 @@ from stiffpin.tolerances import IK_TOLERANCE
 
 MODELS = ROOT / "models"
 
-pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="numba not installed or kernels switched off")
+pytestmark = pytest.mark.skipif(not kernels.available(), reason="numba not installed")
 
 REL = 1e-12
 PARALLEL = sorted(name for name, entry in entries().items() if entry.KIND == "parallel")
@@ -43,21 +43,17 @@ def both_paths(robot, poses):
     T = pose_matrices(np.asarray(poses, float))
     seed = robot.reference_compliant()
     out = []
-    for reference in (False, True):
-        with kernels.reference() if reference else _nothing():
+    before = robot.backend
+    try:
+        for backend in ("numba", "numpy"):
+            robot.backend = backend
             s = robot.ik.solve(T, seed)
             Qc, ok, residual, failure = s.Qc, s.ok, s.residual, (s.failed_leg, s.failed_residual, s.failed_status)
             K = robot.stiffness_many(poses=poses, on_failure="nan")
-        out.append((Qc, ok, residual, failure, K))
+            out.append((Qc, ok, residual, failure, K))
+    finally:
+        robot.backend = before
     return out
-
-
-class _nothing:
-    def __enter__(self):
-        return None
-
-    def __exit__(self, *exc):
-        return False
 
 
 def assert_same_results(compiled, reference):
@@ -107,8 +103,7 @@ def test_a_requested_working_mode_is_found_as_in_the_reference():
     compiled, reference = both_paths(robot, poses)
     assert compiled[1].all()
     assert_same_results(compiled, reference)
-    with kernels.reference():
-        default = stiffpin.load(path("five_bar")).stiffness_many(poses=poses)
+    default = stiffpin.load(path("five_bar"), backend="numpy").stiffness_many(poses=poses)
     assert relative_rows(compiled[4], default).min() > 1e-3  # really the other elbow
 
 
@@ -329,8 +324,9 @@ def test_legs_alike_in_kinematics_but_not_in_springs_share_the_ik_and_keep_their
     closed = robot.stiffness_many(Q)
     scale = np.abs(closed).max(axis=(1, 2))
     assert (np.abs(K - closed).max(axis=(1, 2)) / scale).max() < 1e-12
-    with kernels.reference():
-        reference = robot.stiffness_many(poses=poses)
+    robot.backend = "numpy"
+    reference = robot.stiffness_many(poses=poses)
+    robot.backend = "numba"
     assert (np.abs(K - reference).max(axis=(1, 2)) / scale).max() < 1e-12
     uniform = stiffpin.load(str(MODELS / "gough_b.urdf")).stiffness_many(poses=poses)
     assert (np.abs(K - uniform).max(axis=(1, 2)) / scale).min() > 1e-3  # the springs do count

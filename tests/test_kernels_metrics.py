@@ -1,6 +1,6 @@
 """The compiled map kernels (stiffpin.kernels.metrics) against the NumPy reference.
 
-A map's chunk computed with the kernels equals the same chunk under ``kernels.reference()``
+A map's chunk computed with the kernels equals the same chunk on the NumPy backend (``robot.backend``)
 (every point through stiffpin.metrics and maps.chunk.point_metrics) to 1e-12 relative on the
 zoo's serial and parallel entries (their own samples, plus unreachable inputs), on the
 example-robot-data arms (random and singular configurations), and on Gough platforms A (rank 5
@@ -31,7 +31,7 @@ from stiffpin.maps.chunk import point_metrics, resisted_wrenches
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 
-pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="numba not installed or kernels switched off (STIFFPIN_KERNELS=numpy)")
+pytestmark = pytest.mark.skipif(not kernels.available(), reason="numba not installed")
 
 RTOL = 1e-12
 WRENCH = np.array([30.0, -20.0, 50.0, 2.0, -1.0, 3.0])
@@ -74,8 +74,11 @@ def assert_same_chunk(actual: dict, expected: dict, rtol: float = RTOL, what: st
 
 def kernel_and_reference(robot, kind, inputs, wrench=WRENCH):
     on = compute_chunk(robot, kind, inputs, wrench)
-    with kernels.reference():
+    before, robot.backend = robot.backend, "numpy"
+    try:
         off = compute_chunk(robot, kind, inputs, wrench)
+    finally:
+        robot.backend = before
     return on, off
 
 

@@ -67,9 +67,9 @@ def announce_compilation() -> None:
     """Where the kernels are not cached yet, say so on stderr and compile them now (once per
     installation), so the cost is announced and not hidden in the first computation.
     """
-    from stiffpin import kernels
+    from stiffpin import backends, kernels
 
-    if kernels.enabled() and not kernels.is_cached():
+    if backends.default_name() == "numba" and not kernels.is_cached():
         print(f"stiffpin: compiling the numeric kernels, once for this installation (about {kernels.COMPILE_SECONDS} s); "
               "later runs load them from the cache", file=sys.stderr, flush=True)
         kernels.warm_up()

@@ -10,9 +10,9 @@ def cmd_compile(args) -> int:
     """Compile stiffpin's numeric kernels (numba) into their on-disk cache now, so that no
     analysis pays for it later; a second run only loads them. Prints where the cache is.
     """
-    from stiffpin import kernels
+    from stiffpin import backends, kernels
 
-    if not kernels.enabled():
+    if backends.default_name() != "numba":
         print("stiffpin: the compiled kernels are off (numba missing or STIFFPIN_KERNELS=numpy): nothing to compile")
         return 0
     cached = kernels.is_cached()

@@ -44,10 +44,10 @@ compiled = kernels.lazy("stiffpin.ik.kernels")  # imported with numba on the com
 
 
 def backend_of(robot) -> NumpyBackend | NumbaBackend:
-    """The backend that solves ``robot``'s kinematics (its chains' robot): numba where the
-    kernels are on (:func:`stiffpin.kernels.enabled`), else the NumPy reference.
+    """The backend that solves ``robot``'s kinematics (its chains' robot): the robot's own
+    setting (:attr:`stiffpin.model.Robot.backend`), as for its stiffness.
     """
-    return NUMBA if kernels.enabled() else NUMPY
+    return NUMBA if robot.backend.name == "numba" else NUMPY
 
 
 def damped_solve(A: np.ndarray, e: np.ndarray, damping) -> np.ndarray:

@@ -462,7 +462,7 @@ def warm_up() -> None:
     :class:`stiffpin.ik.solver.IKSolver` passes them (contiguous arrays: the lanes' working
     arrays, the batch-ordered results and their rows).
     """
-    if not kernels.enabled():
+    if not kernels.available():
         return
     # The small helpers are inlined into the kernels below: compiling them on their own here
     # would only add to the first run (the tests call them directly, and compile them then).

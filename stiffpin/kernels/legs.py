@@ -13,10 +13,7 @@ import numpy as np
 
 from stiffpin import kernels
 from stiffpin.kernels.dense import back_substitute, cholesky, eliminate, forward_substitute, lu_apply, lu_factor, transposed_product
-
-#: Relative pivot of N^T C0 N under which :func:`stiffpin.stiffness.nullspace_complement`
-#: refuses a leg.
-PIVOT_TOLERANCE = 1e-10
+from stiffpin.tolerances import PIVOT_TOLERANCE
 
 
 @kernels.jit
@@ -181,7 +178,7 @@ def warm_up() -> None:
     """Compile (or load from the cache) this module's kernels on tiny inputs laid out as
     :mod:`stiffpin.parallel.aggregation` passes them.
     """
-    if not kernels.enabled():
+    if not kernels.available():
         return
     rng = np.random.default_rng(0)
     A = rng.standard_normal((6, 6)) + 6 * np.eye(6)
