@@ -1,4 +1,6 @@
-"""A corrupt compiled-kernel cache is recompiled, with one line saying so (issue 27, item 6).
+"""A corrupt compiled-kernel cache is recompiled, with one line saying so (issue 27, item 6); a
+cache compiled from other sources than the kernels' (an inlined helper or a threshold changed,
+which numba does not see) is removed and compiled anew.
 
 A truncated numba cache file (``.nbi`` index or ``.nbc`` data: a full disk, a killed compile)
 made ``analyze``, ``map`` and ``stiffpin compile`` die with a 40-line UnpicklingError, and
@@ -36,15 +38,16 @@ def _cli(argv, cache: Path, cwd: Path) -> subprocess.CompletedProcess:
 def private_cache(tmp_path, monkeypatch):
     if not kernels.available():
         pytest.skip("numba is not installed")
-    source = [f for f in kernels.cache_files()]
-    assert source, "run 'stiffpin compile' first"
+    assert kernels.cache_files(), "run 'stiffpin compile' first"
+    source = kernels.cache_places_by_folder()
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "cache"))
-    (place,) = kernels.cache_places()
-    place.mkdir(parents=True)
-    for index in source:
-        for f in index.parent.glob(index.name[: -len(".nbi")] + ".*"):
-            shutil.copy2(f, place / f.name)
-    return place
+    private = kernels.cache_places_by_folder()
+    for folder, (place,) in private.items():
+        place.mkdir(parents=True)
+        for where in source[folder]:
+            for f in [*where.glob("*.nbi"), *where.glob("*.nbc"), *where.glob(kernels.STAMP)]:
+                shutil.copy2(f, place / f.name)
+    return private["kernels"][0]
 
 
 def _truncate(path: Path) -> None:
@@ -91,3 +94,45 @@ def test_compile_says_it_recompiled_a_stale_cache(private_cache, tmp_path):
     assert "1 recompiled (their cache was stale or unreadable)" in done.stdout, done.stdout
     again = _cli(["compile"], tmp_path / "cache", tmp_path)
     assert "recompiled" not in again.stdout
+
+
+def test_a_cache_compiled_from_other_sources_is_compiled_anew(private_cache, tmp_path):
+    """numba checks only a kernel's own file: a changed kernels/dense.py (inlined) or tolerances.py
+    left the old kernels in use. The stamp over the compiled sources says the cache is another's:
+    it is removed and compiled anew, and the map's numbers are the same."""
+    argv = ["map", ARM, "--grid", "shoulder=-1:1:5", "--grid", "elbow=-1:1:3", "--quiet", "--out"]
+    first = _cli([*argv, str(tmp_path / "a.npz")], tmp_path / "cache", tmp_path)
+    assert first.returncode == 0 and first.stderr == "", first.stderr[-3000:]
+    index = next(private_cache.glob("serial._lengths-*.nbi"))
+    before = index.stat().st_mtime_ns
+    (private_cache / kernels.STAMP).write_text("compiled from other sources")
+    done = _cli(["compile"], tmp_path / "cache", tmp_path)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert (private_cache / kernels.STAMP).read_text() == kernels.sources_stamp()
+    assert next(private_cache.glob("serial._lengths-*.nbi")).stat().st_mtime_ns != before  # removed, compiled anew
+    again = _cli(["compile"], tmp_path / "cache", tmp_path)
+    assert again.returncode == 0 and "recompiled" not in again.stdout, again.stdout  # current now: only loaded
+    second = _cli([*argv, str(tmp_path / "b.npz")], tmp_path / "cache", tmp_path)
+    assert second.returncode == 0 and second.stderr == "", second.stderr[-3000:]
+    with np.load(tmp_path / "a.npz") as a, np.load(tmp_path / "b.npz") as b:
+        np.testing.assert_allclose(a["stiffness"], b["stiffness"], rtol=1e-13, atol=0)
+
+
+def test_the_stamp_covers_every_module_the_kernels_take_code_from():
+    """Each kernel module's imports from stiffpin are in kernels.COMPILED_SOURCES (or are the
+    jit helper itself), and every module holding a ``@kernels.jit`` or ``jit(`` is listed."""
+    import ast
+
+    package = ROOT / "stiffpin"
+    listed = set(kernels.COMPILED_SOURCES)
+    holding = {str(f.relative_to(package)) for f in package.rglob("*.py") if "kernels.jit" in f.read_text() or "@jit" in f.read_text()}
+    assert holding <= listed, holding - listed
+    for name in holding:
+        for node in ast.walk(ast.parse((package / name).read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("stiffpin"):
+                modules = [node.module] if node.module != "stiffpin" else [f"stiffpin.{a.name}" for a in node.names]
+                for module in modules:
+                    if module == "stiffpin.kernels":
+                        continue
+                    path = module.removeprefix("stiffpin.").replace(".", "/") + ".py"
+                    assert path in listed, f"{name} imports {module}: add {path} to kernels.COMPILED_SOURCES"

@@ -55,6 +55,7 @@ def jit(function, **options):
         return function
     import numba
 
+    refresh_stale_cache()
     return _recompiled_on_a_bad_cache(numba.njit(cache=True, nogil=True, error_model="numpy", **options)(function))
 
 
@@ -112,25 +113,98 @@ def lazy(name: str) -> LazyModule:
     return LazyModule(name)
 
 
+#: The folders whose modules hold compiled kernels (numba caches each kernel beside its module).
+KERNEL_FOLDERS = ("kernels", "ik")
+#: What compiled code is made of, relative to the package: the kernels' modules and every module
+#: they take code or constants from. numba checks only a kernel's own file against its cache, so
+#: a change to an inlined helper (``kernels/dense.py``) or a threshold (``tolerances.py``) would
+#: leave stale kernels; a stamp over these files in each cache folder removes the cache when any
+#: of them changes (:func:`refresh_stale_cache`; tests/test_kernel_cache.py checks the list
+#: against the kernels' imports).
+COMPILED_SOURCES = ("kernels/serial.py", "kernels/metrics.py", "kernels/legs.py", "kernels/dense.py", "ik/kernels.py", "ik/status.py",
+                    "tolerances.py")
+#: The stamp's file name in each cache folder.
+STAMP = "stiffpin-sources.sha256"
+_checked_stamp = False
+
+
 def cache_places() -> list[Path]:
-    """Where numba keeps the kernels' cache, in the order it looks: under ``NUMBA_CACHE_DIR``
-    where that is set, else beside the kernels in ``__pycache__`` and, where the package is not
-    writable (an installation owned by another user), the user's cache directory. The
-    sub-directory is numba's own name for this package's folder.
+    """Where numba keeps the kernels' cache (:func:`cache_places_by_folder`, every folder's)."""
+    return [place for places in cache_places_by_folder().values() for place in places]
+
+
+def cache_places_by_folder() -> dict[str, list[Path]]:
+    """Where numba keeps the cache of each folder of :data:`KERNEL_FOLDERS`, in the order it
+    looks: under ``NUMBA_CACHE_DIR`` where that is set, else beside the kernels in
+    ``__pycache__`` and, where the package is not writable (an installation owned by another
+    user), the user's cache directory. The sub-directory is numba's own name for the folder.
     """
-    here = Path(__file__).resolve().parent
+    package = Path(__file__).resolve().parent.parent
     try:
         from numba.core.caching import UserWideCacheLocator
         from numba.misc.appdirs import AppDirs
 
-        subpath = UserWideCacheLocator.get_suitable_cache_subpath(__file__)
+        def subpath(folder: Path):
+            return UserWideCacheLocator.get_suitable_cache_subpath(str(folder / "__init__.py"))
+
         user = Path(AppDirs(appname="numba", appauthor=False).user_cache_dir)
     except (ImportError, AttributeError):  # pragma: no cover - an older or newer numba: the in-tree cache only
         subpath, user = None, None
     custom = os.environ.get("NUMBA_CACHE_DIR")
-    if custom:
-        return [Path(custom) / subpath] if subpath else [Path(custom)]
-    return [here / "__pycache__"] + ([user / subpath] if subpath else [])
+    places = {}
+    for name in KERNEL_FOLDERS:
+        folder = package / name
+        if custom:
+            places[name] = [Path(custom) / subpath(folder) if subpath else Path(custom)]
+        else:
+            places[name] = [folder / "__pycache__"] + ([user / subpath(folder)] if subpath else [])
+    return places
+
+
+def sources_stamp() -> str:
+    """The SHA-256 of :data:`COMPILED_SOURCES` and numba's version: what the cached kernels were compiled from."""
+    import hashlib
+
+    import numba
+
+    package = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256(numba.__version__.encode())
+    for name in COMPILED_SOURCES:
+        digest.update(name.encode() + b"\0" + (package / name).read_bytes())
+    return digest.hexdigest()
+
+
+def refresh_stale_cache() -> list[Path]:
+    """Remove the cached kernels of every cache folder whose stamp is not :func:`sources_stamp`
+    (compiled from other sources), then stamp the folders; once a process, before the first
+    kernel is compiled or loaded. The first place of each kernel folder (where numba writes) is
+    stamped even while empty; the others (the user's cache directory) only where they exist. A
+    folder that cannot be written is left as numba finds it. Returns the folders emptied.
+    """
+    global _checked_stamp
+    if _checked_stamp:
+        return []
+    _checked_stamp = True
+    stamp = sources_stamp()
+    emptied = []
+    for places in cache_places_by_folder().values():
+        for rank, place in enumerate(places):
+            if rank and not place.is_dir():
+                continue
+            with contextlib.suppress(OSError):
+                if (place / STAMP).read_text() == stamp:
+                    continue
+            with contextlib.suppress(OSError):
+                stale = [f for pattern in ("*.nbi", "*.nbc") for f in place.glob(pattern)]
+                for f in stale:
+                    f.unlink(missing_ok=True)
+                if stale:
+                    emptied.append(place)
+                place.mkdir(parents=True, exist_ok=True)
+                partial = place / f".{STAMP}.{os.getpid()}"
+                partial.write_text(stamp)
+                os.replace(partial, place / STAMP)
+    return emptied
 
 
 def cache_files() -> list[Path]:
