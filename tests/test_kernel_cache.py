@@ -136,3 +136,14 @@ def test_the_stamp_covers_every_module_the_kernels_take_code_from():
                         continue
                     path = module.removeprefix("stiffpin.").replace(".", "/") + ".py"
                     assert path in listed, f"{name} imports {module}: add {path} to kernels.COMPILED_SOURCES"
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "two"])
+def test_compile_jobs_must_be_a_whole_number_of_processes(value, capsys):
+    from stiffpin.cli import main
+
+    with pytest.raises(SystemExit) as stop:
+        main(["compile", "--jobs", value])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--jobs" in err[0] and "Traceback" not in err[0], err

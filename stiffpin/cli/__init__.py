@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import re
 import sys
 import warnings
@@ -72,7 +73,7 @@ def announce_compilation() -> None:
     if backends.default_name() == "numba" and not kernels.is_cached():
         print(f"stiffpin: compiling the numeric kernels, once for this installation (about {kernels.COMPILE_SECONDS} s); "
               "later runs load them from the cache", file=sys.stderr, flush=True)
-        kernels.warm_up()
+        kernels.warm_up(jobs=min(2, os.cpu_count() or 1))
 
 
 @contextlib.contextmanager

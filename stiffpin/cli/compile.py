@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
@@ -20,7 +21,7 @@ def cmd_compile(args) -> int:
         print(f"stiffpin: compiling the numeric kernels, once for this installation (about {kernels.COMPILE_SECONDS} s)", file=sys.stderr, flush=True)
     before = _stamps(kernels.cache_files())
     start = time.perf_counter()
-    kernels.warm_up()
+    kernels.warm_up(jobs=args.jobs)
     files = kernels.cache_files()
     where = files[0].parent if files else "(no cache directory)"
     verb = "loaded" if cached else "compiled"
@@ -46,4 +47,19 @@ def add_parser(sub) -> None:
     """Register ``compile``."""
     p = sub.add_parser("compile", help="compile the numeric kernels now (once per installation), not on the first analysis",
                        description=cmd_compile.__doc__)
+    p.add_argument("--jobs", type=_jobs, default=min(2, os.cpu_count() or 1), metavar="N",
+                   help="processes that compile side by side (default: 2, or 1 on a single core)")
     p.set_defaults(func=cmd_compile)
+
+
+def _jobs(text: str) -> int:
+    """``--jobs``: a whole number of processes, at least 1."""
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of processes; give e.g. --jobs 2") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} processes: give at least 1")
+    return value

@@ -217,14 +217,30 @@ def is_cached() -> bool:
     return bool(cache_files())
 
 
-def warm_up() -> None:
-    """Compile (or load from the cache) every kernel now, on small inputs."""
+#: The kernel modules in groups of about equal compile time (each some 20-25 s of one core on
+#: the README's machine): :func:`warm_up` compiles the groups side by side.
+WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.legs"), ("stiffpin.ik.kernels", "stiffpin.kernels.metrics"))
+
+
+def _warm_up_modules(names) -> None:
+    for name in names:
+        importlib.import_module(name).warm_up()
+
+
+def warm_up(jobs: int = 1) -> None:
+    """Compile (or load from the cache) every kernel now, on small inputs; with ``jobs`` > 1 the
+    groups of :data:`WARM_UP_GROUPS` compile in that many processes side by side (numba caches
+    each module's kernels apart, so they do not meet), then this process loads their cache.
+    """
     if not available():
         return
-    from stiffpin.ik import kernels as ik
-    from stiffpin.kernels import legs, metrics, serial
+    if jobs > 1:
+        import concurrent.futures
+        import multiprocessing
 
-    serial.warm_up()
-    ik.warm_up()
-    legs.warm_up()
-    metrics.warm_up()
+        refresh_stale_cache()  # once, before the processes: they find the stamps current
+        context = multiprocessing.get_context("spawn")
+        with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs, len(WARM_UP_GROUPS)), mp_context=context) as pool:
+            for done in [pool.submit(_warm_up_modules, group) for group in WARM_UP_GROUPS]:
+                done.result()
+    _warm_up_modules(name for group in WARM_UP_GROUPS for name in group)
