@@ -303,21 +303,27 @@ def test_the_lanes_screen_decides_as_the_loop_when_a_link_spring_alone_does_not_
 
 
 def test_the_cache_is_looked_for_where_numba_writes_it(tmp_path, monkeypatch):
-    # numba's own locators name the directory; kernels.cache_places must list the one it uses.
+    # numba's own locators name the directories; kernels.cache_places must list the ones it uses,
+    # for each folder that holds kernels (stiffpin/kernels/ and stiffpin/ik/).
     from numba.core.caching import UserProvidedCacheLocator, UserWideCacheLocator
 
-    function = serial.warm_up
+    from stiffpin.ik import kernels as ik_kernels
+
+    modules = {"kernels": serial, "ik": ik_kernels}
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     import numba.core.config
 
     monkeypatch.setattr(numba.core.config, "CACHE_DIR", str(tmp_path))
-    provided = UserProvidedCacheLocator(function, serial.__file__)
-    assert kernels.cache_places() == [Path(provided.get_cache_path())]
+    by_folder = kernels.cache_places_by_folder()
+    assert list(by_folder) == list(modules)
+    for folder, module in modules.items():
+        assert by_folder[folder] == [Path(UserProvidedCacheLocator(module.warm_up, module.__file__).get_cache_path())]
     monkeypatch.delenv("NUMBA_CACHE_DIR")
-    wide = UserWideCacheLocator(function, serial.__file__)
-    places = kernels.cache_places()
-    assert places[0] == Path(serial.__file__).resolve().parent / "__pycache__"
-    assert places[1] == Path(wide.get_cache_path())
+    by_folder = kernels.cache_places_by_folder()
+    for folder, module in modules.items():
+        assert by_folder[folder][0] == Path(module.__file__).resolve().parent / "__pycache__"
+        assert by_folder[folder][1] == Path(UserWideCacheLocator(module.warm_up, module.__file__).get_cache_path())
+    assert kernels.cache_places() == [place for places in by_folder.values() for place in places]
 
 
 def test_the_probes_world_jacobians_give_the_frames_position_and_the_same_stiffness(random_chains):

@@ -181,6 +181,9 @@ def refresh_stale_cache() -> list[Path]:
     stamped even while empty; the others (the user's cache directory) only where they exist. A
     folder that cannot be written is left as numba finds it. Returns the folders emptied.
     """
+    from stiffpin.exceptions import StiffpinError
+    from stiffpin.io import atomic_write
+
     global _checked_stamp
     if _checked_stamp:
         return []
@@ -194,16 +197,14 @@ def refresh_stale_cache() -> list[Path]:
             with contextlib.suppress(OSError):
                 if (place / STAMP).read_text() == stamp:
                     continue
-            with contextlib.suppress(OSError):
+            with contextlib.suppress(OSError, StiffpinError):
                 stale = [f for pattern in ("*.nbi", "*.nbc") for f in place.glob(pattern)]
                 for f in stale:
                     f.unlink(missing_ok=True)
                 if stale:
                     emptied.append(place)
                 place.mkdir(parents=True, exist_ok=True)
-                partial = place / f".{STAMP}.{os.getpid()}"
-                partial.write_text(stamp)
-                os.replace(partial, place / STAMP)
+                atomic_write(place / STAMP, stamp)
     return emptied
 
 
