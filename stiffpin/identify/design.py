@@ -97,6 +97,12 @@ class Design:
             return self.random_median / self.value
         return float(np.exp((self.value - self.random_median) / max(len(self.parameters), 1)))
 
+    def _improvement_words(self) -> str:
+        """:attr:`improvement` said with what it compares."""
+        if self.criterion == "test-pose":
+            return f"{self.improvement:.3g}x better"
+        return f"{self.improvement:.3g}x better per parameter: the geometric mean of the information's eigenvalues"
+
     def as_dict(self) -> dict:
         return {"criterion": self.criterion, "value": self.value, "random_median": self.random_median, "improvement": self.improvement,
                 "predicted_error": None if np.isnan(self.predicted_error) else self.predicted_error, "log_det": self.log_det,
@@ -114,7 +120,7 @@ class Design:
             what = f"{len(self.configurations)} experiments chosen from {self.n_candidates} candidates (configurations x wrenches)"
         lines = [f"{what} by the {self.criterion} criterion, {len(self.offsets)} target(s) each, s = {self.sigma:g} m",
                  f"chosen design: {self.value:.4g} {unit}; median of {len(self.random)} random designs of the same size: {self.random_median:.4g} {unit} "
-                 f"({self.improvement:.3g}x better)"]
+                 f"({self._improvement_words()})"]
         if not np.isnan(self.predicted_error):
             lines.append(f"expected RMS error of the test poses' predicted deflection: {self.predicted_error:.4g} m")
         return "\n".join(lines)
@@ -157,7 +163,7 @@ class Design:
         scale = 1e6 if self.criterion == "test-pose" else 1.0
         ax.hist(values * scale, bins=30, color="0.7", label=f"{len(values)} random designs of {len(self.configurations)} configurations")
         ax.axvline(self.random_median * scale, color="0.3", linestyle="--", label=f"their median {self.random_median * scale:.4g}")
-        ax.axvline(self.value * scale, color="tab:red", linewidth=2, label=f"chosen design {self.value * scale:.4g} ({self.improvement:.3g}x better)")
+        ax.axvline(self.value * scale, color="tab:red", linewidth=2, label=f"chosen design {self.value * scale:.4g} ({self._improvement_words()})")
         ax.set_xlabel("expected RMS error of the test poses' deflection [µm]" if self.criterion == "test-pose" else "log det of the information")
         ax.set_ylabel("designs")
         ax.set_title(f"{self.criterion} criterion: chosen design against random ones", fontsize="medium")
