@@ -272,7 +272,7 @@ def test_stiffpin_compile_fills_the_cache_and_the_cli_announces_only_a_cold_one(
     assert "compiling the numeric kernels, once for this installation" in first.stderr
     compiled = subprocess.run([*cli, "compile"], capture_output=True, text=True, env=env)
     assert compiled.returncode == 0 and "kernels loaded in" in compiled.stdout and "compiling" not in compiled.stderr
-    assert str(tmp_path / "cache") in compiled.stdout
+    assert compiled.stdout.count(str(tmp_path / "cache")) == 2  # both kernel folders' caches (stiffpin/kernels, stiffpin/ik)
     second = subprocess.run([*cli, "analyze", urdf, "--json"], capture_output=True, text=True, env=env)
     assert second.returncode == 0 and "compiling" not in second.stderr
     assert second.stdout == first.stdout

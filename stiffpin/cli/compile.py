@@ -23,7 +23,7 @@ def cmd_compile(args) -> int:
     start = time.perf_counter()
     kernels.warm_up(jobs=args.jobs)
     files = kernels.cache_files()
-    where = files[0].parent if files else "(no cache directory)"
+    where = ", ".join(sorted({str(f.parent) for f in files})) if files else "(no cache directory)"
     verb = "loaded" if cached else "compiled"
     rewritten = sum(1 for path, stamp in _stamps(files).items() if before.get(path) != stamp)
     # numba recompiles a stale cache (another source or numba version) without a word: say it
