@@ -24,15 +24,21 @@ def cmd_identify(args) -> int:
     result = robot.identify(table, parameters=args.parameters, loaded=args.loaded, gravity=args.gravity)
     if args.output:
         result.write_annotations(args.output, data=args.data)  # what it changes is in result.notes, printed below, and in its comments
-    if args.json:
+    _report(result, args.json, args.output)
+    return 0
+
+
+def _report(result, as_json: bool, *written) -> None:
+    """``result`` as its table, or as JSON on stdout (then the "wrote" lines go to stderr, so the
+    JSON stays parseable); a line for each file of ``written`` that was asked for.
+    """
+    if as_json:
         print(json.dumps(result.as_dict(), indent=2))
-        stream = sys.stderr
     else:
         print(result)
-        stream = sys.stdout
-    if args.output:
-        print(f"wrote {args.output}", file=stream)
-    return 0
+    for path in written:
+        if path:
+            print(f"wrote {path}", file=sys.stderr if as_json else sys.stdout)
 
 
 def add_parser(sub) -> None:
@@ -129,15 +135,7 @@ def cmd_design(args) -> int:
             if args.plot:  # the two outputs come together or not at all
                 Path(args.plot).unlink(missing_ok=True)
             raise
-    if args.json:
-        print(json.dumps(design.as_dict(), indent=2))
-        stream = sys.stderr
-    else:
-        print(design)
-        stream = sys.stdout
-    for path in (args.output, args.plot):
-        if path:
-            print(f"wrote {path}", file=stream)
+    _report(design, args.json, args.output, args.plot)
     return 0
 
 
