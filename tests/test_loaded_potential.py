@@ -67,3 +67,80 @@ def test_generalized_force_is_the_gradient_of_the_potential():
         e[k] = h
         dG = (pot.evaluate(pin.integrate(model, q, e), rest, F, 1.0, hessian=False).G - pot.evaluate(pin.integrate(model, q, -e), rest, F, 1.0, hessian=False).G) / (2 * h)
         assert np.abs(dG[pot.x_cols] - ev.A[pot.x_cols, k]).max() < 1e-5 * np.abs(ev.A).max()
+
+
+# -- a link spring's force and Hessian: the compiled backend against mpmath ---------------------------
+
+
+def _mp_spring_energy(R, p, K, e):
+    """1/2 xi^T K xi, xi = log6(M exp6(e)), M = (R, p), in mpmath: log6 written from its definition
+    (w = log3 by atan2 of the rotation's sine and cosine, v = V(w)^-1 p), exp6 by Rodrigues."""
+    import mpmath as mp
+
+    def skew(v):
+        return mp.matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+    lin, ang = mp.matrix(e[:3]), mp.matrix(e[3:])
+    th = mp.sqrt(sum(x**2 for x in ang))
+    W = skew(ang)
+    E3 = mp.eye(3) + (mp.sin(th) / th * W + (1 - mp.cos(th)) / th**2 * W * W if th else 0 * W)
+    V = mp.eye(3) + ((1 - mp.cos(th)) / th**2 * W + (th - mp.sin(th)) / th**3 * W * W if th else 0 * W)
+    R2, p2 = R * E3, p + R * (V * lin)
+    a = mp.matrix([R2[2, 1] - R2[1, 2], R2[0, 2] - R2[2, 0], R2[1, 0] - R2[0, 1]])
+    t = mp.atan2(mp.sqrt(sum(x**2 for x in a)) / 2, (R2[0, 0] + R2[1, 1] + R2[2, 2] - 1) / 2)
+    w = a * (t / mp.sin(t) / 2)
+    Wt = skew(w)
+    Vinv = mp.eye(3) - Wt / 2 + (1 - t * mp.sin(t) / (2 * (1 - mp.cos(t)))) / t**2 * Wt * Wt
+    xi = mp.matrix(list(Vinv * p2) + list(w))
+    return (xi.T * K * xi)[0] / 2
+
+
+@pytest.mark.parametrize("angle", [1e-7, 5e-5, 1.3e-4, 1e-3, 2e-2, 0.7, 2.5])
+def test_compiled_link_spring_against_mpmath(angle):
+    """stiffpin.kernels.springs (the numba backend's link spring): its force to 1e-14 of an mpmath
+    gradient of the spring's energy, its Hessian (central differences of step 1e-4) to 1e-8 of the
+    mpmath second derivative, at angles that span the series switches; Pinocchio's log maps (the
+    NumPy reference) agree to 1e-7 (they lose digits of Jlog6's beta between 1e-4 and 1e-2 rad:
+    1.6e-8 of the force at 1.3e-4 rad)."""
+    import mpmath as mp
+
+    from stiffpin import backends
+
+    rng = np.random.default_rng(int(angle * 1e9) % 2**32)
+    axis = rng.standard_normal(3)
+    R = pin.exp3(angle * axis / np.linalg.norm(axis))
+    p = 1e-3 * rng.standard_normal(3)
+    B = rng.standard_normal((6, 6))
+    K = np.diag([3e7] * 3 + [2e5] * 3) + 1e4 * (B @ B.T)
+    q7 = pin.SE3ToXYZQUAT(pin.SE3(R, p))
+    f, H = backends.get("numba").link_spring(q7, K, True)
+    f_ref, H_ref = backends.get("numpy").link_spring(q7, K, True)
+    with mp.workdps(40):
+        # the placement the kernels read (q7), as an exact rotation: its unit quaternion's matrix
+        x, y, z, w = (mp.mpf(float(c)) for c in q7[3:])
+        n = mp.sqrt(x * x + y * y + z * z + w * w)
+        x, y, z, w = x / n, y / n, z / n, w / n
+        Rm = mp.matrix([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        pm, Km = mp.matrix([mp.mpf(float(c)) for c in q7[:3]]), mp.matrix(K.tolist())
+        h = mp.mpf("1e-12")
+        f_mp, H_mp = np.empty(6), np.empty((6, 6))
+        for i in range(6):
+            e = [0] * 6
+            e[i] = h
+            plus = _mp_spring_energy(Rm, pm, Km, e)
+            e[i] = -h
+            f_mp[i] = float((plus - _mp_spring_energy(Rm, pm, Km, e)) / (2 * h))
+            for j in range(i, 6):
+                corner = []
+                for si, sj in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+                    e = [0] * 6
+                    e[i] += si * h
+                    e[j] += sj * h
+                    corner.append(_mp_spring_energy(Rm, pm, Km, e))
+                H_mp[i, j] = H_mp[j, i] = float((corner[0] - corner[1] - corner[2] + corner[3]) / (4 * h * h))
+    assert np.abs(f - f_mp).max() < 1e-14 * np.abs(f_mp).max()
+    assert np.abs(0.5 * (H + H.T) - H_mp).max() < 1e-8 * np.abs(H_mp).max()
+    assert np.abs(f_ref - f_mp).max() < 1e-7 * np.abs(f_mp).max()
+    assert np.abs(H - H_ref).max() < 1e-6 * np.abs(H_mp).max()

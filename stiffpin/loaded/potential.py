@@ -28,7 +28,11 @@ with ``g`` from ``pin.computeGeneralizedGravity``, ``dg/dq`` from
 (``pin.computeJointKinematicHessians``, see :func:`frame_jacobian_hessian`). ``hess E`` is
 ``K`` on joint springs; on a link spring it is the derivative of ``Jlog6(M)^T K log6(M)``,
 taken by central differences of that closed form with step :data:`SPRING_HESSIAN_STEP` (the
-log map's second derivative has no Pinocchio binding). See docs/loaded.md.
+log map's second derivative has no Pinocchio binding). The robot's backend computes a link
+spring's part (:meth:`stiffpin.backends.Backend.link_spring`): the NumPy reference with
+Pinocchio's ``log6`` and ``Jlog6`` (:func:`link_spring`), the numba backend compiled
+(:mod:`stiffpin.kernels.springs`, 15 times faster, and accurate to round-off where Pinocchio's
+Jlog6 loses up to 8 digits of a coefficient: 1.6e-8 of the force at 1.3e-4 rad). See docs/loaded.md.
 """
 
 from __future__ import annotations
@@ -120,7 +124,7 @@ class ChainPotential:
                 self.spring_diag[col] = chain.K_theta[at, at]
             elif c.index == 0:
                 joint = next(self.model.joints[j] for j in range(1, self.model.njoints) if self.model.joints[j].idx_v == col)
-                self.link_blocks.append((col, int(joint.idx_q), np.array(chain.K_theta[at : at + 6, at : at + 6])))
+                self.link_blocks.append((col, int(joint.idx_q), np.ascontiguousarray(chain.K_theta[at : at + 6, at : at + 6], float)))
             at += 1
         link_cols = {b[0] + i for b in self.link_blocks for i in range(6)}
         passive = set(int(c) for c in chain.q_cols)
@@ -159,11 +163,12 @@ class ChainPotential:
         delta = pin.difference(model, qm_rest, qm)
         G = self.spring_diag * delta - J.T @ wrench
         A = np.diag(self.spring_diag) if hessian else None
+        backend = self.chain.backend
         for col, iq, K in self.link_blocks:
-            M = pin.XYZQUATToSE3(qm[iq : iq + 7])
-            G[col : col + 6] += _link_spring_force(M, K)
+            f, H = backend.link_spring(qm[iq : iq + 7], K, hessian)
+            G[col : col + 6] += f
             if hessian:
-                A[col : col + 6, col : col + 6] += _link_spring_hessian(M, K)
+                A[col : col + 6, col : col + 6] += H
         if gravity:
             G += gravity * pin.computeGeneralizedGravity(model, data, qm)
             if hessian:
@@ -172,6 +177,14 @@ class ChainPotential:
             pin.computeJointKinematicHessians(model, data)
             A -= np.einsum("aik,a->ik", frame_jacobian_hessian(model, data, fid), wrench)
         return Evaluation(G, A, J, placement, delta[self.chain.theta_cols])
+
+
+def link_spring(xyzquat: np.ndarray, K: np.ndarray, hessian: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """The NumPy backend's :meth:`~stiffpin.backends.Backend.link_spring`: Pinocchio's log maps
+    (the compiled backend's is :func:`stiffpin.kernels.springs.link_spring`).
+    """
+    M = pin.XYZQUATToSE3(xyzquat)
+    return _link_spring_force(M, K), (_link_spring_hessian(M, K) if hessian else None)
 
 
 def _link_spring_force(M: pin.SE3, K: np.ndarray) -> np.ndarray:
