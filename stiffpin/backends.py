@@ -62,10 +62,8 @@ class Backend:
         """Eq. (5) with every leg at the reference point: K_legs (G, N, 6, 6) -> (N, 6, 6)."""
         raise NotImplementedError
 
-    def link_spring(self, xyzquat: np.ndarray, K: np.ndarray, hessian: bool) -> tuple[np.ndarray, np.ndarray | None]:
-        """A link spring's generalized force (6,) at its free-flyer placement ``xyzquat`` (7,) and,
-        with ``hessian``, its loaded Hessian (6, 6) (:mod:`stiffpin.loaded.potential`).
-        """
+    def chain_potential(self, pot, qm: np.ndarray, qm_rest: np.ndarray, wrench: np.ndarray, gravity: float, hessian: bool):
+        """A chain's loaded generalized force and Hessian: :meth:`stiffpin.loaded.potential.ChainPotential.evaluate`."""
         raise NotImplementedError
 
     def __repr__(self) -> str:
@@ -93,10 +91,8 @@ class NumpyBackend(Backend):
     def aggregate(self, K_legs):
         return sm.aggregate(np.moveaxis(K_legs, 0, -3))
 
-    def link_spring(self, xyzquat, K, hessian):
-        from stiffpin.loaded import potential
-
-        return potential.link_spring(xyzquat, K, hessian)
+    def chain_potential(self, pot, qm, qm_rest, wrench, gravity, hessian):
+        return pot.reference_evaluation(qm, qm_rest, wrench, gravity, hessian)
 
 
 class NumbaBackend(Backend):
@@ -129,13 +125,8 @@ class NumbaBackend(Backend):
         legs.aggregate(K_legs, total)
         return total
 
-    def link_spring(self, xyzquat, K, hessian):
-        from stiffpin.kernels import springs
-        from stiffpin.loaded.potential import SPRING_HESSIAN_STEP
-
-        f, H = np.empty(6), np.empty((6, 6)) if hessian else np.empty((0, 0))
-        springs.link_spring(np.ascontiguousarray(xyzquat, float), K, SPRING_HESSIAN_STEP, f, H, hessian)
-        return f, (H if hessian else None)
+    def chain_potential(self, pot, qm, qm_rest, wrench, gravity, hessian):
+        return pot.compiled_evaluation(qm, qm_rest, wrench, gravity, hessian)
 
 
 _BACKENDS = {"numpy": NumpyBackend(), "numba": NumbaBackend()}

@@ -97,14 +97,15 @@ def _mp_spring_energy(R, p, K, e):
 
 @pytest.mark.parametrize("angle", [1e-7, 5e-5, 1.3e-4, 1e-3, 2e-2, 0.7, 2.5])
 def test_compiled_link_spring_against_mpmath(angle):
-    """stiffpin.kernels.springs (the numba backend's link spring): its force to 1e-14 of an mpmath
+    """stiffpin.kernels.loaded (the numba backend's link spring): its force to 1e-14 of an mpmath
     gradient of the spring's energy, its Hessian (central differences of step 1e-4) to 1e-8 of the
     mpmath second derivative, at angles that span the series switches; Pinocchio's log maps (the
     NumPy reference) agree to 1e-7 (they lose digits of Jlog6's beta between 1e-4 and 1e-2 rad:
     1.6e-8 of the force at 1.3e-4 rad)."""
     import mpmath as mp
 
-    from stiffpin import backends
+    from stiffpin.kernels.loaded import link_spring
+    from stiffpin.loaded import potential
 
     rng = np.random.default_rng(int(angle * 1e9) % 2**32)
     axis = rng.standard_normal(3)
@@ -113,8 +114,9 @@ def test_compiled_link_spring_against_mpmath(angle):
     B = rng.standard_normal((6, 6))
     K = np.diag([3e7] * 3 + [2e5] * 3) + 1e4 * (B @ B.T)
     q7 = pin.SE3ToXYZQUAT(pin.SE3(R, p))
-    f, H = backends.get("numba").link_spring(q7, K, True)
-    f_ref, H_ref = backends.get("numpy").link_spring(q7, K, True)
+    f, H = np.empty(6), np.empty((6, 6))
+    link_spring(q7, K, potential.SPRING_HESSIAN_STEP, f, H, True)
+    f_ref, H_ref = potential.link_spring(q7, K, True)
     with mp.workdps(40):
         # the placement the kernels read (q7), as an exact rotation: its unit quaternion's matrix
         x, y, z, w = (mp.mpf(float(c)) for c in q7[3:])
@@ -144,3 +146,57 @@ def test_compiled_link_spring_against_mpmath(angle):
     assert np.abs(0.5 * (H + H.T) - H_mp).max() < 1e-8 * np.abs(H_mp).max()
     assert np.abs(f_ref - f_mp).max() < 1e-7 * np.abs(f_mp).max()
     assert np.abs(H - H_ref).max() < 1e-6 * np.abs(H_mp).max()
+
+
+# -- the compiled potential against the reference ------------------------------------------------------
+
+
+def _chains_with_their_kinds():
+    """(label, chain): arms with joint and link springs, a planar arm, and zoo legs with passive joints."""
+    import sys
+
+    sys.path.insert(0, str(MODELS.parent))
+    from models import zoo
+
+    out = []
+    for name in ("ur5.stiffpin.xml", "panda.stiffpin.xml", "planar_arm.urdf"):
+        out.append((name, stiffpin.load(MODELS / name).chain()))
+    for name in ("beam_tripod", "delta", "ups6_spin"):
+        robot = stiffpin.load(zoo.path(name))
+        out.append((name, robot.legs[0].chain))
+    return out
+
+
+def test_compiled_potential_is_the_reference():
+    """ChainPotential.evaluate on the numba backend (kernels.loaded: the kinematic Hessian in closed
+    form, the link springs compiled) against the NumPy reference (Pinocchio's frame Jacobian,
+    kinematic Hessian and log maps): G, A, J, the placement and the spring deflections to 1e-12 of
+    their scale with the link springs at rest (the log maps exact there), to 1e-7 deflected by ~1e-3
+    (Pinocchio's Jlog6 loses digits there, test_compiled_link_spring_against_mpmath)."""
+    from stiffpin import backends
+
+    rng = np.random.default_rng(11)
+    for label, chain in _chains_with_their_kinds():
+        pot = potential(chain)
+        model = pot.model
+        for trial in range(4):
+            rest = pin.randomConfiguration(model, np.maximum(model.lowerPositionLimit, -1.5), np.minimum(model.upperPositionLimit, 1.5))
+            for _, iq, _ in pot.link_blocks:
+                rest[iq : iq + 7] = [0, 0, 0, 0, 0, 0, 1]
+            dv = np.zeros(model.nv)
+            dv[pot.x_cols] = 1e-3 * rng.standard_normal(len(pot.x_cols))
+            if trial % 2 == 0:
+                for col, _, _ in pot.link_blocks:
+                    dv[col : col + 6] = 0.0
+            q = pin.integrate(model, rest, dv)
+            wrench = rng.standard_normal(6) * [300, 300, 300, 30, 30, 30]
+            gravity = [0.0, 1.0, 0.5, 1.0][trial]
+            ref = backends.get("numpy").chain_potential(pot, q, rest, wrench, gravity, True)
+            got = backends.get("numba").chain_potential(pot, q, rest, wrench, gravity, True)
+            tol = 1e-12 if trial % 2 == 0 else 1e-7
+            for what in ("G", "A", "J", "placement", "theta"):
+                a, b = getattr(got, what), getattr(ref, what)
+                scale = max(np.abs(b).max(), 1.0)
+                assert np.abs(a - b).max() <= tol * scale, (label, trial, what, np.abs(a - b).max() / scale)
+            light = backends.get("numba").chain_potential(pot, q, rest, wrench, gravity, False)
+            assert light.A is None and np.abs(light.G - got.G).max() <= 1e-14 * max(np.abs(got.G).max(), 1.0)

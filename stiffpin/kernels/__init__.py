@@ -121,7 +121,7 @@ KERNEL_FOLDERS = ("kernels", "ik")
 #: leave stale kernels; a stamp over these files in each cache folder removes the cache when any
 #: of them changes (:func:`refresh_stale_cache`; tests/test_kernel_cache.py checks the list
 #: against the kernels' imports).
-COMPILED_SOURCES = ("kernels/serial.py", "kernels/metrics.py", "kernels/legs.py", "kernels/dense.py", "kernels/springs.py", "ik/kernels.py", "ik/status.py",
+COMPILED_SOURCES = ("kernels/serial.py", "kernels/metrics.py", "kernels/legs.py", "kernels/dense.py", "kernels/loaded.py", "ik/kernels.py", "ik/status.py",
                     "tolerances.py")
 #: The stamp's file name in each cache folder.
 STAMP = "stiffpin-sources.sha256"
@@ -220,7 +220,7 @@ def is_cached() -> bool:
 
 #: The kernel modules in groups of about equal compile time (each some 20-25 s of one core on
 #: the README's machine): :func:`warm_up` compiles the groups side by side.
-WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.legs"), ("stiffpin.ik.kernels", "stiffpin.kernels.metrics", "stiffpin.kernels.springs"))
+WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.legs"), ("stiffpin.ik.kernels", "stiffpin.kernels.metrics", "stiffpin.kernels.loaded"))
 
 
 def _warm_up_modules(names) -> None:

@@ -28,11 +28,13 @@ with ``g`` from ``pin.computeGeneralizedGravity``, ``dg/dq`` from
 (``pin.computeJointKinematicHessians``, see :func:`frame_jacobian_hessian`). ``hess E`` is
 ``K`` on joint springs; on a link spring it is the derivative of ``Jlog6(M)^T K log6(M)``,
 taken by central differences of that closed form with step :data:`SPRING_HESSIAN_STEP` (the
-log map's second derivative has no Pinocchio binding). The robot's backend computes a link
-spring's part (:meth:`stiffpin.backends.Backend.link_spring`): the NumPy reference with
-Pinocchio's ``log6`` and ``Jlog6`` (:func:`link_spring`), the numba backend compiled
-(:mod:`stiffpin.kernels.springs`, 15 times faster, and accurate to round-off where Pinocchio's
-Jlog6 loses up to 8 digits of a coefficient: 1.6e-8 of the force at 1.3e-4 rad). See docs/loaded.md.
+log map's second derivative has no Pinocchio binding). The robot's backend computes G and A
+(:meth:`stiffpin.backends.Backend.chain_potential`): the NumPy reference with Pinocchio's frame
+Jacobian, kinematic Hessian, ``log6`` and ``Jlog6``; the numba backend from one call of
+Pinocchio's joint Jacobians, the kinematic Hessian in closed form and the link springs compiled
+(:mod:`stiffpin.kernels.loaded`: several times faster, and accurate to round-off where
+Pinocchio's Jlog6 loses up to 8 digits of a coefficient, 1.6e-8 of the force at 1.3e-4 rad).
+See docs/loaded.md.
 """
 
 from __future__ import annotations
@@ -147,7 +149,9 @@ class ChainPotential:
         return thread_data(self._local, self.model)
 
     def evaluate(self, qm: np.ndarray, qm_rest: np.ndarray, wrench: np.ndarray, gravity: float, hessian: bool = True) -> Evaluation:
-        """G (and A) at chain configuration ``qm`` with rest ``qm_rest``, load (wrench, gravity scale).
+        """G (and A) at chain configuration ``qm`` with rest ``qm_rest``, load (wrench, gravity scale),
+        computed by the robot's backend (:meth:`stiffpin.backends.Backend.chain_potential`: the
+        NumPy reference :meth:`reference_evaluation` or the compiled :meth:`compiled_evaluation`).
 
         Parameters
         ----------
@@ -155,6 +159,10 @@ class ChainPotential:
         wrench: array, shape (6,) [N, N·m], world-aligned axes at the endpoint's origin.
         gravity: the factor on the URDF's gravity (0: none, 1: the model's).
         """
+        return self.chain.backend.chain_potential(self, qm, qm_rest, wrench, gravity, hessian)
+
+    def reference_evaluation(self, qm, qm_rest, wrench, gravity, hessian=True) -> Evaluation:
+        """:meth:`evaluate` by Pinocchio: its frame Jacobian, kinematic Hessian, log maps (the NumPy backend's)."""
         model, data, fid = self.model, self.data, self.frame_id
         pin.computeJointJacobians(model, data, qm)
         pin.updateFramePlacements(model, data)
@@ -163,9 +171,8 @@ class ChainPotential:
         delta = pin.difference(model, qm_rest, qm)
         G = self.spring_diag * delta - J.T @ wrench
         A = np.diag(self.spring_diag) if hessian else None
-        backend = self.chain.backend
         for col, iq, K in self.link_blocks:
-            f, H = backend.link_spring(qm[iq : iq + 7], K, hessian)
+            f, H = link_spring(qm[iq : iq + 7], K, hessian)
             G[col : col + 6] += f
             if hessian:
                 A[col : col + 6, col : col + 6] += H
@@ -178,10 +185,52 @@ class ChainPotential:
             A -= np.einsum("aik,a->ik", frame_jacobian_hessian(model, data, fid), wrench)
         return Evaluation(G, A, J, placement, delta[self.chain.theta_cols])
 
+    @functools.cached_property
+    def _compiled_layout(self) -> tuple:
+        """What :func:`stiffpin.kernels.loaded.chain_potential` reads of the chain besides the
+        configuration: the link springs as arrays, which columns support which, and the endpoint.
+        """
+        model = self.model
+        joint_of = np.empty(model.nv, np.int64)
+        for j in range(1, model.njoints):
+            joint_of[model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = j
+        ancestors = [set(int(a) for a in model.supports[j]) for j in range(model.njoints)]
+        supports = np.array([[int(joint_of[k]) in ancestors[int(joint_of[i])] for i in range(model.nv)] for k in range(model.nv)], dtype=bool)
+        endpoint = ancestors[int(model.frames[self.frame_id].parentJoint)]
+        in_support = np.array([int(j) in endpoint for j in joint_of], dtype=bool)
+        cols = np.array([b[0] for b in self.link_blocks], np.int64)
+        iqs = np.array([b[1] for b in self.link_blocks], np.int64)
+        Ks = np.ascontiguousarray(np.array([b[2] for b in self.link_blocks], float).reshape(-1, 6, 6))
+        return cols, iqs, Ks, supports, in_support, np.ascontiguousarray(self.spring_diag, float)
+
+    def compiled_evaluation(self, qm, qm_rest, wrench, gravity, hessian=True) -> Evaluation:
+        """:meth:`evaluate` by :func:`stiffpin.kernels.loaded.chain_potential` from one call of
+        Pinocchio's joint Jacobians and its gravity terms (the numba backend's).
+        """
+        from stiffpin.kernels import loaded
+
+        model, data, fid = self.model, self.data, self.frame_id
+        cols, iqs, Ks, supports, in_support, diag = self._compiled_layout
+        nv = model.nv
+        S = np.asarray(pin.computeJointJacobians(model, data, qm)).reshape(6, nv)  # (6,) for one column
+        M = pin.updateFramePlacement(model, data, fid)
+        if gravity:
+            G = gravity * np.asarray(pin.computeGeneralizedGravity(model, data, qm)).reshape(nv)
+            A = gravity * np.asarray(pin.computeGeneralizedGravityDerivatives(model, data, qm)).reshape(nv, nv) if hessian else np.empty((0, 0))
+        else:
+            G, A = np.zeros(nv), (np.zeros((nv, nv)) if hessian else np.empty((0, 0)))
+        delta = pin.difference(model, qm_rest, qm)
+        J = np.empty((6, nv))
+        w = np.ascontiguousarray(wrench, float)
+        loaded.chain_potential(np.ascontiguousarray(S), np.ascontiguousarray(M.translation), w, np.asarray(delta, float).reshape(nv), diag, cols, iqs, Ks,
+                               np.ascontiguousarray(qm, float), SPRING_HESSIAN_STEP, supports, in_support, hessian, G, A, J)
+        return Evaluation(G, A if hessian else None, J, M.homogeneous, delta[self.chain.theta_cols])
+
 
 def link_spring(xyzquat: np.ndarray, K: np.ndarray, hessian: bool) -> tuple[np.ndarray, np.ndarray | None]:
-    """The NumPy backend's :meth:`~stiffpin.backends.Backend.link_spring`: Pinocchio's log maps
-    (the compiled backend's is :func:`stiffpin.kernels.springs.link_spring`).
+    """A link spring's force (6,) at its free-flyer placement ``xyzquat`` (7,) and, with ``hessian``,
+    its Hessian (6, 6): Pinocchio's log maps (the compiled backend's is
+    :func:`stiffpin.kernels.loaded.link_spring`).
     """
     M = pin.XYZQUATToSE3(xyzquat)
     return _link_spring_force(M, K), (_link_spring_hessian(M, K) if hessian else None)

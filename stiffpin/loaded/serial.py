@@ -57,7 +57,7 @@ def analyze_state(pot: ChainPotential, qm_rest: np.ndarray, state: solve.State, 
     For a pinned state (``state.wrench`` set) the load on the endpoint is that reaction.
     """
     w = wrench if state.wrench is None else state.wrench
-    ev = pot.evaluate(state.qm, qm_rest, w, gravity)
+    ev = state.evaluation_under(w, gravity) or pot.evaluate(state.qm, qm_rest, w, gravity)
     x = pot.x_cols
     A = ev.A[np.ix_(x, x)]
     K_t, parts = solve.tangent_stiffness(A, ev.J[:, x], pot.n_springs, pot.chain.characteristic_length)

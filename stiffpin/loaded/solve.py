@@ -53,6 +53,16 @@ class State:
     #: error left along them, N^T D^-1 e (the platform closes it).
     rigid_basis: np.ndarray | None = None
     rigid_error: np.ndarray | None = None
+    #: The potential evaluated here (with its Hessian) under ``load`` (wrench, gravity): what the
+    #: stability check and the tangent stiffness read, not evaluated twice.
+    evaluation: object | None = None
+    load: tuple | None = None
+
+    def evaluation_under(self, wrench: np.ndarray, gravity: float):
+        """The kept evaluation where it was made under (wrench, gravity), else None."""
+        if self.evaluation is None or self.load is None or self.load[1] != gravity or not np.array_equal(self.load[0], wrench):
+            return None
+        return self.evaluation
 
 
 def solve_or_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -170,10 +180,16 @@ class ChainPath:
 
     def correct(self, factor, predicted, mode):
         qm, its = newton_free(self.pot, predicted.qm, self.qm_rest, factor * self.wrench, factor * self.gravity, mode)
-        return (None if qm is None else State(qm, None, its)), its
+        return (None if qm is None else self.state(factor, qm, its)), its
+
+    def state(self, factor, qm, iterations=0) -> State:
+        """The state at ``qm`` under ``factor`` times the load, with its evaluation."""
+        load = (factor * self.wrench, factor * self.gravity)
+        return State(qm, None, iterations, evaluation=self.pot.evaluate(qm, self.qm_rest, *load), load=load)
 
     def classify(self, factor, state):
-        ev = self.pot.evaluate(state.qm, self.qm_rest, factor * self.wrench, factor * self.gravity)
+        load = (factor * self.wrench, factor * self.gravity)
+        ev = state.evaluation_under(*load) or self.pot.evaluate(state.qm, self.qm_rest, *load)
         x = self.pot.x_cols
         A = ev.A[np.ix_(x, x)]
         return stability_of(A, self.pot.n_springs, load_terms(self.pot, factor * self.wrench, factor * self.gravity), self.scale)
@@ -184,7 +200,7 @@ class ChainPath:
 
     def start(self) -> stability.PathPoint:
         """The rest configuration at factor 0."""
-        state = State(self.qm_rest.copy())
+        state = self.state(0.0, self.qm_rest.copy())
         return stability.PathPoint(0.0, state, *self.classify(0.0, state))
 
 
@@ -219,7 +235,7 @@ def free_equilibrium(pot, qm_rest, wrench, gravity, start: stability.PathEnd | N
     if end.critical is not None:
         raise EquilibriumError(stability.stop_message(end.critical), end.critical)
     state = end.point.state
-    return State(state.qm, None, end.iterations, end.steps), end
+    return State(state.qm, None, end.iterations, end.steps, evaluation=state.evaluation, load=state.load), end
 
 
 def endpoint_error(T_target: np.ndarray, T: np.ndarray) -> np.ndarray:

@@ -1,6 +1,19 @@
-"""A link spring's generalized force and loaded Hessian, compiled: the numba backend's
-:meth:`stiffpin.backends.Backend.link_spring` (the reference is Pinocchio's ``log6`` and
-``Jlog6`` in :mod:`stiffpin.loaded.potential`).
+"""A chain's loaded potential compiled: the numba backend's generalized force G and loaded
+Hessian A (:meth:`stiffpin.backends.Backend.chain_potential`; the reference is
+:meth:`stiffpin.loaded.potential.ChainPotential.reference_evaluation`, Pinocchio's kinematic
+Hessian and log maps).
+
+:func:`chain_potential` assembles G and A from the chain's WORLD joint Jacobian (one
+``pinocchio.computeJointJacobians``), the endpoint's position, and Pinocchio's gravity terms:
+
+- the endpoint's LOCAL_WORLD_ALIGNED columns J_i = (v_i + w_i x p, w_i) of the world twists
+  S_i = (v_i, w_i) of the joints that support it;
+- the load's Hessian term sum_a F_a dJ_a/dq from the kinematic Hessian in closed form: along
+  ``q + t e_k`` a column of a joint supported by k's (or k's own) turns with S_k,
+  dS_i = [S_k, S_i] = (w_k x v_i - w_i x v_k, w_k x w_i), the others stay, and the endpoint
+  moves by J_k's linear part, so dJ_i = (dv_i + dw_i x p + w_i x J_k,lin, dw_i)
+  (tests/test_loaded_potential.py checks it against Pinocchio's kinematic Hessian to 1e-14);
+- the link springs' force and Hessian (:func:`link_spring`).
 
 A link spring of stiffness K (6x6) deflected to the placement M = (R, p) of its free-flyer joint
 stores ``E = 1/2 log6(M)^T K log6(M)``; its generalized force along ``M exp(v)`` is
@@ -152,8 +165,8 @@ def _force(R, p, K, f, xi, J, A, C, w):
         f[i] = s
 
 
-@kernels.jit
-def link_spring(xyzquat, K, step, f, H, hessian):
+@inline
+def _link_spring(xyzquat, K, step, f, H, hessian):
     """A link spring's force f (6,) at the free-flyer placement ``xyzquat`` (x, y, z, qx, qy, qz,
     qw) and, with ``hessian``, its Hessian H (6, 6) by central differences of step ``step`` along
     ``M exp(+-step e_k)`` (a translation R step e_k, a rotation about the k-th axis).
@@ -190,9 +203,87 @@ def link_spring(xyzquat, K, step, f, H, hessian):
             H[i, k] = (fp[i] - fm[i]) / (2.0 * step)
 
 
+@kernels.jit
+def link_spring(xyzquat, K, step, f, H, hessian):
+    """:func:`_link_spring`, called from Python (the tests)."""
+    _link_spring(xyzquat, K, step, f, H, hessian)
+
+
+@kernels.jit
+def chain_potential(S, p, wrench, delta, spring_diag, link_cols, link_iq, link_K, qm, step, supports, in_support, hessian, G, A, J):
+    """A chain's G (nv,), A (nv, nv) (with ``hessian``) and endpoint Jacobian J (6, nv), see the
+    module's text; G and A arrive holding the gravity terms (s g, s dg/dq, or zeros).
+
+    Parameters
+    ----------
+    S: (6, nv) WORLD joint Jacobian; p: (3,) the endpoint's position; wrench: (6,) at p, world axes;
+    delta: (nv,) ``difference(q_rest, q)``; spring_diag: (nv,) joint springs' k on their column;
+    link_cols, link_iq: (L,) a link spring's first v column and q index; link_K: (L, 6, 6);
+    qm: (nq,); step: the link springs' Hessian step; supports: (nv, nv) bool, [k, i] whether
+    column k's joint supports column i's (is it or an ancestor); in_support: (nv,) bool, whether
+    the column's joint supports the endpoint.
+    """
+    nv = S.shape[1]
+    for i in range(nv):
+        if in_support[i]:
+            w0, w1, w2 = S[3, i], S[4, i], S[5, i]
+            J[0, i] = S[0, i] + w1 * p[2] - w2 * p[1]
+            J[1, i] = S[1, i] + w2 * p[0] - w0 * p[2]
+            J[2, i] = S[2, i] + w0 * p[1] - w1 * p[0]
+            J[3, i], J[4, i], J[5, i] = w0, w1, w2
+        else:
+            for a in range(6):
+                J[a, i] = 0.0
+    for i in range(nv):
+        s = spring_diag[i] * delta[i]
+        for a in range(6):
+            s -= J[a, i] * wrench[a]
+        G[i] += s
+        if hessian:
+            A[i, i] += spring_diag[i]
+    f, H = np.empty(6), np.empty((6, 6))
+    for b in range(link_cols.shape[0]):
+        c = link_cols[b]
+        _link_spring(qm[link_iq[b] : link_iq[b] + 7], link_K[b], step, f, H, hessian)
+        for i in range(6):
+            G[c + i] += f[i]
+            if hessian:
+                for k in range(6):
+                    A[c + i, c + k] += H[i, k]
+    if not hessian:
+        return
+    fx, fy, fz = wrench[0], wrench[1], wrench[2]
+    # p x f + m: the moment term of F . dJ
+    mx = p[1] * fz - p[2] * fy + wrench[3]
+    my = p[2] * fx - p[0] * fz + wrench[4]
+    mz = p[0] * fy - p[1] * fx + wrench[5]
+    for i in range(nv):
+        if not in_support[i]:
+            continue
+        vi0, vi1, vi2, wi0, wi1, wi2 = S[0, i], S[1, i], S[2, i], S[3, i], S[4, i], S[5, i]
+        # f x w_i: the endpoint's motion term, f . (w_i x J_k,lin) = J_k,lin . (f x w_i)
+        c0, c1, c2 = fy * wi2 - fz * wi1, fz * wi0 - fx * wi2, fx * wi1 - fy * wi0
+        for k in range(nv):
+            if not in_support[k]:
+                continue
+            term = J[0, k] * c0 + J[1, k] * c1 + J[2, k] * c2
+            if supports[k, i]:
+                vk0, vk1, vk2, wk0, wk1, wk2 = S[0, k], S[1, k], S[2, k], S[3, k], S[4, k], S[5, k]
+                dv0 = (wk1 * vi2 - wk2 * vi1) - (wi1 * vk2 - wi2 * vk1)
+                dv1 = (wk2 * vi0 - wk0 * vi2) - (wi2 * vk0 - wi0 * vk2)
+                dv2 = (wk0 * vi1 - wk1 * vi0) - (wi0 * vk1 - wi1 * vk0)
+                dw0, dw1, dw2 = wk1 * wi2 - wk2 * wi1, wk2 * wi0 - wk0 * wi2, wk0 * wi1 - wk1 * wi0
+                term += fx * dv0 + fy * dv1 + fz * dv2 + mx * dw0 + my * dw1 + mz * dw2
+            A[i, k] -= term
+
+
 def warm_up() -> None:
-    """Compile (or load from the cache) this module's kernel."""
+    """Compile (or load from the cache) this module's kernels."""
     if not kernels.available():
         return
     H = np.empty((6, 6))
     link_spring(np.array([0.0, 0, 0, 0, 0, 0, 1]), np.eye(6), 1e-4, np.empty(6), H, True)
+    nv = 7
+    chain_potential(np.eye(6, nv), np.zeros(3), np.ones(6), np.zeros(nv), np.ones(nv), np.array([1], np.int64), np.array([1], np.int64),
+                    np.eye(6)[None], np.array([0.0, 0, 0, 0, 0, 0, 1, 0]), 1e-4, np.ones((nv, nv), np.bool_), np.ones(nv, np.bool_), True,
+                    np.zeros(nv), np.zeros((nv, nv)), np.empty((6, nv)))
