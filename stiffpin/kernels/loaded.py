@@ -48,7 +48,7 @@ HALF_TURN_GAP = 1e-6
 
 @inline
 def _log3(R, w):
-    """w = log3(R) (3,), returns its angle theta in [0, pi]."""
+    """The rotation vector log3(R) into w (3,); returns its angle theta in [0, pi]."""
     a0, a1, a2 = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
     s = 0.5 * math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
     c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
@@ -86,7 +86,7 @@ def _half_cot(theta):
 
 @inline
 def _beta(theta):
-    """beta = 1/t^2 - sin t / (2 t (1 - cos t)) and beta'(t) / t."""
+    """Jlog6's coefficients: beta = 1/t^2 - sin t / (2 t (1 - cos t)) and beta'(t) / t."""
     t2 = theta * theta
     if theta < BETA_SERIES_ANGLE:
         beta = 1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 + t2 * (1.0 / 47900160.0 + t2 * (
@@ -119,7 +119,7 @@ def _jlog3(theta, w, out):
 
 @inline
 def _force(R, p, K, f, xi, J, A, C, w):
-    """f = Jlog6(M)^T K log6(M) for M = (R, p), with scratch xi (6,), J (6, 6), A, C (3, 3), w (3,)."""
+    """The spring force Jlog6(M)^T K log6(M) into f, M = (R, p); scratch xi (6,), J (6, 6), A, C (3, 3), w (3,)."""
     theta = _log3(R, w)
     t2 = theta * theta
     alpha = _half_cot(theta)
