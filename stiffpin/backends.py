@@ -34,11 +34,14 @@ class Backend:
     world_jacobians: whether :meth:`serial` takes the WORLD joint Jacobians of a chain's probe
         model (:attr:`stiffpin.chain.Chain.probe`, cheaper for Pinocchio than frame Jacobians).
     map_metrics: whether the map's rank-6 points take :mod:`stiffpin.kernels.metrics`.
+    lanes_equilibria: whether a serial robot's batch of loaded equilibria starts in the compiled
+        lanes (:func:`stiffpin.loaded.solve.lane_equilibria`).
     """
 
     name = ""
     world_jacobians = False
     map_metrics = False
+    lanes_equilibria = False
 
     def serial(self, chain, J: np.ndarray, probe: np.ndarray | None = None, out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The chain's ``auto`` stiffness from its model's frame Jacobians J (N, 6, nv) (with
@@ -101,6 +104,7 @@ class NumbaBackend(Backend):
     name = "numba"
     world_jacobians = True
     map_metrics = True
+    lanes_equilibria = True
 
     def serial(self, chain, J, probe=None, out=None):
         return chain.kernel.stiffness(J, probe if probe is not None else chain.kernel.no_probe, out)

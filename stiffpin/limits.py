@@ -122,6 +122,15 @@ def outside_limits(model: pin.Model, periodic: np.ndarray, q: np.ndarray) -> dic
     return named_outside_limits(model, periodic, {model.names[j.id]: float(q[j.idx_q]) for j in model.joints[1:] if j.nq == 1})
 
 
+def rows_within_limits(model: pin.Model, periodic: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """Per row of Q (N, nq), whether every 1-coordinate joint is within its limits, by the rule of
+    :func:`outside_limits` (a row with a NaN is not).
+    """
+    idx = np.array([j.idx_q for j in model.joints[1:] if j.nq == 1], dtype=int)
+    lower, upper = np.asarray(model.lowerPositionLimit)[idx], np.asarray(model.upperPositionLimit)[idx]
+    return metrics.within_limits(np.asarray(Q, float)[:, idx], lower, upper, np.asarray(periodic)[idx]) & np.all(np.isfinite(Q), axis=1)
+
+
 def named_outside_limits(model: pin.Model, periodic: np.ndarray, values) -> dict:
     """The joints of ``values`` ({1-coordinate joint name: value [rad or m]}, e.g. a parallel
     robot's actuator commands) outside their limits, by the rule of :func:`check_within_limits`:

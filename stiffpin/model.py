@@ -634,8 +634,7 @@ class Robot:
         -------
         :class:`stiffpin.loaded.serial.EquilibriumBatch`.
         """
-        from stiffpin.exceptions import StiffpinError
-        from stiffpin.loaded.serial import EquilibriumBatch, checked_wrenches
+        from stiffpin.loaded.serial import checked_wrenches
 
         refuse_given("the loaded equilibrium", EQ_WHY, axes=axes, method=method)
         on_failure = checked_on_failure(on_failure)
@@ -644,15 +643,24 @@ class Robot:
         items = [{"q": q} for q in self._check_batch(Q)] if Q is not None else [{"pose": p} for p in pose_matrices(poses)]
         W = checked_wrenches(wrench, len(items))
         tool = ToolPoint.of(tcp)  # checked once
-        results = []
-        for item, w in zip(items, W):
-            try:
-                results.append(self.equilibrium(**item, wrench=w, gravity=gravity, frame=frame, reference=reference, tcp=tool))
+        return self._equilibrium_batch(items, W, gravity=gravity, frame=frame, reference=reference, tcp=tool, on_failure=on_failure)
+
+    def _equilibrium_batch(self, items, W, *, gravity, frame, reference, tcp, on_failure):
+        """:meth:`equilibrium_many` of a serial robot: :func:`stiffpin.loaded.serial.equilibrium_batch`
+        at the configurations (a pose solved as :meth:`equilibrium` solves it; not reached: NaN).
+        """
+        from stiffpin.exceptions import StiffpinError
+        from stiffpin.loaded.serial import equilibrium_batch
+
+        Q = np.full((len(items), self.nq), np.nan)
+        for i, item in enumerate(items):
+            try:  # a configuration of the batch is checked already (_check_batch)
+                Q[i] = self._configuration_or_pose(None, item["pose"], frame, reference, None) if "pose" in item else item["q"]
             except StiffpinError:
                 if on_failure == "raise":
                     raise
-                results.append(None)
-        return EquilibriumBatch.of(results, self.nq)
+        tool = self._tool(frame, tcp)
+        return equilibrium_batch(self, Q, W, gravity=gravity, frame=frame, tcp=None if tool is None else tool.offset, on_failure=on_failure)
 
     # -- identification (stiffpin.identify) ------------------------------------------------------
 

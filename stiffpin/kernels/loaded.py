@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from stiffpin import kernels
-from stiffpin.kernels.dense import inline
+from stiffpin.kernels.dense import cholesky, forward_substitute, inline, lu_apply, lu_factor, lu_solve
 
 #: Below this angle [rad] the ratios of sines and angles take their series (0/0 at 0).
 SERIES_ANGLE = float(np.finfo(float).eps) ** 0.25
@@ -117,7 +117,7 @@ def _jlog3(theta, w, out):
     out[2, 1] += 0.5 * w[0]
 
 
-@inline
+@kernels.jit
 def _force(R, p, K, f, xi, J, A, C, w):
     """The spring force Jlog6(M)^T K log6(M) into f, M = (R, p); scratch xi (6,), J (6, 6), A, C (3, 3), w (3,)."""
     theta = _log3(R, w)
@@ -163,13 +163,17 @@ def _force(R, p, K, f, xi, J, A, C, w):
                 kx += K[k, j] * xi[j]
             s += J[k, i] * kx
         f[i] = s
+    return theta, alpha, beta, beta_dot_over_theta
 
 
-@inline
+@kernels.jit
 def _link_spring(xyzquat, K, step, f, H, hessian):
     """A link spring's force f (6,) at the free-flyer placement ``xyzquat`` (x, y, z, qx, qy, qz,
     qw) and, with ``hessian``, its Hessian H (6, 6) by central differences of step ``step`` along
-    ``M exp(+-step e_k)`` (a translation R step e_k, a rotation about the k-th axis).
+    ``M exp(+-step e_k)`` (a translation R step e_k, a rotation about the k-th axis). Along a
+    translation the force is quadratic (log6's linear part and Jlog6's upper-right block are
+    linear in the position), so its derivative is taken exactly, in closed form; at the identity
+    the Hessian is K.
     """
     x, y, z, qw = xyzquat[3], xyzquat[4], xyzquat[5], xyzquat[6]
     tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
@@ -178,27 +182,68 @@ def _link_spring(xyzquat, K, step, f, H, hessian):
     R[1, 0], R[1, 1], R[1, 2] = tx * y + tz * qw, 1.0 - (tx * x + tz * z), ty * z - tx * qw
     R[2, 0], R[2, 1], R[2, 2] = tx * z - ty * qw, ty * z + tx * qw, 1.0 - (tx * x + ty * y)
     p = xyzquat[:3].copy()
+    if hessian and qw == 1.0 and x == 0.0 and y == 0.0 and z == 0.0 and p[0] == 0.0 and p[1] == 0.0 and p[2] == 0.0:
+        for i in range(6):
+            f[i] = 0.0
+            for k in range(6):
+                H[i, k] = K[i, k]
+        return
     xi, J, A, C, w = np.empty(6), np.empty((6, 6)), np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
-    _force(R, p, K, f, xi, J, A, C, w)
+    theta, alpha, beta, bdot = _force(R, p, K, f, xi, J, A, C, w)
     if not hessian:
         return
-    Rk, pk, fp, fm = np.empty((3, 3)), np.empty(3), np.empty(6), np.empty(6)
+    Kxi, Kd, dxi, dC = np.empty(6), np.empty(6), np.empty(6), np.empty((3, 3))
+    for i in range(6):
+        acc = 0.0
+        for j in range(6):
+            acc += K[i, j] * xi[j]
+        Kxi[i] = acc
+    coef = theta * theta * bdot + 2.0 * beta
+    for k in range(3):  # a translation dp = R e_k: d f = dJ^T K xi + J^T K dxi
+        d0, d1, d2 = R[0, k], R[1, k], R[2, k]
+        wd = w[0] * d0 + w[1] * d1 + w[2] * d2
+        dxi[0] = alpha * d0 - 0.5 * (w[1] * d2 - w[2] * d1) + beta * wd * w[0]
+        dxi[1] = alpha * d1 - 0.5 * (w[2] * d0 - w[0] * d2) + beta * wd * w[1]
+        dxi[2] = alpha * d2 - 0.5 * (w[0] * d1 - w[1] * d0) + beta * wd * w[2]
+        dxi[3] = dxi[4] = dxi[5] = 0.0
+        dp = (d0, d1, d2)
+        for i in range(3):
+            v = bdot * wd * w[i] - coef * dp[i]
+            for j in range(3):
+                dC[i, j] = v * w[j] + beta * w[i] * dp[j]
+            dC[i, i] += wd * beta
+        dC[0, 1] -= 0.5 * d2
+        dC[0, 2] += 0.5 * d1
+        dC[1, 0] += 0.5 * d2
+        dC[1, 2] -= 0.5 * d0
+        dC[2, 0] -= 0.5 * d1
+        dC[2, 1] += 0.5 * d0
+        for i in range(6):
+            acc = 0.0
+            for j in range(6):
+                acc += K[i, j] * dxi[j]
+            Kd[i] = acc
+        for i in range(6):
+            acc = 0.0
+            for a in range(6):
+                acc += J[a, i] * Kd[a]
+            if i >= 3:  # dJ's upper-right block dC A, on the angular columns
+                for a in range(3):
+                    dB = dC[a, 0] * A[0, i - 3] + dC[a, 1] * A[1, i - 3] + dC[a, 2] * A[2, i - 3]
+                    acc += dB * Kxi[a]
+            H[i, k] = acc
+    Rk, fp, fm = np.empty((3, 3)), np.empty(6), np.empty(6)
     c, s = math.cos(step), math.sin(step)
-    for k in range(6):
+    for k in range(3, 6):  # a rotation (R exp3(+-h e_a), p): central differences
+        a = k - 3
+        b, d = (a + 1) % 3, (a + 2) % 3
         for sign in (1.0, -1.0):
             out = fp if sign > 0 else fm
-            if k < 3:  # M exp(+-h e_k) = (R, p +- h R e_k)
-                for i in range(3):
-                    pk[i] = p[i] + sign * step * R[i, k]
-                _force(R, pk, K, out, xi, J, A, C, w)
-            else:  # (R exp3(+-h e_a), p)
-                a = k - 3
-                b, d = (a + 1) % 3, (a + 2) % 3
-                for i in range(3):
-                    Rk[i, a] = R[i, a]
-                    Rk[i, b] = c * R[i, b] + sign * s * R[i, d]
-                    Rk[i, d] = -sign * s * R[i, b] + c * R[i, d]
-                _force(Rk, p, K, out, xi, J, A, C, w)
+            for i in range(3):
+                Rk[i, a] = R[i, a]
+                Rk[i, b] = c * R[i, b] + sign * s * R[i, d]
+                Rk[i, d] = -sign * s * R[i, b] + c * R[i, d]
+            _force(Rk, p, K, out, xi, J, A, C, w)
         for i in range(6):
             H[i, k] = (fp[i] - fm[i]) / (2.0 * step)
 
@@ -209,22 +254,78 @@ def link_spring(xyzquat, K, step, f, H, hessian):
     _link_spring(xyzquat, K, step, f, H, hessian)
 
 
-@kernels.jit
-def chain_potential(S, p, wrench, delta, spring_diag, link_cols, link_iq, link_K, qm, step, supports, in_support, hessian, G, A, J):
-    """A chain's G (nv,), A (nv, nv) (with ``hessian``) and endpoint Jacobian J (6, nv), see the
-    module's text; G and A arrive holding the gravity terms (s g, s dg/dq, or zeros).
+@inline
+def _attach(F, M, P, j, c, load):
+    """Attach the load (6,) at the point c (3,) to joint j's sums F (force), M (c x f + m), P (c f^T)."""
+    fx, fy, fz = load[0], load[1], load[2]
+    F[j, 0] += fx
+    F[j, 1] += fy
+    F[j, 2] += fz
+    M[j, 0] += c[1] * fz - c[2] * fy + load[3]
+    M[j, 1] += c[2] * fx - c[0] * fz + load[4]
+    M[j, 2] += c[0] * fy - c[1] * fx + load[5]
+    for a in range(3):
+        P[j, a, 0] += c[a] * fx
+        P[j, a, 1] += c[a] * fy
+        P[j, a, 2] += c[a] * fz
 
-    Parameters
-    ----------
-    S: (6, nv) WORLD joint Jacobian; p: (3,) the endpoint's position; wrench: (6,) at p, world axes;
-    delta: (nv,) ``difference(q_rest, q)``; spring_diag: (nv,) joint springs' k on their column;
-    link_cols, link_iq: (L,) a link spring's first v column and q index; link_K: (L, 6, 6);
-    qm: (nq,); step: the link springs' Hessian step; supports: (nv, nv) bool, [k, i] whether
-    column k's joint supports column i's (is it or an ancestor); in_support: (nv,) bool, whether
-    the column's joint supports the endpoint.
+
+@kernels.jit
+def _loads(S, joint_of, parents, F, M, P, hessian, G, A):
+    """The loads attached to the joints of a serial chain (:func:`_attach`; F, M, P are summed over
+    each joint's subtree here, in place): G -= J_c^T F for each load's LOCAL_WORLD_ALIGNED columns at
+    its point c and, with ``hessian``, A -= sum_a F_a dJ_c,a/dq (the module's bracket form, summed
+    over the loads on both columns' subtrees: O(nv^2) for every load together).
     """
+    for j in range(parents.shape[0] - 1, 0, -1):
+        p = parents[j]
+        for a in range(3):
+            F[p, a] += F[j, a]
+            M[p, a] += M[j, a]
+            for b in range(3):
+                P[p, a, b] += P[j, a, b]
     nv = S.shape[1]
     for i in range(nv):
+        ji = joint_of[i]
+        G[i] -= S[0, i] * F[ji, 0] + S[1, i] * F[ji, 1] + S[2, i] * F[ji, 2] + S[3, i] * M[ji, 0] + S[4, i] * M[ji, 1] + S[5, i] * M[ji, 2]
+    if not hessian:
+        return
+    # Per column, the loads' term along a column k: with d the deeper of the two columns' joints,
+    # F, M, P its subtree's sums, [S_k, S_i] = (w_k x v_i - w_i x v_k, w_k x w_i) where k's joint
+    # supports i's, and dp = J_k,lin(c) = v_k + w_k x c at each load's point c,
+    #   F . dJ_i = v_k . (F x w_i) + w_k^T P^T w_i - (w_k . w_i) tr P + [jk <= ji] (F . dv + M . dw)
+    # which is w_k . a_i where jk <= ji (d = ji; the v_k terms cancel) and w_i . b_k where jk > ji
+    # (d = jk), with a_i = P^T w_i - tr P w_i + v_i x F + w_i x M and b_k = v_k x F + P w_k - tr P w_k.
+    a, b = np.empty((nv, 3)), np.empty((nv, 3))
+    for i in range(nv):
+        j = joint_of[i]
+        v0, v1, v2, w0, w1, w2 = S[0, i], S[1, i], S[2, i], S[3, i], S[4, i], S[5, i]
+        f0, f1, f2, m0, m1, m2 = F[j, 0], F[j, 1], F[j, 2], M[j, 0], M[j, 1], M[j, 2]
+        tr = P[j, 0, 0] + P[j, 1, 1] + P[j, 2, 2]
+        for r in range(3):
+            a[i, r] = P[j, 0, r] * w0 + P[j, 1, r] * w1 + P[j, 2, r] * w2
+            b[i, r] = P[j, r, 0] * w0 + P[j, r, 1] * w1 + P[j, r, 2] * w2
+        a[i, 0] += -tr * w0 + (v1 * f2 - v2 * f1) + (w1 * m2 - w2 * m1)
+        a[i, 1] += -tr * w1 + (v2 * f0 - v0 * f2) + (w2 * m0 - w0 * m2)
+        a[i, 2] += -tr * w2 + (v0 * f1 - v1 * f0) + (w0 * m1 - w1 * m0)
+        b[i, 0] += -tr * w0 + (v1 * f2 - v2 * f1)
+        b[i, 1] += -tr * w1 + (v2 * f0 - v0 * f2)
+        b[i, 2] += -tr * w2 + (v0 * f1 - v1 * f0)
+    for i in range(nv):
+        ji = joint_of[i]
+        wi0, wi1, wi2 = S[3, i], S[4, i], S[5, i]
+        a0, a1, a2 = a[i, 0], a[i, 1], a[i, 2]
+        for k in range(nv):
+            if joint_of[k] <= ji:
+                A[i, k] -= S[3, k] * a0 + S[4, k] * a1 + S[5, k] * a2
+            else:
+                A[i, k] -= wi0 * b[k, 0] + wi1 * b[k, 1] + wi2 * b[k, 2]
+
+
+@inline
+def _endpoint_columns(S, p, in_support, J):
+    """The endpoint's LOCAL_WORLD_ALIGNED columns at p (zero off its support)."""
+    for i in range(S.shape[1]):
         if in_support[i]:
             w0, w1, w2 = S[3, i], S[4, i], S[5, i]
             J[0, i] = S[0, i] + w1 * p[2] - w2 * p[1]
@@ -234,14 +335,16 @@ def chain_potential(S, p, wrench, delta, spring_diag, link_cols, link_iq, link_K
         else:
             for a in range(6):
                 J[a, i] = 0.0
+
+
+@kernels.jit
+def _springs(delta, spring_diag, link_cols, link_iq, link_K, qm, step, hessian, G, A, f, H):
+    """The springs' part: G += K delta on joint springs and the link springs' force (A: their Hessian)."""
+    nv = G.shape[0]
     for i in range(nv):
-        s = spring_diag[i] * delta[i]
-        for a in range(6):
-            s -= J[a, i] * wrench[a]
-        G[i] += s
+        G[i] += spring_diag[i] * delta[i]
         if hessian:
             A[i, i] += spring_diag[i]
-    f, H = np.empty(6), np.empty((6, 6))
     for b in range(link_cols.shape[0]):
         c = link_cols[b]
         _link_spring(qm[link_iq[b] : link_iq[b] + 7], link_K[b], step, f, H, hessian)
@@ -250,31 +353,402 @@ def chain_potential(S, p, wrench, delta, spring_diag, link_cols, link_iq, link_K
             if hessian:
                 for k in range(6):
                     A[c + i, c + k] += H[i, k]
-    if not hessian:
-        return
-    fx, fy, fz = wrench[0], wrench[1], wrench[2]
-    # p x f + m: the moment term of F . dJ
-    mx = p[1] * fz - p[2] * fy + wrench[3]
-    my = p[2] * fx - p[0] * fz + wrench[4]
-    mz = p[0] * fy - p[1] * fx + wrench[5]
-    for i in range(nv):
-        if not in_support[i]:
+
+
+@kernels.jit
+def chain_potential(S, p, wrench, delta, spring_diag, link_cols, link_iq, link_K, qm, step, joint_of, parents, frame_joint, in_support, hessian, G, A, J):
+    """A chain's G (nv,), A (nv, nv) (with ``hessian``) and endpoint Jacobian J (6, nv) from
+    Pinocchio's WORLD joint Jacobian, see the module's text; G and A arrive holding the gravity
+    terms (s g, s dg/dq, or zeros).
+
+    Parameters
+    ----------
+    S: (6, nv) WORLD joint Jacobian; p: (3,) the endpoint's position; wrench: (6,) at p, world axes;
+    delta: (nv,) ``difference(q_rest, q)``; spring_diag: (nv,) joint springs' k on their column;
+    link_cols, link_iq: (L,) a link spring's first v column and q index; link_K: (L, 6, 6);
+    qm: (nq,); step: the link springs' Hessian step; joint_of: (nv,) each column's joint;
+    parents: (njoints,) the serial chain's parents; frame_joint: the endpoint's joint;
+    in_support: (nv,) bool, whether the column's joint supports the endpoint.
+    """
+    _springs(delta, spring_diag, link_cols, link_iq, link_K, qm, step, hessian, G, A, np.empty(6), np.empty((6, 6)))
+    nj = parents.shape[0]
+    F, M, P = np.zeros((nj, 3)), np.zeros((nj, 3)), np.zeros((nj, 3, 3))
+    _attach(F, M, P, frame_joint, p, wrench)
+    _loads(S, joint_of, parents, F, M, P, hessian, G, A)
+    _endpoint_columns(S, p, in_support, J)
+
+
+# -- the lanes: a serial chain's loaded equilibrium, configuration by configuration -------------------
+
+#: Joint kinds of the lanes' forward kinematics (a chain with another kind takes the reference path).
+REVOLUTE, PRISMATIC, FREE_FLYER = 0, 1, 2
+#: A lane's outcome: done, or handed back to the loading path of stiffpin.loaded (which decides).
+LANE_DONE, LANE_BACK = 0, 1
+
+
+@inline
+def _axis_rotation(a, angle, R):
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1.0 - c
+    R[0, 0], R[0, 1], R[0, 2] = c + t * a[0] * a[0], t * a[0] * a[1] - s * a[2], t * a[0] * a[2] + s * a[1]
+    R[1, 0], R[1, 1], R[1, 2] = t * a[0] * a[1] + s * a[2], c + t * a[1] * a[1], t * a[1] * a[2] - s * a[0]
+    R[2, 0], R[2, 1], R[2, 2] = t * a[0] * a[2] - s * a[1], t * a[1] * a[2] + s * a[0], c + t * a[2] * a[2]
+
+
+@inline
+def _quaternion_matrix(x, y, z, qw, R):
+    tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
+    R[0, 0], R[0, 1], R[0, 2] = 1.0 - (ty * y + tz * z), tx * y - tz * qw, tx * z + ty * qw
+    R[1, 0], R[1, 1], R[1, 2] = tx * y + tz * qw, 1.0 - (tx * x + tz * z), ty * z - tx * qw
+    R[2, 0], R[2, 1], R[2, 2] = tx * z - ty * qw, ty * z + tx * qw, 1.0 - (tx * x + ty * y)
+
+
+@inline
+def _compose(Ra, pa, Rb, pb, Rout, pout):
+    """(Rout, pout) = (Ra, pa) (Rb, pb)."""
+    for i in range(3):
+        acc = pa[i]
+        for k in range(3):
+            acc += Ra[i, k] * pb[k]
+        pout[i] = acc
+        for j in range(3):
+            acc = 0.0
+            for k in range(3):
+                acc += Ra[i, k] * Rb[k, j]
+            Rout[i, j] = acc
+
+
+@kernels.jit
+def _kinematics(q, parents, kinds, axes, jR, jp, idx_q, idx_v, oR, op, S, Rm, pm, Rt, pt):
+    """Every joint's placement (oR, op: (njoints, 3, 3), (njoints, 3); 0 the universe) and WORLD
+    columns S (6, nv): oMi = oMparent jointPlacement M(q).
+    """
+    for i in range(3):
+        op[0, i] = 0.0
+        for j in range(3):
+            oR[0, i, j] = 1.0 if i == j else 0.0
+    for j in range(1, parents.shape[0]):
+        _compose(oR[parents[j]], op[parents[j]], jR[j], jp[j], Rt, pt)
+        iq, iv, kind = idx_q[j], idx_v[j], kinds[j]
+        if kind == REVOLUTE:
+            _axis_rotation(axes[j], q[iq], Rm)
+            pm[0] = pm[1] = pm[2] = 0.0
+        elif kind == PRISMATIC:
+            for a in range(3):
+                pm[a] = axes[j, a] * q[iq]
+                for b in range(3):
+                    Rm[a, b] = 1.0 if a == b else 0.0
+        else:
+            _quaternion_matrix(q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6], Rm)
+            pm[0], pm[1], pm[2] = q[iq], q[iq + 1], q[iq + 2]
+        _compose(Rt, pt, Rm, pm, oR[j], op[j])
+        R, o = oR[j], op[j]
+        if kind == FREE_FLYER:
+            for k in range(3):
+                c0, c1, c2 = R[0, k], R[1, k], R[2, k]
+                S[0, iv + k], S[1, iv + k], S[2, iv + k] = c0, c1, c2
+                S[3, iv + k] = S[4, iv + k] = S[5, iv + k] = 0.0
+                S[0, iv + 3 + k] = o[1] * c2 - o[2] * c1
+                S[1, iv + 3 + k] = o[2] * c0 - o[0] * c2
+                S[2, iv + 3 + k] = o[0] * c1 - o[1] * c0
+                S[3, iv + 3 + k], S[4, iv + 3 + k], S[5, iv + 3 + k] = c0, c1, c2
+        else:
+            a = axes[j]
+            u0 = R[0, 0] * a[0] + R[0, 1] * a[1] + R[0, 2] * a[2]
+            u1 = R[1, 0] * a[0] + R[1, 1] * a[1] + R[1, 2] * a[2]
+            u2 = R[2, 0] * a[0] + R[2, 1] * a[1] + R[2, 2] * a[2]
+            if kind == REVOLUTE:
+                S[0, iv], S[1, iv], S[2, iv] = o[1] * u2 - o[2] * u1, o[2] * u0 - o[0] * u2, o[0] * u1 - o[1] * u0
+                S[3, iv], S[4, iv], S[5, iv] = u0, u1, u2
+            else:
+                S[0, iv], S[1, iv], S[2, iv] = u0, u1, u2
+                S[3, iv] = S[4, iv] = S[5, iv] = 0.0
+
+
+@inline
+def _integrate(q, dv, kinds, axes, idx_q, idx_v, out):
+    """Out = q + dv (Pinocchio's integrate: a free-flyer's placement times exp6 of its part)."""
+    for i in range(q.shape[0]):
+        out[i] = q[i]
+    for j in range(1, kinds.shape[0]):
+        iq, iv = idx_q[j], idx_v[j]
+        if kinds[j] != FREE_FLYER:
+            out[iq] = q[iq] + dv[iv]
             continue
-        vi0, vi1, vi2, wi0, wi1, wi2 = S[0, i], S[1, i], S[2, i], S[3, i], S[4, i], S[5, i]
-        # f x w_i: the endpoint's motion term, f . (w_i x J_k,lin) = J_k,lin . (f x w_i)
-        c0, c1, c2 = fy * wi2 - fz * wi1, fz * wi0 - fx * wi2, fx * wi1 - fy * wi0
-        for k in range(nv):
-            if not in_support[k]:
+        v0, v1, v2, w0, w1, w2 = dv[iv], dv[iv + 1], dv[iv + 2], dv[iv + 3], dv[iv + 4], dv[iv + 5]
+        t2 = w0 * w0 + w1 * w1 + w2 * w2
+        t = math.sqrt(t2)
+        if t < SERIES_ANGLE:
+            a, b = 0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0
+        else:
+            a, b = (1.0 - math.cos(t)) / t2, (t - math.sin(t)) / (t2 * t)
+        c0, c1, c2 = w1 * v2 - w2 * v1, w2 * v0 - w0 * v2, w0 * v1 - w1 * v0  # w x v
+        d0, d1, d2 = w1 * c2 - w2 * c1, w2 * c0 - w0 * c2, w0 * c1 - w1 * c0  # w x (w x v)
+        l0, l1, l2 = v0 + a * c0 + b * d0, v1 + a * c1 + b * d1, v2 + a * c2 + b * d2  # V(w) v
+        x, y, z, qw = q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]
+        tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
+        out[iq] = q[iq] + (1.0 - (ty * y + tz * z)) * l0 + (tx * y - tz * qw) * l1 + (tx * z + ty * qw) * l2
+        out[iq + 1] = q[iq + 1] + (tx * y + tz * qw) * l0 + (1.0 - (tx * x + tz * z)) * l1 + (ty * z - tx * qw) * l2
+        out[iq + 2] = q[iq + 2] + (tx * z - ty * qw) * l0 + (ty * z + tx * qw) * l1 + (1.0 - (tx * x + ty * y)) * l2
+        half = 0.5 * t
+        sh = 0.5 - t2 / 48.0 if t < SERIES_ANGLE else math.sin(half) / t
+        ex, ey, ez, ew = sh * w0, sh * w1, sh * w2, math.cos(half)
+        nx = qw * ex + x * ew + y * ez - z * ey
+        ny = qw * ey - x * ez + y * ew + z * ex
+        nz = qw * ez + x * ey - y * ex + z * ew
+        nw = qw * ew - x * ex - y * ey - z * ez
+        norm = math.sqrt(nx * nx + ny * ny + nz * nz + nw * nw)
+        out[iq + 3], out[iq + 4], out[iq + 5], out[iq + 6] = nx / norm, ny / norm, nz / norm, nw / norm
+
+
+@kernels.jit
+def _evaluate(q, q_rest, wrench, gravity, hessian, chain, work):
+    """G, A (with ``hessian``), the endpoint's J and placement at q under (wrench, gravity): the
+    lanes' forward kinematics, the springs, the endpoint's load and every body's weight.
+    """
+    (parents, kinds, axes, jR, jp, idx_q, idx_v, frame_joint, fR, fp, spring_diag, link_cols, link_iq, link_K, step,
+     joint_of, in_support, masses, levers, g_world) = chain
+    oR, op, S, G, A, J, F, M, P, delta, f, H, Rm, pm, Rt, pt, TR, Tp, load, c = work
+    _kinematics(q, parents, kinds, axes, jR, jp, idx_q, idx_v, oR, op, S, Rm, pm, Rt, pt)
+    _compose(oR[frame_joint], op[frame_joint], fR, fp, TR, Tp)
+    nv = G.shape[0]
+    for i in range(nv):
+        G[i] = 0.0
+        delta[i] = 0.0
+        if hessian:
+            for k in range(nv):
+                A[i, k] = 0.0
+    F[:, :] = 0.0
+    M[:, :] = 0.0
+    P[:, :, :] = 0.0
+    for j in range(1, kinds.shape[0]):
+        if kinds[j] != FREE_FLYER:
+            delta[idx_v[j]] = q[idx_q[j]] - q_rest[idx_q[j]]
+    _springs(delta, spring_diag, link_cols, link_iq, link_K, q, step, hessian, G, A, f, H)
+    _attach(F, M, P, frame_joint, Tp, wrench)
+    if gravity != 0.0:
+        for b in range(1, kinds.shape[0]):
+            if masses[b] == 0.0:
                 continue
-            term = J[0, k] * c0 + J[1, k] * c1 + J[2, k] * c2
-            if supports[k, i]:
-                vk0, vk1, vk2, wk0, wk1, wk2 = S[0, k], S[1, k], S[2, k], S[3, k], S[4, k], S[5, k]
-                dv0 = (wk1 * vi2 - wk2 * vi1) - (wi1 * vk2 - wi2 * vk1)
-                dv1 = (wk2 * vi0 - wk0 * vi2) - (wi2 * vk0 - wi0 * vk2)
-                dv2 = (wk0 * vi1 - wk1 * vi0) - (wi0 * vk1 - wi1 * vk0)
-                dw0, dw1, dw2 = wk1 * wi2 - wk2 * wi1, wk2 * wi0 - wk0 * wi2, wk0 * wi1 - wk1 * wi0
-                term += fx * dv0 + fy * dv1 + fz * dv2 + mx * dw0 + my * dw1 + mz * dw2
-            A[i, k] -= term
+            for i in range(3):
+                acc = op[b, i]
+                for k in range(3):
+                    acc += oR[b, i, k] * levers[b, k]
+                c[i] = acc
+                load[i] = gravity * masses[b] * g_world[i]
+                load[3 + i] = 0.0
+            _attach(F, M, P, b, c, load)
+    _loads(S, joint_of, parents, F, M, P, hessian, G, A)
+    _endpoint_columns(S, Tp, in_support, J)
+
+
+@inline
+def work_arrays(njoints, nq, nv):
+    """The scratch arrays of :func:`_evaluate` for a chain of this size."""
+    return (np.empty((njoints, 3, 3)), np.empty((njoints, 3)), np.zeros((6, nv)), np.empty(nv), np.empty((nv, nv)), np.empty((6, nv)),
+            np.empty((njoints, 3)), np.empty((njoints, 3)), np.empty((njoints, 3, 3)), np.empty(nv), np.empty(6), np.empty((6, 6)),
+            np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(6), np.empty(3))
+
+
+@kernels.jit
+def equilibria(Q_rest, W, gravity, chain, x_cols, scale, lengths, rules, Q_out, T_out, T0_out, K_out, C_out, status):
+    """Loaded equilibria of a serial chain without passive joints, lane by lane: the loading
+    path's first trial (:func:`stiffpin.loaded.stability.follow`: the whole load in one step from
+    the rest configuration, the corrector with the rules of :func:`stiffpin.loaded.solve.newton_free`
+    on the steps, its Hessian the first step's, at rest, so factored once: the same root, in
+    about as many steps for a stiff robot), then at the root, exactly, the stability check and the
+    tangent stiffness of :func:`stiffpin.loaded.solve.tangent_stiffness` where the springs span
+    every twist.
+
+    A lane whose trial the path would refuse (a first step above the corrector's bound, steps not
+    contracting, an unstable landing), whose rest is not stable, or whose springs leave twists
+    rigid is handed back (``status`` LANE_BACK): the loading path then takes smaller steps and
+    decides, as for a single configuration.
+
+    Parameters
+    ----------
+    Q_rest: (N, nq) commanded chain configurations; W: (N, 6) wrenches at the endpoint; gravity:
+    the factor on the model's gravity; chain: the tuple of :func:`_evaluate`; x_cols: (m,) the
+    spring columns; scale: (m,) their scale (1/l for translations); lengths: (characteristic
+    length, weight moment); rules: (MAX_ITERATIONS, RESIDUAL_RTOL, FLOOR_RESIDUAL_RTOL,
+    STEP_TOLERANCE, STAGNATION_TOLERANCE, MAX_CORRECTION, CONTRACTION, RIGID_RTOL, TINY, the
+    condition bound of the tangent system).
+    """
+    n, nq = Q_rest.shape
+    parents = chain[0]
+    spring_diag, link_cols, link_K = chain[10], chain[11], chain[13]
+    nv = spring_diag.shape[0]
+    m = x_cols.shape[0]
+    work = work_arrays(parents.shape[0], nq, nv)
+    G, A, J = work[3], work[4], work[5]
+    TR, Tp = work[16], work[17]
+    length, weight_moment = lengths[0], lengths[1]
+    max_iterations = int(rules[0])
+    Axx, LU, L = np.empty((m, m)), np.empty((m, m)), np.empty((m, m))
+    step, rhs, piv = np.empty(m), np.empty(m), np.empty(m, np.int64)
+    dv, q, q_next = np.empty(nv), np.empty(nq), np.empty(nq)
+    zero = np.zeros(6)
+    Jx, X, C, Cs, Z, eye6 = np.empty((6, m)), np.empty((m, 6)), np.empty((6, 6)), np.empty((6, 6)), np.empty(6), np.eye(6)
+    col, rhs6, piv6, a6 = np.empty(m), np.empty(6), np.empty(6, np.int64), np.empty((6, 6))
+    gram, L6 = np.empty((6, 6)), np.empty((6, 6))
+    D = np.array([length, length, length, 1.0, 1.0, 1.0])
+    # the start: the rest configuration, stable with no load where the springs' Hessian there
+    # (joint springs' k, link springs' K: the identity is their rest) is positive definite
+    for i in range(m):
+        for k in range(m):
+            Axx[i, k] = 0.0
+        Axx[i, i] = spring_diag[x_cols[i]]
+    for b in range(link_cols.shape[0]):
+        for i in range(m):
+            for k in range(m):
+                ci, ck = x_cols[i] - link_cols[b], x_cols[k] - link_cols[b]
+                if 0 <= ci < 6 and 0 <= ck < 6:
+                    Axx[i, k] += 0.5 * (link_K[b, ci, ck] + link_K[b, ck, ci])
+    rest_stable = m > 0 and cholesky(Axx, L) > 0.0
+    for lane in range(n):
+        status[lane] = LANE_BACK
+        rest = Q_rest[lane]
+        wrench = W[lane]
+        if not rest_stable:
+            continue
+        big = 0.0
+        for a in range(6):
+            big = max(big, abs(wrench[a]))
+        size_of_load = big * length + abs(gravity) * weight_moment + 1e-300
+        q[:] = rest
+        previous = np.inf
+        done = refused = False
+        for it in range(1, max_iterations + 1):
+            # the corrector's Hessian is the first iteration's (at rest, exact there), factored once
+            # (a chord Newton: the same root; steps that do not contract hand the lane back)
+            _evaluate(q, rest, wrench, gravity, it == 1, chain, work)
+            if it == 1:  # at rest: the unloaded placement
+                for i in range(4):
+                    T0_out[lane, 3, i] = 0.0 if i < 3 else 1.0
+                for i in range(3):
+                    T0_out[lane, i, 3] = Tp[i]
+                    for k in range(3):
+                        T0_out[lane, i, k] = TR[i, k]
+            residual = 0.0
+            for i in range(m):
+                residual = max(residual, abs(G[x_cols[i]]))
+            if residual < rules[1] * size_of_load:
+                done = True
+                break
+            if it == 1:
+                for i in range(m):
+                    for k in range(m):
+                        LU[i, k] = A[x_cols[i], x_cols[k]]
+                if not lu_factor(LU, piv):
+                    refused = True
+                    break
+            for i in range(m):
+                rhs[i] = -G[x_cols[i]]
+            lu_apply(LU, piv, rhs, step)
+            size = 0.0
+            for i in range(m):
+                size = max(size, abs(step[i] * scale[i]))
+            if not math.isfinite(size) or (size > (rules[5] if it == 1 else rules[6] * previous) and size > rules[4]):
+                refused = True
+                break
+            dv[:] = 0.0
+            for i in range(m):
+                dv[x_cols[i]] = step[i]
+            _integrate(q, dv, chain[1], chain[2], chain[5], chain[6], q_next)
+            q[:] = q_next
+            if (size < rules[3] or (size < rules[4] and size > 0.25 * previous)) and residual < rules[2] * size_of_load:
+                done = True
+                break
+            previous = size
+        if refused or not done:
+            continue
+        _evaluate(q, rest, wrench, gravity, True, chain, work)  # the final state, exactly
+        # stable: the spring Hessian under the load positive definite (no passive joint: A_tt is all of it)
+        for i in range(m):
+            for k in range(m):
+                Axx[i, k] = 0.5 * (A[x_cols[i], x_cols[k]] + A[x_cols[k], x_cols[i]])
+        if not cholesky(Axx, L) > 0.0:
+            continue
+        # the springs span every twist: the rank of their scaled, unit columns (metrics.span_rank)
+        for i in range(m):
+            norm = 0.0
+            for a in range(6):
+                Jx[a, i] = J[a, x_cols[i]]
+                norm += (Jx[a, i] / D[a]) ** 2
+            norm = math.sqrt(norm)
+            for a in range(6):
+                X[i, a] = Jx[a, i] / D[a] / norm if norm > 0.0 else 0.0
+        if m < 6:
+            continue
+        # a sufficient test: sigma_min^2 / sigma_max^2 of the unit columns >= 1 / cond_F(X^T X),
+        # Frobenius norms (the inverse by Cholesky); lanes within a margin of the rule go back
+        for r in range(6):
+            for c2 in range(6):
+                acc = 0.0
+                for i in range(m):
+                    acc += X[i, r] * X[i, c2]
+                gram[r, c2] = acc
+        if not cholesky(gram, L6) > 0.0:
+            continue
+        inverse_norm = 0.0
+        gram_norm = 0.0
+        for c2 in range(6):
+            for r in range(6):
+                rhs6[r] = 1.0 if r == c2 else 0.0
+                gram_norm += gram[r, c2] ** 2
+            forward_substitute(L6, rhs6, False)
+            inverse_norm += rhs6 @ rhs6  # ||L^-1||_F^2 = tr (X^T X)^-1 >= ||(X^T X)^-1||_F
+        if not inverse_norm * math.sqrt(gram_norm) * rules[7] ** 2 < 1e-2:
+            continue
+        # C = J A^-1 J^T (the loaded A, not symmetrized), K = C^-1 where D^-1 C D^-1 is well conditioned
+        for i in range(m):
+            for k in range(m):
+                Axx[i, k] = A[x_cols[i], x_cols[k]]
+        LU[:, :] = Axx
+        if not lu_factor(LU, piv):
+            continue
+        for a in range(6):
+            for i in range(m):
+                rhs[i] = Jx[a, i]
+            lu_apply(LU, piv, rhs, col)
+            for i in range(m):
+                X[i, a] = col[i]
+        for a in range(6):
+            for b in range(6):
+                acc = 0.0
+                for i in range(m):
+                    acc += Jx[a, i] * X[i, b]
+                C[a, b] = acc
+                Cs[a, b] = acc / D[a] / D[b]
+        a6[:, :] = Cs
+        if not lu_factor(a6, piv6):
+            continue
+        inverse_norm = 0.0
+        for b in range(6):
+            for a in range(6):
+                rhs6[a] = eye6[a, b]
+            lu_apply(a6, piv6, rhs6, Z)
+            for a in range(6):
+                inverse_norm += Z[a] ** 2
+                K_out[lane, a, b] = Z[a] / D[a] / D[b]
+        # cond_2 <= cond_F: where ||Cs||_F ||Cs^-1||_F is within the bound the reference solves it too
+        cs_norm = 0.0
+        for a in range(6):
+            for b in range(6):
+                cs_norm += Cs[a, b] ** 2
+        if not math.sqrt(cs_norm * inverse_norm) <= rules[9]:
+            continue
+        for a in range(6):
+            for b in range(6):
+                C_out[lane, a, b] = C[a, b]
+        for i in range(4):
+            T_out[lane, 3, i] = 0.0 if i < 3 else 1.0
+        for i in range(3):
+            T_out[lane, i, 3] = Tp[i]
+            for k in range(3):
+                T_out[lane, i, k] = TR[i, k]
+        Q_out[lane] = q
+        status[lane] = LANE_DONE
 
 
 def warm_up() -> None:
@@ -285,5 +759,20 @@ def warm_up() -> None:
     link_spring(np.array([0.0, 0, 0, 0, 0, 0, 1]), np.eye(6), 1e-4, np.empty(6), H, True)
     nv = 7
     chain_potential(np.eye(6, nv), np.zeros(3), np.ones(6), np.zeros(nv), np.ones(nv), np.array([1], np.int64), np.array([1], np.int64),
-                    np.eye(6)[None], np.array([0.0, 0, 0, 0, 0, 0, 1, 0]), 1e-4, np.ones((nv, nv), np.bool_), np.ones(nv, np.bool_), True,
-                    np.zeros(nv), np.zeros((nv, nv)), np.empty((6, nv)))
+                    np.eye(6)[None], np.array([0.0, 0, 0, 0, 0, 0, 1, 0]), 1e-4, np.array([1, 2, 2, 2, 2, 2, 2], np.int64), np.array([0, 0, 1], np.int64), 2,
+                    np.ones(nv, np.bool_), True, np.zeros(nv), np.zeros((nv, nv)), np.empty((6, nv)))
+    # a free-flyer link spring between two revolute joints
+    parents, kinds = np.array([0, 0, 1, 2], np.int64), np.array([0, REVOLUTE, FREE_FLYER, REVOLUTE], np.int64)
+    axes = np.array([[0.0, 0, 1]] * 4)
+    jR, jp = np.broadcast_to(np.eye(3), (4, 3, 3)).copy(), np.array([[0.0, 0, 0], [0, 0, 0.1], [0.3, 0, 0], [0.3, 0, 0]])
+    idx_q, idx_v = np.array([0, 0, 1, 8], np.int64), np.array([0, 0, 1, 7], np.int64)
+    nv = 8
+    diag = np.zeros(nv)
+    diag[[0, 7]] = 1e4
+    joint_of = np.array([1, 2, 2, 2, 2, 2, 2, 3], np.int64)
+    chain = (parents, kinds, axes, jR, jp, idx_q, idx_v, 3, np.eye(3), np.array([0.1, 0, 0]), diag, np.array([1], np.int64), np.array([1], np.int64),
+             (1e6 * np.eye(6))[None], 1e-4, joint_of, np.ones(nv, np.bool_), np.array([0.0, 1, 1, 1]), np.zeros((4, 3)), np.array([0.0, 0, -9.81]))
+    Q = np.array([[0.1, 0, 0, 0, 0, 0, 0, 1, 0.2]])
+    equilibria(Q, np.ones((1, 6)), 1.0, chain, np.arange(nv, dtype=np.int64), np.ones(nv), np.array([0.5, 10.0]),
+               np.array([40, 1e-13, 1e-8, 1e-13, 1e-9, 0.25, 0.5, 1e-7, 1e-300, 1e14]), np.empty((1, 9)), np.empty((1, 4, 4)), np.empty((1, 4, 4)),
+               np.empty((1, 6, 6)), np.empty((1, 6, 6)), np.empty(1, np.int8))

@@ -186,22 +186,65 @@ class ChainPotential:
         return Evaluation(G, A, J, placement, delta[self.chain.theta_cols])
 
     @functools.cached_property
-    def _compiled_layout(self) -> tuple:
+    def _compiled_layout(self) -> tuple | None:
         """What :func:`stiffpin.kernels.loaded.chain_potential` reads of the chain besides the
-        configuration: the link springs as arrays, which columns support which, and the endpoint.
+        configuration: the link springs as arrays, each column's joint, the parents, the endpoint's
+        joint and support; None where the chain model is not serial (its loads' subtrees then are
+        not nested: the reference evaluates it).
         """
         model = self.model
-        joint_of = np.empty(model.nv, np.int64)
+        parents = np.array(model.parents, np.int64)
+        if any(parents[j] != j - 1 for j in range(1, model.njoints)):
+            return None
+        joint_of = np.zeros(model.nv, np.int64)
         for j in range(1, model.njoints):
             joint_of[model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = j
-        ancestors = [set(int(a) for a in model.supports[j]) for j in range(model.njoints)]
-        supports = np.array([[int(joint_of[k]) in ancestors[int(joint_of[i])] for i in range(model.nv)] for k in range(model.nv)], dtype=bool)
-        endpoint = ancestors[int(model.frames[self.frame_id].parentJoint)]
-        in_support = np.array([int(j) in endpoint for j in joint_of], dtype=bool)
+        frame_joint = int(model.frames[self.frame_id].parentJoint)
+        in_support = joint_of <= frame_joint
         cols = np.array([b[0] for b in self.link_blocks], np.int64)
         iqs = np.array([b[1] for b in self.link_blocks], np.int64)
         Ks = np.ascontiguousarray(np.array([b[2] for b in self.link_blocks], float).reshape(-1, 6, 6))
-        return cols, iqs, Ks, supports, in_support, np.ascontiguousarray(self.spring_diag, float)
+        return cols, iqs, Ks, joint_of, parents, frame_joint, in_support, np.ascontiguousarray(self.spring_diag, float)
+
+    @functools.cached_property
+    def lanes_chain(self) -> tuple | None:
+        """The chain as :func:`stiffpin.kernels.loaded.equilibria` reads it, or None where the lanes
+        do not take it (a passive joint: its start is neutral; a joint other than a revolute, a
+        prismatic or a link spring's free-flyer; a chain model that is not serial).
+        """
+        from stiffpin.kernels import loaded
+
+        model = self.model
+        if len(self.chain.q_cols) or len(self.x_cols) == 0 or self._compiled_layout is None:
+            return None
+        n = model.njoints
+        kinds, axes = np.zeros(n, np.int64), np.zeros((n, 3))
+        fixed = {"RX": (loaded.REVOLUTE, 0), "RY": (loaded.REVOLUTE, 1), "RZ": (loaded.REVOLUTE, 2),
+                 "PX": (loaded.PRISMATIC, 0), "PY": (loaded.PRISMATIC, 1), "PZ": (loaded.PRISMATIC, 2)}
+        for j in range(1, n):
+            name = model.joints[j].shortname().replace("JointModel", "")
+            if name in fixed:
+                kinds[j], axes[j, fixed[name][1]] = fixed[name][0], 1.0
+            elif name in ("RevoluteUnaligned", "PrismaticUnaligned"):
+                kinds[j] = loaded.REVOLUTE if name.startswith("R") else loaded.PRISMATIC
+                axes[j] = np.asarray(model.joints[j].extract().axis, float)
+            elif name == "FreeFlyer":
+                kinds[j] = loaded.FREE_FLYER
+            else:
+                return None
+        cols, iqs, Ks, joint_of, parents, frame_joint, in_support, diag = self._compiled_layout
+        frame = model.frames[self.frame_id]
+        return (parents, kinds, axes, np.array([model.jointPlacements[j].rotation for j in range(n)]),
+                np.array([model.jointPlacements[j].translation for j in range(n)]),
+                np.array([model.joints[j].idx_q if j else 0 for j in range(n)], np.int64), np.array([model.joints[j].idx_v if j else 0 for j in range(n)], np.int64),
+                frame_joint, np.ascontiguousarray(frame.placement.rotation), np.ascontiguousarray(frame.placement.translation),
+                diag, cols, iqs, Ks, SPRING_HESSIAN_STEP, joint_of, in_support, np.array([model.inertias[j].mass for j in range(n)]),
+                np.array([model.inertias[j].lever for j in range(n)]), np.asarray(model.gravity.linear, float).copy())
+
+    def placement(self, qm: np.ndarray) -> np.ndarray:
+        """The endpoint's placement (4, 4) at chain configuration ``qm``."""
+        pin.forwardKinematics(self.model, self.data, qm)
+        return pin.updateFramePlacement(self.model, self.data, self.frame_id).homogeneous
 
     def compiled_evaluation(self, qm, qm_rest, wrench, gravity, hessian=True) -> Evaluation:
         """:meth:`evaluate` by :func:`stiffpin.kernels.loaded.chain_potential` from one call of
@@ -209,8 +252,10 @@ class ChainPotential:
         """
         from stiffpin.kernels import loaded
 
+        if self._compiled_layout is None:
+            return self.reference_evaluation(qm, qm_rest, wrench, gravity, hessian)
         model, data, fid = self.model, self.data, self.frame_id
-        cols, iqs, Ks, supports, in_support, diag = self._compiled_layout
+        cols, iqs, Ks, joint_of, parents, frame_joint, in_support, diag = self._compiled_layout
         nv = model.nv
         S = np.asarray(pin.computeJointJacobians(model, data, qm)).reshape(6, nv)  # (6,) for one column
         M = pin.updateFramePlacement(model, data, fid)
@@ -223,7 +268,7 @@ class ChainPotential:
         J = np.empty((6, nv))
         w = np.ascontiguousarray(wrench, float)
         loaded.chain_potential(np.ascontiguousarray(S), np.ascontiguousarray(M.translation), w, np.asarray(delta, float).reshape(nv), diag, cols, iqs, Ks,
-                               np.ascontiguousarray(qm, float), SPRING_HESSIAN_STEP, supports, in_support, hessian, G, A, J)
+                               np.ascontiguousarray(qm, float), SPRING_HESSIAN_STEP, joint_of, parents, frame_joint, in_support, hessian, G, A, J)
         return Evaluation(G, A if hessian else None, J, M.homogeneous, delta[self.chain.theta_cols])
 
 

@@ -1,8 +1,8 @@
 """A serial robot under load: equilibrium, tangent stiffness, stability, batched.
 
-The thin ``Robot.equilibrium`` method calls :func:`equilibrium` (``Robot.equilibrium_many``
-loops over it for serial and parallel robots alike); the mechanics are in :mod:`stiffpin.loaded.potential` and
-:mod:`stiffpin.loaded.solve`.
+The thin ``Robot.equilibrium`` method calls :func:`equilibrium`, ``Robot.equilibrium_many``
+:func:`equilibrium_batch` (the same path per configuration, and only what the batch holds); the
+mechanics are in :mod:`stiffpin.loaded.potential` and :mod:`stiffpin.loaded.solve`.
 """
 
 from __future__ import annotations
@@ -79,11 +79,32 @@ def chain_critical_load(pot, qm_rest, wrench, gravity, end) -> CriticalLoad:
     return critical_load(solve.ChainPath(pot, qm_rest, wrench, gravity), end)
 
 
-def _user_configuration(robot, qv: np.ndarray, chain, qm: np.ndarray) -> np.ndarray:
-    """The user q with the chain's joints at their values in chain configuration ``qm``."""
-    qc = robot.spaces.compliant_from_user(qv[None])
-    chain.space.into_compliant(qc, qm[None])
-    return robot.spaces.user_from_compliant(qc)[0]
+def user_configurations(robot, Qv: np.ndarray, chain, QM: np.ndarray) -> np.ndarray:
+    """The user q (N, nq) with the chain's joints at their values in chain configurations QM (N, chain nq)."""
+    qc = robot.spaces.compliant_from_user(Qv)
+    chain.space.into_compliant(qc, QM)
+    return robot.spaces.user_from_compliant(qc)
+
+
+@dataclass(frozen=True)
+class LoadedArrays:
+    """What a chain's loaded state gives as arrays: the endpoint's placement and unloaded placement
+    (4, 4), its deflection (6,) [m, rad], the free motions' twists (6, k) and the tangent compliance
+    (6, 6), None where motions are free.
+    """
+
+    placement: np.ndarray
+    unloaded_placement: np.ndarray
+    deflection: np.ndarray
+    free_motions: np.ndarray
+    compliance: np.ndarray | None
+
+    @classmethod
+    def of(cls, pot: ChainPotential, qm0: np.ndarray, loaded: ChainLoadedState) -> LoadedArrays:
+        T, T0 = loaded.evaluation.placement, pot.placement(qm0)
+        J_free = solve.free_motion_jacobian(loaded.parts, loaded.load_terms)
+        compliance = solve.tangent_compliance(loaded.parts) if J_free.shape[1] == 0 else None
+        return cls(T, T0, solve.endpoint_error(T, T0), J_free, compliance)
 
 
 def tangent_view(K_t: np.ndarray, compliance, W: np.ndarray, rigid: np.ndarray, frame: str, length: float, T: np.ndarray):
@@ -120,18 +141,16 @@ def loaded_result(robot, pot, qv, loaded: ChainLoadedState, wrench, gravity, cri
     chain = pot.chain
     ev = loaded.evaluation
     qm0 = chain.space.from_user(qv[None])[0]
-    T, T0 = ev.placement, pot.evaluate(qm0, qm0, np.zeros(6), 0.0, hessian=False).placement
-    deflection = solve.endpoint_error(T, T0)
-    J_free = solve.free_motion_jacobian(loaded.parts, loaded.load_terms)
-    W = sm.wrench_basis(J_free, sm.scaling(chain.characteristic_length))
+    arrays = LoadedArrays.of(pot, qm0, loaded)
+    T, T0, deflection, compliance = arrays.placement, arrays.unloaded_placement, arrays.deflection, arrays.compliance
+    W = sm.wrench_basis(arrays.free_motions, sm.scaling(chain.characteristic_length))
     W = W[:, np.linalg.norm(W, axis=0) > 0]
-    compliance = solve.tangent_compliance(loaded.parts) if J_free.shape[1] == 0 else None
     rigid = loaded.parts["rigid"]
     tangent = tangent_view(loaded.K_t, compliance, W, rigid, frame or chain.frame, chain.characteristic_length, T)
     unloaded = unloaded_view(lambda: robot.analyze(qv, frame=frame, tcp=tcp),
                              lambda: robot.analyze_compliance(qv, frame=frame, tcp=tcp))
     motion = pin.difference(pot.model, qm0, loaded.state.qm)
-    configuration = _user_configuration(robot, qv, chain, loaded.state.qm)
+    configuration = user_configurations(robot, qv[None], chain, loaded.state.qm[None])[0]
     return LoadedResult(
         frame=frame or chain.frame, wrench=readonly(wrench), gravity=float(gravity), commands=readonly(qv),
         configuration=readonly(configuration), placement=readonly(T),
@@ -208,6 +227,55 @@ def critical(robot, q=None, *, wrench=None, gravity=False, frame=None, tcp=None)
     qm0 = pot.chain.space.from_user(robot.configuration(q)[None])[0]
     problem = solve.ChainPath(pot, qm0, w, g)
     return critical_load(problem, problem.start())
+
+
+def equilibrium_batch(robot, Q: np.ndarray, W: np.ndarray, *, gravity=False, frame=None, tcp=None, on_failure: str = "raise") -> EquilibriumBatch:
+    """Equilibria of a serial robot at commanded configurations Q (N, nq) under wrenches W (N, 6):
+    per configuration the loading path of :func:`equilibrium` (the same equilibrium), and only what
+    an :class:`EquilibriumBatch` holds (no unloaded view, no wrench basis).
+
+    A row of Q that is not finite (a pose not reached), or whose path stops below the load
+    (``on_failure="nan"``; ``"raise"`` raises the :class:`~stiffpin.exceptions.EquilibriumError`),
+    is NaN, not stable and not within limits.
+    """
+    from stiffpin.exceptions import StiffpinError
+
+    g = solve.checked_gravity(gravity)
+    chain = robot.chain(frame)
+    pot = potential(chain, None if tcp is None else tool_offset(tcp))
+    Q = np.asarray(Q, float)
+    n = len(Q)
+    placements, deflections = np.full((n, 4, 4), np.nan), np.full((n, 6), np.nan)
+    K, compliance = np.full((n, 6, 6), np.nan), np.full((n, 6, 6), np.nan)
+    stable = np.zeros(n, bool)
+    QM = np.full((n, chain.model.nq), np.nan)
+    QM0 = chain.space.from_user(np.where(np.isfinite(Q), Q, 0.0))
+    todo = np.flatnonzero(np.all(np.isfinite(Q), axis=1))
+    if chain.backend.lanes_equilibria and pot.lanes_chain is not None and len(todo):
+        done, T, T0, K_done, C_done, QM_done = solve.lane_equilibria(pot, QM0[todo], W[todo], g)
+        rows = todo[done]
+        placements[rows], deflections[rows], K[rows], compliance[rows] = T, solve.endpoint_error(T, T0), K_done, C_done
+        stable[rows], QM[rows] = True, QM_done
+        todo = todo[~done]
+    for i in todo:
+        try:
+            loaded, _ = chain_equilibrium(pot, QM0[i], W[i], g)
+        except StiffpinError:
+            if on_failure == "raise":
+                raise
+            continue
+        arrays = LoadedArrays.of(pot, QM0[i], loaded)
+        placements[i], deflections[i], K[i] = arrays.placement, arrays.deflection, loaded.K_t
+        if arrays.compliance is not None:
+            compliance[i] = arrays.compliance
+        stable[i] = loaded.stability != "unstable"
+        QM[i] = loaded.state.qm
+    found = np.all(np.isfinite(QM), axis=1)
+    configurations = np.full(Q.shape, np.nan)
+    if found.any():
+        configurations[found] = user_configurations(robot, Q[found], chain, QM[found])
+    within = found & limits.rows_within_limits(robot.model, robot.periodic_coordinates, configurations)
+    return EquilibriumBatch(*(readonly(a) for a in (placements, deflections, K, stable, configurations, compliance, within)))
 
 
 @dataclass(frozen=True)

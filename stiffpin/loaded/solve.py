@@ -37,6 +37,8 @@ RESIDUAL_RTOL = 1e-13
 MAX_ITERATIONS = 40
 #: A residual this small relative to the load [N·m] is round-off: a stagnating Newton step may end there.
 FLOOR_RESIDUAL_RTOL = 1e-8
+#: Above this condition number the tangent system is solved by its pseudo-inverse.
+TANGENT_CONDITION = 1e14
 #: A loaded Hessian eigenvalue within this fraction of the load's stiffness terms is zero.
 NEUTRAL_RTOL = 1e-9
 
@@ -238,9 +240,34 @@ def free_equilibrium(pot, qm_rest, wrench, gravity, start: stability.PathEnd | N
     return State(state.qm, None, end.iterations, end.steps, evaluation=state.evaluation, load=state.load), end
 
 
+def lane_equilibria(pot, QM_rest: np.ndarray, W: np.ndarray, gravity: float):
+    """The numba backend's batch of serial equilibria (:func:`stiffpin.kernels.loaded.equilibria`):
+    per configuration the loading path's first trial, taken whole, with this module's rules.
+
+    Returns
+    -------
+    done (N,) bool, and for the done rows: T (n, 4, 4), T0 (n, 4, 4) (unloaded), K_t (n, 6, 6),
+    the tangent compliance (n, 6, 6) and the loaded chain configurations (n, chain nq). A row not
+    done is the loading path's to decide (:func:`free_equilibrium`).
+    """
+    from stiffpin import tolerances
+    from stiffpin.kernels import loaded
+
+    n, nq = QM_rest.shape
+    Q, T, T0, K, C = np.empty((n, nq)), np.empty((n, 4, 4)), np.empty((n, 4, 4)), np.empty((n, 6, 6)), np.empty((n, 6, 6))
+    status = np.empty(n, np.int8)
+    rules = np.array([MAX_ITERATIONS, RESIDUAL_RTOL, FLOOR_RESIDUAL_RTOL, STEP_TOLERANCE, STAGNATION_TOLERANCE, MAX_CORRECTION, CONTRACTION,
+                      tolerances.RIGID_RTOL, tolerances.TINY, TANGENT_CONDITION])
+    loaded.equilibria(np.ascontiguousarray(QM_rest, float), np.ascontiguousarray(W, float), float(gravity), pot.lanes_chain,
+                      np.ascontiguousarray(pot.x_cols, np.int64), np.ascontiguousarray(pot.free_scale, float),
+                      np.array([pot.chain.characteristic_length, pot.weight_moment]), rules, Q, T, T0, K, C, status)
+    done = status == loaded.LANE_DONE
+    return done, T[done], T0[done], K[done], C[done], Q[done]
+
+
 def endpoint_error(T_target: np.ndarray, T: np.ndarray) -> np.ndarray:
-    """The twist (dp, dphi) from T to T_target, world-aligned axes at T's origin [m, rad]."""
-    return np.concatenate([T_target[:3, 3] - T[:3, 3], log3(T_target[:3, :3] @ T[:3, :3].T)])
+    """The twist (dp, dphi) from T to T_target, world-aligned axes at T's origin [m, rad] (batched over leading axes)."""
+    return np.concatenate([T_target[..., :3, 3] - T[..., :3, 3], log3(T_target[..., :3, :3] @ np.swapaxes(T[..., :3, :3], -1, -2))], axis=-1)
 
 
 def reachable_basis(J: np.ndarray, characteristic_length: float) -> tuple[np.ndarray, np.ndarray]:
@@ -370,7 +397,7 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     rhs[:r] = np.eye(r)
     try:
         Z = np.linalg.solve(Mb, rhs)
-        if not np.all(np.isfinite(Z)) or np.linalg.cond(Mb) > 1e14:
+        if not np.all(np.isfinite(Z)) or np.linalg.cond(Mb) > TANGENT_CONDITION:
             raise np.linalg.LinAlgError
     except np.linalg.LinAlgError:
         Z = np.linalg.pinv(Mb, rcond=1e-12) @ rhs

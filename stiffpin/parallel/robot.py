@@ -450,6 +450,21 @@ class ParallelRobot(Robot):
 
     # -- loaded mode (stiffpin.loaded) ----------------------------------------------------------
 
+    def _equilibrium_batch(self, items, W, *, gravity, frame, reference, tcp, on_failure):
+        """:meth:`equilibrium_many` of a parallel robot: :meth:`equilibrium` per item (NaN where it fails)."""
+        from stiffpin.exceptions import StiffpinError
+        from stiffpin.loaded.serial import EquilibriumBatch
+
+        results = []
+        for item, w in zip(items, W):
+            try:
+                results.append(self.equilibrium(**item, wrench=w, gravity=gravity, frame=frame, reference=reference, tcp=tcp))
+            except StiffpinError:
+                if on_failure == "raise":
+                    raise
+                results.append(None)
+        return EquilibriumBatch.of(results, self.nq)
+
     def equilibrium(self, q=None, *, frame=None, tcp=None, axes=None, method=None, **kwargs):
         """The platform's equilibrium under a wrench and gravity: :func:`stiffpin.loaded.parallel.equilibrium`;
         ``frame`` (a frame fixed to the platform) and ``tcp`` as for :meth:`stiffness`.
