@@ -644,6 +644,10 @@ class Robot:
         items = [{"q": q} for q in self._check_batch(Q)] if Q is not None else [{"pose": p} for p in pose_matrices(poses)]
         W = checked_wrenches(wrench, len(items))
         tool = ToolPoint.of(tcp)  # checked once
+        if self.is_parallel:
+            from stiffpin.loaded.parallel import equilibrium_batch
+
+            return equilibrium_batch(self, items, W, gravity=gravity, frame=frame, reference=reference, tcp=tool, on_failure=on_failure)
         results = []
         for item, w in zip(items, W):
             try:

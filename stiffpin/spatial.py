@@ -108,6 +108,8 @@ def matrix_to_rpy(R: np.ndarray) -> np.ndarray:
 
 def log3(R: np.ndarray) -> np.ndarray:
     """Rotation vector of rotation matrices, shape (..., 3, 3) -> (..., 3) [rad], batched."""
+    if R.shape == (3, 3):
+        return _log3_one(R)
     vee = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], axis=-1)
     cos = np.clip((np.einsum("...ii->...", R) - 1.0) / 2.0, -1.0, 1.0)
     angle = np.arccos(cos)
@@ -122,6 +124,22 @@ def log3(R: np.ndarray) -> np.ndarray:
         for idx in zip(*np.nonzero(near_pi)):
             out[idx] = pin.log3(R[idx])
     return out
+
+
+def _log3_one(R: np.ndarray) -> np.ndarray:
+    """:func:`log3` of one matrix in scalar arithmetic, the same operations in the same order (a
+    loop's Newton calls it per iteration: NumPy's per-call overhead was most of its cost).
+    """
+    vee = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    cos = min(max((R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0, -1.0), 1.0)
+    angle = math.acos(cos)
+    if angle > np.pi - 1e-4:
+        import pinocchio as pin
+
+        return np.asarray(pin.log3(R))
+    sin = math.sqrt(max(1.0 - cos * cos, 0.0))
+    factor = 0.5 + angle * angle / 12.0 if angle < 1e-6 else angle / (2.0 * sin)
+    return factor * vee
 
 
 # -- poses -------------------------------------------------------------------------------------

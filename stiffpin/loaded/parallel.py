@@ -15,11 +15,13 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from stiffpin import metrics
 from stiffpin import stiffness as sm
-from stiffpin.exceptions import ConfigurationError
+from stiffpin.exceptions import ConfigurationError, StiffpinError
 from stiffpin.loaded import solve, stability
 from stiffpin.loaded.result import LoadedResult
 from stiffpin.loaded.serial import (
+    EquilibriumBatch,
     analyze_state,
     checked_load,
     potential,
@@ -28,6 +30,8 @@ from stiffpin.loaded.serial import (
     unloaded_view,
 )
 from stiffpin.loaded.stability import critical_load
+from stiffpin.metrics import checked_wrench
+from stiffpin.request import checked_on_failure
 from stiffpin.spatial import point_transfer, pose_to_coordinates, readonly, skew, tool_offset
 
 #: A settling platform Newton's steps are cut to this [scaled m, rad] (see solve.MAX_SETTLE_STEP).
@@ -61,14 +65,52 @@ class PlatformState:
     iterations: int = 0
     load_steps: int = 0
     loaded: list | None = None
+    #: The :class:`PlatformTangent` at this state, once classified.
+    tangent: PlatformTangent | None = None
 
 
-def _legs_at(pots, rests, T, gravity, leg_states):
+@dataclass(frozen=True)
+class PlatformTangent:
+    """What the platform's stability is judged on, and its tangent (see :func:`platform_tangent`):
+    K_t and compliance (None where it does not exist) at the platform frame's origin, the rigid
+    unit twists, Z (None when nothing is rigid), the resisted wrenches W (6, r), the stability
+    and the smallest eigenvalue (:func:`platform_stability`).
+    """
+
+    K_t: np.ndarray
+    compliance: np.ndarray | None
+    rigid: np.ndarray
+    Z: np.ndarray | None
+    W: np.ndarray
+    status: str
+    smallest: float
+
+
+def platform_analysis(pots, leg_states, loaded, length, G=None) -> PlatformTangent:
+    """The platform's :class:`PlatformTangent` from its legs' loaded states (``G``: the load's own
+    stiffness term, :func:`tool_load`); the compliance is K_t^-1 where it is stable and nothing rigid.
+    """
+    K_t, compliance, rigid, Z = platform_tangent(leg_states, loaded, length, G)
+    W = _wrench_basis([p.chain for p in pots], loaded)
+    status, smallest = platform_stability(pots, loaded, K_t, W, length, Z)
+    if compliance is None and Z is None and status == "stable":
+        compliance = np.linalg.inv(K_t)
+    return PlatformTangent(K_t, compliance, rigid, Z, W, status, smallest)
+
+
+def _legs_at(pots, rests, T, gravity, leg_states, analyses=None):
+    """Each leg pinned at T under ``gravity`` from its state, and its loaded state there; a leg
+    already at its equilibrium there (its state returned itself) keeps its analysis from ``analyses``.
+    """
     states, loaded = [], []
-    for pot, rest, st in zip(pots, rests, leg_states):
+    for i, (pot, rest, st) in enumerate(zip(pots, rests, leg_states)):
         s = solve.pinned_equilibrium(pot, rest, T, gravity, st)
         states.append(s)
-        loaded.append(analyze_state(pot, rest, s, s.wrench, gravity))
+        kept = analyses[i] if analyses is not None and s is st else None
+        if kept is not None and kept.state is s and kept.evaluation is s.evaluation:
+            loaded.append(kept)
+        else:
+            loaded.append(analyze_state(pot, rest, s, s.wrench, gravity))
     return states, loaded
 
 
@@ -93,12 +135,12 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
     the wrench acts at that tool point (:func:`tool_load`).
     """
     T = state.T.copy()
-    leg_states = state.legs
+    leg_states, loaded = state.legs, state.loaded
     previous = np.inf
     D = sm.scaling(length)
     for it in range(1, (solve.SETTLE_ITERATIONS if mode == stability.SETTLE else solve.MAX_ITERATIONS) + 1):
         try:
-            leg_states, loaded = _legs_at(pots, rests, T, gravity, leg_states)
+            leg_states, loaded = _legs_at(pots, rests, T, gravity, leg_states, loaded)
         except solve.EquilibriumError:
             return None
         load, G = tool_load(T, tool, wrench)
@@ -117,6 +159,7 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
             at = 6
             for s, b in rigid:
                 s.wrench = s.wrench + (b @ sol[at : at + b.shape[1]]) / D
+                s.evaluation = None  # it was at the wrench before the reaction
                 at += b.shape[1]
             step = D * sol[:6]
             gap = max(np.abs(s.rigid_error).max() for s, _ in rigid)
@@ -148,7 +191,7 @@ class PlatformPath:
         self.tool = tool
 
     def correct(self, factor, predicted, mode):
-        start = PlatformState(predicted.T, predicted.legs, factor, 0)
+        start = PlatformState(predicted.T, predicted.legs, factor, 0, loaded=predicted.loaded)
         state = platform_newton(self.pots, self.rests, factor * self.wrench, factor * self.gravity, start, self.length, mode, self.tool)
         return state, (0 if state is None else state.iterations)
 
@@ -156,8 +199,8 @@ class PlatformPath:
         if state.loaded is None:
             state.legs, state.loaded = _legs_at(self.pots, self.rests, state.T, factor * self.gravity, state.legs)
         G = tool_load(state.T, self.tool, factor * self.wrench)[1]
-        K, _, _, Z = platform_tangent(state.legs, state.loaded, self.length, G)
-        return platform_stability(self.pots, state.loaded, K, _wrench_basis([p.chain for p in self.pots], state.loaded), self.length, Z)
+        state.tangent = platform_analysis(self.pots, state.legs, state.loaded, self.length, G)
+        return state.tangent.status, state.tangent.smallest
 
     def extrapolate(self, before, last, ratio):
         d = solve.endpoint_error(last.T, before.T)
@@ -167,7 +210,7 @@ class PlatformPath:
         legs = []
         for pot, a, b in zip(self.pots, before.legs, last.legs):
             qm = pin.integrate(pot.model, b.qm, ratio * pin.difference(pot.model, a.qm, b.qm))
-            legs.append(solve.State(qm, b.wrench + ratio * (b.wrench - a.wrench)))
+            legs.append(solve.State(qm, b.wrench + ratio * (b.wrench - a.wrench), full_rank_at=b.full_rank_at))
         return PlatformState(T, legs)
 
     def point(self, state: PlatformState) -> stability.PathPoint:
@@ -300,15 +343,156 @@ def equilibrium(robot, q=None, *, pose=None, actuators=None, reference=None, wre
         raise ConfigurationError(f"a parallel robot's load is at its platform frame {robot.reference_frame!r}")
     w, g = checked_load(wrench, gravity)
     qv = closed_configuration(robot, q, pose, actuators, reference)
-    chains = [leg.chain for leg in robot.legs]
-    pots = [potential(c) for c in chains]
-    rests = [c.space.from_user(qv[None])[0] for c in chains]
-    length = robot.characteristic_length
     tool = None if tcp is None else tool_offset(tcp)
+    solved = _solve(robot, qv, w, g, tool)
+    crit = critical_load(solved.path, solved.end) if critical else None
+    return _result(robot, solved, w, g, crit, tcp)
+
+
+@dataclass(frozen=True)
+class _Solved:
+    """One command's equilibrium: the legs' potentials and rests, the unloaded start, the state
+    on the loading path at the load, the path's end and the problem (for the critical load).
+    """
+
+    qv: np.ndarray
+    pots: list
+    rests: list
+    start: PlatformState
+    state: PlatformState
+    end: stability.PathEnd
+    path: PlatformPath
+
+
+def _solve(robot, qv, w, g, tool) -> _Solved:
+    """The platform's equilibrium at the closed configuration ``qv`` under (w, g), the wrench at ``tool``."""
+    pots = [potential(leg.chain) for leg in robot.legs]
+    rests = [leg.chain.space.from_user(qv[None])[0] for leg in robot.legs]
     start = start_state(pots, rests)
-    state, loaded, end = platform_equilibrium(pots, rests, w, g, length, start, tool=tool)
-    crit = critical_load(PlatformPath(pots, rests, w, g, length, tool), end) if critical else None
-    return _result(robot, chains, qv, state, loaded, start, w, g, crit, tcp)
+    length = robot.characteristic_length
+    state, _, end = platform_equilibrium(pots, rests, w, g, length, start, tool=tool)
+    return _Solved(qv, pots, rests, start, state, end, PlatformPath(pots, rests, w, g, length, tool))
+
+
+def equilibrium_batch(robot, items, wrenches, gravity=False, frame=None, reference=None, tcp=None, on_failure: str = "raise") -> EquilibriumBatch:
+    """Equilibria of a parallel robot at a batch of commands: what :func:`equilibrium` finds at
+    each, without its views (the unloaded analysis, the result objects).
+
+    Parameters
+    ----------
+    items: list of dicts, ``{"q": q}`` (a closed configuration) or ``{"pose": T}`` (the
+        platform's pose, shape (4, 4); solved by the batched inverse kinematics from ``reference``).
+    wrenches: array, shape (N, 6) [N, N·m], one wrench per item (as :func:`equilibrium`'s).
+    gravity, reference: as for :func:`equilibrium`; frame, tcp: a frame fixed to the platform and a
+        tool point in it (as ``ParallelRobot.equilibrium``).
+    on_failure: ``"raise"``, or ``"nan"``: an item whose pose is not reached or whose equilibrium
+        is not found is NaN, not stable and not within limits.
+
+    Returns
+    -------
+    :class:`~stiffpin.loaded.serial.EquilibriumBatch`.
+    """
+    on_failure = checked_on_failure(on_failure)
+    point = robot.tool_point(frame, tcp)
+    tool = None if point is None else point.offset
+    g = solve.checked_gravity(gravity)
+    wrenches = np.asarray(wrenches, float)
+    n = len(items)
+    commands = _batch_commands(robot, items, reference, on_failure)
+    placements, deflections = np.full((n, 4, 4), np.nan), np.full((n, 6), np.nan)
+    K, C = np.full((n, 6, 6), np.nan), np.full((n, 6, 6), np.nan)
+    stable, configurations = np.zeros(n, bool), np.full((n, robot.nq), np.nan)
+    for i, qv in enumerate(commands):
+        if qv is None:
+            continue
+        try:
+            solved = _solve(robot, qv, checked_wrench(wrenches[i]), g, tool)
+        except StiffpinError:
+            if on_failure == "raise":
+                raise
+            continue
+        view = _at_tool(solved, wrenches[i], tool, robot.characteristic_length)
+        placements[i], deflections[i], K[i] = view.T, view.deflection, view.K_t
+        if view.compliance is not None:
+            C[i] = view.compliance
+        stable[i] = view.status != "unstable"
+        configurations[i] = _loaded_configuration(robot, qv, solved.state.legs)
+    found = ~np.isnan(configurations[:, 0]) if robot.nq else np.zeros(n, bool)
+    within = np.zeros(n, bool)
+    within[found] = _within_limits(robot, configurations[found])
+    return EquilibriumBatch(readonly(placements), readonly(deflections), readonly(K), readonly(stable), readonly(configurations),
+                            readonly(C), readonly(within))
+
+
+def _batch_commands(robot, items, reference, on_failure) -> list:
+    """Each item's closed configuration (user q), None where a pose is not reached (``"nan"``);
+    the poses solved in one batch of the inverse kinematics.
+    """
+    commands: list = [None] * len(items)
+    poses = [i for i, item in enumerate(items) if "pose" in item]
+    if poses:
+        Q, ok, _ = robot.inverse_kinematics_many(np.array([items[i]["pose"] for i in poses], float), reference=reference, on_failure=on_failure)
+        for i, q, good in zip(poses, Q, ok):
+            commands[i] = q if good else None
+    for i, item in enumerate(items):
+        if "q" in item:
+            try:
+                commands[i] = closed_configuration(robot, item["q"])
+            except StiffpinError:
+                if on_failure == "raise":
+                    raise
+    return commands
+
+
+@dataclass(frozen=True)
+class _ToolView:
+    """An equilibrium's placement, deflection and tangent at the tool point (world-aligned axes)."""
+
+    T: np.ndarray
+    T0: np.ndarray
+    deflection: np.ndarray
+    K_t: np.ndarray
+    compliance: np.ndarray | None
+    rigid: np.ndarray
+    W: np.ndarray
+    status: str
+    smallest: float
+
+
+def _at_tool(solved: _Solved, w, tool, length) -> _ToolView:
+    """The platform's tangent (classified on the path) moved to the tool point: twists
+    t_tool = X t, wrenches F = X^T F_tool (eq. (6), X from the platform origin to the tool).
+    """
+    state = solved.state
+    tangent = state.tangent
+    if tangent is None:
+        tangent = platform_analysis(solved.pots, state.legs, state.loaded, length, tool_load(state.T, tool, w)[1])
+    T, T0 = (state.T, solved.start.T) if tool is None else (state.T @ tool, solved.start.T @ tool)
+    X = point_transfer(state.T[:3, 3] - T[:3, 3])
+    Xinv = np.linalg.inv(X)
+    rigid = X @ tangent.rigid
+    rigid = rigid / np.linalg.norm(rigid, axis=0) if rigid.size else rigid
+    compliance = None if tangent.compliance is None else X @ tangent.compliance @ X.T
+    return _ToolView(T, T0, solve.endpoint_error(T, T0), Xinv.T @ tangent.K_t @ Xinv, compliance, rigid, Xinv.T @ tangent.W,
+                     tangent.status, tangent.smallest)
+
+
+def _within_limits(robot, Q: np.ndarray) -> np.ndarray:
+    """Which loaded configurations (user q, shape (N, nq)) keep every 1-coordinate joint within
+    its limits: the rule of :func:`~stiffpin.loaded.serial.robot_limit_violations`, batched.
+    """
+    model = robot.model
+    cols = np.array([j.idx_q for j in model.joints[1:] if j.nq == 1], dtype=int)
+    lower, upper = np.asarray(model.lowerPositionLimit)[cols], np.asarray(model.upperPositionLimit)[cols]
+    return metrics.within_limits(Q[:, cols], lower, upper, np.asarray(robot.periodic_coordinates)[cols])
+
+
+def _loaded_configuration(robot, qv, leg_states) -> np.ndarray:
+    """The user q with every leg's joints at their loaded values."""
+    qc = robot.spaces.compliant_from_user(qv[None])
+    for leg, leg_state in zip(robot.legs, leg_states):
+        leg.chain.space.into_compliant(qc, leg_state.qm[None])
+    return robot.spaces.user_from_compliant(qc)[0]
 
 
 def critical(robot, q=None, *, pose=None, actuators=None, reference=None, wrench=None, gravity=False, tcp=None):
@@ -332,50 +516,48 @@ def start_state(pots, rests) -> PlatformState:
 
 
 def _wrench_basis(chains, loaded) -> np.ndarray:
-    W = []
-    for chain, ls in zip(chains, loaded):
-        Wl = sm.wrench_basis(solve.free_motion_jacobian(ls.parts, ls.load_terms), sm.scaling(chain.characteristic_length))
-        W.append(Wl[:, np.linalg.norm(Wl, axis=0) > 0])
-    return np.hstack(W)
+    """The wrenches the legs resist (each leg's :func:`stiffpin.stiffness.wrench_basis` of its
+    free motions), side by side, shape (6, r); the legs of one length in one batched call, their
+    free-motion columns padded with zero columns (which join no basis).
+    """
+    free = [solve.free_motion_jacobian(ls.parts, ls.load_terms) for ls in loaded]
+    width = max((J.shape[1] for J in free), default=0)
+    padded = np.zeros((len(free), 6, width))
+    for i, J in enumerate(free):
+        padded[i, :, : J.shape[1]] = J
+    bases = [None] * len(free)
+    lengths = [chain.characteristic_length for chain in chains]
+    for length in dict.fromkeys(lengths):
+        group = [i for i, g in enumerate(lengths) if g == length]
+        for i, Wl in zip(group, sm.wrench_basis(padded[group], sm.scaling(length))):
+            bases[i] = Wl[:, np.linalg.norm(Wl, axis=0) > 0]
+    return np.hstack(bases) if bases else np.zeros((6, 0))
 
 
-def _result(robot, chains, qv, state, loaded, start, w, g, crit, tcp=None) -> LoadedResult:
+def _result(robot, solved: _Solved, w, g, crit, tcp=None) -> LoadedResult:
     length = robot.characteristic_length
-    tool = np.eye(4) if tcp is None else tool_offset(tcp)
-    K_t, compliance, rigid, Z = platform_tangent(state.legs, loaded, length, tool_load(state.T, None if tcp is None else tool, w)[1])
-    W = _wrench_basis(chains, loaded)
-    status, smallest = platform_stability([potential(c) for c in chains], loaded, K_t, W, length, Z)
-    if compliance is None and Z is None and status == "stable":
-        compliance = np.linalg.inv(K_t)
-    # at the tool point: twists t_tool = X t, wrenches F = X^T F_tool (eq. (6), X from the platform origin to the tool)
-    T, T0 = state.T @ tool, start.T @ tool
-    X = point_transfer(state.T[:3, 3] - T[:3, 3])
-    Xinv = np.linalg.inv(X)
-    K_t = Xinv.T @ K_t @ Xinv
-    compliance = None if compliance is None else X @ compliance @ X.T
-    rigid = X @ rigid
-    rigid = rigid / np.linalg.norm(rigid, axis=0) if rigid.size else rigid
-    W = Xinv.T @ W
-    tangent = tangent_view(K_t, compliance, W, rigid, robot.reference_frame, length, T)
-    unloaded = unloaded_view(lambda: robot.analyze(qv, tcp=tcp), lambda: robot.analyze_compliance(qv, tcp=tcp))
-    qc = robot.spaces.compliant_from_user(qv[None])
+    state, qv = solved.state, solved.qv
+    tool = None if tcp is None else tool_offset(tcp)
+    view = _at_tool(solved, w, tool, length)
+    tangent = tangent_view(view.K_t, view.compliance, view.W, view.rigid, robot.reference_frame, length, view.T)
     springs, passive = {}, {}
-    for chain, leg_state, rest in zip(chains, state.legs, [c.space.from_user(qv[None])[0] for c in chains]):
-        chain.space.into_compliant(qc, leg_state.qm[None])
+    for leg, leg_state, rest in zip(robot.legs, state.legs, solved.rests):
+        chain = leg.chain
         theta = pin.difference(chain.model, rest, leg_state.qm)
         springs.update({c.label: float(t) for c, t in zip(chain.coordinates, theta[chain.theta_cols])})
         passive.update({n: float(theta[col]) for n, col in zip(chain.passive, chain.q_cols)})
-    configuration = robot.spaces.user_from_compliant(qc)[0]
+    unloaded = unloaded_view(lambda: robot.analyze(qv, tcp=tcp), lambda: robot.analyze_compliance(qv, tcp=tcp))
+    configuration = _loaded_configuration(robot, qv, state.legs)
     return LoadedResult(
         frame=robot.reference_frame, wrench=readonly(w), gravity=float(g), commands=readonly(qv),
-        configuration=readonly(configuration), placement=readonly(T),
-        unloaded_placement=readonly(T0), deflection=readonly(solve.endpoint_error(T, T0)),
-        spring_deflections=springs, passive_motions=passive, tangent_stiffness=readonly(K_t), tangent=tangent,
-        unloaded=unloaded, stability=status, smallest_eigenvalue=smallest,
-        tangent_compliance=None if compliance is None else readonly(compliance), rigid_motions=readonly(rigid),
+        configuration=readonly(configuration), placement=readonly(view.T),
+        unloaded_placement=readonly(view.T0), deflection=readonly(view.deflection),
+        spring_deflections=springs, passive_motions=passive, tangent_stiffness=readonly(view.K_t), tangent=tangent,
+        unloaded=unloaded, stability=view.status, smallest_eigenvalue=view.smallest,
+        tangent_compliance=None if view.compliance is None else readonly(view.compliance), rigid_motions=readonly(view.rigid),
         critical_load_factor=None if crit is None else crit.factor, critical=crit,
         iterations=state.iterations, load_steps=state.load_steps,
-        extra={"leg_wrenches": {c.frame: s.wrench.tolist() for c, s in zip(chains, state.legs)},
+        extra={"leg_wrenches": {leg.chain.frame: s.wrench.tolist() for leg, s in zip(robot.legs, state.legs)},
                **({} if tcp is None else {"tcp": pose_to_coordinates(tool).tolist()})},
         limit_violations=robot_limit_violations(robot, configuration),
     )

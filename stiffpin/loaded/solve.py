@@ -53,6 +53,18 @@ class State:
     #: error left along them, N^T D^-1 e (the platform closes it).
     rigid_basis: np.ndarray | None = None
     rigid_error: np.ndarray | None = None
+    #: The potential's evaluation (with its Hessian) at (qm, wrench) with the rest configuration
+    #: ``evaluated_rest`` under the gravity factor ``evaluated_gravity``, where the solver ended
+    #: with one (:func:`pinned_equilibrium`): the next solve from this state and the tangent's
+    #: analysis reuse it (:func:`evaluation_of`). Whoever changes qm or wrench drops it.
+    evaluation: object | None = None
+    evaluated_gravity: float | None = None
+    evaluated_rest: np.ndarray | None = None
+    #: The pose a pinned endpoint was solved at (:func:`pinned_equilibrium`), shape (4, 4).
+    target: np.ndarray | None = None
+    #: A pinned chain whose columns were found full rank with margin (:data:`FULL_RANK_MARGIN`)
+    #: at this configuration: the decision holds within :data:`RANK_HOLD_DRIFT` of it.
+    full_rank_at: np.ndarray | None = None
 
 
 def solve_or_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -227,6 +239,15 @@ def endpoint_error(T_target: np.ndarray, T: np.ndarray) -> np.ndarray:
     return np.concatenate([T_target[:3, 3] - T[:3, 3], log3(T_target[:3, :3] @ T[:3, :3].T)])
 
 
+def unit_columns(J: np.ndarray, characteristic_length: float) -> np.ndarray:
+    """A chain's columns J (shape (6, n)) in scaled units, each of unit length (zero stays zero):
+    the matrix whose singular values decide the rank (:func:`stiffpin.metrics.span_rank`).
+    """
+    Js = J / sm.scaling(characteristic_length)[:, None]
+    norms = np.linalg.norm(Js, axis=0)
+    return Js / np.where(norms > 0, norms, 1.0)
+
+
 def reachable_basis(J: np.ndarray, characteristic_length: float) -> tuple[np.ndarray, np.ndarray]:
     """Orthonormal bases (scaled units, t = D t_s) of the twists a chain's columns J (shape (6, n))
     span, V (6, r), and of the rigid ones, N (6, 6 - r); the rank decided as
@@ -234,14 +255,45 @@ def reachable_basis(J: np.ndarray, characteristic_length: float) -> tuple[np.nda
     """
     if J.shape[1] == 0:
         return np.zeros((6, 0)), np.eye(6)
-    Js = J / sm.scaling(characteristic_length)[:, None]
-    norms = np.linalg.norm(Js, axis=0)
-    A = Js / np.where(norms > 0, norms, 1.0)
+    A = unit_columns(J, characteristic_length)
     if J.shape[1] >= 6 and int(metrics.span_rank(np.linalg.svd(A, compute_uv=False))) == 6:
         return np.eye(6), np.zeros((6, 0))
     U, S, _ = np.linalg.svd(A, full_matrices=True)
     r = int(metrics.span_rank(S))
     return U[:, :r], U[:, r:]
+
+
+#: A pinned chain whose unit columns' smallest singular value is above this fraction of the
+#: largest is full rank with margin (10^4 times :data:`stiffpin.metrics.RIGID_RTOL`): ...
+FULL_RANK_MARGIN = 1e-2
+#: ... and stays so while its coordinates move less than this from where that was found [scaled
+#: rad, m / characteristic length]: its later iterations and solves skip the rank decision.
+RANK_HOLD_DRIFT = 1e-3
+_FULL_RANK = (np.eye(6), np.zeros((6, 0)))
+
+
+def held_basis(state: State) -> tuple[np.ndarray, np.ndarray] | None:
+    """(V, N) of a pinned state whose chain is full rank with margin there (see
+    :data:`FULL_RANK_MARGIN`), for :func:`tangent_stiffness`; None: decide it from the columns.
+    """
+    return _FULL_RANK if state.full_rank_at is not None else None
+
+
+def _rank_decision(pot, qm, Jx, held_at):
+    """(V, N, held_at) at ``qm``: the held full-rank decision where it holds, else
+    :func:`reachable_basis`, held from here on where the columns are full rank with margin.
+    """
+    if held_at is not None:
+        drift = pin.difference(pot.model, held_at, qm)[pot.x_cols] * pot.free_scale
+        if np.abs(drift).max(initial=0.0) <= RANK_HOLD_DRIFT:
+            return (*_FULL_RANK, held_at)
+    length = pot.chain.characteristic_length
+    V, N = reachable_basis(Jx, length)
+    held = None
+    if N.shape[1] == 0:
+        sv = np.linalg.svd(unit_columns(Jx, length), compute_uv=False)
+        held = qm.copy() if sv[-1] > FULL_RANK_MARGIN * sv[0] else None
+    return V, N, held
 
 
 def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
@@ -253,6 +305,11 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     rigid (:func:`reachable_basis`: V spans the twists it follows, N the rigid ones) the pose is
     met along V only, the wrench solved along V and held along N (the rigid reaction, which the
     platform decides: it moves no coordinate), and the error left along N is returned.
+
+    The returned state carries its final evaluation (with the Hessian, for the tangent's
+    analysis); a start carrying one under this gravity is not evaluated again, and a start that
+    is already the equilibrium at ``T_target`` (solved there, or within the tolerances) is
+    returned itself.
     """
     x = pot.x_cols
     n = len(x)
@@ -261,17 +318,26 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     scale = pot.free_scale
     length = pot.chain.characteristic_length
     D = sm.scaling(length)
+    ev = evaluation_of(start, qm_rest, gravity)
+    reused = ev is not None
+    if reused and start.rigid_basis is None and start.target is not None and np.array_equal(start.target, T_target):
+        return start  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
+    held = start.full_rank_at
     previous = np.inf
     for it in range(1, MAX_ITERATIONS + 1):
-        ev = pot.evaluate(qm, qm_rest, w, gravity)
+        if ev is None:
+            ev = pot.evaluate(qm, qm_rest, w, gravity)
         Jx = ev.J[:, x]
-        V, N = reachable_basis(Jx, length)
+        V, N, held = _rank_decision(pot, qm, Jx, held)
         r = V.shape[1]
         e = endpoint_error(T_target, ev.placement)
         e_along = V.T @ (e / D)  # scaled
         load_scale = np.abs(w).max() * length + abs(gravity) * pot.weight_moment + 1e-300
-        if it > 1 and np.abs(ev.G[x]).max() < RESIDUAL_RTOL * load_scale and np.abs(e_along).max(initial=0.0) < STEP_TOLERANCE:
-            return _pinned(qm, w, it, N, e, D)  # at the solution: near a bifurcation the steps stay at the round-off floor
+        if (it > 1 or reused) and np.abs(ev.G[x]).max() < RESIDUAL_RTOL * load_scale and np.abs(e_along).max(initial=0.0) < STEP_TOLERANCE:
+            # at the solution: near a bifurcation the steps stay at the round-off floor
+            if it == 1 and N.shape[1] == 0 and start.rigid_basis is None and held is start.full_rank_at:
+                return start
+            return _pinned(qm, w, it, N, e, D, ev, qm_rest, gravity, held, T_target)
         JV = V.T @ (Jx / D[:, None])  # (r, n): the scaled twists along V
         M = np.zeros((n + r, n + r))
         M[:n, :n] = ev.A[np.ix_(x, x)]
@@ -287,20 +353,31 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
         dv[x] = sol[:n]
         qm = pin.integrate(pot.model, qm, dv)
         w = w - (V @ sol[n:]) / D  # a scaled wrench along V: F = D^-1 F_s
+        ev = None
         size = max(np.abs(sol[:n] * scale).max(initial=0.0), np.abs(e_along).max(initial=0.0))
         if size < STEP_TOLERANCE or converged(size, previous):
-            ev = pot.evaluate(qm, qm_rest, w, gravity, hessian=False)
-            return _pinned(qm, w, it, reachable_basis(ev.J[:, x], length)[1], endpoint_error(T_target, ev.placement), D)
+            ev = pot.evaluate(qm, qm_rest, w, gravity)
+            _, N, held = _rank_decision(pot, qm, ev.J[:, x], held)
+            return _pinned(qm, w, it, N, endpoint_error(T_target, ev.placement), D, ev, qm_rest, gravity, held, T_target)
         previous = size
         if not np.isfinite(size) or size > 0.5:
             break
     raise EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
 
 
-def _pinned(qm, w, iterations, N, e, D) -> State:
-    if N.shape[1] == 0:
-        return State(qm, w, iterations, 1)
-    return State(qm, w, iterations, 1, rigid_basis=N, rigid_error=N.T @ (e / D))
+def evaluation_of(state: State, qm_rest: np.ndarray, gravity: float):
+    """The state's evaluation where it holds (the same rest configuration and gravity), else None."""
+    if state.evaluation is None or state.evaluated_gravity != gravity or not np.array_equal(state.evaluated_rest, qm_rest):
+        return None
+    return state.evaluation
+
+
+def _pinned(qm, w, iterations, N, e, D, evaluation, qm_rest, gravity, held_at, target) -> State:
+    state = State(qm, w, iterations, 1, evaluation=evaluation, evaluated_gravity=gravity, evaluated_rest=qm_rest.copy(), full_rank_at=held_at,
+                  target=target)
+    if N.shape[1]:
+        state.rigid_basis, state.rigid_error = N, N.T @ (e / D)
+    return state
 
 
 def schur(A: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -312,7 +389,7 @@ def schur(A: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
     return Y, Aqq - Y @ Atq
 
 
-def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_length: float) -> tuple[np.ndarray, dict]:
+def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_length: float, basis=None) -> tuple[np.ndarray, dict]:
     """dF/dt at an equilibrium, on the twists the chain follows: the reduction of docs/loaded.md.
 
     With the loaded Hessian over (theta, q) in blocks A_tt, A_tq, A_qt, A_qq and J = [J_t, J_q]:
@@ -328,6 +405,7 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     A: array, shape (n, n), the loaded Hessian over the free coordinates, springs first.
     J: array, shape (6, n), the endpoint Jacobian's columns of those coordinates.
     m: the number of spring coordinates.
+    basis: (V, N) where the rank is already decided (:func:`held_basis`); None: from J.
 
     Returns
     -------
@@ -343,7 +421,7 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     Q = Jq.T - Y @ Jt.T
     p = Jq.shape[1]
     D = sm.scaling(characteristic_length)  # scaled units: t = D t_s, F = D^-1 F_s
-    V, N = reachable_basis(J, characteristic_length)
+    V, N = reachable_basis(J, characteristic_length) if basis is None else basis
     r = V.shape[1]
     Mb = np.zeros((r + p, r + p))
     Mb[:r, :r] = V.T @ (C / D[:, None] / D[None, :]) @ V
