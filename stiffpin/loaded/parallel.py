@@ -252,24 +252,7 @@ def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str,
     units, shape (6, z), see :func:`platform_tangent`; None: every twist); ``"neutral"`` when it
     has free motions.
     """
-    legs_smallest = np.inf
-    leg_buckled = False
-    for pot, ls in zip(pots, loaded):
-        x = pot.x_cols
-        A = ls.evaluation.A[np.ix_(x, x)]
-        _, s, Vt = np.linalg.svd(ls.evaluation.J[:, x])
-        Z = Vt[np.sum(s > 1e-12 * s.max()):].T
-        scale = pot.free_scale
-        Zs = Z / scale[:, None]  # the same motions in scaled coordinates
-        Zs = np.linalg.qr(Zs)[0] if Zs.size else Zs
-        reduced = 0.5 * (Zs.T @ (scale[:, None] * (A + A.T) * scale[None, :]) @ Zs)
-        if reduced.size:
-            values = np.linalg.eigvalsh(reduced)
-            legs_smallest = min(legs_smallest, float(values[0]))
-            # a self-motion of the leg (a spin about its own line) is neutral: its eigenvalue is
-            # zero to round-off of the springs' terms, or of the load's
-            tol = max(solve.NEUTRAL_RTOL * ls.load_terms, 1e-12 * np.abs(values).max())
-            leg_buckled = leg_buckled or bool(values[0] < -tol)
+    legs_smallest, leg_buckled = _legs_at_minimum(pots, loaded)
     D = sm.scaling(length)
     Ks = D[:, None] * (0.5 * (K_t + K_t.T)) * D[None, :]
     U, sv, _ = np.linalg.svd(W * (1.0 / D)[:, None]) if W.size else (np.eye(6), np.zeros(0), None)
@@ -284,6 +267,44 @@ def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str,
     if leg_buckled or values[0] < -solve.NEUTRAL_RTOL * max(np.abs(values).max(), 1e-300):
         return "unstable", min(smallest, -0.0)
     return ("neutral" if r < full else "stable"), smallest
+
+
+def _legs_at_minimum(pots, loaded) -> tuple[float, bool]:
+    """Each pinned leg's symmetric loaded Hessian on the motions that keep its tip still (null(J),
+    scaled coordinates): the smallest eigenvalue over the legs, and whether one is negative beyond
+    round-off. Legs of one size go through each factorization in one batched call.
+    """
+    motions = [None] * len(pots)
+    for members in _groups([len(p.x_cols) for p in pots]):
+        _, s, Vt = np.linalg.svd(np.stack([loaded[i].evaluation.J[:, pots[i].x_cols] for i in members]))
+        for i, si, Vti in zip(members, s, Vt):
+            Z = Vti[np.sum(si > 1e-12 * si.max()):].T
+            motions[i] = Z / pots[i].free_scale[:, None]  # the same motions in scaled coordinates
+    smallest, buckled = np.inf, False
+    for members in _groups([m.shape for m in motions]):
+        if motions[members[0]].size == 0:
+            continue
+        Q = np.linalg.qr(np.stack([motions[i] for i in members]))[0]
+        reduced = []
+        for i, Zs in zip(members, Q):
+            x, scale = pots[i].x_cols, pots[i].free_scale
+            A = loaded[i].evaluation.A[np.ix_(x, x)]
+            reduced.append(0.5 * (Zs.T @ (scale[:, None] * (A + A.T) * scale[None, :]) @ Zs))
+        for i, values in zip(members, np.linalg.eigvalsh(np.stack(reduced))):
+            smallest = min(smallest, float(values[0]))
+            # a self-motion of the leg (a spin about its own line) is neutral: its eigenvalue is
+            # zero to round-off of the springs' terms, or of the load's
+            tol = max(solve.NEUTRAL_RTOL * loaded[i].load_terms, 1e-12 * np.abs(values).max())
+            buckled = buckled or bool(values[0] < -tol)
+    return smallest, buckled
+
+
+def _groups(keys) -> list:
+    """Indices grouped by equal key, in first-seen order."""
+    out: dict = {}
+    for i, k in enumerate(keys):
+        out.setdefault(k, []).append(i)
+    return list(out.values())
 
 
 def platform_tangent(leg_states, loaded, length, G=None):

@@ -340,7 +340,7 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
             return _pinned(qm, w, it, N, e, D, ev, qm_rest, gravity, held, T_target)
         JV = V.T @ (Jx / D[:, None])  # (r, n): the scaled twists along V
         M = np.zeros((n + r, n + r))
-        M[:n, :n] = ev.A[np.ix_(x, x)]
+        M[:n, :n] = ev.A[x][:, x]
         M[:n, n:] = JV.T
         M[n:, :n] = JV
         rhs = np.concatenate([-ev.G[x], e_along])
