@@ -172,7 +172,7 @@ def test_the_held_full_rank_decision_is_the_decision_from_the_columns():
     the 3-RPR's legs (3 columns in the plane) never do: their rigid twists are decided each time."""
     pot, rest, T = _gough_leg()
     state = solve.pinned_equilibrium(pot, rest, T, 0.0, solve.State(rest.copy(), np.zeros(6)))
-    assert state.full_rank_at is not None and solve.held_basis(state) is not None
+    assert state.rank_held is not None and solve.held_basis(state) is not None
     J = pot.evaluate(state.qm, rest, state.wrench, 0.0, hessian=False).J[:, pot.x_cols]
     assert solve.reachable_basis(J, pot.chain.characteristic_length)[1].shape[1] == 0
     robot = stiffpin.load(MODELS / "planar_3rpr.urdf")
@@ -183,4 +183,4 @@ def test_the_held_full_rank_decision_is_the_decision_from_the_columns():
     for p, r in zip(pots, rests):
         s = solve.pinned_equilibrium(p, r, start.T, 0.0, solve.State(r.copy(), np.zeros(6)))
         N = solve.reachable_basis(p.evaluate(s.qm, r, s.wrench, 0.0, hessian=False).J[:, p.x_cols], p.chain.characteristic_length)[1]
-        assert (s.full_rank_at is None) == (N.shape[1] > 0)
+        assert (s.rank_held is None) == (N.shape[1] > 0)

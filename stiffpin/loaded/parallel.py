@@ -210,7 +210,7 @@ class PlatformPath:
         legs = []
         for pot, a, b in zip(self.pots, before.legs, last.legs):
             qm = pin.integrate(pot.model, b.qm, ratio * pin.difference(pot.model, a.qm, b.qm))
-            legs.append(solve.State(qm, b.wrench + ratio * (b.wrench - a.wrench), full_rank_at=b.full_rank_at))
+            legs.append(solve.State(qm, b.wrench + ratio * (b.wrench - a.wrench)))
         return PlatformState(T, legs)
 
     def point(self, state: PlatformState) -> stability.PathPoint:

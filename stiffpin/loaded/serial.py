@@ -55,7 +55,7 @@ def analyze_state(pot: ChainPotential, qm_rest: np.ndarray, state: solve.State, 
     """The tangent stiffness and stability of a chain at an equilibrium ``state``.
 
     For a pinned state (``state.wrench`` set) the load on the endpoint is that reaction; its
-    final evaluation and rank decision (``state.evaluation``, ``state.full_rank_at``) are reused.
+    final evaluation and rank decision (``state.evaluation``, ``state.rank_held``) are reused.
     """
     w = wrench if state.wrench is None else state.wrench
     ev = solve.evaluation_of(state, qm_rest, gravity) if state.wrench is not None else None

@@ -62,9 +62,10 @@ class State:
     evaluated_rest: np.ndarray | None = None
     #: The pose a pinned endpoint was solved at (:func:`pinned_equilibrium`), shape (4, 4).
     target: np.ndarray | None = None
-    #: A pinned chain whose columns were found full rank with margin (:data:`FULL_RANK_MARGIN`)
-    #: at this configuration: the decision holds within :data:`RANK_HOLD_DRIFT` of it.
-    full_rank_at: np.ndarray | None = None
+    #: A pinned chain whose columns were found full rank with margin (:data:`FULL_RANK_MARGIN`):
+    #: how far it moved since (the sum of its Newton steps, scaled); the decision holds up to
+    #: :data:`RANK_HOLD_DRIFT`. None: not held.
+    rank_held: float | None = None
 
 
 def solve_or_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -266,8 +267,8 @@ def reachable_basis(J: np.ndarray, characteristic_length: float) -> tuple[np.nda
 #: A pinned chain whose unit columns' smallest singular value is above this fraction of the
 #: largest is full rank with margin (10^4 times :data:`stiffpin.metrics.RIGID_RTOL`): ...
 FULL_RANK_MARGIN = 1e-2
-#: ... and stays so while its coordinates move less than this from where that was found [scaled
-#: rad, m / characteristic length]: its later iterations and solves skip the rank decision.
+#: ... and stays so while its Newton steps since sum to less than this [scaled rad, m /
+#: characteristic length]: its later iterations and solves skip the rank decision.
 RANK_HOLD_DRIFT = 1e-3
 _FULL_RANK = (np.eye(6), np.zeros((6, 0)))
 
@@ -276,23 +277,21 @@ def held_basis(state: State) -> tuple[np.ndarray, np.ndarray] | None:
     """(V, N) of a pinned state whose chain is full rank with margin there (see
     :data:`FULL_RANK_MARGIN`), for :func:`tangent_stiffness`; None: decide it from the columns.
     """
-    return _FULL_RANK if state.full_rank_at is not None else None
+    return _FULL_RANK if state.rank_held is not None else None
 
 
-def _rank_decision(pot, qm, Jx, held_at):
-    """(V, N, held_at) at ``qm``: the held full-rank decision where it holds, else
-    :func:`reachable_basis`, held from here on where the columns are full rank with margin.
+def _rank_decision(Jx, length, held):
+    """(V, N, held) for the columns Jx: the held full-rank decision where it holds (``held``, the
+    motion since, within :data:`RANK_HOLD_DRIFT`), else :func:`reachable_basis`, held from here
+    on (0.0) where the columns are full rank with margin.
     """
-    if held_at is not None:
-        drift = pin.difference(pot.model, held_at, qm)[pot.x_cols] * pot.free_scale
-        if np.abs(drift).max(initial=0.0) <= RANK_HOLD_DRIFT:
-            return (*_FULL_RANK, held_at)
-    length = pot.chain.characteristic_length
+    if held is not None and held <= RANK_HOLD_DRIFT:
+        return (*_FULL_RANK, held)
     V, N = reachable_basis(Jx, length)
     held = None
     if N.shape[1] == 0:
         sv = np.linalg.svd(unit_columns(Jx, length), compute_uv=False)
-        held = qm.copy() if sv[-1] > FULL_RANK_MARGIN * sv[0] else None
+        held = 0.0 if sv[-1] > FULL_RANK_MARGIN * sv[0] else None
     return V, N, held
 
 
@@ -322,20 +321,20 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     reused = ev is not None
     if reused and start.rigid_basis is None and start.target is not None and np.array_equal(start.target, T_target):
         return start  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
-    held = start.full_rank_at
+    held = start.rank_held
     previous = np.inf
     for it in range(1, MAX_ITERATIONS + 1):
         if ev is None:
             ev = pot.evaluate(qm, qm_rest, w, gravity)
         Jx = ev.J[:, x]
-        V, N, held = _rank_decision(pot, qm, Jx, held)
+        V, N, held = _rank_decision(Jx, length, held)
         r = V.shape[1]
         e = endpoint_error(T_target, ev.placement)
         e_along = V.T @ (e / D)  # scaled
         load_scale = np.abs(w).max() * length + abs(gravity) * pot.weight_moment + 1e-300
         if (it > 1 or reused) and np.abs(ev.G[x]).max() < RESIDUAL_RTOL * load_scale and np.abs(e_along).max(initial=0.0) < STEP_TOLERANCE:
             # at the solution: near a bifurcation the steps stay at the round-off floor
-            if it == 1 and N.shape[1] == 0 and start.rigid_basis is None and held is start.full_rank_at:
+            if it == 1 and N.shape[1] == 0 and start.rigid_basis is None and held == start.rank_held:
                 return start
             return _pinned(qm, w, it, N, e, D, ev, qm_rest, gravity, held, T_target)
         JV = V.T @ (Jx / D[:, None])  # (r, n): the scaled twists along V
@@ -354,10 +353,12 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
         qm = pin.integrate(pot.model, qm, dv)
         w = w - (V @ sol[n:]) / D  # a scaled wrench along V: F = D^-1 F_s
         ev = None
-        size = max(np.abs(sol[:n] * scale).max(initial=0.0), np.abs(e_along).max(initial=0.0))
+        moved = np.abs(sol[:n] * scale).max(initial=0.0)
+        held = None if held is None else held + moved
+        size = max(moved, np.abs(e_along).max(initial=0.0))
         if size < STEP_TOLERANCE or converged(size, previous):
             ev = pot.evaluate(qm, qm_rest, w, gravity)
-            _, N, held = _rank_decision(pot, qm, ev.J[:, x], held)
+            _, N, held = _rank_decision(ev.J[:, x], length, held)
             return _pinned(qm, w, it, N, endpoint_error(T_target, ev.placement), D, ev, qm_rest, gravity, held, T_target)
         previous = size
         if not np.isfinite(size) or size > 0.5:
@@ -372,8 +373,8 @@ def evaluation_of(state: State, qm_rest: np.ndarray, gravity: float):
     return state.evaluation
 
 
-def _pinned(qm, w, iterations, N, e, D, evaluation, qm_rest, gravity, held_at, target) -> State:
-    state = State(qm, w, iterations, 1, evaluation=evaluation, evaluated_gravity=gravity, evaluated_rest=qm_rest.copy(), full_rank_at=held_at,
+def _pinned(qm, w, iterations, N, e, D, evaluation, qm_rest, gravity, held, target) -> State:
+    state = State(qm, w, iterations, 1, evaluation=evaluation, evaluated_gravity=gravity, evaluated_rest=qm_rest.copy(), rank_held=held,
                   target=target)
     if N.shape[1]:
         state.rigid_basis, state.rigid_error = N, N.T @ (e / D)
