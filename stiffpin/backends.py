@@ -62,6 +62,10 @@ class Backend:
         """Eq. (5) with every leg at the reference point: K_legs (G, N, 6, 6) -> (N, 6, 6)."""
         raise NotImplementedError
 
+    def chain_potential(self, pot, qm: np.ndarray, qm_rest: np.ndarray, wrench: np.ndarray, gravity: float, hessian: bool):
+        """A chain's loaded generalized force and Hessian: :meth:`stiffpin.loaded.potential.ChainPotential.evaluate`."""
+        raise NotImplementedError
+
     def __repr__(self) -> str:
         return f"<stiffpin backend {self.name!r}>"
 
@@ -86,6 +90,9 @@ class NumpyBackend(Backend):
 
     def aggregate(self, K_legs):
         return sm.aggregate(np.moveaxis(K_legs, 0, -3))
+
+    def chain_potential(self, pot, qm, qm_rest, wrench, gravity, hessian):
+        return pot.reference_evaluation(qm, qm_rest, wrench, gravity, hessian)
 
 
 class NumbaBackend(Backend):
@@ -117,6 +124,9 @@ class NumbaBackend(Backend):
         total = np.empty(K_legs.shape[1:])
         legs.aggregate(K_legs, total)
         return total
+
+    def chain_potential(self, pot, qm, qm_rest, wrench, gravity, hessian):
+        return pot.compiled_evaluation(qm, qm_rest, wrench, gravity, hessian)
 
 
 _BACKENDS = {"numpy": NumpyBackend(), "numba": NumbaBackend()}

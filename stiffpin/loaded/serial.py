@@ -58,8 +58,7 @@ def analyze_state(pot: ChainPotential, qm_rest: np.ndarray, state: solve.State, 
     final evaluation and rank decision (``state.evaluation``, ``state.rank_held``) are reused.
     """
     w = wrench if state.wrench is None else state.wrench
-    ev = solve.evaluation_of(state, qm_rest, gravity) if state.wrench is not None else None
-    ev = pot.evaluate(state.qm, qm_rest, w, gravity) if ev is None else ev
+    ev = state.evaluation_under(w, gravity, qm_rest) or pot.evaluate(state.qm, qm_rest, w, gravity)
     x = pot.x_cols
     A = ev.A[np.ix_(x, x)]
     K_t, parts = solve.tangent_stiffness(A, ev.J[:, x], pot.n_springs, pot.chain.characteristic_length, basis=solve.held_basis(state))

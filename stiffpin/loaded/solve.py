@@ -53,19 +53,27 @@ class State:
     #: error left along them, N^T D^-1 e (the platform closes it).
     rigid_basis: np.ndarray | None = None
     rigid_error: np.ndarray | None = None
-    #: The potential's evaluation (with its Hessian) at (qm, wrench) with the rest configuration
-    #: ``evaluated_rest`` under the gravity factor ``evaluated_gravity``, where the solver ended
-    #: with one (:func:`pinned_equilibrium`): the next solve from this state and the tangent's
-    #: analysis reuse it (:func:`evaluation_of`). Whoever changes qm or wrench drops it.
+    #: The potential evaluated here (with its Hessian) under ``load`` (wrench, gravity), and for
+    #: a pinned state (:func:`pinned_equilibrium`) the rest configuration too: what the stability
+    #: check, the tangent stiffness and the next pinned solve from here read, not evaluated twice.
     evaluation: object | None = None
-    evaluated_gravity: float | None = None
-    evaluated_rest: np.ndarray | None = None
+    load: tuple | None = None
     #: The pose a pinned endpoint was solved at (:func:`pinned_equilibrium`), shape (4, 4).
     target: np.ndarray | None = None
     #: A pinned chain whose columns were found full rank with margin (:data:`FULL_RANK_MARGIN`):
     #: how far it moved since (the sum of its Newton steps, scaled); the decision holds up to
     #: :data:`RANK_HOLD_DRIFT`. None: not held.
     rank_held: float | None = None
+
+    def evaluation_under(self, wrench: np.ndarray, gravity: float, rest: np.ndarray | None = None):
+        """The kept evaluation where it was made under (wrench, gravity), and with the rest
+        configuration ``rest`` where both are known, else None.
+        """
+        if self.evaluation is None or self.load is None or self.load[1] != gravity or not np.array_equal(self.load[0], wrench):
+            return None
+        if rest is not None and len(self.load) > 2 and not np.array_equal(self.load[2], rest):
+            return None
+        return self.evaluation
 
 
 def solve_or_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -183,10 +191,16 @@ class ChainPath:
 
     def correct(self, factor, predicted, mode):
         qm, its = newton_free(self.pot, predicted.qm, self.qm_rest, factor * self.wrench, factor * self.gravity, mode)
-        return (None if qm is None else State(qm, None, its)), its
+        return (None if qm is None else self.state(factor, qm, its)), its
+
+    def state(self, factor, qm, iterations=0) -> State:
+        """The state at ``qm`` under ``factor`` times the load, with its evaluation."""
+        load = (factor * self.wrench, factor * self.gravity)
+        return State(qm, None, iterations, evaluation=self.pot.evaluate(qm, self.qm_rest, *load), load=load)
 
     def classify(self, factor, state):
-        ev = self.pot.evaluate(state.qm, self.qm_rest, factor * self.wrench, factor * self.gravity)
+        load = (factor * self.wrench, factor * self.gravity)
+        ev = state.evaluation_under(*load) or self.pot.evaluate(state.qm, self.qm_rest, *load)
         x = self.pot.x_cols
         A = ev.A[np.ix_(x, x)]
         return stability_of(A, self.pot.n_springs, load_terms(self.pot, factor * self.wrench, factor * self.gravity), self.scale)
@@ -197,7 +211,7 @@ class ChainPath:
 
     def start(self) -> stability.PathPoint:
         """The rest configuration at factor 0."""
-        state = State(self.qm_rest.copy())
+        state = self.state(0.0, self.qm_rest.copy())
         return stability.PathPoint(0.0, state, *self.classify(0.0, state))
 
 
@@ -232,7 +246,7 @@ def free_equilibrium(pot, qm_rest, wrench, gravity, start: stability.PathEnd | N
     if end.critical is not None:
         raise EquilibriumError(stability.stop_message(end.critical), end.critical)
     state = end.point.state
-    return State(state.qm, None, end.iterations, end.steps), end
+    return State(state.qm, None, end.iterations, end.steps, evaluation=state.evaluation, load=state.load), end
 
 
 def endpoint_error(T_target: np.ndarray, T: np.ndarray) -> np.ndarray:
@@ -306,7 +320,7 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     platform decides: it moves no coordinate), and the error left along N is returned.
 
     The returned state carries its final evaluation (with the Hessian, for the tangent's
-    analysis); a start carrying one under this gravity is not evaluated again, and a start that
+    analysis); a start carrying one under this load and rest is not evaluated again, and a start that
     is already the equilibrium at ``T_target`` (solved there, or within the tolerances) is
     returned itself.
     """
@@ -317,7 +331,7 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     scale = pot.free_scale
     length = pot.chain.characteristic_length
     D = sm.scaling(length)
-    ev = evaluation_of(start, qm_rest, gravity)
+    ev = start.evaluation_under(w, gravity, qm_rest)
     reused = ev is not None
     if reused and start.rigid_basis is None and start.target is not None and np.array_equal(start.target, T_target):
         return start  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
@@ -366,16 +380,8 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     raise EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
 
 
-def evaluation_of(state: State, qm_rest: np.ndarray, gravity: float):
-    """The state's evaluation where it holds (the same rest configuration and gravity), else None."""
-    if state.evaluation is None or state.evaluated_gravity != gravity or not np.array_equal(state.evaluated_rest, qm_rest):
-        return None
-    return state.evaluation
-
-
 def _pinned(qm, w, iterations, N, e, D, evaluation, qm_rest, gravity, held, target) -> State:
-    state = State(qm, w, iterations, 1, evaluation=evaluation, evaluated_gravity=gravity, evaluated_rest=qm_rest.copy(), rank_held=held,
-                  target=target)
+    state = State(qm, w, iterations, 1, evaluation=evaluation, load=(w.copy(), gravity, qm_rest.copy()), rank_held=held, target=target)
     if N.shape[1]:
         state.rigid_basis, state.rigid_error = N, N.T @ (e / D)
     return state
