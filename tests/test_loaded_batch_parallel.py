@@ -162,7 +162,7 @@ def test_a_warm_pinned_solve_is_the_cold_one_and_its_analysis_reuses_the_evaluat
     cold = solve.pinned_equilibrium(pot, rest, moved, 1.0, solve.State(rest.copy(), np.zeros(6)))
     assert np.abs(pin.difference(pot.model, cold.qm, warm.qm)).max() < 1e-12
     assert np.abs(warm.wrench - cold.wrench).max() < 1e-9 * np.abs(cold.wrench).max()
-    a, b = serial.analyze_state(pot, rest, warm, warm.wrench, 1.0), serial.analyze_state(pot, rest, cold, cold.wrench, 1.0)
+    a, b = parallel.leg_tangent(pot, rest, warm, 1.0), parallel.leg_tangent(pot, rest, cold, 1.0)
     assert a.evaluation is warm.evaluation
     assert np.abs(a.K_t - b.K_t).max() < 1e-9 * np.abs(b.K_t).max()
 

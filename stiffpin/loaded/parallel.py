@@ -22,7 +22,6 @@ from stiffpin.loaded import solve, stability
 from stiffpin.loaded.result import LoadedResult
 from stiffpin.loaded.serial import (
     EquilibriumBatch,
-    analyze_state,
     checked_load,
     potential,
     robot_limit_violations,
@@ -56,7 +55,7 @@ def closed_configuration(robot, q=None, pose=None, actuators=None, reference=Non
 @dataclass
 class PlatformState:
     """The platform pose and every leg's pinned state, at load factor ``factor``; ``loaded``: the
-    legs' :class:`~stiffpin.loaded.serial.ChainLoadedState` there, once solved.
+    legs' :class:`LegTangent` there, once solved.
     """
 
     T: np.ndarray
@@ -98,9 +97,35 @@ def platform_analysis(pots, leg_states, loaded, length, G=None) -> PlatformTange
     return PlatformTangent(K_t, compliance, rigid, Z, W, status, smallest)
 
 
+@dataclass(frozen=True)
+class LegTangent:
+    """A pinned leg at its equilibrium: the state, its evaluation (with the Hessian), the tangent
+    stiffness dw/dT (:func:`stiffpin.loaded.solve.tangent_stiffness`, with its parts) and the size
+    of the load's Hessian terms [N·m]. A pinned leg's stability is the platform's to judge
+    (:func:`platform_stability`: on the motions that keep its tip still).
+    """
+
+    state: solve.State
+    evaluation: object
+    K_t: np.ndarray
+    parts: dict
+    load_terms: float
+
+
+def leg_tangent(pot, rest, state: solve.State, gravity: float) -> LegTangent:
+    """The :class:`LegTangent` of a leg pinned at ``state`` (its wrench the reaction), from the
+    state's own evaluation and rank decision where it kept them.
+    """
+    w = state.wrench
+    ev = state.evaluation_under(w, gravity, rest) or pot.evaluate(state.qm, rest, w, gravity)
+    x = pot.x_cols
+    K_t, parts = solve.tangent_stiffness(ev.A[x][:, x], ev.J[:, x], pot.n_springs, pot.chain.characteristic_length, basis=solve.held_basis(state))
+    return LegTangent(state, ev, K_t, parts, solve.load_terms(pot, w, gravity))
+
+
 def _legs_at(pots, rests, T, gravity, leg_states, analyses=None):
-    """Each leg pinned at T under ``gravity`` from its state, and its loaded state there; a leg
-    already at its equilibrium there (its state returned itself) keeps its analysis from ``analyses``.
+    """Each leg pinned at T under ``gravity`` from its state, and its :class:`LegTangent` there; a
+    leg already at its equilibrium there (its state returned itself) keeps its tangent from ``analyses``.
     """
     states, loaded = [], []
     for i, (pot, rest, st) in enumerate(zip(pots, rests, leg_states)):
@@ -110,7 +135,7 @@ def _legs_at(pots, rests, T, gravity, leg_states, analyses=None):
         if kept is not None and kept.state is s and kept.evaluation is s.evaluation:
             loaded.append(kept)
         else:
-            loaded.append(analyze_state(pot, rest, s, s.wrench, gravity))
+            loaded.append(leg_tangent(pot, rest, s, gravity))
     return states, loaded
 
 

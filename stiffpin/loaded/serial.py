@@ -54,14 +54,13 @@ class ChainLoadedState:
 def analyze_state(pot: ChainPotential, qm_rest: np.ndarray, state: solve.State, wrench: np.ndarray, gravity: float) -> ChainLoadedState:
     """The tangent stiffness and stability of a chain at an equilibrium ``state``.
 
-    For a pinned state (``state.wrench`` set) the load on the endpoint is that reaction; its
-    final evaluation and rank decision (``state.evaluation``, ``state.rank_held``) are reused.
+    For a pinned state (``state.wrench`` set) the load on the endpoint is that reaction.
     """
     w = wrench if state.wrench is None else state.wrench
-    ev = state.evaluation_under(w, gravity, qm_rest) or pot.evaluate(state.qm, qm_rest, w, gravity)
+    ev = state.evaluation_under(w, gravity) or pot.evaluate(state.qm, qm_rest, w, gravity)
     x = pot.x_cols
     A = ev.A[np.ix_(x, x)]
-    K_t, parts = solve.tangent_stiffness(A, ev.J[:, x], pot.n_springs, pot.chain.characteristic_length, basis=solve.held_basis(state))
+    K_t, parts = solve.tangent_stiffness(A, ev.J[:, x], pot.n_springs, pot.chain.characteristic_length)
     terms = solve.load_terms(pot, w, gravity)
     status, smallest = solve.stability_of(A, pot.n_springs, terms, pot.free_scale)
     return ChainLoadedState(state, ev, K_t, parts, status, smallest, terms)
