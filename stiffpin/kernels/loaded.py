@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from stiffpin import kernels
-from stiffpin.kernels.dense import cholesky, forward_substitute, inline, lu_apply, lu_factor, lu_solve
+from stiffpin.kernels.dense import cholesky, forward_substitute, inline, lu_apply, lu_factor
 
 #: Below this angle [rad] the ratios of sines and angles take their series (0/0 at 0).
 SERIES_ANGLE = float(np.finfo(float).eps) ** 0.25
@@ -587,7 +587,6 @@ def equilibria(Q_rest, W, gravity, chain, x_cols, scale, lengths, rules, Q_out, 
     Axx, LU, L = np.empty((m, m)), np.empty((m, m)), np.empty((m, m))
     step, rhs, piv = np.empty(m), np.empty(m), np.empty(m, np.int64)
     dv, q, q_next = np.empty(nv), np.empty(nq), np.empty(nq)
-    zero = np.zeros(6)
     Jx, X, C, Cs, Z, eye6 = np.empty((6, m)), np.empty((m, 6)), np.empty((6, 6)), np.empty((6, 6)), np.empty(6), np.eye(6)
     col, rhs6, piv6, a6 = np.empty(m), np.empty(6), np.empty(6, np.int64), np.empty((6, 6))
     gram, L6 = np.empty((6, 6)), np.empty((6, 6))

@@ -451,19 +451,10 @@ class ParallelRobot(Robot):
     # -- loaded mode (stiffpin.loaded) ----------------------------------------------------------
 
     def _equilibrium_batch(self, items, W, *, gravity, frame, reference, tcp, on_failure):
-        """:meth:`equilibrium_many` of a parallel robot: :meth:`equilibrium` per item (NaN where it fails)."""
-        from stiffpin.exceptions import StiffpinError
-        from stiffpin.loaded.serial import EquilibriumBatch
+        """:meth:`equilibrium_many` of a parallel robot: :func:`stiffpin.loaded.parallel.equilibrium_batch`."""
+        from stiffpin.loaded.parallel import equilibrium_batch
 
-        results = []
-        for item, w in zip(items, W):
-            try:
-                results.append(self.equilibrium(**item, wrench=w, gravity=gravity, frame=frame, reference=reference, tcp=tcp))
-            except StiffpinError:
-                if on_failure == "raise":
-                    raise
-                results.append(None)
-        return EquilibriumBatch.of(results, self.nq)
+        return equilibrium_batch(self, items, W, gravity=gravity, frame=frame, reference=reference, tcp=tcp, on_failure=on_failure)
 
     def equilibrium(self, q=None, *, frame=None, tcp=None, axes=None, method=None, **kwargs):
         """The platform's equilibrium under a wrench and gravity: :func:`stiffpin.loaded.parallel.equilibrium`;
@@ -474,6 +465,12 @@ class ParallelRobot(Robot):
         refuse_given("the loaded equilibrium", EQ_WHY, axes=axes, method=method)
         tool = self._tool(frame, tcp)
         return parallel.equilibrium(self, q, tcp=None if tool is None else tool.offset, **kwargs)
+
+    def tool_point(self, frame=None, tcp=None) -> ToolPoint | None:
+        """Where a loaded result is reported and its wrench applied: ``frame`` (the platform frame or
+        one fixed to it) and ``tcp`` in it, as one tool point from the platform frame (None: its origin).
+        """
+        return self._tool(frame, tcp)
 
     def critical_load(self, q=None, *, frame=None, tcp=None, axes=None, method=None, **kwargs):
         """The critical load of the platform's loading path, below the load as well as above it:
