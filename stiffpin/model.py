@@ -723,6 +723,12 @@ class Robot:
 
         return serial_compensation.compensate(self, targets, wrenches, **kwargs)
 
+    def tool_point(self, frame=None, tcp=None) -> ToolPoint | None:
+        """Where a loaded result is reported and its wrench applied: ``tcp`` fixed in ``frame`` (a
+        parallel robot's: the platform frame or one fixed to it), as one tool point, or None.
+        """
+        return self._tool(frame, tcp)
+
     def _tool(self, frame, tcp):
         """The tool point of ``tcp`` in ``frame`` (a serial robot's frame picks its chain), or None;
         an offset beyond the robot's reach warns of millimetres.

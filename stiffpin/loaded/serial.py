@@ -278,6 +278,25 @@ def equilibrium_batch(robot, Q: np.ndarray, W: np.ndarray, *, gravity=False, fra
     return EquilibriumBatch(*(readonly(a) for a in (placements, deflections, K, stable, configurations, compliance, within)))
 
 
+def lane_deflections(robot, Q: np.ndarray, wrench: np.ndarray, gravity: float, tcp=None) -> tuple[np.ndarray, np.ndarray]:
+    """Where the compiled lanes (:func:`stiffpin.loaded.solve.lane_equilibria`) find a serial
+    robot's loaded equilibrium at user configurations Q (N, nq) under one wrench: done (N,) bool,
+    and the endpoint's (the tool point's) deflection twists (N, 6) [m, rad], NaN where not done
+    (the loading path's to decide: :func:`equilibrium`). Nothing is done on the NumPy backend or
+    for a chain the lanes do not take. The maps' loaded metrics start here.
+    """
+    n = len(Q)
+    done, twists = np.zeros(n, bool), np.full((n, 6), np.nan)
+    chain = robot.chain()
+    tool = robot.tool_point(None, tcp)
+    pot = potential(chain, None if tool is None else tool_offset(tool.offset))
+    if n and chain.backend.lanes_equilibria and pot.lanes_chain is not None:
+        ok, T, T0 = solve.lane_equilibria(pot, chain.space.from_user(np.asarray(Q, float)), np.broadcast_to(np.asarray(wrench, float), (n, 6)), gravity)[:3]
+        done[:] = ok
+        twists[ok] = solve.endpoint_error(T, T0)
+    return done, twists
+
+
 @dataclass(frozen=True)
 class EquilibriumBatch:
     """Equilibria at a batch of configurations (arrays over the batch, first axis N).

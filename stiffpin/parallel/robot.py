@@ -466,12 +466,6 @@ class ParallelRobot(Robot):
         tool = self._tool(frame, tcp)
         return parallel.equilibrium(self, q, tcp=None if tool is None else tool.offset, **kwargs)
 
-    def tool_point(self, frame=None, tcp=None) -> ToolPoint | None:
-        """Where a loaded result is reported and its wrench applied: ``frame`` (the platform frame or
-        one fixed to it) and ``tcp`` in it, as one tool point from the platform frame (None: its origin).
-        """
-        return self._tool(frame, tcp)
-
     def critical_load(self, q=None, *, frame=None, tcp=None, axes=None, method=None, **kwargs):
         """The critical load of the platform's loading path, below the load as well as above it:
         :func:`stiffpin.loaded.parallel.critical`; arguments as for :meth:`equilibrium`.
