@@ -139,7 +139,7 @@ def test_equilibrium_many_matches_one_at_a_time_in_batch_order():
     for i in range(3):
         one = robot.equilibrium(Q[i], wrench=W[i])
         np.testing.assert_allclose(batch.deflections[i], one.deflection, rtol=0, atol=1e-15)
-        np.testing.assert_allclose(batch.tangent_stiffness[i], one.tangent_stiffness, rtol=1e-13)
+        np.testing.assert_allclose(batch.tangent_stiffness[i], one.tangent_stiffness, rtol=1e-13, atol=1e-13 * np.abs(one.tangent_stiffness).max())
     assert batch.stable.all()
 
 

@@ -266,9 +266,9 @@ class ChainPotential:
             G, A = np.zeros(nv), (np.zeros((nv, nv)) if hessian else np.empty((0, 0)))
         delta = pin.difference(model, qm_rest, qm)
         J = np.empty((6, nv))
-        w = np.ascontiguousarray(wrench, float)
+        w = np.array(wrench, float)  # writable C arrays: the kernel's compiled signature
         loaded.chain_potential(np.ascontiguousarray(S), np.ascontiguousarray(M.translation), w, np.asarray(delta, float).reshape(nv), diag, cols, iqs, Ks,
-                               np.ascontiguousarray(qm, float), SPRING_HESSIAN_STEP, joint_of, parents, frame_joint, in_support, hessian, G, A, J)
+                               np.array(qm, float), SPRING_HESSIAN_STEP, joint_of, parents, frame_joint, in_support, hessian, G, A, J)
         return Evaluation(G, A if hessian else None, J, M.homogeneous, delta[self.chain.theta_cols])
 
 

@@ -269,8 +269,9 @@ def lane_equilibria(pot, QM_rest: np.ndarray, W: np.ndarray, gravity: float):
     status = np.empty(n, np.int8)
     rules = np.array([MAX_ITERATIONS, RESIDUAL_RTOL, FLOOR_RESIDUAL_RTOL, STEP_TOLERANCE, STAGNATION_TOLERANCE, MAX_CORRECTION, CONTRACTION,
                       tolerances.RIGID_RTOL, tolerances.TINY, TANGENT_CONDITION])
-    loaded.equilibria(np.ascontiguousarray(QM_rest, float), np.ascontiguousarray(W, float), float(gravity), pot.lanes_chain,
-                      np.ascontiguousarray(pot.x_cols, np.int64), np.ascontiguousarray(pot.free_scale, float),
+    # writable C arrays: the signature the kernel is compiled for (stiffpin compile), readonly ones would compile another
+    loaded.equilibria(np.array(QM_rest, float), np.array(W, float), float(gravity), pot.lanes_chain,
+                      np.array(pot.x_cols, np.int64), np.array(pot.free_scale, float),
                       np.array([pot.chain.characteristic_length, pot.weight_moment]), rules, Q, T, T0, K, C, status)
     done = status == loaded.LANE_DONE
     return done, T[done], T0[done], K[done], C[done], Q[done]
