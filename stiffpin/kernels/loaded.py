@@ -550,6 +550,32 @@ def work_arrays(njoints, nq, nv):
             np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(6), np.empty(3))
 
 
+@inline
+def _solve_columns(a, piv, X):
+    """X <- A^-1 X (every column at once) with the factors (a, piv) of
+    :func:`stiffpin.kernels.dense.lu_factor`.
+    """
+    m, r = X.shape
+    for k in range(m):
+        p = piv[k]
+        if p != k:
+            for c in range(r):
+                X[k, c], X[p, c] = X[p, c], X[k, c]
+    for i in range(m):
+        for j in range(i):
+            f = a[i, j]
+            for c in range(r):
+                X[i, c] -= f * X[j, c]
+    for i in range(m - 1, -1, -1):
+        for j in range(i + 1, m):
+            f = a[i, j]
+            for c in range(r):
+                X[i, c] -= f * X[j, c]
+        d = a[i, i]
+        for c in range(r):
+            X[i, c] /= d
+
+
 @kernels.jit
 def equilibria(Q_rest, W, gravity, chain, x_cols, scale, lengths, rules, Q_out, T_out, T0_out, K_out, C_out, status):
     """Loaded equilibria of a serial chain without passive joints, lane by lane: the loading
@@ -575,24 +601,17 @@ def equilibria(Q_rest, W, gravity, chain, x_cols, scale, lengths, rules, Q_out, 
     condition bound of the tangent system).
     """
     n, nq = Q_rest.shape
-    parents = chain[0]
     spring_diag, link_cols, link_K = chain[10], chain[11], chain[13]
     nv = spring_diag.shape[0]
     m = x_cols.shape[0]
-    work = work_arrays(parents.shape[0], nq, nv)
-    G, A, J = work[3], work[4], work[5]
-    TR, Tp = work[16], work[17]
-    length, weight_moment = lengths[0], lengths[1]
-    max_iterations = int(rules[0])
-    Axx, LU, L = np.empty((m, m)), np.empty((m, m)), np.empty((m, m))
-    step, rhs, piv = np.empty(m), np.empty(m), np.empty(m, np.int64)
-    dv, q, q_next = np.empty(nv), np.empty(nq), np.empty(nq)
-    Jx, X, C, Cs, Z, eye6 = np.empty((6, m)), np.empty((m, 6)), np.empty((6, 6)), np.empty((6, 6)), np.empty(6), np.eye(6)
-    col, rhs6, piv6, a6 = np.empty(m), np.empty(6), np.empty(6, np.int64), np.empty((6, 6))
-    gram, L6 = np.empty((6, 6)), np.empty((6, 6))
-    D = np.array([length, length, length, 1.0, 1.0, 1.0])
+    work = work_arrays(chain[0].shape[0], nq, nv)
+    D = np.array([lengths[0]] * 3 + [1.0] * 3)
+    scratch = (np.empty((m, m)), np.empty((m, m)), np.empty((m, m)), np.empty(m), np.empty(m), np.empty(m, np.int64), np.empty(nv),
+               np.empty(nq), np.empty((6, m)), np.empty((m, 6)), np.empty((6, 6)), np.empty((6, 6)), np.empty(6), np.empty(6, np.int64),
+               np.empty((6, 6)), np.empty((6, 6)), np.empty((6, 6)), np.empty((6, 6)))
     # the start: the rest configuration, stable with no load where the springs' Hessian there
     # (joint springs' k, link springs' K: the identity is their rest) is positive definite
+    Axx, L = scratch[0], scratch[2]
     for i in range(m):
         for k in range(m):
             Axx[i, k] = 0.0
@@ -603,151 +622,169 @@ def equilibria(Q_rest, W, gravity, chain, x_cols, scale, lengths, rules, Q_out, 
                 ci, ck = x_cols[i] - link_cols[b], x_cols[k] - link_cols[b]
                 if 0 <= ci < 6 and 0 <= ck < 6:
                     Axx[i, k] += 0.5 * (link_K[b, ci, ck] + link_K[b, ck, ci])
-    rest_stable = m > 0 and cholesky(Axx, L) > 0.0
+    if m == 0 or not _cholesky(Axx, L) > 0.0:
+        status[:] = LANE_BACK
+        return
     for lane in range(n):
         status[lane] = LANE_BACK
-        rest = Q_rest[lane]
-        wrench = W[lane]
-        if not rest_stable:
+        q = Q_out[lane]
+        if not _newton(Q_rest[lane], W[lane], gravity, chain, work, x_cols, scale, lengths, rules, scratch, q, T0_out[lane]):
             continue
-        big = 0.0
+        _evaluate(q, Q_rest[lane], W[lane], gravity, lane >= 0, chain, work)  # the final state, exactly (a bool typed as the corrector's)
+        if _tangent(work[4], work[5], x_cols, D, rules, scratch[0], scratch[1], scratch[2], scratch[5], scratch[8], scratch[9], scratch[10],
+                    scratch[11], scratch[12], scratch[13], scratch[14], scratch[15], scratch[16], K_out[lane], C_out[lane]):
+            TR, Tp = work[16], work[17]
+            for i in range(4):
+                T_out[lane, 3, i] = 0.0 if i < 3 else 1.0
+            for i in range(3):
+                T_out[lane, i, 3] = Tp[i]
+                for k in range(3):
+                    T_out[lane, i, k] = TR[i, k]
+            status[lane] = LANE_DONE
+
+
+@kernels.jit
+def _cholesky(H, L):
+    """:func:`stiffpin.kernels.dense.cholesky`, one compiled copy for this module's callers."""
+    return cholesky(H, L)
+
+
+@kernels.jit
+def _lu_factor(a, piv):
+    """:func:`stiffpin.kernels.dense.lu_factor`, one compiled copy for this module's callers."""
+    return lu_factor(a, piv)
+
+
+@kernels.jit
+def _newton(rest, wrench, gravity, chain, work, x_cols, scale, lengths, rules, scratch, q, T0):
+    """The corrector of :func:`equilibria` at one lane, from ``rest`` into q; T0 (4, 4) the
+    unloaded placement. False where it is refused or does not converge.
+    """
+    G, A, TR, Tp = work[3], work[4], work[16], work[17]
+    LU, step, rhs, piv, dv, q_next = scratch[1], scratch[3], scratch[4], scratch[5], scratch[6], scratch[7]
+    m = x_cols.shape[0]
+    big = 0.0
+    for a in range(6):
+        big = max(big, abs(wrench[a]))
+    size_of_load = big * lengths[0] + abs(gravity) * lengths[1] + 1e-300
+    q[:] = rest
+    previous = np.inf
+    for it in range(1, int(rules[0]) + 1):
+        # the corrector's Hessian is the first iteration's (at rest, exact there), factored once
+        # (a chord Newton: the same root; steps that do not contract hand the lane back)
+        _evaluate(q, rest, wrench, gravity, it == 1, chain, work)
+        if it == 1:  # at rest: the unloaded placement
+            for i in range(4):
+                T0[3, i] = 0.0 if i < 3 else 1.0
+            for i in range(3):
+                T0[i, 3] = Tp[i]
+                for k in range(3):
+                    T0[i, k] = TR[i, k]
+        residual = 0.0
+        for i in range(m):
+            residual = max(residual, abs(G[x_cols[i]]))
+        if residual < rules[1] * size_of_load:
+            return True
+        if it == 1:
+            for i in range(m):
+                for k in range(m):
+                    LU[i, k] = A[x_cols[i], x_cols[k]]
+            if not _lu_factor(LU, piv):
+                return False
+        for i in range(m):
+            rhs[i] = -G[x_cols[i]]
+        lu_apply(LU, piv, rhs, step)
+        size = 0.0
+        for i in range(m):
+            size = max(size, abs(step[i] * scale[i]))
+        if not math.isfinite(size) or (size > (rules[5] if it == 1 else rules[6] * previous) and size > rules[4]):
+            return False
+        dv[:] = 0.0
+        for i in range(m):
+            dv[x_cols[i]] = step[i]
+        _integrate(q, dv, chain[1], chain[2], chain[5], chain[6], q_next)
+        q[:] = q_next
+        if (size < rules[3] or (size < rules[4] and size > 0.25 * previous)) and residual < rules[2] * size_of_load:
+            return True
+        previous = size
+    return False
+
+
+@kernels.jit
+def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv6, a6, L6, Z6, K, C):
+    """At the final evaluation (work): stable (the loaded spring Hessian positive definite), the
+    springs span every twist, the tangent system well conditioned: K = (J A^-1 J^T)^-1 and C its
+    inverse, True; else False (the lane goes back).
+    """
+    m = x_cols.shape[0]
+    # stable: the spring Hessian under the load positive definite (no passive joint: A_tt is all of it)
+    for i in range(m):
+        for k in range(m):
+            Axx[i, k] = 0.5 * (A[x_cols[i], x_cols[k]] + A[x_cols[k], x_cols[i]])
+    if not _cholesky(Axx, L) > 0.0 or m < 6:
+        return False
+    # the springs span every twist (metrics.span_rank on the scaled unit columns), by a sufficient
+    # test: sigma_min^2 / sigma_max^2 >= 1 / (tr (X^T X)^-1 ||X^T X||_F); lanes near the rule go back
+    for i in range(m):
+        norm = 0.0
         for a in range(6):
-            big = max(big, abs(wrench[a]))
-        size_of_load = big * length + abs(gravity) * weight_moment + 1e-300
-        q[:] = rest
-        previous = np.inf
-        done = refused = False
-        for it in range(1, max_iterations + 1):
-            # the corrector's Hessian is the first iteration's (at rest, exact there), factored once
-            # (a chord Newton: the same root; steps that do not contract hand the lane back)
-            _evaluate(q, rest, wrench, gravity, it == 1, chain, work)
-            if it == 1:  # at rest: the unloaded placement
-                for i in range(4):
-                    T0_out[lane, 3, i] = 0.0 if i < 3 else 1.0
-                for i in range(3):
-                    T0_out[lane, i, 3] = Tp[i]
-                    for k in range(3):
-                        T0_out[lane, i, k] = TR[i, k]
-            residual = 0.0
-            for i in range(m):
-                residual = max(residual, abs(G[x_cols[i]]))
-            if residual < rules[1] * size_of_load:
-                done = True
-                break
-            if it == 1:
-                for i in range(m):
-                    for k in range(m):
-                        LU[i, k] = A[x_cols[i], x_cols[k]]
-                if not lu_factor(LU, piv):
-                    refused = True
-                    break
-            for i in range(m):
-                rhs[i] = -G[x_cols[i]]
-            lu_apply(LU, piv, rhs, step)
-            size = 0.0
-            for i in range(m):
-                size = max(size, abs(step[i] * scale[i]))
-            if not math.isfinite(size) or (size > (rules[5] if it == 1 else rules[6] * previous) and size > rules[4]):
-                refused = True
-                break
-            dv[:] = 0.0
-            for i in range(m):
-                dv[x_cols[i]] = step[i]
-            _integrate(q, dv, chain[1], chain[2], chain[5], chain[6], q_next)
-            q[:] = q_next
-            if (size < rules[3] or (size < rules[4] and size > 0.25 * previous)) and residual < rules[2] * size_of_load:
-                done = True
-                break
-            previous = size
-        if refused or not done:
-            continue
-        _evaluate(q, rest, wrench, gravity, True, chain, work)  # the final state, exactly
-        # stable: the spring Hessian under the load positive definite (no passive joint: A_tt is all of it)
-        for i in range(m):
-            for k in range(m):
-                Axx[i, k] = 0.5 * (A[x_cols[i], x_cols[k]] + A[x_cols[k], x_cols[i]])
-        if not cholesky(Axx, L) > 0.0:
-            continue
-        # the springs span every twist: the rank of their scaled, unit columns (metrics.span_rank)
-        for i in range(m):
-            norm = 0.0
-            for a in range(6):
-                Jx[a, i] = J[a, x_cols[i]]
-                norm += (Jx[a, i] / D[a]) ** 2
-            norm = math.sqrt(norm)
-            for a in range(6):
-                X[i, a] = Jx[a, i] / D[a] / norm if norm > 0.0 else 0.0
-        if m < 6:
-            continue
-        # a sufficient test: sigma_min^2 / sigma_max^2 of the unit columns >= 1 / cond_F(X^T X),
-        # Frobenius norms (the inverse by Cholesky); lanes within a margin of the rule go back
-        for r in range(6):
-            for c2 in range(6):
-                acc = 0.0
-                for i in range(m):
-                    acc += X[i, r] * X[i, c2]
-                gram[r, c2] = acc
-        if not cholesky(gram, L6) > 0.0:
-            continue
-        inverse_norm = 0.0
-        gram_norm = 0.0
+            Jx[a, i] = J[a, x_cols[i]]
+            norm += (Jx[a, i] / D[a]) ** 2
+        norm = math.sqrt(norm)
+        for a in range(6):
+            X[i, a] = Jx[a, i] / D[a] / norm if norm > 0.0 else 0.0
+    for r in range(6):
         for c2 in range(6):
-            for r in range(6):
-                rhs6[r] = 1.0 if r == c2 else 0.0
-                gram_norm += gram[r, c2] ** 2
-            forward_substitute(L6, rhs6, False)
-            inverse_norm += rhs6 @ rhs6  # ||L^-1||_F^2 = tr (X^T X)^-1 >= ||(X^T X)^-1||_F
-        if not inverse_norm * math.sqrt(gram_norm) * rules[7] ** 2 < 1e-2:
-            continue
-        # C = J A^-1 J^T (the loaded A, not symmetrized), K = C^-1 where D^-1 C D^-1 is well conditioned
-        for i in range(m):
-            for k in range(m):
-                Axx[i, k] = A[x_cols[i], x_cols[k]]
-        LU[:, :] = Axx
-        if not lu_factor(LU, piv):
-            continue
-        for a in range(6):
+            acc = 0.0
             for i in range(m):
-                rhs[i] = Jx[a, i]
-            lu_apply(LU, piv, rhs, col)
-            for i in range(m):
-                X[i, a] = col[i]
+                acc += X[i, r] * X[i, c2]
+            gram[r, c2] = acc
+    if not _cholesky(gram, L6) > 0.0:
+        return False
+    inverse_norm = 0.0
+    gram_norm = 0.0
+    for c2 in range(6):
+        for r in range(6):
+            rhs6[r] = 1.0 if r == c2 else 0.0
+            gram_norm += gram[r, c2] ** 2
+        forward_substitute(L6, rhs6, False)
+        for r in range(6):
+            inverse_norm += rhs6[r] ** 2  # ||L^-1||_F^2 = tr (X^T X)^-1
+    if not inverse_norm * math.sqrt(gram_norm) * rules[7] ** 2 < 1e-2:
+        return False
+    # C = J A^-1 J^T (the loaded A, not symmetrized), K = C^-1 where D^-1 C D^-1 is well conditioned
+    for i in range(m):
+        for k in range(m):
+            LU[i, k] = A[x_cols[i], x_cols[k]]
+    if not _lu_factor(LU, piv):
+        return False
+    for i in range(m):
         for a in range(6):
-            for b in range(6):
-                acc = 0.0
-                for i in range(m):
-                    acc += Jx[a, i] * X[i, b]
-                C[a, b] = acc
-                Cs[a, b] = acc / D[a] / D[b]
-        a6[:, :] = Cs
-        if not lu_factor(a6, piv6):
-            continue
-        inverse_norm = 0.0
+            X[i, a] = Jx[a, i]
+    _solve_columns(LU, piv, X)
+    for a in range(6):
         for b in range(6):
-            for a in range(6):
-                rhs6[a] = eye6[a, b]
-            lu_apply(a6, piv6, rhs6, Z)
-            for a in range(6):
-                inverse_norm += Z[a] ** 2
-                K_out[lane, a, b] = Z[a] / D[a] / D[b]
-        # cond_2 <= cond_F: where ||Cs||_F ||Cs^-1||_F is within the bound the reference solves it too
-        cs_norm = 0.0
-        for a in range(6):
-            for b in range(6):
-                cs_norm += Cs[a, b] ** 2
-        if not math.sqrt(cs_norm * inverse_norm) <= rules[9]:
-            continue
-        for a in range(6):
-            for b in range(6):
-                C_out[lane, a, b] = C[a, b]
-        for i in range(4):
-            T_out[lane, 3, i] = 0.0 if i < 3 else 1.0
-        for i in range(3):
-            T_out[lane, i, 3] = Tp[i]
-            for k in range(3):
-                T_out[lane, i, k] = TR[i, k]
-        Q_out[lane] = q
-        status[lane] = LANE_DONE
+            acc = 0.0
+            for i in range(m):
+                acc += Jx[a, i] * X[i, b]
+            C[a, b] = acc
+            Cs[a, b] = acc / D[a] / D[b]
+    a6[:, :] = Cs
+    if not _lu_factor(a6, piv6):
+        return False
+    for a in range(6):
+        for b in range(6):
+            Z6[a, b] = 1.0 if a == b else 0.0
+    _solve_columns(a6, piv6, Z6)
+    inverse_norm = 0.0
+    cs_norm = 0.0
+    for a in range(6):
+        for b in range(6):
+            inverse_norm += Z6[a, b] ** 2
+            cs_norm += Cs[a, b] ** 2
+            K[a, b] = Z6[a, b] / D[a] / D[b]
+    # cond_2 <= cond_F: where ||Cs||_F ||Cs^-1||_F is within the bound the reference solves it too
+    return math.sqrt(cs_norm * inverse_norm) <= rules[9]
 
 
 def warm_up() -> None:
