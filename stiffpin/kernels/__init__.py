@@ -218,9 +218,9 @@ def is_cached() -> bool:
     return bool(cache_files())
 
 
-#: The kernel modules in groups of about equal compile time (each some 20-25 s of one core on
+#: The kernel modules in groups of about equal compile time (each some 30-50 s of one core on
 #: the README's machine): :func:`warm_up` compiles the groups side by side.
-WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.legs"), ("stiffpin.ik.kernels", "stiffpin.kernels.metrics", "stiffpin.kernels.loaded"))
+WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.loaded"), ("stiffpin.ik.kernels", "stiffpin.kernels.legs", "stiffpin.kernels.metrics"))
 
 
 def _warm_up_modules(names) -> None:
