@@ -96,8 +96,9 @@ def test_no_module_of_the_package_imports_itself_through_others():
 
 def test_the_kernels_import_only_the_tolerances_of_the_library():
     graph = _module_imports()
-    for name in ("stiffpin.kernels.serial", "stiffpin.kernels.metrics"):
-        assert graph[name] <= {"stiffpin.kernels", "stiffpin.tolerances"}, (name, graph[name])
+    for name in ("stiffpin.kernels.serial", "stiffpin.kernels.metrics", "stiffpin.kernels.legs"):
+        library = {other for other in graph[name] if not other.startswith("stiffpin.kernels")}  # the kernels share their own code
+        assert library <= {"stiffpin.tolerances"}, (name, graph[name])
     assert graph["stiffpin.tolerances"] == set()
 
 

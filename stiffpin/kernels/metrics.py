@@ -7,8 +7,8 @@ same numbers point by point in compiled loops, and decide only what they can dec
 reference does:
 
 - :func:`full_rank`: a point is taken here only where the reference's rank is surely 6: every
-  chain's passive-column decision (ratio of a column's part orthogonal to the previous ones to
-  its length, against :data:`stiffpin.stiffness.GEOMETRIC_RTOL`) is at least
+  chain's passive-column decision (the ratios of the serial lanes' column basis,
+  :func:`stiffpin.kernels.serial.column_basis_lanes`, against GEOMETRIC_RTOL) is at least
   :data:`DECISION_MARGIN` away from the threshold, and the sum P of the chains' complement
   projectors (scaled units; its eigenvalues are the squared singular values the reference
   ranks) has det P / (tr P)^6 (<= lambda_min / lambda_max) above RANK_RTOL^2 times
@@ -33,10 +33,10 @@ import numpy as np
 
 from stiffpin import kernels
 from stiffpin import tolerances as tol
+from stiffpin.kernels.serial import LANES, column_basis_lanes
 from stiffpin.tolerances import DECISION_MARGIN, GEOMETRIC_RTOL, RANK_RTOL
 
 _EPS = tol.EPS
-_TINY = tol.TINY
 #: Largest condition of C = H H^T (or of a 3 x 3 block) whose eigenvalues give a metric; beyond
 #: it the singular values of H do (eps times it, 2e-13, bounds the difference to the reference).
 COND_LIMIT = 1e3
@@ -45,64 +45,59 @@ COLUMNS = ("min_translational", "max_translational", "min_rotational", "max_rota
 
 
 @kernels.jit
-def _full_rank(J_q, starts, scale, rtol, rank_rtol, margin):  # pragma: no cover - compiled
-    n = J_q.shape[0]
+def _full_rank(J_q, starts, inv_scale, rank_rtol, margin):  # pragma: no cover - compiled
+    n, _, width = J_q.shape
     out = np.zeros(n, dtype=np.bool_)
-    basis = np.zeros((6, 6))
-    column = np.zeros(6)
-    P = np.zeros((6, 6))
-    for i in range(n):
-        for a in range(6):
-            for b in range(6):
-                P[a, b] = 0.0
-        decided = True
-        for chain in range(starts.size - 1):
-            count = 0
-            for c in range(starts[chain], starts[chain + 1]):
-                norm0 = 0.0
-                for a in range(6):
-                    column[a] = J_q[i, a, c] / scale[a]
-                    norm0 += column[a] * column[a]
-                norm0 = np.sqrt(norm0)
-                for _ in range(2):  # classical Gram-Schmidt, re-orthogonalised
-                    for j in range(count):
-                        dot = 0.0
-                        for a in range(6):
-                            dot += basis[a, j] * column[a]
-                        for a in range(6):
-                            column[a] -= dot * basis[a, j]
-                norm = 0.0
-                for a in range(6):
-                    norm += column[a] * column[a]
-                norm = np.sqrt(norm)
-                ratio = norm / max(norm0, _TINY)
-                if rtol / margin < ratio <= rtol * margin:
-                    decided = False  # too close to call: the reference decides
-                if ratio > rtol and count < 6:
-                    for a in range(6):
-                        basis[a, count] = column[a] / norm
-                    count += 1
-            # P += I - B B^T: the projector on this chain's resisted wrenches (scaled units).
+    lanes = min(LANES, max(n, 1))
+    S = np.empty((width, 6, lanes))
+    B, P = np.empty((6, 6, lanes)), np.empty((6, 6, lanes))
+    v, w, lengths = np.empty((6, lanes)), np.empty((6, lanes)), np.empty((3, lanes))
+    count = np.empty(lanes, dtype=np.int64)
+    ratio = np.empty((max(width, 1), lanes))
+    decided = np.empty(lanes, dtype=np.bool_)
+    M = np.empty((6, 6))
+    for start in range(0, n, lanes):
+        nb = min(lanes, n - start)
+        for c in range(width):
             for a in range(6):
-                P[a, a] += 1.0
-                for b in range(6):
-                    s = 0.0
-                    for j in range(count):
-                        s += basis[a, j] * basis[b, j]
-                    P[a, b] -= s
-        if not decided:
-            continue
-        trace = 0.0
+                for b in range(nb):
+                    S[c, a, b] = J_q[start + b, a, c]
         for a in range(6):
-            trace += P[a, a]
-        if not trace > 0.0:
-            continue
-        # det P from its eigenvalues (numba's LAPACK); one not positive: not surely full rank.
-        ev = np.linalg.eigvalsh(P)
-        positive = ev.min() > 0.0
-        log_det = np.log(ev).sum() if positive else 0.0
-        if positive and log_det - 6.0 * np.log(trace) > 2.0 * np.log(rank_rtol) + np.log(margin):
-            out[i] = True
+            for a2 in range(6):
+                for b in range(nb):
+                    P[a, a2, b] = 1.0 * (starts.size - 1) if a == a2 else 0.0
+        for b in range(nb):
+            decided[b] = True
+        for chain in range(starts.size - 1):
+            first, k = starts[chain], starts[chain + 1] - starts[chain]
+            column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, lengths)
+            for c in range(k):
+                for b in range(nb):
+                    if GEOMETRIC_RTOL / margin < ratio[c, b] <= GEOMETRIC_RTOL * margin:
+                        decided[b] = False  # too close to call: the reference decides
+            # P -= B B^T: P is the sum of the chains' projectors I - B B^T on their resisted
+            # wrenches (scaled units; the slots past a lane's count are zero).
+            for p in range(min(k, 6)):
+                for a in range(6):
+                    for a2 in range(6):
+                        for b in range(nb):
+                            P[a, a2, b] -= B[p, a, b] * B[p, a2, b]
+        for b in range(nb):
+            if not decided[b]:
+                continue
+            trace = 0.0
+            for a in range(6):
+                trace += P[a, a, b]
+                for a2 in range(6):
+                    M[a, a2] = P[a, a2, b]
+            if not trace > 0.0:
+                continue
+            # det P from its eigenvalues (numba's LAPACK); one not positive: not surely full rank.
+            ev = np.linalg.eigvalsh(M)
+            positive = ev.min() > 0.0
+            log_det = np.log(ev).sum() if positive else 0.0
+            if positive and log_det - 6.0 * np.log(trace) > 2.0 * np.log(rank_rtol) + np.log(margin):
+                out[start + b] = True
     return out
 
 
@@ -122,14 +117,9 @@ def full_rank(J_q: np.ndarray, starts: np.ndarray, scale: np.ndarray) -> np.ndar
     array of bool, shape (N,): True where the rank is 6 for sure; False where it is lower or
     too close to call (the reference decides those).
     """
-    return _full_rank(
-        np.ascontiguousarray(J_q, dtype=float),
-        np.ascontiguousarray(starts, dtype=np.int64),
-        np.ascontiguousarray(scale, dtype=float),
-        GEOMETRIC_RTOL,
-        RANK_RTOL,
-        DECISION_MARGIN,
-    )
+    inv_scale = 1.0 / np.ascontiguousarray(scale, dtype=float)
+    return _full_rank(np.ascontiguousarray(J_q, dtype=float), np.ascontiguousarray(starts, dtype=np.int64), inv_scale, RANK_RTOL,
+                      DECISION_MARGIN)
 
 
 @kernels.jit

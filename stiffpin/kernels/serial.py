@@ -11,9 +11,10 @@ lane), batch last in memory so the compiler vectorises the innermost loop. Per l
    :func:`stiffpin.stiffness.spring_compliance` forms it (eq. (2)'s spring compliance);
 3. its Cholesky factor and smallest relative pivot (:func:`stiffpin.batched.cholesky_factor`),
    then K_C^0 = L0^-T L0^-1;
-4. Gram-Schmidt over the scaled passive columns with the decisions of
-   :func:`stiffpin.stiffness.column_basis` (redundant at or below GEOMETRIC_RTOL of its length,
-   nearly redundant below NEAR_DEPENDENT_RTOL), re-orthogonalised;
+4. the column basis of the scaled passive columns, :func:`column_basis_lanes` (the decisions of
+   :func:`stiffpin.stiffness.column_basis`: redundant at or below GEOMETRIC_RTOL of its length;
+   nearly redundant below NEAR_DEPENDENT_RTOL), which the map's rank screen
+   (:mod:`stiffpin.kernels.metrics`) takes too;
 5. eq. (7) on each basis direction (:func:`stiffpin.stiffness.reduce_passive`), then the
    symmetric part.
 
@@ -97,6 +98,66 @@ def _lengths(V, out, nb):
         out[b] = math.sqrt(out[b])
 
 
+@functools.partial(jit, inline="always")
+def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, lengths):
+    """The column basis of :func:`stiffpin.stiffness.column_basis`, lane by lane: Gram-Schmidt over
+    the columns S[first .. first + k - 1] (each (6, lanes), scaled by ``inv_scale`` (6,)) in order,
+    for the first nb lanes. One projection decides (a column joins where its part orthogonal to
+    the basis so far is longer than GEOMETRIC_RTOL times its own length, while the basis has a
+    free slot), a second one refines the columns that join.
+
+    Into B (6, 6, lanes): slot p's unit direction B[p, :, b], the slots filled in the order of the
+    independent columns, zero past count (lanes,), each lane's number of them; ratio (k, lanes):
+    each column's orthogonal part relative to its length after one projection (0 for a zero
+    column, and for the columns past the point where every lane's basis is complete), the data
+    the callers decide on. v, w (6, lanes) and lengths (3, lanes): work space.
+    """
+    for p in range(6):
+        for r in range(6):
+            for b in range(nb):
+                B[p, r, b] = 0.0
+    for b in range(nb):
+        count[b] = 0
+    for c in range(k):
+        full = True
+        for b in range(nb):
+            full = full and count[b] == 6
+        if full:  # every lane's basis is complete: the remaining columns are redundant
+            for rest in range(c, k):
+                for b in range(nb):
+                    ratio[rest, b] = 0.0
+            break
+        for r in range(6):
+            for b in range(nb):
+                v[r, b] = S[first + c, r, b] * inv_scale[r]
+        _lengths(v, lengths[0], nb)  # the column's length
+        filled = 0  # the slots some lane has filled (the others are zero in every lane)
+        for b in range(nb):
+            filled = max(filled, count[b])
+        for sweep in range(2 if c else 1):
+            for p in range(filled):
+                for b in range(nb):
+                    w[0, b] = 0.0
+                for r in range(6):
+                    for b in range(nb):
+                        w[0, b] += B[p, r, b] * v[r, b]
+                for r in range(6):
+                    for b in range(nb):
+                        v[r, b] -= w[0, b] * B[p, r, b]
+            _lengths(v, lengths[2], nb)
+            if sweep == 0:
+                for b in range(nb):
+                    norm = lengths[2, b]
+                    ratio[c, b] = norm / max(lengths[0, b], _TINY)
+                    lengths[1, b] = 1.0 if norm > _GEOMETRIC_RTOL * lengths[0, b] and count[b] < 6 else 0.0  # joins the basis
+        for b in range(nb):
+            if lengths[1, b] > 0.0:
+                f = 1.0 / lengths[2, b]
+                for r in range(6):
+                    B[count[b], r, b] = v[r, b] * f
+                count[b] += 1
+
+
 @jit
 def _screen_lanes(G, L, rel, v3, ok, nb, total, partial):
     """The determinant bound on the accumulated G (lower triangle, mirrored here), lane by lane.
@@ -145,11 +206,12 @@ def _lanes(S, nb, chain, K, status, start):
     n_q = S.shape[0] - m
     lanes = S.shape[2]
     G, L, Linv, K0 = np.empty((6, 6, lanes)), np.empty((6, 6, lanes)), np.zeros((6, 6, lanes)), np.empty((6, 6, lanes))
-    Bq = np.zeros((6, 6, lanes))
+    Bq = np.empty((6, 6, lanes))
     v1, v2, v3 = np.empty((6, lanes)), np.empty((6, lanes)), np.empty((3, lanes))
     rel = np.empty(lanes)
     ok = np.empty(lanes, dtype=np.bool_)
-    count = np.zeros(lanes, dtype=np.int64)
+    count = np.empty(lanes, dtype=np.int64)
+    ratio = np.empty((n_q, lanes))
     for b in range(nb):
         ok[b] = m + n_q >= 6
     # 1. The rigid-twist screen: G = sum of the scaled unit columns' outer products, in
@@ -232,45 +294,12 @@ def _lanes(S, nb, chain, K, status, start):
             for b in range(nb):
                 K0[i, j, b] = acc[b]
                 K0[j, i, b] = acc[b]
-    # 4. Gram-Schmidt over the scaled passive columns: one projection decides, a second refines
-    # the columns that join the basis; the slots past a lane's count are zero.
+    # 4. The column basis of the scaled passive columns; a nearly redundant one hands the lane back.
+    column_basis_lanes(S, m, n_q, inv_scale, nb, Bq, count, ratio, v1, v2, v3)
     for c in range(n_q):
-        full = True
         for b in range(nb):
-            full = full and count[b] == 6
-        if full:
-            break  # every lane's basis is complete: the remaining columns are redundant
-        for r in range(6):
-            for b in range(nb):
-                v1[r, b] = S[m + c, r, b] * inv_scale[r]
-        _lengths(v1, v3[0], nb)  # the column's length
-        filled = 0  # the slots some lane has filled (the others are zero in every lane)
-        for b in range(nb):
-            filled = max(filled, count[b])
-        for sweep in range(2 if c else 1):
-            for p in range(filled):
-                for b in range(nb):
-                    v2[0, b] = 0.0
-                for r in range(6):
-                    for b in range(nb):
-                        v2[0, b] += Bq[p, r, b] * v1[r, b]
-                for r in range(6):
-                    for b in range(nb):
-                        v1[r, b] -= v2[0, b] * Bq[p, r, b]
-            _lengths(v1, v3[2], nb)
-            for b in range(nb):
-                norm = v3[2, b]
-                if sweep == 0:
-                    ratio = norm / max(v3[0, b], _TINY)
-                    if ratio > _GEOMETRIC_RTOL and ratio < _NEAR_DEPENDENT_RTOL:
-                        ok[b] = False
-                    v3[1, b] = 1.0 if norm > _GEOMETRIC_RTOL * v3[0, b] and count[b] < 6 else 0.0  # joins the basis
-        for b in range(nb):
-            if v3[1, b] > 0.0:
-                f = 1.0 / v3[2, b]
-                for r in range(6):
-                    Bq[count[b], r, b] = v1[r, b] * f
-                count[b] += 1
+            if ratio[c, b] > _GEOMETRIC_RTOL and ratio[c, b] < _NEAR_DEPENDENT_RTOL:
+                ok[b] = False
     # 5. Eq. (7) on each basis direction, unscaled back to a twist.
     for c in range(min(n_q, 6)):
         for r in range(6):
