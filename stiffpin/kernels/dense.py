@@ -1,6 +1,6 @@
 """Small dense linear algebra inlined into the compiled kernels: LU with partial pivoting and its
-solves, the determinant, Cholesky, a transposed product, Gaussian elimination on an augmented
-system.
+solves, the determinant, Cholesky (in lanes, one matrix being one lane), a transposed product,
+Gaussian elimination on an augmented system.
 
 Hand-written rather than numba's ``np.linalg``, which allocates and calls LAPACK per matrix: on
 the kernels' 6x6 systems ``python scripts/bench_ik_algebra.py`` measured np.linalg 5.9x slower
@@ -8,7 +8,7 @@ for a solve, 3.0x for a determinant and 2.0x for a damped (Cholesky) solve (2026
 README's machine), and the Newton steps take one solve per leg, pose and iteration.
 
 numba's cache does not follow an inlined function into another file: after a change here, the
-kernels that inline it (:mod:`stiffpin.kernels.legs`, :mod:`stiffpin.ik.kernels`) keep their
+kernels that inline it (:mod:`stiffpin.kernels.serial`, :mod:`stiffpin.kernels.legs`, :mod:`stiffpin.ik.kernels`) keep their
 cached copy until their own file changes or the cache is removed (``__pycache__/*.nbi``).
 """
 
@@ -102,26 +102,50 @@ def transposed_product(A, B, out):
 
 
 @inline
+def _lane_dots(L, i, j, d, nb):
+    """d[b] = sum over k < j of L[i, k, b] L[j, k, b], for the first nb lanes."""
+    for b in range(nb):
+        d[b] = 0.0
+    for k in range(j):
+        for b in range(nb):
+            d[b] += L[i, k, b] * L[j, k, b]
+
+
+@inline
+def cholesky_lanes(A, L, relative, d, nb):
+    """The Cholesky factors L (n, n, lanes) of the symmetric A[:, :, b] (n, n, lanes) side by side
+    (lower triangles; A = L L^T), the lanes contiguous so the innermost loops vectorise, for the
+    first nb lanes, and each one's smallest relative pivot d_j / A_jj into relative (lanes,)
+    (not positive: not positive definite, L then meaningless); d (lanes,): work space. Each
+    dot product first, then one subtraction: :func:`stiffpin.batched.cholesky_factor`'s rounding.
+    """
+    n = A.shape[0]
+    for b in range(nb):
+        relative[b] = np.inf
+    for j in range(n):
+        _lane_dots(L, j, j, d, nb)
+        for b in range(nb):
+            d[b] = A[j, j, b] - d[b]
+        for b in range(nb):
+            a = A[j, j, b]
+            r = d[b] / a if a > 0.0 else -np.inf
+            relative[b] = min(relative[b], r)
+            L[j, j, b] = math.sqrt(d[b]) if d[b] > 0.0 else 1.0
+        for i in range(j + 1, n):
+            _lane_dots(L, i, j, d, nb)
+            for b in range(nb):
+                L[i, j, b] = (A[i, j, b] - d[b]) / L[j, j, b]
+
+
+@inline
 def cholesky(H, L):
-    """The Cholesky factor of the symmetric H into L (lower; H = L L^T), and the smallest relative
-    pivot d_j / H_jj (as :func:`stiffpin.batched.cholesky_factor`: not positive where H is not
-    positive definite, L then meaningless).
+    """The Cholesky factor of one symmetric H (n, n) into L (lower; both C-contiguous): one lane
+    of :func:`cholesky_lanes`. Returns the smallest relative pivot.
     """
     n = H.shape[0]
-    relative = np.inf
-    for j in range(n):
-        d = H[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        relative = min(relative, d / H[j, j] if H[j, j] > 0 else -np.inf)
-        root = math.sqrt(d) if d > 0 else 1.0
-        L[j, j] = root
-        for i in range(j + 1, n):
-            t = H[i, j]
-            for k in range(j):
-                t -= L[i, k] * L[j, k]
-            L[i, j] = t / root
-    return relative
+    relative, d = np.empty(1), np.empty(1)
+    cholesky_lanes(H.reshape((n, n, 1)), L.reshape((n, n, 1)), relative, d, 1)
+    return relative[0]
 
 
 @inline

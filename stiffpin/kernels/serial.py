@@ -9,7 +9,7 @@ lane), batch last in memory so the compiler vectorises the innermost loop. Per l
    joints, scaled unit columns: det G / (tr G)^6 > RIGID_RTOL^2 proves the span is full);
 2. C0 = (J_theta C_theta) J_theta^T over C_theta's blocks only, as
    :func:`stiffpin.stiffness.spring_compliance` forms it (eq. (2)'s spring compliance);
-3. its Cholesky factor and smallest relative pivot (:func:`stiffpin.batched.cholesky_factor`),
+3. its Cholesky factor and smallest relative pivot (:func:`stiffpin.kernels.dense.cholesky_lanes`),
    then K_C^0 = L0^-T L0^-1;
 4. the column basis of the scaled passive columns, :func:`column_basis_lanes` (the decisions of
    :func:`stiffpin.stiffness.column_basis`: redundant at or below GEOMETRIC_RTOL of its length;
@@ -36,6 +36,7 @@ import numpy as np
 
 from stiffpin import tolerances as tol
 from stiffpin.kernels import jit
+from stiffpin.kernels.dense import cholesky_lanes
 
 #: The configuration is done: eq. (7) on K_C^0.
 DONE = 0
@@ -51,39 +52,6 @@ _GEOMETRIC_RTOL = tol.GEOMETRIC_RTOL
 _NEAR_DEPENDENT_RTOL = tol.NEAR_DEPENDENT_RTOL
 _ACCURATE_BELOW_PIVOT = tol.ACCURATE_BELOW_PIVOT
 _PROBE_ROTATION_TOLERANCE = tol.PROBE_ROTATION_TOLERANCE
-
-
-@jit
-def _lane_dots(L, i, j, d, nb):
-    """d[b] = sum over k < j of L[i, k, b] L[j, k, b], for the first nb lanes."""
-    for b in range(nb):
-        d[b] = 0.0
-    for k in range(j):
-        for b in range(nb):
-            d[b] += L[i, k, b] * L[j, k, b]
-
-
-@jit
-def _cholesky_lanes(A, L, relative, d, nb):
-    """Cholesky factors L of nb symmetric 6x6 A[:, :, b] side by side, and each one's smallest
-    relative pivot d_j / A_jj (non-positive: not positive definite, L then meaningless).
-    Each dot product first, then one subtraction: :func:`stiffpin.batched.cholesky_factor`'s rounding.
-    """
-    for b in range(nb):
-        relative[b] = np.inf
-    for j in range(6):
-        _lane_dots(L, j, j, d, nb)
-        for b in range(nb):
-            d[b] = A[j, j, b] - d[b]
-        for b in range(nb):
-            a = A[j, j, b]
-            r = d[b] / a if a > 0.0 else -np.inf
-            relative[b] = min(relative[b], r)
-            L[j, j, b] = math.sqrt(d[b]) if d[b] > 0.0 else 1.0
-        for i in range(j + 1, 6):
-            _lane_dots(L, i, j, d, nb)
-            for b in range(nb):
-                L[i, j, b] = (A[i, j, b] - d[b]) / L[j, j, b]
 
 
 @jit
@@ -175,7 +143,7 @@ def _screen_lanes(G, L, rel, v3, ok, nb, total, partial):
         for j in range(i):
             for b in range(nb):
                 G[j, i, b] = G[i, j, b]
-    _cholesky_lanes(G, L, rel, v3[2], nb)
+    cholesky_lanes(G, L, rel, v3[2], nb)
     every = True
     for b in range(nb):
         trace = G[0, 0, b] + G[1, 1, b] + G[2, 2, b] + G[3, 3, b] + G[4, 4, b] + G[5, 5, b]
@@ -268,7 +236,7 @@ def _lanes(S, nb, chain, K, status, start):
             for b in range(nb):
                 G[j, i, b] = G[i, j, b]
     # 3. Its factor, relative pivot, and K0 = L^-T L^-1.
-    _cholesky_lanes(G, L, rel, v3[2], nb)
+    cholesky_lanes(G, L, rel, v3[2], nb)
     for b in range(nb):
         if not rel[b] > _ACCURATE_BELOW_PIVOT:
             ok[b] = False
