@@ -101,7 +101,7 @@ def transposed_product(A, B, out):
             out[i, c] = t
 
 
-@inline
+@kernels.jit
 def _lane_dots(L, i, j, d, nb):
     """d[b] = sum over k < j of L[i, k, b] L[j, k, b], for the first nb lanes."""
     for b in range(nb):
@@ -111,13 +111,14 @@ def _lane_dots(L, i, j, d, nb):
             d[b] += L[i, k, b] * L[j, k, b]
 
 
-@inline
+@kernels.jit
 def cholesky_lanes(A, L, relative, d, nb):
     """The Cholesky factors L (n, n, lanes) of the symmetric A[:, :, b] (n, n, lanes) side by side
     (lower triangles; A = L L^T), the lanes contiguous so the innermost loops vectorise, for the
     first nb lanes, and each one's smallest relative pivot d_j / A_jj into relative (lanes,)
     (not positive: not positive definite, L then meaningless); d (lanes,): work space. Each
     dot product first, then one subtraction: :func:`stiffpin.batched.cholesky_factor`'s rounding.
+    Not inlined: one compiled copy for every caller.
     """
     n = A.shape[0]
     for b in range(nb):

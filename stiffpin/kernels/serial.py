@@ -66,7 +66,7 @@ def _lengths(V, out, nb):
         out[b] = math.sqrt(out[b])
 
 
-@functools.partial(jit, inline="always")
+@jit
 def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, lengths):
     """The column basis of :func:`stiffpin.stiffness.column_basis`, lane by lane: Gram-Schmidt over
     the columns S[first .. first + k - 1] (each (6, lanes), scaled by ``inv_scale`` (6,)) in order,
