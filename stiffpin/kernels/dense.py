@@ -1,6 +1,5 @@
 """Small dense linear algebra inlined into the compiled kernels: LU with partial pivoting and its
-solves, the determinant, Cholesky (in lanes, one matrix being one lane), a transposed product,
-Gaussian elimination on an augmented system.
+solves, the determinant, Cholesky (in lanes, one matrix being one lane), a transposed product.
 
 Hand-written rather than numba's ``np.linalg``, which allocates and calls LAPACK per matrix: on
 the kernels' 6x6 systems ``python scripts/bench_ik_algebra.py`` measured np.linalg 5.9x slower
@@ -172,34 +171,3 @@ def determinant(a, piv):
     for k in range(a.shape[0]):
         det *= a[k, k] if piv[k] == k else -a[k, k]
     return det
-
-
-@inline
-def eliminate(a, x, n):
-    """Gaussian elimination with partial pivoting of a (n, n) in place, the same row operations
-    on x (n,): a's upper triangle becomes U (the multipliers are not kept), x becomes L^-1 P x.
-    The operations and their order are :func:`lu_factor`'s then :func:`lu_apply`'s forward
-    substitution (the same numbers), the pivot read once a step (the stores may alias it for
-    the compiler: read again in the inner loop, a 6 x 6 took about twice as long).
-
-    Returns False where a pivot is zero or not finite (a and x then meaningless).
-    """
-    for k in range(n):
-        p = k
-        for i in range(k + 1, n):
-            if abs(a[i, k]) > abs(a[p, k]):
-                p = i
-        pivot = a[p, k]
-        if pivot == 0.0 or not math.isfinite(pivot):
-            return False
-        if p != k:
-            for j in range(k, n):
-                a[k, j], a[p, j] = a[p, j], a[k, j]
-            x[k], x[p] = x[p], x[k]
-        x_k = x[k]
-        for i in range(k + 1, n):
-            f = a[i, k] / pivot
-            for j in range(k + 1, n):
-                a[i, j] -= f * a[k, j]
-            x[i] -= f * x_k
-    return True

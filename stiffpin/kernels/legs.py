@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from stiffpin import kernels
-from stiffpin.kernels.dense import back_substitute, cholesky, eliminate, forward_substitute, lu_apply, lu_factor, transposed_product
+from stiffpin.kernels.dense import cholesky, forward_substitute, lu_apply, lu_factor, transposed_product
 from stiffpin.tolerances import PIVOT_TOLERANCE
 
 
@@ -25,11 +25,11 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
 
     Shapes: J (M, 6, nv); theta_cols (nt,) the spring columns, C_theta (nt, nt); ik_v (6,) the
     columns of A; others (r,). Where N is one column (r = 1, a Gough leg) each row solves
-    A^T x = e_others by :func:`eliminate` on the augmented system (no factors kept) and, where
-    C_theta is diagonal, sums x^T C0 x over its diagonal only: the numbers of
-    :func:`nullspace_complement_general` to the last bit (the same partial pivoting and order of
-    sums, the skipped terms exact zeros; a diagonal sum that is not finite is summed again in
-    full) in half its time. Other legs take :func:`nullspace_complement_general`.
+    A^T x = e_others (the LU of :mod:`stiffpin.kernels.dense`) without the general path's
+    copies and, where C_theta is diagonal, sums x^T C0 x over its diagonal only: the numbers of
+    :func:`nullspace_complement_general` to the last bit (the same factors and order of sums,
+    the skipped terms exact zeros; a diagonal sum that is not finite is summed again in full) in
+    half its time. Other legs take :func:`nullspace_complement_general`.
     """
     if others.size != 1 or ik_v.size != 6:
         nullspace_complement_general(J, theta_cols, C_theta, ik_v, others, K, ok)
@@ -42,6 +42,8 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
             if i != c and C_theta[i, c] != 0.0:
                 diagonal = False
     a, x, v = np.empty((6, 6)), np.empty(6), np.empty(nt)
+    piv, e = np.empty(6, np.int64), np.zeros(6)
+    e[other] = 1.0
     n = 6  # A is 6 x 6
     for row in range(J.shape[0]):
         ok[row] = False
@@ -49,11 +51,9 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
             col = ik_v[b]
             for c in range(n):
                 a[b, c] = J[row, c, col]  # A^T
-            x[b] = 0.0
-        x[other] = 1.0
-        if not eliminate(a, x, n):
+        if not lu_factor(a, piv):
             continue
-        back_substitute(a, x)  # x = N
+        lu_apply(a, piv, e, x)  # x = N
         finite = True
         for i in range(n):
             finite = finite and math.isfinite(x[i])
