@@ -175,7 +175,7 @@ def auto(chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[np.ndarray, np.nd
 def recursive(chain, J_theta: np.ndarray, J_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eqs. (4), (7), (8) on the raw passive columns, redundant ones skipped."""
     scale = sm.scaling(chain.characteristic_length)
-    K = sm.recursive(J_theta, chain.C_theta, J_q, independent=independent_passive(J_q, scale))
+    K = sm.recursive(J_theta, chain.C_theta, J_q, independent=sm.independent_columns(J_q / scale[:, None]))  # geometric, scaled units
     return K, np.full(J_theta.shape[0], "recursive")
 
 
@@ -254,8 +254,3 @@ def passive_span(J_q: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.nda
     basis, filled, ratio = sm.column_basis(J_q / scale[:, None])
     near = np.any((ratio > sm.GEOMETRIC_RTOL) & (ratio < NEAR_DEPENDENT_RTOL), axis=-1)
     return basis * scale[:, None], filled, near
-
-
-def independent_passive(J_q: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """Which passive columns add a new free motion (geometric test in scaled units)."""
-    return sm.independent_columns(J_q / scale[:, None])

@@ -271,18 +271,29 @@ def principal_stiffnesses(K: np.ndarray, scale: np.ndarray, U: np.ndarray | None
     if factor is None or U is None or rank is None:
         values, vectors = np.linalg.eigh(scaled(K, scale))
         return values, vectors * scale[None, :, None]
-    F = trailing_twists(U, rank, scale) / scale[None, :, None]
-    F = F / np.maximum(np.linalg.norm(F, axis=1, keepdims=True), _TINY)
-    Qf, _ = np.linalg.qr(F)
+    Qf, _ = np.linalg.qr(_scaled_free_twists(U, rank, scale))
     Qf = Qf * (np.arange(6) < 6 - rank[:, None])[:, None, :]
     P = np.eye(6) - Qf @ np.swapaxes(Qf, 1, 2)
     Y, S, _ = np.linalg.svd(P @ (factor / scale[None, :, None]), full_matrices=True)
     S = np.concatenate([S, np.zeros((S.shape[0], max(0, 6 - S.shape[1])))], axis=1)[:, :6]
-    resisted = np.arange(6) < rank[:, None]
+    values, twists = _ascending(S, Y, np.arange(6) < rank[:, None])
+    return values, twists * scale[None, :, None]
+
+
+def _scaled_free_twists(U: np.ndarray, rank: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """The free twists of :func:`trailing_twists` in scaled units, each of unit length (zero columns kept)."""
+    F = trailing_twists(U, rank, scale) / scale[None, :, None]
+    return F / np.maximum(np.linalg.norm(F, axis=1, keepdims=True), _TINY)
+
+
+def _ascending(S: np.ndarray, vectors: np.ndarray, resisted: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Stiffnesses 1 / S^2 where ``resisted`` (shape (N, k) of bool), 0 elsewhere, ascending (the
+    zeros first), and the columns of ``vectors`` (N, n, k) in the same order.
+    """
     with np.errstate(divide="ignore"):
         stiff = np.where(resisted, 1.0 / np.where(resisted, S, 1.0) ** 2, 0.0)
     order = np.argsort(np.where(resisted, stiff, -1.0), axis=1, kind="stable")
-    return np.take_along_axis(stiff, order, axis=1), np.take_along_axis(Y, order[:, None, :], axis=2) * scale[None, :, None]
+    return np.take_along_axis(stiff, order, axis=1), np.take_along_axis(vectors, order[:, None, :], axis=2)
 
 
 def compliance_factor(K: np.ndarray, U: np.ndarray, rank: np.ndarray, scale: np.ndarray) -> np.ndarray:
@@ -341,22 +352,14 @@ def schur_principal(K: np.ndarray, block: str, scale: np.ndarray | None = None, 
     if U is None or rank is None:
         U, rank = stiffness_spaces(K, scale)
     H = compliance_factor(K, U, rank, scale) if factor is None else factor
-    free = trailing_twists(U, rank, scale) / scale[None, :, None]  # scaled free twists
-    free = free / np.maximum(np.linalg.norm(free, axis=1, keepdims=True), _TINY)
-    Y0, S0, _ = np.linalg.svd(free[:, a, :], full_matrices=True)
+    Y0, S0, _ = np.linalg.svd(_scaled_free_twists(U, rank, scale)[:, a, :], full_matrices=True)
     k0 = np.sum(S0 > ZERO_STIFFNESS_RTOL, axis=1)  # free directions in this block
     V0 = Y0 * (np.arange(3) < k0[:, None])[:, None, :]
     P = np.eye(3) - V0 @ np.swapaxes(V0, 1, 2)
     Y, S, _ = np.linalg.svd(P @ H[:, a, :], full_matrices=True)
     # Ascending stiffness: the free directions (V0, stiffness 0) first, then 1/sigma^2 with
     # sigma descending. The left singular vectors of P H_a beyond 3 - k0 span V0.
-    nonzero = np.arange(3) < 3 - k0[:, None]
-    sigma = np.where(nonzero, S[:, :3], 0.0)
-    with np.errstate(divide="ignore"):
-        stiff = np.where(nonzero, 1.0 / np.where(nonzero, sigma, 1.0) ** 2, 0.0)
-    order = np.argsort(np.where(nonzero, stiff, -1.0), axis=1, kind="stable")
-    values = np.take_along_axis(stiff, order, axis=1)
-    vectors = np.take_along_axis(Y[:, :, :3], order[:, None, :], axis=2)
+    values, vectors = _ascending(S[:, :3], Y[:, :, :3], np.arange(3) < 3 - k0[:, None])
     return values, canonical_eigenvectors(values, vectors)  # repeated values: directions aligned with the axes
 
 

@@ -128,17 +128,6 @@ def nullspace_complement_general(J, theta_cols, C_theta, ik_v, others, K, ok):
         transposed_product(Jt, N, JtN)
         transposed_product(C_theta.T, JtN, CJ)
         transposed_product(JtN, CJ, inner)
-        if r == 1:
-            s = inner[0, 0]
-            if not s > 0:
-                ok[row] = False
-                continue
-            root = math.sqrt(s)
-            for i in range(6):
-                for c in range(6):
-                    K[row, i, c] = (N[i, 0] / root) * (N[c, 0] / root)
-            ok[row] = True
-            continue
         for i in range(r):
             for c in range(i + 1, r):
                 inner[i, c] = inner[c, i] = 0.5 * (inner[i, c] + inner[c, i])
