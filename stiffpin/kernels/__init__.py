@@ -32,7 +32,7 @@ from pathlib import Path
 
 #: About how long [s] compiling every kernel takes on the 2-core machine of the README's figures
 #: (what the CLI announces on a cold cache).
-COMPILE_SECONDS = 30
+COMPILE_SECONDS = 55
 #: The environment variable that selects the NumPy reference (value ``numpy``).
 ENVIRONMENT = "STIFFPIN_KERNELS"
 _said_bad_cache = False  # the one line about an unreadable cache, said once a process
@@ -218,9 +218,10 @@ def is_cached() -> bool:
     return bool(cache_files())
 
 
-#: The kernel modules in groups of about equal compile time (each some 30-50 s of one core on
-#: the README's machine): :func:`warm_up` compiles the groups side by side.
-WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.loaded"), ("stiffpin.ik.kernels", "stiffpin.kernels.legs", "stiffpin.kernels.metrics"))
+#: The kernel modules in two groups of about equal compile time (the chain kernels, the map
+#: metrics that share their column basis and the IK's; the loaded kernels and the legs'), each
+#: some 45-50 s of one core on the README's machine: :func:`warm_up` compiles them side by side.
+WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.metrics", "stiffpin.ik.kernels"), ("stiffpin.kernels.loaded", "stiffpin.kernels.legs"))
 
 
 def _warm_up_modules(names) -> None:
