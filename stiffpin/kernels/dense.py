@@ -90,6 +90,32 @@ def lu_apply(a, piv, b, x):
 
 
 @inline
+def lu_apply_columns(a, piv, X):
+    """X <- A^-1 X (every column at once) with the factors (a, piv) of
+    :func:`stiffpin.kernels.dense.lu_factor`.
+    """
+    m, r = X.shape
+    for k in range(m):
+        p = piv[k]
+        if p != k:
+            for c in range(r):
+                X[k, c], X[p, c] = X[p, c], X[k, c]
+    for i in range(m):
+        for j in range(i):
+            f = a[i, j]
+            for c in range(r):
+                X[i, c] -= f * X[j, c]
+    for i in range(m - 1, -1, -1):
+        for j in range(i + 1, m):
+            f = a[i, j]
+            for c in range(r):
+                X[i, c] -= f * X[j, c]
+        d = a[i, i]
+        for c in range(r):
+            X[i, c] /= d
+
+
+@inline
 def transposed_product(A, B, out):
     """Out = A^T B (A (k, m), B (k, p), out (m, p)); A.T for the plain product."""
     for i in range(out.shape[0]):

@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from stiffpin import kernels
-from stiffpin.kernels.dense import cholesky, forward_substitute, inline, lu_apply, lu_factor
+from stiffpin.kernels.dense import cholesky, forward_substitute, inline, lu_apply, lu_apply_columns, lu_factor
 
 #: Below this angle [rad] the ratios of sines and angles take their series (0/0 at 0).
 SERIES_ANGLE = float(np.finfo(float).eps) ** 0.25
@@ -44,6 +44,26 @@ SERIES_ANGLE = float(np.finfo(float).eps) ** 0.25
 BETA_SERIES_ANGLE = 0.5
 #: Within this of a half turn [rad] the rotation's axis is read from its symmetric part.
 HALF_TURN_GAP = 1e-6
+
+
+@inline
+def _quaternion_matrix(x, y, z, qw, R):
+    """The rotation matrix of the unit quaternion (x, y, z, qw) into R (3, 3)."""
+    tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
+    R[0, 0], R[0, 1], R[0, 2] = 1.0 - (ty * y + tz * z), tx * y - tz * qw, tx * z + ty * qw
+    R[1, 0], R[1, 1], R[1, 2] = tx * y + tz * qw, 1.0 - (tx * x + tz * z), ty * z - tx * qw
+    R[2, 0], R[2, 1], R[2, 2] = tx * z - ty * qw, ty * z + tx * qw, 1.0 - (tx * x + ty * y)
+
+
+@inline
+def _add_half_skew(M, v0, v1, v2):
+    """M += [v]x / 2 (3, 3)."""
+    M[0, 1] -= 0.5 * v2
+    M[0, 2] += 0.5 * v1
+    M[1, 0] += 0.5 * v2
+    M[1, 2] -= 0.5 * v0
+    M[2, 0] -= 0.5 * v1
+    M[2, 1] += 0.5 * v0
 
 
 @inline
@@ -109,12 +129,7 @@ def _jlog3(theta, w, out):
         for j in range(3):
             out[i, j] = alpha * w[i] * w[j]
         out[i, i] += diag
-    out[0, 1] -= 0.5 * w[2]
-    out[0, 2] += 0.5 * w[1]
-    out[1, 0] += 0.5 * w[2]
-    out[1, 2] -= 0.5 * w[0]
-    out[2, 0] -= 0.5 * w[1]
-    out[2, 1] += 0.5 * w[0]
+    _add_half_skew(out, w[0], w[1], w[2])
 
 
 @kernels.jit
@@ -137,12 +152,7 @@ def _force(R, p, K, f, xi, J, A, C, w):
         for j in range(3):
             C[i, j] = v * w[j] + beta * w[i] * p[j]
         C[i, i] += wp * beta
-    C[0, 1] -= 0.5 * p[2]
-    C[0, 2] += 0.5 * p[1]
-    C[1, 0] += 0.5 * p[2]
-    C[1, 2] -= 0.5 * p[0]
-    C[2, 0] -= 0.5 * p[1]
-    C[2, 1] += 0.5 * p[0]
+    _add_half_skew(C, p[0], p[1], p[2])
     for i in range(6):
         for j in range(6):
             J[i, j] = 0.0
@@ -176,11 +186,8 @@ def _link_spring(xyzquat, K, step, f, H, hessian):
     the Hessian is K.
     """
     x, y, z, qw = xyzquat[3], xyzquat[4], xyzquat[5], xyzquat[6]
-    tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
     R = np.empty((3, 3))
-    R[0, 0], R[0, 1], R[0, 2] = 1.0 - (ty * y + tz * z), tx * y - tz * qw, tx * z + ty * qw
-    R[1, 0], R[1, 1], R[1, 2] = tx * y + tz * qw, 1.0 - (tx * x + tz * z), ty * z - tx * qw
-    R[2, 0], R[2, 1], R[2, 2] = tx * z - ty * qw, ty * z + tx * qw, 1.0 - (tx * x + ty * y)
+    _quaternion_matrix(x, y, z, qw, R)
     p = xyzquat[:3].copy()
     if hessian and qw == 1.0 and x == 0.0 and y == 0.0 and z == 0.0 and p[0] == 0.0 and p[1] == 0.0 and p[2] == 0.0:
         for i in range(6):
@@ -212,12 +219,7 @@ def _link_spring(xyzquat, K, step, f, H, hessian):
             for j in range(3):
                 dC[i, j] = v * w[j] + beta * w[i] * dp[j]
             dC[i, i] += wd * beta
-        dC[0, 1] -= 0.5 * d2
-        dC[0, 2] += 0.5 * d1
-        dC[1, 0] += 0.5 * d2
-        dC[1, 2] -= 0.5 * d0
-        dC[2, 0] -= 0.5 * d1
-        dC[2, 1] += 0.5 * d0
+        _add_half_skew(dC, d0, d1, d2)
         for i in range(6):
             acc = 0.0
             for j in range(6):
@@ -396,14 +398,6 @@ def _axis_rotation(a, angle, R):
 
 
 @inline
-def _quaternion_matrix(x, y, z, qw, R):
-    tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
-    R[0, 0], R[0, 1], R[0, 2] = 1.0 - (ty * y + tz * z), tx * y - tz * qw, tx * z + ty * qw
-    R[1, 0], R[1, 1], R[1, 2] = tx * y + tz * qw, 1.0 - (tx * x + tz * z), ty * z - tx * qw
-    R[2, 0], R[2, 1], R[2, 2] = tx * z - ty * qw, ty * z + tx * qw, 1.0 - (tx * x + ty * y)
-
-
-@inline
 def _compose(Ra, pa, Rb, pb, Rout, pout):
     """(Rout, pout) = (Ra, pa) (Rb, pb)."""
     for i in range(3):
@@ -470,6 +464,7 @@ def _integrate(q, dv, kinds, axes, idx_q, idx_v, out):
     """Out = q + dv (Pinocchio's integrate: a free-flyer's placement times exp6 of its part)."""
     for i in range(q.shape[0]):
         out[i] = q[i]
+    R = np.empty((3, 3))
     for j in range(1, kinds.shape[0]):
         iq, iv = idx_q[j], idx_v[j]
         if kinds[j] != FREE_FLYER:
@@ -486,10 +481,9 @@ def _integrate(q, dv, kinds, axes, idx_q, idx_v, out):
         d0, d1, d2 = w1 * c2 - w2 * c1, w2 * c0 - w0 * c2, w0 * c1 - w1 * c0  # w x (w x v)
         l0, l1, l2 = v0 + a * c0 + b * d0, v1 + a * c1 + b * d1, v2 + a * c2 + b * d2  # V(w) v
         x, y, z, qw = q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]
-        tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
-        out[iq] = q[iq] + (1.0 - (ty * y + tz * z)) * l0 + (tx * y - tz * qw) * l1 + (tx * z + ty * qw) * l2
-        out[iq + 1] = q[iq + 1] + (tx * y + tz * qw) * l0 + (1.0 - (tx * x + tz * z)) * l1 + (ty * z - tx * qw) * l2
-        out[iq + 2] = q[iq + 2] + (tx * z - ty * qw) * l0 + (ty * z + tx * qw) * l1 + (1.0 - (tx * x + ty * y)) * l2
+        _quaternion_matrix(x, y, z, qw, R)
+        for i in range(3):  # p + R V(w) v
+            out[iq + i] = q[iq + i] + R[i, 0] * l0 + R[i, 1] * l1 + R[i, 2] * l2
         half = 0.5 * t
         sh = 0.5 - t2 / 48.0 if t < SERIES_ANGLE else math.sin(half) / t
         ex, ey, ez, ew = sh * w0, sh * w1, sh * w2, math.cos(half)
@@ -548,32 +542,6 @@ def work_arrays(njoints, nq, nv):
     return (np.empty((njoints, 3, 3)), np.empty((njoints, 3)), np.zeros((6, nv)), np.empty(nv), np.empty((nv, nv)), np.empty((6, nv)),
             np.empty((njoints, 3)), np.empty((njoints, 3)), np.empty((njoints, 3, 3)), np.empty(nv), np.empty(6), np.empty((6, 6)),
             np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(6), np.empty(3))
-
-
-@inline
-def _solve_columns(a, piv, X):
-    """X <- A^-1 X (every column at once) with the factors (a, piv) of
-    :func:`stiffpin.kernels.dense.lu_factor`.
-    """
-    m, r = X.shape
-    for k in range(m):
-        p = piv[k]
-        if p != k:
-            for c in range(r):
-                X[k, c], X[p, c] = X[p, c], X[k, c]
-    for i in range(m):
-        for j in range(i):
-            f = a[i, j]
-            for c in range(r):
-                X[i, c] -= f * X[j, c]
-    for i in range(m - 1, -1, -1):
-        for j in range(i + 1, m):
-            f = a[i, j]
-            for c in range(r):
-                X[i, c] -= f * X[j, c]
-        d = a[i, i]
-        for c in range(r):
-            X[i, c] /= d
 
 
 @kernels.jit
@@ -761,7 +729,7 @@ def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv
     for i in range(m):
         for a in range(6):
             X[i, a] = Jx[a, i]
-    _solve_columns(LU, piv, X)
+    lu_apply_columns(LU, piv, X)
     for a in range(6):
         for b in range(6):
             acc = 0.0
@@ -775,7 +743,7 @@ def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv
     for a in range(6):
         for b in range(6):
             Z6[a, b] = 1.0 if a == b else 0.0
-    _solve_columns(a6, piv6, Z6)
+    lu_apply_columns(a6, piv6, Z6)
     inverse_norm = 0.0
     cs_norm = 0.0
     for a in range(6):
