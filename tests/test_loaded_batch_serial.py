@@ -89,13 +89,13 @@ def test_the_lanes_take_the_arms_and_agree_with_the_reference_backend():
 def test_rows_the_lanes_hand_back_follow_the_loading_path():
     """A load the whole way in one step would overshoot (the corrector's first step exceeds its
     bound): the row goes back to the loading path, which takes smaller steps; a load beyond the
-    critical one has no equilibrium: NaN with on_failure='nan', EquilibriumError with 'raise'."""
+    one the path resolves has no equilibrium: NaN with on_failure='nan', EquilibriumError with 'raise'."""
     robot = stiffpin.load(MODELS / "ur5.stiffpin.xml")
     Q = _configurations(robot, 3, 9)
     q = Q[0]
     down = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
     heavy = 3e5 * down  # stable, nine steps along the path: the linear answer turns a joint by ~1 rad
-    too_heavy = 2e10 * down  # beyond the limit point (the path stops at ~0.52 times it)
+    too_heavy = 1e13 * down  # beyond what the path resolves (stable up to ~0.08 times it, then round-off)
     pot = potential(robot.chain())
     QM = robot.chain().space.from_user(Q[:1])
     assert not solve.lane_equilibria(pot, QM, heavy[None], 0.0)[0][0]  # handed back

@@ -243,6 +243,43 @@ def test_planar_arm_critical_load_is_the_same_force_at_every_scale():
     assert np.ptp(forces) < 1e-8 * forces.mean()
 
 
+def test_ur5_far_loads_are_followed_and_no_limit_point_is_reported_where_the_hessian_is_regular():
+    """The UR5 (6-D link springs) pushed along (0, -20, 50)/|.|: its path stays stable however far
+    it is followed (the springs' smallest eigenvalue stays 5000), so no scale of the load may
+    report a limit point. Before: "limit points" at lambda * P = 8.65e8, 7.92e8, 7.83e8, 9.27e8,
+    8.17e8 N for P = 1e6 ... 1e10, where Newton's fixed round-off floor (1e-9) refused every
+    corrector 10^2 away from rest while the Hessian was regular."""
+    import pinocchio as pin
+    from loaded_oracle import ChainOracle
+
+    from stiffpin.loaded.serial import chain_equilibrium, potential
+
+    robot = stiffpin.load(MODELS / "ur5.stiffpin.xml")
+    q = np.array([-0.64, -1.48, 1.96, -2.05, -1.57, -2.21])
+    d = np.array([0.0, -20.0, 50.0, 0.0, 0.0, 0.0]) / np.hypot(20.0, 50.0)
+    kinds = [robot.critical_load(q, wrench=P * d).kind for P in 10.0 ** np.arange(6, 11)]
+    assert "limit point" not in kinds and kinds[:2] == ["none", "none"], kinds
+    # beyond the former false limit point: the stable equilibrium, against the independent oracle
+    wrench = 1e9 * d
+    result = robot.equilibrium(q, wrench=wrench)
+    assert result.stability == "stable" and result.smallest_eigenvalue == pytest.approx(5000.0, rel=1e-6)
+    chain = robot.chain()
+    qm_rest = chain.space.from_user(robot.configuration(q)[None])[0]
+    loaded, _ = chain_equilibrium(potential(chain), qm_rest, wrench, 0.0)
+    oracle = ChainOracle(chain, qm_rest)
+    u = pin.difference(chain.model, qm_rest, loaded.state.qm)[oracle.cols]
+    assert np.abs(u).max() > 100.0  # far from rest: where the fixed floor refused the corrector
+    J, _ = oracle.jacobian(u)
+    assert np.abs(oracle.internal_force(u) - J.T @ wrench).max() < 1e-6 * np.abs(wrench).max()
+    np.testing.assert_allclose(oracle.tip(u)[0], result.placement[:3, 3], rtol=0, atol=1e-9)
+    # past what double precision resolves (10^13 N): refused as unresolved, not as a limit point
+    with pytest.raises(EquilibriumError, match="round-off") as error:
+        robot.equilibrium(q, wrench=1e13 * d)
+    critical = error.value.critical
+    assert critical.kind == "unresolved" and np.isnan(critical.factor) and 0.0 < critical.bracket[0] < 1.0
+    assert "no critical load found" in critical.describe() and critical.as_dict()["factor"] is None
+
+
 # -- the passive pendulum: free at no load, it swings into line with the force ----------------------
 
 

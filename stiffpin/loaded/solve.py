@@ -30,7 +30,7 @@ from stiffpin.spatial import log3
 #: Newton stops when the step is below this [rad, and m / characteristic length] ...
 STEP_TOLERANCE = 1e-13
 #: ... or below this and no longer shrinking (the round-off floor of an ill-conditioned system,
-#: near a limit point).
+#: near a limit point), times the deflection where it exceeds 1 (:func:`round_off_floor`).
 STAGNATION_TOLERANCE = 1e-9
 #: ... or the generalized force is below this fraction of the load's scale.
 RESIDUAL_RTOL = 1e-13
@@ -141,6 +141,7 @@ def newton_free(pot, qm, qm_rest, wrench, gravity, mode: str = stability.FOLLOW)
     for it in range(1, (SETTLE_ITERATIONS if settle else MAX_ITERATIONS) + 1):
         ev = pot.evaluate(qm, qm_rest, wrench, gravity)
         G = ev.G[x]
+        floor = round_off_floor(np.abs(pin.difference(pot.model, qm_rest, qm)[x] * scale).max(initial=0.0))
         residual = np.abs(G).max(initial=0.0)
         if residual < RESIDUAL_RTOL * size_of_load:
             return qm, it - 1
@@ -151,7 +152,7 @@ def newton_free(pot, qm, qm_rest, wrench, gravity, mode: str = stability.FOLLOW)
         size = np.abs(step * scale).max(initial=0.0)
         if settle and size > MAX_SETTLE_STEP:
             step, size = step * (MAX_SETTLE_STEP / size), MAX_SETTLE_STEP
-        elif not settle and (size > (MAX_CORRECTION if it == 1 else CONTRACTION * previous) and size > STAGNATION_TOLERANCE):
+        elif not settle and (size > (MAX_CORRECTION if it == 1 else CONTRACTION * previous) and size > floor):
             return None, it
         dv = np.zeros(pot.model.nv)
         dv[x] = step
@@ -159,7 +160,7 @@ def newton_free(pot, qm, qm_rest, wrench, gravity, mode: str = stability.FOLLOW)
         # A step at the round-off floor ends Newton only where the residual is at its floor too:
         # a least-squares step of a singular Hessian (a moment about a free passive axis) is
         # small while the load stays unbalanced, and that is no equilibrium.
-        if (size < STEP_TOLERANCE or converged(size, previous)) and residual < FLOOR_RESIDUAL_RTOL * size_of_load:
+        if (size < STEP_TOLERANCE or converged(size, previous, floor)) and residual < FLOOR_RESIDUAL_RTOL * size_of_load:
             return qm, it
         previous = size
     return None, it
@@ -177,9 +178,24 @@ def descent_step(A: np.ndarray, G: np.ndarray, scale: np.ndarray) -> np.ndarray:
     return u / scale
 
 
-def converged(size: float, previous: float) -> bool:
+def round_off_floor(deflection: float) -> float:
+    """The size [scaled] below which Newton's steps are round-off, at a state ``deflection``
+    [scaled, the largest free coordinate's distance from rest] away from rest.
+
+    The residual's round-off is that of the forces it balances, which grow with the deflection
+    (a spring's force is its stiffness times it), and so does the step it makes: a fixed floor
+    refused every corrector far from rest (a UR5's link springs deflected by 10^2 under 10^9 N
+    stagnate at 2e-9), and the loading path reported a limit point where the Hessian was
+    regular, at a factor that depended on the load's scale. A chain up to 1 from rest (every
+    first trial of :func:`stiffpin.kernels.loaded.equilibria`, whose first step is at most
+    :data:`MAX_CORRECTION`) has the floor :data:`STAGNATION_TOLERANCE`.
+    """
+    return STAGNATION_TOLERANCE * max(1.0, deflection)
+
+
+def converged(size: float, previous: float, floor: float = STAGNATION_TOLERANCE) -> bool:
     """Newton's step at the round-off floor: small and no longer shrinking quadratically."""
-    return size < STAGNATION_TOLERANCE and size > 0.25 * previous
+    return size < floor and size > 0.25 * previous
 
 
 class ChainPath:

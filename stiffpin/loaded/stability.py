@@ -14,7 +14,10 @@ continuation, one implementation for every robot (:class:`PathProblem`: a serial
 - the step doubles after an easy step and halves after a refusal. When it falls below
   :data:`CRITICAL_RTOL` of the factor the path stops there: a **limit point** when no equilibrium
   was found beyond (snap-through), a **bifurcation** when one was but unstable (buckling);
-  from a start with free motions that finds no equilibrium at any load, **unbalanced**.
+  from a start with free motions that finds no equilibrium at any load, **unbalanced**. A
+  limit point is singular: where the last state's Hessian is still regular (its smallest
+  eigenvalue above :data:`FOLD_RTOL` of the path's largest) the corrector stalled at round-off
+  (deflections far past the robot's size), and the stop is **unresolved**, not a limit point.
 
 A start with free motions (passive joints at zero load) is followed by a settling corrector
 (:data:`SETTLE` mode): the first loaded state is the stable one the free motions fall into, not
@@ -45,6 +48,11 @@ MAX_TRIALS = 4000
 EASY_ITERATIONS = 4
 #: The corrector's modes: follow the path from a stable state, or settle from a neutral one.
 FOLLOW, SETTLE = "follow", "settle"
+#: At a limit point the Hessian is singular: the path's last state, within CRITICAL_RTOL of it,
+#: has its smallest eigenvalue below this fraction of the largest smallest eigenvalue on the path
+#: (about sqrt(CRITICAL_RTOL), 1e-5, at a fold). A stop with a regular Hessian is no limit point
+#: but a corrector at the round-off floor: ``"unresolved"``.
+FOLD_RTOL = 1e-3
 
 
 @dataclass(frozen=True)
@@ -58,7 +66,10 @@ class CriticalLoad:
     bracket: (last accepted factor, first refused factor); (MAX_LOAD_FACTOR, inf) for ``inf``.
     kind: ``"limit point"`` (no equilibrium beyond: snap-through), ``"bifurcation"`` (the
         equilibrium beyond is unstable: buckling), ``"unbalanced"`` (from a start with free
-        motions, no equilibrium at any load: the load drives a motion nothing resists) or ``"none"``.
+        motions, no equilibrium at any load: the load drives a motion nothing resists),
+        ``"unresolved"`` (stable up to ``bracket[0]``, the Hessian regular there, and beyond it
+        Newton stalls at the round-off of the deflection: no critical load is resolved, ``factor``
+        is NaN) or ``"none"``.
     method: how it was found.
     """
 
@@ -70,6 +81,9 @@ class CriticalLoad:
     def describe(self) -> str:
         if self.kind == "none":
             return f"stable along the load up to {self.bracket[0]:g} times it"
+        if self.kind == "unresolved":
+            return (f"stable along the load up to {self.bracket[0]:.10g} times it; beyond, the deflection is past what double "
+                    "precision resolves (no critical load found)")
         return f"{self.factor:.10g} times the load, a {self.kind} (bracket [{self.bracket[0]:.12g}, {self.bracket[1]:.12g}])"
 
     def as_dict(self) -> dict:
@@ -136,6 +150,7 @@ def follow(problem: PathProblem, start: PathPoint | PathEnd, to_factor: float, f
     grow = True
     steps = iterations = 0
     refused: tuple | None = None  # (factor, whether an equilibrium was found there)
+    peak = point.indicator if math.isfinite(point.indicator) else 0.0  # the largest smallest eigenvalue on the path
     for _ in range(MAX_TRIALS):
         remaining = abs(to_factor - point.factor)
         if remaining == 0.0:
@@ -155,11 +170,14 @@ def follow(problem: PathProblem, start: PathPoint | PathEnd, to_factor: float, f
             if step <= CRITICAL_RTOL * max(abs(factor), FACTOR_FLOOR):
                 lo, hi = sorted((point.factor, factor))
                 kind = "bifurcation" if refused[1] else ("unbalanced" if settle and steps == 0 else "limit point")
+                if kind == "limit point" and point.indicator > FOLD_RTOL * peak:
+                    return PathEnd(point, previous, CriticalLoad(math.nan, (lo, hi), "unresolved"), steps, iterations)
                 return PathEnd(point, previous, CriticalLoad(0.5 * (lo + hi), (lo, hi), kind), steps, iterations)
             step *= 0.5
             grow = False
             continue
         previous, point = point, PathPoint(factor, state, status, indicator)
+        peak = max(peak, indicator)
         steps += 1
         if grow and its <= EASY_ITERATIONS:
             step *= 2.0
@@ -174,6 +192,10 @@ def stop_message(critical: CriticalLoad, what: str = "equilibrium") -> str:
     if critical.kind == "unbalanced":
         return (f"no {what} under the load: it drives free motions (passive joints) that nothing balances, from the unloaded state "
                 "on; change the load's direction (a moment about a free axis has no equilibrium) or add springs")
+    if critical.kind == "unresolved":
+        return (f"no {what} resolved at the load: the loading path is stable up to {lo:.10g} times it, and beyond, Newton's steps "
+                "stall at the round-off of a deflection far past the chain's size (no limit point: the Hessian is regular there); "
+                f"reduce the load below {lo:.6g} times it")
     if critical.kind == "limit point":
         why = "a limit point: no equilibrium exists beyond it near the path (snap-through)"
     else:
