@@ -452,6 +452,67 @@ def test_tripod_just_below_its_limit_point_is_stable_on_its_path(tmp_path):
         robot.equilibrium(pose=pose, wrench=1.001 * star.factor * down)
 
 
+def test_eight_leg_platform_limit_point_is_the_maximum_of_its_symmetric_path():
+    """models/zoo/ups8 (eight UPS legs, two more than its degrees of freedom) pressed down at its
+    centre: by its four-fold symmetry the loading path keeps x = y = roll = pitch = 0, a curve in
+    (z, yaw). The oracle, written here from the legs' geometry alone: at each z the yaw where the
+    legs' moment about z vanishes (brentq), the load that holds the platform there F(z) = -dE/dz
+    (E the eight axial springs' energy), and its maximum (minimize_scalar): the limit load. The
+    engine's critical load is that maximum (1e-9), and just below it its platform lies on the
+    oracle's curve. (Issue 29 measured `critical=True` at 162 s on an 8-UPS; here about 1 s.)"""
+    from scipy.optimize import minimize_scalar
+
+    from models.zoo import path, ups8
+
+    k = 1e6
+    base = np.array([ups8._point(*b) for b in ups8.BASE])
+    plat = np.array([ups8._point(*t) for t in ups8.PLATFORM])  # about the platform's centre
+    rest = np.linalg.norm(plat + [0.0, 0.0, ups8.HEIGHT] - base, axis=1)
+
+    def legs(z, yaw):
+        c, s = np.cos(yaw), np.sin(yaw)
+        p = plat @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]).T
+        d = p + [0.0, 0.0, z] - base
+        length = np.linalg.norm(d, axis=1)
+        return d, k * (length - rest) / length, p  # leg vectors, tension per unit length, points
+
+    def moment_about_z(z, yaw):
+        d, t, p = legs(z, yaw)
+        return np.sum(t * (d[:, 1] * p[:, 0] - d[:, 0] * p[:, 1]))
+
+    def yaw_near(z, guess):
+        return brentq(lambda a: moment_about_z(z, a), guess - 0.02, guess + 0.02, xtol=1e-15, rtol=1e-15)
+
+    zs, yaws = np.linspace(ups8.HEIGHT, ups8.HEIGHT - 0.1, 201), [0.0]
+    for z in zs[1:]:  # the branch from home, followed in small steps of z
+        yaws.append(yaw_near(z, yaws[-1]))
+
+    def yaw_at(z):
+        return yaw_near(z, np.interp(z, zs[::-1], yaws[::-1]))
+
+    def load_at(z):
+        d, t, _ = legs(z, yaw_at(z))
+        return -np.sum(t * d[:, 2])
+
+    i = int(np.argmax([load_at(z) for z in zs]))
+    top = minimize_scalar(lambda z: -load_at(z), bracket=(zs[i + 1], zs[i], zs[i - 1]), tol=1e-12)
+    z_star, limit = top.x, -top.fun
+    robot = stiffpin.load(path("ups8"))
+    home = [0.0, 0.0, ups8.HEIGHT, 0.0, 0.0, 0.0]
+    P = 1e4
+    critical = robot.critical_load(pose=home, wrench=[0, 0, -P, 0, 0, 0])
+    assert critical.kind == "limit point"
+    assert abs(critical.factor * P - limit) < 1e-9 * limit
+    below = 0.98 * limit
+    result = robot.equilibrium(pose=home, wrench=[0, 0, -below, 0, 0, 0])
+    assert result.stability == "stable"
+    z = brentq(lambda z: load_at(z) - below, z_star, ups8.HEIGHT, xtol=1e-14)
+    T = np.asarray(result.placement)
+    np.testing.assert_allclose(T[:3, 3], [0.0, 0.0, z], rtol=0, atol=1e-9)
+    assert np.arctan2(T[1, 0], T[0, 0]) == pytest.approx(yaw_at(z), abs=1e-9)
+    assert np.abs(T[2, :2]).max() < 1e-9  # no roll, no pitch
+
+
 # -- a parallel robot with one rigid leg ------------------------------------------------------------
 
 
