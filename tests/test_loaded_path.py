@@ -464,9 +464,12 @@ def test_eight_leg_platform_limit_point_is_the_maximum_of_its_symmetric_path():
 
     from models.zoo import path, ups8
 
+    def point(angle_deg, radius):
+        return radius * np.array([np.cos(np.radians(angle_deg)), np.sin(np.radians(angle_deg)), 0.0])
+
     k = 1e6
-    base = np.array([ups8._point(*b) for b in ups8.BASE])
-    plat = np.array([ups8._point(*t) for t in ups8.PLATFORM])  # about the platform's centre
+    base = np.array([point(*b) for b in ups8.BASE])
+    plat = np.array([point(*t) for t in ups8.PLATFORM])  # about the platform's centre
     rest = np.linalg.norm(plat + [0.0, 0.0, ups8.HEIGHT] - base, axis=1)
 
     def legs(z, yaw):
