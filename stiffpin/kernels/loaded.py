@@ -780,3 +780,59 @@ def warm_up() -> None:
     equilibria(Q, np.ones((1, 6)), 1.0, chain, np.arange(nv, dtype=np.int64), np.ones(nv), np.array([0.5, 10.0]),
                np.array([40, 1e-13, 1e-8, 1e-13, 1e-9, 0.25, 0.5, 1e-7, 1e-300, 1e14]), np.empty((1, 9)), np.empty((1, 4, 4)), np.empty((1, 4, 4)),
                np.empty((1, 6, 6)), np.empty((1, 6, 6)), np.empty(1, np.int8))
+    warm_up_evaluations()
+
+
+# -- many evaluations of one chain at once: a parallel robot's legs over a batch of poses ----------
+
+
+@kernels.jit
+def evaluations(Q, Q_rest, W, gravity, hessian, chain, G_out, A_out, J_out, T_out):
+    """:func:`_evaluate` at each row of Q (N, nq) with rest Q_rest (N, nq) under W (N, 6) and
+    ``gravity``: G_out (N, nv), A_out (N, nv, nv) (with ``hessian``), J_out (N, 6, nv) and the
+    endpoint's placement T_out (N, 4, 4) (:meth:`stiffpin.loaded.potential.ChainPotential.lanes_kinematics`).
+    """
+    n, nq = Q.shape
+    nv = G_out.shape[1]
+    work = work_arrays(chain[0].shape[0], nq, nv)
+    TR, Tp = work[16], work[17]
+    for lane in range(n):
+        _evaluate(Q[lane], Q_rest[lane], W[lane], gravity, hessian, chain, work)
+        G_out[lane] = work[3]
+        J_out[lane] = work[5]
+        if hessian:
+            A_out[lane] = work[4]
+        for i in range(4):
+            T_out[lane, 3, i] = 0.0 if i < 3 else 1.0
+        for i in range(3):
+            T_out[lane, i, 3] = Tp[i]
+            for k in range(3):
+                T_out[lane, i, k] = TR[i, k]
+
+
+@kernels.jit
+def integrations(Q, DV, chain, out):
+    """out[i] = Q[i] + DV[i] (Pinocchio's integrate, :func:`_integrate`) for each row, Q (N, nq), DV (N, nv)."""
+    for lane in range(Q.shape[0]):
+        _integrate(Q[lane], DV[lane], chain[1], chain[2], chain[5], chain[6], out[lane])
+
+
+def warm_up_evaluations() -> None:
+    """Compile (or load from the cache) :func:`evaluations` and :func:`integrations` on a small chain."""
+    if not kernels.available():
+        return
+    parents, kinds = np.array([0, 0, 1, 2], np.int64), np.array([0, REVOLUTE, FREE_FLYER, REVOLUTE], np.int64)
+    axes = np.array([[0.0, 0, 1]] * 4)
+    jR, jp = np.broadcast_to(np.eye(3), (4, 3, 3)).copy(), np.array([[0.0, 0, 0], [0, 0, 0.1], [0.3, 0, 0], [0.3, 0, 0]])
+    idx_q, idx_v = np.array([0, 0, 1, 8], np.int64), np.array([0, 0, 1, 7], np.int64)
+    nv = 8
+    diag = np.zeros(nv)
+    diag[[0, 7]] = 1e4
+    joint_of = np.array([1, 2, 2, 2, 2, 2, 2, 3], np.int64)
+    chain = (parents, kinds, axes, jR, jp, idx_q, idx_v, 3, np.eye(3), np.array([0.1, 0, 0]), diag, np.array([1], np.int64), np.array([1], np.int64),
+             (1e6 * np.eye(6))[None], 1e-4, joint_of, np.ones(nv, np.bool_), np.array([0.0, 1, 1, 1]), np.zeros((4, 3)), np.array([0.0, 0, -9.81]))
+    Q = np.array([[0.1, 0, 0, 0, 0, 0, 0, 1, 0.2]])
+    for hessian in (True, False):
+        evaluations(Q, Q.copy(), np.ones((1, 6)), 1.0, hessian, chain, np.empty((1, nv)), np.empty((1, nv, nv) if hessian else (1, 0, 0)),
+                    np.empty((1, 6, nv)), np.empty((1, 4, 4)))
+    integrations(Q, np.zeros((1, nv)), chain, np.empty_like(Q))

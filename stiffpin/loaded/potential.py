@@ -208,14 +208,21 @@ class ChainPotential:
 
     @functools.cached_property
     def lanes_chain(self) -> tuple | None:
-        """The chain as :func:`stiffpin.kernels.loaded.equilibria` reads it, or None where the lanes
-        do not take it (a passive joint: its start is neutral; a joint other than a revolute, a
-        prismatic or a link spring's free-flyer; a chain model that is not serial).
+        """The chain as :func:`stiffpin.kernels.loaded.equilibria` reads it (:attr:`lanes_kinematics`),
+        or None where the lanes do not take it (a passive joint: its start is neutral; nothing free).
+        """
+        return None if len(self.chain.q_cols) or len(self.x_cols) == 0 else self.lanes_kinematics
+
+    @functools.cached_property
+    def lanes_kinematics(self) -> tuple | None:
+        """The chain as the lanes' evaluation reads it (:func:`stiffpin.kernels.loaded.evaluations`),
+        or None where it cannot (a joint other than a revolute, a prismatic or a link spring's
+        free-flyer; a chain model that is not serial).
         """
         from stiffpin.kernels import loaded
 
         model = self.model
-        if len(self.chain.q_cols) or len(self.x_cols) == 0 or self._compiled_layout is None:
+        if self._compiled_layout is None:
             return None
         n = model.njoints
         kinds, axes = np.zeros(n, np.int64), np.zeros((n, 3))

@@ -25,6 +25,7 @@ from stiffpin import metrics
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import ConfigurationError, EquilibriumError
 from stiffpin.loaded import stability
+from stiffpin.loaded.potential import Evaluation
 from stiffpin.spatial import log3
 
 #: Newton stops when the step is below this [rad, and m / characteristic length] ...
@@ -283,11 +284,11 @@ def endpoint_error(T_target: np.ndarray, T: np.ndarray) -> np.ndarray:
 
 
 def unit_columns(J: np.ndarray, characteristic_length: float) -> np.ndarray:
-    """A chain's columns J (shape (6, n)) in scaled units, each of unit length (zero stays zero):
+    """A chain's columns J (shape (..., 6, n)) in scaled units, each of unit length (zero stays zero):
     the matrix whose singular values decide the rank (:func:`stiffpin.metrics.span_rank`).
     """
     Js = J / sm.scaling(characteristic_length)[:, None]
-    norms = np.linalg.norm(Js, axis=0)
+    norms = np.linalg.norm(Js, axis=-2, keepdims=True)
     return Js / np.where(norms > 0, norms, 1.0)
 
 
@@ -296,14 +297,19 @@ def reachable_basis(J: np.ndarray, characteristic_length: float) -> tuple[np.nda
     span, V (6, r), and of the rigid ones, N (6, 6 - r); the rank decided as
     :func:`stiffpin.metrics.rigid_twists` decides it (:func:`stiffpin.metrics.span_rank`).
     """
-    if J.shape[1] == 0:
-        return np.zeros((6, 0)), np.eye(6)
-    A = unit_columns(J, characteristic_length)
-    if J.shape[1] >= 6 and int(metrics.span_rank(np.linalg.svd(A, compute_uv=False))) == 6:
-        return np.eye(6), np.zeros((6, 0))
-    U, S, _ = np.linalg.svd(A, full_matrices=True)
-    r = int(metrics.span_rank(S))
-    return U[:, :r], U[:, r:]
+    return reachable_bases(J[None], characteristic_length)[0][0]
+
+
+def reachable_bases(J: np.ndarray, characteristic_length: float) -> tuple[list, np.ndarray]:
+    """:func:`reachable_basis` of each of a stack of columns J (shape (k, 6, n)), from one batched
+    singular value decomposition: the list of (V, N) and the singular values (k, min(6, n)).
+    """
+    k, _, n = J.shape
+    if n == 0:
+        return [(np.zeros((6, 0)), np.eye(6))] * k, np.zeros((k, 0))
+    U, S, _ = np.linalg.svd(unit_columns(J, characteristic_length), full_matrices=True)
+    ranks = metrics.span_rank(S)
+    return [_FULL_RANK if n >= 6 and r == 6 else (U[i, :, :r], U[i, :, r:]) for i, r in enumerate(ranks.tolist())], S
 
 
 #: A pinned chain whose unit columns' smallest singular value is above this fraction of the
@@ -322,19 +328,18 @@ def held_basis(state: State) -> tuple[np.ndarray, np.ndarray] | None:
     return _FULL_RANK if state.rank_held is not None else None
 
 
-def _rank_decision(Jx, length, held):
-    """(V, N, held) for the columns Jx: the held full-rank decision where it holds (``held``, the
-    motion since, within :data:`RANK_HOLD_DRIFT`), else :func:`reachable_basis`, held from here
-    on (0.0) where the columns are full rank with margin.
+def _rank_decisions(Jx: np.ndarray, length: float, held: list) -> list:
+    """(V, N, held) for each of a stack of columns Jx (k, 6, n): the held full-rank decision where it
+    holds (``held[i]``, the motion since, within :data:`RANK_HOLD_DRIFT`), else :func:`reachable_basis`,
+    held from here on (0.0) where the columns are full rank with margin.
     """
-    if held is not None and held <= RANK_HOLD_DRIFT:
-        return (*_FULL_RANK, held)
-    V, N = reachable_basis(Jx, length)
-    held = None
-    if N.shape[1] == 0:
-        sv = np.linalg.svd(unit_columns(Jx, length), compute_uv=False)
-        held = 0.0 if sv[-1] > FULL_RANK_MARGIN * sv[0] else None
-    return V, N, held
+    out = [(*_FULL_RANK, h) if h is not None and h <= RANK_HOLD_DRIFT else None for h in held]
+    todo = [i for i, o in enumerate(out) if o is None]
+    if todo:
+        bases, S = reachable_bases(Jx[todo], length)
+        for i, (V, N), sv in zip(todo, bases, S):
+            out[i] = (V, N, 0.0 if N.shape[1] == 0 and sv[-1] > FULL_RANK_MARGIN * sv[0] else None)
+    return out
 
 
 def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
@@ -350,62 +355,176 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     The returned state carries its final evaluation (with the Hessian, for the tangent's
     analysis); a start carrying one under this load and rest is not evaluated again, and a start that
     is already the equilibrium at ``T_target`` (solved there, or within the tolerances) is
-    returned itself.
+    returned itself. One item of :func:`pinned_equilibria`.
+    """
+    state = pinned_equilibria(pot, [qm_rest], [T_target], gravity, [start])[0]
+    if state is None:
+        raise EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
+    return state
+
+
+def evaluation_stack(pot, QM, QM_rest, W, gravity, hessian: bool = True) -> tuple:
+    """The potential at many configurations of one chain: G (k, nv), A (k, nv, nv) (with
+    ``hessian``), J (k, 6, nv), the endpoint's placements (k, 4, 4). One item, or a backend without
+    the lanes (the NumPy reference) or a chain they do not take, is :meth:`ChainPotential.evaluate`
+    item by item; many, on the numba backend, one call of :func:`stiffpin.kernels.loaded.evaluations`.
+    """
+    chain = pot.lanes_kinematics if len(QM) > 1 and pot.chain.backend.lanes_equilibria else None
+    if chain is None:
+        evs = [pot.evaluate(q, r, w, gravity, hessian) for q, r, w in zip(QM, QM_rest, W)]
+        return (np.array([e.G for e in evs]), np.array([e.A for e in evs]) if hessian else None, np.array([e.J for e in evs]),
+                np.array([e.placement for e in evs]))
+    from stiffpin.kernels import loaded
+
+    k, nv = len(QM), pot.model.nv
+    G, J, T = np.empty((k, nv)), np.empty((k, 6, nv)), np.empty((k, 4, 4))
+    A = np.empty((k, nv, nv) if hessian else (k, 0, 0))
+    loaded.evaluations(np.array(QM, float), np.array(QM_rest, float), np.array(W, float), float(gravity), bool(hessian), chain, G, A, J, T)
+    return G, (A if hessian else None), J, T
+
+
+def evaluation_of(pot, stack: tuple, i: int, qm, qm_rest) -> Evaluation:
+    """Item i of an :func:`evaluation_stack` at ``qm`` (rest ``qm_rest``) as an :class:`Evaluation`."""
+    G, A, J, T = stack
+    return Evaluation(G[i], None if A is None else A[i], J[i], T[i], pin.difference(pot.model, qm_rest, qm)[pot.chain.theta_cols])
+
+
+def integrated(pot, QM: np.ndarray, DV: np.ndarray) -> np.ndarray:
+    """Each row of QM (k, nq) moved by DV (k, nv), ``pin.integrate`` (the lanes' on the numba backend)."""
+    chain = pot.lanes_kinematics if len(QM) > 1 and pot.chain.backend.lanes_equilibria else None
+    if chain is None:
+        return np.array([pin.integrate(pot.model, q, dv) for q, dv in zip(QM, DV)])
+    from stiffpin.kernels import loaded
+
+    out = np.empty_like(QM)
+    loaded.integrations(np.ascontiguousarray(QM, float), np.ascontiguousarray(DV, float), chain, out)
+    return out
+
+
+def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
+    """:func:`pinned_equilibrium` of one chain at many (rest, target pose, start) in lock-step: the
+    same Newton, item by item, its linear algebra over the items of one rank in batched calls;
+    each item's :class:`State`, None where it did not converge.
     """
     x = pot.x_cols
     n = len(x)
-    qm = start.qm.copy()
-    w = np.zeros(6) if start.wrench is None else start.wrench.copy()
     scale = pot.free_scale
     length = pot.chain.characteristic_length
     D = sm.scaling(length)
-    ev = start.evaluation_under(w, gravity, qm_rest)
-    reused = ev is not None
-    if reused and start.rigid_basis is None and start.target is not None and np.array_equal(start.target, T_target):
-        return start  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
-    held = start.rank_held
-    previous = np.inf
+    k = len(starts)
+    out: list = [None] * k
+    qm = np.array([s.qm for s in starts], float)
+    w = np.array([np.zeros(6) if s.wrench is None else s.wrench for s in starts], float)
+    rests = np.asarray(qm_rests, float)
+    targets = np.asarray(targets, float)
+    evs = [s.evaluation_under(w[i], gravity, rests[i]) for i, s in enumerate(starts)]
+    reused = np.array([ev is not None for ev in evs])
+    active = []
+    for i, s in enumerate(starts):
+        if reused[i] and s.rigid_basis is None and s.target is not None and np.array_equal(s.target, targets[i]):
+            out[i] = s  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
+        else:
+            active.append(i)
+    if not active:
+        return out
+    nv = pot.model.nv
+    stack = (np.empty((k, nv)), np.empty((k, nv, nv)), np.empty((k, 6, nv)), np.empty((k, 4, 4)))
+    fresh = [i for i in active if evs[i] is None]
+    for i in active:
+        if evs[i] is not None:
+            for part, value in zip(stack, (evs[i].G, evs[i].A, evs[i].J, evs[i].placement)):
+                part[i] = value
+    held = [s.rank_held for s in starts]
+    previous = np.full(k, np.inf)
+    weight = abs(gravity) * pot.weight_moment
     for it in range(1, MAX_ITERATIONS + 1):
-        if ev is None:
-            ev = pot.evaluate(qm, qm_rest, w, gravity)
-        Jx = ev.J[:, x]
-        V, N, held = _rank_decision(Jx, length, held)
-        r = V.shape[1]
-        e = endpoint_error(T_target, ev.placement)
-        e_along = V.T @ (e / D)  # scaled
-        load_scale = np.abs(w).max() * length + abs(gravity) * pot.weight_moment + 1e-300
-        if (it > 1 or reused) and np.abs(ev.G[x]).max() < RESIDUAL_RTOL * load_scale and np.abs(e_along).max(initial=0.0) < STEP_TOLERANCE:
-            # at the solution: near a bifurcation the steps stay at the round-off floor
-            if it == 1 and N.shape[1] == 0 and start.rigid_basis is None and held == start.rank_held:
-                return start
-            return _pinned(qm, w, it, N, e, D, ev, qm_rest, gravity, held, T_target)
-        JV = V.T @ (Jx / D[:, None])  # (r, n): the scaled twists along V
-        M = np.zeros((n + r, n + r))
-        M[:n, :n] = ev.A[x][:, x]
-        M[:n, n:] = JV.T
-        M[n:, :n] = JV
-        rhs = np.concatenate([-ev.G[x], e_along])
-        sol = solve_or_lstsq(M, rhs)
-        if not np.abs(sol[:n] * scale).max(initial=0.0) <= 0.5:
-            # a leg's self-motion (a spin about its own line) is a null direction of M: least
-            # squares leaves it where it is (the inverse kinematics holds it at its reference)
-            sol = np.linalg.lstsq(M, rhs, rcond=1e-12)[0]
-        dv = np.zeros(pot.model.nv)
-        dv[x] = sol[:n]
-        qm = pin.integrate(pot.model, qm, dv)
-        w = w - (V @ sol[n:]) / D  # a scaled wrench along V: F = D^-1 F_s
-        ev = None
-        moved = np.abs(sol[:n] * scale).max(initial=0.0)
-        held = None if held is None else held + moved
-        size = max(moved, np.abs(e_along).max(initial=0.0))
-        if size < STEP_TOLERANCE or converged(size, previous):
-            ev = pot.evaluate(qm, qm_rest, w, gravity)
-            _, N, held = _rank_decision(ev.J[:, x], length, held)
-            return _pinned(qm, w, it, N, endpoint_error(T_target, ev.placement), D, ev, qm_rest, gravity, held, T_target)
-        previous = size
-        if not np.isfinite(size) or size > 0.5:
+        if fresh:
+            for part, value in zip(stack, evaluation_stack(pot, qm[fresh], rests[fresh], w[fresh], gravity)):
+                part[fresh] = value
+        act = np.array(active)
+        G, A, J, placement = (part[act] for part in stack)
+        Gx, Jx = G[:, x], J[:, :, x]
+        decisions = _rank_decisions(Jx, length, [held[i] for i in active])
+        e = endpoint_error(targets[act], placement)
+        residual = np.abs(Gx).max(axis=1, initial=0.0)
+        size_of_load = np.abs(w[act]).max(axis=1) * length + weight + 1e-300
+        going = []
+        for r in sorted({d[0].shape[1] for d in decisions}):
+            group = [a for a, d in enumerate(decisions) if d[0].shape[1] == r]
+            V = np.array([decisions[a][0] for a in group])  # (g, 6, r)
+            e_along = np.einsum("gar,ga->gr", V, e[group] / D)  # scaled
+            err = np.abs(e_along).max(axis=1, initial=0.0)
+            at_root = (residual[group] < RESIDUAL_RTOL * size_of_load[group]) & (err < STEP_TOLERANCE)
+            if it == 1:
+                at_root &= reused[act[group]]
+            moving = []
+            for a, done in zip(group, at_root):
+                i = active[a]
+                V_i, N_i, held[i] = decisions[a]
+                if not done:
+                    moving.append(a)
+                elif it == 1 and N_i.shape[1] == 0 and starts[i].rigid_basis is None and held[i] == starts[i].rank_held:
+                    out[i] = starts[i]  # at the solution: near a bifurcation the steps stay at the round-off floor
+                else:
+                    out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, e[a], D, evaluation_of(pot, stack, i, qm[i], rests[i]), rests[i], gravity, held[i],
+                                     targets[i])
+            if not moving:
+                continue
+            g = len(moving)
+            Vm = V[[group.index(a) for a in moving]]
+            JV = np.swapaxes(Vm, 1, 2) @ (Jx[moving] / D[:, None])  # (g, r, n): the scaled twists along V
+            M = np.zeros((g, n + r, n + r))
+            M[:, :n, :n] = A[moving][:, x][:, :, x]
+            M[:, :n, n:] = np.swapaxes(JV, 1, 2)
+            M[:, n:, :n] = JV
+            rhs = np.concatenate([-Gx[moving], np.einsum("gar,ga->gr", Vm, e[moving] / D)], axis=1)
+            sol = solve_many(M, rhs)
+            for b in range(g):
+                if not np.abs(sol[b, :n] * scale).max(initial=0.0) <= 0.5:
+                    # a leg's self-motion (a spin about its own line) is a null direction of M: least
+                    # squares leaves it where it is (the inverse kinematics holds it at its reference)
+                    sol[b] = np.linalg.lstsq(M[b], rhs[b], rcond=1e-12)[0]
+            items = act[moving]
+            dv = np.zeros((g, nv))
+            dv[:, x] = sol[:, :n]
+            qm[items] = integrated(pot, qm[items], dv)
+            w[items] = w[items] - np.einsum("gar,gr->ga", Vm, sol[:, n:]) / D  # a scaled wrench along V: F = D^-1 F_s
+            moved = np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0)
+            sizes = np.maximum(moved, np.abs(rhs[:, n:]).max(axis=1, initial=0.0))
+            for b, i in enumerate(items.tolist()):
+                held[i] = None if held[i] is None else held[i] + moved[b]
+                size = sizes[b]
+                if size < STEP_TOLERANCE or converged(size, previous[i]):
+                    out[i] = "final"
+                elif np.isfinite(size) and size <= 0.5:
+                    previous[i] = size
+                    going.append(i)
+        final = [i for i in active if isinstance(out[i], str)]
+        if final:
+            fs = evaluation_stack(pot, qm[final], rests[final], w[final], gravity)
+            decided = _rank_decisions(fs[2][:, :, x], length, [held[i] for i in final])
+            for f, i in enumerate(final):
+                _, N_i, held[i] = decided[f]
+                out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, endpoint_error(targets[i], fs[3][f]), D, evaluation_of(pot, fs, f, qm[i], rests[i]),
+                                 rests[i], gravity, held[i], targets[i])
+        active = sorted(going)
+        fresh = active
+        if not active:
             break
-    raise EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
+    return out
+
+
+def solve_many(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`solve_or_lstsq` of each of a stack of systems M (k, n, n), b (k, n): one batched
+    solve, the items it cannot take (singular, not finite) by least squares.
+    """
+    try:
+        x = np.linalg.solve(M, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return np.array([solve_or_lstsq(Mi, bi) for Mi, bi in zip(M, b)])
+    for i in np.flatnonzero(~np.all(np.isfinite(x), axis=1)):
+        x[i] = np.linalg.lstsq(M[i], b[i], rcond=None)[0]
+    return x
 
 
 def _pinned(qm, w, iterations, N, e, D, evaluation, qm_rest, gravity, held, target) -> State:
