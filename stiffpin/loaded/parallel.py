@@ -88,13 +88,26 @@ class PlatformTangent:
 def platform_analysis(pots, leg_states, loaded, length, G=None) -> PlatformTangent:
     """The platform's :class:`PlatformTangent` from its legs' loaded states (``G``: the load's own
     stiffness term, :func:`tool_load`); the compliance is K_t^-1 where it is stable and nothing rigid.
+    One pose of :func:`platform_analyses`.
     """
-    K_t, compliance, rigid, Z = platform_tangent(leg_states, loaded, length, G)
-    W = _wrench_basis([p.chain for p in pots], loaded)
-    status, smallest = platform_stability(pots, loaded, K_t, W, length, Z)
-    if compliance is None and Z is None and status == "stable":
-        compliance = np.linalg.inv(K_t)
-    return PlatformTangent(K_t, compliance, rigid, Z, W, status, smallest)
+    return platform_analyses(pots, [leg_states], [loaded], length, [G])[0]
+
+
+def platform_analyses(pots, leg_states, loaded, length, Gs) -> list:
+    """:func:`platform_analysis` at many poses (each with its legs' states, loaded states and load
+    term), the legs' parts (:func:`_wrench_bases`, :func:`_legs_at_minimum`) over the poses batched.
+    """
+    chains = [p.chain for p in pots]
+    Ws = _wrench_bases(chains, loaded)
+    legs = _legs_at_minimum_many(pots, loaded)
+    out = []
+    for states, lts, G, W, (legs_smallest, leg_buckled) in zip(leg_states, loaded, Gs, Ws, legs):
+        K_t, compliance, rigid, Z = platform_tangent(states, lts, length, G)
+        status, smallest = _platform_stability(legs_smallest, leg_buckled, K_t, W, length, Z)
+        if compliance is None and Z is None and status == "stable":
+            compliance = np.linalg.inv(K_t)
+        out.append(PlatformTangent(K_t, compliance, rigid, Z, W, status, smallest))
+    return out
 
 
 @dataclass(frozen=True)
@@ -114,29 +127,66 @@ class LegTangent:
 
 def leg_tangent(pot, rest, state: solve.State, gravity: float) -> LegTangent:
     """The :class:`LegTangent` of a leg pinned at ``state`` (its wrench the reaction), from the
-    state's own evaluation and rank decision where it kept them.
+    state's own evaluation and rank decision where it kept them. One item of :func:`leg_tangents`.
     """
-    w = state.wrench
-    ev = state.evaluation_under(w, gravity, rest) or pot.evaluate(state.qm, rest, w, gravity)
+    return leg_tangents(pot, [rest], [state], gravity)[0]
+
+
+def leg_tangents(pot, rests, states, gravity: float) -> list:
+    """:func:`leg_tangent` of one leg at many pinned states (with their rests), the tangents in one
+    batched :func:`stiffpin.loaded.solve.tangent_stiffnesses`.
+    """
+    evs = [s.evaluation_under(s.wrench, gravity, r) for s, r in zip(states, rests)]
+    missing = [i for i, ev in enumerate(evs) if ev is None]
+    if missing:
+        stack = solve.evaluation_stack(pot, [states[i].qm for i in missing], [rests[i] for i in missing], [states[i].wrench for i in missing], gravity)
+        for f, i in enumerate(missing):
+            evs[i] = solve.evaluation_of(pot, stack, f, states[i].qm, rests[i])
     x = pot.x_cols
-    K_t, parts = solve.tangent_stiffness(ev.A[x][:, x], ev.J[:, x], pot.n_springs, pot.chain.characteristic_length, basis=solve.held_basis(state))
-    return LegTangent(state, ev, K_t, parts, solve.load_terms(pot, w, gravity))
+    A = np.array([ev.A for ev in evs])[:, x][:, :, x]
+    J = np.array([ev.J for ev in evs])[:, :, x]
+    tangents = solve.tangent_stiffnesses(A, J, pot.n_springs, pot.chain.characteristic_length, [solve.held_basis(s) for s in states])
+    return [LegTangent(s, ev, K_t, parts, solve.load_terms(pot, s.wrench, gravity)) for s, ev, (K_t, parts) in zip(states, evs, tangents)]
 
 
 def _legs_at(pots, rests, T, gravity, leg_states, analyses=None):
     """Each leg pinned at T under ``gravity`` from its state, and its :class:`LegTangent` there; a
     leg already at its equilibrium there (its state returned itself) keeps its tangent from ``analyses``.
+    One pose of :func:`_legs_at_many`.
     """
-    states, loaded = [], []
-    for i, (pot, rest, st) in enumerate(zip(pots, rests, leg_states)):
-        s = solve.pinned_equilibrium(pot, rest, T, gravity, st)
-        states.append(s)
-        kept = analyses[i] if analyses is not None and s is st else None
-        if kept is not None and kept.state is s and kept.evaluation is s.evaluation:
-            loaded.append(kept)
-        else:
-            loaded.append(leg_tangent(pot, rest, s, gravity))
-    return states, loaded
+    solved = _legs_at_many(pots, [rests], [T], gravity, [leg_states], [analyses])[0]
+    if solved is None:
+        raise solve.EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
+    return solved
+
+
+def _legs_at_many(pots, rests, Ts, gravity, leg_states, analyses) -> list:
+    """:func:`_legs_at` at many platform poses Ts (each with its legs' rests, states and analyses,
+    or None): each leg's pinned solves and tangents over the poses in lock-step
+    (:func:`stiffpin.loaded.solve.pinned_equilibria`, :func:`leg_tangents`). Per pose (states,
+    loaded), None where a leg's pinned solve failed.
+    """
+    k = len(Ts)
+    states = [[None] * len(pots) for _ in range(k)]
+    failed = np.zeros(k, bool)
+    for i, pot in enumerate(pots):
+        for p, s in enumerate(solve.pinned_equilibria(pot, [r[i] for r in rests], Ts, gravity, [ls[i] for ls in leg_states])):
+            states[p][i] = s
+            failed[p] |= s is None
+    loaded = [[None] * len(pots) for _ in range(k)]
+    for i, pot in enumerate(pots):
+        need = []
+        for p in np.flatnonzero(~failed).tolist():
+            s = states[p][i]
+            kept = analyses[p][i] if analyses[p] is not None and s is leg_states[p][i] else None
+            if kept is not None and kept.state is s and kept.evaluation is s.evaluation:
+                loaded[p][i] = kept
+            else:
+                need.append(p)
+        if need:
+            for p, lt in zip(need, leg_tangents(pot, [rests[p][i] for p in need], [states[p][i] for p in need], gravity)):
+                loaded[p][i] = lt
+    return [None if failed[p] else (states[p], loaded[p]) for p in range(k)]
 
 
 def tool_load(T: np.ndarray, tool: np.ndarray | None, wrench: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -157,53 +207,79 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
     """Newton on the platform pose at a fixed load from ``state``; a :class:`PlatformState` (its
     ``loaded`` set) or None. ``mode`` as :func:`stiffpin.loaded.solve.newton_free`: following the
     path, the first step is at most ``solve.MAX_CORRECTION`` and the steps contract. ``tool``:
-    the wrench acts at that tool point (:func:`tool_load`).
+    the wrench acts at that tool point (:func:`tool_load`). One pose of :func:`platform_newtons`.
     """
-    T = state.T.copy()
-    leg_states, loaded = state.legs, state.loaded
-    previous = np.inf
+    return platform_newtons(pots, [rests], [wrench], gravity, [state], length, mode, tool)[0]
+
+
+def platform_newtons(pots, rests, wrenches, gravity, states, length: float, mode: str = stability.SETTLE, tool=None) -> list:
+    """:func:`platform_newton` at many poses in lock-step (each with its legs' rests, its wrench and
+    its start), the legs' solves over the poses batched (:func:`_legs_at_many`); per pose its
+    :class:`PlatformState` or None.
+    """
+    k = len(states)
+    out: list = [None] * k
+    T = [s.T.copy() for s in states]
+    leg_states, loaded = [s.legs for s in states], [s.loaded for s in states]
+    previous = np.full(k, np.inf)
     D = sm.scaling(length)
+    active = list(range(k))
     for it in range(1, (solve.SETTLE_ITERATIONS if mode == stability.SETTLE else solve.MAX_ITERATIONS) + 1):
-        try:
-            leg_states, loaded = _legs_at(pots, rests, T, gravity, leg_states, loaded)
-        except solve.EquilibriumError:
-            return None
-        load, G = tool_load(T, tool, wrench)
-        residual = load - sum(s.wrench for s in leg_states)
-        K = sum(ls.K_t for ls in loaded) - G
-        rigid = [(s, s.rigid_basis) for s in leg_states if s.rigid_basis is not None]
-        Ks = D[:, None] * K * D[None, :]
-        if rigid:
-            # legs with rigid twists: the platform moves to their tips along those twists
-            # (N_i^T dT_s = -N_i^T e_i) and they carry the rest of the load as reactions N_i rho_i
-            N = np.hstack([b for _, b in rigid])
-            k = N.shape[1]
-            M = np.zeros((6 + k, 6 + k))
-            M[:6, :6], M[:6, 6:], M[6:, :6] = Ks, N, N.T
-            sol = np.linalg.lstsq(M, np.concatenate([D * residual, -np.concatenate([s.rigid_error for s, _ in rigid])]), rcond=1e-13)[0]
-            at = 6
-            for s, b in rigid:
-                s.wrench = s.wrench + (b @ sol[at : at + b.shape[1]]) / D
-                s.evaluation = None  # it was at the wrench before the reaction
-                at += b.shape[1]
-            step = D * sol[:6]
-            gap = max(np.abs(s.rigid_error).max() for s, _ in rigid)
-        else:
-            step = D * np.linalg.lstsq(Ks, D * residual, rcond=1e-13)[0]
-            gap = 0.0
-        size = max(np.abs(step[:3]).max() / length, np.abs(step[3:]).max(), gap)
-        if size < solve.STEP_TOLERANCE or solve.converged(size, previous):
-            return PlatformState(T, leg_states, state.factor, state.iterations + it, loaded=loaded)
-        limit = solve.MAX_CORRECTION if it == 1 else solve.CONTRACTION * previous
-        if not np.isfinite(size) or (mode == stability.FOLLOW and (size > 0.5 or (size > limit and size > solve.STAGNATION_TOLERANCE))):
-            return None
-        if size > MAX_SETTLE_STEP:  # settling: free motions move by steps the legs' pinned solves can follow
-            step, size = step * (MAX_SETTLE_STEP / size), MAX_SETTLE_STEP
-        previous = size
-        T = T.copy()
-        T[:3, 3] += step[:3]
-        T[:3, :3] = pin.exp3(step[3:]) @ T[:3, :3]
-    return None
+        solved = _legs_at_many(pots, [rests[i] for i in active], [T[i] for i in active], gravity, [leg_states[i] for i in active],
+                               [loaded[i] for i in active])
+        going = []
+        for i, legs in zip(active, solved):
+            if legs is None:
+                continue
+            leg_states[i], loaded[i] = legs
+            step, size = _platform_step(leg_states[i], loaded[i], T[i], wrenches[i], tool, D, length)
+            if size < solve.STEP_TOLERANCE or solve.converged(size, previous[i]):
+                out[i] = PlatformState(T[i], leg_states[i], states[i].factor, states[i].iterations + it, loaded=loaded[i])
+                continue
+            limit = solve.MAX_CORRECTION if it == 1 else solve.CONTRACTION * previous[i]
+            if not np.isfinite(size) or (mode == stability.FOLLOW and (size > 0.5 or (size > limit and size > solve.STAGNATION_TOLERANCE))):
+                continue
+            if size > MAX_SETTLE_STEP:  # settling: free motions move by steps the legs' pinned solves can follow
+                step, size = step * (MAX_SETTLE_STEP / size), MAX_SETTLE_STEP
+            previous[i] = size
+            T[i] = T[i].copy()
+            T[i][:3, 3] += step[:3]
+            T[i][:3, :3] = pin.exp3(step[3:]) @ T[i][:3, :3]
+            going.append(i)
+        active = going
+        if not active:
+            break
+    return out
+
+
+def _platform_step(leg_states, loaded, T, wrench, tool, D, length) -> tuple[np.ndarray, float]:
+    """The platform Newton's step (6,) [m, rad] from pose T and its size (scaled, with the rigid
+    legs' gap); a rigid leg's state takes its share of the reaction.
+    """
+    load, G = tool_load(T, tool, wrench)
+    residual = load - sum(s.wrench for s in leg_states)
+    K = sum(ls.K_t for ls in loaded) - G
+    rigid = [(s, s.rigid_basis) for s in leg_states if s.rigid_basis is not None]
+    Ks = D[:, None] * K * D[None, :]
+    if rigid:
+        # legs with rigid twists: the platform moves to their tips along those twists
+        # (N_i^T dT_s = -N_i^T e_i) and they carry the rest of the load as reactions N_i rho_i
+        N = np.hstack([b for _, b in rigid])
+        k = N.shape[1]
+        M = np.zeros((6 + k, 6 + k))
+        M[:6, :6], M[:6, 6:], M[6:, :6] = Ks, N, N.T
+        sol = np.linalg.lstsq(M, np.concatenate([D * residual, -np.concatenate([s.rigid_error for s, _ in rigid])]), rcond=1e-13)[0]
+        at = 6
+        for s, b in rigid:
+            s.wrench = s.wrench + (b @ sol[at : at + b.shape[1]]) / D
+            s.evaluation = None  # it was at the wrench before the reaction
+            at += b.shape[1]
+        step = D * sol[:6]
+        gap = max(np.abs(s.rigid_error).max() for s, _ in rigid)
+    else:
+        step = D * np.linalg.lstsq(Ks, D * residual, rcond=1e-13)[0]
+        gap = 0.0
+    return step, max(np.abs(step[:3]).max() / length, np.abs(step[3:]).max(), gap)
 
 
 class PlatformPath:
@@ -277,7 +353,11 @@ def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str,
     units, shape (6, z), see :func:`platform_tangent`; None: every twist); ``"neutral"`` when it
     has free motions.
     """
-    legs_smallest, leg_buckled = _legs_at_minimum(pots, loaded)
+    return _platform_stability(*_legs_at_minimum_many(pots, [loaded])[0], K_t, W, length, motions)
+
+
+def _platform_stability(legs_smallest: float, leg_buckled: bool, K_t, W, length, motions=None) -> tuple[str, float]:
+    """:func:`platform_stability` from the legs' verdict (:func:`_legs_at_minimum`)."""
     D = sm.scaling(length)
     Ks = D[:, None] * (0.5 * (K_t + K_t.T)) * D[None, :]
     U, sv, _ = np.linalg.svd(W * (1.0 / D)[:, None]) if W.size else (np.eye(6), np.zeros(0), None)
@@ -297,31 +377,42 @@ def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str,
 def _legs_at_minimum(pots, loaded) -> tuple[float, bool]:
     """Each pinned leg's symmetric loaded Hessian on the motions that keep its tip still (null(J),
     scaled coordinates): the smallest eigenvalue over the legs, and whether one is negative beyond
-    round-off. Legs of one size go through each factorization in one batched call.
+    round-off. One pose of :func:`_legs_at_minimum_many`.
     """
-    motions = [None] * len(pots)
-    for members in _groups([len(p.x_cols) for p in pots]):
-        _, s, Vt = np.linalg.svd(np.stack([loaded[i].evaluation.J[:, pots[i].x_cols] for i in members]))
-        for i, si, Vti in zip(members, s, Vt):
+    return _legs_at_minimum_many(pots, [loaded])[0]
+
+
+def _legs_at_minimum_many(pots, loaded) -> list:
+    """:func:`_legs_at_minimum` at many poses (each its legs' loaded states): the legs of one size,
+    over every pose, through each factorization in one batched call. Per pose (smallest, buckled).
+    """
+    items = [(p, i) for p in range(len(loaded)) for i in range(len(pots))]
+    motions = {}
+    for members in _groups([len(pots[i].x_cols) for _, i in items]):
+        _, s, Vt = np.linalg.svd(np.stack([loaded[p][i].evaluation.J[:, pots[i].x_cols] for p, i in (items[m] for m in members)]))
+        for m, si, Vti in zip(members, s, Vt):
+            i = items[m][1]
             Z = Vti[np.sum(si > 1e-12 * si.max()):].T
-            motions[i] = Z / pots[i].free_scale[:, None]  # the same motions in scaled coordinates
-    smallest, buckled = np.inf, False
-    for members in _groups([m.shape for m in motions]):
+            motions[m] = Z / pots[i].free_scale[:, None]  # the same motions in scaled coordinates
+    smallest, buckled = np.full(len(loaded), np.inf), np.zeros(len(loaded), bool)
+    for members in _groups([motions[m].shape for m in range(len(items))]):
         if motions[members[0]].size == 0:
             continue
-        Q = np.linalg.qr(np.stack([motions[i] for i in members]))[0]
+        Q = np.linalg.qr(np.stack([motions[m] for m in members]))[0]
         reduced = []
-        for i, Zs in zip(members, Q):
+        for m, Zs in zip(members, Q):
+            p, i = items[m]
             x, scale = pots[i].x_cols, pots[i].free_scale
-            A = loaded[i].evaluation.A[np.ix_(x, x)]
+            A = loaded[p][i].evaluation.A[np.ix_(x, x)]
             reduced.append(0.5 * (Zs.T @ (scale[:, None] * (A + A.T) * scale[None, :]) @ Zs))
-        for i, values in zip(members, np.linalg.eigvalsh(np.stack(reduced))):
-            smallest = min(smallest, float(values[0]))
+        for m, values in zip(members, np.linalg.eigvalsh(np.stack(reduced))):
+            p, i = items[m]
+            smallest[p] = min(smallest[p], float(values[0]))
             # a self-motion of the leg (a spin about its own line) is neutral: its eigenvalue is
             # zero to round-off of the springs' terms, or of the load's
-            tol = max(solve.NEUTRAL_RTOL * loaded[i].load_terms, 1e-12 * np.abs(values).max())
-            buckled = buckled or bool(values[0] < -tol)
-    return smallest, buckled
+            tol = max(solve.NEUTRAL_RTOL * loaded[p][i].load_terms, 1e-12 * np.abs(values).max())
+            buckled[p] = buckled[p] or bool(values[0] < -tol)
+    return [(float(a), bool(b)) for a, b in zip(smallest, buckled)]
 
 
 def _groups(keys) -> list:
@@ -563,21 +654,30 @@ def start_state(pots, rests) -> PlatformState:
 
 def _wrench_basis(chains, loaded) -> np.ndarray:
     """The wrenches the legs resist (each leg's :func:`stiffpin.stiffness.wrench_basis` of its
-    free motions), side by side, shape (6, r); the legs of one length in one batched call, their
-    free-motion columns padded with zero columns (which join no basis).
+    free motions), side by side, shape (6, r). One pose of :func:`_wrench_bases`.
     """
-    free = [solve.free_motion_jacobian(ls.parts, ls.load_terms) for ls in loaded]
+    return _wrench_bases(chains, [loaded])[0]
+
+
+def _wrench_bases(chains, loaded) -> list:
+    """:func:`_wrench_basis` at many poses (each its legs' loaded states): the legs of one length,
+    over every pose, in one batched call, their free-motion columns padded with zero columns (which
+    join no basis).
+    """
+    items = [(p, i) for p in range(len(loaded)) for i in range(len(chains))]
+    free = solve.free_motion_jacobians([loaded[p][i].parts for p, i in items], [loaded[p][i].load_terms for p, i in items])
     width = max((J.shape[1] for J in free), default=0)
     padded = np.zeros((len(free), 6, width))
-    for i, J in enumerate(free):
-        padded[i, :, : J.shape[1]] = J
-    bases = [None] * len(free)
-    lengths = [chain.characteristic_length for chain in chains]
+    for m, J in enumerate(free):
+        padded[m, :, : J.shape[1]] = J
+    bases = [[None] * len(chains) for _ in loaded]
+    lengths = [chains[i].characteristic_length for _, i in items]
     for length in dict.fromkeys(lengths):
-        group = [i for i, g in enumerate(lengths) if g == length]
-        for i, Wl in zip(group, sm.wrench_basis(padded[group], sm.scaling(length))):
-            bases[i] = Wl[:, np.linalg.norm(Wl, axis=0) > 0]
-    return np.hstack(bases) if bases else np.zeros((6, 0))
+        group = [m for m, g in enumerate(lengths) if g == length]
+        for m, Wl in zip(group, sm.wrench_basis(padded[group], sm.scaling(length))):
+            p, i = items[m]
+            bases[p][i] = Wl[:, np.linalg.norm(Wl, axis=0) > 0]
+    return [np.hstack(b) if b else np.zeros((6, 0)) for b in bases]
 
 
 def _result(robot, solved: _Solved, w, g, crit, tcp=None) -> LoadedResult:

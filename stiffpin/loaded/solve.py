@@ -515,14 +515,16 @@ def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
 
 
 def solve_many(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:func:`solve_or_lstsq` of each of a stack of systems M (k, n, n), b (k, n): one batched
+    """:func:`solve_or_lstsq` of each of a stack of systems M (k, n, n), b (k, n) or (k, n, c): one batched
     solve, the items it cannot take (singular, not finite) by least squares.
     """
+    vector = b.ndim == M.ndim - 1
     try:
-        x = np.linalg.solve(M, b[..., None])[..., 0]
+        x = np.linalg.solve(M, b[..., None] if vector else b)
     except np.linalg.LinAlgError:
         return np.array([solve_or_lstsq(Mi, bi) for Mi, bi in zip(M, b)])
-    for i in np.flatnonzero(~np.all(np.isfinite(x), axis=1)):
+    x = x[..., 0] if vector else x
+    for i in np.flatnonzero(~np.all(np.isfinite(x.reshape(len(x), -1)), axis=1)):
         x[i] = np.linalg.lstsq(M[i], b[i], rcond=None)[0]
     return x
 
@@ -536,10 +538,13 @@ def _pinned(qm, w, iterations, N, e, D, evaluation, qm_rest, gravity, held, targ
 
 def schur(A: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
     """Y = A_qt A_tt^-1 and S = A_qq - A_qt A_tt^-1 A_tq: the passive joints' loaded stiffness
-    with the springs relaxed (A over springs first, ``m`` of them).
+    with the springs relaxed (A over springs first, ``m`` of them; A (..., n, n), batched over leading axes).
     """
-    Att, Atq, Aqt, Aqq = A[:m, :m], A[:m, m:], A[m:, :m], A[m:, m:]
-    Y = np.linalg.solve(Att.T, Aqt.T).T if m and Aqt.size else np.zeros((A.shape[0] - m, m))
+    Att, Atq, Aqt, Aqq = A[..., :m, :m], A[..., :m, m:], A[..., m:, :m], A[..., m:, m:]
+    if m and Aqt.size:
+        Y = np.swapaxes(np.linalg.solve(np.swapaxes(Att, -1, -2), np.swapaxes(Aqt, -1, -2)), -1, -2)
+    else:
+        Y = np.zeros((*A.shape[:-2], A.shape[-1] - m, m))
     return Y, Aqq - Y @ Atq
 
 
@@ -553,6 +558,7 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     twists rigid (:func:`stiffpin.metrics.rigid_twists`, rank r < 6) the system is written on an
     orthonormal basis V (scaled units) of the r twists they span: K_t = V K_V V^T, zero on the
     wrenches the rigid twists carry as reactions (the stiffness on the subspace the springs span).
+    One item of :func:`tangent_stiffnesses`.
 
     Parameters
     ----------
@@ -566,32 +572,69 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     K_t: array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], world-aligned axes at the endpoint;
     parts: dict with C, P, Q, S, and ``rigid``, shape (6, 6 - r), the rigid unit twists [m, rad].
     """
-    Att, Atq = A[:m, :m], A[:m, m:]
-    Jt, Jq = J[:, :m], J[:, m:]
-    X = solve_or_lstsq(Att, np.hstack([Jt.T, Atq])) if m else np.zeros((0, 6 + Jq.shape[1]))
-    C = Jt @ X[:, :6]
-    P = Jq - Jt @ X[:, 6:]
+    return tangent_stiffnesses(A[None], J[None], m, characteristic_length, [basis])[0]
+
+
+def tangent_stiffnesses(A: np.ndarray, J: np.ndarray, m: int, characteristic_length: float, bases: list) -> list:
+    """:func:`tangent_stiffness` of each of a stack of chains' equilibria of one size, A (k, n, n),
+    J (k, 6, n), ``bases`` (k,) each a (V, N) or None; the linear algebra of the items of one rank
+    in batched calls. A list of (K_t, parts).
+    """
+    k, n = A.shape[0], A.shape[-1]
+    Att, Atq = A[:, :m, :m], A[:, :m, m:]
+    Jt, Jq = J[:, :, :m], J[:, :, m:]
+    p = n - m
+    X = solve_many(Att, np.concatenate([np.swapaxes(Jt, 1, 2), Atq], axis=2)) if m else np.zeros((k, 0, 6 + p))
+    C = Jt @ X[:, :, :6]
+    P = Jq - Jt @ X[:, :, 6:]
     Y, S = schur(A, m)
-    Q = Jq.T - Y @ Jt.T
-    p = Jq.shape[1]
+    Q = np.swapaxes(Jq, 1, 2) - Y @ np.swapaxes(Jt, 1, 2)
     D = sm.scaling(characteristic_length)  # scaled units: t = D t_s, F = D^-1 F_s
-    V, N = reachable_basis(J, characteristic_length) if basis is None else basis
-    r = V.shape[1]
-    Mb = np.zeros((r + p, r + p))
-    Mb[:r, :r] = V.T @ (C / D[:, None] / D[None, :]) @ V
-    Mb[:r, r:] = V.T @ (P / D[:, None])
-    Mb[r:, :r] = (Q / D[None, :]) @ V
-    Mb[r:, r:] = -S
-    rhs = np.zeros((r + p, r))
-    rhs[:r] = np.eye(r)
+    bases = list(bases)
+    todo = [i for i, b in enumerate(bases) if b is None]
+    if todo:
+        for i, b in zip(todo, reachable_bases(J[todo], characteristic_length)[0]):
+            bases[i] = b
+    out: list = [None] * k
+    Cs, Ps, Qs = C / D[:, None] / D[None, :], P / D[:, None], Q / D[None, :]
+    for r in sorted({b[0].shape[1] for b in bases}):
+        group = [i for i, b in enumerate(bases) if b[0].shape[1] == r]
+        V = np.array([bases[i][0] for i in group])
+        Vt = np.swapaxes(V, 1, 2)
+        Mb = np.zeros((len(group), r + p, r + p))
+        Mb[:, :r, :r] = Vt @ Cs[group] @ V
+        Mb[:, :r, r:] = Vt @ Ps[group]
+        Mb[:, r:, :r] = Qs[group] @ V
+        Mb[:, r:, r:] = -S[group]
+        Z = _bordered_inverse(Mb)[:, :, :r]
+        K = (V @ Z[:, :r] @ Vt) / D[:, None] / D[None, :]
+        for g, i in enumerate(group):
+            out[i] = (K[g], {"C": C[i], "P": P[i], "Q": Q[i], "S": S[i], "rigid": unit_twists(bases[i][1], D)})
+    return out
+
+
+def _bordered_inverse(M: np.ndarray) -> np.ndarray:
+    """The inverse of each of a stack M (k, s, s), the pseudo-inverse (rcond 1e-12) where it is
+    not finite or its condition number exceeds :data:`TANGENT_CONDITION` (decided exactly where
+    the Frobenius bound ||M||_F ||M^-1||_F >= cond_2 does not already keep it within).
+    """
+    k, size = M.shape[0], M.shape[-1]
     try:
-        Z = np.linalg.solve(Mb, rhs)
-        if not np.all(np.isfinite(Z)) or np.linalg.cond(Mb) > TANGENT_CONDITION:
-            raise np.linalg.LinAlgError
+        inverse = np.linalg.solve(M, np.broadcast_to(np.eye(size), M.shape))
+        bad = ~np.all(np.isfinite(inverse), axis=(1, 2))
     except np.linalg.LinAlgError:
-        Z = np.linalg.pinv(Mb, rcond=1e-12) @ rhs
-    K = (V @ Z[:r] @ V.T) / D[:, None] / D[None, :]
-    return K, {"C": C, "P": P, "Q": Q, "S": S, "rigid": unit_twists(N, D)}
+        inverse, bad = np.zeros(M.shape), np.ones(k, bool)
+        for i in range(k):
+            try:
+                inverse[i] = np.linalg.solve(M[i], np.eye(size))
+                bad[i] = not np.all(np.isfinite(inverse[i]))
+            except np.linalg.LinAlgError:
+                pass
+    bound = np.linalg.norm(M, axis=(1, 2)) * np.linalg.norm(np.where(bad[:, None, None], 0.0, inverse), axis=(1, 2))
+    for i in np.flatnonzero(bad | ~(bound <= TANGENT_CONDITION)):
+        if bad[i] or np.linalg.cond(M[i]) > TANGENT_CONDITION:
+            inverse[i] = np.linalg.pinv(M[i], rcond=1e-12)
+    return inverse
 
 
 def unit_twists(N: np.ndarray, D: np.ndarray) -> np.ndarray:
@@ -615,13 +658,27 @@ def free_motion_jacobian(parts: dict, load_terms: float) -> np.ndarray:
 
     ``load_terms``: the size of the load's Hessian terms [N·m]; eigenvalues of S within
     :data:`NEUTRAL_RTOL` of it are zero (at zero load S is exactly 0: every passive motion is free).
+    One item of :func:`free_motion_jacobians`.
     """
-    S, P = parts["S"], parts["P"]
-    if S.shape[0] == 0:
-        return np.zeros((6, 0))
-    values, vectors = np.linalg.eigh(0.5 * (S + S.T))
-    null = np.abs(values) <= NEUTRAL_RTOL * max(load_terms, 1e-300)
-    return P @ vectors[:, null]
+    return free_motion_jacobians([parts], [load_terms])[0]
+
+
+def free_motion_jacobians(parts: list, load_terms: list) -> list:
+    """:func:`free_motion_jacobian` of many chains' parts, the S of one size in one batched eigh."""
+    out: list = [None] * len(parts)
+    sizes = [pp["S"].shape[0] for pp in parts]
+    for size in dict.fromkeys(sizes):
+        group = [i for i, z in enumerate(sizes) if z == size]
+        if size == 0:
+            for i in group:
+                out[i] = np.zeros((6, 0))
+            continue
+        S = np.array([parts[i]["S"] for i in group])
+        values, vectors = np.linalg.eigh(0.5 * (S + np.swapaxes(S, 1, 2)))
+        for i, vals, vecs in zip(group, values, vectors):
+            null = np.abs(vals) <= NEUTRAL_RTOL * max(load_terms[i], 1e-300)
+            out[i] = parts[i]["P"] @ vecs[:, null]
+    return out
 
 
 def stability_of(A: np.ndarray, m: int, load_terms: float, scale: np.ndarray) -> tuple[str, float]:
