@@ -539,11 +539,14 @@ def equilibrium_batch(robot, items, wrenches, gravity=False, frame=None, referen
     placements, deflections = np.full((n, 4, 4), np.nan), np.full((n, 6), np.nan)
     K, C = np.full((n, 6, 6), np.nan), np.full((n, 6, 6), np.nan)
     stable, configurations = np.zeros(n, bool), np.full((n, robot.nq), np.nan)
-    for i, qv in enumerate(commands):
-        if qv is None:
-            continue
+    todo = [i for i, qv in enumerate(commands) if qv is not None]
+    for i in todo:
+        checked_wrench(wrenches[i])
+    trials = first_trials(robot, [commands[i] for i in todo], wrenches[todo], g, tool)
+    for i, trial in zip(todo, trials):
+        qv = commands[i]
         try:
-            solved = _solve(robot, qv, checked_wrench(wrenches[i]), g, tool)
+            solved = _solve(robot, qv, wrenches[i], g, tool) if trial is None else trial
         except StiffpinError:
             if on_failure == "raise":
                 raise
@@ -559,6 +562,53 @@ def equilibrium_batch(robot, items, wrenches, gravity=False, frame=None, referen
     within[found] = _within_limits(robot, configurations[found])
     return EquilibriumBatch(readonly(placements), readonly(deflections), readonly(K), readonly(stable), readonly(configurations),
                             readonly(C), readonly(within))
+
+
+def first_trials(robot, commands: list, wrenches: np.ndarray, gravity: float, tool) -> list:
+    """The loading path's first trial at many closed configurations (user q) under their wrenches,
+    in lock-step: what :func:`stiffpin.loaded.stability.follow` does first from each unloaded state
+    (a stable start: the whole load in one step, the corrector following the path, the stability
+    at its root) with the same functions, each over the poses batched (:func:`platform_newtons`,
+    :func:`platform_analyses`). Per item its :class:`_Solved` where the trial is accepted, None
+    where the path must decide (a start that is not stable, a corrector refused, an unstable
+    landing): :func:`_solve` then follows it, as for a single equilibrium.
+    """
+    k = len(commands)
+    if k == 0:
+        return []
+    pots = [potential(leg.chain) for leg in robot.legs]
+    length = robot.characteristic_length
+    Q = np.array(commands, float)
+    leg_rests = [leg.chain.space.from_user(Q) for leg in robot.legs]
+    rests = [[r[p] for r in leg_rests] for p in range(k)]
+    T0 = solve.evaluation_stack(pots[0], leg_rests[0], leg_rests[0], np.zeros((k, 6)), 0.0, hessian=False)[3]
+    starts = [PlatformState(T0[p], [solve.State(r.copy(), np.zeros(6)) for r in rests[p]], 0.0) for p in range(k)]
+    out: list = [None] * k
+    # the start, classified at factor 0 (PlatformPath.classify)
+    legs = _legs_at_many(pots, rests, T0, 0.0, [s.legs for s in starts], [None] * k)
+    ok = [p for p in range(k) if legs[p] is not None]
+    for p in ok:
+        starts[p].legs, starts[p].loaded = legs[p]
+    zero = np.zeros(6)
+    for p, tangent in zip(ok, platform_analyses(pots, [starts[p].legs for p in ok], [starts[p].loaded for p in ok], length,
+                                                 [tool_load(starts[p].T, tool, zero)[1] for p in ok])):
+        starts[p].tangent = tangent
+    ok = [p for p in ok if starts[p].tangent.status == "stable"]  # a neutral start settles (the path's SETTLE mode)
+    # the whole load in one step, the predictor the start itself (PlatformPath.correct at factor 1)
+    trial = [PlatformState(starts[p].T, starts[p].legs, 1.0, 0, loaded=starts[p].loaded) for p in ok]
+    solved = platform_newtons(pots, [rests[p] for p in ok], [wrenches[p] for p in ok], gravity, trial, length, stability.FOLLOW, tool)
+    ok, states = [p for p, st in zip(ok, solved) if st is not None], [st for st in solved if st is not None]
+    tangents = platform_analyses(pots, [st.legs for st in states], [st.loaded for st in states], length,
+                                 [tool_load(st.T, tool, wrenches[p])[1] for p, st in zip(ok, states)])
+    for p, state, tangent in zip(ok, states, tangents):
+        if tangent.status == "unstable":
+            continue
+        state.tangent = tangent
+        start = stability.PathPoint(0.0, starts[p], starts[p].tangent.status, starts[p].tangent.smallest)
+        end = stability.PathEnd(stability.PathPoint(1.0, state, tangent.status, tangent.smallest), start, None, 1, state.iterations)
+        state.load_steps = 1
+        out[p] = _Solved(commands[p], pots, rests[p], starts[p], state, end, PlatformPath(pots, rests[p], wrenches[p], gravity, length, tool))
+    return out
 
 
 def _batch_commands(robot, items, reference, on_failure) -> list:

@@ -72,11 +72,16 @@ class State:
         """The kept evaluation where it was made under (wrench, gravity), and with the rest
         configuration ``rest`` where both are known, else None.
         """
-        if self.evaluation is None or self.load is None or self.load[1] != gravity or not np.array_equal(self.load[0], wrench):
+        if self.evaluation is None or self.load is None or self.load[1] != gravity or not same_array(self.load[0], wrench):
             return None
-        if rest is not None and len(self.load) > 2 and not np.array_equal(self.load[2], rest):
+        if rest is not None and len(self.load) > 2 and not same_array(self.load[2], rest):
             return None
         return self.evaluation
+
+
+def same_array(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two arrays have the same shape and entries (``np.array_equal`` on arrays, at a fraction of its cost)."""
+    return a.shape == b.shape and bool((a == b).all())
 
 
 def solve_or_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -180,7 +185,7 @@ def descent_step(A: np.ndarray, G: np.ndarray, scale: np.ndarray) -> np.ndarray:
 
 def converged(size: float, previous: float) -> bool:
     """Newton's step at the round-off floor: small and no longer shrinking quadratically."""
-    return size < STAGNATION_TOLERANCE and size > 0.25 * previous
+    return (size < STAGNATION_TOLERANCE) & (size > 0.25 * previous)  # elementwise on arrays of sizes
 
 
 class ChainPath:
@@ -421,7 +426,7 @@ def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
     reused = np.array([ev is not None for ev in evs])
     active = []
     for i, s in enumerate(starts):
-        if reused[i] and s.rigid_basis is None and s.target is not None and np.array_equal(s.target, targets[i]):
+        if reused[i] and s.rigid_basis is None and s.target is not None and same_array(s.target, targets[i]):
             out[i] = s  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
         else:
             active.append(i)
@@ -445,45 +450,44 @@ def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
         G, A, J, placement = (part[act] for part in stack)
         Gx, Jx = G[:, x], J[:, :, x]
         decisions = _rank_decisions(Jx, length, [held[i] for i in active])
-        e = endpoint_error(targets[act], placement)
+        e = endpoint_error(targets[act], placement) / D  # scaled
         residual = np.abs(Gx).max(axis=1, initial=0.0)
         size_of_load = np.abs(w[act]).max(axis=1) * length + weight + 1e-300
-        going = []
-        for r in sorted({d[0].shape[1] for d in decisions}):
-            group = [a for a, d in enumerate(decisions) if d[0].shape[1] == r]
+        ranks = np.array([d[0].shape[1] for d in decisions])
+        final, going = [], []
+        for r in np.unique(ranks).tolist():
+            group = np.flatnonzero(ranks == r)
             V = np.array([decisions[a][0] for a in group])  # (g, 6, r)
-            e_along = np.einsum("gar,ga->gr", V, e[group] / D)  # scaled
-            err = np.abs(e_along).max(axis=1, initial=0.0)
-            at_root = (residual[group] < RESIDUAL_RTOL * size_of_load[group]) & (err < STEP_TOLERANCE)
+            e_along = np.einsum("gar,ga->gr", V, e[group])
+            at_root = (residual[group] < RESIDUAL_RTOL * size_of_load[group]) & (np.abs(e_along).max(axis=1, initial=0.0) < STEP_TOLERANCE)
             if it == 1:
                 at_root &= reused[act[group]]
-            moving = []
-            for a, done in zip(group, at_root):
+            for a in group[at_root].tolist():
                 i = active[a]
-                V_i, N_i, held[i] = decisions[a]
-                if not done:
-                    moving.append(a)
-                elif it == 1 and N_i.shape[1] == 0 and starts[i].rigid_basis is None and held[i] == starts[i].rank_held:
+                _, N_i, held[i] = decisions[a]
+                if it == 1 and N_i.shape[1] == 0 and starts[i].rigid_basis is None and held[i] == starts[i].rank_held:
                     out[i] = starts[i]  # at the solution: near a bifurcation the steps stay at the round-off floor
                 else:
-                    out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, e[a], D, evaluation_of(pot, stack, i, qm[i], rests[i]), rests[i], gravity, held[i],
-                                     targets[i])
-            if not moving:
+                    out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, e[a] * D, D, evaluation_of(pot, stack, i, qm[i], rests[i]), rests[i],
+                                     gravity, held[i], targets[i])
+            moving = group[~at_root]
+            if not moving.size:
                 continue
+            for a in moving.tolist():
+                held[active[a]] = decisions[a][2]
             g = len(moving)
-            Vm = V[[group.index(a) for a in moving]]
+            Vm = V[~at_root]
             JV = np.swapaxes(Vm, 1, 2) @ (Jx[moving] / D[:, None])  # (g, r, n): the scaled twists along V
             M = np.zeros((g, n + r, n + r))
             M[:, :n, :n] = A[moving][:, x][:, :, x]
             M[:, :n, n:] = np.swapaxes(JV, 1, 2)
             M[:, n:, :n] = JV
-            rhs = np.concatenate([-Gx[moving], np.einsum("gar,ga->gr", Vm, e[moving] / D)], axis=1)
+            rhs = np.concatenate([-Gx[moving], e_along[~at_root]], axis=1)
             sol = solve_many(M, rhs)
-            for b in range(g):
-                if not np.abs(sol[b, :n] * scale).max(initial=0.0) <= 0.5:
-                    # a leg's self-motion (a spin about its own line) is a null direction of M: least
-                    # squares leaves it where it is (the inverse kinematics holds it at its reference)
-                    sol[b] = np.linalg.lstsq(M[b], rhs[b], rcond=1e-12)[0]
+            for b in np.flatnonzero(~(np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0) <= 0.5)).tolist():
+                # a leg's self-motion (a spin about its own line) is a null direction of M: least
+                # squares leaves it where it is (the inverse kinematics holds it at its reference)
+                sol[b] = np.linalg.lstsq(M[b], rhs[b], rcond=1e-12)[0]
             items = act[moving]
             dv = np.zeros((g, nv))
             dv[:, x] = sol[:, :n]
@@ -491,24 +495,23 @@ def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
             w[items] = w[items] - np.einsum("gar,gr->ga", Vm, sol[:, n:]) / D  # a scaled wrench along V: F = D^-1 F_s
             moved = np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0)
             sizes = np.maximum(moved, np.abs(rhs[:, n:]).max(axis=1, initial=0.0))
+            done = (sizes < STEP_TOLERANCE) | converged(sizes, previous[items])
+            on = ~done & np.isfinite(sizes) & (sizes <= 0.5)
+            previous[items[on]] = sizes[on]
             for b, i in enumerate(items.tolist()):
-                held[i] = None if held[i] is None else held[i] + moved[b]
-                size = sizes[b]
-                if size < STEP_TOLERANCE or converged(size, previous[i]):
-                    out[i] = "final"
-                elif np.isfinite(size) and size <= 0.5:
-                    previous[i] = size
-                    going.append(i)
-        final = [i for i in active if isinstance(out[i], str)]
+                if held[i] is not None:
+                    held[i] += float(moved[b])
+            final += items[done].tolist()
+            going += items[on].tolist()
         if final:
             fs = evaluation_stack(pot, qm[final], rests[final], w[final], gravity)
             decided = _rank_decisions(fs[2][:, :, x], length, [held[i] for i in final])
+            errors = endpoint_error(targets[final], fs[3])
             for f, i in enumerate(final):
                 _, N_i, held[i] = decided[f]
-                out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, endpoint_error(targets[i], fs[3][f]), D, evaluation_of(pot, fs, f, qm[i], rests[i]),
-                                 rests[i], gravity, held[i], targets[i])
-        active = sorted(going)
-        fresh = active
+                out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, errors[f], D, evaluation_of(pot, fs, f, qm[i], rests[i]), rests[i], gravity,
+                                 held[i], targets[i])
+        active = fresh = sorted(going)
         if not active:
             break
     return out
