@@ -129,24 +129,30 @@ def leg_tangent(pot, rest, state: solve.State, gravity: float) -> LegTangent:
     """The :class:`LegTangent` of a leg pinned at ``state`` (its wrench the reaction), from the
     state's own evaluation and rank decision where it kept them. One item of :func:`leg_tangents`.
     """
-    return leg_tangents(pot, [rest], [state], gravity)[0]
+    return leg_tangents([pot], [rest], [state], gravity)[0]
 
 
-def leg_tangents(pot, rests, states, gravity: float) -> list:
-    """:func:`leg_tangent` of one leg at many pinned states (with their rests), the tangents in one
-    batched :func:`stiffpin.loaded.solve.tangent_stiffnesses`.
+def leg_tangents(pots, rests, states, gravity: float) -> list:
+    """:func:`leg_tangent` of legs of one :func:`~stiffpin.loaded.solve.chain_shape` at many pinned
+    states (each with its potential and rest), the tangents in one batched
+    :func:`stiffpin.loaded.solve.tangent_stiffnesses`.
     """
-    evs = [s.evaluation_under(s.wrench, gravity, r) for s, r in zip(states, rests)]
+    evs = solve.kept_evaluations(states, [s.wrench for s in states], gravity, rests)
     missing = [i for i, ev in enumerate(evs) if ev is None]
-    if missing:
-        stack = solve.evaluation_stack(pot, [states[i].qm for i in missing], [rests[i] for i in missing], [states[i].wrench for i in missing], gravity)
-        for f, i in enumerate(missing):
+    for group in solve.by_chain(pots, missing):
+        pot = pots[group[0]]
+        stack = solve.evaluation_stack(pot, [states[i].qm for i in group], [rests[i] for i in group], [states[i].wrench for i in group], gravity)
+        for f, i in enumerate(group):
             evs[i] = solve.evaluation_of(pot, stack, f, states[i].qm, rests[i])
+    pot = pots[0]
     x = pot.x_cols
     A = np.array([ev.A for ev in evs])[:, x][:, :, x]
     J = np.array([ev.J for ev in evs])[:, :, x]
     tangents = solve.tangent_stiffnesses(A, J, pot.n_springs, pot.chain.characteristic_length, [solve.held_basis(s) for s in states])
-    return [LegTangent(s, ev, K_t, parts, solve.load_terms(pot, s.wrench, gravity)) for s, ev, (K_t, parts) in zip(states, evs, tangents)]
+    terms = np.empty(len(states))
+    for group in solve.by_chain(pots, range(len(states))):
+        terms[group] = solve.load_terms(pots[group[0]], np.array([states[i].wrench for i in group]), gravity)
+    return [LegTangent(s, ev, K_t, parts, float(t)) for s, ev, (K_t, parts), t in zip(states, evs, tangents, terms)]
 
 
 def _legs_at(pots, rests, T, gravity, leg_states, analyses=None):
@@ -162,29 +168,33 @@ def _legs_at(pots, rests, T, gravity, leg_states, analyses=None):
 
 def _legs_at_many(pots, rests, Ts, gravity, leg_states, analyses) -> list:
     """:func:`_legs_at` at many platform poses Ts (each with its legs' rests, states and analyses,
-    or None): each leg's pinned solves and tangents over the poses in lock-step
-    (:func:`stiffpin.loaded.solve.pinned_equilibria`, :func:`leg_tangents`). Per pose (states,
-    loaded), None where a leg's pinned solve failed.
+    or None): the pinned solves and the tangents of the legs of one shape over every pose in
+    lock-step (:func:`stiffpin.loaded.solve.pinned_equilibria`, :func:`leg_tangents`). Per pose
+    (states, loaded), None where a leg's pinned solve failed.
     """
-    k = len(Ts)
-    states = [[None] * len(pots) for _ in range(k)]
+    k, L = len(Ts), len(pots)
+    states = [[None] * L for _ in range(k)]
     failed = np.zeros(k, bool)
-    for i, pot in enumerate(pots):
-        for p, s in enumerate(solve.pinned_equilibria(pot, [r[i] for r in rests], Ts, gravity, [ls[i] for ls in leg_states])):
+    for legs in _groups([solve.chain_shape(p) for p in pots]):
+        items = [(p, i) for p in range(k) for i in legs]
+        solved = solve.pinned_equilibria([pots[i] for _, i in items], [rests[p][i] for p, i in items], [Ts[p] for p, _ in items], gravity,
+                                         [leg_states[p][i] for p, i in items])
+        for (p, i), s in zip(items, solved):
             states[p][i] = s
             failed[p] |= s is None
-    loaded = [[None] * len(pots) for _ in range(k)]
-    for i, pot in enumerate(pots):
+    loaded = [[None] * L for _ in range(k)]
+    for legs in _groups([solve.chain_shape(p) for p in pots]):
         need = []
         for p in np.flatnonzero(~failed).tolist():
-            s = states[p][i]
-            kept = analyses[p][i] if analyses[p] is not None and s is leg_states[p][i] else None
-            if kept is not None and kept.state is s and kept.evaluation is s.evaluation:
-                loaded[p][i] = kept
-            else:
-                need.append(p)
+            for i in legs:
+                s = states[p][i]
+                kept = analyses[p][i] if analyses[p] is not None and s is leg_states[p][i] else None
+                if kept is not None and kept.state is s and kept.evaluation is s.evaluation:
+                    loaded[p][i] = kept
+                else:
+                    need.append((p, i))
         if need:
-            for p, lt in zip(need, leg_tangents(pot, [rests[p][i] for p in need], [states[p][i] for p in need], gravity)):
+            for (p, i), lt in zip(need, leg_tangents([pots[i] for _, i in need], [rests[p][i] for p, i in need], [states[p][i] for p, i in need], gravity)):
                 loaded[p][i] = lt
     return [None if failed[p] else (states[p], loaded[p]) for p in range(k)]
 
@@ -383,35 +393,36 @@ def _legs_at_minimum(pots, loaded) -> tuple[float, bool]:
 
 
 def _legs_at_minimum_many(pots, loaded) -> list:
-    """:func:`_legs_at_minimum` at many poses (each its legs' loaded states): the legs of one size,
-    over every pose, through each factorization in one batched call. Per pose (smallest, buckled).
+    """:func:`_legs_at_minimum` at many poses (each its legs' loaded states): the legs of one shape
+    (:func:`~stiffpin.loaded.solve.chain_shape`), over every pose, through each factorization in one
+    batched call. Per pose (smallest, buckled).
     """
     items = [(p, i) for p in range(len(loaded)) for i in range(len(pots))]
-    motions = {}
-    for members in _groups([len(pots[i].x_cols) for _, i in items]):
-        _, s, Vt = np.linalg.svd(np.stack([loaded[p][i].evaluation.J[:, pots[i].x_cols] for p, i in (items[m] for m in members)]))
-        for m, si, Vti in zip(members, s, Vt):
-            i = items[m][1]
-            Z = Vti[np.sum(si > 1e-12 * si.max()):].T
-            motions[m] = Z / pots[i].free_scale[:, None]  # the same motions in scaled coordinates
     smallest, buckled = np.full(len(loaded), np.inf), np.zeros(len(loaded), bool)
-    for members in _groups([motions[m].shape for m in range(len(items))]):
-        if motions[members[0]].size == 0:
-            continue
-        Q = np.linalg.qr(np.stack([motions[m] for m in members]))[0]
-        reduced = []
-        for m, Zs in zip(members, Q):
-            p, i = items[m]
-            x, scale = pots[i].x_cols, pots[i].free_scale
-            A = loaded[p][i].evaluation.A[np.ix_(x, x)]
-            reduced.append(0.5 * (Zs.T @ (scale[:, None] * (A + A.T) * scale[None, :]) @ Zs))
-        for m, values in zip(members, np.linalg.eigvalsh(np.stack(reduced))):
-            p, i = items[m]
-            smallest[p] = min(smallest[p], float(values[0]))
+    shapes = [solve.chain_shape(p) for p in pots]
+    for members in _groups([shapes[i] for _, i in items]):
+        x = pots[items[members[0]][1]].x_cols
+        scale = np.array([pots[items[m][1]].free_scale for m in members])  # (g, n)
+        A = np.array([loaded[p][i].evaluation.A for p, i in (items[m] for m in members)])[:, x][:, :, x]
+        J = np.array([loaded[p][i].evaluation.J for p, i in (items[m] for m in members)])[:, :, x]
+        _, s, Vt = np.linalg.svd(J)
+        ranks = np.sum(s > 1e-12 * s.max(axis=1, keepdims=True), axis=1)
+        for rank in np.unique(ranks).tolist():
+            sub = np.flatnonzero(ranks == rank)
+            if rank == len(x):
+                continue  # no motion keeps the tip still
+            Z = np.swapaxes(Vt[sub, rank:], 1, 2) / scale[sub][:, :, None]  # the same motions in scaled coordinates
+            Zs = np.linalg.qr(Z)[0]
+            As = scale[sub][:, :, None] * (A[sub] + np.swapaxes(A[sub], 1, 2)) * scale[sub][:, None, :]
+            values = np.linalg.eigvalsh(0.5 * (np.swapaxes(Zs, 1, 2) @ As @ Zs))
+            terms = np.array([loaded[items[members[b]][0]][items[members[b]][1]].load_terms for b in sub])
             # a self-motion of the leg (a spin about its own line) is neutral: its eigenvalue is
             # zero to round-off of the springs' terms, or of the load's
-            tol = max(solve.NEUTRAL_RTOL * loaded[p][i].load_terms, 1e-12 * np.abs(values).max())
-            buckled[p] = buckled[p] or bool(values[0] < -tol)
+            tol = np.maximum(solve.NEUTRAL_RTOL * terms, 1e-12 * np.abs(values).max(axis=1))
+            for b, low, limit in zip(sub.tolist(), values[:, 0], tol):
+                p = items[members[b]][0]
+                smallest[p] = min(smallest[p], float(low))
+                buckled[p] = buckled[p] or bool(low < -limit)
     return [(float(a), bool(b)) for a, b in zip(smallest, buckled)]
 
 

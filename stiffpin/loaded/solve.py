@@ -72,11 +72,34 @@ class State:
         """The kept evaluation where it was made under (wrench, gravity), and with the rest
         configuration ``rest`` where both are known, else None.
         """
-        if self.evaluation is None or self.load is None or self.load[1] != gravity or not same_array(self.load[0], wrench):
-            return None
-        if rest is not None and len(self.load) > 2 and not same_array(self.load[2], rest):
-            return None
-        return self.evaluation
+        return kept_evaluations([self], [wrench], gravity, [rest])[0]
+
+
+def kept_evaluations(states, wrenches, gravity: float, rests) -> list:
+    """:meth:`State.evaluation_under` of each state under its wrench and rest (an entry of ``rests``
+    None: not compared), the arrays of one shape compared in one go.
+    """
+    out = [None] * len(states)
+    kept = [i for i, s in enumerate(states) if s.evaluation is not None and s.load is not None and s.load[1] == gravity]
+    if not kept:
+        return out
+    same = _same_rows([states[i].load[0] for i in kept], [wrenches[i] for i in kept])
+    compared = [c for c, i in enumerate(kept) if rests[i] is not None and len(states[i].load) > 2]
+    if compared:
+        same[compared] &= _same_rows([states[kept[c]].load[2] for c in compared], [rests[kept[c]] for c in compared])
+    for c, i in enumerate(kept):
+        if same[c]:
+            out[i] = states[i].evaluation
+    return out
+
+
+def _same_rows(a: list, b: list) -> np.ndarray:
+    """Whether a[i] equals b[i] (shape and entries), for lists of arrays."""
+    shapes = {np.shape(x) for x in a} | {np.shape(x) for x in b}
+    if len(shapes) == 1:
+        A, B = np.array(a), np.array(b)
+        return np.all((A == B).reshape(len(a), -1), axis=1)
+    return np.array([np.array_equal(x, y) for x, y in zip(a, b)], bool)
 
 
 def same_array(a: np.ndarray, b: np.ndarray) -> bool:
@@ -223,10 +246,13 @@ class ChainPath:
         return stability.PathPoint(0.0, state, *self.classify(0.0, state))
 
 
-def load_terms(pot, wrench: np.ndarray, gravity: float) -> float:
-    """The size [N·m] of the load's Hessian terms, the scale for zero eigenvalues of S."""
+def load_terms(pot, wrench: np.ndarray, gravity: float):
+    """The size [N·m] of the load's Hessian terms, the scale for zero eigenvalues of S (an array
+    for wrenches stacked on leading axes).
+    """
     length = pot.chain.characteristic_length
-    return float(np.abs(wrench[:3]).max() * length + np.abs(wrench[3:]).max() + abs(gravity) * pot.weight_moment)
+    terms = np.abs(wrench[..., :3]).max(axis=-1) * length + np.abs(wrench[..., 3:]).max(axis=-1) + abs(gravity) * pot.weight_moment
+    return float(terms) if np.ndim(terms) == 0 else terms
 
 
 def free_equilibrium(pot, qm_rest, wrench, gravity, start: stability.PathEnd | None = None, to_factor: float = 1.0) -> tuple[State, stability.PathEnd]:
@@ -362,7 +388,7 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     is already the equilibrium at ``T_target`` (solved there, or within the tolerances) is
     returned itself. One item of :func:`pinned_equilibria`.
     """
-    state = pinned_equilibria(pot, [qm_rest], [T_target], gravity, [start])[0]
+    state = pinned_equilibria([pot], [qm_rest], [T_target], gravity, [start])[0]
     if state is None:
         raise EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
     return state
@@ -406,15 +432,32 @@ def integrated(pot, QM: np.ndarray, DV: np.ndarray) -> np.ndarray:
     return out
 
 
-def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
-    """:func:`pinned_equilibrium` of one chain at many (rest, target pose, start) in lock-step: the
-    same Newton, item by item, its linear algebra over the items of one rank in batched calls;
-    each item's :class:`State`, None where it did not converge.
+def chain_shape(pot) -> tuple:
+    """What chains must share for their items to go through one batched pinned solve or tangent:
+    the model's sizes, the free coordinates, the springs' count and scale, the characteristic length.
     """
-    x = pot.x_cols
+    return (pot.model.nq, pot.model.nv, tuple(pot.x_cols.tolist()), pot.n_springs, pot.free_scale.tobytes(), pot.chain.characteristic_length)
+
+
+def by_chain(pots, items) -> list:
+    """The items (indices into ``pots``) grouped by their chain's potential, in first-seen order."""
+    groups: dict = {}
+    for i in items:
+        groups.setdefault(id(pots[i]), []).append(i)
+    return list(groups.values())
+
+
+def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
+    """:func:`pinned_equilibrium` at many (potential, rest, target pose, start) in lock-step, the
+    chains all of one :func:`chain_shape` (a parallel robot's legs over a batch of poses): the same
+    Newton, item by item, each chain's evaluations in one batched call and the linear algebra of the
+    items of one rank in batched calls; each item's :class:`State`, None where it did not converge.
+    """
+    pot0 = pots[0]
+    x = pot0.x_cols
     n = len(x)
-    scale = pot.free_scale
-    length = pot.chain.characteristic_length
+    scale = pot0.free_scale
+    length = pot0.chain.characteristic_length
     D = sm.scaling(length)
     k = len(starts)
     out: list = [None] * k
@@ -422,7 +465,7 @@ def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
     w = np.array([np.zeros(6) if s.wrench is None else s.wrench for s in starts], float)
     rests = np.asarray(qm_rests, float)
     targets = np.asarray(targets, float)
-    evs = [s.evaluation_under(w[i], gravity, rests[i]) for i, s in enumerate(starts)]
+    evs = kept_evaluations(starts, w, gravity, rests)
     reused = np.array([ev is not None for ev in evs])
     active = []
     for i, s in enumerate(starts):
@@ -432,27 +475,31 @@ def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
             active.append(i)
     if not active:
         return out
-    nv = pot.model.nv
+    nv = pot0.model.nv
     stack = (np.empty((k, nv)), np.empty((k, nv, nv)), np.empty((k, 6, nv)), np.empty((k, 4, 4)))
     fresh = [i for i in active if evs[i] is None]
-    for i in active:
-        if evs[i] is not None:
-            for part, value in zip(stack, (evs[i].G, evs[i].A, evs[i].J, evs[i].placement)):
-                part[i] = value
+    kept = [i for i in active if evs[i] is not None]
+    if kept:
+        for part, name in zip(stack, ("G", "A", "J", "placement")):
+            part[kept] = [getattr(evs[i], name) for i in kept]
     held = [s.rank_held for s in starts]
     previous = np.full(k, np.inf)
-    weight = abs(gravity) * pot.weight_moment
+    weight = abs(gravity) * np.array([p.weight_moment for p in pots])
+
+    def evaluate(items):
+        for group in by_chain(pots, items):
+            for part, value in zip(stack, evaluation_stack(pots[group[0]], qm[group], rests[group], w[group], gravity)):
+                part[group] = value
+
     for it in range(1, MAX_ITERATIONS + 1):
-        if fresh:
-            for part, value in zip(stack, evaluation_stack(pot, qm[fresh], rests[fresh], w[fresh], gravity)):
-                part[fresh] = value
+        evaluate(fresh)
         act = np.array(active)
         G, A, J, placement = (part[act] for part in stack)
         Gx, Jx = G[:, x], J[:, :, x]
         decisions = _rank_decisions(Jx, length, [held[i] for i in active])
         e = endpoint_error(targets[act], placement) / D  # scaled
         residual = np.abs(Gx).max(axis=1, initial=0.0)
-        size_of_load = np.abs(w[act]).max(axis=1) * length + weight + 1e-300
+        size_of_load = np.abs(w[act]).max(axis=1) * length + weight[act] + 1e-300
         ranks = np.array([d[0].shape[1] for d in decisions])
         final, going = [], []
         for r in np.unique(ranks).tolist():
@@ -468,7 +515,7 @@ def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
                 if it == 1 and N_i.shape[1] == 0 and starts[i].rigid_basis is None and held[i] == starts[i].rank_held:
                     out[i] = starts[i]  # at the solution: near a bifurcation the steps stay at the round-off floor
                 else:
-                    out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, e[a] * D, D, evaluation_of(pot, stack, i, qm[i], rests[i]), rests[i],
+                    out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, e[a] * D, D, evaluation_of(pots[i], stack, i, qm[i], rests[i]), rests[i],
                                      gravity, held[i], targets[i])
             moving = group[~at_root]
             if not moving.size:
@@ -491,7 +538,10 @@ def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
             items = act[moving]
             dv = np.zeros((g, nv))
             dv[:, x] = sol[:, :n]
-            qm[items] = integrated(pot, qm[items], dv)
+            position = {i: b for b, i in enumerate(items.tolist())}
+            for chain_items in by_chain(pots, items.tolist()):
+                rows = [position[i] for i in chain_items]
+                qm[chain_items] = integrated(pots[chain_items[0]], qm[chain_items], dv[rows])
             w[items] = w[items] - np.einsum("gar,gr->ga", Vm, sol[:, n:]) / D  # a scaled wrench along V: F = D^-1 F_s
             moved = np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0)
             sizes = np.maximum(moved, np.abs(rhs[:, n:]).max(axis=1, initial=0.0))
@@ -504,13 +554,13 @@ def pinned_equilibria(pot, qm_rests, targets, gravity, starts) -> list:
             final += items[done].tolist()
             going += items[on].tolist()
         if final:
-            fs = evaluation_stack(pot, qm[final], rests[final], w[final], gravity)
-            decided = _rank_decisions(fs[2][:, :, x], length, [held[i] for i in final])
-            errors = endpoint_error(targets[final], fs[3])
+            evaluate(final)
+            decided = _rank_decisions(stack[2][final][:, :, x], length, [held[i] for i in final])
+            errors = endpoint_error(targets[final], stack[3][final])
             for f, i in enumerate(final):
                 _, N_i, held[i] = decided[f]
-                out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, errors[f], D, evaluation_of(pot, fs, f, qm[i], rests[i]), rests[i], gravity,
-                                 held[i], targets[i])
+                out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, errors[f], D, evaluation_of(pots[i], stack, i, qm[i], rests[i]), rests[i],
+                                 gravity, held[i], targets[i])
         active = fresh = sorted(going)
         if not active:
             break
