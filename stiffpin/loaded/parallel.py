@@ -238,11 +238,12 @@ def platform_newtons(pots, rests, wrenches, gravity, states, length: float, mode
         solved = _legs_at_many(pots, [rests[i] for i in active], [T[i] for i in active], gravity, [leg_states[i] for i in active],
                                [loaded[i] for i in active])
         going = []
-        for i, legs in zip(active, solved):
-            if legs is None:
-                continue
+        active = [i for i, legs in zip(active, solved) if legs is not None]
+        for i, legs in zip(active, (legs for legs in solved if legs is not None)):
             leg_states[i], loaded[i] = legs
-            step, size = _platform_step(leg_states[i], loaded[i], T[i], wrenches[i], tool, D, length)
+        steps = _platform_steps([leg_states[i] for i in active], [loaded[i] for i in active], [T[i] for i in active],
+                                [wrenches[i] for i in active], tool, D, length)
+        for i, (step, size) in zip(active, steps):
             if size < solve.STEP_TOLERANCE or solve.converged(size, previous[i]):
                 out[i] = PlatformState(T[i], leg_states[i], states[i].factor, states[i].iterations + it, loaded=loaded[i])
                 continue
@@ -259,6 +260,28 @@ def platform_newtons(pots, rests, wrenches, gravity, states, length: float, mode
         active = going
         if not active:
             break
+    return out
+
+
+def _platform_steps(leg_states, loaded, Ts, wrenches, tool, D, length) -> list:
+    """:func:`_platform_step` at many poses (each its legs' states and loaded states, its pose and
+    wrench): the poses without a rigid leg in one batched least-squares solve.
+    """
+    out: list = [None] * len(Ts)
+    plain = []
+    for p, states in enumerate(leg_states):
+        if any(s.rigid_basis is not None for s in states):
+            out[p] = _platform_step(states, loaded[p], Ts[p], wrenches[p], tool, D, length)
+        else:
+            plain.append(p)
+    if plain:
+        loads = [tool_load(Ts[p], tool, wrenches[p]) for p in plain]
+        residual = np.array([f for f, _ in loads]) - np.array([[s.wrench for s in leg_states[p]] for p in plain]).sum(axis=1)
+        K = np.array([[ls.K_t for ls in loaded[p]] for p in plain]).sum(axis=1) - np.array([G for _, G in loads])
+        steps = D * solve.lstsq_many(D[:, None] * K * D[None, :], D * residual, 1e-13)
+        sizes = np.maximum(np.abs(steps[:, :3]).max(axis=1) / length, np.abs(steps[:, 3:]).max(axis=1))
+        for p, step, size in zip(plain, steps, sizes.tolist()):
+            out[p] = (step, size)
     return out
 
 

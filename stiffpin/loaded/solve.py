@@ -95,11 +95,13 @@ def kept_evaluations(states, wrenches, gravity: float, rests) -> list:
 
 def _same_rows(a: list, b: list) -> np.ndarray:
     """Whether a[i] equals b[i] (shape and entries), for lists of arrays."""
-    shapes = {np.shape(x) for x in a} | {np.shape(x) for x in b}
-    if len(shapes) == 1:
+    try:
         A, B = np.array(a), np.array(b)
-        return np.all((A == B).reshape(len(a), -1), axis=1)
-    return np.array([np.array_equal(x, y) for x, y in zip(a, b)], bool)
+    except ValueError:  # arrays of several shapes
+        A = B = None
+    if A is None or A.shape != B.shape or A.dtype == object:
+        return np.array([np.array_equal(x, y) for x, y in zip(a, b)], bool)
+    return np.all((A == B).reshape(len(a), -1), axis=1)
 
 
 def same_array(a: np.ndarray, b: np.ndarray) -> bool:
@@ -338,9 +340,16 @@ def reachable_bases(J: np.ndarray, characteristic_length: float) -> tuple[list, 
     k, _, n = J.shape
     if n == 0:
         return [(np.zeros((6, 0)), np.eye(6))] * k, np.zeros((k, 0))
-    U, S, _ = np.linalg.svd(unit_columns(J, characteristic_length), full_matrices=True)
-    ranks = metrics.span_rank(S)
-    return [_FULL_RANK if n >= 6 and r == 6 else (U[i, :, :r], U[i, :, r:]) for i, r in enumerate(ranks.tolist())], S
+    columns = unit_columns(J, characteristic_length)
+    S = np.linalg.svd(columns, compute_uv=False)
+    ranks = metrics.span_rank(S).tolist()
+    out = [_FULL_RANK if n >= 6 and r == 6 else None for r in ranks]
+    rigid = [i for i, o in enumerate(out) if o is None]
+    if rigid:
+        U = np.linalg.svd(columns[rigid], full_matrices=True)[0]
+        for i, Ui in zip(rigid, U):
+            out[i] = (Ui[:, : ranks[i]], Ui[:, ranks[i] :])
+    return out, S
 
 
 #: A pinned chain whose unit columns' smallest singular value is above this fraction of the
@@ -504,8 +513,10 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
         final, going = [], []
         for r in np.unique(ranks).tolist():
             group = np.flatnonzero(ranks == r)
-            V = np.array([decisions[a][0] for a in group])  # (g, 6, r)
-            e_along = np.einsum("gar,ga->gr", V, e[group])
+            # a held full rank (every twist followed) has V = I: the products with it are skipped
+            identity = all(decisions[a][0] is _FULL_RANK[0] for a in group.tolist())
+            V = None if identity else np.array([decisions[a][0] for a in group])  # (g, 6, r)
+            e_along = e[group] if identity else np.einsum("gar,ga->gr", V, e[group])
             at_root = (residual[group] < RESIDUAL_RTOL * size_of_load[group]) & (np.abs(e_along).max(axis=1, initial=0.0) < STEP_TOLERANCE)
             if it == 1:
                 at_root &= reused[act[group]]
@@ -523,8 +534,8 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             for a in moving.tolist():
                 held[active[a]] = decisions[a][2]
             g = len(moving)
-            Vm = V[~at_root]
-            JV = np.swapaxes(Vm, 1, 2) @ (Jx[moving] / D[:, None])  # (g, r, n): the scaled twists along V
+            Vm = None if identity else V[~at_root]
+            JV = Jx[moving] / D[:, None] if identity else np.swapaxes(Vm, 1, 2) @ (Jx[moving] / D[:, None])  # (g, r, n): the scaled twists along V
             M = np.zeros((g, n + r, n + r))
             M[:, :n, :n] = A[moving][:, x][:, :, x]
             M[:, :n, n:] = np.swapaxes(JV, 1, 2)
@@ -542,7 +553,7 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             for chain_items in by_chain(pots, items.tolist()):
                 rows = [position[i] for i in chain_items]
                 qm[chain_items] = integrated(pots[chain_items[0]], qm[chain_items], dv[rows])
-            w[items] = w[items] - np.einsum("gar,gr->ga", Vm, sol[:, n:]) / D  # a scaled wrench along V: F = D^-1 F_s
+            w[items] = w[items] - (sol[:, n:] if identity else np.einsum("gar,gr->ga", Vm, sol[:, n:])) / D  # a scaled wrench along V: F = D^-1 F_s
             moved = np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0)
             sizes = np.maximum(moved, np.abs(rhs[:, n:]).max(axis=1, initial=0.0))
             done = (sizes < STEP_TOLERANCE) | converged(sizes, previous[items])
@@ -565,6 +576,16 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
         if not active:
             break
     return out
+
+
+def lstsq_many(M: np.ndarray, b: np.ndarray, rcond: float) -> np.ndarray:
+    """``np.linalg.lstsq(M[i], b[i], rcond=rcond)`` of each of a stack M (k, n, n), b (k, n): the
+    minimum-norm least-squares solution, singular values at most ``rcond`` times the largest taken
+    as zero, from one batched singular value decomposition.
+    """
+    U, S, Vt = np.linalg.svd(M)
+    inverse = np.where(S > rcond * S[:, :1], 1.0 / np.where(S > 0, S, 1.0), 0.0)
+    return np.einsum("kji,kj->ki", Vt, inverse * np.einsum("kji,kj->ki", U, b))
 
 
 def solve_many(M: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -692,8 +713,10 @@ def _bordered_inverse(M: np.ndarray) -> np.ndarray:
 
 def unit_twists(N: np.ndarray, D: np.ndarray) -> np.ndarray:
     """Scaled twists (columns of N) as unit twists in SI [m, rad], shape (6, k)."""
+    if not N.size:
+        return np.zeros((6, 0))
     T = N * D[:, None]
-    return T / np.linalg.norm(T, axis=0) if T.size else T
+    return T / np.linalg.norm(T, axis=0)
 
 
 def tangent_compliance(parts: dict) -> np.ndarray:
