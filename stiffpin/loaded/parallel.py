@@ -100,13 +100,17 @@ def platform_analyses(pots, leg_states, loaded, length, Gs) -> list:
     chains = [p.chain for p in pots]
     Ws = _wrench_bases(chains, loaded)
     legs = _legs_at_minimum_many(pots, loaded)
+    tangents = [platform_tangent(states, lts, length, G) for states, lts, G in zip(leg_states, loaded, Gs)]
+    plain = [p for p, t in enumerate(tangents) if t[3] is None]
+    verdicts = dict(zip(plain, _platform_stabilities([legs[p] for p in plain], [tangents[p][0] for p in plain], [Ws[p] for p in plain], length)))
+    for p, t in enumerate(tangents):
+        if p not in verdicts:
+            verdicts[p] = _platform_stability(*legs[p], t[0], Ws[p], length, t[3])
+    stable = [p for p in plain if tangents[p][1] is None and verdicts[p][0] == "stable"]
+    inverses = dict(zip(stable, np.linalg.inv(np.array([tangents[p][0] for p in stable])) if stable else []))
     out = []
-    for states, lts, G, W, (legs_smallest, leg_buckled) in zip(leg_states, loaded, Gs, Ws, legs):
-        K_t, compliance, rigid, Z = platform_tangent(states, lts, length, G)
-        status, smallest = _platform_stability(legs_smallest, leg_buckled, K_t, W, length, Z)
-        if compliance is None and Z is None and status == "stable":
-            compliance = np.linalg.inv(K_t)
-        out.append(PlatformTangent(K_t, compliance, rigid, Z, W, status, smallest))
+    for p, (K_t, compliance, rigid, Z) in enumerate(tangents):
+        out.append(PlatformTangent(K_t, inverses.get(p, compliance), rigid, Z, Ws[p], *verdicts[p]))
     return out
 
 
@@ -390,21 +394,58 @@ def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str,
 
 
 def _platform_stability(legs_smallest: float, leg_buckled: bool, K_t, W, length, motions=None) -> tuple[str, float]:
-    """:func:`platform_stability` from the legs' verdict (:func:`_legs_at_minimum`)."""
+    """:func:`platform_stability` from the legs' verdict (:func:`_legs_at_minimum`); without rigid
+    twists one pose of :func:`_platform_stabilities`.
+    """
+    if motions is None or motions.shape[1] >= 6:
+        return _platform_stabilities([(legs_smallest, leg_buckled)], [K_t], [W], length)[0]
+    # rigid twists: the resisted wrenches among the motions the legs allow
     D = sm.scaling(length)
     Ks = D[:, None] * (0.5 * (K_t + K_t.T)) * D[None, :]
     U, sv, _ = np.linalg.svd(W * (1.0 / D)[:, None]) if W.size else (np.eye(6), np.zeros(0), None)
     r = int(np.sum(sv > 1e-8 * sv.max())) if sv.size else 0
-    B, full = U[:, :r], 6
-    if motions is not None and motions.shape[1] < 6:  # rigid twists: the resisted wrenches among the motions the legs allow
-        Uz, sz, _ = np.linalg.svd(motions.T @ B) if r else (np.eye(motions.shape[1]), np.zeros(0), None)
-        r = int(np.sum(sz > 1e-8 * sz.max())) if sz.size else 0
-        B, full = motions @ Uz[:, :r], motions.shape[1]
-    values = np.linalg.eigvalsh(B.T @ Ks @ B) if r else np.zeros(1)
+    Uz, sz, _ = np.linalg.svd(motions.T @ U[:, :r]) if r else (np.eye(motions.shape[1]), np.zeros(0), None)
+    r = int(np.sum(sz > 1e-8 * sz.max())) if sz.size else 0
+    B = motions @ Uz[:, :r]
+    return _verdict(np.linalg.eigvalsh(B.T @ Ks @ B) if r else np.zeros(1), r, motions.shape[1], legs_smallest, leg_buckled)
+
+
+def _verdict(values, r: int, full: int, legs_smallest: float, leg_buckled: bool) -> tuple[str, float]:
+    """The platform's stability from the eigenvalues (ascending) of its symmetric stiffness on the r
+    resisted wrenches among ``full`` motions, and the legs' verdict: unstable where a leg buckled or
+    an eigenvalue is negative beyond round-off, neutral where r < full, else stable; and the smallest.
+    """
     smallest = min(float(values[0]), legs_smallest)
     if leg_buckled or values[0] < -solve.NEUTRAL_RTOL * max(np.abs(values).max(), 1e-300):
         return "unstable", min(smallest, -0.0)
     return ("neutral" if r < full else "stable"), smallest
+
+
+def _platform_stabilities(legs, K_ts, Ws, length) -> list:
+    """:func:`_platform_stability` at many poses without rigid twists (each the legs' verdict, its
+    K_t and resisted wrenches W): the wrenches' bases (W padded with zero columns, which add zero
+    singular values only) and the reduced stiffnesses' eigenvalues in batched calls.
+    """
+    k = len(K_ts)
+    if k == 0:
+        return []
+    D = sm.scaling(length)
+    K = np.array(K_ts)
+    Ks = D[:, None] * (0.5 * (K + np.swapaxes(K, 1, 2))) * D[None, :]
+    width = max(W.shape[1] for W in Ws)
+    padded = np.zeros((k, 6, max(width, 1)))
+    for p, W in enumerate(Ws):
+        padded[p, :, : W.shape[1]] = W * (1.0 / D)[:, None]
+    U, sv, _ = np.linalg.svd(padded)
+    ranks = np.sum(sv > 1e-8 * sv.max(axis=1, keepdims=True), axis=1)
+    out: list = [None] * k
+    for r in np.unique(ranks).tolist():
+        members = np.flatnonzero(ranks == r)
+        B = U[members, :, :r]
+        values = np.linalg.eigvalsh(np.swapaxes(B, 1, 2) @ Ks[members] @ B) if r else np.zeros((len(members), 1))
+        for p, vals in zip(members.tolist(), values):
+            out[p] = _verdict(vals, r, 6, *legs[p])
+    return out
 
 
 def _legs_at_minimum(pots, loaded) -> tuple[float, bool]:
