@@ -785,23 +785,21 @@ def _wrench_basis(chains, loaded) -> np.ndarray:
 
 
 def _wrench_bases(chains, loaded) -> list:
-    """:func:`_wrench_basis` at many poses (each its legs' loaded states): the legs of one length,
-    over every pose, in one batched call, their free-motion columns padded with zero columns (which
-    join no basis).
+    """:func:`_wrench_basis` at many poses (each its legs' loaded states): the legs of one length
+    and one number of passive joints, over every pose, in one batched call, their free-motion
+    columns zero where not free (zero columns join no basis).
     """
     items = [(p, i) for p in range(len(loaded)) for i in range(len(chains))]
-    free = solve.free_motion_jacobians([loaded[p][i].parts for p, i in items], [loaded[p][i].load_terms for p, i in items])
-    width = max((J.shape[1] for J in free), default=0)
-    padded = np.zeros((len(free), 6, width))
-    for m, J in enumerate(free):
-        padded[m, :, : J.shape[1]] = J
+    keys = [(chains[i].characteristic_length, loaded[p][i].parts["S"].shape[0]) for p, i in items]
     bases = [[None] * len(chains) for _ in loaded]
-    lengths = [chains[i].characteristic_length for _, i in items]
-    for length in dict.fromkeys(lengths):
-        group = [m for m, g in enumerate(lengths) if g == length]
-        for m, Wl in zip(group, sm.wrench_basis(padded[group], sm.scaling(length))):
+    for members in _groups(keys):
+        free, _ = solve.free_motion_columns([loaded[p][i].parts for p, i in (items[m] for m in members)],
+                                            [loaded[p][i].load_terms for p, i in (items[m] for m in members)])
+        W = sm.wrench_basis(free, sm.scaling(keys[members[0]][0]))
+        keep = np.linalg.norm(W, axis=1) > 0
+        for m, Wl, mask in zip(members, W, keep):
             p, i = items[m]
-            bases[p][i] = Wl[:, np.linalg.norm(Wl, axis=0) > 0]
+            bases[p][i] = Wl[:, mask]
     return [np.hstack(b) if b else np.zeros((6, 0)) for b in bases]
 
 

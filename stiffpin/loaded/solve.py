@@ -526,7 +526,7 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
                 if it == 1 and N_i.shape[1] == 0 and starts[i].rigid_basis is None and held[i] == starts[i].rank_held:
                     out[i] = starts[i]  # at the solution: near a bifurcation the steps stay at the round-off floor
                 else:
-                    out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, e[a] * D, D, evaluation_of(pots[i], stack, i, qm[i], rests[i]), rests[i],
+                    out[i] = _pinned(qm[i], w[i], it, N_i, e[a] * D, D, evaluation_of(pots[i], stack, i, qm[i], rests[i]), rests[i],
                                      gravity, held[i], targets[i])
             moving = group[~at_root]
             if not moving.size:
@@ -570,7 +570,7 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             errors = endpoint_error(targets[final], stack[3][final])
             for f, i in enumerate(final):
                 _, N_i, held[i] = decided[f]
-                out[i] = _pinned(qm[i].copy(), w[i].copy(), it, N_i, errors[f], D, evaluation_of(pots[i], stack, i, qm[i], rests[i]), rests[i],
+                out[i] = _pinned(qm[i], w[i], it, N_i, errors[f], D, evaluation_of(pots[i], stack, i, qm[i], rests[i]), rests[i],
                                  gravity, held[i], targets[i])
         active = fresh = sorted(going)
         if not active:
@@ -745,16 +745,23 @@ def free_motion_jacobians(parts: list, load_terms: list) -> list:
     sizes = [pp["S"].shape[0] for pp in parts]
     for size in dict.fromkeys(sizes):
         group = [i for i, z in enumerate(sizes) if z == size]
-        if size == 0:
-            for i in group:
-                out[i] = np.zeros((6, 0))
-            continue
-        S = np.array([parts[i]["S"] for i in group])
-        values, vectors = np.linalg.eigh(0.5 * (S + np.swapaxes(S, 1, 2)))
-        for i, vals, vecs in zip(group, values, vectors):
-            null = np.abs(vals) <= NEUTRAL_RTOL * max(load_terms[i], 1e-300)
-            out[i] = parts[i]["P"] @ vecs[:, null]
+        F, null = free_motion_columns([parts[i] for i in group], [load_terms[i] for i in group])
+        for i, Fi, mask in zip(group, F, null):
+            out[i] = Fi[:, mask]
     return out
+
+
+def free_motion_columns(parts: list, load_terms: list) -> tuple[np.ndarray, np.ndarray]:
+    """The free motions of chains whose S are of one size p: P z for every eigenvector z of S, zero
+    where its eigenvalue is not zero (:func:`free_motion_jacobian`'s rule), shape (k, 6, p), and
+    which columns are free, (k, p) bool.
+    """
+    S = np.array([pp["S"] for pp in parts])
+    if S.shape[1] == 0:
+        return np.zeros((len(parts), 6, 0)), np.zeros((len(parts), 0), bool)
+    values, vectors = np.linalg.eigh(0.5 * (S + np.swapaxes(S, 1, 2)))
+    null = np.abs(values) <= NEUTRAL_RTOL * np.maximum(np.asarray(load_terms, float), 1e-300)[:, None]
+    return (np.array([pp["P"] for pp in parts]) @ vectors) * null[:, None, :], null
 
 
 def stability_of(A: np.ndarray, m: int, load_terms: float, scale: np.ndarray) -> tuple[str, float]:
