@@ -368,18 +368,25 @@ def held_basis(state: State) -> tuple[np.ndarray, np.ndarray] | None:
     return _FULL_RANK if state.rank_held is not None else None
 
 
-def _rank_decisions(Jx: np.ndarray, length: float, held: list) -> list:
-    """(V, N, held) for each of a stack of columns Jx (k, 6, n): the held full-rank decision where it
-    holds (``held[i]``, the motion since, within :data:`RANK_HOLD_DRIFT`), else :func:`reachable_basis`,
-    held from here on (0.0) where the columns are full rank with margin.
+def _rank_decisions(Jx: np.ndarray, length: float, held: np.ndarray) -> tuple[list, np.ndarray]:
+    """The rank decision of each of a stack of columns Jx (k, 6, n): the held full-rank decision where
+    it holds (``held[i]``, the motion since, within :data:`RANK_HOLD_DRIFT`; NaN: none held), else
+    :func:`reachable_basis`, held from here on (0.0) where the columns are full rank with margin.
+
+    Returns
+    -------
+    bases: list, None where the columns span every twist (V = I, N empty), else (V, N); held: the
+    array after the decision.
     """
-    out = [(*_FULL_RANK, h) if h is not None and h <= RANK_HOLD_DRIFT else None for h in held]
-    todo = [i for i, o in enumerate(out) if o is None]
-    if todo:
-        bases, S = reachable_bases(Jx[todo], length)
-        for i, (V, N), sv in zip(todo, bases, S):
-            out[i] = (V, N, 0.0 if N.shape[1] == 0 and sv[-1] > FULL_RANK_MARGIN * sv[0] else None)
-    return out
+    held = np.array(held, float)
+    bases: list = [None] * len(held)
+    todo = np.flatnonzero(~(held <= RANK_HOLD_DRIFT))
+    if todo.size:
+        decided, S = reachable_bases(Jx[todo], length)
+        for i, (V, N), sv in zip(todo.tolist(), decided, S):
+            held[i] = 0.0 if N.shape[1] == 0 and sv[-1] > FULL_RANK_MARGIN * sv[0] else np.nan
+            bases[i] = None if N.shape[1] == 0 else (V, N)
+    return bases, held
 
 
 def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
@@ -486,53 +493,62 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
         return out
     nv = pot0.model.nv
     stack = (np.empty((k, nv)), np.empty((k, nv, nv)), np.empty((k, 6, nv)), np.empty((k, 4, 4)))
-    fresh = [i for i in active if evs[i] is None]
+    fresh = np.array([i for i in active if evs[i] is None], int)
     kept = [i for i in active if evs[i] is not None]
     if kept:
         for part, name in zip(stack, ("G", "A", "J", "placement")):
             part[kept] = [getattr(evs[i], name) for i in kept]
-    held = [s.rank_held for s in starts]
+    held0 = np.array([np.nan if s.rank_held is None else s.rank_held for s in starts])
+    held = held0.copy()
+    rigid_start = np.array([s.rigid_basis is not None for s in starts])
     previous = np.full(k, np.inf)
     weight = abs(gravity) * np.array([p.weight_moment for p in pots])
+    chains = by_chain(pots, range(k))
+    chain_of = np.empty(k, int)
+    for c, members in enumerate(chains):
+        chain_of[members] = c
 
     def evaluate(items):
-        for group in by_chain(pots, items):
-            for part, value in zip(stack, evaluation_stack(pots[group[0]], qm[group], rests[group], w[group], gravity)):
+        for c in np.unique(chain_of[items]).tolist():
+            group = items[chain_of[items] == c]
+            for part, value in zip(stack, evaluation_stack(pots[chains[c][0]], qm[group], rests[group], w[group], gravity)):
                 part[group] = value
 
+    def finish(i, it, basis, e):
+        return _pinned(qm[i], w[i], it, np.zeros((6, 0)) if basis is None else basis[1], e, D, evaluation_of(pots[i], stack, i, qm[i], rests[i]),
+                       rests[i], gravity, None if np.isnan(held[i]) else float(held[i]), targets[i])
+
+    act = np.array(active, int)
     for it in range(1, MAX_ITERATIONS + 1):
-        evaluate(fresh)
-        act = np.array(active)
+        if fresh.size:
+            evaluate(fresh)
         G, A, J, placement = (part[act] for part in stack)
         Gx, Jx = G[:, x], J[:, :, x]
-        decisions = _rank_decisions(Jx, length, [held[i] for i in active])
+        bases, held[act] = _rank_decisions(Jx, length, held[act])
         e = endpoint_error(targets[act], placement) / D  # scaled
         residual = np.abs(Gx).max(axis=1, initial=0.0)
         size_of_load = np.abs(w[act]).max(axis=1) * length + weight[act] + 1e-300
-        ranks = np.array([d[0].shape[1] for d in decisions])
+        ranks = np.array([6 if b is None else b[0].shape[1] for b in bases])
         final, going = [], []
         for r in np.unique(ranks).tolist():
             group = np.flatnonzero(ranks == r)
-            # a held full rank (every twist followed) has V = I: the products with it are skipped
-            identity = all(decisions[a][0] is _FULL_RANK[0] for a in group.tolist())
-            V = None if identity else np.array([decisions[a][0] for a in group])  # (g, 6, r)
+            # a full rank (every twist followed) has V = I: the products with it are skipped
+            identity = bases[group[0]] is None
+            V = None if identity else np.array([bases[a][0] for a in group])  # (g, 6, r)
             e_along = e[group] if identity else np.einsum("gar,ga->gr", V, e[group])
             at_root = (residual[group] < RESIDUAL_RTOL * size_of_load[group]) & (np.abs(e_along).max(axis=1, initial=0.0) < STEP_TOLERANCE)
             if it == 1:
                 at_root &= reused[act[group]]
             for a in group[at_root].tolist():
-                i = active[a]
-                _, N_i, held[i] = decisions[a]
-                if it == 1 and N_i.shape[1] == 0 and starts[i].rigid_basis is None and held[i] == starts[i].rank_held:
+                i = act[a]
+                same_held = held[i] == held0[i] or (np.isnan(held[i]) and np.isnan(held0[i]))
+                if it == 1 and bases[a] is None and not rigid_start[i] and same_held:
                     out[i] = starts[i]  # at the solution: near a bifurcation the steps stay at the round-off floor
                 else:
-                    out[i] = _pinned(qm[i], w[i], it, N_i, e[a] * D, D, evaluation_of(pots[i], stack, i, qm[i], rests[i]), rests[i],
-                                     gravity, held[i], targets[i])
+                    out[i] = finish(i, it, bases[a], e[a] * D)
             moving = group[~at_root]
             if not moving.size:
                 continue
-            for a in moving.tolist():
-                held[active[a]] = decisions[a][2]
             g = len(moving)
             Vm = None if identity else V[~at_root]
             JV = Jx[moving] / D[:, None] if identity else np.swapaxes(Vm, 1, 2) @ (Jx[moving] / D[:, None])  # (g, r, n): the scaled twists along V
@@ -549,31 +565,27 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             items = act[moving]
             dv = np.zeros((g, nv))
             dv[:, x] = sol[:, :n]
-            position = {i: b for b, i in enumerate(items.tolist())}
-            for chain_items in by_chain(pots, items.tolist()):
-                rows = [position[i] for i in chain_items]
-                qm[chain_items] = integrated(pots[chain_items[0]], qm[chain_items], dv[rows])
+            for c in np.unique(chain_of[items]).tolist():
+                rows = chain_of[items] == c
+                qm[items[rows]] = integrated(pots[chains[c][0]], qm[items[rows]], dv[rows])
             w[items] = w[items] - (sol[:, n:] if identity else np.einsum("gar,gr->ga", Vm, sol[:, n:])) / D  # a scaled wrench along V: F = D^-1 F_s
             moved = np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0)
+            held[items] += moved  # NaN (none held) stays NaN
             sizes = np.maximum(moved, np.abs(rhs[:, n:]).max(axis=1, initial=0.0))
             done = (sizes < STEP_TOLERANCE) | converged(sizes, previous[items])
             on = ~done & np.isfinite(sizes) & (sizes <= 0.5)
             previous[items[on]] = sizes[on]
-            for b, i in enumerate(items.tolist()):
-                if held[i] is not None:
-                    held[i] += float(moved[b])
-            final += items[done].tolist()
-            going += items[on].tolist()
-        if final:
+            final.append(items[done])
+            going.append(items[on])
+        final = np.concatenate(final) if final else np.zeros(0, int)
+        if final.size:
             evaluate(final)
-            decided = _rank_decisions(stack[2][final][:, :, x], length, [held[i] for i in final])
+            decided, held[final] = _rank_decisions(stack[2][final][:, :, x], length, held[final])
             errors = endpoint_error(targets[final], stack[3][final])
-            for f, i in enumerate(final):
-                _, N_i, held[i] = decided[f]
-                out[i] = _pinned(qm[i], w[i], it, N_i, errors[f], D, evaluation_of(pots[i], stack, i, qm[i], rests[i]), rests[i],
-                                 gravity, held[i], targets[i])
-        active = fresh = sorted(going)
-        if not active:
+            for i, basis, error in zip(final.tolist(), decided, errors):
+                out[i] = finish(i, it, basis, error)
+        act = fresh = np.sort(np.concatenate(going)) if going else np.zeros(0, int)
+        if not act.size:
             break
     return out
 
