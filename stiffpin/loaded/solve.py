@@ -483,12 +483,12 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
     targets = np.asarray(targets, float)
     evs = kept_evaluations(starts, w, gravity, rests)
     reused = np.array([ev is not None for ev in evs])
-    active = []
-    for i, s in enumerate(starts):
-        if reused[i] and s.rigid_basis is None and s.target is not None and same_array(s.target, targets[i]):
-            out[i] = s  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
-        else:
-            active.append(i)
+    solved = [i for i, s in enumerate(starts) if reused[i] and s.rigid_basis is None and s.target is not None]
+    if solved:  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
+        solved = [i for i, same in zip(solved, _same_rows([starts[i].target for i in solved], [targets[i] for i in solved])) if same]
+    for i in solved:
+        out[i] = starts[i]
+    active = [i for i in range(k) if out[i] is None]
     if not active:
         return out
     nv = pot0.model.nv
