@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import stiffpin
+from stiffpin import kernels
 from stiffpin.loaded import parallel, serial, solve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -184,3 +185,144 @@ def test_the_held_full_rank_decision_is_the_decision_from_the_columns():
         s = solve.pinned_equilibrium(p, r, start.T, 0.0, solve.State(r.copy(), np.zeros(6)))
         N = solve.reachable_basis(p.evaluate(s.qm, r, s.wrench, 0.0, hessian=False).J[:, p.x_cols], p.chain.characteristic_length)[1]
         assert (s.rank_held is None) == (N.shape[1] > 0)
+
+
+# -- the batch's first trial: what it finishes in lock-step, what it hands back --------------------
+
+BACKENDS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(not kernels.available(), reason="numba not installed"))]
+
+
+def _tripod(tmp_path, backend):
+    from models.zoo import beam_tripod
+
+    path = tmp_path / "tripod.urdf"
+    path.write_text(beam_tripod.build())
+    return stiffpin.load(path, backend=backend), beam_tripod
+
+
+def trial_finishes(robot, poses, W, gravity=0.0, tcp=None) -> list:
+    """Which items (reachable poses) the batch's first trial finishes, not handing them back to
+    the loading path (:func:`stiffpin.loaded.parallel.first_trials`)."""
+    Q, ok, _ = robot.inverse_kinematics_many(poses, on_failure="nan")
+    point = robot.tool_point(None, tcp)
+    trials = parallel.first_trials(robot, list(Q[ok]), np.asarray(W, float)[ok], float(gravity), None if point is None else point.offset)
+    done = np.zeros(len(poses), bool)
+    done[np.flatnonzero(ok)] = [t is not None for t in trials]
+    return done.tolist()
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_first_trial_finishes_gough_b_poses_as_the_path_does(backend):
+    """Twelve poses within ±5 cm and ±0.05 rad under 10 kN and side loads, one with its own weight:
+    every item is finished by the lock-step trial and equals the
+    single equilibrium to 1e-10."""
+    robot = stiffpin.load(MODELS / "gough_b.urdf", backend=backend)
+    rng = np.random.default_rng(29)
+    poses = np.zeros((12, 6))
+    poses[:, :3] = rng.uniform(-0.05, 0.05, (12, 3))
+    poses[:, 2] += 0.8
+    poses[:, 3:] = rng.uniform(-0.05, 0.05, (12, 3))
+    W = np.zeros((12, 6))
+    W[:, :3] = rng.uniform(-2e3, 2e3, (12, 3))
+    W[:, 2] -= 1e4
+    W[:, 3:] = rng.uniform(-100, 100, (12, 3))
+    results = one_at_a_time(robot, [{"pose": p} for p in poses], W)
+    assert all(trial_finishes(robot, poses, W))
+    batch = robot.equilibrium_many(poses=poses, wrench=W)
+    assert_batch_is_each_equilibrium(batch, results, robot.nq)
+    assert batch.stable.all()
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_first_trial_finishes_the_tripod_with_gravity_at_a_tool_point(backend, tmp_path):
+    """The tube tripod (a 3-RPS: passive revolute and spherical joints) at three poses, pressed and
+    pushed sideways at a tool point with its own weight: finished by the trial, each the single
+    equilibrium to 1e-10."""
+    robot, beam_tripod = _tripod(tmp_path, backend)
+    poses = np.array([beam_tripod.reachable_pose(0.40, 0.0, 0.0), beam_tripod.reachable_pose(0.41, 0.03, -0.02),
+                      beam_tripod.reachable_pose(0.39, -0.02, 0.04)])
+    W = np.array([[0, 0, -1e3, 0, 0, 0], [200, -100, -500, 5, 0, 0], [-50, 80, -800, 0, -3, 2]])
+    tcp = [0.01, 0.02, 0.05]
+    results = one_at_a_time(robot, [{"pose": p} for p in poses], W, gravity=True, tcp=tcp)
+    assert all(trial_finishes(robot, poses, W, 1.0, tcp))
+    batch = robot.equilibrium_many(poses=poses, wrench=W, gravity=True, tcp=tcp)
+    assert_batch_is_each_equilibrium(batch, results, robot.nq)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_first_trial_hands_back_what_the_path_must_decide(backend, tmp_path):
+    """The tripod's path stops at a limit point near 5.85 times 1 kN down. At 1 kN the trial
+    finishes the item; at 5 kN its one step is refused and the path gets there in smaller steps;
+    at 10 kN (past the limit point) neither finds an equilibrium: NaN; a pose out of reach reaches
+    neither. Only the first item is the trial's, and every item is the single one."""
+    robot, beam_tripod = _tripod(tmp_path, backend)
+    good = beam_tripod.reachable_pose(0.40, 0.0, 0.0)
+    far = good.copy()
+    far[2] += 5.0
+    poses = np.array([good, good, good, far])
+    W = np.array([[0, 0, -1e3, 0, 0, 0], [0, 0, -5e3, 0, 0, 0], [0, 0, -1e4, 0, 0, 0], [0, 0, -1e3, 0, 0, 0]])
+    results = one_at_a_time(robot, [{"pose": p} for p in poses], W)
+    assert [r is None for r in results] == [False, False, True, True]
+    assert results[1].load_steps > 1
+    assert trial_finishes(robot, poses, W) == [True, False, False, False]
+    batch = robot.equilibrium_many(poses=poses, wrench=W, on_failure="nan")
+    assert_batch_is_each_equilibrium(batch, results, robot.nq)
+    assert batch.stable.tolist() == [True, True, False, False]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_pinned_solves_in_lock_step_are_each_pinned_solve(backend):
+    """Gough B's six legs pinned 2 mm and 5 mrad off at four poses, from their rests, under gravity:
+    pinned_equilibria over the 24 items (the lanes' evaluations on numba) is each item's
+    pinned_equilibrium (Pinocchio's kinematics) to round-off; a NaN target fails alone."""
+    import pinocchio as pin
+
+    robot = stiffpin.load(MODELS / "gough_b.urdf", backend=backend)
+    poses = np.array([[0.01, 0.02, 0.8, 0, 0, 0], [-0.03, 0.0, 0.79, 0.02, 0, 0], [0.0, -0.04, 0.81, 0, -0.03, 0.05], [0.02, 0.02, 0.8, 0, 0, -0.04]])
+    Q = robot.inverse_kinematics_many(poses)[0]
+    pots, rests, targets = [], [], []
+    for q in Q:
+        for leg in robot.legs:
+            pot = serial.potential(leg.chain)
+            rest = leg.chain.space.from_user(q[None])[0]
+            T = pot.placement(rest).copy()
+            T[:3, 3] += [0.002, -0.001, 0.0015]
+            T[:3, :3] = pin.exp3(np.array([0.005, 0.0, -0.003])) @ T[:3, :3]
+            pots.append(pot)
+            rests.append(rest)
+            targets.append(T)
+    starts = [solve.State(r.copy(), np.zeros(6)) for r in rests]
+    # one more item whose target is NaN fails alone (None), not its neighbours in the lock-step
+    batch = solve.pinned_equilibria(pots + pots[:1], rests + rests[:1], targets + [np.full((4, 4), np.nan)], 1.0, starts + starts[:1])
+    assert batch[-1] is None
+    with pytest.raises(stiffpin.EquilibriumError):
+        solve.pinned_equilibrium(pots[0], rests[0], np.full((4, 4), np.nan), 1.0, starts[0])
+    for pot, rest, T, start, got in zip(pots, rests, targets, starts, batch):
+        want = solve.pinned_equilibrium(pot, rest, T, 1.0, start)
+        assert np.abs(pin.difference(pot.model, want.qm, got.qm)).max() < 1e-12
+        assert np.abs(got.wrench - want.wrench).max() < 1e-9 * np.abs(want.wrench).max()
+        assert np.abs(got.evaluation.A - want.evaluation.A).max() < 1e-9 * np.abs(want.evaluation.A).max()
+
+
+@pytest.mark.skipif(not kernels.available(), reason="numba not installed")
+def test_the_lanes_evaluations_of_legs_with_passive_joints_are_pinocchio_s(tmp_path):
+    """The lanes' batched evaluation (kernels.loaded.evaluations) of Gough B's and the tripod's legs
+    (passive universal, revolute and spherical joints, tube springs), at seeded perturbed
+    configurations under a wrench and gravity, against the NumPy reference's Pinocchio evaluation:
+    G, A, J and the placement to 1e-12 of their size."""
+    robot, _ = _tripod(tmp_path, "numba")
+    rng = np.random.default_rng(5)
+    for legs in (stiffpin.load(MODELS / "gough_b.urdf").legs, robot.legs):
+        for leg in legs:
+            pot = serial.potential(leg.chain)
+            assert pot.lanes_kinematics is not None
+            import pinocchio as pin
+
+            rest = pin.neutral(pot.model)
+            QM = np.array([pin.integrate(pot.model, rest, 0.05 * rng.standard_normal(pot.model.nv)) for _ in range(4)])
+            W = rng.uniform(-500, 500, (4, 6))
+            G, A, J, T = solve.evaluation_stack(pot, QM, np.array([rest] * 4), W, 0.7)
+            for i in range(4):
+                want = pot.reference_evaluation(QM[i], rest, W[i], 0.7)
+                for got, ref in ((G[i], want.G), (A[i], want.A), (J[i], want.J), (T[i], want.placement)):
+                    assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()

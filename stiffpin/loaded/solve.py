@@ -558,7 +558,7 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             M[:, n:, :n] = JV
             rhs = np.concatenate([-Gx[moving], e_along[~at_root]], axis=1)
             sol = solve_many(M, rhs)
-            for b in np.flatnonzero(~(np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0) <= 0.5)).tolist():
+            for b in np.flatnonzero(~(np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0) <= 0.5) & np.all(np.isfinite(sol), axis=1)).tolist():
                 # a leg's self-motion (a spin about its own line) is a null direction of M: least
                 # squares leaves it where it is (the inverse kinematics holds it at its reference)
                 sol[b] = np.linalg.lstsq(M[b], rhs[b], rcond=1e-12)[0]
@@ -611,7 +611,8 @@ def solve_many(M: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.array([solve_or_lstsq(Mi, bi) for Mi, bi in zip(M, b)])
     x = x[..., 0] if vector else x
     for i in np.flatnonzero(~np.all(np.isfinite(x.reshape(len(x), -1)), axis=1)):
-        x[i] = np.linalg.lstsq(M[i], b[i], rcond=None)[0]
+        if np.all(np.isfinite(M[i])) and np.all(np.isfinite(b[i])):  # a NaN system stays NaN: its item fails
+            x[i] = np.linalg.lstsq(M[i], b[i], rcond=None)[0]
     return x
 
 
