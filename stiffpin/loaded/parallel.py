@@ -136,12 +136,14 @@ def leg_tangent(pot, rest, state: solve.State, gravity: float) -> LegTangent:
     return leg_tangents([pot], [rest], [state], gravity)[0]
 
 
-def leg_tangents(pots, rests, states, gravity: float) -> list:
+def leg_tangents(pots, rests, states, gravity: float, solved: bool = False) -> list:
     """:func:`leg_tangent` of legs of one :func:`~stiffpin.loaded.solve.chain_shape` at many pinned
     states (each with its potential and rest), the tangents in one batched
-    :func:`stiffpin.loaded.solve.tangent_stiffnesses`.
+    :func:`stiffpin.loaded.solve.tangent_stiffnesses`. ``solved``: the states are as
+    :func:`~stiffpin.loaded.solve.pinned_equilibria` returned them under ``gravity``, each with its
+    evaluation there (its postcondition).
     """
-    evs = solve.kept_evaluations(states, [s.wrench for s in states], gravity, rests)
+    evs = [s.evaluation for s in states] if solved else solve.kept_evaluations(states, [s.wrench for s in states], gravity, rests)
     missing = [i for i, ev in enumerate(evs) if ev is None]
     for group in solve.by_chain(pots, missing):
         pot = pots[group[0]]
@@ -198,7 +200,8 @@ def _legs_at_many(pots, rests, Ts, gravity, leg_states, analyses) -> list:
                 else:
                     need.append((p, i))
         if need:
-            for (p, i), lt in zip(need, leg_tangents([pots[i] for _, i in need], [rests[p][i] for p, i in need], [states[p][i] for p, i in need], gravity)):
+            for (p, i), lt in zip(need, leg_tangents([pots[i] for _, i in need], [rests[p][i] for p, i in need], [states[p][i] for p, i in need], gravity,
+                                                     solved=True)):
                 loaded[p][i] = lt
     return [None if failed[p] else (states[p], loaded[p]) for p in range(k)]
 
@@ -618,20 +621,20 @@ def equilibrium_batch(robot, items, wrenches, gravity=False, frame=None, referen
     for i in todo:
         checked_wrench(wrenches[i])
     trials = first_trials(robot, [commands[i] for i in todo], wrenches[todo], g, tool)
+    found = {}
     for i, trial in zip(todo, trials):
-        qv = commands[i]
         try:
-            solved = _solve(robot, qv, wrenches[i], g, tool) if trial is None else trial
+            found[i] = _solve(robot, commands[i], wrenches[i], g, tool) if trial is None else trial
         except StiffpinError:
             if on_failure == "raise":
                 raise
-            continue
-        view = _at_tool(solved, wrenches[i], tool, robot.characteristic_length)
+    views = _at_tools(list(found.values()), [wrenches[i] for i in found], tool, robot.characteristic_length)
+    for (i, solved), view in zip(found.items(), views):
         placements[i], deflections[i], K[i] = view.T, view.deflection, view.K_t
         if view.compliance is not None:
             C[i] = view.compliance
         stable[i] = view.status != "unstable"
-        configurations[i] = _loaded_configuration(robot, qv, solved.state.legs)
+        configurations[i] = _loaded_configuration(robot, commands[i], solved.state.legs)
     found = ~np.isnan(configurations[:, 0]) if robot.nq else np.zeros(n, bool)
     within = np.zeros(n, bool)
     within[found] = _within_limits(robot, configurations[found])
@@ -723,20 +726,37 @@ class _ToolView:
 
 def _at_tool(solved: _Solved, w, tool, length) -> _ToolView:
     """The platform's tangent (classified on the path) moved to the tool point: twists
-    t_tool = X t, wrenches F = X^T F_tool (eq. (6), X from the platform origin to the tool).
+    t_tool = X t, wrenches F = X^T F_tool (eq. (6), X from the platform origin to the tool). One
+    item of :func:`_at_tools`.
     """
-    state = solved.state
-    tangent = state.tangent
-    if tangent is None:
-        tangent = platform_analysis(solved.pots, state.legs, state.loaded, length, tool_load(state.T, tool, w)[1])
-    T, T0 = (state.T, solved.start.T) if tool is None else (state.T @ tool, solved.start.T @ tool)
-    X = point_transfer(state.T[:3, 3] - T[:3, 3])
+    return _at_tools([solved], [w], tool, length)[0]
+
+
+def _at_tools(solveds: list, wrenches: list, tool, length) -> list:
+    """:func:`_at_tool` of many equilibria (each with its wrench), the transfers in batched calls."""
+    if not solveds:
+        return []
+    tangents = []
+    for solved, w in zip(solveds, wrenches):
+        state = solved.state
+        tangent = state.tangent
+        if tangent is None:
+            tangent = platform_analysis(solved.pots, state.legs, state.loaded, length, tool_load(state.T, tool, w)[1])
+        tangents.append(tangent)
+    T_platform, T0 = np.array([s.state.T for s in solveds]), np.array([s.start.T for s in solveds])
+    T, T0 = (T_platform, T0) if tool is None else (T_platform @ tool, T0 @ tool)
+    X = point_transfer(T_platform[:, :3, 3] - T[:, :3, 3])
     Xinv = np.linalg.inv(X)
-    rigid = X @ tangent.rigid
-    rigid = rigid / np.linalg.norm(rigid, axis=0) if rigid.size else rigid
-    compliance = None if tangent.compliance is None else X @ tangent.compliance @ X.T
-    return _ToolView(T, T0, solve.endpoint_error(T, T0), Xinv.T @ tangent.K_t @ Xinv, compliance, rigid, Xinv.T @ tangent.W,
-                     tangent.status, tangent.smallest)
+    XinvT = np.swapaxes(Xinv, 1, 2)
+    K = XinvT @ np.array([t.K_t for t in tangents]) @ Xinv
+    deflections = solve.endpoint_error(T, T0)
+    out = []
+    for p, tangent in enumerate(tangents):
+        rigid = X[p] @ tangent.rigid
+        rigid = rigid / np.linalg.norm(rigid, axis=0) if rigid.size else rigid
+        compliance = None if tangent.compliance is None else X[p] @ tangent.compliance @ X[p].T
+        out.append(_ToolView(T[p], T0[p], deflections[p], K[p], compliance, rigid, XinvT[p] @ tangent.W, tangent.status, tangent.smallest))
+    return out
 
 
 def _within_limits(robot, Q: np.ndarray) -> np.ndarray:
