@@ -138,9 +138,7 @@ class ChainPotential:
 
     @functools.cached_property
     def free_scale(self) -> np.ndarray:
-        """Per free coordinate (``x_cols``), 1/l for translations, else 1 (:func:`stiffpin.loaded.solve.coordinate_scale`)."""
-        from stiffpin.loaded.solve import coordinate_scale
-
+        """Per free coordinate (``x_cols``), 1/l for translations, else 1 (:func:`coordinate_scale`)."""
         return readonly(coordinate_scale(self, self.x_cols))
 
     @property
@@ -277,6 +275,23 @@ class ChainPotential:
         loaded.chain_potential(np.ascontiguousarray(S), np.ascontiguousarray(M.translation), w, np.asarray(delta, float).reshape(nv), diag, cols, iqs, Ks,
                                np.array(qm, float), SPRING_HESSIAN_STEP, joint_of, parents, frame_joint, in_support, hessian, G, A, J)
         return Evaluation(G, A if hessian else None, J, M.homogeneous, delta[self.chain.theta_cols])
+
+
+def coordinate_scale(pot, x_cols: np.ndarray) -> np.ndarray:
+    """Per free coordinate, 1/l for translations (link springs' tx..tz, prismatic joints), else 1."""
+    length = pot.chain.characteristic_length
+    out = np.ones(len(x_cols))
+    trans = set()
+    for col, _, _ in pot.link_blocks:
+        trans.update((col, col + 1, col + 2))
+    for j in range(1, pot.model.njoints):
+        joint = pot.model.joints[j]
+        if joint.nv == 1 and "P" in joint.shortname().replace("JointModel", "")[:2]:
+            trans.add(int(joint.idx_v))
+    for i, c in enumerate(x_cols):
+        if int(c) in trans:
+            out[i] = 1.0 / length
+    return out
 
 
 def link_spring(xyzquat: np.ndarray, K: np.ndarray, hessian: bool) -> tuple[np.ndarray, np.ndarray | None]:

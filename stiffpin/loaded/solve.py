@@ -119,23 +119,6 @@ def solve_or_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.lstsq(A, b, rcond=None)[0]
 
 
-def coordinate_scale(pot, x_cols: np.ndarray) -> np.ndarray:
-    """Per free coordinate, 1/l for translations (link springs' tx..tz, prismatic joints), else 1."""
-    length = pot.chain.characteristic_length
-    out = np.ones(len(x_cols))
-    trans = set()
-    for col, _, _ in pot.link_blocks:
-        trans.update((col, col + 1, col + 2))
-    for j in range(1, pot.model.njoints):
-        joint = pot.model.joints[j]
-        if joint.nv == 1 and "P" in joint.shortname().replace("JointModel", "")[:2]:
-            trans.add(int(joint.idx_v))
-    for i, c in enumerate(x_cols):
-        if int(c) in trans:
-            out[i] = 1.0 / length
-    return out
-
-
 #: The corrector's first step, in scaled coordinates [rad, m / characteristic length], at most
 #: this when it follows the path: a larger one would leave it for another branch.
 MAX_CORRECTION = 0.25
