@@ -342,6 +342,7 @@ FULL_RANK_MARGIN = 1e-2
 #: characteristic length]: its later iterations and solves skip the rank decision.
 RANK_HOLD_DRIFT = 1e-3
 _FULL_RANK = (np.eye(6), np.zeros((6, 0)))
+_NO_TWISTS = _FULL_RANK[1]
 
 
 def held_basis(state: State) -> tuple[np.ndarray, np.ndarray] | None:
@@ -498,8 +499,10 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
                 part[group] = value
 
     def finish(i, it, basis, e):
-        return _pinned(qm[i], w[i], it, np.zeros((6, 0)) if basis is None else basis[1], e, D, evaluation_of(pots[i], stack, i, qm[i], rests[i]),
-                       rests[i], gravity, None if np.isnan(held[i]) else float(held[i]), targets[i])
+        h = float(held[i])
+        q, rest = qm[i], rests[i]
+        return _pinned(q, w[i], it, _NO_TWISTS if basis is None else basis[1], e, D, evaluation_of(pots[i], stack, i, q, rest), rest, gravity,
+                       None if h != h else h, targets[i])  # h != h: NaN, no rank held
 
     act = np.array(active, int)
     for it in range(1, MAX_ITERATIONS + 1):
