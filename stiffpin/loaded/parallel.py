@@ -95,7 +95,7 @@ def platform_analysis(pots, leg_states, loaded, length, G=None) -> PlatformTange
 
 def platform_analyses(pots, leg_states, loaded, length, Gs) -> list:
     """:func:`platform_analysis` at many poses (each with its legs' states, loaded states and load
-    term), the legs' parts (:func:`_wrench_bases`, :func:`_legs_at_minimum`) over the poses batched.
+    term), the legs' parts (:func:`_wrench_bases`, :func:`_legs_at_minimum_many`) over the poses batched.
     """
     chains = [p.chain for p in pots]
     Ws = _wrench_bases(chains, loaded)
@@ -397,7 +397,7 @@ def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str,
 
 
 def _platform_stability(legs_smallest: float, leg_buckled: bool, K_t, W, length, motions=None) -> tuple[str, float]:
-    """:func:`platform_stability` from the legs' verdict (:func:`_legs_at_minimum`); without rigid
+    """:func:`platform_stability` from the legs' verdict (:func:`_legs_at_minimum_many`); without rigid
     twists one pose of :func:`_platform_stabilities`.
     """
     if motions is None or motions.shape[1] >= 6:
@@ -451,18 +451,12 @@ def _platform_stabilities(legs, K_ts, Ws, length) -> list:
     return out
 
 
-def _legs_at_minimum(pots, loaded) -> tuple[float, bool]:
-    """Each pinned leg's symmetric loaded Hessian on the motions that keep its tip still (null(J),
-    scaled coordinates): the smallest eigenvalue over the legs, and whether one is negative beyond
-    round-off. One pose of :func:`_legs_at_minimum_many`.
-    """
-    return _legs_at_minimum_many(pots, [loaded])[0]
-
-
 def _legs_at_minimum_many(pots, loaded) -> list:
-    """:func:`_legs_at_minimum` at many poses (each its legs' loaded states): the legs of one shape
-    (:func:`~stiffpin.loaded.solve.chain_shape`), over every pose, through each factorization in one
-    batched call. Per pose (smallest, buckled).
+    """Each pinned leg's symmetric loaded Hessian on the motions that keep its tip still (null(J),
+    scaled coordinates), at many poses (each its legs' loaded states): per pose the smallest
+    eigenvalue over its legs, and whether one is negative beyond round-off. The legs of one shape
+    (:func:`~stiffpin.loaded.solve.chain_shape`), over every pose, go through each factorization
+    in one batched call.
     """
     items = [(p, i) for p in range(len(loaded)) for i in range(len(pots))]
     smallest, buckled = np.full(len(loaded), np.inf), np.zeros(len(loaded), bool)
@@ -797,17 +791,11 @@ def start_state(pots, rests) -> PlatformState:
     return PlatformState(T0, legs, 0.0)
 
 
-def _wrench_basis(chains, loaded) -> np.ndarray:
-    """The wrenches the legs resist (each leg's :func:`stiffpin.stiffness.wrench_basis` of its
-    free motions), side by side, shape (6, r). One pose of :func:`_wrench_bases`.
-    """
-    return _wrench_bases(chains, [loaded])[0]
-
-
 def _wrench_bases(chains, loaded) -> list:
-    """:func:`_wrench_basis` at many poses (each its legs' loaded states): the legs of one length
-    and one number of passive joints, over every pose, in one batched call, their free-motion
-    columns zero where not free (zero columns join no basis).
+    """The wrenches the legs resist (each leg's :func:`stiffpin.stiffness.wrench_basis` of its free
+    motions), side by side, shape (6, r), at many poses (each its legs' loaded states): the legs of
+    one length and one number of passive joints, over every pose, in one batched call, their
+    free-motion columns zero where not free (zero columns join no basis).
     """
     items = [(p, i) for p in range(len(loaded)) for i in range(len(chains))]
     keys = [(chains[i].characteristic_length, loaded[p][i].parts["S"].shape[0]) for p, i in items]

@@ -104,11 +104,6 @@ def _same_rows(a: list, b: list) -> np.ndarray:
     return np.all((A == B).reshape(len(a), -1), axis=1)
 
 
-def same_array(a: np.ndarray, b: np.ndarray) -> bool:
-    """Whether two arrays have the same shape and entries (``np.array_equal`` on arrays, at a fraction of its cost)."""
-    return a.shape == b.shape and bool((a == b).all())
-
-
 def solve_or_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     try:
         x = np.linalg.solve(A, b)
