@@ -243,6 +243,43 @@ def test_planar_arm_critical_load_is_the_same_force_at_every_scale():
     assert np.ptp(forces) < 1e-8 * forces.mean()
 
 
+def test_ur5_far_loads_are_followed_and_no_limit_point_is_reported_where_the_hessian_is_regular():
+    """The UR5 (6-D link springs) pushed along (0, -20, 50)/|.|: its path stays stable however far
+    it is followed (the springs' smallest eigenvalue stays 5000), so no scale of the load may
+    report a limit point. Before: "limit points" at lambda * P = 8.65e8, 7.92e8, 7.83e8, 9.27e8,
+    8.17e8 N for P = 1e6 ... 1e10, where Newton's fixed round-off floor (1e-9) refused every
+    corrector 10^2 away from rest while the Hessian was regular."""
+    import pinocchio as pin
+    from loaded_oracle import ChainOracle
+
+    from stiffpin.loaded.serial import chain_equilibrium, potential
+
+    robot = stiffpin.load(MODELS / "ur5.stiffpin.xml")
+    q = np.array([-0.64, -1.48, 1.96, -2.05, -1.57, -2.21])
+    d = np.array([0.0, -20.0, 50.0, 0.0, 0.0, 0.0]) / np.hypot(20.0, 50.0)
+    kinds = [robot.critical_load(q, wrench=P * d).kind for P in 10.0 ** np.arange(6, 11)]
+    assert "limit point" not in kinds and kinds[:2] == ["none", "none"], kinds
+    # beyond the former false limit point: the stable equilibrium, against the independent oracle
+    wrench = 1e9 * d
+    result = robot.equilibrium(q, wrench=wrench)
+    assert result.stability == "stable" and result.smallest_eigenvalue == pytest.approx(5000.0, rel=1e-6)
+    chain = robot.chain()
+    qm_rest = chain.space.from_user(robot.configuration(q)[None])[0]
+    loaded, _ = chain_equilibrium(potential(chain), qm_rest, wrench, 0.0)
+    oracle = ChainOracle(chain, qm_rest)
+    u = pin.difference(chain.model, qm_rest, loaded.state.qm)[oracle.cols]
+    assert np.abs(u).max() > 100.0  # far from rest: where the fixed floor refused the corrector
+    J, _ = oracle.jacobian(u)
+    assert np.abs(oracle.internal_force(u) - J.T @ wrench).max() < 1e-6 * np.abs(wrench).max()
+    np.testing.assert_allclose(oracle.tip(u)[0], result.placement[:3, 3], rtol=0, atol=1e-9)
+    # past what double precision resolves (10^13 N): refused as unresolved, not as a limit point
+    with pytest.raises(EquilibriumError, match="round-off") as error:
+        robot.equilibrium(q, wrench=1e13 * d)
+    critical = error.value.critical
+    assert critical.kind == "unresolved" and np.isnan(critical.factor) and 0.0 < critical.bracket[0] < 1.0
+    assert "no critical load found" in critical.describe() and critical.as_dict()["factor"] is None
+
+
 # -- the passive pendulum: free at no load, it swings into line with the force ----------------------
 
 
@@ -413,6 +450,67 @@ def test_tripod_just_below_its_limit_point_is_stable_on_its_path(tmp_path):
     # beyond lambda* the path stops: no equilibrium is returned
     with pytest.raises(EquilibriumError, match="limit point"):
         robot.equilibrium(pose=pose, wrench=1.001 * star.factor * down)
+
+
+def test_eight_leg_platform_limit_point_is_the_maximum_of_its_symmetric_path():
+    """models/zoo/ups8 (eight UPS legs, two more than its degrees of freedom) pressed down at its
+    centre: by its four-fold symmetry the loading path keeps x = y = roll = pitch = 0, a curve in
+    (z, yaw). The oracle, written here from the legs' geometry alone: at each z the yaw where the
+    legs' moment about z vanishes (brentq), the load that holds the platform there F(z) = -dE/dz
+    (E the eight axial springs' energy), and its maximum (minimize_scalar): the limit load. The
+    engine's critical load is that maximum (1e-9), and just below it its platform lies on the
+    oracle's curve. (Issue 29 measured `critical=True` at 162 s on an 8-UPS; here about 1 s.)"""
+    from scipy.optimize import minimize_scalar
+
+    from models.zoo import path, ups8
+
+    k = 1e6
+    base = np.array([ups8._point(*b) for b in ups8.BASE])
+    plat = np.array([ups8._point(*t) for t in ups8.PLATFORM])  # about the platform's centre
+    rest = np.linalg.norm(plat + [0.0, 0.0, ups8.HEIGHT] - base, axis=1)
+
+    def legs(z, yaw):
+        c, s = np.cos(yaw), np.sin(yaw)
+        p = plat @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]).T
+        d = p + [0.0, 0.0, z] - base
+        length = np.linalg.norm(d, axis=1)
+        return d, k * (length - rest) / length, p  # leg vectors, tension per unit length, points
+
+    def moment_about_z(z, yaw):
+        d, t, p = legs(z, yaw)
+        return np.sum(t * (d[:, 1] * p[:, 0] - d[:, 0] * p[:, 1]))
+
+    def yaw_near(z, guess):
+        return brentq(lambda a: moment_about_z(z, a), guess - 0.02, guess + 0.02, xtol=1e-15, rtol=1e-15)
+
+    zs, yaws = np.linspace(ups8.HEIGHT, ups8.HEIGHT - 0.1, 201), [0.0]
+    for z in zs[1:]:  # the branch from home, followed in small steps of z
+        yaws.append(yaw_near(z, yaws[-1]))
+
+    def yaw_at(z):
+        return yaw_near(z, np.interp(z, zs[::-1], yaws[::-1]))
+
+    def load_at(z):
+        d, t, _ = legs(z, yaw_at(z))
+        return -np.sum(t * d[:, 2])
+
+    i = int(np.argmax([load_at(z) for z in zs]))
+    top = minimize_scalar(lambda z: -load_at(z), bracket=(zs[i + 1], zs[i], zs[i - 1]), tol=1e-12)
+    z_star, limit = top.x, -top.fun
+    robot = stiffpin.load(path("ups8"))
+    home = [0.0, 0.0, ups8.HEIGHT, 0.0, 0.0, 0.0]
+    P = 1e4
+    critical = robot.critical_load(pose=home, wrench=[0, 0, -P, 0, 0, 0])
+    assert critical.kind == "limit point"
+    assert abs(critical.factor * P - limit) < 1e-9 * limit
+    below = 0.98 * limit
+    result = robot.equilibrium(pose=home, wrench=[0, 0, -below, 0, 0, 0])
+    assert result.stability == "stable"
+    z = brentq(lambda z: load_at(z) - below, z_star, ups8.HEIGHT, xtol=1e-14)
+    T = np.asarray(result.placement)
+    np.testing.assert_allclose(T[:3, 3], [0.0, 0.0, z], rtol=0, atol=1e-9)
+    assert np.arctan2(T[1, 0], T[0, 0]) == pytest.approx(yaw_at(z), abs=1e-9)
+    assert np.abs(T[2, :2]).max() < 1e-9  # no roll, no pitch
 
 
 # -- a parallel robot with one rigid leg ------------------------------------------------------------
