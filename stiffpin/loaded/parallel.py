@@ -88,13 +88,30 @@ class PlatformTangent:
 def platform_analysis(pots, leg_states, loaded, length, G=None) -> PlatformTangent:
     """The platform's :class:`PlatformTangent` from its legs' loaded states (``G``: the load's own
     stiffness term, :func:`tool_load`); the compliance is K_t^-1 where it is stable and nothing rigid.
+    One pose of :func:`platform_analyses`.
     """
-    K_t, compliance, rigid, Z = platform_tangent(leg_states, loaded, length, G)
-    W = _wrench_basis([p.chain for p in pots], loaded)
-    status, smallest = platform_stability(pots, loaded, K_t, W, length, Z)
-    if compliance is None and Z is None and status == "stable":
-        compliance = np.linalg.inv(K_t)
-    return PlatformTangent(K_t, compliance, rigid, Z, W, status, smallest)
+    return platform_analyses(pots, [leg_states], [loaded], length, [G])[0]
+
+
+def platform_analyses(pots, leg_states, loaded, length, Gs) -> list:
+    """:func:`platform_analysis` at many poses (each with its legs' states, loaded states and load
+    term), the legs' parts (:func:`_wrench_bases`, :func:`_legs_at_minimum_many`) over the poses batched.
+    """
+    chains = [p.chain for p in pots]
+    Ws = _wrench_bases(chains, loaded)
+    legs = _legs_at_minimum_many(pots, loaded)
+    tangents = [platform_tangent(states, lts, length, G) for states, lts, G in zip(leg_states, loaded, Gs)]
+    plain = [p for p, t in enumerate(tangents) if t[3] is None]
+    verdicts = dict(zip(plain, _platform_stabilities([legs[p] for p in plain], [tangents[p][0] for p in plain], [Ws[p] for p in plain], length)))
+    for p, t in enumerate(tangents):
+        if p not in verdicts:
+            verdicts[p] = _platform_stability(*legs[p], t[0], Ws[p], length, t[3])
+    stable = [p for p in plain if tangents[p][1] is None and verdicts[p][0] == "stable"]
+    inverses = dict(zip(stable, np.linalg.inv(np.array([tangents[p][0] for p in stable])) if stable else []))
+    out = []
+    for p, (K_t, compliance, rigid, Z) in enumerate(tangents):
+        out.append(PlatformTangent(K_t, inverses.get(p, compliance), rigid, Z, Ws[p], *verdicts[p]))
+    return out
 
 
 @dataclass(frozen=True)
@@ -114,29 +131,79 @@ class LegTangent:
 
 def leg_tangent(pot, rest, state: solve.State, gravity: float) -> LegTangent:
     """The :class:`LegTangent` of a leg pinned at ``state`` (its wrench the reaction), from the
-    state's own evaluation and rank decision where it kept them.
+    state's own evaluation and rank decision where it kept them. One item of :func:`leg_tangents`.
     """
-    w = state.wrench
-    ev = state.evaluation_under(w, gravity, rest) or pot.evaluate(state.qm, rest, w, gravity)
+    return leg_tangents([pot], [rest], [state], gravity)[0]
+
+
+def leg_tangents(pots, rests, states, gravity: float, solved: bool = False) -> list:
+    """:func:`leg_tangent` of legs of one :func:`~stiffpin.loaded.solve.chain_shape` at many pinned
+    states (each with its potential and rest), the tangents in one batched
+    :func:`stiffpin.loaded.solve.tangent_stiffnesses`. ``solved``: the states are as
+    :func:`~stiffpin.loaded.solve.pinned_equilibria` returned them under ``gravity``, each with its
+    evaluation there (its postcondition).
+    """
+    evs = [s.evaluation for s in states] if solved else solve.kept_evaluations(states, [s.wrench for s in states], gravity, rests)
+    missing = [i for i, ev in enumerate(evs) if ev is None]
+    for group in solve.by_chain(pots, missing):
+        pot = pots[group[0]]
+        stack = solve.evaluation_stack(pot, [states[i].qm for i in group], [rests[i] for i in group], [states[i].wrench for i in group], gravity)
+        for f, i in enumerate(group):
+            evs[i] = solve.evaluation_of(pot, stack, f, states[i].qm, rests[i])
+    pot = pots[0]
     x = pot.x_cols
-    K_t, parts = solve.tangent_stiffness(ev.A[x][:, x], ev.J[:, x], pot.n_springs, pot.chain.characteristic_length, basis=solve.held_basis(state))
-    return LegTangent(state, ev, K_t, parts, solve.load_terms(pot, w, gravity))
+    A = np.array([ev.A for ev in evs])[:, x][:, :, x]
+    J = np.array([ev.J for ev in evs])[:, :, x]
+    tangents = solve.tangent_stiffnesses(A, J, pot.n_springs, pot.chain.characteristic_length, [solve.held_basis(s) for s in states])
+    terms = np.empty(len(states))
+    for group in solve.by_chain(pots, range(len(states))):
+        terms[group] = solve.load_terms(pots[group[0]], np.array([states[i].wrench for i in group]), gravity)
+    return [LegTangent(s, ev, K_t, parts, float(t)) for s, ev, (K_t, parts), t in zip(states, evs, tangents, terms)]
 
 
 def _legs_at(pots, rests, T, gravity, leg_states, analyses=None):
     """Each leg pinned at T under ``gravity`` from its state, and its :class:`LegTangent` there; a
     leg already at its equilibrium there (its state returned itself) keeps its tangent from ``analyses``.
+    One pose of :func:`_legs_at_many`.
     """
-    states, loaded = [], []
-    for i, (pot, rest, st) in enumerate(zip(pots, rests, leg_states)):
-        s = solve.pinned_equilibrium(pot, rest, T, gravity, st)
-        states.append(s)
-        kept = analyses[i] if analyses is not None and s is st else None
-        if kept is not None and kept.state is s and kept.evaluation is s.evaluation:
-            loaded.append(kept)
-        else:
-            loaded.append(leg_tangent(pot, rest, s, gravity))
-    return states, loaded
+    solved = _legs_at_many(pots, [rests], [T], gravity, [leg_states], [analyses])[0]
+    if solved is None:
+        raise solve.EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
+    return solved
+
+
+def _legs_at_many(pots, rests, Ts, gravity, leg_states, analyses) -> list:
+    """:func:`_legs_at` at many platform poses Ts (each with its legs' rests, states and analyses,
+    or None): the pinned solves and the tangents of the legs of one shape over every pose in
+    lock-step (:func:`stiffpin.loaded.solve.pinned_equilibria`, :func:`leg_tangents`). Per pose
+    (states, loaded), None where a leg's pinned solve failed.
+    """
+    k, L = len(Ts), len(pots)
+    states = [[None] * L for _ in range(k)]
+    failed = np.zeros(k, bool)
+    for legs in _groups([solve.chain_shape(p) for p in pots]):
+        items = [(p, i) for p in range(k) for i in legs]
+        solved = solve.pinned_equilibria([pots[i] for _, i in items], [rests[p][i] for p, i in items], [Ts[p] for p, _ in items], gravity,
+                                         [leg_states[p][i] for p, i in items])
+        for (p, i), s in zip(items, solved):
+            states[p][i] = s
+            failed[p] |= s is None
+    loaded = [[None] * L for _ in range(k)]
+    for legs in _groups([solve.chain_shape(p) for p in pots]):
+        need = []
+        for p in np.flatnonzero(~failed).tolist():
+            for i in legs:
+                s = states[p][i]
+                kept = analyses[p][i] if analyses[p] is not None and s is leg_states[p][i] else None
+                if kept is not None and kept.state is s and kept.evaluation is s.evaluation:
+                    loaded[p][i] = kept
+                else:
+                    need.append((p, i))
+        if need:
+            for (p, i), lt in zip(need, leg_tangents([pots[i] for _, i in need], [rests[p][i] for p, i in need], [states[p][i] for p, i in need], gravity,
+                                                     solved=True)):
+                loaded[p][i] = lt
+    return [None if failed[p] else (states[p], loaded[p]) for p in range(k)]
 
 
 def tool_load(T: np.ndarray, tool: np.ndarray | None, wrench: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -157,53 +224,102 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
     """Newton on the platform pose at a fixed load from ``state``; a :class:`PlatformState` (its
     ``loaded`` set) or None. ``mode`` as :func:`stiffpin.loaded.solve.newton_free`: following the
     path, the first step is at most ``solve.MAX_CORRECTION`` and the steps contract. ``tool``:
-    the wrench acts at that tool point (:func:`tool_load`).
+    the wrench acts at that tool point (:func:`tool_load`). One pose of :func:`platform_newtons`.
     """
-    T = state.T.copy()
-    leg_states, loaded = state.legs, state.loaded
-    previous = np.inf
+    return platform_newtons(pots, [rests], [wrench], gravity, [state], length, mode, tool)[0]
+
+
+def platform_newtons(pots, rests, wrenches, gravity, states, length: float, mode: str = stability.SETTLE, tool=None) -> list:
+    """:func:`platform_newton` at many poses in lock-step (each with its legs' rests, its wrench and
+    its start), the legs' solves over the poses batched (:func:`_legs_at_many`); per pose its
+    :class:`PlatformState` or None.
+    """
+    k = len(states)
+    out: list = [None] * k
+    T = [s.T.copy() for s in states]
+    leg_states, loaded = [s.legs for s in states], [s.loaded for s in states]
+    previous = np.full(k, np.inf)
     D = sm.scaling(length)
+    active = list(range(k))
     for it in range(1, (solve.SETTLE_ITERATIONS if mode == stability.SETTLE else solve.MAX_ITERATIONS) + 1):
-        try:
-            leg_states, loaded = _legs_at(pots, rests, T, gravity, leg_states, loaded)
-        except solve.EquilibriumError:
-            return None
-        load, G = tool_load(T, tool, wrench)
-        residual = load - sum(s.wrench for s in leg_states)
-        K = sum(ls.K_t for ls in loaded) - G
-        rigid = [(s, s.rigid_basis) for s in leg_states if s.rigid_basis is not None]
-        Ks = D[:, None] * K * D[None, :]
-        if rigid:
-            # legs with rigid twists: the platform moves to their tips along those twists
-            # (N_i^T dT_s = -N_i^T e_i) and they carry the rest of the load as reactions N_i rho_i
-            N = np.hstack([b for _, b in rigid])
-            k = N.shape[1]
-            M = np.zeros((6 + k, 6 + k))
-            M[:6, :6], M[:6, 6:], M[6:, :6] = Ks, N, N.T
-            sol = np.linalg.lstsq(M, np.concatenate([D * residual, -np.concatenate([s.rigid_error for s, _ in rigid])]), rcond=1e-13)[0]
-            at = 6
-            for s, b in rigid:
-                s.wrench = s.wrench + (b @ sol[at : at + b.shape[1]]) / D
-                s.evaluation = None  # it was at the wrench before the reaction
-                at += b.shape[1]
-            step = D * sol[:6]
-            gap = max(np.abs(s.rigid_error).max() for s, _ in rigid)
+        solved = _legs_at_many(pots, [rests[i] for i in active], [T[i] for i in active], gravity, [leg_states[i] for i in active],
+                               [loaded[i] for i in active])
+        going = []
+        active = [i for i, legs in zip(active, solved) if legs is not None]
+        for i, legs in zip(active, (legs for legs in solved if legs is not None)):
+            leg_states[i], loaded[i] = legs
+        steps = _platform_steps([leg_states[i] for i in active], [loaded[i] for i in active], [T[i] for i in active],
+                                [wrenches[i] for i in active], tool, D, length)
+        for i, (step, size) in zip(active, steps):
+            if size < solve.STEP_TOLERANCE or solve.converged(size, previous[i]):
+                out[i] = PlatformState(T[i], leg_states[i], states[i].factor, states[i].iterations + it, loaded=loaded[i])
+                continue
+            limit = solve.MAX_CORRECTION if it == 1 else solve.CONTRACTION * previous[i]
+            if not np.isfinite(size) or (mode == stability.FOLLOW and (size > 0.5 or (size > limit and size > solve.STAGNATION_TOLERANCE))):
+                continue
+            if size > MAX_SETTLE_STEP:  # settling: free motions move by steps the legs' pinned solves can follow
+                step, size = step * (MAX_SETTLE_STEP / size), MAX_SETTLE_STEP
+            previous[i] = size
+            T[i] = T[i].copy()
+            T[i][:3, 3] += step[:3]
+            T[i][:3, :3] = pin.exp3(step[3:]) @ T[i][:3, :3]
+            going.append(i)
+        active = going
+        if not active:
+            break
+    return out
+
+
+def _platform_steps(leg_states, loaded, Ts, wrenches, tool, D, length) -> list:
+    """:func:`_platform_step` at many poses (each its legs' states and loaded states, its pose and
+    wrench): the poses without a rigid leg in one batched least-squares solve.
+    """
+    out: list = [None] * len(Ts)
+    plain = []
+    for p, states in enumerate(leg_states):
+        if any(s.rigid_basis is not None for s in states):
+            out[p] = _platform_step(states, loaded[p], Ts[p], wrenches[p], tool, D, length)
         else:
-            step = D * np.linalg.lstsq(Ks, D * residual, rcond=1e-13)[0]
-            gap = 0.0
-        size = max(np.abs(step[:3]).max() / length, np.abs(step[3:]).max(), gap)
-        if size < solve.STEP_TOLERANCE or solve.converged(size, previous):
-            return PlatformState(T, leg_states, state.factor, state.iterations + it, loaded=loaded)
-        limit = solve.MAX_CORRECTION if it == 1 else solve.CONTRACTION * previous
-        if not np.isfinite(size) or (mode == stability.FOLLOW and (size > 0.5 or (size > limit and size > solve.STAGNATION_TOLERANCE))):
-            return None
-        if size > MAX_SETTLE_STEP:  # settling: free motions move by steps the legs' pinned solves can follow
-            step, size = step * (MAX_SETTLE_STEP / size), MAX_SETTLE_STEP
-        previous = size
-        T = T.copy()
-        T[:3, 3] += step[:3]
-        T[:3, :3] = pin.exp3(step[3:]) @ T[:3, :3]
-    return None
+            plain.append(p)
+    if plain:
+        loads = [tool_load(Ts[p], tool, wrenches[p]) for p in plain]
+        residual = np.array([f for f, _ in loads]) - np.array([[s.wrench for s in leg_states[p]] for p in plain]).sum(axis=1)
+        K = np.array([[ls.K_t for ls in loaded[p]] for p in plain]).sum(axis=1) - np.array([G for _, G in loads])
+        steps = D * solve.lstsq_many(D[:, None] * K * D[None, :], D * residual, 1e-13)
+        sizes = np.maximum(np.abs(steps[:, :3]).max(axis=1) / length, np.abs(steps[:, 3:]).max(axis=1))
+        for p, step, size in zip(plain, steps, sizes.tolist()):
+            out[p] = (step, size)
+    return out
+
+
+def _platform_step(leg_states, loaded, T, wrench, tool, D, length) -> tuple[np.ndarray, float]:
+    """The platform Newton's step (6,) [m, rad] from pose T and its size (scaled, with the rigid
+    legs' gap); a rigid leg's state takes its share of the reaction.
+    """
+    load, G = tool_load(T, tool, wrench)
+    residual = load - sum(s.wrench for s in leg_states)
+    K = sum(ls.K_t for ls in loaded) - G
+    rigid = [(s, s.rigid_basis) for s in leg_states if s.rigid_basis is not None]
+    Ks = D[:, None] * K * D[None, :]
+    if rigid:
+        # legs with rigid twists: the platform moves to their tips along those twists
+        # (N_i^T dT_s = -N_i^T e_i) and they carry the rest of the load as reactions N_i rho_i
+        N = np.hstack([b for _, b in rigid])
+        k = N.shape[1]
+        M = np.zeros((6 + k, 6 + k))
+        M[:6, :6], M[:6, 6:], M[6:, :6] = Ks, N, N.T
+        sol = np.linalg.lstsq(M, np.concatenate([D * residual, -np.concatenate([s.rigid_error for s, _ in rigid])]), rcond=1e-13)[0]
+        at = 6
+        for s, b in rigid:
+            s.wrench = s.wrench + (b @ sol[at : at + b.shape[1]]) / D
+            s.evaluation = None  # it was at the wrench before the reaction
+            at += b.shape[1]
+        step = D * sol[:6]
+        gap = max(np.abs(s.rigid_error).max() for s, _ in rigid)
+    else:
+        step = D * np.linalg.lstsq(Ks, D * residual, rcond=1e-13)[0]
+        gap = 0.0
+    return step, max(np.abs(step[:3]).max() / length, np.abs(step[3:]).max(), gap)
 
 
 class PlatformPath:
@@ -277,51 +393,98 @@ def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str,
     units, shape (6, z), see :func:`platform_tangent`; None: every twist); ``"neutral"`` when it
     has free motions.
     """
-    legs_smallest, leg_buckled = _legs_at_minimum(pots, loaded)
+    return _platform_stability(*_legs_at_minimum_many(pots, [loaded])[0], K_t, W, length, motions)
+
+
+def _platform_stability(legs_smallest: float, leg_buckled: bool, K_t, W, length, motions=None) -> tuple[str, float]:
+    """:func:`platform_stability` from the legs' verdict (:func:`_legs_at_minimum_many`); without rigid
+    twists one pose of :func:`_platform_stabilities`.
+    """
+    if motions is None or motions.shape[1] >= 6:
+        return _platform_stabilities([(legs_smallest, leg_buckled)], [K_t], [W], length)[0]
+    # rigid twists: the resisted wrenches among the motions the legs allow
     D = sm.scaling(length)
     Ks = D[:, None] * (0.5 * (K_t + K_t.T)) * D[None, :]
     U, sv, _ = np.linalg.svd(W * (1.0 / D)[:, None]) if W.size else (np.eye(6), np.zeros(0), None)
     r = int(np.sum(sv > 1e-8 * sv.max())) if sv.size else 0
-    B, full = U[:, :r], 6
-    if motions is not None and motions.shape[1] < 6:  # rigid twists: the resisted wrenches among the motions the legs allow
-        Uz, sz, _ = np.linalg.svd(motions.T @ B) if r else (np.eye(motions.shape[1]), np.zeros(0), None)
-        r = int(np.sum(sz > 1e-8 * sz.max())) if sz.size else 0
-        B, full = motions @ Uz[:, :r], motions.shape[1]
-    values = np.linalg.eigvalsh(B.T @ Ks @ B) if r else np.zeros(1)
+    Uz, sz, _ = np.linalg.svd(motions.T @ U[:, :r]) if r else (np.eye(motions.shape[1]), np.zeros(0), None)
+    r = int(np.sum(sz > 1e-8 * sz.max())) if sz.size else 0
+    B = motions @ Uz[:, :r]
+    return _verdict(np.linalg.eigvalsh(B.T @ Ks @ B) if r else np.zeros(1), r, motions.shape[1], legs_smallest, leg_buckled)
+
+
+def _verdict(values, r: int, full: int, legs_smallest: float, leg_buckled: bool) -> tuple[str, float]:
+    """The platform's stability from the eigenvalues (ascending) of its symmetric stiffness on the r
+    resisted wrenches among ``full`` motions, and the legs' verdict: unstable where a leg buckled or
+    an eigenvalue is negative beyond round-off, neutral where r < full, else stable; and the smallest.
+    """
     smallest = min(float(values[0]), legs_smallest)
     if leg_buckled or values[0] < -solve.NEUTRAL_RTOL * max(np.abs(values).max(), 1e-300):
         return "unstable", min(smallest, -0.0)
     return ("neutral" if r < full else "stable"), smallest
 
 
-def _legs_at_minimum(pots, loaded) -> tuple[float, bool]:
-    """Each pinned leg's symmetric loaded Hessian on the motions that keep its tip still (null(J),
-    scaled coordinates): the smallest eigenvalue over the legs, and whether one is negative beyond
-    round-off. Legs of one size go through each factorization in one batched call.
+def _platform_stabilities(legs, K_ts, Ws, length) -> list:
+    """:func:`_platform_stability` at many poses without rigid twists (each the legs' verdict, its
+    K_t and resisted wrenches W): the wrenches' bases (W padded with zero columns, which add zero
+    singular values only) and the reduced stiffnesses' eigenvalues in batched calls.
     """
-    motions = [None] * len(pots)
-    for members in _groups([len(p.x_cols) for p in pots]):
-        _, s, Vt = np.linalg.svd(np.stack([loaded[i].evaluation.J[:, pots[i].x_cols] for i in members]))
-        for i, si, Vti in zip(members, s, Vt):
-            Z = Vti[np.sum(si > 1e-12 * si.max()):].T
-            motions[i] = Z / pots[i].free_scale[:, None]  # the same motions in scaled coordinates
-    smallest, buckled = np.inf, False
-    for members in _groups([m.shape for m in motions]):
-        if motions[members[0]].size == 0:
-            continue
-        Q = np.linalg.qr(np.stack([motions[i] for i in members]))[0]
-        reduced = []
-        for i, Zs in zip(members, Q):
-            x, scale = pots[i].x_cols, pots[i].free_scale
-            A = loaded[i].evaluation.A[np.ix_(x, x)]
-            reduced.append(0.5 * (Zs.T @ (scale[:, None] * (A + A.T) * scale[None, :]) @ Zs))
-        for i, values in zip(members, np.linalg.eigvalsh(np.stack(reduced))):
-            smallest = min(smallest, float(values[0]))
+    k = len(K_ts)
+    if k == 0:
+        return []
+    D = sm.scaling(length)
+    K = np.array(K_ts)
+    Ks = D[:, None] * (0.5 * (K + np.swapaxes(K, 1, 2))) * D[None, :]
+    width = max(W.shape[1] for W in Ws)
+    padded = np.zeros((k, 6, max(width, 1)))
+    for p, W in enumerate(Ws):
+        padded[p, :, : W.shape[1]] = W * (1.0 / D)[:, None]
+    U, sv, _ = np.linalg.svd(padded)
+    ranks = np.sum(sv > 1e-8 * sv.max(axis=1, keepdims=True), axis=1)
+    out: list = [None] * k
+    for r in np.unique(ranks).tolist():
+        members = np.flatnonzero(ranks == r)
+        B = U[members, :, :r]
+        values = np.linalg.eigvalsh(np.swapaxes(B, 1, 2) @ Ks[members] @ B) if r else np.zeros((len(members), 1))
+        for p, vals in zip(members.tolist(), values):
+            out[p] = _verdict(vals, r, 6, *legs[p])
+    return out
+
+
+def _legs_at_minimum_many(pots, loaded) -> list:
+    """Each pinned leg's symmetric loaded Hessian on the motions that keep its tip still (null(J),
+    scaled coordinates), at many poses (each its legs' loaded states): per pose the smallest
+    eigenvalue over its legs, and whether one is negative beyond round-off. The legs of one shape
+    (:func:`~stiffpin.loaded.solve.chain_shape`), over every pose, go through each factorization
+    in one batched call.
+    """
+    items = [(p, i) for p in range(len(loaded)) for i in range(len(pots))]
+    smallest, buckled = np.full(len(loaded), np.inf), np.zeros(len(loaded), bool)
+    shapes = [solve.chain_shape(p) for p in pots]
+    for members in _groups([shapes[i] for _, i in items]):
+        x = pots[items[members[0]][1]].x_cols
+        scale = np.array([pots[items[m][1]].free_scale for m in members])  # (g, n)
+        A = np.array([loaded[p][i].evaluation.A for p, i in (items[m] for m in members)])[:, x][:, :, x]
+        J = np.array([loaded[p][i].evaluation.J for p, i in (items[m] for m in members)])[:, :, x]
+        _, s, Vt = np.linalg.svd(J)
+        ranks = np.sum(s > 1e-12 * s.max(axis=1, keepdims=True), axis=1)
+        for rank in np.unique(ranks).tolist():
+            sub = np.flatnonzero(ranks == rank)
+            if rank == len(x):
+                continue  # no motion keeps the tip still
+            Z = np.swapaxes(Vt[sub, rank:], 1, 2) / scale[sub][:, :, None]  # the same motions in scaled coordinates
+            Zs = np.linalg.qr(Z)[0]
+            As = scale[sub][:, :, None] * (A[sub] + np.swapaxes(A[sub], 1, 2)) * scale[sub][:, None, :]
+            values = np.linalg.eigvalsh(0.5 * (np.swapaxes(Zs, 1, 2) @ As @ Zs))
+            terms = np.array([loaded[items[members[b]][0]][items[members[b]][1]].load_terms for b in sub])
             # a self-motion of the leg (a spin about its own line) is neutral: its eigenvalue is
             # zero to round-off of the springs' terms, or of the load's
-            tol = max(solve.NEUTRAL_RTOL * loaded[i].load_terms, 1e-12 * np.abs(values).max())
-            buckled = buckled or bool(values[0] < -tol)
-    return smallest, buckled
+            tol = np.maximum(solve.NEUTRAL_RTOL * terms, 1e-12 * np.abs(values).max(axis=1))
+            for b, low, limit in zip(sub.tolist(), values[:, 0], tol):
+                p = items[members[b]][0]
+                smallest[p] = min(smallest[p], float(low))
+                buckled[p] = buckled[p] or bool(low < -limit)
+    return [(float(a), bool(b)) for a, b in zip(smallest, buckled)]
 
 
 def _groups(keys) -> list:
@@ -448,26 +611,76 @@ def equilibrium_batch(robot, items, wrenches, gravity=False, frame=None, referen
     placements, deflections = np.full((n, 4, 4), np.nan), np.full((n, 6), np.nan)
     K, C = np.full((n, 6, 6), np.nan), np.full((n, 6, 6), np.nan)
     stable, configurations = np.zeros(n, bool), np.full((n, robot.nq), np.nan)
-    for i, qv in enumerate(commands):
-        if qv is None:
-            continue
+    todo = [i for i, qv in enumerate(commands) if qv is not None]
+    for i in todo:
+        checked_wrench(wrenches[i])
+    trials = first_trials(robot, [commands[i] for i in todo], wrenches[todo], g, tool)
+    found = {}
+    for i, trial in zip(todo, trials):
         try:
-            solved = _solve(robot, qv, checked_wrench(wrenches[i]), g, tool)
+            found[i] = _solve(robot, commands[i], wrenches[i], g, tool) if trial is None else trial
         except StiffpinError:
             if on_failure == "raise":
                 raise
-            continue
-        view = _at_tool(solved, wrenches[i], tool, robot.characteristic_length)
+    views = _at_tools(list(found.values()), [wrenches[i] for i in found], tool, robot.characteristic_length)
+    for (i, solved), view in zip(found.items(), views):
         placements[i], deflections[i], K[i] = view.T, view.deflection, view.K_t
         if view.compliance is not None:
             C[i] = view.compliance
         stable[i] = view.status != "unstable"
-        configurations[i] = _loaded_configuration(robot, qv, solved.state.legs)
+        configurations[i] = _loaded_configuration(robot, commands[i], solved.state.legs)
     found = ~np.isnan(configurations[:, 0]) if robot.nq else np.zeros(n, bool)
     within = np.zeros(n, bool)
     within[found] = _within_limits(robot, configurations[found])
     return EquilibriumBatch(readonly(placements), readonly(deflections), readonly(K), readonly(stable), readonly(configurations),
                             readonly(C), readonly(within))
+
+
+def first_trials(robot, commands: list, wrenches: np.ndarray, gravity: float, tool) -> list:
+    """The loading path's first trial at many closed configurations (user q) under their wrenches,
+    in lock-step: what :func:`stiffpin.loaded.stability.follow` does first from each unloaded state
+    (a stable start: the whole load in one step, the corrector following the path, the stability
+    at its root) with the same functions, each over the poses batched (:func:`platform_newtons`,
+    :func:`platform_analyses`). Per item its :class:`_Solved` where the trial is accepted, None
+    where the path must decide (a start that is not stable, a corrector refused, an unstable
+    landing): :func:`_solve` then follows it, as for a single equilibrium.
+    """
+    k = len(commands)
+    if k == 0:
+        return []
+    pots = [potential(leg.chain) for leg in robot.legs]
+    length = robot.characteristic_length
+    Q = np.array(commands, float)
+    leg_rests = [leg.chain.space.from_user(Q) for leg in robot.legs]
+    rests = [[r[p] for r in leg_rests] for p in range(k)]
+    T0 = solve.evaluation_stack(pots[0], leg_rests[0], leg_rests[0], np.zeros((k, 6)), 0.0, hessian=False)[3]
+    starts = [PlatformState(T0[p], [solve.State(r.copy(), np.zeros(6)) for r in rests[p]], 0.0) for p in range(k)]
+    out: list = [None] * k
+    # the start, classified at factor 0 (PlatformPath.classify)
+    legs = _legs_at_many(pots, rests, T0, 0.0, [s.legs for s in starts], [None] * k)
+    ok = [p for p in range(k) if legs[p] is not None]
+    for p in ok:
+        starts[p].legs, starts[p].loaded = legs[p]
+    zero = np.zeros(6)
+    for p, tangent in zip(ok, platform_analyses(pots, [starts[p].legs for p in ok], [starts[p].loaded for p in ok], length,
+                                                 [tool_load(starts[p].T, tool, zero)[1] for p in ok])):
+        starts[p].tangent = tangent
+    ok = [p for p in ok if starts[p].tangent.status == "stable"]  # a neutral start settles (the path's SETTLE mode)
+    # the whole load in one step, the predictor the start itself (PlatformPath.correct at factor 1)
+    trial = [PlatformState(starts[p].T, starts[p].legs, 1.0, 0, loaded=starts[p].loaded) for p in ok]
+    solved = platform_newtons(pots, [rests[p] for p in ok], [wrenches[p] for p in ok], gravity, trial, length, stability.FOLLOW, tool)
+    ok, states = [p for p, st in zip(ok, solved) if st is not None], [st for st in solved if st is not None]
+    tangents = platform_analyses(pots, [st.legs for st in states], [st.loaded for st in states], length,
+                                 [tool_load(st.T, tool, wrenches[p])[1] for p, st in zip(ok, states)])
+    for p, state, tangent in zip(ok, states, tangents):
+        if tangent.status == "unstable":
+            continue
+        state.tangent = tangent
+        start = stability.PathPoint(0.0, starts[p], starts[p].tangent.status, starts[p].tangent.smallest)
+        end = stability.PathEnd(stability.PathPoint(1.0, state, tangent.status, tangent.smallest), start, None, 1, state.iterations)
+        state.load_steps = 1
+        out[p] = _Solved(commands[p], pots, rests[p], starts[p], state, end, PlatformPath(pots, rests[p], wrenches[p], gravity, length, tool))
+    return out
 
 
 def _batch_commands(robot, items, reference, on_failure) -> list:
@@ -507,20 +720,37 @@ class _ToolView:
 
 def _at_tool(solved: _Solved, w, tool, length) -> _ToolView:
     """The platform's tangent (classified on the path) moved to the tool point: twists
-    t_tool = X t, wrenches F = X^T F_tool (eq. (6), X from the platform origin to the tool).
+    t_tool = X t, wrenches F = X^T F_tool (eq. (6), X from the platform origin to the tool). One
+    item of :func:`_at_tools`.
     """
-    state = solved.state
-    tangent = state.tangent
-    if tangent is None:
-        tangent = platform_analysis(solved.pots, state.legs, state.loaded, length, tool_load(state.T, tool, w)[1])
-    T, T0 = (state.T, solved.start.T) if tool is None else (state.T @ tool, solved.start.T @ tool)
-    X = point_transfer(state.T[:3, 3] - T[:3, 3])
+    return _at_tools([solved], [w], tool, length)[0]
+
+
+def _at_tools(solveds: list, wrenches: list, tool, length) -> list:
+    """:func:`_at_tool` of many equilibria (each with its wrench), the transfers in batched calls."""
+    if not solveds:
+        return []
+    tangents = []
+    for solved, w in zip(solveds, wrenches):
+        state = solved.state
+        tangent = state.tangent
+        if tangent is None:
+            tangent = platform_analysis(solved.pots, state.legs, state.loaded, length, tool_load(state.T, tool, w)[1])
+        tangents.append(tangent)
+    T_platform, T0 = np.array([s.state.T for s in solveds]), np.array([s.start.T for s in solveds])
+    T, T0 = (T_platform, T0) if tool is None else (T_platform @ tool, T0 @ tool)
+    X = point_transfer(T_platform[:, :3, 3] - T[:, :3, 3])
     Xinv = np.linalg.inv(X)
-    rigid = X @ tangent.rigid
-    rigid = rigid / np.linalg.norm(rigid, axis=0) if rigid.size else rigid
-    compliance = None if tangent.compliance is None else X @ tangent.compliance @ X.T
-    return _ToolView(T, T0, solve.endpoint_error(T, T0), Xinv.T @ tangent.K_t @ Xinv, compliance, rigid, Xinv.T @ tangent.W,
-                     tangent.status, tangent.smallest)
+    XinvT = np.swapaxes(Xinv, 1, 2)
+    K = XinvT @ np.array([t.K_t for t in tangents]) @ Xinv
+    deflections = solve.endpoint_error(T, T0)
+    out = []
+    for p, tangent in enumerate(tangents):
+        rigid = X[p] @ tangent.rigid
+        rigid = rigid / np.linalg.norm(rigid, axis=0) if rigid.size else rigid
+        compliance = None if tangent.compliance is None else X[p] @ tangent.compliance @ X[p].T
+        out.append(_ToolView(T[p], T0[p], deflections[p], K[p], compliance, rigid, XinvT[p] @ tangent.W, tangent.status, tangent.smallest))
+    return out
 
 
 def _within_limits(robot, Q: np.ndarray) -> np.ndarray:
@@ -561,23 +791,24 @@ def start_state(pots, rests) -> PlatformState:
     return PlatformState(T0, legs, 0.0)
 
 
-def _wrench_basis(chains, loaded) -> np.ndarray:
-    """The wrenches the legs resist (each leg's :func:`stiffpin.stiffness.wrench_basis` of its
-    free motions), side by side, shape (6, r); the legs of one length in one batched call, their
-    free-motion columns padded with zero columns (which join no basis).
+def _wrench_bases(chains, loaded) -> list:
+    """The wrenches the legs resist (each leg's :func:`stiffpin.stiffness.wrench_basis` of its free
+    motions), side by side, shape (6, r), at many poses (each its legs' loaded states): the legs of
+    one length and one number of passive joints, over every pose, in one batched call, their
+    free-motion columns zero where not free (zero columns join no basis).
     """
-    free = [solve.free_motion_jacobian(ls.parts, ls.load_terms) for ls in loaded]
-    width = max((J.shape[1] for J in free), default=0)
-    padded = np.zeros((len(free), 6, width))
-    for i, J in enumerate(free):
-        padded[i, :, : J.shape[1]] = J
-    bases = [None] * len(free)
-    lengths = [chain.characteristic_length for chain in chains]
-    for length in dict.fromkeys(lengths):
-        group = [i for i, g in enumerate(lengths) if g == length]
-        for i, Wl in zip(group, sm.wrench_basis(padded[group], sm.scaling(length))):
-            bases[i] = Wl[:, np.linalg.norm(Wl, axis=0) > 0]
-    return np.hstack(bases) if bases else np.zeros((6, 0))
+    items = [(p, i) for p in range(len(loaded)) for i in range(len(chains))]
+    keys = [(chains[i].characteristic_length, loaded[p][i].parts["S"].shape[0]) for p, i in items]
+    bases = [[None] * len(chains) for _ in loaded]
+    for members in _groups(keys):
+        free, _ = solve.free_motion_columns([loaded[p][i].parts for p, i in (items[m] for m in members)],
+                                            [loaded[p][i].load_terms for p, i in (items[m] for m in members)])
+        W = sm.wrench_basis(free, sm.scaling(keys[members[0]][0]))
+        keep = np.linalg.norm(W, axis=1) > 0
+        for m, Wl, mask in zip(members, W, keep):
+            p, i = items[m]
+            bases[p][i] = Wl[:, mask]
+    return [np.hstack(b) if b else np.zeros((6, 0)) for b in bases]
 
 
 def _result(robot, solved: _Solved, w, g, crit, tcp=None) -> LoadedResult:

@@ -138,9 +138,7 @@ class ChainPotential:
 
     @functools.cached_property
     def free_scale(self) -> np.ndarray:
-        """Per free coordinate (``x_cols``), 1/l for translations, else 1 (:func:`stiffpin.loaded.solve.coordinate_scale`)."""
-        from stiffpin.loaded.solve import coordinate_scale
-
+        """Per free coordinate (``x_cols``), 1/l for translations, else 1 (:func:`coordinate_scale`)."""
         return readonly(coordinate_scale(self, self.x_cols))
 
     @property
@@ -208,14 +206,21 @@ class ChainPotential:
 
     @functools.cached_property
     def lanes_chain(self) -> tuple | None:
-        """The chain as :func:`stiffpin.kernels.loaded.equilibria` reads it, or None where the lanes
-        do not take it (a passive joint: its start is neutral; a joint other than a revolute, a
-        prismatic or a link spring's free-flyer; a chain model that is not serial).
+        """The chain as :func:`stiffpin.kernels.loaded.equilibria` reads it (:attr:`lanes_kinematics`),
+        or None where the lanes do not take it (a passive joint: its start is neutral; nothing free).
+        """
+        return None if len(self.chain.q_cols) or len(self.x_cols) == 0 else self.lanes_kinematics
+
+    @functools.cached_property
+    def lanes_kinematics(self) -> tuple | None:
+        """The chain as the lanes' evaluation reads it (:func:`stiffpin.kernels.loaded.evaluations`),
+        or None where it cannot (a joint other than a revolute, a prismatic or a link spring's
+        free-flyer; a chain model that is not serial).
         """
         from stiffpin.kernels import loaded
 
         model = self.model
-        if len(self.chain.q_cols) or len(self.x_cols) == 0 or self._compiled_layout is None:
+        if self._compiled_layout is None:
             return None
         n = model.njoints
         kinds, axes = np.zeros(n, np.int64), np.zeros((n, 3))
@@ -270,6 +275,23 @@ class ChainPotential:
         loaded.chain_potential(np.ascontiguousarray(S), np.ascontiguousarray(M.translation), w, np.asarray(delta, float).reshape(nv), diag, cols, iqs, Ks,
                                np.array(qm, float), SPRING_HESSIAN_STEP, joint_of, parents, frame_joint, in_support, hessian, G, A, J)
         return Evaluation(G, A if hessian else None, J, M.homogeneous, delta[self.chain.theta_cols])
+
+
+def coordinate_scale(pot, x_cols: np.ndarray) -> np.ndarray:
+    """Per free coordinate, 1/l for translations (link springs' tx..tz, prismatic joints), else 1."""
+    length = pot.chain.characteristic_length
+    out = np.ones(len(x_cols))
+    trans = set()
+    for col, _, _ in pot.link_blocks:
+        trans.update((col, col + 1, col + 2))
+    for j in range(1, pot.model.njoints):
+        joint = pot.model.joints[j]
+        if joint.nv == 1 and "P" in joint.shortname().replace("JointModel", "")[:2]:
+            trans.add(int(joint.idx_v))
+    for i, c in enumerate(x_cols):
+        if int(c) in trans:
+            out[i] = 1.0 / length
+    return out
 
 
 def link_spring(xyzquat: np.ndarray, K: np.ndarray, hessian: bool) -> tuple[np.ndarray, np.ndarray | None]:

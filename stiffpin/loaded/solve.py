@@ -25,6 +25,7 @@ from stiffpin import metrics
 from stiffpin import stiffness as sm
 from stiffpin.exceptions import ConfigurationError, EquilibriumError
 from stiffpin.loaded import stability
+from stiffpin.loaded.potential import Evaluation
 from stiffpin.spatial import log3
 
 #: Newton stops when the step is below this [rad, and m / characteristic length] ...
@@ -71,11 +72,36 @@ class State:
         """The kept evaluation where it was made under (wrench, gravity), and with the rest
         configuration ``rest`` where both are known, else None.
         """
-        if self.evaluation is None or self.load is None or self.load[1] != gravity or not np.array_equal(self.load[0], wrench):
-            return None
-        if rest is not None and len(self.load) > 2 and not np.array_equal(self.load[2], rest):
-            return None
-        return self.evaluation
+        return kept_evaluations([self], [wrench], gravity, [rest])[0]
+
+
+def kept_evaluations(states, wrenches, gravity: float, rests) -> list:
+    """:meth:`State.evaluation_under` of each state under its wrench and rest (an entry of ``rests``
+    None: not compared), the arrays of one shape compared in one go.
+    """
+    out = [None] * len(states)
+    kept = [i for i, s in enumerate(states) if s.evaluation is not None and s.load is not None and s.load[1] == gravity]
+    if not kept:
+        return out
+    same = _same_rows([states[i].load[0] for i in kept], [wrenches[i] for i in kept])
+    compared = [c for c, i in enumerate(kept) if rests[i] is not None and len(states[i].load) > 2]
+    if compared:
+        same[compared] &= _same_rows([states[kept[c]].load[2] for c in compared], [rests[kept[c]] for c in compared])
+    for c, i in enumerate(kept):
+        if same[c]:
+            out[i] = states[i].evaluation
+    return out
+
+
+def _same_rows(a: list, b: list) -> np.ndarray:
+    """Whether a[i] equals b[i] (shape and entries), for lists of arrays."""
+    try:
+        A, B = np.array(a), np.array(b)
+    except ValueError:  # arrays of several shapes
+        A = B = None
+    if A is None or A.shape != B.shape or A.dtype == object:
+        return np.array([np.array_equal(x, y) for x, y in zip(a, b)], bool)
+    return np.all((A == B).reshape(len(a), -1), axis=1)
 
 
 def solve_or_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -86,23 +112,6 @@ def solve_or_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     except np.linalg.LinAlgError:
         pass
     return np.linalg.lstsq(A, b, rcond=None)[0]
-
-
-def coordinate_scale(pot, x_cols: np.ndarray) -> np.ndarray:
-    """Per free coordinate, 1/l for translations (link springs' tx..tz, prismatic joints), else 1."""
-    length = pot.chain.characteristic_length
-    out = np.ones(len(x_cols))
-    trans = set()
-    for col, _, _ in pot.link_blocks:
-        trans.update((col, col + 1, col + 2))
-    for j in range(1, pot.model.njoints):
-        joint = pot.model.joints[j]
-        if joint.nv == 1 and "P" in joint.shortname().replace("JointModel", "")[:2]:
-            trans.add(int(joint.idx_v))
-    for i, c in enumerate(x_cols):
-        if int(c) in trans:
-            out[i] = 1.0 / length
-    return out
 
 
 #: The corrector's first step, in scaled coordinates [rad, m / characteristic length], at most
@@ -195,7 +204,7 @@ def round_off_floor(deflection: float) -> float:
 
 def converged(size: float, previous: float, floor: float = STAGNATION_TOLERANCE) -> bool:
     """Newton's step at the round-off floor: small and no longer shrinking quadratically."""
-    return size < floor and size > 0.25 * previous
+    return (size < floor) & (size > 0.25 * previous)  # elementwise on arrays of sizes
 
 
 class ChainPath:
@@ -233,10 +242,13 @@ class ChainPath:
         return stability.PathPoint(0.0, state, *self.classify(0.0, state))
 
 
-def load_terms(pot, wrench: np.ndarray, gravity: float) -> float:
-    """The size [N·m] of the load's Hessian terms, the scale for zero eigenvalues of S."""
+def load_terms(pot, wrench: np.ndarray, gravity: float):
+    """The size [N·m] of the load's Hessian terms, the scale for zero eigenvalues of S (an array
+    for wrenches stacked on leading axes).
+    """
     length = pot.chain.characteristic_length
-    return float(np.abs(wrench[:3]).max() * length + np.abs(wrench[3:]).max() + abs(gravity) * pot.weight_moment)
+    terms = np.abs(wrench[..., :3]).max(axis=-1) * length + np.abs(wrench[..., 3:]).max(axis=-1) + abs(gravity) * pot.weight_moment
+    return float(terms) if np.ndim(terms) == 0 else terms
 
 
 def free_equilibrium(pot, qm_rest, wrench, gravity, start: stability.PathEnd | None = None, to_factor: float = 1.0) -> tuple[State, stability.PathEnd]:
@@ -299,11 +311,11 @@ def endpoint_error(T_target: np.ndarray, T: np.ndarray) -> np.ndarray:
 
 
 def unit_columns(J: np.ndarray, characteristic_length: float) -> np.ndarray:
-    """A chain's columns J (shape (6, n)) in scaled units, each of unit length (zero stays zero):
+    """A chain's columns J (shape (..., 6, n)) in scaled units, each of unit length (zero stays zero):
     the matrix whose singular values decide the rank (:func:`stiffpin.metrics.span_rank`).
     """
     Js = J / sm.scaling(characteristic_length)[:, None]
-    norms = np.linalg.norm(Js, axis=0)
+    norms = np.linalg.norm(Js, axis=-2, keepdims=True)
     return Js / np.where(norms > 0, norms, 1.0)
 
 
@@ -312,14 +324,26 @@ def reachable_basis(J: np.ndarray, characteristic_length: float) -> tuple[np.nda
     span, V (6, r), and of the rigid ones, N (6, 6 - r); the rank decided as
     :func:`stiffpin.metrics.rigid_twists` decides it (:func:`stiffpin.metrics.span_rank`).
     """
-    if J.shape[1] == 0:
-        return np.zeros((6, 0)), np.eye(6)
-    A = unit_columns(J, characteristic_length)
-    if J.shape[1] >= 6 and int(metrics.span_rank(np.linalg.svd(A, compute_uv=False))) == 6:
-        return np.eye(6), np.zeros((6, 0))
-    U, S, _ = np.linalg.svd(A, full_matrices=True)
-    r = int(metrics.span_rank(S))
-    return U[:, :r], U[:, r:]
+    return reachable_bases(J[None], characteristic_length)[0][0]
+
+
+def reachable_bases(J: np.ndarray, characteristic_length: float) -> tuple[list, np.ndarray]:
+    """:func:`reachable_basis` of each of a stack of columns J (shape (k, 6, n)), from one batched
+    singular value decomposition: the list of (V, N) and the singular values (k, min(6, n)).
+    """
+    k, _, n = J.shape
+    if n == 0:
+        return [(np.zeros((6, 0)), np.eye(6))] * k, np.zeros((k, 0))
+    columns = unit_columns(J, characteristic_length)
+    S = np.linalg.svd(columns, compute_uv=False)
+    ranks = metrics.span_rank(S).tolist()
+    out = [_FULL_RANK if n >= 6 and r == 6 else None for r in ranks]
+    rigid = [i for i, o in enumerate(out) if o is None]
+    if rigid:
+        U = np.linalg.svd(columns[rigid], full_matrices=True)[0]
+        for i, Ui in zip(rigid, U):
+            out[i] = (Ui[:, : ranks[i]], Ui[:, ranks[i] :])
+    return out, S
 
 
 #: A pinned chain whose unit columns' smallest singular value is above this fraction of the
@@ -329,6 +353,7 @@ FULL_RANK_MARGIN = 1e-2
 #: characteristic length]: its later iterations and solves skip the rank decision.
 RANK_HOLD_DRIFT = 1e-3
 _FULL_RANK = (np.eye(6), np.zeros((6, 0)))
+_NO_TWISTS = _FULL_RANK[1]
 
 
 def held_basis(state: State) -> tuple[np.ndarray, np.ndarray] | None:
@@ -338,19 +363,25 @@ def held_basis(state: State) -> tuple[np.ndarray, np.ndarray] | None:
     return _FULL_RANK if state.rank_held is not None else None
 
 
-def _rank_decision(Jx, length, held):
-    """(V, N, held) for the columns Jx: the held full-rank decision where it holds (``held``, the
-    motion since, within :data:`RANK_HOLD_DRIFT`), else :func:`reachable_basis`, held from here
-    on (0.0) where the columns are full rank with margin.
+def _rank_decisions(Jx: np.ndarray, length: float, held: np.ndarray) -> tuple[list, np.ndarray]:
+    """The rank decision of each of a stack of columns Jx (k, 6, n): the held full-rank decision where
+    it holds (``held[i]``, the motion since, within :data:`RANK_HOLD_DRIFT`; NaN: none held), else
+    :func:`reachable_basis`, held from here on (0.0) where the columns are full rank with margin.
+
+    Returns
+    -------
+    bases: list, None where the columns span every twist (V = I, N empty), else (V, N); held: the
+    array after the decision.
     """
-    if held is not None and held <= RANK_HOLD_DRIFT:
-        return (*_FULL_RANK, held)
-    V, N = reachable_basis(Jx, length)
-    held = None
-    if N.shape[1] == 0:
-        sv = np.linalg.svd(unit_columns(Jx, length), compute_uv=False)
-        held = 0.0 if sv[-1] > FULL_RANK_MARGIN * sv[0] else None
-    return V, N, held
+    held = np.array(held, float)
+    bases: list = [None] * len(held)
+    todo = np.flatnonzero(~(held <= RANK_HOLD_DRIFT))
+    if todo.size:
+        decided, S = reachable_bases(Jx[todo], length)
+        for i, (V, N), sv in zip(todo.tolist(), decided, S):
+            held[i] = 0.0 if N.shape[1] == 0 and sv[-1] > FULL_RANK_MARGIN * sv[0] else np.nan
+            bases[i] = None if N.shape[1] == 0 else (V, N)
+    return bases, held
 
 
 def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
@@ -366,62 +397,220 @@ def pinned_equilibrium(pot, qm_rest, T_target, gravity, start: State) -> State:
     The returned state carries its final evaluation (with the Hessian, for the tangent's
     analysis); a start carrying one under this load and rest is not evaluated again, and a start that
     is already the equilibrium at ``T_target`` (solved there, or within the tolerances) is
-    returned itself.
+    returned itself. One item of :func:`pinned_equilibria`.
     """
-    x = pot.x_cols
+    state = pinned_equilibria([pot], [qm_rest], [T_target], gravity, [start])[0]
+    if state is None:
+        raise EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
+    return state
+
+
+def evaluation_stack(pot, QM, QM_rest, W, gravity, hessian: bool = True) -> tuple:
+    """The potential at many configurations of one chain: G (k, nv), A (k, nv, nv) (with
+    ``hessian``), J (k, 6, nv), the endpoint's placements (k, 4, 4). One item, or a backend without
+    the lanes (the NumPy reference) or a chain they do not take, is :meth:`ChainPotential.evaluate`
+    item by item; many, on the numba backend, one call of :func:`stiffpin.kernels.loaded.evaluations`.
+    """
+    chain = pot.lanes_kinematics if len(QM) > 1 and pot.chain.backend.lanes_equilibria else None
+    if chain is None:
+        evs = [pot.evaluate(q, r, w, gravity, hessian) for q, r, w in zip(QM, QM_rest, W)]
+        return (np.array([e.G for e in evs]), np.array([e.A for e in evs]) if hessian else None, np.array([e.J for e in evs]),
+                np.array([e.placement for e in evs]))
+    from stiffpin.kernels import loaded
+
+    k, nv = len(QM), pot.model.nv
+    G, J, T = np.empty((k, nv)), np.empty((k, 6, nv)), np.empty((k, 4, 4))
+    A = np.empty((k, nv, nv) if hessian else (k, 0, 0))
+    loaded.evaluations(np.array(QM, float), np.array(QM_rest, float), np.array(W, float), float(gravity), bool(hessian), chain, G, A, J, T)
+    return G, (A if hessian else None), J, T
+
+
+def evaluation_of(pot, stack: tuple, i: int, qm, qm_rest) -> Evaluation:
+    """Item i of an :func:`evaluation_stack` at ``qm`` (rest ``qm_rest``) as an :class:`Evaluation`."""
+    G, A, J, T = stack
+    return Evaluation(G[i], None if A is None else A[i], J[i], T[i], pin.difference(pot.model, qm_rest, qm)[pot.chain.theta_cols])
+
+
+def integrated(pot, QM: np.ndarray, DV: np.ndarray) -> np.ndarray:
+    """Each row of QM (k, nq) moved by DV (k, nv), ``pin.integrate`` (the lanes' on the numba backend)."""
+    chain = pot.lanes_kinematics if len(QM) > 1 and pot.chain.backend.lanes_equilibria else None
+    if chain is None:
+        return np.array([pin.integrate(pot.model, q, dv) for q, dv in zip(QM, DV)])
+    from stiffpin.kernels import loaded
+
+    out = np.empty_like(QM)
+    loaded.integrations(np.ascontiguousarray(QM, float), np.ascontiguousarray(DV, float), chain, out)
+    return out
+
+
+def chain_shape(pot) -> tuple:
+    """What chains must share for their items to go through one batched pinned solve or tangent:
+    the model's sizes, the free coordinates, the springs' count and scale, the characteristic length.
+    """
+    return (pot.model.nq, pot.model.nv, tuple(pot.x_cols.tolist()), pot.n_springs, pot.free_scale.tobytes(), pot.chain.characteristic_length)
+
+
+def by_chain(pots, items) -> list:
+    """The items (indices into ``pots``) grouped by their chain's potential, in first-seen order."""
+    groups: dict = {}
+    for i in items:
+        groups.setdefault(id(pots[i]), []).append(i)
+    return list(groups.values())
+
+
+def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
+    """:func:`pinned_equilibrium` at many (potential, rest, target pose, start) in lock-step, the
+    chains all of one :func:`chain_shape` (a parallel robot's legs over a batch of poses): the same
+    Newton, item by item, each chain's evaluations in one batched call and the linear algebra of the
+    items of one rank in batched calls; each item's :class:`State`, None where it did not converge.
+    """
+    pot0 = pots[0]
+    x = pot0.x_cols
     n = len(x)
-    qm = start.qm.copy()
-    w = np.zeros(6) if start.wrench is None else start.wrench.copy()
-    scale = pot.free_scale
-    length = pot.chain.characteristic_length
+    scale = pot0.free_scale
+    length = pot0.chain.characteristic_length
     D = sm.scaling(length)
-    ev = start.evaluation_under(w, gravity, qm_rest)
-    reused = ev is not None
-    if reused and start.rigid_basis is None and start.target is not None and np.array_equal(start.target, T_target):
-        return start  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
-    held = start.rank_held
-    previous = np.inf
+    k = len(starts)
+    out: list = [None] * k
+    qm = np.array([s.qm for s in starts], float)
+    w = np.array([np.zeros(6) if s.wrench is None else s.wrench for s in starts], float)
+    rests = np.asarray(qm_rests, float)
+    targets = np.asarray(targets, float)
+    evs = kept_evaluations(starts, w, gravity, rests)
+    reused = np.array([ev is not None for ev in evs])
+    solved = [i for i, s in enumerate(starts) if reused[i] and s.rigid_basis is None and s.target is not None]
+    if solved:  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
+        solved = [i for i, same in zip(solved, _same_rows([starts[i].target for i in solved], [targets[i] for i in solved])) if same]
+    for i in solved:
+        out[i] = starts[i]
+    active = [i for i in range(k) if out[i] is None]
+    if not active:
+        return out
+    nv = pot0.model.nv
+    stack = (np.empty((k, nv)), np.empty((k, nv, nv)), np.empty((k, 6, nv)), np.empty((k, 4, 4)))
+    fresh = np.array([i for i in active if evs[i] is None], int)
+    kept = [i for i in active if evs[i] is not None]
+    if kept:
+        for part, name in zip(stack, ("G", "A", "J", "placement")):
+            part[kept] = [getattr(evs[i], name) for i in kept]
+    held0 = np.array([np.nan if s.rank_held is None else s.rank_held for s in starts])
+    held = held0.copy()
+    rigid_start = np.array([s.rigid_basis is not None for s in starts])
+    previous = np.full(k, np.inf)
+    weight = abs(gravity) * np.array([p.weight_moment for p in pots])
+    chains = by_chain(pots, range(k))
+    chain_of = np.empty(k, int)
+    for c, members in enumerate(chains):
+        chain_of[members] = c
+
+    def evaluate(items):
+        for c in np.unique(chain_of[items]).tolist():
+            group = items[chain_of[items] == c]
+            for part, value in zip(stack, evaluation_stack(pots[chains[c][0]], qm[group], rests[group], w[group], gravity)):
+                part[group] = value
+
+    def finish(i, it, basis, e):
+        h = float(held[i])
+        q, rest = qm[i], rests[i]
+        return _pinned(q, w[i], it, _NO_TWISTS if basis is None else basis[1], e, D, evaluation_of(pots[i], stack, i, q, rest), rest, gravity,
+                       None if h != h else h, targets[i])  # h != h: NaN, no rank held
+
+    act = np.array(active, int)
     for it in range(1, MAX_ITERATIONS + 1):
-        if ev is None:
-            ev = pot.evaluate(qm, qm_rest, w, gravity)
-        Jx = ev.J[:, x]
-        V, N, held = _rank_decision(Jx, length, held)
-        r = V.shape[1]
-        e = endpoint_error(T_target, ev.placement)
-        e_along = V.T @ (e / D)  # scaled
-        load_scale = np.abs(w).max() * length + abs(gravity) * pot.weight_moment + 1e-300
-        if (it > 1 or reused) and np.abs(ev.G[x]).max() < RESIDUAL_RTOL * load_scale and np.abs(e_along).max(initial=0.0) < STEP_TOLERANCE:
-            # at the solution: near a bifurcation the steps stay at the round-off floor
-            if it == 1 and N.shape[1] == 0 and start.rigid_basis is None and held == start.rank_held:
-                return start
-            return _pinned(qm, w, it, N, e, D, ev, qm_rest, gravity, held, T_target)
-        JV = V.T @ (Jx / D[:, None])  # (r, n): the scaled twists along V
-        M = np.zeros((n + r, n + r))
-        M[:n, :n] = ev.A[x][:, x]
-        M[:n, n:] = JV.T
-        M[n:, :n] = JV
-        rhs = np.concatenate([-ev.G[x], e_along])
-        sol = solve_or_lstsq(M, rhs)
-        if not np.abs(sol[:n] * scale).max(initial=0.0) <= 0.5:
-            # a leg's self-motion (a spin about its own line) is a null direction of M: least
-            # squares leaves it where it is (the inverse kinematics holds it at its reference)
-            sol = np.linalg.lstsq(M, rhs, rcond=1e-12)[0]
-        dv = np.zeros(pot.model.nv)
-        dv[x] = sol[:n]
-        qm = pin.integrate(pot.model, qm, dv)
-        w = w - (V @ sol[n:]) / D  # a scaled wrench along V: F = D^-1 F_s
-        ev = None
-        moved = np.abs(sol[:n] * scale).max(initial=0.0)
-        held = None if held is None else held + moved
-        size = max(moved, np.abs(e_along).max(initial=0.0))
-        if size < STEP_TOLERANCE or converged(size, previous):
-            ev = pot.evaluate(qm, qm_rest, w, gravity)
-            _, N, held = _rank_decision(ev.J[:, x], length, held)
-            return _pinned(qm, w, it, N, endpoint_error(T_target, ev.placement), D, ev, qm_rest, gravity, held, T_target)
-        previous = size
-        if not np.isfinite(size) or size > 0.5:
+        if fresh.size:
+            evaluate(fresh)
+        G, A, J, placement = (part[act] for part in stack)
+        Gx, Jx = G[:, x], J[:, :, x]
+        bases, held[act] = _rank_decisions(Jx, length, held[act])
+        e = endpoint_error(targets[act], placement) / D  # scaled
+        residual = np.abs(Gx).max(axis=1, initial=0.0)
+        size_of_load = np.abs(w[act]).max(axis=1) * length + weight[act] + 1e-300
+        ranks = np.array([6 if b is None else b[0].shape[1] for b in bases])
+        final, going = [], []
+        for r in np.unique(ranks).tolist():
+            group = np.flatnonzero(ranks == r)
+            # a full rank (every twist followed) has V = I: the products with it are skipped
+            identity = bases[group[0]] is None
+            V = None if identity else np.array([bases[a][0] for a in group])  # (g, 6, r)
+            e_along = e[group] if identity else np.einsum("gar,ga->gr", V, e[group])
+            at_root = (residual[group] < RESIDUAL_RTOL * size_of_load[group]) & (np.abs(e_along).max(axis=1, initial=0.0) < STEP_TOLERANCE)
+            if it == 1:
+                at_root &= reused[act[group]]
+            for a in group[at_root].tolist():
+                i = act[a]
+                same_held = held[i] == held0[i] or (np.isnan(held[i]) and np.isnan(held0[i]))
+                if it == 1 and bases[a] is None and not rigid_start[i] and same_held:
+                    out[i] = starts[i]  # at the solution: near a bifurcation the steps stay at the round-off floor
+                else:
+                    out[i] = finish(i, it, bases[a], e[a] * D)
+            moving = group[~at_root]
+            if not moving.size:
+                continue
+            g = len(moving)
+            Vm = None if identity else V[~at_root]
+            JV = Jx[moving] / D[:, None] if identity else np.swapaxes(Vm, 1, 2) @ (Jx[moving] / D[:, None])  # (g, r, n): the scaled twists along V
+            M = np.zeros((g, n + r, n + r))
+            M[:, :n, :n] = A[moving][:, x][:, :, x]
+            M[:, :n, n:] = np.swapaxes(JV, 1, 2)
+            M[:, n:, :n] = JV
+            rhs = np.concatenate([-Gx[moving], e_along[~at_root]], axis=1)
+            sol = solve_many(M, rhs)
+            for b in np.flatnonzero(~(np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0) <= 0.5) & np.all(np.isfinite(sol), axis=1)).tolist():
+                # a leg's self-motion (a spin about its own line) is a null direction of M: least
+                # squares leaves it where it is (the inverse kinematics holds it at its reference)
+                sol[b] = np.linalg.lstsq(M[b], rhs[b], rcond=1e-12)[0]
+            items = act[moving]
+            dv = np.zeros((g, nv))
+            dv[:, x] = sol[:, :n]
+            for c in np.unique(chain_of[items]).tolist():
+                rows = chain_of[items] == c
+                qm[items[rows]] = integrated(pots[chains[c][0]], qm[items[rows]], dv[rows])
+            w[items] = w[items] - (sol[:, n:] if identity else np.einsum("gar,gr->ga", Vm, sol[:, n:])) / D  # a scaled wrench along V: F = D^-1 F_s
+            moved = np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0)
+            held[items] += moved  # NaN (none held) stays NaN
+            sizes = np.maximum(moved, np.abs(rhs[:, n:]).max(axis=1, initial=0.0))
+            done = (sizes < STEP_TOLERANCE) | converged(sizes, previous[items])
+            on = ~done & np.isfinite(sizes) & (sizes <= 0.5)
+            previous[items[on]] = sizes[on]
+            final.append(items[done])
+            going.append(items[on])
+        final = np.concatenate(final) if final else np.zeros(0, int)
+        if final.size:
+            evaluate(final)
+            decided, held[final] = _rank_decisions(stack[2][final][:, :, x], length, held[final])
+            errors = endpoint_error(targets[final], stack[3][final])
+            for i, basis, error in zip(final.tolist(), decided, errors):
+                out[i] = finish(i, it, basis, error)
+        act = fresh = np.sort(np.concatenate(going)) if going else np.zeros(0, int)
+        if not act.size:
             break
-    raise EquilibriumError("the pinned equilibrium did not converge (the imposed pose is out of the chain's reach or too far)")
+    return out
+
+
+def lstsq_many(M: np.ndarray, b: np.ndarray, rcond: float) -> np.ndarray:
+    """``np.linalg.lstsq(M[i], b[i], rcond=rcond)`` of each of a stack M (k, n, n), b (k, n): the
+    minimum-norm least-squares solution, singular values at most ``rcond`` times the largest taken
+    as zero, from one batched singular value decomposition.
+    """
+    U, S, Vt = np.linalg.svd(M)
+    inverse = np.where(S > rcond * S[:, :1], 1.0 / np.where(S > 0, S, 1.0), 0.0)
+    return np.einsum("kji,kj->ki", Vt, inverse * np.einsum("kji,kj->ki", U, b))
+
+
+def solve_many(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`solve_or_lstsq` of each of a stack of systems M (k, n, n), b (k, n) or (k, n, c): one batched
+    solve, the items it cannot take (singular, not finite) by least squares.
+    """
+    vector = b.ndim == M.ndim - 1
+    try:
+        x = np.linalg.solve(M, b[..., None] if vector else b)
+    except np.linalg.LinAlgError:
+        return np.array([solve_or_lstsq(Mi, bi) for Mi, bi in zip(M, b)])
+    x = x[..., 0] if vector else x
+    for i in np.flatnonzero(~np.all(np.isfinite(x.reshape(len(x), -1)), axis=1)):
+        if np.all(np.isfinite(M[i])) and np.all(np.isfinite(b[i])):  # a NaN system stays NaN: its item fails
+            x[i] = np.linalg.lstsq(M[i], b[i], rcond=None)[0]
+    return x
 
 
 def _pinned(qm, w, iterations, N, e, D, evaluation, qm_rest, gravity, held, target) -> State:
@@ -433,10 +622,13 @@ def _pinned(qm, w, iterations, N, e, D, evaluation, qm_rest, gravity, held, targ
 
 def schur(A: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
     """Y = A_qt A_tt^-1 and S = A_qq - A_qt A_tt^-1 A_tq: the passive joints' loaded stiffness
-    with the springs relaxed (A over springs first, ``m`` of them).
+    with the springs relaxed (A over springs first, ``m`` of them; A (..., n, n), batched over leading axes).
     """
-    Att, Atq, Aqt, Aqq = A[:m, :m], A[:m, m:], A[m:, :m], A[m:, m:]
-    Y = np.linalg.solve(Att.T, Aqt.T).T if m and Aqt.size else np.zeros((A.shape[0] - m, m))
+    Att, Atq, Aqt, Aqq = A[..., :m, :m], A[..., :m, m:], A[..., m:, :m], A[..., m:, m:]
+    if m and Aqt.size:
+        Y = np.swapaxes(np.linalg.solve(np.swapaxes(Att, -1, -2), np.swapaxes(Aqt, -1, -2)), -1, -2)
+    else:
+        Y = np.zeros((*A.shape[:-2], A.shape[-1] - m, m))
     return Y, Aqq - Y @ Atq
 
 
@@ -450,6 +642,7 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     twists rigid (:func:`stiffpin.metrics.rigid_twists`, rank r < 6) the system is written on an
     orthonormal basis V (scaled units) of the r twists they span: K_t = V K_V V^T, zero on the
     wrenches the rigid twists carry as reactions (the stiffness on the subspace the springs span).
+    One item of :func:`tangent_stiffnesses`.
 
     Parameters
     ----------
@@ -463,38 +656,77 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     K_t: array, shape (6, 6) [N/m, N/rad, N·m/m, N·m/rad], world-aligned axes at the endpoint;
     parts: dict with C, P, Q, S, and ``rigid``, shape (6, 6 - r), the rigid unit twists [m, rad].
     """
-    Att, Atq = A[:m, :m], A[:m, m:]
-    Jt, Jq = J[:, :m], J[:, m:]
-    X = solve_or_lstsq(Att, np.hstack([Jt.T, Atq])) if m else np.zeros((0, 6 + Jq.shape[1]))
-    C = Jt @ X[:, :6]
-    P = Jq - Jt @ X[:, 6:]
+    return tangent_stiffnesses(A[None], J[None], m, characteristic_length, [basis])[0]
+
+
+def tangent_stiffnesses(A: np.ndarray, J: np.ndarray, m: int, characteristic_length: float, bases: list) -> list:
+    """:func:`tangent_stiffness` of each of a stack of chains' equilibria of one size, A (k, n, n),
+    J (k, 6, n), ``bases`` (k,) each a (V, N) or None; the linear algebra of the items of one rank
+    in batched calls. A list of (K_t, parts).
+    """
+    k, n = A.shape[0], A.shape[-1]
+    Att, Atq = A[:, :m, :m], A[:, :m, m:]
+    Jt, Jq = J[:, :, :m], J[:, :, m:]
+    p = n - m
+    X = solve_many(Att, np.concatenate([np.swapaxes(Jt, 1, 2), Atq], axis=2)) if m else np.zeros((k, 0, 6 + p))
+    C = Jt @ X[:, :, :6]
+    P = Jq - Jt @ X[:, :, 6:]
     Y, S = schur(A, m)
-    Q = Jq.T - Y @ Jt.T
-    p = Jq.shape[1]
+    Q = np.swapaxes(Jq, 1, 2) - Y @ np.swapaxes(Jt, 1, 2)
     D = sm.scaling(characteristic_length)  # scaled units: t = D t_s, F = D^-1 F_s
-    V, N = reachable_basis(J, characteristic_length) if basis is None else basis
-    r = V.shape[1]
-    Mb = np.zeros((r + p, r + p))
-    Mb[:r, :r] = V.T @ (C / D[:, None] / D[None, :]) @ V
-    Mb[:r, r:] = V.T @ (P / D[:, None])
-    Mb[r:, :r] = (Q / D[None, :]) @ V
-    Mb[r:, r:] = -S
-    rhs = np.zeros((r + p, r))
-    rhs[:r] = np.eye(r)
+    bases = list(bases)
+    todo = [i for i, b in enumerate(bases) if b is None]
+    if todo:
+        for i, b in zip(todo, reachable_bases(J[todo], characteristic_length)[0]):
+            bases[i] = b
+    out: list = [None] * k
+    Cs, Ps, Qs = C / D[:, None] / D[None, :], P / D[:, None], Q / D[None, :]
+    for r in sorted({b[0].shape[1] for b in bases}):
+        group = [i for i, b in enumerate(bases) if b[0].shape[1] == r]
+        V = np.array([bases[i][0] for i in group])
+        Vt = np.swapaxes(V, 1, 2)
+        Mb = np.zeros((len(group), r + p, r + p))
+        Mb[:, :r, :r] = Vt @ Cs[group] @ V
+        Mb[:, :r, r:] = Vt @ Ps[group]
+        Mb[:, r:, :r] = Qs[group] @ V
+        Mb[:, r:, r:] = -S[group]
+        Z = _bordered_inverse(Mb)[:, :, :r]
+        K = (V @ Z[:, :r] @ Vt) / D[:, None] / D[None, :]
+        for g, i in enumerate(group):
+            out[i] = (K[g], {"C": C[i], "P": P[i], "Q": Q[i], "S": S[i], "rigid": unit_twists(bases[i][1], D)})
+    return out
+
+
+def _bordered_inverse(M: np.ndarray) -> np.ndarray:
+    """The inverse of each of a stack M (k, s, s), the pseudo-inverse (rcond 1e-12) where it is
+    not finite or its condition number exceeds :data:`TANGENT_CONDITION` (decided exactly where
+    the Frobenius bound ||M||_F ||M^-1||_F >= cond_2 does not already keep it within).
+    """
+    k, size = M.shape[0], M.shape[-1]
     try:
-        Z = np.linalg.solve(Mb, rhs)
-        if not np.all(np.isfinite(Z)) or np.linalg.cond(Mb) > TANGENT_CONDITION:
-            raise np.linalg.LinAlgError
+        inverse = np.linalg.solve(M, np.broadcast_to(np.eye(size), M.shape))
+        bad = ~np.all(np.isfinite(inverse), axis=(1, 2))
     except np.linalg.LinAlgError:
-        Z = np.linalg.pinv(Mb, rcond=1e-12) @ rhs
-    K = (V @ Z[:r] @ V.T) / D[:, None] / D[None, :]
-    return K, {"C": C, "P": P, "Q": Q, "S": S, "rigid": unit_twists(N, D)}
+        inverse, bad = np.zeros(M.shape), np.ones(k, bool)
+        for i in range(k):
+            try:
+                inverse[i] = np.linalg.solve(M[i], np.eye(size))
+                bad[i] = not np.all(np.isfinite(inverse[i]))
+            except np.linalg.LinAlgError:
+                pass
+    bound = np.linalg.norm(M, axis=(1, 2)) * np.linalg.norm(np.where(bad[:, None, None], 0.0, inverse), axis=(1, 2))
+    for i in np.flatnonzero(bad | ~(bound <= TANGENT_CONDITION)):
+        if bad[i] or np.linalg.cond(M[i]) > TANGENT_CONDITION:
+            inverse[i] = np.linalg.pinv(M[i], rcond=1e-12)
+    return inverse
 
 
 def unit_twists(N: np.ndarray, D: np.ndarray) -> np.ndarray:
     """Scaled twists (columns of N) as unit twists in SI [m, rad], shape (6, k)."""
+    if not N.size:
+        return np.zeros((6, 0))
     T = N * D[:, None]
-    return T / np.linalg.norm(T, axis=0) if T.size else T
+    return T / np.linalg.norm(T, axis=0)
 
 
 def tangent_compliance(parts: dict) -> np.ndarray:
@@ -512,13 +744,34 @@ def free_motion_jacobian(parts: dict, load_terms: float) -> np.ndarray:
 
     ``load_terms``: the size of the load's Hessian terms [N·m]; eigenvalues of S within
     :data:`NEUTRAL_RTOL` of it are zero (at zero load S is exactly 0: every passive motion is free).
+    One item of :func:`free_motion_jacobians`.
     """
-    S, P = parts["S"], parts["P"]
-    if S.shape[0] == 0:
-        return np.zeros((6, 0))
-    values, vectors = np.linalg.eigh(0.5 * (S + S.T))
-    null = np.abs(values) <= NEUTRAL_RTOL * max(load_terms, 1e-300)
-    return P @ vectors[:, null]
+    return free_motion_jacobians([parts], [load_terms])[0]
+
+
+def free_motion_jacobians(parts: list, load_terms: list) -> list:
+    """:func:`free_motion_jacobian` of many chains' parts, the S of one size in one batched eigh."""
+    out: list = [None] * len(parts)
+    sizes = [pp["S"].shape[0] for pp in parts]
+    for size in dict.fromkeys(sizes):
+        group = [i for i, z in enumerate(sizes) if z == size]
+        F, null = free_motion_columns([parts[i] for i in group], [load_terms[i] for i in group])
+        for i, Fi, mask in zip(group, F, null):
+            out[i] = Fi[:, mask]
+    return out
+
+
+def free_motion_columns(parts: list, load_terms: list) -> tuple[np.ndarray, np.ndarray]:
+    """The free motions of chains whose S are of one size p: P z for every eigenvector z of S, zero
+    where its eigenvalue is not zero (:func:`free_motion_jacobian`'s rule), shape (k, 6, p), and
+    which columns are free, (k, p) bool.
+    """
+    S = np.array([pp["S"] for pp in parts])
+    if S.shape[1] == 0:
+        return np.zeros((len(parts), 6, 0)), np.zeros((len(parts), 0), bool)
+    values, vectors = np.linalg.eigh(0.5 * (S + np.swapaxes(S, 1, 2)))
+    null = np.abs(values) <= NEUTRAL_RTOL * np.maximum(np.asarray(load_terms, float), 1e-300)[:, None]
+    return (np.array([pp["P"] for pp in parts]) @ vectors) * null[:, None, :], null
 
 
 def stability_of(A: np.ndarray, m: int, load_terms: float, scale: np.ndarray) -> tuple[str, float]:
