@@ -147,3 +147,68 @@ def test_compile_jobs_must_be_a_whole_number_of_processes(value, capsys):
     assert stop.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--jobs" in err[0] and "Traceback" not in err[0], err
+
+
+_SIGNATURES = r"""
+import importlib, json, sys
+import numpy as np
+import stiffpin
+from numba.core.registry import CPUDispatcher
+from stiffpin import kernels
+from stiffpin.cli import main
+
+root, out = sys.argv[1], sys.argv[2]
+modules = [name for group in kernels.WARM_UP_GROUPS for name in group] + ["stiffpin.kernels.dense"]
+
+
+def signatures():
+    found = {}
+    for name in modules:
+        for attribute, value in vars(importlib.import_module(name)).items():
+            if isinstance(value, CPUDispatcher) and value.py_func.__module__ == name:
+                found[f"{name}.{attribute}"] = sorted(map(str, value.signatures))
+    return found
+
+
+kernels.warm_up()
+warm = signatures()
+rng = np.random.default_rng(28)
+ur5 = stiffpin.load(f"{root}/models/ur5.stiffpin.xml")
+Q = np.array([-0.64, -1.48, 1.96, -2.05, -1.57, -2.21]) + 0.2 * rng.standard_normal((70, 6))
+ur5.stiffness(Q[0])
+ur5.stiffness_many(Q)
+ur5.equilibrium_many(Q[:5], wrench=[0, -20, 50, 0, 0, 0], gravity=True)
+ur5.equilibrium(Q[0], wrench=[0, -20, 50, 0, 0, 0], gravity=True)
+gough = stiffpin.load(f"{root}/models/gough_b.urdf")
+P = np.zeros((70, 6))
+P[:, :2] = rng.uniform(-0.05, 0.05, (70, 2))
+P[:, 2] = 0.8
+gough.stiffness(pose=P[0])
+gough.stiffness_many(poses=P)
+for argv in (["map", f"{root}/models/planar_arm.urdf", "--grid", "shoulder=-1:1:5", "--grid", "elbow=-1:1:3"],
+             ["map", f"{root}/models/gough_b.urdf", "--grid", "x=-0.1:0.1:4", "--grid", "y=-0.1:0.1:3", "--fixed", "z=0.8"]):
+    assert main([*argv, "--quiet", "--jobs", "1", "--out", out]) == 0
+print(json.dumps({"warm": warm, "after": signatures()}))
+"""
+
+
+def test_the_library_calls_the_signatures_the_warm_up_compiles(private_cache, tmp_path):
+    """Each kernel has one compiled signature (C-contiguous, writable float64 and int64 arrays,
+    no literal arguments: a second variant doubles the cold compile), and the library's calls
+    (a serial arm's stiffness one and many, its loaded equilibria, a Gough platform's stiffness
+    with its inverse kinematics, the maps of both with their metrics) use the ones
+    :func:`stiffpin.kernels.warm_up` compiled: a user's first call loads, it does not compile."""
+    import json
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT), NUMBA_CACHE_DIR=str(tmp_path / "cache"), MPLBACKEND="Agg")
+    done = subprocess.run([sys.executable, "-c", _SIGNATURES, str(ROOT), str(tmp_path / "map.npz")], env=env, cwd=tmp_path,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    found = json.loads(done.stdout.splitlines()[-1])
+    warm, after = found["warm"], found["after"]
+    assert {name for name, sigs in warm.items() if sigs} >= {"stiffpin.kernels.serial._batch", "stiffpin.kernels.loaded.equilibria",
+                                                              "stiffpin.ik.kernels.newton_iteration", "stiffpin.kernels.metrics._full_rank"}
+    several = {name: sigs for name, sigs in after.items() if len(sigs) > 1}
+    assert not several, several
+    compiled_later = {name: sorted(set(sigs) - set(warm[name])) for name, sigs in after.items() if set(sigs) - set(warm[name])}
+    assert not compiled_later, compiled_later

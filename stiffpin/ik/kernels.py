@@ -64,7 +64,8 @@ def damped_solve(A, e, damping, x):
     b = A.T @ e
     L = np.zeros((n, n))
     cholesky(H, L)
-    x[:] = b
+    for i in range(n):  # loops, not x[:] = b: numba's slice copy compiles a formatted error message
+        x[i] = b[i]
     forward_substitute(L, x, False)
     back_substitute(L.T, x)
 
@@ -326,10 +327,12 @@ def predict(previous, lanes, steps, corrected, cold, scale, unknowns, q_init, fi
     for r in range(M):
         lane = r % lanes
         first = first_order[r]
-        first[:] = q_prev[r]
+        for i in range(first.shape[0]):
+            first[i] = q_prev[r, i]
         start = q_init[r]
         if not err_prev[r] <= IK_TOLERANCE:
-            start[:] = cold[r]
+            for i in range(start.shape[0]):
+                start[i] = cold[r, i]
             continue  # (first_order is not used where the previous pose did not converge)
         reused = False
         if factored[r]:
@@ -341,7 +344,8 @@ def predict(previous, lanes, steps, corrected, cold, scale, unknowns, q_init, fi
                     A[a, b] = J_prev[r, a, ik_v[b]] / scale[a]
             gauss_newton_step(A, delta[lane], IK_PREDICTOR_DAMPING, dq, lu_a, lu_piv)
         integrate(first, dq, solve_q, continuous)
-        start[:] = first
+        for i in range(start.shape[0]):
+            start[i] = first[i]
         if has_correction[r] and along[lane]:
             for b in range(n):
                 dq[b] = correction[r, b] * ratio[lane]

@@ -59,6 +59,14 @@ def jit(function, **options):
     return _recompiled_on_a_bad_cache(numba.njit(cache=True, nogil=True, error_model="numpy", **options)(function))
 
 
+def helper(function):
+    """:func:`jit` for a kernel that only other kernels call, never Python: numba then compiles no
+    CPython wrapper for it (the unboxing of every argument, for some a tuple of 20 arrays, which
+    such a kernel never runs: about a tenth of the loaded kernels' cold compile).
+    """
+    return jit(function, no_cpython_wrapper=True)
+
+
 def _recompiled_on_a_bad_cache(dispatcher):
     """``dispatcher`` (a numba function), made to recompile where its cache cannot be loaded.
 
@@ -225,8 +233,20 @@ WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.metrics", "stiff
 
 
 def _warm_up_modules(names) -> None:
-    for name in names:
-        importlib.import_module(name).warm_up()
+    """Warm up the modules ``names`` with Python's cyclic garbage collector paused: numba's
+    compiler makes millions of small objects, and the collector's passes over them took about a
+    fifth of a cold compile (the memory peaks some 150 MB higher, freed when it resumes).
+    """
+    import gc
+
+    paused = gc.isenabled()
+    gc.disable()
+    try:
+        for name in names:
+            importlib.import_module(name).warm_up()
+    finally:
+        if paused:
+            gc.enable()
 
 
 def warm_up(jobs: int = 1) -> None:

@@ -80,7 +80,8 @@ def back_substitute(U, x):
 def lu_apply(a, piv, b, x):
     """Solve with the factors of :func:`lu_factor`: x = A^-1 b, into x (b not changed)."""
     n = a.shape[0]
-    x[:] = b
+    for i in range(n):  # loops, not x[:] = b: numba's slice copy compiles a formatted error message
+        x[i] = b[i]
     for k in range(n):
         p = piv[k]
         if p != k:
@@ -126,7 +127,7 @@ def transposed_product(A, B, out):
             out[i, c] = t
 
 
-@kernels.jit
+@kernels.helper
 def _lane_dots(L, i, j, d, nb):
     """d[b] = sum over k < j of L[i, k, b] L[j, k, b], for the first nb lanes."""
     for b in range(nb):
@@ -179,7 +180,9 @@ def lu_solve(A, b, x, a, piv):
     """Solve A x = b (n x n) by LU with partial pivoting, into x; False where a pivot is zero or
     not finite. A and b are not changed; a (n, n) and piv (n,) hold the factors after.
     """
-    a[:, :] = A
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            a[i, j] = A[i, j]
     if not lu_factor(a, piv):
         return False
     lu_apply(a, piv, b, x)

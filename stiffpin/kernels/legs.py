@@ -121,7 +121,8 @@ def nullspace_complement_general(J, theta_cols, C_theta, ik_v, others, K, ok):
             for a in range(6):
                 if not math.isfinite(x[a]):
                     good = False
-            N[:, c] = x
+            for a in range(N.shape[0]):
+                N[a, c] = x[a]
         if not good:
             ok[row] = False
             continue
@@ -138,7 +139,8 @@ def nullspace_complement_general(J, theta_cols, C_theta, ik_v, others, K, ok):
             continue
         # K = (L^-1 N^T)^T (L^-1 N^T).
         for c in range(6):
-            Y[:, c] = N[c, :]
+            for a in range(Y.shape[0]):
+                Y[a, c] = N[c, a]
             forward_substitute(Lc, Y[:, c], False)
         transposed_product(Y, Y, K[row])
         ok[row] = True

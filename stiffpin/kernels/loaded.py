@@ -132,7 +132,7 @@ def _jlog3(theta, w, out):
     _add_half_skew(out, w[0], w[1], w[2])
 
 
-@kernels.jit
+@kernels.helper
 def _force(R, p, K, f, xi, J, A, C, w):
     """The spring force Jlog6(M)^T K log6(M) into f, M = (R, p); scratch xi (6,), J (6, 6), A, C (3, 3), w (3,)."""
     theta = _log3(R, w)
@@ -176,7 +176,7 @@ def _force(R, p, K, f, xi, J, A, C, w):
     return theta, alpha, beta, beta_dot_over_theta
 
 
-@kernels.jit
+@kernels.helper
 def _link_spring(xyzquat, K, step, f, H, hessian):
     """A link spring's force f (6,) at the free-flyer placement ``xyzquat`` (x, y, z, qx, qy, qz,
     qw) and, with ``hessian``, its Hessian H (6, 6) by central differences of step ``step`` along
@@ -272,7 +272,7 @@ def _attach(F, M, P, j, c, load):
         P[j, a, 2] += c[a] * fz
 
 
-@kernels.jit
+@kernels.helper
 def _loads(S, joint_of, parents, F, M, P, hessian, G, A):
     """The loads attached to the joints of a serial chain (:func:`_attach`; F, M, P are summed over
     each joint's subtree here, in place): G -= J_c^T F for each load's LOCAL_WORLD_ALIGNED columns at
@@ -339,7 +339,7 @@ def _endpoint_columns(S, p, in_support, J):
                 J[a, i] = 0.0
 
 
-@kernels.jit
+@kernels.helper
 def _springs(delta, spring_diag, link_cols, link_iq, link_K, qm, step, hessian, G, A, f, H):
     """The springs' part: G += K delta on joint springs and the link springs' force (A: their Hessian)."""
     nv = G.shape[0]
@@ -412,7 +412,7 @@ def _compose(Ra, pa, Rb, pb, Rout, pout):
             Rout[i, j] = acc
 
 
-@kernels.jit
+@kernels.helper
 def _kinematics(q, parents, kinds, axes, jR, jp, idx_q, idx_v, oR, op, S, Rm, pm, Rt, pt):
     """Every joint's placement (oR, op: (njoints, 3, 3), (njoints, 3); 0 the universe) and WORLD
     columns S (6, nv): oMi = oMparent jointPlacement M(q).
@@ -495,7 +495,7 @@ def _integrate(q, dv, kinds, axes, idx_q, idx_v, out):
         out[iq + 3], out[iq + 4], out[iq + 5], out[iq + 6] = nx / norm, ny / norm, nz / norm, nw / norm
 
 
-@kernels.jit
+@kernels.helper
 def _evaluate(q, q_rest, wrench, gravity, hessian, chain, work):
     """G, A (with ``hessian``), the endpoint's J and placement at q under (wrench, gravity): the
     lanes' forward kinematics, the springs, the endpoint's load and every body's weight.
@@ -611,19 +611,19 @@ def equilibria(Q_rest, W, gravity, chain, x_cols, scale, lengths, rules, Q_out, 
             status[lane] = LANE_DONE
 
 
-@kernels.jit
+@kernels.helper
 def _cholesky(H, L):
     """:func:`stiffpin.kernels.dense.cholesky`, one compiled copy for this module's callers."""
     return cholesky(H, L)
 
 
-@kernels.jit
+@kernels.helper
 def _lu_factor(a, piv):
     """:func:`stiffpin.kernels.dense.lu_factor`, one compiled copy for this module's callers."""
     return lu_factor(a, piv)
 
 
-@kernels.jit
+@kernels.helper
 def _newton(rest, wrench, gravity, chain, work, x_cols, scale, lengths, rules, scratch, q, T0):
     """The corrector of :func:`equilibria` at one lane, from ``rest`` into q; T0 (4, 4) the
     unloaded placement. False where it is refused or does not converge.
@@ -635,7 +635,8 @@ def _newton(rest, wrench, gravity, chain, work, x_cols, scale, lengths, rules, s
     for a in range(6):
         big = max(big, abs(wrench[a]))
     size_of_load = big * lengths[0] + abs(gravity) * lengths[1] + 1e-300
-    q[:] = rest
+    for i in range(q.shape[0]):
+        q[i] = rest[i]
     previous = np.inf
     for it in range(1, int(rules[0]) + 1):
         # the corrector's Hessian is the first iteration's (at rest, exact there), factored once
@@ -671,14 +672,15 @@ def _newton(rest, wrench, gravity, chain, work, x_cols, scale, lengths, rules, s
         for i in range(m):
             dv[x_cols[i]] = step[i]
         _integrate(q, dv, chain[1], chain[2], chain[5], chain[6], q_next)
-        q[:] = q_next
+        for i in range(q.shape[0]):
+            q[i] = q_next[i]
         if (size < rules[3] or (size < rules[4] and size > 0.25 * previous)) and residual < rules[2] * size_of_load:
             return True
         previous = size
     return False
 
 
-@kernels.jit
+@kernels.helper
 def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv6, a6, L6, Z6, K, C):
     """At the final evaluation (work): stable (the loaded spring Hessian positive definite), the
     springs span every twist, the tangent system well conditioned: K = (J A^-1 J^T)^-1 and C its
@@ -737,7 +739,9 @@ def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv
                 acc += Jx[a, i] * X[i, b]
             C[a, b] = acc
             Cs[a, b] = acc / D[a] / D[b]
-    a6[:, :] = Cs
+    for a in range(6):
+        for b in range(6):
+            a6[a, b] = Cs[a, b]
     if not _lu_factor(a6, piv6):
         return False
     for a in range(6):
@@ -759,8 +763,7 @@ def warm_up() -> None:
     """Compile (or load from the cache) this module's kernels."""
     if not kernels.available():
         return
-    H = np.empty((6, 6))
-    link_spring(np.array([0.0, 0, 0, 0, 0, 0, 1]), np.eye(6), 1e-4, np.empty(6), H, True)
+    # (link_spring, the tests' entry, is not compiled here: chain_potential compiles what it calls)
     nv = 7
     chain_potential(np.eye(6, nv), np.zeros(3), np.ones(6), np.zeros(nv), np.ones(nv), np.array([1], np.int64), np.array([1], np.int64),
                     np.eye(6)[None], np.array([0.0, 0, 0, 0, 0, 0, 1, 0]), 1e-4, np.array([1, 2, 2, 2, 2, 2, 2], np.int64), np.array([0, 0, 1], np.int64), 2,

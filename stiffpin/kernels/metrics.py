@@ -56,14 +56,15 @@ def _full_rank(J_q, starts, inv_scale, rank_rtol, margin):  # pragma: no cover -
     ratio = np.empty((max(width, 1), lanes))
     decided = np.empty(lanes, dtype=np.bool_)
     M = np.empty((6, 6))
+    rows = inv_scale.size  # 6, read at run time (as in stiffpin.kernels.serial: a constant makes LLVM unroll the lanes' loops)
     for start in range(0, n, lanes):
         nb = min(lanes, n - start)
         for c in range(width):
-            for a in range(6):
+            for a in range(rows):
                 for b in range(nb):
                     S[c, a, b] = J_q[start + b, a, c]
-        for a in range(6):
-            for a2 in range(6):
+        for a in range(rows):
+            for a2 in range(rows):
                 for b in range(nb):
                     P[a, a2, b] = 1.0 * (starts.size - 1) if a == a2 else 0.0
         for b in range(nb):
@@ -78,8 +79,8 @@ def _full_rank(J_q, starts, inv_scale, rank_rtol, margin):  # pragma: no cover -
             # P -= B B^T: P is the sum of the chains' projectors I - B B^T on their resisted
             # wrenches (scaled units; the slots past a lane's count are zero).
             for p in range(min(k, 6)):
-                for a in range(6):
-                    for a2 in range(6):
+                for a in range(rows):
+                    for a2 in range(rows):
                         for b in range(nb):
                             P[a, a2, b] -= B[p, a, b] * B[p, a2, b]
         for b in range(nb):
@@ -165,7 +166,7 @@ def factor_from_stiffness(K: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray,
     return _factor_from_stiffness(np.ascontiguousarray(K, dtype=float), np.ascontiguousarray(scale, dtype=float), DECISION_MARGIN)
 
 
-@kernels.jit
+@kernels.helper
 def _block_values(H, C, first, cond_limit, A):  # pragma: no cover - compiled
     """Ascending 1 / sigma^2 over the singular values of H's rows first..first+2, from the 3 x 3
     block of C = H H^T where it is well conditioned, else from an SVD of those rows.
@@ -197,8 +198,8 @@ def _rank6_metrics(H, scale, wrench, with_wrench, cond_limit):  # pragma: no cov
                     c += Hi[a, j] * Hi[b, j]
                 C[a, b] = c
                 C[b, a] = c
-        out[i, 0], out[i, 1] = _block_values(Hi, C, 0, cond_limit, A)
-        out[i, 2], out[i, 3] = _block_values(Hi, C, 3, cond_limit, A)
+        for block in range(2):  # translational, rotational rows (a loop: numba compiles a literal first row once per value)
+            out[i, 2 * block], out[i, 2 * block + 1] = _block_values(Hi, C, 3 * block, cond_limit, A)
         for a in range(6):
             for b in range(6):
                 Cs[a, b] = C[a, b] / (scale[a] * scale[b])
