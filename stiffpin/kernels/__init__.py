@@ -32,7 +32,7 @@ from pathlib import Path
 
 #: About how long [s] compiling every kernel takes on the 2-core machine of the README's figures
 #: (what the CLI announces on a cold cache).
-COMPILE_SECONDS = 30
+COMPILE_SECONDS = 40
 #: The environment variable that selects the NumPy reference (value ``numpy``).
 ENVIRONMENT = "STIFFPIN_KERNELS"
 _said_bad_cache = False  # the one line about an unreadable cache, said once a process
@@ -228,8 +228,8 @@ def is_cached() -> bool:
 
 #: The kernel modules in two groups of about equal compile time (the chain kernels, the map
 #: metrics that share their column basis and the IK's; the loaded kernels and the legs'), each
-#: some 25-29 s of one core on the README's machine (in two processes side by side; 22-27 s
-#: alone): :func:`warm_up` compiles them side by side.
+#: some 25-37 s of one core on the README's machine in two processes side by side (about 33 and
+#: 22 s alone, Python's collector paused): :func:`warm_up` compiles them side by side.
 WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.metrics", "stiffpin.ik.kernels"), ("stiffpin.kernels.loaded", "stiffpin.kernels.legs"))
 
 

@@ -56,15 +56,14 @@ def _full_rank(J_q, starts, inv_scale, rank_rtol, margin):  # pragma: no cover -
     ratio = np.empty((max(width, 1), lanes))
     decided = np.empty(lanes, dtype=np.bool_)
     M = np.empty((6, 6))
-    rows = inv_scale.size  # 6, read at run time (as in stiffpin.kernels.serial: a constant makes LLVM unroll the lanes' loops)
     for start in range(0, n, lanes):
         nb = min(lanes, n - start)
         for c in range(width):
-            for a in range(rows):
+            for a in range(6):
                 for b in range(nb):
                     S[c, a, b] = J_q[start + b, a, c]
-        for a in range(rows):
-            for a2 in range(rows):
+        for a in range(6):
+            for a2 in range(6):
                 for b in range(nb):
                     P[a, a2, b] = 1.0 * (starts.size - 1) if a == a2 else 0.0
         for b in range(nb):
@@ -79,8 +78,8 @@ def _full_rank(J_q, starts, inv_scale, rank_rtol, margin):  # pragma: no cover -
             # P -= B B^T: P is the sum of the chains' projectors I - B B^T on their resisted
             # wrenches (scaled units; the slots past a lane's count are zero).
             for p in range(min(k, 6)):
-                for a in range(rows):
-                    for a2 in range(rows):
+                for a in range(6):
+                    for a2 in range(6):
                         for b in range(nb):
                             P[a, a2, b] -= B[p, a, b] * B[p, a2, b]
         for b in range(nb):

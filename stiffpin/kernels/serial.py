@@ -24,11 +24,10 @@ gets status :data:`HANDED_BACK`: the NumPy reference decides it (the null-space 
 error naming the rigid twists), so the two backends never disagree on a decision.
 
 Every kernel has one signature (C-contiguous float64 arrays, int64 indices): the callers here
-make their arrays so, which keeps the cold compile to one variant of each. The loops over a
-twist's six rows that hold a loop over the lanes take their bound at run time (``rows``, the
-length of the inverse scale): with a constant 6 LLVM unrolls each such nest before it
-vectorises, 21 or 36 vectorised copies of the lanes' loop (30,000 instructions in all), which
-made the cold compile of this module twice as long, for no measured speed.
+make their arrays so, which keeps the cold compile to one variant of each. (The loops over a
+twist's six rows keep their constant bound: LLVM unrolls each nest that holds a loop over the
+lanes before it vectorises, 30,000 instructions in all, half this module's cold compile, but a
+bound read at run time made the batched formula 5-12 % slower.)
 """
 
 from __future__ import annotations
@@ -63,7 +62,7 @@ def _lengths(V, out, nb):
     """out[b] = |V[:, b]| for the first nb lanes of V (6, lanes)."""
     for b in range(nb):
         out[b] = 0.0
-    for r in range(V.shape[0]):
+    for r in range(6):
         for b in range(nb):
             out[b] += V[r, b] * V[r, b]
     for b in range(nb):
@@ -84,9 +83,8 @@ def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, length
     column, and for the columns past the point where every lane's basis is complete), the data
     the callers decide on. v, w (6, lanes) and lengths (3, lanes): work space.
     """
-    rows = inv_scale.size  # 6, read at run time (see the module's text)
-    for p in range(rows):
-        for r in range(rows):
+    for p in range(6):
+        for r in range(6):
             for b in range(nb):
                 B[p, r, b] = 0.0
     for b in range(nb):
@@ -100,7 +98,7 @@ def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, length
                 for b in range(nb):
                     ratio[rest, b] = 0.0
             break
-        for r in range(rows):
+        for r in range(6):
             for b in range(nb):
                 v[r, b] = S[first + c, r, b] * inv_scale[r]
         _lengths(v, lengths[0], nb)  # the column's length
@@ -111,10 +109,10 @@ def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, length
             for p in range(filled):
                 for b in range(nb):
                     w[0, b] = 0.0
-                for r in range(rows):
+                for r in range(6):
                     for b in range(nb):
                         w[0, b] += B[p, r, b] * v[r, b]
-                for r in range(rows):
+                for r in range(6):
                     for b in range(nb):
                         v[r, b] -= w[0, b] * B[p, r, b]
             _lengths(v, lengths[2], nb)
@@ -126,7 +124,7 @@ def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, length
         for b in range(nb):
             if lengths[1, b] > 0.0:
                 f = 1.0 / lengths[2, b]
-                for r in range(rows):
+                for r in range(6):
                     B[count[b], r, b] = v[r, b] * f
                 count[b] += 1
 
@@ -147,8 +145,7 @@ def _screen_lanes(G, L, rel, v3, ok, nb, columns, total):
     as two variants.)
     """
     partial = columns < total
-    rows = G.shape[0]  # 6, read at run time (see the module's text)
-    for i in range(rows):
+    for i in range(6):
         for j in range(i):
             for b in range(nb):
                 G[j, i, b] = G[i, j, b]
@@ -179,7 +176,6 @@ def _lanes(S, nb, chain, K, status, start):
     columns, as :func:`stiffpin.stiffness.column_basis` does.
     """
     Ct, block_start, block_stop, inv_scale, screen_order, screen_first = chain
-    rows = inv_scale.size  # 6, read at run time (see the module's text)
     m = block_start.size
     n_q = S.shape[0] - m
     lanes = S.shape[2]
@@ -196,7 +192,7 @@ def _lanes(S, nb, chain, K, status, start):
     # screen_order (a link spring's six columns first: they span every twist by themselves);
     # after the first screen_first columns the partial bound is tried, and where it holds for
     # every lane the other columns are not needed.
-    for i in range(rows):
+    for i in range(6):
         for j in range(i + 1):
             for b in range(nb):
                 G[i, j, b] = 0.0
@@ -208,14 +204,14 @@ def _lanes(S, nb, chain, K, status, start):
         c = screen_order[step]
         for b in range(nb):
             v3[0, b] = 0.0
-        for r in range(rows):
+        for r in range(6):
             for b in range(nb):
                 x = S[c, r, b] * inv_scale[r]
                 v1[r, b] = x
                 v3[0, b] += x * x
         for b in range(nb):
             v3[1, b] = 1.0 / v3[0, b] if v3[0, b] > 0.0 else 0.0
-        for i in range(rows):
+        for i in range(6):
             for j in range(i + 1):
                 for b in range(nb):
                     G[i, j, b] += v1[i, b] * v1[j, b] * v3[1, b]
@@ -223,7 +219,7 @@ def _lanes(S, nb, chain, K, status, start):
             _screen_lanes(G, L, rel, v3, ok, nb, total, total)
     # 2. C0 = (J_theta C_theta) J_theta^T, as the reference forms it (C_theta's blocks only),
     # its lower triangle (the upper one equal to it up to round-off, which the reference averages).
-    for i in range(rows):
+    for i in range(6):
         for j in range(i + 1):
             for b in range(nb):
                 G[i, j, b] = 0.0
@@ -237,11 +233,11 @@ def _lanes(S, nb, chain, K, status, start):
             column = S[k].reshape(flat)
             for x in range(flat):
                 v1_flat[x] += column[x] * f
-        for i in range(rows):
+        for i in range(6):
             for j in range(i + 1):
                 for b in range(nb):
                     G[i, j, b] += v1[i, b] * S[c, j, b]
-    for i in range(rows):
+    for i in range(6):
         for j in range(i):
             for b in range(nb):
                 G[j, i, b] = G[i, j, b]
@@ -251,10 +247,10 @@ def _lanes(S, nb, chain, K, status, start):
         if not rel[b] > _ACCURATE_BELOW_PIVOT:
             ok[b] = False
     acc = v3[0]
-    for j in range(rows):
+    for j in range(6):
         for b in range(nb):
             Linv[j, j, b] = 1.0 / L[j, j, b]
-        for i in range(j + 1, rows):
+        for i in range(j + 1, 6):
             for b in range(nb):
                 acc[b] = 0.0
             for k in range(j, i):
@@ -262,11 +258,11 @@ def _lanes(S, nb, chain, K, status, start):
                     acc[b] += L[i, k, b] * Linv[k, j, b]
             for b in range(nb):
                 Linv[i, j, b] = -acc[b] / L[i, i, b]
-    for i in range(rows):
+    for i in range(6):
         for j in range(i + 1):
             for b in range(nb):
                 acc[b] = 0.0
-            for k in range(i, rows):
+            for k in range(i, 6):
                 for b in range(nb):
                     acc[b] += Linv[k, i, b] * Linv[k, j, b]
             for b in range(nb):
@@ -280,22 +276,22 @@ def _lanes(S, nb, chain, K, status, start):
                 ok[b] = False
     # 5. Eq. (7) on each basis direction, unscaled back to a twist.
     for c in range(min(n_q, 6)):
-        for r in range(rows):
+        for r in range(6):
             for b in range(nb):
                 v1[r, b] = Bq[c, r, b] / inv_scale[r]
         for b in range(nb):
             v3[0, b] = 0.0
-        for i in range(rows):
+        for i in range(6):
             for b in range(nb):
                 v2[i, b] = 0.0
-            for j in range(rows):
+            for j in range(6):
                 for b in range(nb):
                     v2[i, b] += K0[i, j, b] * v1[j, b]
             for b in range(nb):
                 v3[0, b] += v1[i, b] * v2[i, b]
         for b in range(nb):
             v3[1, b] = 1.0 / v3[0, b] if v3[0, b] > 0.0 else 0.0
-        for i in range(rows):
+        for i in range(6):
             for j in range(6):
                 for b in range(nb):
                     K0[i, j, b] -= v2[i, b] * v3[1, b] * v2[j, b]
@@ -356,7 +352,7 @@ def _batch(J, Jq, columns, probe, Ct, block_start, block_stop, inv_scale, screen
                 rotation[b] = probe_point(J[start + b], probe, P[:, b])
                 if not rotation[b]:
                     P[:, b] = 0.0
-        for r in range(J.shape[1]):
+        for r in range(6):
             for k in range(width):
                 col = columns[k]
                 if col < nv:
