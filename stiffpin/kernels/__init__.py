@@ -32,7 +32,7 @@ from pathlib import Path
 
 #: About how long [s] compiling every kernel takes on the 2-core machine of the README's figures
 #: (what the CLI announces on a cold cache).
-COMPILE_SECONDS = 55
+COMPILE_SECONDS = 40
 #: The environment variable that selects the NumPy reference (value ``numpy``).
 ENVIRONMENT = "STIFFPIN_KERNELS"
 _said_bad_cache = False  # the one line about an unreadable cache, said once a process
@@ -57,6 +57,14 @@ def jit(function, **options):
 
     refresh_stale_cache()
     return _recompiled_on_a_bad_cache(numba.njit(cache=True, nogil=True, error_model="numpy", **options)(function))
+
+
+def helper(function):
+    """:func:`jit` for a kernel that only other kernels call, never Python: numba then compiles no
+    CPython wrapper for it (the unboxing of every argument, for some a tuple of 20 arrays, which
+    such a kernel never runs: about a tenth of the loaded kernels' cold compile).
+    """
+    return jit(function, no_cpython_wrapper=True)
 
 
 def _recompiled_on_a_bad_cache(dispatcher):
@@ -220,13 +228,26 @@ def is_cached() -> bool:
 
 #: The kernel modules in two groups of about equal compile time (the chain kernels, the map
 #: metrics that share their column basis and the IK's; the loaded kernels and the legs'), each
-#: some 45-50 s of one core on the README's machine: :func:`warm_up` compiles them side by side.
+#: some 25-37 s of one core on the README's machine in two processes side by side (about 33 and
+#: 22 s alone, Python's collector paused): :func:`warm_up` compiles them side by side.
 WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.metrics", "stiffpin.ik.kernels"), ("stiffpin.kernels.loaded", "stiffpin.kernels.legs"))
 
 
 def _warm_up_modules(names) -> None:
-    for name in names:
-        importlib.import_module(name).warm_up()
+    """Warm up the modules ``names`` with Python's cyclic garbage collector paused: numba's
+    compiler makes millions of small objects, and the collector's passes over them took about a
+    fifth of a cold compile (the memory peaks some 150 MB higher, freed when it resumes).
+    """
+    import gc
+
+    paused = gc.isenabled()
+    gc.disable()
+    try:
+        for name in names:
+            importlib.import_module(name).warm_up()
+    finally:
+        if paused:
+            gc.enable()
 
 
 def warm_up(jobs: int = 1) -> None:

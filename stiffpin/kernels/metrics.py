@@ -165,7 +165,7 @@ def factor_from_stiffness(K: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray,
     return _factor_from_stiffness(np.ascontiguousarray(K, dtype=float), np.ascontiguousarray(scale, dtype=float), DECISION_MARGIN)
 
 
-@kernels.jit
+@kernels.helper
 def _block_values(H, C, first, cond_limit, A):  # pragma: no cover - compiled
     """Ascending 1 / sigma^2 over the singular values of H's rows first..first+2, from the 3 x 3
     block of C = H H^T where it is well conditioned, else from an SVD of those rows.
@@ -197,8 +197,8 @@ def _rank6_metrics(H, scale, wrench, with_wrench, cond_limit):  # pragma: no cov
                     c += Hi[a, j] * Hi[b, j]
                 C[a, b] = c
                 C[b, a] = c
-        out[i, 0], out[i, 1] = _block_values(Hi, C, 0, cond_limit, A)
-        out[i, 2], out[i, 3] = _block_values(Hi, C, 3, cond_limit, A)
+        for block in range(2):  # translational, rotational rows (a loop: numba compiles a literal first row once per value)
+            out[i, 2 * block], out[i, 2 * block + 1] = _block_values(Hi, C, 3 * block, cond_limit, A)
         for a in range(6):
             for b in range(6):
                 Cs[a, b] = C[a, b] / (scale[a] * scale[b])

@@ -24,7 +24,10 @@ gets status :data:`HANDED_BACK`: the NumPy reference decides it (the null-space 
 error naming the rigid twists), so the two backends never disagree on a decision.
 
 Every kernel has one signature (C-contiguous float64 arrays, int64 indices): the callers here
-make their arrays so, which keeps the cold compile to one variant of each.
+make their arrays so, which keeps the cold compile to one variant of each. (The loops over a
+twist's six rows keep their constant bound: LLVM unrolls each nest that holds a loop over the
+lanes before it vectorises, 30,000 instructions in all, half this module's cold compile, but a
+bound read at run time made the batched formula 5-12 % slower.)
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ import math
 import numpy as np
 
 from stiffpin import tolerances as tol
-from stiffpin.kernels import jit
+from stiffpin.kernels import helper, jit
 from stiffpin.kernels.dense import cholesky_lanes
 
 #: The configuration is done: eq. (7) on K_C^0.
@@ -54,7 +57,7 @@ _ACCURATE_BELOW_PIVOT = tol.ACCURATE_BELOW_PIVOT
 _PROBE_ROTATION_TOLERANCE = tol.PROBE_ROTATION_TOLERANCE
 
 
-@jit
+@helper
 def _lengths(V, out, nb):
     """out[b] = |V[:, b]| for the first nb lanes of V (6, lanes)."""
     for b in range(nb):
@@ -66,7 +69,7 @@ def _lengths(V, out, nb):
         out[b] = math.sqrt(out[b])
 
 
-@jit
+@helper
 def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, lengths):
     """The column basis of :func:`stiffpin.stiffness.column_basis`, lane by lane: Gram-Schmidt over
     the columns S[first .. first + k - 1] (each (6, lanes), scaled by ``inv_scale`` (6,)) in order,
@@ -127,18 +130,21 @@ def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, length
 
 
 @jit
-def _screen_lanes(G, L, rel, v3, ok, nb, total, partial):
+def _screen_lanes(G, L, rel, v3, ok, nb, columns, total):
     """The determinant bound on the accumulated G (lower triangle, mirrored here), lane by lane.
 
-    Over all columns det G / (tr G)^6 > RIGID_RTOL^2 (:func:`stiffpin.metrics.surely_spanning`);
-    over the first columns only (``partial``) det G / (tr G)^5 > RIGID_RTOL^2 total, sufficient
+    G holds ``columns`` of the ``total`` columns. Over all columns det G / (tr G)^6 > RIGID_RTOL^2
+    (:func:`stiffpin.metrics.surely_spanning`); over the first columns only (``columns`` < ``total``:
+    partial) det G / (tr G)^5 > RIGID_RTOL^2 total, sufficient
     too: lambda_min of the whole G is at least the part's, which is at least det / (tr)^5, and its
     lambda_max is at most its trace, ``total`` unit columns at most. No logarithms: G is a sum of
     unit rank-one terms, tr G is in [1, total], neither side under- or overflows.
 
-    Returns, with ``partial``, whether every lane passes (``ok`` untouched); otherwise the full
-    bound's failures clear ``ok``.
+    Returns, when partial, whether every lane passes (``ok`` untouched); otherwise the full
+    bound's failures clear ``ok``. (A count, not a flag: numba compiles a literal True and False
+    as two variants.)
     """
+    partial = columns < total
     for i in range(6):
         for j in range(i):
             for b in range(nb):
@@ -193,7 +199,7 @@ def _lanes(S, nb, chain, K, status, start):
     total = m + n_q
     for step in range(total):
         if step == screen_first and step < total:
-            if _screen_lanes(G, L, rel, v3, ok, nb, total, True):
+            if _screen_lanes(G, L, rel, v3, ok, nb, step, total):
                 break
         c = screen_order[step]
         for b in range(nb):
@@ -210,7 +216,7 @@ def _lanes(S, nb, chain, K, status, start):
                 for b in range(nb):
                     G[i, j, b] += v1[i, b] * v1[j, b] * v3[1, b]
         if step == total - 1:
-            _screen_lanes(G, L, rel, v3, ok, nb, total, False)
+            _screen_lanes(G, L, rel, v3, ok, nb, total, total)
     # 2. C0 = (J_theta C_theta) J_theta^T, as the reference forms it (C_theta's blocks only),
     # its lower triangle (the upper one equal to it up to round-off, which the reference averages).
     for i in range(6):
