@@ -759,16 +759,11 @@ def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv
     return math.sqrt(cs_norm * inverse_norm) <= rules[9]
 
 
-def warm_up() -> None:
-    """Compile (or load from the cache) this module's kernels."""
-    if not kernels.available():
-        return
-    # (link_spring, the tests' entry, is not compiled here: chain_potential compiles what it calls)
-    nv = 7
-    chain_potential(np.eye(6, nv), np.zeros(3), np.ones(6), np.zeros(nv), np.ones(nv), np.array([1], np.int64), np.array([1], np.int64),
-                    np.eye(6)[None], np.array([0.0, 0, 0, 0, 0, 0, 1, 0]), 1e-4, np.array([1, 2, 2, 2, 2, 2, 2], np.int64), np.array([0, 0, 1], np.int64), 2,
-                    np.ones(nv, np.bool_), True, np.zeros(nv), np.zeros((nv, nv)), np.empty((6, nv)))
-    # a free-flyer link spring between two revolute joints
+def _sample_chain():
+    """A small lanes chain for the warm-ups (a free-flyer link spring between two revolute
+    joints, :meth:`stiffpin.loaded.potential.ChainPotential.lanes_chain`'s layout), a
+    configuration (1, nq) of it and its nv.
+    """
     parents, kinds = np.array([0, 0, 1, 2], np.int64), np.array([0, REVOLUTE, FREE_FLYER, REVOLUTE], np.int64)
     axes = np.array([[0.0, 0, 1]] * 4)
     jR, jp = np.broadcast_to(np.eye(3), (4, 3, 3)).copy(), np.array([[0.0, 0, 0], [0, 0, 0.1], [0.3, 0, 0], [0.3, 0, 0]])
@@ -779,7 +774,19 @@ def warm_up() -> None:
     joint_of = np.array([1, 2, 2, 2, 2, 2, 2, 3], np.int64)
     chain = (parents, kinds, axes, jR, jp, idx_q, idx_v, 3, np.eye(3), np.array([0.1, 0, 0]), diag, np.array([1], np.int64), np.array([1], np.int64),
              (1e6 * np.eye(6))[None], 1e-4, joint_of, np.ones(nv, np.bool_), np.array([0.0, 1, 1, 1]), np.zeros((4, 3)), np.array([0.0, 0, -9.81]))
-    Q = np.array([[0.1, 0, 0, 0, 0, 0, 0, 1, 0.2]])
+    return chain, np.array([[0.1, 0, 0, 0, 0, 0, 0, 1, 0.2]]), nv
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) this module's kernels."""
+    if not kernels.available():
+        return
+    # (link_spring, the tests' entry, is not compiled here: chain_potential compiles what it calls)
+    nv = 7
+    chain_potential(np.eye(6, nv), np.zeros(3), np.ones(6), np.zeros(nv), np.ones(nv), np.array([1], np.int64), np.array([1], np.int64),
+                    np.eye(6)[None], np.array([0.0, 0, 0, 0, 0, 0, 1, 0]), 1e-4, np.array([1, 2, 2, 2, 2, 2, 2], np.int64), np.array([0, 0, 1], np.int64), 2,
+                    np.ones(nv, np.bool_), True, np.zeros(nv), np.zeros((nv, nv)), np.empty((6, nv)))
+    chain, Q, nv = _sample_chain()
     equilibria(Q, np.ones((1, 6)), 1.0, chain, np.arange(nv, dtype=np.int64), np.ones(nv), np.array([0.5, 10.0]),
                np.array([40, 1e-13, 1e-8, 1e-13, 1e-9, 0.25, 0.5, 1e-7, 1e-300, 1e14]), np.empty((1, 9)), np.empty((1, 4, 4)), np.empty((1, 4, 4)),
                np.empty((1, 6, 6)), np.empty((1, 6, 6)), np.empty(1, np.int8))
@@ -801,10 +808,14 @@ def evaluations(Q, Q_rest, W, gravity, hessian, chain, G_out, A_out, J_out, T_ou
     TR, Tp = work[16], work[17]
     for lane in range(n):
         _evaluate(Q[lane], Q_rest[lane], W[lane], gravity, hessian, chain, work)
-        G_out[lane] = work[3]
-        J_out[lane] = work[5]
-        if hessian:
-            A_out[lane] = work[4]
+        G, A, J = work[3], work[4], work[5]
+        for i in range(nv):  # loops, not slice copies (whose error message compiles in, see dense.py)
+            G_out[lane, i] = G[i]
+            for a in range(6):
+                J_out[lane, a, i] = J[a, i]
+            if hessian:
+                for k in range(nv):
+                    A_out[lane, i, k] = A[i, k]
         for i in range(4):
             T_out[lane, 3, i] = 0.0 if i < 3 else 1.0
         for i in range(3):
@@ -824,17 +835,7 @@ def warm_up_evaluations() -> None:
     """Compile (or load from the cache) :func:`evaluations` and :func:`integrations` on a small chain."""
     if not kernels.available():
         return
-    parents, kinds = np.array([0, 0, 1, 2], np.int64), np.array([0, REVOLUTE, FREE_FLYER, REVOLUTE], np.int64)
-    axes = np.array([[0.0, 0, 1]] * 4)
-    jR, jp = np.broadcast_to(np.eye(3), (4, 3, 3)).copy(), np.array([[0.0, 0, 0], [0, 0, 0.1], [0.3, 0, 0], [0.3, 0, 0]])
-    idx_q, idx_v = np.array([0, 0, 1, 8], np.int64), np.array([0, 0, 1, 7], np.int64)
-    nv = 8
-    diag = np.zeros(nv)
-    diag[[0, 7]] = 1e4
-    joint_of = np.array([1, 2, 2, 2, 2, 2, 2, 3], np.int64)
-    chain = (parents, kinds, axes, jR, jp, idx_q, idx_v, 3, np.eye(3), np.array([0.1, 0, 0]), diag, np.array([1], np.int64), np.array([1], np.int64),
-             (1e6 * np.eye(6))[None], 1e-4, joint_of, np.ones(nv, np.bool_), np.array([0.0, 1, 1, 1]), np.zeros((4, 3)), np.array([0.0, 0, -9.81]))
-    Q = np.array([[0.1, 0, 0, 0, 0, 0, 0, 1, 0.2]])
+    chain, Q, nv = _sample_chain()
     for hessian in (True, False):
         evaluations(Q, Q.copy(), np.ones((1, 6)), 1.0, hessian, chain, np.empty((1, nv)), np.empty((1, nv, nv) if hessian else (1, 0, 0)),
                     np.empty((1, 6, nv)), np.empty((1, 4, 4)))
