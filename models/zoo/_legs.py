@@ -103,6 +103,12 @@ def strut_to_platform(u, prefix: str, below: str, length: float, R, centre, plat
     return f"{prefix}_tip"
 
 
+def polar_point(angle_deg: float, radius: float, z: float = 0.0) -> np.ndarray:
+    """The point at ``angle_deg`` [deg] and ``radius`` [m] about the z-axis, at height ``z`` [m]."""
+    a = np.deg2rad(angle_deg)
+    return np.array([radius * np.cos(a), radius * np.sin(a), z])
+
+
 def spatial_samples(rng, n: int, height: float) -> dict:
     """Poses within ±0.05 m and ±0.1 rad of the level pose at ``height`` [m]."""
     poses = np.zeros((n, 6))

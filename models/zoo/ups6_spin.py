@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from models.zoo._legs import spatial_samples, strut_base, strut_to_platform
+from models.zoo._legs import polar_point, spatial_samples, strut_base, strut_to_platform
 from models.zoo.urdf import Urdf
 
 NAME = "ups6_spin"
@@ -32,11 +32,6 @@ PLATFORM = ((25.0, 0.3), (85.0, 0.25), (145.0, 0.28), (200.0, 0.3), (265.0, 0.26
 KNOWN = {"rank": 6, "height": HEIGHT, "spin_leg": 1}
 
 
-def _point(angle_deg, radius, z=0.0):
-    a = np.deg2rad(angle_deg)
-    return np.array([radius * np.cos(a), radius * np.sin(a), z])
-
-
 def build(actuator_stiffness: float = 1e6) -> str:
     u = Urdf(NAME, __doc__)
     u.link("base")
@@ -44,7 +39,7 @@ def build(actuator_stiffness: float = 1e6) -> str:
     tips = []
     for k, (b, t) in enumerate(zip(BASE, PLATFORM), start=1):
         p = f"leg{k}"
-        base, plat = _point(*b), _point(*t, HEIGHT)
+        base, plat = polar_point(*b), polar_point(*t, HEIGHT)
         R, length = strut_base(u, p, "u", base, plat, axes=("x", "y"))
         below = f"{p}_cylinder"
         if k == 1:

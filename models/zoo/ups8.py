@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from models.zoo._legs import spatial_samples, strut_base, strut_to_platform
+from models.zoo._legs import polar_point, spatial_samples, strut_base, strut_to_platform
 from models.zoo.urdf import Urdf
 
 NAME = "ups8"
@@ -31,11 +31,6 @@ PLATFORM = tuple((a + s, 0.3) for a in (315.0, 45.0, 135.0, 225.0) for s in (15.
 KNOWN = {"rank": 6, "height": HEIGHT, "legs": 8}
 
 
-def _point(angle_deg, radius, z=0.0):
-    a = np.deg2rad(angle_deg)
-    return np.array([radius * np.cos(a), radius * np.sin(a), z])
-
-
 def build(actuator_stiffness: float = 1e6) -> str:
     u = Urdf(NAME, __doc__)
     u.link("base")
@@ -43,7 +38,7 @@ def build(actuator_stiffness: float = 1e6) -> str:
     tips = []
     for k, (b, t) in enumerate(zip(BASE, PLATFORM), start=1):
         p = f"leg{k}"
-        base, plat = _point(*b), _point(*t, HEIGHT)
+        base, plat = polar_point(*b), polar_point(*t, HEIGHT)
         R, length = strut_base(u, p, "u", base, plat, axes=("x", "y"))
         tips.append(strut_to_platform(u, p, f"{p}_cylinder", length, R, centre, plat, actuator_stiffness, ball="s"))
     u.platform(tips)

@@ -537,6 +537,17 @@ def _evaluate(q, q_rest, wrench, gravity, hessian, chain, work):
 
 
 @inline
+def _placement(R, p, T):
+    """T (4, 4) = the placement (R, p)."""
+    for i in range(3):
+        T[i, 3] = p[i]
+        T[3, i] = 0.0
+        for k in range(3):
+            T[i, k] = R[i, k]
+    T[3, 3] = 1.0
+
+
+@inline
 def work_arrays(njoints, nq, nv):
     """The scratch arrays of :func:`_evaluate` for a chain of this size."""
     return (np.empty((njoints, 3, 3)), np.empty((njoints, 3)), np.zeros((6, nv)), np.empty(nv), np.empty((nv, nv)), np.empty((6, nv)),
@@ -601,13 +612,7 @@ def equilibria(Q_rest, W, gravity, chain, x_cols, scale, lengths, rules, Q_out, 
         _evaluate(q, Q_rest[lane], W[lane], gravity, lane >= 0, chain, work)  # the final state, exactly (a bool typed as the corrector's)
         if _tangent(work[4], work[5], x_cols, D, rules, scratch[0], scratch[1], scratch[2], scratch[5], scratch[8], scratch[9], scratch[10],
                     scratch[11], scratch[12], scratch[13], scratch[14], scratch[15], scratch[16], K_out[lane], C_out[lane]):
-            TR, Tp = work[16], work[17]
-            for i in range(4):
-                T_out[lane, 3, i] = 0.0 if i < 3 else 1.0
-            for i in range(3):
-                T_out[lane, i, 3] = Tp[i]
-                for k in range(3):
-                    T_out[lane, i, k] = TR[i, k]
+            _placement(work[16], work[17], T_out[lane])
             status[lane] = LANE_DONE
 
 
@@ -643,12 +648,7 @@ def _newton(rest, wrench, gravity, chain, work, x_cols, scale, lengths, rules, s
         # (a chord Newton: the same root; steps that do not contract hand the lane back)
         _evaluate(q, rest, wrench, gravity, it == 1, chain, work)
         if it == 1:  # at rest: the unloaded placement
-            for i in range(4):
-                T0[3, i] = 0.0 if i < 3 else 1.0
-            for i in range(3):
-                T0[i, 3] = Tp[i]
-                for k in range(3):
-                    T0[i, k] = TR[i, k]
+            _placement(TR, Tp, T0)
         residual = 0.0
         for i in range(m):
             residual = max(residual, abs(G[x_cols[i]]))
@@ -816,12 +816,7 @@ def evaluations(Q, Q_rest, W, gravity, hessian, chain, G_out, A_out, J_out, T_ou
             if hessian:
                 for k in range(nv):
                     A_out[lane, i, k] = A[i, k]
-        for i in range(4):
-            T_out[lane, 3, i] = 0.0 if i < 3 else 1.0
-        for i in range(3):
-            T_out[lane, i, 3] = Tp[i]
-            for k in range(3):
-                T_out[lane, i, k] = TR[i, k]
+        _placement(TR, Tp, T_out[lane])
 
 
 @kernels.jit
