@@ -200,3 +200,31 @@ def determinant(a, piv):
     for k in range(a.shape[0]):
         det *= a[k, k] if piv[k] == k else -a[k, k]
     return det
+
+
+# -- many small systems at once: the loaded parallel path's stacked solves ------------------------
+
+
+@kernels.jit
+def lu_solve_lanes(M, X, ok):
+    """Each of a stack of systems M (k, n, n) solved for its right-hand sides X (k, n, c), in
+    place: M[i] becomes its LU factors (:func:`lu_factor`), X[i] becomes M[i]^-1 X[i]
+    (:func:`lu_apply_columns`); ok (k,) False where a pivot is zero or not finite (M[i] and X[i]
+    then hold no solution). What :func:`numpy.linalg.solve` computes on a stack, without its
+    per-matrix call (some 1.5-3 µs a small matrix): :func:`stiffpin.loaded.solve.solve_many`
+    on the numba backend.
+    """
+    piv = np.empty(M.shape[1], np.int64)
+    for i in range(M.shape[0]):
+        ok[i] = lu_factor(M[i], piv)
+        if ok[i]:
+            lu_apply_columns(M[i], piv, X[i])
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) the kernels of this module that Python calls (the
+    others compile with the kernels that call them), in the signature the library's calls use.
+    """
+    if not kernels.available():
+        return
+    lu_solve_lanes(np.eye(2)[None].copy(), np.ones((1, 2, 1)), np.empty(1, np.bool_))

@@ -152,9 +152,10 @@ def leg_tangents(pots, rests, states, gravity: float, solved: bool = False) -> l
             evs[i] = solve.evaluation_of(pot, stack, f, states[i].qm, rests[i])
     pot = pots[0]
     x = pot.x_cols
-    A = np.array([ev.A for ev in evs])[:, x][:, :, x]
+    A = np.array([ev.A for ev in evs])[:, x[:, None], x]
     J = np.array([ev.J for ev in evs])[:, :, x]
-    tangents = solve.tangent_stiffnesses(A, J, pot.n_springs, pot.chain.characteristic_length, [solve.held_basis(s) for s in states])
+    tangents = solve.tangent_stiffnesses(A, J, pot.n_springs, pot.chain.characteristic_length, [solve.held_basis(s) for s in states],
+                                         bool(pot.chain.backend.lanes_equilibria))
     terms = np.empty(len(states))
     for group in solve.by_chain(pots, range(len(states))):
         terms[group] = solve.load_terms(pots[group[0]], np.array([states[i].wrench for i in group]), gravity)
@@ -464,26 +465,30 @@ def _legs_at_minimum_many(pots, loaded) -> list:
     for members in _groups([shapes[i] for _, i in items]):
         x = pots[items[members[0]][1]].x_cols
         scale = np.array([pots[items[m][1]].free_scale for m in members])  # (g, n)
-        A = np.array([loaded[p][i].evaluation.A for p, i in (items[m] for m in members)])[:, x][:, :, x]
+        A = np.array([loaded[p][i].evaluation.A for p, i in (items[m] for m in members)])[:, x[:, None], x]
         J = np.array([loaded[p][i].evaluation.J for p, i in (items[m] for m in members)])[:, :, x]
-        _, s, Vt = np.linalg.svd(J)
+        s = np.linalg.svd(J, compute_uv=False)
         ranks = np.sum(s > 1e-12 * s.max(axis=1, keepdims=True), axis=1)
         for rank in np.unique(ranks).tolist():
             sub = np.flatnonzero(ranks == rank)
             if rank == len(x):
                 continue  # no motion keeps the tip still
-            Z = np.swapaxes(Vt[sub, rank:], 1, 2) / scale[sub][:, :, None]  # the same motions in scaled coordinates
-            Zs = np.linalg.qr(Z)[0]
+            # an orthonormal basis Zs of those motions in scaled coordinates u = dx / scale,
+            # null(J diag(scale)): with J's six rows independent, the last columns of the complete
+            # QR of its transpose (one factorization, where the SVD's vectors cost three times more)
+            if rank == 6:
+                Zs = np.linalg.qr(np.swapaxes(J[sub] * scale[sub][:, None, :], 1, 2), mode="complete")[0][:, :, rank:]
+            else:  # the right singular vectors past the rank, in scaled coordinates
+                Zs = np.linalg.qr(np.swapaxes(np.linalg.svd(J[sub])[2][:, rank:], 1, 2) / scale[sub][:, :, None])[0]
             As = scale[sub][:, :, None] * (A[sub] + np.swapaxes(A[sub], 1, 2)) * scale[sub][:, None, :]
             values = np.linalg.eigvalsh(0.5 * (np.swapaxes(Zs, 1, 2) @ As @ Zs))
             terms = np.array([loaded[items[members[b]][0]][items[members[b]][1]].load_terms for b in sub])
             # a self-motion of the leg (a spin about its own line) is neutral: its eigenvalue is
             # zero to round-off of the springs' terms, or of the load's
             tol = np.maximum(solve.NEUTRAL_RTOL * terms, 1e-12 * np.abs(values).max(axis=1))
-            for b, low, limit in zip(sub.tolist(), values[:, 0], tol):
-                p = items[members[b]][0]
-                smallest[p] = min(smallest[p], float(low))
-                buckled[p] = buckled[p] or bool(low < -limit)
+            poses = np.array([items[members[b]][0] for b in sub.tolist()], int)
+            np.minimum.at(smallest, poses, values[:, 0])
+            np.logical_or.at(buckled, poses, values[:, 0] < -tol)
     return [(float(a), bool(b)) for a, b in zip(smallest, buckled)]
 
 

@@ -471,6 +471,7 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
     length = pot0.chain.characteristic_length
     D = sm.scaling(length)
     k = len(starts)
+    compiled = bool(pot0.chain.backend.lanes_equilibria)  # the stacked solves compiled (lu_solves)
     out: list = [None] * k
     qm = np.array([s.qm for s in starts], float)
     w = np.array([np.zeros(6) if s.wrench is None else s.wrench for s in starts], float)
@@ -519,8 +520,7 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
     for it in range(1, MAX_ITERATIONS + 1):
         if fresh.size:
             evaluate(fresh)
-        G, A, J, placement = (part[act] for part in stack)
-        Gx, Jx = G[:, x], J[:, :, x]
+        Gx, Jx, placement = stack[0][act][:, x], stack[2][act][:, :, x], stack[3][act]
         bases, held[act] = _rank_decisions(Jx, length, held[act])
         e = endpoint_error(targets[act], placement) / D  # scaled
         residual = np.abs(Gx).max(axis=1, initial=0.0)
@@ -536,13 +536,13 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             at_root = (residual[group] < RESIDUAL_RTOL * size_of_load[group]) & (np.abs(e_along).max(axis=1, initial=0.0) < STEP_TOLERANCE)
             if it == 1:
                 at_root &= reused[act[group]]
-            for a in group[at_root].tolist():
-                i = act[a]
-                same_held = held[i] == held0[i] or (np.isnan(held[i]) and np.isnan(held0[i]))
-                if it == 1 and bases[a] is None and not rigid_start[i] and same_held:
-                    out[i] = starts[i]  # at the solution: near a bifurcation the steps stay at the round-off floor
-                else:
-                    out[i] = finish(i, it, bases[a], e[a] * D)
+            roots = act[group[at_root]]
+            # at the solution: near a bifurcation the steps stay at the round-off floor
+            itself = (it == 1) & identity & ~rigid_start[roots] & ((held[roots] == held0[roots]) | (np.isnan(held[roots]) & np.isnan(held0[roots])))
+            for i in roots[itself].tolist():
+                out[i] = starts[i]
+            for a in group[at_root][~itself].tolist():
+                out[act[a]] = finish(act[a], it, bases[a], e[a] * D)
             moving = group[~at_root]
             if not moving.size:
                 continue
@@ -550,11 +550,11 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             Vm = None if identity else V[~at_root]
             JV = Jx[moving] / D[:, None] if identity else np.swapaxes(Vm, 1, 2) @ (Jx[moving] / D[:, None])  # (g, r, n): the scaled twists along V
             M = np.zeros((g, n + r, n + r))
-            M[:, :n, :n] = A[moving][:, x][:, :, x]
+            M[:, :n, :n] = stack[1][act[moving]][:, x[:, None], x]
             M[:, :n, n:] = np.swapaxes(JV, 1, 2)
             M[:, n:, :n] = JV
             rhs = np.concatenate([-Gx[moving], e_along[~at_root]], axis=1)
-            sol = solve_many(M, rhs)
+            sol = solve_many(M, rhs, compiled)
             for b in np.flatnonzero(~(np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0) <= 0.5) & np.all(np.isfinite(sol), axis=1)).tolist():
                 # a leg's self-motion (a spin about its own line) is a null direction of M: least
                 # squares leaves it where it is (the inverse kinematics holds it at its reference)
@@ -597,19 +597,38 @@ def lstsq_many(M: np.ndarray, b: np.ndarray, rcond: float) -> np.ndarray:
     return np.einsum("kji,kj->ki", Vt, inverse * np.einsum("kji,kj->ki", U, b))
 
 
-def solve_many(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+def lu_solves(M: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """X[i] = M[i]^-1 B[i] of a stack M (k, n, n), B (k, n, c) in one compiled call
+    (:func:`stiffpin.kernels.dense.lu_solve_lanes`: LU with partial pivoting, as LAPACK's), and
+    which items it solved, (k,) bool (False: a zero or non-finite pivot, X[i] NaN there). The
+    numba backend's :func:`numpy.linalg.solve` on a stack.
+    """
+    from stiffpin.kernels import dense
+
+    factors, X = np.array(M, float), np.array(B, float)  # C-contiguous copies, factored and solved in place
+    ok = np.empty(len(factors), np.bool_)
+    dense.lu_solve_lanes(factors, X, ok)
+    X[~ok] = np.nan
+    return X, ok
+
+
+def solve_many(M: np.ndarray, b: np.ndarray, compiled: bool = False) -> np.ndarray:
     """:func:`solve_or_lstsq` of each of a stack of systems M (k, n, n), b (k, n) or (k, n, c): one batched
-    solve, the items it cannot take (singular, not finite) by least squares.
+    solve, the items it cannot take (singular, not finite) by least squares. ``compiled``: the
+    batched solve is :func:`lu_solves` (the numba backend), not :func:`numpy.linalg.solve`.
     """
     vector = b.ndim == M.ndim - 1
-    try:
-        x = np.linalg.solve(M, b[..., None] if vector else b)
-    except np.linalg.LinAlgError:
-        return np.array([solve_or_lstsq(Mi, bi) for Mi, bi in zip(M, b)])
+    if compiled:
+        x = lu_solves(M, b[..., None] if vector else b)[0]
+    else:
+        try:
+            x = np.linalg.solve(M, b[..., None] if vector else b)
+        except np.linalg.LinAlgError:  # a singular item: every item by itself below
+            x = np.full(b.shape if not vector else (*b.shape, 1), np.nan)
     x = x[..., 0] if vector else x
     for i in np.flatnonzero(~np.all(np.isfinite(x.reshape(len(x), -1)), axis=1)):
         if np.all(np.isfinite(M[i])) and np.all(np.isfinite(b[i])):  # a NaN system stays NaN: its item fails
-            x[i] = np.linalg.lstsq(M[i], b[i], rcond=None)[0]
+            x[i] = solve_or_lstsq(M[i], b[i])
     return x
 
 
@@ -620,13 +639,18 @@ def _pinned(qm, w, iterations, N, e, D, evaluation, qm_rest, gravity, held, targ
     return state
 
 
-def schur(A: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+def schur(A: np.ndarray, m: int, compiled: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Y = A_qt A_tt^-1 and S = A_qq - A_qt A_tt^-1 A_tq: the passive joints' loaded stiffness
-    with the springs relaxed (A over springs first, ``m`` of them; A (..., n, n), batched over leading axes).
+    with the springs relaxed (A over springs first, ``m`` of them; A (..., n, n), batched over
+    leading axes). ``compiled``: a stack's solve by :func:`lu_solves` (NumPy's where it fails,
+    with NumPy's error).
     """
     Att, Atq, Aqt, Aqq = A[..., :m, :m], A[..., :m, m:], A[..., m:, :m], A[..., m:, m:]
     if m and Aqt.size:
-        Y = np.swapaxes(np.linalg.solve(np.swapaxes(Att, -1, -2), np.swapaxes(Aqt, -1, -2)), -1, -2)
+        Yt, ok = lu_solves(np.swapaxes(Att, -1, -2), np.swapaxes(Aqt, -1, -2)) if compiled and A.ndim == 3 else (None, None)
+        if ok is None or not ok.all():
+            Yt = np.linalg.solve(np.swapaxes(Att, -1, -2), np.swapaxes(Aqt, -1, -2))
+        Y = np.swapaxes(Yt, -1, -2)
     else:
         Y = np.zeros((*A.shape[:-2], A.shape[-1] - m, m))
     return Y, Aqq - Y @ Atq
@@ -659,19 +683,20 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     return tangent_stiffnesses(A[None], J[None], m, characteristic_length, [basis])[0]
 
 
-def tangent_stiffnesses(A: np.ndarray, J: np.ndarray, m: int, characteristic_length: float, bases: list) -> list:
+def tangent_stiffnesses(A: np.ndarray, J: np.ndarray, m: int, characteristic_length: float, bases: list, compiled: bool = False) -> list:
     """:func:`tangent_stiffness` of each of a stack of chains' equilibria of one size, A (k, n, n),
     J (k, 6, n), ``bases`` (k,) each a (V, N) or None; the linear algebra of the items of one rank
-    in batched calls. A list of (K_t, parts).
+    in batched calls (``compiled``: its solves by :func:`lu_solves`, the numba backend). A list
+    of (K_t, parts).
     """
     k, n = A.shape[0], A.shape[-1]
     Att, Atq = A[:, :m, :m], A[:, :m, m:]
     Jt, Jq = J[:, :, :m], J[:, :, m:]
     p = n - m
-    X = solve_many(Att, np.concatenate([np.swapaxes(Jt, 1, 2), Atq], axis=2)) if m else np.zeros((k, 0, 6 + p))
+    X = solve_many(Att, np.concatenate([np.swapaxes(Jt, 1, 2), Atq], axis=2), compiled) if m else np.zeros((k, 0, 6 + p))
     C = Jt @ X[:, :, :6]
     P = Jq - Jt @ X[:, :, 6:]
-    Y, S = schur(A, m)
+    Y, S = schur(A, m, compiled)
     Q = np.swapaxes(Jq, 1, 2) - Y @ np.swapaxes(Jt, 1, 2)
     D = sm.scaling(characteristic_length)  # scaled units: t = D t_s, F = D^-1 F_s
     bases = list(bases)
@@ -681,39 +706,52 @@ def tangent_stiffnesses(A: np.ndarray, J: np.ndarray, m: int, characteristic_len
             bases[i] = b
     out: list = [None] * k
     Cs, Ps, Qs = C / D[:, None] / D[None, :], P / D[:, None], Q / D[None, :]
-    for r in sorted({b[0].shape[1] for b in bases}):
-        group = [i for i, b in enumerate(bases) if b[0].shape[1] == r]
-        V = np.array([bases[i][0] for i in group])
-        Vt = np.swapaxes(V, 1, 2)
-        Mb = np.zeros((len(group), r + p, r + p))
-        Mb[:, :r, :r] = Vt @ Cs[group] @ V
-        Mb[:, :r, r:] = Vt @ Ps[group]
-        Mb[:, r:, :r] = Qs[group] @ V
-        Mb[:, r:, r:] = -S[group]
-        Z = _bordered_inverse(Mb)[:, :, :r]
-        K = (V @ Z[:, :r] @ Vt) / D[:, None] / D[None, :]
+    ranks = [b[0].shape[1] for b in bases]
+    for r in sorted(set(ranks)):
+        group = [i for i, rank in enumerate(ranks) if rank == r]
+        whole = len(group) == k
+        rows = slice(None) if whole else group
+        Mb = np.empty((len(group), r + p, r + p))
+        if all(bases[i] is _FULL_RANK for i in group):  # V = I: its products skipped
+            V = None
+            Mb[:, :r, :r], Mb[:, :r, r:], Mb[:, r:, :r] = Cs[rows], Ps[rows], Qs[rows]
+        else:
+            V = np.array([bases[i][0] for i in group])
+            Vt = np.swapaxes(V, 1, 2)
+            Mb[:, :r, :r] = Vt @ Cs[rows] @ V
+            Mb[:, :r, r:] = Vt @ Ps[rows]
+            Mb[:, r:, :r] = Qs[rows] @ V
+        Mb[:, r:, r:] = -S[rows]
+        Z = bordered_inverse(Mb, compiled)[:, :r, :r]
+        K = (Z if V is None else V @ Z @ Vt) / D[:, None] / D[None, :]
         for g, i in enumerate(group):
-            out[i] = (K[g], {"C": C[i], "P": P[i], "Q": Q[i], "S": S[i], "rigid": unit_twists(bases[i][1], D)})
+            N = bases[i][1]
+            out[i] = (K[g], {"C": C[i], "P": P[i], "Q": Q[i], "S": S[i], "rigid": unit_twists(N, D) if N.size else _NO_TWISTS})
     return out
 
 
-def _bordered_inverse(M: np.ndarray) -> np.ndarray:
+def bordered_inverse(M: np.ndarray, compiled: bool = False) -> np.ndarray:
     """The inverse of each of a stack M (k, s, s), the pseudo-inverse (rcond 1e-12) where it is
     not finite or its condition number exceeds :data:`TANGENT_CONDITION` (decided exactly where
     the Frobenius bound ||M||_F ||M^-1||_F >= cond_2 does not already keep it within).
+    ``compiled``: the inverses by :func:`lu_solves` (the numba backend).
     """
     k, size = M.shape[0], M.shape[-1]
-    try:
-        inverse = np.linalg.solve(M, np.broadcast_to(np.eye(size), M.shape))
-        bad = ~np.all(np.isfinite(inverse), axis=(1, 2))
-    except np.linalg.LinAlgError:
-        inverse, bad = np.zeros(M.shape), np.ones(k, bool)
-        for i in range(k):
-            try:
-                inverse[i] = np.linalg.solve(M[i], np.eye(size))
-                bad[i] = not np.all(np.isfinite(inverse[i]))
-            except np.linalg.LinAlgError:
-                pass
+    if compiled:
+        inverse, ok = lu_solves(M, np.broadcast_to(np.eye(size), M.shape))
+        bad = ~ok | ~np.all(np.isfinite(inverse), axis=(1, 2))
+    else:
+        try:
+            inverse = np.linalg.solve(M, np.broadcast_to(np.eye(size), M.shape))
+            bad = ~np.all(np.isfinite(inverse), axis=(1, 2))
+        except np.linalg.LinAlgError:
+            inverse, bad = np.zeros(M.shape), np.ones(k, bool)
+            for i in range(k):
+                try:
+                    inverse[i] = np.linalg.solve(M[i], np.eye(size))
+                    bad[i] = not np.all(np.isfinite(inverse[i]))
+                except np.linalg.LinAlgError:
+                    pass
     bound = np.linalg.norm(M, axis=(1, 2)) * np.linalg.norm(np.where(bad[:, None, None], 0.0, inverse), axis=(1, 2))
     for i in np.flatnonzero(bad | ~(bound <= TANGENT_CONDITION)):
         if bad[i] or np.linalg.cond(M[i]) > TANGENT_CONDITION:
