@@ -190,13 +190,14 @@ def rigid_twists(J: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return rank, rigid
 
 
-def surely_spanning(A: np.ndarray) -> np.ndarray:
+def surely_spanning(A: np.ndarray, rtol: float = RIGID_RTOL) -> np.ndarray:
     """A cheap sufficient test that columns A (N, 6, k), scaled and of unit length, span every
-    twist with sigma_min / sigma_max > :data:`RIGID_RTOL`: shape (N,) of bool.
+    twist with sigma_min / sigma_max > ``rtol`` (default :data:`RIGID_RTOL`; the bound holds for
+    any columns, and ``rtol`` far above round-off keeps it sound): shape (N,) of bool.
 
     With G = A A^T (eigenvalues sigma_i^2), det G <= lambda_min lambda_max^5 and lambda_max <=
     tr G, so det G / (tr G)^6 <= (sigma_min / sigma_max)^2: where that bound already exceeds
-    RIGID_RTOL^2 the span is full, and only the other items need a singular value decomposition.
+    rtol^2 the span is full, and only the other items need a singular value decomposition.
     det G comes from a batched Cholesky factor (:func:`stiffpin.batched.cholesky_factor`).
     """
     G = np.einsum("nik,njk->nij", A, A)
@@ -205,7 +206,7 @@ def surely_spanning(A: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         log_det = 2.0 * np.log(diagonal).sum(axis=0)
         log_trace = np.log(np.einsum("nii->n", G))
-    return (relative > 0) & np.isfinite(log_det) & (log_det - 6.0 * log_trace > 2.0 * np.log(RIGID_RTOL))
+    return (relative > 0) & np.isfinite(log_det) & (log_det - 6.0 * log_trace > 2.0 * np.log(rtol))
 
 
 def condition(K: np.ndarray, U: np.ndarray, rank: np.ndarray, scale: np.ndarray) -> np.ndarray:

@@ -326,3 +326,81 @@ def test_the_lanes_evaluations_of_legs_with_passive_joints_are_pinocchio_s(tmp_p
                 want = pot.reference_evaluation(QM[i], rest, W[i], 0.7)
                 for got, ref in ((G[i], want.G), (A[i], want.A), (J[i], want.J), (T[i], want.placement)):
                     assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def _legs_at_minimum_by_svd(pots, loaded):
+    """The legs' verdict written from the right singular vectors: each leg's symmetric loaded
+    Hessian (scaled) on null(J) (J's rank with singular values above 1e-12 of the largest), the
+    smallest eigenvalue over the legs and whether one is below -max(NEUTRAL_RTOL x load terms,
+    1e-12 x the largest)."""
+    smallest, buckled = np.inf, False
+    for pot, lt in zip(pots, loaded):
+        x, scale = pot.x_cols, pot.free_scale
+        A, J = lt.evaluation.A[np.ix_(x, x)], lt.evaluation.J[:, x]
+        _, s, Vt = np.linalg.svd(J)
+        rank = int(np.sum(s > 1e-12 * s.max()))
+        if rank == len(x):
+            continue
+        Z = np.linalg.qr(Vt[rank:].T / scale[:, None])[0]
+        As = scale[:, None] * (A + A.T) * scale[None, :]
+        values = np.linalg.eigvalsh(0.5 * (Z.T @ As @ Z))
+        smallest = min(smallest, values[0])
+        buckled |= bool(values[0] < -max(solve.NEUTRAL_RTOL * lt.load_terms, 1e-12 * np.abs(values).max()))
+    return smallest, buckled
+
+
+@pytest.mark.parametrize("name", sorted(n for n, e in __import__("models.zoo", fromlist=["entries"]).entries().items() if e.KIND == "parallel"))
+def test_legs_at_minimum_decides_as_the_singular_vectors_do_on_the_zoo(name):
+    """The legs' stability on the motions that keep their tips still, from one QR of J^T where J's
+    rows are independent, against the right singular vectors, on every parallel zoo entry: at the
+    unloaded start and loaded by its own weight and a small wrench, the same verdict and the same
+    smallest eigenvalue (to 1e-9 of the legs' largest)."""
+    from models.zoo import entries, path
+
+    robot = stiffpin.load(path(name))
+    pose = entries()[name].samples(np.random.default_rng(5), 1)["poses"][0]
+    try:
+        qv = robot.inverse_kinematics(pose)
+    except stiffpin.StiffpinError:
+        pytest.skip(f"{name}: the sample pose is not reached")
+    pots = [serial.potential(leg.chain) for leg in robot.legs]
+    rests = [leg.chain.space.from_user(qv[None])[0] for leg in robot.legs]
+    length = robot.characteristic_length
+    states = [parallel.PlatformPath(pots, rests, np.zeros(6), 0.0, length).point(parallel.start_state(pots, rests)).state]
+    try:
+        states.append(parallel.platform_equilibrium(pots, rests, np.array([1.0, -2.0, -5.0, 0.1, 0.2, -0.1]), 1.0, length,
+                                                    parallel.start_state(pots, rests))[0])
+    except stiffpin.StiffpinError:
+        pass
+    for state in states:
+        loaded = state.loaded if state.loaded is not None else parallel.PlatformPath(pots, rests, np.zeros(6), 0.0, length).point(state).state.loaded
+        (smallest, buckled), (want, want_buckled) = parallel.legs_at_minimum_many(pots, [loaded])[0], _legs_at_minimum_by_svd(pots, loaded)
+        assert buckled == want_buckled
+        if np.isfinite(want):
+            largest = max(np.abs(lt.evaluation.A).max() * max(p.free_scale.max() for p in pots) ** 2 for lt in loaded)
+            assert abs(smallest - want) <= 1e-9 * largest
+        else:
+            assert smallest == want
+
+
+def _near_rank_loss(rng, k, n, ratios):
+    """k random column sets (6, n) whose smallest singular value is ``ratios`` times the others'."""
+    U = np.linalg.qr(rng.standard_normal((k, 6, 6)))[0]
+    V = np.linalg.qr(rng.standard_normal((k, n, n)))[0][:, :, :6]
+    s = np.ones((k, 6))
+    s[:, 5] = ratios
+    return (U * s[:, None, :]) @ np.swapaxes(V, 1, 2)
+
+
+def test_the_legs_rank_screen_decides_as_the_singular_values_do():
+    """The legs' rank on their raw Jacobian (singular values above 1e-12 of the largest) skips the
+    SVD where the determinant bound of metrics.surely_spanning (at RIGID_RTOL, far above the
+    rule's 1e-12) proves it six: never where the singular values say otherwise, on stacks whose
+    smallest singular value ratio spans 1e-14 ... 1, and for most of the clear ones."""
+    rng = np.random.default_rng(29)
+    ratios = np.exp(rng.uniform(np.log(1e-14), 0.0, 300))
+    J = _near_rank_loss(rng, 300, 12, ratios) * np.array([1.0, 1.0, 1.0, 0.3, 0.3, 0.3])[:, None]
+    screened = stiffpin.metrics.surely_spanning(J)
+    S = np.linalg.svd(J, compute_uv=False)
+    assert not np.any(screened & ~(S[:, 5] > stiffpin.metrics.RIGID_RTOL * S[:, 0]))
+    assert screened[S[:, 5] > 1e-2 * S[:, 0]].mean() > 0.9

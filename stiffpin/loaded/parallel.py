@@ -17,6 +17,7 @@ import pinocchio as pin
 
 from stiffpin import metrics
 from stiffpin import stiffness as sm
+from stiffpin.batched import ELEMENTWISE_MIN_BATCH
 from stiffpin.exceptions import ConfigurationError, StiffpinError
 from stiffpin.loaded import solve, stability
 from stiffpin.loaded.result import LoadedResult
@@ -95,11 +96,11 @@ def platform_analysis(pots, leg_states, loaded, length, G=None) -> PlatformTange
 
 def platform_analyses(pots, leg_states, loaded, length, Gs) -> list:
     """:func:`platform_analysis` at many poses (each with its legs' states, loaded states and load
-    term), the legs' parts (:func:`_wrench_bases`, :func:`_legs_at_minimum_many`) over the poses batched.
+    term), the legs' parts (:func:`_wrench_bases`, :func:`legs_at_minimum_many`) over the poses batched.
     """
     chains = [p.chain for p in pots]
     Ws = _wrench_bases(chains, loaded)
-    legs = _legs_at_minimum_many(pots, loaded)
+    legs = legs_at_minimum_many(pots, loaded)
     tangents = [platform_tangent(states, lts, length, G) for states, lts, G in zip(leg_states, loaded, Gs)]
     plain = [p for p, t in enumerate(tangents) if t[3] is None]
     verdicts = dict(zip(plain, _platform_stabilities([legs[p] for p in plain], [tangents[p][0] for p in plain], [Ws[p] for p in plain], length)))
@@ -394,11 +395,11 @@ def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str,
     units, shape (6, z), see :func:`platform_tangent`; None: every twist); ``"neutral"`` when it
     has free motions.
     """
-    return _platform_stability(*_legs_at_minimum_many(pots, [loaded])[0], K_t, W, length, motions)
+    return _platform_stability(*legs_at_minimum_many(pots, [loaded])[0], K_t, W, length, motions)
 
 
 def _platform_stability(legs_smallest: float, leg_buckled: bool, K_t, W, length, motions=None) -> tuple[str, float]:
-    """:func:`platform_stability` from the legs' verdict (:func:`_legs_at_minimum_many`); without rigid
+    """:func:`platform_stability` from the legs' verdict (:func:`legs_at_minimum_many`); without rigid
     twists one pose of :func:`_platform_stabilities`.
     """
     if motions is None or motions.shape[1] >= 6:
@@ -452,7 +453,7 @@ def _platform_stabilities(legs, K_ts, Ws, length) -> list:
     return out
 
 
-def _legs_at_minimum_many(pots, loaded) -> list:
+def legs_at_minimum_many(pots, loaded) -> list:
     """Each pinned leg's symmetric loaded Hessian on the motions that keep its tip still (null(J),
     scaled coordinates), at many poses (each its legs' loaded states): per pose the smallest
     eigenvalue over its legs, and whether one is negative beyond round-off. The legs of one shape
@@ -467,8 +468,13 @@ def _legs_at_minimum_many(pots, loaded) -> list:
         scale = np.array([pots[items[m][1]].free_scale for m in members])  # (g, n)
         A = np.array([loaded[p][i].evaluation.A for p, i in (items[m] for m in members)])[:, x[:, None], x]
         J = np.array([loaded[p][i].evaluation.J for p, i in (items[m] for m in members)])[:, :, x]
-        s = np.linalg.svd(J, compute_uv=False)
-        ranks = np.sum(s > 1e-12 * s.max(axis=1, keepdims=True), axis=1)
+        # the rank: J's singular values above 1e-12 of the largest; six where the screen of
+        # metrics.surely_spanning finds them above RIGID_RTOL of it, the others from the SVD
+        ranks = np.full(len(J), 6)
+        check = np.flatnonzero(~metrics.surely_spanning(J)) if len(J) >= ELEMENTWISE_MIN_BATCH and J.shape[-1] >= 6 else np.arange(len(J))
+        if check.size:
+            s = np.linalg.svd(J[check], compute_uv=False)
+            ranks[check] = np.sum(s > 1e-12 * s.max(axis=1, keepdims=True), axis=1)
         for rank in np.unique(ranks).tolist():
             sub = np.flatnonzero(ranks == rank)
             if rank == len(x):

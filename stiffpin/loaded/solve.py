@@ -575,13 +575,16 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             final.append(items[done])
             going.append(items[on])
         final = np.concatenate(final) if final else np.zeros(0, int)
+        act = np.sort(np.concatenate(going)) if going else np.zeros(0, int)
+        if final.size or (act.size and it < MAX_ITERATIONS):
+            # the items done and those going on, at their new configurations: one evaluation
+            evaluate(np.concatenate([final, act]) if it < MAX_ITERATIONS else final)
+        fresh = np.zeros(0, int)
         if final.size:
-            evaluate(final)
             decided, held[final] = _rank_decisions(stack[2][final][:, :, x], length, held[final])
             errors = endpoint_error(targets[final], stack[3][final])
             for i, basis, error in zip(final.tolist(), decided, errors):
                 out[i] = finish(i, it, basis, error)
-        act = fresh = np.sort(np.concatenate(going)) if going else np.zeros(0, int)
         if not act.size:
             break
     return out
