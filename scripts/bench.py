@@ -44,7 +44,7 @@ time, the peak RSS of the largest process of its tree, the file's size, and the 
 peak per point between the sizes (memory flat in N: about 0); --map-compress times each with
 ``--compress`` too. With --memory it measures the
 peak memory of the batched Gough run in a fresh process for growing N. --loaded times ``equilibrium_many`` against ``stiffness_many`` on the UR5 and Gough B and prints
-their ratio (issue 29's target: <= 10). --json prints everything
+their ratio (issue 29's target: <= 10); --loaded-only times those rows alone (--runs times). --json prints everything
 (rows, formula, targets as {name, value_median, value_min, value_max, target, met, ...}, per_run,
 memory, map).
 
@@ -563,8 +563,11 @@ def _spread(row: dict, key: str, digits: int = 2) -> str:
     return value
 
 
-def print_report(result: dict, quick: bool) -> None:
-    """The tables: rows, long chains' formula alone, targets, memory and map."""
+def print_report(result: dict, quick: bool, loaded_only: bool = False) -> None:
+    """The tables: rows, long chains' formula alone, targets, memory and map (``loaded_only``: the loaded rows alone)."""
+    if loaded_only:
+        _print_loaded(result)
+        return
     runs = result["runs"]
     print(f"stiffpin benchmark on {platform.node()}: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
           f"NumPy {np.__version__}, Pinocchio {pin.__version__}, OPENBLAS_NUM_THREADS={result['machine']['openblas_num_threads']}{' (quick)' if quick else ''}")
@@ -613,9 +616,32 @@ def print_report(result: dict, quick: bool) -> None:
               f"peak RSS of its largest process {m['peak_rss_mib']:.0f} MiB, file {m['file_mb']:.0f} MB, load average {m['load_average']:.1f} after")
     if result["map_bytes_per_point"] is not None:
         print(f"map memory growth: {result['map_bytes_per_point']:.0f} bytes per point (flat in N: about 0)")
+    _print_loaded(result)
+
+
+def _print_loaded(result: dict) -> None:
     for r in result.get("loaded", []):
         print(f"loaded {r['case']} ({r['n']} configurations): equilibrium_many {r['loaded_us']:.0f} µs, stiffness_many {r['unloaded_us']:.2f} µs "
               f"per configuration: ratio {r['ratio']:.0f} (target <= {r['target']:g}: {'met' if r['met'] else 'not met'})")
+
+
+def loaded_rows(quick: bool, repeat: int) -> list[dict]:
+    """The --loaded rows: the UR5 and Gough B (:func:`loaded_row`)."""
+    return [loaded_row("ur5", 10 if quick else 100, repeat), loaded_row("gough_b", 3 if quick else 20, repeat)]
+
+
+def loaded_only(args, runs: int, repeat: int) -> int:
+    """``--loaded-only``: the loaded rows ``runs`` times (each best of ``repeat``), nothing else."""
+    per_run = [loaded_rows(args.quick, repeat) for _ in range(runs)]
+    result = {"runs": runs, "quick": args.quick, "loaded": per_run[-1], "loaded_per_run": per_run, "load_average": os.getloadavg()[0]}
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    print(f"stiffpin loaded benchmark on {platform.node()}: {os.cpu_count()} CPUs, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, "
+          f"{runs} run{'s' if runs > 1 else ''} (each best of {repeat}), load average {result['load_average']:.2f} after")
+    for rows in per_run:
+        print_report({"loaded": rows}, args.quick, loaded_only=True)
+    return 0
 
 
 def main(argv=None) -> int:
@@ -627,6 +653,7 @@ def main(argv=None) -> int:
     parser.add_argument("--map-compress", action="store_true", help="with --map: also time each map with --compress")
     parser.add_argument("--memory", type=int, nargs="*", metavar="N", help="measure peak memory for these Gough batch sizes (default 10000 100000 1000000)")
     parser.add_argument("--loaded", action="store_true", help="time equilibrium_many against stiffness_many (UR5, Gough B) and print the ratio")
+    parser.add_argument("--loaded-only", action="store_true", help="--loaded without the default rows (and without --map, --memory)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     args = parser.parse_args(argv)
     runs = args.runs if args.runs is not None else (1 if args.quick else 3)
@@ -637,6 +664,8 @@ def main(argv=None) -> int:
     else:
         sizes = {"serial": 20000, "gough": 10000, "chain": 5000, "one": 2000, "plain": 1000}
     repeat = 1 if args.quick else 5
+    if args.loaded_only:
+        return loaded_only(args, runs, repeat)
     mechanisms = random_mechanisms(args.random) if args.random is not None else None
     per_run = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -658,7 +687,7 @@ def main(argv=None) -> int:
     result["map"] = [map_row(side, compress=c) for side in (args.map or (250, 1000)) for c in kinds] if args.map is not None else []
     result["map_bytes_per_point"] = map_memory_per_point(result["map"])
     if args.loaded:
-        result["loaded"] = [loaded_row("ur5", 10 if args.quick else 100, repeat), loaded_row("gough_b", 3 if args.quick else 20, repeat)]
+        result["loaded"] = loaded_rows(args.quick, repeat)
     if args.json:
         print(json.dumps(result, indent=2))
     else:

@@ -182,18 +182,20 @@ def _legs_at_many(pots, rests, Ts, gravity, leg_states, analyses) -> list:
     """
     k, L = len(Ts), len(pots)
     states = [[None] * L for _ in range(k)]
-    failed = np.zeros(k, bool)
-    for legs in _groups([solve.chain_shape(p) for p in pots]):
+    failed = [False] * k
+    shapes = _groups([solve.chain_shape(p) for p in pots])
+    for legs in shapes:
         items = [(p, i) for p in range(k) for i in legs]
         solved = solve.pinned_equilibria([pots[i] for _, i in items], [rests[p][i] for p, i in items], [Ts[p] for p, _ in items], gravity,
                                          [leg_states[p][i] for p, i in items])
         for (p, i), s in zip(items, solved):
             states[p][i] = s
-            failed[p] |= s is None
+            if s is None:
+                failed[p] = True
     loaded = [[None] * L for _ in range(k)]
-    for legs in _groups([solve.chain_shape(p) for p in pots]):
+    for legs in shapes:
         need = []
-        for p in np.flatnonzero(~failed).tolist():
+        for p in (p for p in range(k) if not failed[p]):
             for i in legs:
                 s = states[p][i]
                 kept = analyses[p][i] if analyses[p] is not None and s is leg_states[p][i] else None
