@@ -227,7 +227,7 @@ def is_cached() -> bool:
 
 
 #: The kernel modules in two groups of about equal compile time (the chain kernels, the map
-#: metrics that share their column basis and the IK's; the loaded kernels and the legs'), each
+#: metrics that share their column basis and the IK's; the loaded kernels, the legs' and dense's stacked solve), each
 #: some 25-37 s of one core on the README's machine in two processes side by side (about 33 and
 #: 22 s alone, Python's collector paused): :func:`warm_up` compiles them side by side.
 WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.metrics", "stiffpin.ik.kernels"), ("stiffpin.kernels.loaded", "stiffpin.kernels.legs", "stiffpin.kernels.dense"))

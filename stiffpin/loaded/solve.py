@@ -504,9 +504,18 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
     for c, members in enumerate(chains):
         chain_of[members] = c
 
+    def by_chains(items):
+        """(chain, positions in ``items``) of each chain among the items, from one stable sort."""
+        of = chain_of[items]
+        if not of.size:
+            return []
+        order = np.argsort(of, kind="stable")
+        cuts = np.flatnonzero(np.diff(of[order])) + 1
+        return zip(of[order[np.r_[0, cuts]]].tolist(), np.split(order, cuts))
+
     def evaluate(items):
-        for c in np.unique(chain_of[items]).tolist():
-            group = items[chain_of[items] == c]
+        for c, positions in by_chains(items):
+            group = items[positions]
             for part, value in zip(stack, evaluation_stack(pots[chains[c][0]], qm[group], rests[group], w[group], gravity)):
                 part[group] = value
 
@@ -562,8 +571,7 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             items = act[moving]
             dv = np.zeros((g, nv))
             dv[:, x] = sol[:, :n]
-            for c in np.unique(chain_of[items]).tolist():
-                rows = chain_of[items] == c
+            for c, rows in by_chains(items):
                 qm[items[rows]] = integrated(pots[chains[c][0]], qm[items[rows]], dv[rows])
             w[items] = w[items] - (sol[:, n:] if identity else np.einsum("gar,gr->ga", Vm, sol[:, n:])) / D  # a scaled wrench along V: F = D^-1 F_s
             moved = np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0)
