@@ -158,8 +158,9 @@ def leg_tangents(pots, rests, states, gravity: float, solved: bool = False) -> l
     tangents = solve.tangent_stiffnesses(A, J, pot.n_springs, pot.chain.characteristic_length, [solve.held_basis(s) for s in states],
                                          bool(pot.chain.backend.lanes_equilibria))
     terms = np.empty(len(states))
+    wrenches = np.array([s.wrench for s in states])
     for group in solve.by_chain(pots, range(len(states))):
-        terms[group] = solve.load_terms(pots[group[0]], np.array([states[i].wrench for i in group]), gravity)
+        terms[group] = solve.load_terms(pots[group[0]], wrenches[group], gravity)
     return [LegTangent(s, ev, K_t, parts, float(t)) for s, ev, (K_t, parts), t in zip(states, evs, tangents, terms)]
 
 

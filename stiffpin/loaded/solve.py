@@ -83,18 +83,23 @@ def kept_evaluations(states, wrenches, gravity: float, rests) -> list:
     kept = [i for i, s in enumerate(states) if s.evaluation is not None and s.load is not None and s.load[1] == gravity]
     if not kept:
         return out
-    same = _same_rows([states[i].load[0] for i in kept], [wrenches[i] for i in kept])
+    same = _same_rows([states[i].load[0] for i in kept], _rows(wrenches, kept))
     compared = [c for c, i in enumerate(kept) if rests[i] is not None and len(states[i].load) > 2]
     if compared:
-        same[compared] &= _same_rows([states[kept[c]].load[2] for c in compared], [rests[kept[c]] for c in compared])
+        same[compared] &= _same_rows([states[kept[c]].load[2] for c in compared], _rows(rests, [kept[c] for c in compared]))
     for c, i in enumerate(kept):
         if same[c]:
             out[i] = states[i].evaluation
     return out
 
 
+def _rows(x, items: list):
+    """The entries ``items`` of x: one array where x is one (its rows), else a list."""
+    return x[items] if isinstance(x, np.ndarray) else [x[i] for i in items]
+
+
 def _same_rows(a: list, b: list) -> np.ndarray:
-    """Whether a[i] equals b[i] (shape and entries), for lists of arrays."""
+    """Whether a[i] equals b[i] (shape and entries), for lists of arrays (b also one array)."""
     try:
         A, B = np.array(a), np.array(b)
     except ValueError:  # arrays of several shapes
@@ -481,7 +486,7 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
     reused = np.array([ev is not None for ev in evs])
     solved = [i for i, s in enumerate(starts) if reused[i] and s.rigid_basis is None and s.target is not None]
     if solved:  # solved at this pose and load already (a rigid leg's wrench is the platform's to change)
-        solved = [i for i, same in zip(solved, _same_rows([starts[i].target for i in solved], [targets[i] for i in solved])) if same]
+        solved = [i for i, same in zip(solved, _same_rows([starts[i].target for i in solved], targets[solved])) if same]
     for i in solved:
         out[i] = starts[i]
     active = [i for i in range(k) if out[i] is None]
