@@ -179,6 +179,7 @@ def _lanes(S, nb, chain, K, status, start):
     m = block_start.size
     n_q = S.shape[0] - m
     lanes = S.shape[2]
+    six = S.shape[1]  # 6, read at run time: the once-a-batch loops are not unrolled (compile time)
     G, L, Linv, K0 = np.empty((6, 6, lanes)), np.empty((6, 6, lanes)), np.zeros((6, 6, lanes)), np.empty((6, 6, lanes))
     Bq = np.empty((6, 6, lanes))
     v1, v2, v3 = np.empty((6, lanes)), np.empty((6, lanes)), np.empty((3, lanes))
@@ -219,7 +220,7 @@ def _lanes(S, nb, chain, K, status, start):
             _screen_lanes(G, L, rel, v3, ok, nb, total, total)
     # 2. C0 = (J_theta C_theta) J_theta^T, as the reference forms it (C_theta's blocks only),
     # its lower triangle (the upper one equal to it up to round-off, which the reference averages).
-    for i in range(6):
+    for i in range(six):
         for j in range(i + 1):
             for b in range(nb):
                 G[i, j, b] = 0.0
@@ -233,11 +234,11 @@ def _lanes(S, nb, chain, K, status, start):
             column = S[k].reshape(flat)
             for x in range(flat):
                 v1_flat[x] += column[x] * f
-        for i in range(6):
+        for i in range(six):
             for j in range(i + 1):
                 for b in range(nb):
                     G[i, j, b] += v1[i, b] * S[c, j, b]
-    for i in range(6):
+    for i in range(six):
         for j in range(i):
             for b in range(nb):
                 G[j, i, b] = G[i, j, b]
@@ -247,10 +248,10 @@ def _lanes(S, nb, chain, K, status, start):
         if not rel[b] > _ACCURATE_BELOW_PIVOT:
             ok[b] = False
     acc = v3[0]
-    for j in range(6):
+    for j in range(six):
         for b in range(nb):
             Linv[j, j, b] = 1.0 / L[j, j, b]
-        for i in range(j + 1, 6):
+        for i in range(j + 1, six):
             for b in range(nb):
                 acc[b] = 0.0
             for k in range(j, i):
@@ -258,11 +259,11 @@ def _lanes(S, nb, chain, K, status, start):
                     acc[b] += L[i, k, b] * Linv[k, j, b]
             for b in range(nb):
                 Linv[i, j, b] = -acc[b] / L[i, i, b]
-    for i in range(6):
+    for i in range(six):
         for j in range(i + 1):
             for b in range(nb):
                 acc[b] = 0.0
-            for k in range(i, 6):
+            for k in range(i, six):
                 for b in range(nb):
                     acc[b] += Linv[k, i, b] * Linv[k, j, b]
             for b in range(nb):
@@ -275,30 +276,30 @@ def _lanes(S, nb, chain, K, status, start):
             if ratio[c, b] > _GEOMETRIC_RTOL and ratio[c, b] < _NEAR_DEPENDENT_RTOL:
                 ok[b] = False
     # 5. Eq. (7) on each basis direction, unscaled back to a twist.
-    for c in range(min(n_q, 6)):
-        for r in range(6):
+    for c in range(min(n_q, six)):
+        for r in range(six):
             for b in range(nb):
                 v1[r, b] = Bq[c, r, b] / inv_scale[r]
         for b in range(nb):
             v3[0, b] = 0.0
-        for i in range(6):
+        for i in range(six):
             for b in range(nb):
                 v2[i, b] = 0.0
-            for j in range(6):
+            for j in range(six):
                 for b in range(nb):
                     v2[i, b] += K0[i, j, b] * v1[j, b]
             for b in range(nb):
                 v3[0, b] += v1[i, b] * v2[i, b]
         for b in range(nb):
             v3[1, b] = 1.0 / v3[0, b] if v3[0, b] > 0.0 else 0.0
-        for i in range(6):
-            for j in range(6):
+        for i in range(six):
+            for j in range(six):
                 for b in range(nb):
                     K0[i, j, b] -= v2[i, b] * v3[1, b] * v2[j, b]
     for b in range(nb):
         status[start + b] = DONE if ok[b] else HANDED_BACK
-        for i in range(6):
-            for j in range(6):
+        for i in range(six):
+            for j in range(six):
                 K[start + b, i, j] = 0.5 * (K0[i, j, b] + K0[j, i, b])
 
 
