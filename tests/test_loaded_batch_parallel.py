@@ -16,6 +16,7 @@ import pytest
 
 import stiffpin
 from stiffpin import kernels
+from stiffpin import stiffness as sm
 from stiffpin.loaded import parallel, serial, solve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -354,7 +355,8 @@ def test_legs_at_minimum_decides_as_the_singular_vectors_do_on_the_zoo(name):
     """The legs' stability on the motions that keep their tips still, from one QR of J^T where J's
     rows are independent, against the right singular vectors, on every parallel zoo entry: at the
     unloaded start and loaded by its own weight and a small wrench, the same verdict and the same
-    smallest eigenvalue (to 1e-9 of the legs' largest)."""
+    smallest eigenvalue (to 1e-9 of the legs' largest); and the platform's resisted wrenches, the
+    legs' bases batched, each leg's own :func:`stiffpin.stiffness.wrench_basis` (to 1e-12)."""
     from models.zoo import entries, path
 
     robot = stiffpin.load(path(name))
@@ -375,6 +377,14 @@ def test_legs_at_minimum_decides_as_the_singular_vectors_do_on_the_zoo(name):
     for state in states:
         loaded = state.loaded if state.loaded is not None else parallel.PlatformPath(pots, rests, np.zeros(6), 0.0, length).point(state).state.loaded
         (smallest, buckled), (want, want_buckled) = parallel.legs_at_minimum_many(pots, [loaded])[0], _legs_at_minimum_by_svd(pots, loaded)
+        # the resisted wrenches, batched (the legs without free motions sharing one basis), against each leg's own
+        W = parallel.platform_analysis(pots, state.legs, loaded, length).W
+        own = []
+        for pot, lt in zip(pots, loaded):
+            basis = sm.wrench_basis(solve.free_motion_jacobian(lt.parts, lt.load_terms)[None], sm.scaling(pot.chain.characteristic_length))[0]
+            own.append(basis[:, np.linalg.norm(basis, axis=0) > 0])
+        own = np.hstack(own)
+        assert W.shape == own.shape and np.abs(W - own).max() <= 1e-12 * np.abs(own).max()
         assert buckled == want_buckled
         if np.isfinite(want):
             largest = max(np.abs(lt.evaluation.A).max() * max(p.free_scale.max() for p in pots) ** 2 for lt in loaded)

@@ -809,19 +809,27 @@ def _wrench_bases(chains, loaded) -> list:
     """The wrenches the legs resist (each leg's :func:`stiffpin.stiffness.wrench_basis` of its free
     motions), side by side, shape (6, r), at many poses (each its legs' loaded states): the legs of
     one length and one number of passive joints, over every pose, in one batched call, their
-    free-motion columns zero where not free (zero columns join no basis).
+    free-motion columns zero where not free (zero columns join no basis: the legs without a free
+    motion share the basis of zero columns, computed once).
     """
     items = [(p, i) for p in range(len(loaded)) for i in range(len(chains))]
     keys = [(chains[i].characteristic_length, loaded[p][i].parts["S"].shape[0]) for p, i in items]
     bases = [[None] * len(chains) for _ in loaded]
     for members in _groups(keys):
-        free, _ = solve.free_motion_columns([loaded[p][i].parts for p, i in (items[m] for m in members)],
-                                            [loaded[p][i].load_terms for p, i in (items[m] for m in members)])
-        W = sm.wrench_basis(free, sm.scaling(keys[members[0]][0]))
+        free, null = solve.free_motion_columns([loaded[p][i].parts for p, i in (items[m] for m in members)],
+                                               [loaded[p][i].load_terms for p, i in (items[m] for m in members)])
+        scale = sm.scaling(keys[members[0]][0])
+        some = null.any(axis=1)
+        W = np.empty((len(members), 6, 6))
+        if not some.all():  # no free motion: every such leg's columns are zero, one basis for them all
+            W[~some] = sm.wrench_basis(np.zeros((1, *free.shape[1:])), scale)[0]
+        if some.any():
+            W[some] = sm.wrench_basis(free[some], scale)
         keep = np.linalg.norm(W, axis=1) > 0
-        for m, Wl, mask in zip(members, W, keep):
+        whole = keep.all(axis=1).tolist()
+        for m, Wl, mask, every in zip(members, W, keep, whole):
             p, i = items[m]
-            bases[p][i] = Wl[:, mask]
+            bases[p][i] = Wl if every else Wl[:, mask]
     return [np.hstack(b) if b else np.zeros((6, 0)) for b in bases]
 
 
