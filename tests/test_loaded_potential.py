@@ -72,20 +72,31 @@ def test_generalized_force_is_the_gradient_of_the_potential():
 # -- a link spring's force and Hessian: the compiled backend against mpmath ---------------------------
 
 
+def _mp_skew(v):
+    import mpmath as mp
+
+    return mp.matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+def _mp_exp6(R, p, e):
+    """M exp6(e), M = (R, p), in mpmath (Rodrigues)."""
+    import mpmath as mp
+
+    lin, ang = mp.matrix(e[:3]), mp.matrix(e[3:])
+    th = mp.sqrt(sum(x**2 for x in ang))
+    W = _mp_skew(ang)
+    E3 = mp.eye(3) + (mp.sin(th) / th * W + (1 - mp.cos(th)) / th**2 * W * W if th else 0 * W)
+    V = mp.eye(3) + ((1 - mp.cos(th)) / th**2 * W + (th - mp.sin(th)) / th**3 * W * W if th else 0 * W)
+    return R * E3, p + R * (V * lin)
+
+
 def _mp_spring_energy(R, p, K, e):
     """1/2 xi^T K xi, xi = log6(M exp6(e)), M = (R, p), in mpmath: log6 written from its definition
     (w = log3 by atan2 of the rotation's sine and cosine, v = V(w)^-1 p), exp6 by Rodrigues."""
     import mpmath as mp
 
-    def skew(v):
-        return mp.matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-
-    lin, ang = mp.matrix(e[:3]), mp.matrix(e[3:])
-    th = mp.sqrt(sum(x**2 for x in ang))
-    W = skew(ang)
-    E3 = mp.eye(3) + (mp.sin(th) / th * W + (1 - mp.cos(th)) / th**2 * W * W if th else 0 * W)
-    V = mp.eye(3) + ((1 - mp.cos(th)) / th**2 * W + (th - mp.sin(th)) / th**3 * W * W if th else 0 * W)
-    R2, p2 = R * E3, p + R * (V * lin)
+    skew = _mp_skew
+    R2, p2 = _mp_exp6(R, p, e)
     a = mp.matrix([R2[2, 1] - R2[1, 2], R2[0, 2] - R2[2, 0], R2[1, 0] - R2[0, 1]])
     t = mp.atan2(mp.sqrt(sum(x**2 for x in a)) / 2, (R2[0, 0] + R2[1, 1] + R2[2, 2] - 1) / 2)
     w = a * (t / mp.sin(t) / 2)
@@ -98,10 +109,11 @@ def _mp_spring_energy(R, p, K, e):
 @pytest.mark.parametrize("angle", [1e-7, 5e-5, 1.3e-4, 1e-3, 2e-2, 0.7, 2.5])
 def test_compiled_link_spring_against_mpmath(angle):
     """stiffpin.kernels.loaded (the numba backend's link spring): its force to 1e-14 of an mpmath
-    gradient of the spring's energy, its Hessian (central differences of step 1e-4) to 1e-8 of the
-    mpmath second derivative, at angles that span the series switches; Pinocchio's log maps (the
-    NumPy reference) agree to 1e-7 (they lose digits of Jlog6's beta between 1e-4 and 1e-2 rad:
-    1.6e-8 of the force at 1.3e-4 rad)."""
+    gradient of the spring's energy, its Hessian (in closed form) to 1e-13 of the mpmath second
+    derivative (f's derivative along M exp6(t e_k), not symmetric), at angles that span the series switches; Pinocchio's log maps and central
+    differences (the NumPy reference) agree to 1e-7 (they lose digits of Jlog6's beta between
+    1e-4 and 1e-2 rad: 1.6e-8 of the force at 1.3e-4 rad). The oracle's differences take 80
+    digits and a step of 1e-25: its log6 loses some 2 log10(1/angle) digits to cancellation."""
     import mpmath as mp
 
     from stiffpin.kernels.loaded import link_spring
@@ -115,9 +127,9 @@ def test_compiled_link_spring_against_mpmath(angle):
     K = np.diag([3e7] * 3 + [2e5] * 3) + 1e4 * (B @ B.T)
     q7 = pin.SE3ToXYZQUAT(pin.SE3(R, p))
     f, H = np.empty(6), np.empty((6, 6))
-    link_spring(q7, K, potential.SPRING_HESSIAN_STEP, f, H, True)
+    link_spring(q7, K, f, H, True)
     f_ref, H_ref = potential.link_spring(q7, K, True)
-    with mp.workdps(40):
+    with mp.workdps(80):
         # the placement the kernels read (q7), as an exact rotation: its unit quaternion's matrix
         x, y, z, w = (mp.mpf(float(c)) for c in q7[3:])
         n = mp.sqrt(x * x + y * y + z * z + w * w)
@@ -126,24 +138,28 @@ def test_compiled_link_spring_against_mpmath(angle):
                         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
         pm, Km = mp.matrix([mp.mpf(float(c)) for c in q7[:3]]), mp.matrix(K.tolist())
-        h = mp.mpf("1e-12")
-        f_mp, H_mp = np.empty(6), np.empty((6, 6))
-        for i in range(6):
+        h = mp.mpf("1e-25")
+
+        def force(R_, p_):  # the gradient of E(M' exp6(e)) at e = 0, M' = (R_, p_)
+            out = []
+            for i in range(6):
+                e = [0] * 6
+                e[i] = h
+                plus = _mp_spring_energy(R_, p_, Km, e)
+                e[i] = -h
+                out.append((plus - _mp_spring_energy(R_, p_, Km, e)) / (2 * h))
+            return out
+
+        f_mp, H_mp = np.array([float(x) for x in force(Rm, pm)]), np.empty((6, 6))
+        for k in range(6):  # H's column k: f's derivative along M exp6(t e_k), as the kernel defines it
             e = [0] * 6
-            e[i] = h
-            plus = _mp_spring_energy(Rm, pm, Km, e)
-            e[i] = -h
-            f_mp[i] = float((plus - _mp_spring_energy(Rm, pm, Km, e)) / (2 * h))
-            for j in range(i, 6):
-                corner = []
-                for si, sj in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
-                    e = [0] * 6
-                    e[i] += si * h
-                    e[j] += sj * h
-                    corner.append(_mp_spring_energy(Rm, pm, Km, e))
-                H_mp[i, j] = H_mp[j, i] = float((corner[0] - corner[1] - corner[2] + corner[3]) / (4 * h * h))
+            e[k] = h
+            plus = force(*_mp_exp6(Rm, pm, e))
+            e[k] = -h
+            minus = force(*_mp_exp6(Rm, pm, e))
+            H_mp[:, k] = [float((a - b) / (2 * h)) for a, b in zip(plus, minus)]
     assert np.abs(f - f_mp).max() < 1e-14 * np.abs(f_mp).max()
-    assert np.abs(0.5 * (H + H.T) - H_mp).max() < 1e-8 * np.abs(H_mp).max()
+    assert np.abs(H - H_mp).max() < 1e-13 * np.abs(H_mp).max()
     assert np.abs(f_ref - f_mp).max() < 1e-7 * np.abs(f_mp).max()
     assert np.abs(H - H_ref).max() < 1e-6 * np.abs(H_mp).max()
 

@@ -17,15 +17,16 @@ Hessian and log maps).
 
 A link spring of stiffness K (6x6) deflected to the placement M = (R, p) of its free-flyer joint
 stores ``E = 1/2 log6(M)^T K log6(M)``; its generalized force along ``M exp(v)`` is
-``f = Jlog6(M)^T K log6(M)`` and its Hessian the derivative of f along ``M exp(v)``, taken by
-central differences with the reference's step. ``log6`` and ``Jlog6`` are Pinocchio's formulas
+``f = Jlog6(M)^T K log6(M)`` and its Hessian the derivative of f along ``M exp(v)``, in closed
+form (the reference takes central differences of f). ``log6`` and ``Jlog6`` are Pinocchio's formulas
 (``pinocchio/spatial/explog.hpp``), with two changes for accuracy: the rotation angle is taken by
 ``atan2`` (``acos`` of the trace loses half the digits at small angles; near a half turn the axis
 comes from the rotation's symmetric part), and Jlog6's coefficients ``beta = 1/t^2 - sin t /
 (2 t (1 - cos t))`` and ``beta'/t``, differences of nearly equal terms, are taken from their
 Taylor series below :data:`BETA_SERIES_ANGLE` (Pinocchio switches to two terms below eps^(1/4)
 and loses up to 8 digits of beta between 1e-4 and 1e-2 rad, the range of a link spring's
-deflections). tests/test_loaded_potential.py compares them with an mpmath evaluation.
+deflections). tests/test_loaded_potential.py compares the force and the Hessian with an mpmath
+evaluation (80 digits): both to round-off.
 """
 
 from __future__ import annotations
@@ -121,6 +122,20 @@ def _beta(theta):
 
 
 @inline
+def _beta_ddot(theta):
+    """(beta'/t)'(t) / t, the derivative of :func:`_beta`'s second coefficient over t (its Taylor
+    series below :data:`BETA_SERIES_ANGLE`, where the closed form's terms cancel).
+    """
+    t2 = theta * theta
+    if theta < BETA_SERIES_ANGLE:
+        return 1.0 / 3780.0 + t2 * (1.0 / 50400.0 + t2 * (1.0 / 997920.0 + t2 * (691.0 / 16345929600.0 + t2 * (1.0 / 622702080.0 + t2 * (
+            3617.0 / 63515612160000.0 + t2 * 43867.0 / 22808456326656000.0)))))
+    half = 0.5 * theta
+    sh, ch = math.sin(half), math.cos(half)
+    return (32.0 - 6.0 * theta * ch / sh - 3.0 * t2 / (sh * sh) - t2 * theta * ch / (sh * sh * sh)) / (4.0 * t2 * t2 * t2)
+
+
+@inline
 def _jlog3(theta, w, out):
     """Pinocchio's Jlog3(theta, w) into out (3, 3): beta w w^T + (t/2) cot(t/2) I + [w]x / 2."""
     alpha = _beta(theta)[0]
@@ -177,13 +192,13 @@ def _force(R, p, K, f, xi, J, A, C, w):
 
 
 @kernels.helper
-def _link_spring(xyzquat, K, step, f, H, hessian):
+def _link_spring(xyzquat, K, f, H, hessian):
     """A link spring's force f (6,) at the free-flyer placement ``xyzquat`` (x, y, z, qx, qy, qz,
-    qw) and, with ``hessian``, its Hessian H (6, 6) by central differences of step ``step`` along
-    ``M exp(+-step e_k)`` (a translation R step e_k, a rotation about the k-th axis). Along a
+    qw) and, with ``hessian``, its Hessian H (6, 6), column k the derivative of f along
+    ``M exp(t e_k)`` (a translation R e_k, a rotation about the k-th axis), in closed form: along a
     translation the force is quadratic (log6's linear part and Jlog6's upper-right block are
-    linear in the position), so its derivative is taken exactly, in closed form; at the identity
-    the Hessian is K.
+    linear in the position); along a rotation Jlog6's coefficients move with the angle
+    (:func:`_beta_ddot`). At the identity the Hessian is K.
     """
     x, y, z, qw = xyzquat[3], xyzquat[4], xyzquat[5], xyzquat[6]
     R = np.empty((3, 3))
@@ -234,26 +249,56 @@ def _link_spring(xyzquat, K, step, f, H, hessian):
                     dB = dC[a, 0] * A[0, i - 3] + dC[a, 1] * A[1, i - 3] + dC[a, 2] * A[2, i - 3]
                     acc += dB * Kxi[a]
             H[i, k] = acc
-    Rk, fp, fm = np.empty((3, 3)), np.empty(6), np.empty(6)
-    c, s = math.cos(step), math.sin(step)
-    for k in range(3, 6):  # a rotation (R exp3(+-h e_a), p): central differences
-        a = k - 3
-        b, d = (a + 1) % 3, (a + 2) % 3
-        for sign in (1.0, -1.0):
-            out = fp if sign > 0 else fm
-            for i in range(3):
-                Rk[i, a] = R[i, a]
-                Rk[i, b] = c * R[i, b] + sign * s * R[i, d]
-                Rk[i, d] = -sign * s * R[i, b] + c * R[i, d]
-            _force(Rk, p, K, out, xi, J, A, C, w)
-        for i in range(6):
-            H[i, k] = (fp[i] - fm[i]) / (2.0 * step)
+    # a rotation M exp(h e_a), exactly: dw = A e_a (A = Jlog3, the right Jacobian's inverse), and
+    # with s = w . dw (= t dt): d alpha = -coef s (alpha = 1 - t^2 beta), d beta = beta' dt = bdot s,
+    # d bdot = bddot s, d coef = (4 bdot + t^2 bddot) s; dA and dC from their definitions, dJ's
+    # upper-right block dB = dC A + C dA, and d f = dJ^T K xi + J^T K J e_(3+a) (dxi = J e_(3+a)).
+    bddot = _beta_ddot(theta)
+    wp = w[0] * p[0] + w[1] * p[1] + w[2] * p[2]
+    dA, dB = np.empty((3, 3)), np.empty((3, 3))
+    for a in range(3):
+        dw0, dw1, dw2 = A[0, a], A[1, a], A[2, a]
+        dw = (dw0, dw1, dw2)
+        sw = w[0] * dw0 + w[1] * dw1 + w[2] * dw2
+        dalpha, dbeta, dbdot, dcoef = -coef * sw, bdot * sw, bddot * sw, (4.0 * bdot + theta * theta * bddot) * sw
+        dwp = dw0 * p[0] + dw1 * p[1] + dw2 * p[2]
+        for i in range(3):
+            v = bdot * wp * w[i] - coef * p[i]
+            dv = dbdot * wp * w[i] + bdot * dwp * w[i] + bdot * wp * dw[i] - dcoef * p[i]
+            for j in range(3):
+                dA[i, j] = dbeta * w[i] * w[j] + beta * (dw[i] * w[j] + w[i] * dw[j])
+                dC[i, j] = dv * w[j] + v * dw[j] + (dbeta * w[i] + beta * dw[i]) * p[j]
+            dA[i, i] += dalpha
+            dC[i, i] += dbeta * wp + beta * dwp
+        _add_half_skew(dA, dw0, dw1, dw2)
+        for i in range(3):
+            for j in range(3):
+                acc = 0.0
+                for k2 in range(3):
+                    acc += dC[i, k2] * A[k2, j] + C[i, k2] * dA[k2, j]
+                dB[i, j] = acc
+        for i in range(6):  # K J e_(3+a)
+            acc = 0.0
+            for j in range(6):
+                acc += K[i, j] * J[j, 3 + a]
+            Kd[i] = acc
+        for i in range(6):  # J^T K dxi + dJ^T K xi, dJ = [[dA, dB], [0, dA]]
+            acc = 0.0
+            for r in range(6):
+                acc += J[r, i] * Kd[r]
+            if i < 3:
+                for r in range(3):
+                    acc += dA[r, i] * Kxi[r]
+            else:
+                for r in range(3):
+                    acc += dB[r, i - 3] * Kxi[r] + dA[r, i - 3] * Kxi[3 + r]
+            H[i, 3 + a] = acc
 
 
 @kernels.jit
-def link_spring(xyzquat, K, step, f, H, hessian):
+def link_spring(xyzquat, K, f, H, hessian):
     """:func:`_link_spring`, called from Python (the tests)."""
-    _link_spring(xyzquat, K, step, f, H, hessian)
+    _link_spring(xyzquat, K, f, H, hessian)
 
 
 @inline
@@ -340,7 +385,7 @@ def _endpoint_columns(S, p, in_support, J):
 
 
 @kernels.helper
-def _springs(delta, spring_diag, link_cols, link_iq, link_K, qm, step, hessian, G, A, f, H):
+def _springs(delta, spring_diag, link_cols, link_iq, link_K, qm, hessian, G, A, f, H):
     """The springs' part: G += K delta on joint springs and the link springs' force (A: their Hessian)."""
     nv = G.shape[0]
     for i in range(nv):
@@ -349,7 +394,7 @@ def _springs(delta, spring_diag, link_cols, link_iq, link_K, qm, step, hessian, 
             A[i, i] += spring_diag[i]
     for b in range(link_cols.shape[0]):
         c = link_cols[b]
-        _link_spring(qm[link_iq[b] : link_iq[b] + 7], link_K[b], step, f, H, hessian)
+        _link_spring(qm[link_iq[b] : link_iq[b] + 7], link_K[b], f, H, hessian)
         for i in range(6):
             G[c + i] += f[i]
             if hessian:
@@ -358,7 +403,7 @@ def _springs(delta, spring_diag, link_cols, link_iq, link_K, qm, step, hessian, 
 
 
 @kernels.jit
-def chain_potential(S, p, wrench, delta, spring_diag, link_cols, link_iq, link_K, qm, step, joint_of, parents, frame_joint, in_support, hessian, G, A, J):
+def chain_potential(S, p, wrench, delta, spring_diag, link_cols, link_iq, link_K, qm, joint_of, parents, frame_joint, in_support, hessian, G, A, J):
     """A chain's G (nv,), A (nv, nv) (with ``hessian``) and endpoint Jacobian J (6, nv) from
     Pinocchio's WORLD joint Jacobian, see the module's text; G and A arrive holding the gravity
     terms (s g, s dg/dq, or zeros).
@@ -368,11 +413,11 @@ def chain_potential(S, p, wrench, delta, spring_diag, link_cols, link_iq, link_K
     S: (6, nv) WORLD joint Jacobian; p: (3,) the endpoint's position; wrench: (6,) at p, world axes;
     delta: (nv,) ``difference(q_rest, q)``; spring_diag: (nv,) joint springs' k on their column;
     link_cols, link_iq: (L,) a link spring's first v column and q index; link_K: (L, 6, 6);
-    qm: (nq,); step: the link springs' Hessian step; joint_of: (nv,) each column's joint;
+    qm: (nq,); joint_of: (nv,) each column's joint;
     parents: (njoints,) the serial chain's parents; frame_joint: the endpoint's joint;
     in_support: (nv,) bool, whether the column's joint supports the endpoint.
     """
-    _springs(delta, spring_diag, link_cols, link_iq, link_K, qm, step, hessian, G, A, np.empty(6), np.empty((6, 6)))
+    _springs(delta, spring_diag, link_cols, link_iq, link_K, qm, hessian, G, A, np.empty(6), np.empty((6, 6)))
     nj = parents.shape[0]
     F, M, P = np.zeros((nj, 3)), np.zeros((nj, 3)), np.zeros((nj, 3, 3))
     _attach(F, M, P, frame_joint, p, wrench)
@@ -500,7 +545,7 @@ def _evaluate(q, q_rest, wrench, gravity, hessian, chain, work):
     """G, A (with ``hessian``), the endpoint's J and placement at q under (wrench, gravity): the
     lanes' forward kinematics, the springs, the endpoint's load and every body's weight.
     """
-    (parents, kinds, axes, jR, jp, idx_q, idx_v, frame_joint, fR, fp, spring_diag, link_cols, link_iq, link_K, step,
+    (parents, kinds, axes, jR, jp, idx_q, idx_v, frame_joint, fR, fp, spring_diag, link_cols, link_iq, link_K,
      joint_of, in_support, masses, levers, g_world) = chain
     oR, op, S, G, A, J, F, M, P, delta, f, H, Rm, pm, Rt, pt, TR, Tp, load, c = work
     _kinematics(q, parents, kinds, axes, jR, jp, idx_q, idx_v, oR, op, S, Rm, pm, Rt, pt)
@@ -518,7 +563,7 @@ def _evaluate(q, q_rest, wrench, gravity, hessian, chain, work):
     for j in range(1, kinds.shape[0]):
         if kinds[j] != FREE_FLYER:
             delta[idx_v[j]] = q[idx_q[j]] - q_rest[idx_q[j]]
-    _springs(delta, spring_diag, link_cols, link_iq, link_K, q, step, hessian, G, A, f, H)
+    _springs(delta, spring_diag, link_cols, link_iq, link_K, q, hessian, G, A, f, H)
     _attach(F, M, P, frame_joint, Tp, wrench)
     if gravity != 0.0:
         for b in range(1, kinds.shape[0]):
@@ -773,7 +818,7 @@ def _sample_chain():
     diag[[0, 7]] = 1e4
     joint_of = np.array([1, 2, 2, 2, 2, 2, 2, 3], np.int64)
     chain = (parents, kinds, axes, jR, jp, idx_q, idx_v, 3, np.eye(3), np.array([0.1, 0, 0]), diag, np.array([1], np.int64), np.array([1], np.int64),
-             (1e6 * np.eye(6))[None], 1e-4, joint_of, np.ones(nv, np.bool_), np.array([0.0, 1, 1, 1]), np.zeros((4, 3)), np.array([0.0, 0, -9.81]))
+             (1e6 * np.eye(6))[None], joint_of, np.ones(nv, np.bool_), np.array([0.0, 1, 1, 1]), np.zeros((4, 3)), np.array([0.0, 0, -9.81]))
     return chain, np.array([[0.1, 0, 0, 0, 0, 0, 0, 1, 0.2]]), nv
 
 
@@ -784,7 +829,7 @@ def warm_up() -> None:
     # (link_spring, the tests' entry, is not compiled here: chain_potential compiles what it calls)
     nv = 7
     chain_potential(np.eye(6, nv), np.zeros(3), np.ones(6), np.zeros(nv), np.ones(nv), np.array([1], np.int64), np.array([1], np.int64),
-                    np.eye(6)[None], np.array([0.0, 0, 0, 0, 0, 0, 1, 0]), 1e-4, np.array([1, 2, 2, 2, 2, 2, 2], np.int64), np.array([0, 0, 1], np.int64), 2,
+                    np.eye(6)[None], np.array([0.0, 0, 0, 0, 0, 0, 1, 0]), np.array([1, 2, 2, 2, 2, 2, 2], np.int64), np.array([0, 0, 1], np.int64), 2,
                     np.ones(nv, np.bool_), True, np.zeros(nv), np.zeros((nv, nv)), np.empty((6, nv)))
     chain, Q, nv = _sample_chain()
     equilibria(Q, np.ones((1, 6)), 1.0, chain, np.arange(nv, dtype=np.int64), np.ones(nv), np.array([0.5, 10.0]),

@@ -27,8 +27,9 @@ with ``g`` from ``pin.computeGeneralizedGravity``, ``dg/dq`` from
 ``pin.computeGeneralizedGravityDerivatives`` and ``dJ/dq`` the frame's kinematic Hessian
 (``pin.computeJointKinematicHessians``, see :func:`frame_jacobian_hessian`). ``hess E`` is
 ``K`` on joint springs; on a link spring it is the derivative of ``Jlog6(M)^T K log6(M)``,
-taken by central differences of that closed form with step :data:`SPRING_HESSIAN_STEP` (the
-log map's second derivative has no Pinocchio binding). The robot's backend computes G and A
+taken in the NumPy reference by central differences of that closed form with step
+:data:`SPRING_HESSIAN_STEP` (the log map's second derivative has no Pinocchio binding), in the
+numba backend in closed form. The robot's backend computes G and A
 (:meth:`stiffpin.backends.Backend.chain_potential`): the NumPy reference with Pinocchio's frame
 Jacobian, kinematic Hessian, ``log6`` and ``Jlog6``; the numba backend from one call of
 Pinocchio's joint Jacobians, the kinematic Hessian in closed form and the link springs compiled
@@ -243,7 +244,7 @@ class ChainPotential:
                 np.array([model.jointPlacements[j].translation for j in range(n)]),
                 np.array([model.joints[j].idx_q if j else 0 for j in range(n)], np.int64), np.array([model.joints[j].idx_v if j else 0 for j in range(n)], np.int64),
                 frame_joint, np.ascontiguousarray(frame.placement.rotation), np.ascontiguousarray(frame.placement.translation),
-                diag, cols, iqs, Ks, SPRING_HESSIAN_STEP, joint_of, in_support, np.array([model.inertias[j].mass for j in range(n)]),
+                diag, cols, iqs, Ks, joint_of, in_support, np.array([model.inertias[j].mass for j in range(n)]),
                 np.array([model.inertias[j].lever for j in range(n)]), np.asarray(model.gravity.linear, float).copy())
 
     def placement(self, qm: np.ndarray) -> np.ndarray:
@@ -273,7 +274,7 @@ class ChainPotential:
         J = np.empty((6, nv))
         w = np.array(wrench, float)  # writable C arrays: the kernel's compiled signature
         loaded.chain_potential(np.ascontiguousarray(S), np.ascontiguousarray(M.translation), w, np.asarray(delta, float).reshape(nv), diag, cols, iqs, Ks,
-                               np.array(qm, float), SPRING_HESSIAN_STEP, joint_of, parents, frame_joint, in_support, hessian, G, A, J)
+                               np.array(qm, float), joint_of, parents, frame_joint, in_support, hessian, G, A, J)
         return Evaluation(G, A if hessian else None, J, M.homogeneous, delta[self.chain.theta_cols])
 
 
