@@ -147,9 +147,12 @@ def _jlog3(theta, w, out):
     _add_half_skew(out, w[0], w[1], w[2])
 
 
-@kernels.helper
-def _force(R, p, K, f, xi, J, A, C, w):
-    """The spring force Jlog6(M)^T K log6(M) into f, M = (R, p); scratch xi (6,), J (6, 6), A, C (3, 3), w (3,)."""
+@inline
+def _force(R, p, K, f, xi, Kxi, A, C, w):
+    """The spring force Jlog6(M)^T K log6(M) into f, M = (R, p), by the blocks of Jlog6 =
+    [[A, C A], [0, A]]: xi = log6(M), Kxi = K xi (6,), A = Jlog3, C (3, 3) and w = log3(R) (3,)
+    into the arrays given. Returns (theta, alpha, beta, beta'/theta).
+    """
     theta = _log3(R, w)
     t2 = theta * theta
     alpha = _half_cot(theta)
@@ -169,25 +172,16 @@ def _force(R, p, K, f, xi, J, A, C, w):
         C[i, i] += wp * beta
     _add_half_skew(C, p[0], p[1], p[2])
     for i in range(6):
+        acc = 0.0
         for j in range(6):
-            J[i, j] = 0.0
-    for i in range(3):
-        for j in range(3):
-            J[i, j] = A[i, j]
-            J[3 + i, 3 + j] = A[i, j]
-            s = 0.0
-            for k in range(3):
-                s += C[i, k] * A[k, j]
-            J[i, 3 + j] = s
-    # f = J^T (K xi)
-    for i in range(6):
-        s = 0.0
-        for k in range(6):
-            kx = 0.0
-            for j in range(6):
-                kx += K[k, j] * xi[j]
-            s += J[k, i] * kx
-        f[i] = s
+            acc += K[i, j] * xi[j]
+        Kxi[i] = acc
+    # f = J^T K xi = (A^T y_lin, A^T (C^T y_lin + y_ang)), y = K xi
+    u = (Kxi[3] + C[0, 0] * Kxi[0] + C[1, 0] * Kxi[1] + C[2, 0] * Kxi[2], Kxi[4] + C[0, 1] * Kxi[0] + C[1, 1] * Kxi[1] + C[2, 1] * Kxi[2],
+         Kxi[5] + C[0, 2] * Kxi[0] + C[1, 2] * Kxi[1] + C[2, 2] * Kxi[2])
+    for j in range(3):
+        f[j] = A[0, j] * Kxi[0] + A[1, j] * Kxi[1] + A[2, j] * Kxi[2]
+        f[3 + j] = A[0, j] * u[0] + A[1, j] * u[1] + A[2, j] * u[2]
     return theta, alpha, beta, beta_dot_over_theta
 
 
@@ -210,16 +204,17 @@ def _link_spring(xyzquat, K, f, H, hessian):
             for k in range(6):
                 H[i, k] = K[i, k]
         return
-    xi, J, A, C, w = np.empty(6), np.empty((6, 6)), np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
-    theta, alpha, beta, bdot = _force(R, p, K, f, xi, J, A, C, w)
+    xi, Kxi, A, C, w = np.empty(6), np.empty(6), np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
+    theta, alpha, beta, bdot = _force(R, p, K, f, xi, Kxi, A, C, w)
     if not hessian:
         return
-    Kxi, Kd, dxi, dC = np.empty(6), np.empty(6), np.empty(6), np.empty((3, 3))
-    for i in range(6):
-        acc = 0.0
-        for j in range(6):
-            acc += K[i, j] * xi[j]
-        Kxi[i] = acc
+    J, Kd, dxi, dC = np.empty((6, 6)), np.empty(6), np.empty(6), np.empty((3, 3))
+    for i in range(3):  # Jlog6
+        for j in range(3):
+            J[i, j] = A[i, j]
+            J[3 + i, 3 + j] = A[i, j]
+            J[3 + i, j] = 0.0
+            J[i, 3 + j] = C[i, 0] * A[0, j] + C[i, 1] * A[1, j] + C[i, 2] * A[2, j]
     coef = theta * theta * bdot + 2.0 * beta
     for k in range(3):  # a translation dp = R e_k: d f = dJ^T K xi + J^T K dxi
         d0, d1, d2 = R[0, k], R[1, k], R[2, k]
