@@ -226,11 +226,11 @@ def is_cached() -> bool:
     return bool(cache_files())
 
 
-#: The kernel modules in two groups of about equal compile time (the chain kernels, the legs' and
-#: the IK's; the loaded kernels and the map metrics, which compile the chains' column basis again
-#: where the other group has not cached it yet), each some 27 s of one core on the README's
-#: machine alone, Python's collector paused: :func:`warm_up` compiles them side by side.
-WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.legs", "stiffpin.ik.kernels"), ("stiffpin.kernels.loaded", "stiffpin.kernels.metrics"))
+#: The kernel modules in two groups of about equal compile time (the chain kernels, the map
+#: metrics that share their column basis and the IK's; the loaded kernels and the legs'), each
+#: some 25-28 s of one core on the README's machine alone, Python's collector paused:
+#: :func:`warm_up` compiles them side by side.
+WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.metrics", "stiffpin.ik.kernels"), ("stiffpin.kernels.loaded", "stiffpin.kernels.legs"))
 
 
 def _warm_up_modules(names) -> None:
