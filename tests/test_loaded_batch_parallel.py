@@ -310,7 +310,9 @@ def test_the_lanes_evaluations_of_legs_with_passive_joints_are_pinocchio_s(tmp_p
     """The lanes' batched evaluation (kernels.loaded.evaluations) of Gough B's and the tripod's legs
     (passive universal, revolute and spherical joints, tube springs), at seeded perturbed
     configurations under a wrench and gravity, against the NumPy reference's Pinocchio evaluation:
-    G, A, J and the placement to 1e-12 of their size."""
+    G, J and the placement to 1e-12 of their size, A to 1e-10 (the reference's central differences
+    of step 1e-4 leave ~1e-11 of a link spring's Hessian, the kernel's is in closed form, as
+    tests/test_loaded_potential.py bounds it)."""
     robot, _ = _tripod(tmp_path, "numba")
     rng = np.random.default_rng(5)
     for legs in (stiffpin.load(MODELS / "gough_b.urdf").legs, robot.legs):
@@ -325,8 +327,8 @@ def test_the_lanes_evaluations_of_legs_with_passive_joints_are_pinocchio_s(tmp_p
             G, A, J, T = solve.evaluation_stack(pot, QM, np.array([rest] * 4), W, 0.7)
             for i in range(4):
                 want = pot.reference_evaluation(QM[i], rest, W[i], 0.7)
-                for got, ref in ((G[i], want.G), (A[i], want.A), (J[i], want.J), (T[i], want.placement)):
-                    assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
+                for got, ref, rtol in ((G[i], want.G, 1e-12), (A[i], want.A, 1e-10), (J[i], want.J, 1e-12), (T[i], want.placement, 1e-12)):
+                    assert np.abs(got - ref).max() <= rtol * np.abs(ref).max()
 
 
 def _legs_at_minimum_by_svd(pots, loaded):
