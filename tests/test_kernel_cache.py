@@ -185,6 +185,8 @@ P[:, :2] = rng.uniform(-0.05, 0.05, (70, 2))
 P[:, 2] = 0.8
 gough.stiffness(pose=P[0])
 gough.stiffness_many(poses=P)
+gough.equilibrium_many(poses=P[:6], wrench=[0, 0, -1e4, 0, 0, 0])  # the legs' stacked solves (dense.lu_solve_lanes)
+gough.equilibrium(pose=P[0], wrench=[0, 0, -1e4, 0, 0, 0])
 for argv in (["map", f"{root}/models/planar_arm.urdf", "--grid", "shoulder=-1:1:5", "--grid", "elbow=-1:1:3"],
              ["map", f"{root}/models/gough_b.urdf", "--grid", "x=-0.1:0.1:4", "--grid", "y=-0.1:0.1:3", "--fixed", "z=0.8"]):
     assert main([*argv, "--quiet", "--jobs", "1", "--out", out]) == 0
@@ -196,7 +198,7 @@ def test_the_library_calls_the_signatures_the_warm_up_compiles(private_cache, tm
     """Each kernel has one compiled signature (C-contiguous, writable float64 and int64 arrays,
     no literal arguments: a second variant doubles the cold compile), and the library's calls
     (a serial arm's stiffness one and many, its loaded equilibria, a Gough platform's stiffness
-    with its inverse kinematics, the maps of both with their metrics) use the ones
+    with its inverse kinematics and its loaded equilibria, the maps of both with their metrics) use the ones
     :func:`stiffpin.kernels.warm_up` compiled: a user's first call loads, it does not compile."""
     import json
 

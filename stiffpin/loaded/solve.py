@@ -621,7 +621,7 @@ def lu_solves(M: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     from stiffpin.kernels import dense
 
-    factors, X = np.array(M, float), np.array(B, float)  # C-contiguous copies, factored and solved in place
+    factors, X = np.array(M, float, order="C"), np.array(B, float, order="C")  # C copies (the one compiled signature), factored and solved in place
     ok = np.empty(len(factors), np.bool_)
     dense.lu_solve_lanes(factors, X, ok)
     X[~ok] = np.nan
