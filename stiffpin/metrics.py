@@ -85,11 +85,15 @@ def within_limits(Q: np.ndarray, lower: np.ndarray, upper: np.ndarray, periodic:
     """
     limited = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
     values = Q[:, limited]
-    if periodic is not None and np.any(periodic[limited]):
-        # Each angle by whole turns into its limits where a turn fits (one rule: spatial.wrap_angle).
+    low, high = lower[limited] - JOINT_LIMIT_TOLERANCE, upper[limited] + JOINT_LIMIT_TOLERANCE
+    inside = (values >= low) & (values <= high)
+    if periodic is not None and np.any(periodic[limited]) and not inside.all():
+        # Each angle by whole turns into its limits where a turn fits (one rule: spatial.wrap_angle;
+        # a value inside already it keeps, so with every value inside there is nothing to wrap).
         wrapped = wrap_angle(values, lower[limited], upper[limited], JOINT_LIMIT_TOLERANCE)
         values = np.where(periodic[limited], wrapped, values)
-    return np.all((values >= lower[limited] - JOINT_LIMIT_TOLERANCE) & (values <= upper[limited] + JOINT_LIMIT_TOLERANCE), axis=1)
+        inside = (values >= low) & (values <= high)
+    return np.all(inside, axis=1)
 
 
 def scaled(K: np.ndarray, scale: np.ndarray) -> np.ndarray:

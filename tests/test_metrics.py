@@ -317,3 +317,29 @@ def test_the_spanning_screen_is_sound_and_rigid_twists_do_not_depend_on_the_batc
         r1, t1 = metrics.rigid_twists(A[i : i + 1], scale)
         assert rank[i] == r1[0]
         np.testing.assert_allclose(np.abs(rigid[i]), np.abs(t1[0]), atol=1e-12)
+
+
+def test_within_limits_is_some_turn_of_each_angle_inside_its_limits():
+    """metrics.within_limits (which skips the wrapping when every value is inside already) against
+    the rule written out: a row is within where each limited value, or for a revolute angle some
+    value + 2 pi k (|k| <= 4), lies within its limits +- JOINT_LIMIT_TOLERANCE; NaN and inf never."""
+    rng = np.random.default_rng(7)
+    lower = np.array([-np.pi, -1.0, -np.inf, 0.0, -2 * np.pi, -0.5, 1.0])
+    upper = np.array([np.pi, 1.0, np.inf, 0.0, 2 * np.pi, 0.5, 1.5])
+    periodic = np.array([True, True, False, True, True, False, True])
+    tol = metrics.JOINT_LIMIT_TOLERANCE
+    limited = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
+    for spread in (0.4, 3.0, 12.0):
+        Q = rng.uniform(-spread, spread, (3000, 7))
+        Q[:40] = np.clip(Q[:40], -0.4, 0.4)  # rows inside everywhere (the path without wrapping)
+        Q[:40, 6] = 1.2
+        Q[5, 1], Q[7, 0], Q[9, 4] = np.nan, np.inf, -np.inf
+        turns = 2 * np.pi * np.arange(-4, 5)
+        want = np.ones(len(Q), bool)
+        for j in np.flatnonzero(limited):
+            shifts = turns if periodic[j] else np.zeros(1)
+            v = Q[:, j, None] + shifts[None, :]
+            want &= np.any((v >= lower[j] - tol) & (v <= upper[j] + tol), axis=1)
+        got = metrics.within_limits(Q, lower, upper, periodic)
+        np.testing.assert_array_equal(got, want)
+        assert got[:40].any() and not got[[5, 7, 9]].any()
