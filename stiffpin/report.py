@@ -61,6 +61,11 @@ def configuration_line(result, robot) -> str | None:
     return f"joint values q: {' '.join(parts)} [rad, m]" if parts else None
 
 
+def tool_offset_line(tcp) -> str:
+    """The line that states a tool point's offset (x, y, z, roll, pitch, yaw) in its frame."""
+    return f"tool offset in the frame: xyz {_vec(tcp[:3])} m, rpy {_vec(tcp[3:])} rad"
+
+
 def format_result(result, robot=None) -> str:
     """The analysis of one configuration as a text report."""
     lines = []
@@ -69,7 +74,7 @@ def format_result(result, robot=None) -> str:
     if "tcp" in result.extra:
         tcp = result.extra["tcp"]
         lines[-1] = lines[-1].replace(f"frame {result.frame!r}", f"the tool point of frame {result.frame!r}")
-        lines.append(f"tool offset in the frame: xyz {_vec(tcp[:3])} m, rpy {_vec(tcp[3:])} rad")
+        lines.append(tool_offset_line(tcp))
         lines.append(f"tool point {_vec(result.placement[:3, 3])} m")
     elif "reference_point" in result.extra:
         lines[-1] = lines[-1].replace(f"of frame {result.frame!r}", f"of frame {result.frame!r} re-expressed at a point")

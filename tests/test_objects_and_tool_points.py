@@ -290,3 +290,28 @@ def test_the_batched_canonical_eigenvectors_equal_canonical_basis_per_group():
             elif v[2] - v[0] <= 1e-9 * abs(v).max():
                 expected = np.eye(3)
             np.testing.assert_allclose(G, expected, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+def test_a_loaded_result_at_a_tool_point_says_so_in_text_and_json(kind, capsys):
+    """analyze --loaded --tcp: the loaded report names the tool point and its offset as the
+    unloaded one does (its position is the tool point's, not the frame's), and the JSON holds
+    the offset as the unloaded JSON does."""
+    if kind == "serial":
+        argv = [str(MODELS / "planar_arm.urdf"), "--q", "shoulder=0.4", "--wrench", "0", "-50", "0", "0", "0", "0"]
+    else:
+        argv = [str(MODELS / "gough_b.urdf"), "--pose", "0", "0", "0.8", "0", "0", "0", "--wrench", "0", "0", "-1e4", "0", "0", "0"]
+    tcp = ["--tcp", "0.05", "0", "0.1"]
+    assert main(["analyze", *argv, *tcp]) == 0
+    unloaded = capsys.readouterr().out
+    assert main(["analyze", *argv, *tcp, "--loaded"]) == 0
+    text = capsys.readouterr().out
+    offset_line = next(line for line in unloaded.splitlines() if line.startswith("tool offset in the frame"))
+    assert text.splitlines()[0].startswith("loaded equilibrium of the tool point of ")
+    assert any(line.strip() == offset_line for line in text.splitlines())
+    assert main(["analyze", *argv, *tcp, "--loaded", "--json"]) == 0
+    loaded = json.loads(capsys.readouterr().out)
+    assert main(["analyze", *argv, *tcp, "--json"]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    np.testing.assert_allclose(loaded["tcp"], [0.05, 0, 0.1, 0, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(plain["tcp"], loaded["tcp"][: len(plain["tcp"])], atol=1e-15)

@@ -105,14 +105,20 @@ class LoadedResult:
             "critical_load_factor": None if crit is None or not np.isfinite(crit) else crit,
             "unloaded_stiffness": np.asarray(self.unloaded.stiffness).tolist() if isinstance(self.unloaded, StiffnessResult) else None,
             "iterations": self.iterations, "load_steps": self.load_steps,
+            **({"tcp": list(self.extra["tcp"])} if "tcp" in self.extra else {}),
         }
 
     def describe(self) -> str:
         """A short text report: the loaded state, then the two stiffness matrices side by side."""
+        from stiffpin.report import tool_offset_line
+
         mm = 1e3 * self.deflection[:3]
+        tcp = self.extra.get("tcp")
+        where = self.frame if tcp is None else f"the tool point of {self.frame}"
         lines = [
-            f"loaded equilibrium of {self.frame}: wrench {tuple(float(w) for w in self.wrench)} [N, N·m] (world axes, dead load)"
+            f"loaded equilibrium of {where}: wrench {tuple(float(w) for w in self.wrench)} [N, N·m] (world axes, dead load)"
             + (f", gravity x{self.gravity:g}" if self.gravity else ""),
+            *([] if tcp is None else ["  " + tool_offset_line(tcp)]),
             f"  deflection  dx dy dz = {mm[0]:.6g} {mm[1]:.6g} {mm[2]:.6g} mm   (|d| = {1e3 * self.translation:.6g} mm)",
             "              rx ry rz = " + " ".join(f"{1e3 * r:.6g}" for r in self.deflection[3:]) + " mrad",
             "  loaded position      = " + " ".join(f"{x:.9g}" for x in self.placement[:3, 3]) + " m",
