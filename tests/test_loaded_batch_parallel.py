@@ -374,8 +374,8 @@ def test_legs_at_minimum_decides_as_the_singular_vectors_do_on_the_zoo(name):
     try:
         states.append(parallel.platform_equilibrium(pots, rests, np.array([1.0, -2.0, -5.0, 0.1, 0.2, -0.1]), 1.0, length,
                                                     parallel.start_state(pots, rests))[0])
-    except stiffpin.StiffpinError:
-        pass
+    except stiffpin.EquilibriumError as exc:  # the path stops short (sps_tripod: a limit point at 2e-8 of this load): a reported stop
+        assert exc.critical is not None and exc.critical.kind in ("limit point", "bifurcation"), exc
     for state in states:
         loaded = state.loaded if state.loaded is not None else parallel.PlatformPath(pots, rests, np.zeros(6), 0.0, length).point(state).state.loaded
         (smallest, buckled), (want, want_buckled) = parallel.legs_at_minimum_many(pots, [loaded])[0], _legs_at_minimum_by_svd(pots, loaded)
