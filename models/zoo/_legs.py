@@ -109,6 +109,27 @@ def polar_point(angle_deg: float, radius: float, z: float = 0.0) -> np.ndarray:
     return np.array([radius * np.cos(a), radius * np.sin(a), z])
 
 
+def ups_platform(u, base, platform, height: float, actuator_stiffness: float, spin_legs=()) -> None:
+    """UPS legs into ``u`` (a Urdf holding its "base" link) from polar points (degrees, radius)
+    ``base`` at z = 0 to ``platform`` at ``height``, then the platform: universal joints (x, y)
+    at the base, spherical ones at the platform, an axial spring on each leg; a leg numbered in
+    ``spin_legs`` (from 1) has a passive revolute about its own axis above its cylinder.
+    """
+    centre = np.array([0.0, 0.0, height])
+    tips = []
+    for k, (b, t) in enumerate(zip(base, platform), start=1):
+        p = f"leg{k}"
+        start, plat = polar_point(*b), polar_point(*t, height)
+        R, length = strut_base(u, p, "u", start, plat, axes=("x", "y"))
+        below = f"{p}_cylinder"
+        if k in spin_legs:
+            u.joint(f"{p}_spin", "revolute", below, f"{p}_sleeve", axis=(0, 0, 1))
+            u.passive(f"{p}_spin")
+            below = f"{p}_sleeve"
+        tips.append(strut_to_platform(u, p, below, length, R, centre, plat, actuator_stiffness, ball="s"))
+    u.platform(tips)
+
+
 def spatial_samples(rng, n: int, height: float) -> dict:
     """Poses within ±0.05 m and ±0.1 rad of the level pose at ``height`` [m]."""
     poses = np.zeros((n, 6))

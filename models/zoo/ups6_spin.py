@@ -19,9 +19,7 @@ away from singular poses.
 
 from __future__ import annotations
 
-import numpy as np
-
-from models.zoo._legs import polar_point, spatial_samples, strut_base, strut_to_platform
+from models.zoo._legs import spatial_samples, ups_platform
 from models.zoo.urdf import Urdf
 
 NAME = "ups6_spin"
@@ -35,19 +33,7 @@ KNOWN = {"rank": 6, "height": HEIGHT, "spin_leg": 1}
 def build(actuator_stiffness: float = 1e6) -> str:
     u = Urdf(NAME, __doc__)
     u.link("base")
-    centre = np.array([0.0, 0.0, HEIGHT])
-    tips = []
-    for k, (b, t) in enumerate(zip(BASE, PLATFORM), start=1):
-        p = f"leg{k}"
-        base, plat = polar_point(*b), polar_point(*t, HEIGHT)
-        R, length = strut_base(u, p, "u", base, plat, axes=("x", "y"))
-        below = f"{p}_cylinder"
-        if k == 1:
-            u.joint(f"{p}_spin", "revolute", below, f"{p}_sleeve", axis=(0, 0, 1))
-            u.passive(f"{p}_spin")
-            below = f"{p}_sleeve"
-        tips.append(strut_to_platform(u, p, below, length, R, centre, plat, actuator_stiffness, ball="s"))
-    u.platform(tips)
+    ups_platform(u, BASE, PLATFORM, HEIGHT, actuator_stiffness, spin_legs=(1,))
     return u.text()
 
 
