@@ -236,8 +236,148 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
 
 def platform_newtons(pots, rests, wrenches, gravity, states, length: float, mode: str = stability.SETTLE, tool=None) -> list:
     """:func:`platform_newton` at many poses in lock-step (each with its legs' rests, its wrench and
-    its start), the legs' solves over the poses batched (:func:`_legs_at_many`); per pose its
-    :class:`PlatformState` or None.
+    its start); per pose its :class:`PlatformState` or None. Following the path, the legs and the
+    platform take their Newton steps together (:func:`_coupled_newtons`); a pose it hands back
+    (a leg with rigid twists, a singular leg system), and settling, take the nested steps
+    (:func:`_nested_newtons`: the legs pinned to convergence at each platform pose).
+    """
+    out: list = [None] * len(states)
+    nested = list(range(len(states)))
+    if mode == stability.FOLLOW:
+        coupled = _coupled_newtons(pots, rests, wrenches, gravity, states, length, tool)
+        nested = [p for p, solved in enumerate(coupled) if solved is _NESTED]
+        out = [None if solved is _NESTED else solved for solved in coupled]
+    if nested:
+        for p, solved in zip(nested, _nested_newtons(pots, [rests[p] for p in nested], [wrenches[p] for p in nested], gravity,
+                                                     [states[p] for p in nested], length, mode, tool)):
+            out[p] = solved
+    return out
+
+
+#: A pose :func:`_coupled_newtons` hands to the nested Newton.
+_NESTED = object()
+
+
+def _coupled_newtons(pots, rests, wrenches, gravity, states, length: float, tool=None) -> list:
+    """Newton on the platform pose and every leg's configuration and tip wrench together, at a fixed
+    load from ``states``, following the path (its step rules: the first step at most
+    ``solve.MAX_CORRECTION``, the steps contracting, a leg's at most 0.5 scaled).
+
+    Each leg's pinned Newton system (:func:`stiffpin.loaded.solve.pinned_equilibria`'s KKT matrix M)
+    is solved for its own residual and for a unit motion of its tip, [[A, J^T], [J, 0]] X =
+    [[-G, 0], [e, D_l^-1 D]]: the leg's step is X_0 + X_T u for a platform step dT = D u, and its
+    wrench's change is linear in u too, with slope K_t D (its tangent stiffness). The platform's
+    equilibrium, sum_i (w_i + dw_i) = F + G_F dT, then gives u: one solve of the legs' systems and
+    one of the platform's per iteration, where the nested Newton pins every leg to convergence at
+    every platform pose. Both converge to the same equilibrium, quadratically.
+
+    Per pose its :class:`PlatformState` (the legs' states and tangents at the last evaluation), or
+    :data:`_NESTED` where a leg has rigid twists or its system is singular (a self-motion), or a
+    step breaks the path's rules: the nested Newton takes that pose from its start and decides.
+    """
+    k, L = len(states), len(pots)
+    out: list = [None] * k
+    D = sm.scaling(length)
+    T = np.array([s.T for s in states], float)
+    qm = [np.array([s.legs[i].qm for s in states], float) for i in range(L)]
+    w = [np.array([np.zeros(6) if s.legs[i].wrench is None else s.legs[i].wrench for s in states], float) for i in range(L)]
+    held = [np.array([np.nan if s.legs[i].rank_held is None else s.legs[i].rank_held for s in states]) for i in range(L)]
+    rest = [np.array([r[i] for r in rests], float) for i in range(L)]
+    loads = np.asarray(wrenches, float)
+    compiled = bool(pots[0].chain.backend.lanes_equilibria)
+    shapes = _groups([solve.chain_shape(p) for p in pots])
+    previous = np.full(k, np.inf)
+    act = np.arange(k)
+    for it in range(1, solve.MAX_ITERATIONS + 1):
+        a = len(act)
+        stacks = [solve.evaluation_stack(pots[i], qm[i][act], rest[i][act], w[i][act], gravity) for i in range(L)]
+        handed = np.zeros(a, bool)
+        X = [None] * L  # each leg's X (a, n + 6, 7)
+        tips = np.zeros(a)  # the largest tip error over the legs [scaled]
+        Kp, r0 = np.zeros((a, 6, 6)), np.zeros((a, 6))  # sum_i K_t,i D and the legs' own wrench changes' sum
+        for legs in shapes:
+            pot = pots[legs[0]]
+            x, n = pot.x_cols, len(pot.x_cols)
+            Dl = sm.scaling(pot.chain.characteristic_length)
+            J = np.concatenate([stacks[i][2][:, :, x] for i in legs])  # leg-major: leg legs[j] at rows j a ... (j + 1) a
+            bases, decided = solve.rank_decisions(J, pot.chain.characteristic_length, np.concatenate([held[i][act] for i in legs]))
+            B = np.zeros((len(J), n + 6, 7))
+            B[:, :n, 0] = -np.concatenate([stacks[i][0][:, x] for i in legs])
+            e = solve.endpoint_error(np.tile(T[act], (len(legs), 1, 1)), np.concatenate([stacks[i][3] for i in legs])) / Dl
+            B[:, n:, 0] = e
+            B[:, n:, 1:] = np.diag(D / Dl)
+            M = solve.kkt_matrices(np.concatenate([stacks[i][1][:, x[:, None], x] for i in legs]), J / Dl[:, None])
+            Xs, ok = solve.stacked_solves(M, B, compiled)
+            bad = ~ok | np.array([b is not None for b in bases])
+            for j, i in enumerate(legs):
+                rows = slice(j * a, (j + 1) * a)
+                held[i][act] = decided[rows]
+                X[i] = Xs[rows]
+                handed |= bad[rows]
+                tips = np.maximum(tips, np.abs(e[rows]).max(axis=1))
+                Kp -= Xs[rows, n:, 1:] / Dl[:, None]
+                r0 += Xs[rows, n:, 0] / Dl
+        loaded_here = [tool_load(T[p], tool, loads[p]) for p in act.tolist()]
+        residual = np.array([f for f, _ in loaded_here]) - sum(w[i][act] for i in range(L))
+        Ks = D[:, None] * (Kp - np.array([G for _, G in loaded_here]) * D[None, :])
+        rhs = D * (residual + r0)
+        Ks[handed], rhs[handed] = np.eye(6), 0.0  # (their legs' systems may be NaN)
+        u = solve.lstsq_many(Ks, rhs, 1e-13)
+        sizes = np.maximum(np.abs(u).max(axis=1), tips)
+        steps = []
+        for i in range(L):
+            pot = pots[i]
+            n = len(pot.x_cols)
+            sol = X[i][:, :, 0] + np.einsum("anc,ac->an", X[i][:, :, 1:], u)
+            moved = np.abs(sol[:, :n] * pot.free_scale).max(axis=1, initial=0.0)
+            handed |= ~(moved <= 0.5) & np.isfinite(moved)  # a huge leg step: a near-singular system (a self-motion)
+            sizes = np.maximum(sizes, moved)
+            steps.append((sol, moved))
+        done = ~handed & ((sizes < solve.STEP_TOLERANCE) | solve.converged(sizes, previous[act]))
+        limit = np.where(it == 1, solve.MAX_CORRECTION, solve.CONTRACTION * previous[act])
+        refused = ~handed & ~done & (~np.isfinite(sizes) | (sizes > 0.5) | ((sizes > limit) & (sizes > solve.STAGNATION_TOLERANCE)))
+        for p in act[handed | refused].tolist():  # a step the path's rules refuse: the nested Newton decides
+            out[p] = _NESTED
+        if done.any():
+            finished = np.flatnonzero(done)
+            leg_states = [[solve.pinned_state(pots[i], stacks[i], f, qm[i][act[f]].copy(), w[i][act[f]].copy(), it, rest[i][act[f]], gravity,
+                                              held[i][act[f]], T[act[f]].copy()) for i in range(L)] for f in finished.tolist()]
+            tangents = [[None] * L for _ in finished]
+            for legs in shapes:
+                items = [(b, i) for b in range(len(finished)) for i in legs]
+                for (b, i), lt in zip(items, leg_tangents([pots[i] for _, i in items], [rest[i][act[finished[b]]] for b, i in items],
+                                                          [leg_states[b][i] for b, i in items], gravity, solved=True)):
+                    tangents[b][i] = lt
+            for b, f in enumerate(finished.tolist()):
+                p = int(act[f])
+                out[p] = PlatformState(leg_states[b][0].target, leg_states[b], states[p].factor, states[p].iterations + it, loaded=tangents[b])
+        going = ~handed & ~done & ~refused
+        if not going.any():
+            break
+        for i in range(L):
+            sol, moved = steps[i]
+            pot = pots[i]
+            n = len(pot.x_cols)
+            dv = np.zeros((going.sum(), pot.model.nv))
+            dv[:, pot.x_cols] = sol[going, :n]
+            rows = act[going]
+            qm[i][rows] = solve.integrated(pot, qm[i][rows], dv)
+            w[i][rows] -= sol[going, n:] / sm.scaling(pot.chain.characteristic_length)
+            held[i][rows] += moved[going]  # NaN (none held) stays NaN
+        for f in np.flatnonzero(going).tolist():
+            p = int(act[f])
+            step = D * u[f]
+            T[p][:3, 3] += step[:3]
+            T[p][:3, :3] = pin.exp3(step[3:]) @ T[p][:3, :3]
+        previous[act[going]] = sizes[going]
+        act = act[going]
+    return out
+
+
+def _nested_newtons(pots, rests, wrenches, gravity, states, length: float, mode: str = stability.SETTLE, tool=None) -> list:
+    """:func:`platform_newtons` by nested steps: at each platform pose every leg pinned to its
+    equilibrium there (:func:`_legs_at_many`, over the poses batched), then the platform's step
+    from their tangents; per pose its :class:`PlatformState` or None.
     """
     k = len(states)
     out: list = [None] * k
@@ -469,7 +609,6 @@ def legs_at_minimum_many(pots, loaded) -> list:
     for members in _groups([shapes[i] for _, i in items]):
         x = pots[items[members[0]][1]].x_cols
         scale = np.array([pots[items[m][1]].free_scale for m in members])  # (g, n)
-        A = np.array([loaded[p][i].evaluation.A for p, i in (items[m] for m in members)])[:, x[:, None], x]
         J = np.array([loaded[p][i].evaluation.J for p, i in (items[m] for m in members)])[:, :, x]
         # the rank: J's singular values above 1e-12 of the largest; six where the screen of
         # metrics.surely_spanning finds them above RIGID_RTOL of it, the others from the SVD
@@ -479,9 +618,10 @@ def legs_at_minimum_many(pots, loaded) -> list:
             s = np.linalg.svd(J[check], compute_uv=False)
             ranks[check] = np.sum(s > 1e-12 * s.max(axis=1, keepdims=True), axis=1)
         for rank in np.unique(ranks).tolist():
-            sub = np.flatnonzero(ranks == rank)
             if rank == len(x):
                 continue  # no motion keeps the tip still
+            sub = np.flatnonzero(ranks == rank)
+            A = np.array([loaded[items[members[b]][0]][items[members[b]][1]].evaluation.A for b in sub.tolist()])[:, x[:, None], x]
             # an orthonormal basis Zs of those motions in scaled coordinates u = dx / scale,
             # null(J diag(scale)): with J's six rows independent, the last columns of the complete
             # QR of its transpose (one factorization, where the SVD's vectors cost three times more)
@@ -489,7 +629,7 @@ def legs_at_minimum_many(pots, loaded) -> list:
                 Zs = np.linalg.qr(np.swapaxes(J[sub] * scale[sub][:, None, :], 1, 2), mode="complete")[0][:, :, rank:]
             else:  # the right singular vectors past the rank, in scaled coordinates
                 Zs = np.linalg.qr(np.swapaxes(np.linalg.svd(J[sub])[2][:, rank:], 1, 2) / scale[sub][:, :, None])[0]
-            As = scale[sub][:, :, None] * (A[sub] + np.swapaxes(A[sub], 1, 2)) * scale[sub][:, None, :]
+            As = scale[sub][:, :, None] * (A + np.swapaxes(A, 1, 2)) * scale[sub][:, None, :]
             values = np.linalg.eigvalsh(0.5 * (np.swapaxes(Zs, 1, 2) @ As @ Zs))
             terms = np.array([loaded[items[members[b]][0]][items[members[b]][1]].load_terms for b in sub])
             # a self-motion of the leg (a spin about its own line) is neutral: its eigenvalue is

@@ -368,7 +368,7 @@ def held_basis(state: State) -> tuple[np.ndarray, np.ndarray] | None:
     return _FULL_RANK if state.rank_held is not None else None
 
 
-def _rank_decisions(Jx: np.ndarray, length: float, held: np.ndarray) -> tuple[list, np.ndarray]:
+def rank_decisions(Jx: np.ndarray, length: float, held: np.ndarray) -> tuple[list, np.ndarray]:
     """The rank decision of each of a stack of columns Jx (k, 6, n): the held full-rank decision where
     it holds (``held[i]``, the motion since, within :data:`RANK_HOLD_DRIFT`; NaN: none held), else
     :func:`reachable_basis`, held from here on (0.0) where the columns are full rank with margin.
@@ -525,17 +525,14 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
                 part[group] = value
 
     def finish(i, it, basis, e):
-        h = float(held[i])
-        q, rest = qm[i], rests[i]
-        return _pinned(q, w[i], it, _NO_TWISTS if basis is None else basis[1], e, D, evaluation_of(pots[i], stack, i, q, rest), rest, gravity,
-                       None if h != h else h, targets[i])  # h != h: NaN, no rank held
+        return pinned_state(pots[i], stack, i, qm[i], w[i], it, rests[i], gravity, held[i], targets[i], basis, e)
 
     act = np.array(active, int)
     for it in range(1, MAX_ITERATIONS + 1):
         if fresh.size:
             evaluate(fresh)
         Gx, Jx, placement = stack[0][act][:, x], stack[2][act][:, :, x], stack[3][act]
-        bases, held[act] = _rank_decisions(Jx, length, held[act])
+        bases, held[act] = rank_decisions(Jx, length, held[act])
         e = endpoint_error(targets[act], placement) / D  # scaled
         residual = np.abs(Gx).max(axis=1, initial=0.0)
         size_of_load = np.abs(w[act]).max(axis=1) * length + weight[act] + 1e-300
@@ -563,10 +560,7 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             g = len(moving)
             Vm = None if identity else V[~at_root]
             JV = Jx[moving] / D[:, None] if identity else np.swapaxes(Vm, 1, 2) @ (Jx[moving] / D[:, None])  # (g, r, n): the scaled twists along V
-            M = np.zeros((g, n + r, n + r))
-            M[:, :n, :n] = stack[1][act[moving]][:, x[:, None], x]
-            M[:, :n, n:] = np.swapaxes(JV, 1, 2)
-            M[:, n:, :n] = JV
+            M = kkt_matrices(stack[1][act[moving]][:, x[:, None], x], JV)
             rhs = np.concatenate([-Gx[moving], e_along[~at_root]], axis=1)
             sol = solve_many(M, rhs, compiled)
             for b in np.flatnonzero(~(np.abs(sol[:, :n] * scale).max(axis=1, initial=0.0) <= 0.5) & np.all(np.isfinite(sol), axis=1)).tolist():
@@ -594,7 +588,7 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             evaluate(np.concatenate([final, act]) if it < MAX_ITERATIONS else final)
         fresh = np.zeros(0, int)
         if final.size:
-            decided, held[final] = _rank_decisions(stack[2][final][:, :, x], length, held[final])
+            decided, held[final] = rank_decisions(stack[2][final][:, :, x], length, held[final])
             errors = endpoint_error(targets[final], stack[3][final])
             for i, basis, error in zip(final.tolist(), decided, errors):
                 out[i] = finish(i, it, basis, error)
@@ -628,19 +622,34 @@ def lu_solves(M: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return X, ok
 
 
+def stacked_solves(M: np.ndarray, B: np.ndarray, compiled: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """X[i] = M[i]^-1 B[i] of a stack M (k, n, n), B (k, n, c) in one batched call and which items
+    it solved, (k,) bool (False: X[i] NaN): :func:`lu_solves` (``compiled``, the numba backend) or
+    :func:`numpy.linalg.solve`, where a singular item sends every item through it by itself.
+    """
+    if compiled:
+        return lu_solves(M, B)
+    try:
+        X = np.linalg.solve(M, B)
+    except np.linalg.LinAlgError:  # a singular item: every item by itself
+        X = np.full(B.shape, np.nan)
+        for i in range(len(M)):
+            try:
+                X[i] = np.linalg.solve(M[i], B[i])
+            except np.linalg.LinAlgError:
+                pass
+    ok = np.all(np.isfinite(X.reshape(len(X), -1)), axis=1)
+    X[~ok] = np.nan
+    return X, ok
+
+
 def solve_many(M: np.ndarray, b: np.ndarray, compiled: bool = False) -> np.ndarray:
     """:func:`solve_or_lstsq` of each of a stack of systems M (k, n, n), b (k, n) or (k, n, c): one batched
     solve, the items it cannot take (singular, not finite) by least squares. ``compiled``: the
     batched solve is :func:`lu_solves` (the numba backend), not :func:`numpy.linalg.solve`.
     """
     vector = b.ndim == M.ndim - 1
-    if compiled:
-        x = lu_solves(M, b[..., None] if vector else b)[0]
-    else:
-        try:
-            x = np.linalg.solve(M, b[..., None] if vector else b)
-        except np.linalg.LinAlgError:  # a singular item: every item by itself below
-            x = np.full(b.shape if not vector else (*b.shape, 1), np.nan)
+    x = stacked_solves(M, b[..., None] if vector else b, compiled)[0]
     x = x[..., 0] if vector else x
     for i in np.flatnonzero(~np.all(np.isfinite(x.reshape(len(x), -1)), axis=1)):
         if np.all(np.isfinite(M[i])) and np.all(np.isfinite(b[i])):  # a NaN system stays NaN: its item fails
@@ -648,10 +657,30 @@ def solve_many(M: np.ndarray, b: np.ndarray, compiled: bool = False) -> np.ndarr
     return x
 
 
-def _pinned(qm, w, iterations, N, e, D, evaluation, qm_rest, gravity, held, target) -> State:
-    state = State(qm, w, iterations, 1, evaluation=evaluation, load=(w.copy(), gravity, qm_rest.copy()), rank_held=held, target=target)
-    if N.shape[1]:
-        state.rigid_basis, state.rigid_error = N, N.T @ (e / D)
+def kkt_matrices(A: np.ndarray, JV: np.ndarray) -> np.ndarray:
+    """The pinned Newton's KKT matrices [[A, JV^T], [JV, 0]] of a stack of loaded Hessians over the
+    free coordinates A (k, n, n) and scaled twist rows JV (k, r, n) (:func:`pinned_equilibria`).
+    """
+    k, n = A.shape[:2]
+    r = JV.shape[1]
+    M = np.zeros((k, n + r, n + r))
+    M[:, :n, :n] = A
+    M[:, :n, n:] = np.swapaxes(JV, 1, 2)
+    M[:, n:, :n] = JV
+    return M
+
+
+def pinned_state(pot, stack: tuple, i: int, qm, w, iterations: int, rest, gravity: float, held: float, target, basis=None, e=None) -> State:
+    """The :class:`State` of a pinned chain solved at ``target`` (pose (4, 4)) under (w, gravity):
+    item i of its :func:`evaluation_stack` (at qm, rest ``rest``) kept, its rank decision
+    (``held``: NaN, none held; ``basis``: (V, N) where twists are rigid, with the pose error e
+    [m, rad] left along N).
+    """
+    h = float(held)
+    state = State(qm, w, iterations, 1, evaluation=evaluation_of(pot, stack, i, qm, rest), load=(w.copy(), gravity, rest.copy()),
+                  rank_held=None if h != h else h, target=target)  # h != h: NaN, no rank held
+    if basis is not None and basis[1].shape[1]:
+        state.rigid_basis, state.rigid_error = basis[1], basis[1].T @ (e / sm.scaling(pot.chain.characteristic_length))
     return state
 
 
