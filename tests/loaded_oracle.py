@@ -15,6 +15,8 @@ nonlinear equations are solved by MINPACK (scipy.optimize.root, hybrid method).
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 from scipy.optimize import root
@@ -141,3 +143,16 @@ class ChainOracle:
                 w_pm.append(self.pinned(p0 + t[:3], pin.exp3(t[3:]) @ R0, u, np.asarray(wrench, float))[1])
             K[:, k] = (w_pm[0] - w_pm[1]) / (2 * h)
         return K, u
+
+
+def rigid_leg_3rpr(directory: Path) -> Path:
+    """models/planar_3rpr.urdf without leg 1's rod spring, written in ``directory``: leg 1
+    (actuator spring, two passive revolutes) follows only the plane's three twists, so it holds the
+    platform in the plane and carries every out-of-plane load as a reaction."""
+    import re
+
+    text = re.sub(r'<spring name="leg1_flex".*?</spring>', "", (Path(__file__).resolve().parents[1] / "models" / "planar_3rpr.urdf").read_text(), flags=re.S)
+    assert "leg1_flex" not in text
+    path = directory / "rigid_leg_3rpr.urdf"
+    path.write_text(text)
+    return path

@@ -17,7 +17,7 @@ import pytest
 import stiffpin
 from stiffpin import kernels
 from stiffpin import stiffness as sm
-from stiffpin.loaded import parallel, serial, solve
+from stiffpin.loaded import parallel, serial, solve, stability
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"
@@ -269,6 +269,91 @@ def test_the_first_trial_hands_back_what_the_path_must_decide(backend, tmp_path)
     batch = robot.equilibrium_many(poses=poses, wrench=W, on_failure="nan")
     assert_batch_is_each_equilibrium(batch, results, robot.nq)
     assert batch.stable.tolist() == [True, True, False, False]
+
+
+def _trial_starts(robot, poses):
+    """What :func:`stiffpin.loaded.parallel.first_trials` starts from at each pose: the legs, their
+    rests and the unloaded platform, every leg pinned at rest (factor 0)."""
+    Q = robot.inverse_kinematics_many(np.asarray(poses, float))[0]
+    pots = [serial.potential(leg.chain) for leg in robot.legs]
+    rests = [[leg.chain.space.from_user(q[None])[0] for leg in robot.legs] for q in Q]
+    starts = [parallel.start_state(pots, r) for r in rests]
+    for start, r in zip(starts, rests):
+        start.legs, start.loaded = parallel.legs_at(pots, r, start.T, 0.0, start.legs)
+    return pots, rests, starts
+
+
+def _coupled_cases(tmp_path, backend):
+    """(robot, poses, wrenches, gravity factor, tool offset): Gough B at a tool point with gravity
+    and the tube tripod (passive revolute and spherical joints) with gravity."""
+    gough = stiffpin.load(MODELS / "gough_b.urdf", backend=backend)
+    tool = np.eye(4)
+    tool[:3, 3] = [0.05, -0.02, 0.12]
+    yield (gough, [[0.02, 0.01, 0.8, 0, 0, 0.05], [-0.03, 0.02, 0.78, 0.02, 0, 0]], [[1e3, 0, -1e4, 0, 50, 0], [0, -2e3, -5e3, 20, 0, 0]], 1.0, tool)
+    tripod, beam_tripod = _tripod(tmp_path, backend)
+    yield (tripod, [beam_tripod.reachable_pose(0.41, 0.03, -0.02), beam_tripod.reachable_pose(0.39, -0.02, 0.04)],
+           [[200, -100, -500, 5, 0, 0], [-50, 80, -800, 0, -3, 2]], 1.0, None)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_coupled_newton_reaches_the_nested_newton_s_equilibrium(backend, tmp_path):
+    """The platform Newton following the path takes the legs' and the platform's steps together
+    (parallel.coupled_newtons); the nested Newton pins every leg to convergence at each platform
+    pose. From the first trial's start under the whole load, on Gough B (tool point, gravity) and
+    the tube tripod (gravity), both reach one equilibrium: the platform to 1e-12 m and rad, the
+    legs' configurations to 1e-10, their wrenches and tangent stiffnesses to 1e-9 of their size.
+    And it is an equilibrium, checked by evaluations of its own (ChainPotential.evaluate, Pinocchio):
+    every leg's tip at the platform (1e-12), its generalized force zero (1e-9 of the load's size),
+    the legs' wrenches summing to the load moved to the platform frame (1e-9)."""
+    import pinocchio as pin
+
+    for robot, poses, W, gravity, tool in _coupled_cases(tmp_path, backend):
+        pots, rests, starts = _trial_starts(robot, poses)
+        length = robot.characteristic_length
+
+        def trial(p, starts=starts):
+            return parallel.PlatformState(starts[p].T, starts[p].legs, 1.0, 0, loaded=starts[p].loaded)
+
+        W = np.asarray(W, float)
+        coupled = parallel.coupled_newtons(pots, rests, W, gravity, [trial(p) for p in range(len(poses))], length, tool)
+        nested = parallel.nested_newtons(pots, rests, W, gravity, [trial(p) for p in range(len(poses))], length, stability.FOLLOW, tool)
+        for p, (c, n) in enumerate(zip(coupled, nested)):
+            assert c is not parallel.HANDED_OVER and c is not None and n is not None
+            assert np.abs(solve.endpoint_error(c.T, n.T)).max() < 1e-12
+            for pot, rest, cl, nl, ct, nt in zip(pots, rests[p], c.legs, n.legs, c.loaded, n.loaded):
+                assert np.abs(pin.difference(pot.model, nl.qm, cl.qm)).max() < 1e-10
+                assert np.abs(cl.wrench - nl.wrench).max() < 1e-9 * np.abs(nl.wrench).max()
+                assert np.abs(ct.K_t - nt.K_t).max() < 1e-9 * np.abs(nt.K_t).max()
+                ev = pot.evaluate(cl.qm, rest, cl.wrench, gravity, hessian=False)
+                assert np.abs(solve.endpoint_error(c.T, ev.placement)).max() < 1e-12
+                assert np.abs(ev.G[pot.x_cols]).max() < 1e-9 * solve.load_scale(pot, cl.wrench, gravity)
+            F = parallel.tool_load(c.T, tool, W[p])[0]
+            assert np.abs(sum(leg.wrench for leg in c.legs) - F).max() < 1e-9 * np.abs(F).max()
+
+
+def test_the_coupled_newton_hands_rigid_legs_to_the_nested_one(tmp_path):
+    """The planar 3-RPR with leg 1's rod spring removed (tests/loaded_oracle.rigid_leg_3rpr): leg 1
+    follows only the plane's twists and carries the out-of-plane load as a reaction, which only the
+    nested Newton's bordered platform system takes. The coupled Newton hands every pose over, and
+    platform_newtons returns the nested Newton's equilibrium, the platform still in the plane."""
+    from loaded_oracle import rigid_leg_3rpr
+
+    robot = stiffpin.load(rigid_leg_3rpr(tmp_path))
+    poses = np.array([[0.02, -0.01, 0, 0, 0, 0.1], [-0.01, 0.015, 0, 0, 0, -0.05]])
+    W = np.array([[2000.0, -1000.0, 300.0, 20.0, -15.0, 30.0], [-500.0, 800.0, -200.0, 0.0, 10.0, -20.0]])
+    pots, rests, starts = _trial_starts(robot, poses)
+    assert all(s.legs[0].rigid_basis is not None for s in starts)
+    length = robot.characteristic_length
+
+    def trials():
+        return [parallel.PlatformState(s.T, s.legs, 1.0, 0, loaded=s.loaded) for s in starts]
+
+    assert all(c is parallel.HANDED_OVER for c in parallel.coupled_newtons(pots, rests, W, 0.0, trials(), length))
+    got = parallel.platform_newtons(pots, rests, W, 0.0, trials(), length, stability.FOLLOW)
+    want = parallel.nested_newtons(pots, rests, W, 0.0, trials(), length, stability.FOLLOW)
+    for g, w in zip(got, want):
+        assert g is not None and np.array_equal(g.T, w.T)
+        assert abs(g.T[2, 3]) < 1e-12 and np.abs(g.T[2, :2]).max() < 1e-12
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

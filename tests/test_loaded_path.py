@@ -20,6 +20,7 @@ from stiffpin.loaded import EquilibriumError
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
 import loaded_examples  # noqa: E402
+from loaded_oracle import rigid_leg_3rpr  # noqa: E402
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 #: The hinge rod of issue 29: k [N·m/rad], L [m]; it buckles at P_cr = k / L.
@@ -517,19 +518,6 @@ def test_eight_leg_platform_limit_point_is_the_maximum_of_its_symmetric_path():
 
 
 # -- a parallel robot with one rigid leg ------------------------------------------------------------
-
-
-def rigid_leg_3rpr(directory: Path) -> Path:
-    """models/planar_3rpr.urdf without leg 1's rod spring: leg 1 (actuator spring, two passive
-    revolutes) follows only the plane's three twists, so it holds the platform in the plane and
-    carries every out-of-plane load as a reaction."""
-    import re
-
-    text = re.sub(r'<spring name="leg1_flex".*?</spring>', "", (MODELS / "planar_3rpr.urdf").read_text(), flags=re.S)
-    assert "leg1_flex" not in text
-    path = directory / "rigid_leg_3rpr.urdf"
-    path.write_text(text)
-    return path
 
 
 class RigidLegOracle:

@@ -10,6 +10,7 @@ loaded by its share). Only the ParallelRobot's public API is used (legs, spaces,
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -164,7 +165,7 @@ def leg_tangents(pots, rests, states, gravity: float, solved: bool = False) -> l
     return [LegTangent(s, ev, K_t, parts, float(t)) for s, ev, (K_t, parts), t in zip(states, evs, tangents, terms)]
 
 
-def _legs_at(pots, rests, T, gravity, leg_states, analyses=None):
+def legs_at(pots, rests, T, gravity, leg_states, analyses=None):
     """Each leg pinned at T under ``gravity`` from its state, and its :class:`LegTangent` there; a
     leg already at its equilibrium there (its state returned itself) keeps its tangent from ``analyses``.
     One pose of :func:`_legs_at_many`.
@@ -176,7 +177,7 @@ def _legs_at(pots, rests, T, gravity, leg_states, analyses=None):
 
 
 def _legs_at_many(pots, rests, Ts, gravity, leg_states, analyses) -> list:
-    """:func:`_legs_at` at many platform poses Ts (each with its legs' rests, states and analyses,
+    """:func:`legs_at` at many platform poses Ts (each with its legs' rests, states and analyses,
     or None): the pinned solves and the tangents of the legs of one shape over every pose in
     lock-step (:func:`stiffpin.loaded.solve.pinned_equilibria`, :func:`leg_tangents`). Per pose
     (states, loaded), None where a leg's pinned solve failed.
@@ -237,28 +238,28 @@ def platform_newton(pots, rests, wrench, gravity, state: PlatformState, length: 
 def platform_newtons(pots, rests, wrenches, gravity, states, length: float, mode: str = stability.SETTLE, tool=None) -> list:
     """:func:`platform_newton` at many poses in lock-step (each with its legs' rests, its wrench and
     its start); per pose its :class:`PlatformState` or None. Following the path, the legs and the
-    platform take their Newton steps together (:func:`_coupled_newtons`); a pose it hands back
+    platform take their Newton steps together (:func:`coupled_newtons`); a pose it hands back
     (a leg with rigid twists, a singular leg system), and settling, take the nested steps
-    (:func:`_nested_newtons`: the legs pinned to convergence at each platform pose).
+    (:func:`nested_newtons`: the legs pinned to convergence at each platform pose).
     """
     out: list = [None] * len(states)
     nested = list(range(len(states)))
     if mode == stability.FOLLOW:
-        coupled = _coupled_newtons(pots, rests, wrenches, gravity, states, length, tool)
-        nested = [p for p, solved in enumerate(coupled) if solved is _NESTED]
-        out = [None if solved is _NESTED else solved for solved in coupled]
+        coupled = coupled_newtons(pots, rests, wrenches, gravity, states, length, tool)
+        nested = [p for p, solved in enumerate(coupled) if solved is HANDED_OVER]
+        out = [None if solved is HANDED_OVER else solved for solved in coupled]
     if nested:
-        for p, solved in zip(nested, _nested_newtons(pots, [rests[p] for p in nested], [wrenches[p] for p in nested], gravity,
+        for p, solved in zip(nested, nested_newtons(pots, [rests[p] for p in nested], [wrenches[p] for p in nested], gravity,
                                                      [states[p] for p in nested], length, mode, tool)):
             out[p] = solved
     return out
 
 
-#: A pose :func:`_coupled_newtons` hands to the nested Newton.
-_NESTED = object()
+#: A pose :func:`coupled_newtons` hands to the nested Newton.
+HANDED_OVER = object()
 
 
-def _coupled_newtons(pots, rests, wrenches, gravity, states, length: float, tool=None) -> list:
+def coupled_newtons(pots, rests, wrenches, gravity, states, length: float, tool=None) -> list:
     """Newton on the platform pose and every leg's configuration and tip wrench together, at a fixed
     load from ``states``, following the path (its step rules: the first step at most
     ``solve.MAX_CORRECTION``, the steps contracting, a leg's at most 0.5 scaled).
@@ -272,7 +273,7 @@ def _coupled_newtons(pots, rests, wrenches, gravity, states, length: float, tool
     every platform pose. Both converge to the same equilibrium, quadratically.
 
     Per pose its :class:`PlatformState` (the legs' states and tangents at the last evaluation), or
-    :data:`_NESTED` where a leg has rigid twists or its system is singular (a self-motion), or a
+    :data:`HANDED_OVER` where a leg has rigid twists or its system is singular (a self-motion), or a
     step breaks the path's rules: the nested Newton takes that pose from its start and decides.
     """
     k, L = len(states), len(pots)
@@ -317,12 +318,19 @@ def _coupled_newtons(pots, rests, wrenches, gravity, states, length: float, tool
                 tips = np.maximum(tips, np.abs(e[rows]).max(axis=1))
                 Kp -= Xs[rows, n:, 1:] / Dl[:, None]
                 r0 += Xs[rows, n:, 0] / Dl
-        loaded_here = [tool_load(T[p], tool, loads[p]) for p in act.tolist()]
-        residual = np.array([f for f, _ in loaded_here]) - sum(w[i][act] for i in range(L))
-        Ks = D[:, None] * (Kp - np.array([G for _, G in loaded_here]) * D[None, :])
-        rhs = D * (residual + r0)
+        if tool is None:
+            F, GF = loads[act], np.zeros((a, 6, 6))
+        else:
+            at_tool = [tool_load(T[p], tool, loads[p]) for p in act.tolist()]
+            F, GF = np.array([f for f, _ in at_tool]), np.array([G for _, G in at_tool])
+        Ks = D[:, None] * (Kp - GF * D[None, :])
+        rhs = D * (F - sum(w[i][act] for i in range(L)) + r0)
         Ks[handed], rhs[handed] = np.eye(6), 0.0  # (their legs' systems may be NaN)
-        u = solve.lstsq_many(Ks, rhs, 1e-13)
+        # the platform's system is regular where the legs resist every wrench; a singular one by least squares
+        u, ok = solve.stacked_solves(Ks, rhs[:, :, None], compiled)
+        u = u[:, :, 0]
+        if not ok.all():
+            u[~ok] = solve.lstsq_many(Ks[~ok], rhs[~ok], 1e-13)
         sizes = np.maximum(np.abs(u).max(axis=1), tips)
         steps = []
         for i in range(L):
@@ -337,7 +345,7 @@ def _coupled_newtons(pots, rests, wrenches, gravity, states, length: float, tool
         limit = np.where(it == 1, solve.MAX_CORRECTION, solve.CONTRACTION * previous[act])
         refused = ~handed & ~done & (~np.isfinite(sizes) | (sizes > 0.5) | ((sizes > limit) & (sizes > solve.STAGNATION_TOLERANCE)))
         for p in act[handed | refused].tolist():  # a step the path's rules refuse: the nested Newton decides
-            out[p] = _NESTED
+            out[p] = HANDED_OVER
         if done.any():
             finished = np.flatnonzero(done)
             leg_states = [[solve.pinned_state(pots[i], stacks[i], f, qm[i][act[f]].copy(), w[i][act[f]].copy(), it, rest[i][act[f]], gravity,
@@ -374,7 +382,7 @@ def _coupled_newtons(pots, rests, wrenches, gravity, states, length: float, tool
     return out
 
 
-def _nested_newtons(pots, rests, wrenches, gravity, states, length: float, mode: str = stability.SETTLE, tool=None) -> list:
+def nested_newtons(pots, rests, wrenches, gravity, states, length: float, mode: str = stability.SETTLE, tool=None) -> list:
     """:func:`platform_newtons` by nested steps: at each platform pose every leg pinned to its
     equilibrium there (:func:`_legs_at_many`, over the poses batched), then the platform's step
     from their tangents; per pose its :class:`PlatformState` or None.
@@ -483,7 +491,7 @@ class PlatformPath:
 
     def classify(self, factor, state):
         if state.loaded is None:
-            state.legs, state.loaded = _legs_at(self.pots, self.rests, state.T, factor * self.gravity, state.legs)
+            state.legs, state.loaded = legs_at(self.pots, self.rests, state.T, factor * self.gravity, state.legs)
         G = tool_load(state.T, self.tool, factor * self.wrench)[1]
         state.tangent = platform_analysis(self.pots, state.legs, state.loaded, self.length, G)
         return state.tangent.status, state.tangent.smallest
@@ -945,6 +953,14 @@ def start_state(pots, rests) -> PlatformState:
     return PlatformState(T0, legs, 0.0)
 
 
+@functools.lru_cache(maxsize=64)
+def _zero_columns_basis(length: float, p: int) -> np.ndarray:
+    """:func:`stiffpin.stiffness.wrench_basis` of p zero columns (a leg without free motions), at
+    the scaling of ``length``: the same for every such leg, computed once (read-only).
+    """
+    return readonly(sm.wrench_basis(np.zeros((1, 6, p)), sm.scaling(length))[0])
+
+
 def _wrench_bases(chains, loaded) -> list:
     """The wrenches the legs resist (each leg's :func:`stiffpin.stiffness.wrench_basis` of its free
     motions), side by side, shape (6, r), at many poses (each its legs' loaded states): the legs of
@@ -962,7 +978,7 @@ def _wrench_bases(chains, loaded) -> list:
         some = null.any(axis=1)
         W = np.empty((len(members), 6, 6))
         if not some.all():  # no free motion: every such leg's columns are zero, one basis for them all
-            W[~some] = sm.wrench_basis(np.zeros((1, *free.shape[1:])), scale)[0]
+            W[~some] = _zero_columns_basis(*keys[members[0]])
         if some.any():
             W[some] = sm.wrench_basis(free[some], scale)
         keep = np.linalg.norm(W, axis=1) > 0

@@ -545,11 +545,10 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             V = None if identity else np.array([bases[a][0] for a in group])  # (g, 6, r)
             e_along = e[group] if identity else np.einsum("gar,ga->gr", V, e[group])
             at_root = (residual[group] < RESIDUAL_RTOL * size_of_load[group]) & (np.abs(e_along).max(axis=1, initial=0.0) < STEP_TOLERANCE)
-            if it == 1:
-                at_root &= reused[act[group]]
             roots = act[group[at_root]]
-            # at the solution: near a bifurcation the steps stay at the round-off floor
-            itself = (it == 1) & identity & ~rigid_start[roots] & ((held[roots] == held0[roots]) | (np.isnan(held[roots]) & np.isnan(held0[roots])))
+            # at the solution: near a bifurcation the steps stay at the round-off floor (a start
+            # evaluated here, not kept, is finished with its evaluation)
+            itself = (it == 1) & reused[roots] & identity & ~rigid_start[roots] & ((held[roots] == held0[roots]) | (np.isnan(held[roots]) & np.isnan(held0[roots])))
             for i in roots[itself].tolist():
                 out[i] = starts[i]
             for a in group[at_root][~itself].tolist():
