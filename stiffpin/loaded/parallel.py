@@ -5,7 +5,10 @@ Each leg is a serial chain whose tip is held at the platform pose T (the pinned 
 wrench the platform applies on it. The platform, loaded by the dead wrench F, is in equilibrium
 when ``sum_i w_i(T) = F``; Newton on T uses ``dw_i/dT``, the leg's tangent stiffness at its own
 loaded state, so the platform's tangent stiffness is their sum (eq. (5) of the paper, each leg
-loaded by its share). Only the ParallelRobot's public API is used (legs, spaces, kinematics).
+loaded by its share). Following the loading path, the legs' and the platform's Newton steps are
+taken together (:func:`coupled_newtons`); legs with rigid twists, and settling, pin every leg to
+convergence at each platform pose (:func:`nested_newtons`). Only the ParallelRobot's public API
+is used (legs, spaces, kinematics).
 """
 
 from __future__ import annotations
