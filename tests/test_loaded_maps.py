@@ -25,14 +25,19 @@ WRENCH = np.array([30.0, -20.0, -100.0, 2.0, -1.0, 0.5])
 LOADED = ("loaded_deflection", "loaded_rotation", "loaded_stable")
 
 
-def _assert_points_equal_equilibrium(robot, m, gravity):
+#: A parallel map's points are the batch's first trial, the single ``equilibrium`` a batch of one:
+#: they agree to round-off of the placements (1e-16 of the platform's 0.8 m), not of the deflection.
+PLACEMENT_ROUND_OFF = 1e-15  # [m]
+
+
+def _assert_points_equal_equilibrium(robot, m, gravity, atol=0.0, tcp=None):
     """At every point: the three metrics from ``robot.equilibrium`` at the map's configuration."""
     flat_q = np.asarray(m.configurations).reshape(-1, robot.nq)
     for i, q in enumerate(flat_q):
         index = np.unravel_index(i, m.shape)
-        result = robot.equilibrium(q, wrench=m.wrench, gravity=gravity)
+        result = robot.equilibrium(q, wrench=m.wrench, gravity=gravity, tcp=tcp)
         assert result.stable and m.loaded_status[index] == LOADED_OK
-        np.testing.assert_allclose(m.metrics["loaded_deflection"][index], np.linalg.norm(result.deflection[:3]), rtol=1e-12, atol=0)
+        np.testing.assert_allclose(m.metrics["loaded_deflection"][index], np.linalg.norm(result.deflection[:3]), rtol=1e-12, atol=atol)
         np.testing.assert_allclose(m.metrics["loaded_rotation"][index], np.linalg.norm(result.deflection[3:]), rtol=1e-12, atol=1e-15)
         assert m.metrics["loaded_stable"][index] == 1.0
 
@@ -49,10 +54,28 @@ def test_parallel_loaded_map_equals_the_equilibrium_at_every_point():
     gough = stiffpin.load(GOUGH_B)
     m = stiffness_map(gough, {"x": np.linspace(-0.08, 0.08, 3)}, fixed={"z": 0.8, "yaw": 0.1}, wrench=WRENCH, loaded=True)
     assert m.gravity == 0.0
-    _assert_points_equal_equilibrium(gough, m, False)
+    _assert_points_equal_equilibrium(gough, m, False, atol=PLACEMENT_ROUND_OFF)
     # and the platform's equilibrium from the pose gives the same (its closed configuration is the map's)
     pose = np.array([0.08, 0, 0.8, 0, 0, 0.1])
     np.testing.assert_allclose(m.metrics["loaded_deflection"][-1], gough.equilibrium(pose=pose, wrench=WRENCH).translation, rtol=1e-9)
+
+
+def test_a_parallel_loaded_map_takes_its_points_from_the_batch_s_first_trial(monkeypatch):
+    """Gough B over 3 x 3 poses, with a tool point: every point is finished by the batch's first
+    trial in lock-step (stiffpin.loaded.parallel.trial_deflections, as equilibrium_many), none by
+    a single ``equilibrium`` (26 ms a point, where the batch takes under 2 ms); the metrics are
+    the equilibrium's at each point, at the tool point, to 1e-12 and the placements' round-off
+    (checked after, unpatched)."""
+    gough = stiffpin.load(GOUGH_B)
+    tcp = [0.02, -0.01, 0.1]
+    calls = []
+    single = type(gough).equilibrium
+    monkeypatch.setattr(type(gough), "equilibrium", lambda self, *a, **k: calls.append(a) or single(self, *a, **k))
+    m = stiffness_map(gough, {"x": np.linspace(-0.05, 0.05, 3), "y": np.linspace(-0.04, 0.04, 3)}, fixed={"z": 0.8}, wrench=WRENCH, loaded=True,
+                      tcp=tcp)
+    assert calls == [] and (m.loaded_status == LOADED_OK).all()
+    monkeypatch.undo()
+    _assert_points_equal_equilibrium(gough, m, False, atol=PLACEMENT_ROUND_OFF, tcp=tcp)
 
 
 @pytest.mark.parametrize("path", [ARM, UR5])

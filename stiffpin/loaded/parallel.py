@@ -801,6 +801,28 @@ def equilibrium_batch(robot, items, wrenches, gravity=False, frame=None, referen
                             readonly(C), readonly(within))
 
 
+def trial_deflections(robot, Q: np.ndarray, wrench: np.ndarray, gravity: float, tcp=None) -> tuple[np.ndarray, np.ndarray]:
+    """Where the batch's first trial (:func:`first_trials`) finds a parallel robot's loaded
+    equilibrium at closed configurations Q (N, nq) (user q) under one wrench: done (N,) bool and
+    the platform's (the tool point's) deflection twists (N, 6) [m, rad], NaN where not done (the
+    loading path's to decide: :func:`equilibrium`), each as :func:`equilibrium_batch` finds it.
+    The maps' loaded metrics of a parallel robot start here, as a serial robot's start in
+    :func:`stiffpin.loaded.serial.lane_deflections`.
+    """
+    n = len(Q)
+    done, twists = np.zeros(n, bool), np.full((n, 6), np.nan)
+    if not n:
+        return done, twists
+    point = robot.tool_point(None, tcp)
+    tool = None if point is None else point.offset
+    W = np.broadcast_to(np.asarray(wrench, float), (n, 6))
+    trials = first_trials(robot, list(np.asarray(Q, float)), W, solve.checked_gravity(gravity), tool)
+    found = [i for i, trial in enumerate(trials) if trial is not None]
+    for i, view in zip(found, _at_tools([trials[i] for i in found], [W[i] for i in found], tool, robot.characteristic_length)):
+        done[i], twists[i] = True, view.deflection
+    return done, twists
+
+
 def first_trials(robot, commands: list, wrenches: np.ndarray, gravity: float, tool) -> list:
     """The loading path's first trial at many closed configurations (user q) under their wrenches,
     in lock-step: what :func:`stiffpin.loaded.stability.follow` does first from each unloaded state

@@ -167,9 +167,11 @@ def loaded_metrics(robot, Q: np.ndarray, reachable: np.ndarray, wrench: np.ndarr
 
     Each reachable row is the commanded configuration of ``robot.equilibrium(q, wrench=,
     gravity=, tcp=)`` (``tcp``: the tool point the wrench acts at and the deflection is of) (a parallel robot's closed configuration): one point whose equilibrium is not
-    found or not stable is NaN with its status, never an exception. A serial robot's rows start
-    in the compiled lanes (:func:`stiffpin.loaded.serial.lane_deflections`); the rows they hand
-    back take ``robot.equilibrium``.
+    found or not stable is NaN with its status, never an exception. The rows start in the
+    loading path's first trial, taken whole for every row at once (a serial robot's in the
+    compiled lanes, :func:`stiffpin.loaded.serial.lane_deflections`; a parallel robot's in
+    lock-step, :func:`stiffpin.loaded.parallel.trial_deflections`); the rows it hands back take
+    ``robot.equilibrium``.
     """
     from stiffpin.loaded import EquilibriumError
 
@@ -177,15 +179,18 @@ def loaded_metrics(robot, Q: np.ndarray, reachable: np.ndarray, wrench: np.ndarr
     out = {name: np.full(n, np.nan) for name in LOADED_METRICS}
     status = np.full(n, NOT_SOLVED, dtype=np.int8)
     todo = np.nonzero(reachable)[0]
-    if not robot.is_parallel:  # the compiled lanes first: the loading path's first trial, taken whole
-        from stiffpin.loaded.serial import lane_deflections
-
-        done, twists = lane_deflections(robot, Q[todo], wrench, gravity, tcp)
-        rows = todo[done]
-        status[rows], out["loaded_stable"][rows] = LOADED_OK, 1.0
-        out["loaded_deflection"][rows] = np.linalg.norm(twists[done, :3], axis=1)
-        out["loaded_rotation"][rows] = np.linalg.norm(twists[done, 3:], axis=1)
-        todo = todo[~done]
+    # the loading path's first trial of every point at once, taken whole: a serial robot's in the
+    # compiled lanes, a parallel robot's in lock-step (as equilibrium_many)
+    if robot.is_parallel:
+        from stiffpin.loaded.parallel import trial_deflections as first_trials
+    else:
+        from stiffpin.loaded.serial import lane_deflections as first_trials
+    done, twists = first_trials(robot, Q[todo], wrench, gravity, tcp)
+    rows = todo[done]
+    status[rows], out["loaded_stable"][rows] = LOADED_OK, 1.0
+    out["loaded_deflection"][rows] = np.linalg.norm(twists[done, :3], axis=1)
+    out["loaded_rotation"][rows] = np.linalg.norm(twists[done, 3:], axis=1)
+    todo = todo[~done]
     for i in todo:
         try:
             with np.errstate(all="ignore"):  # a diverging Newton is reported by its status
