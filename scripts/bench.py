@@ -43,8 +43,9 @@ temporary folder: its wall time (target < 30 s for 10⁶ poses, the file include
 time, the peak RSS of the largest process of its tree, the file's size, and the growth of that
 peak per point between the sizes (memory flat in N: about 0); --map-compress times each with
 ``--compress`` too. With --memory it measures the
-peak memory of the batched Gough run in a fresh process for growing N. --loaded times ``equilibrium_many`` against ``stiffness_many`` on the UR5 and Gough B and prints
-their ratio (issue 29's target: <= 10); --loaded-only times those rows alone (--runs times). --json prints everything
+peak memory of the batched Gough run in a fresh process for growing N. --loaded times ``equilibrium_many`` against ``stiffness_many`` on the UR5 and Gough B, and
+the loaded map against the same map unloaded (20 x 20 points), and prints their ratios (issue
+29's target: <= 10); --loaded-only times those rows alone (--runs times). --json prints everything
 (rows, formula, targets as {name, value_median, value_min, value_max, target, met, ...}, per_run,
 memory, map).
 
@@ -621,13 +622,42 @@ def print_report(result: dict, quick: bool, loaded_only: bool = False) -> None:
 
 def _print_loaded(result: dict) -> None:
     for r in result.get("loaded", []):
-        print(f"loaded {r['case']} ({r['n']} configurations): equilibrium_many {r['loaded_us']:.0f} µs, stiffness_many {r['unloaded_us']:.2f} µs "
-              f"per configuration: ratio {r['ratio']:.0f} (target <= {r['target']:g}: {'met' if r['met'] else 'not met'})")
+        what = ("map --loaded", "the map unloaded", "points", "point") if r.get("map") else ("equilibrium_many", "stiffness_many", "configurations", "configuration")
+        print(f"loaded {r['case']} ({r['n']} {what[2]}): {what[0]} {r['loaded_us']:.0f} µs, {what[1]} {r['unloaded_us']:.2f} µs "
+              f"per {what[3]}: ratio {r['ratio']:.1f} (target <= {r['target']:g}: {'met' if r['met'] else 'not met'})")
+
+
+def loaded_map_row(name: str, steps: int, repeat: int) -> dict:
+    """``stiffness_map(loaded=True)`` against the same map unloaded [µs per point, best of
+    ``repeat``], a steps x steps grid: the UR5 over shoulder and elbow under its weight and the
+    cutting wrench, Gough B over x, y in ±5 cm at z = 0.8 m under 10 kN down (``map --loaded``;
+    the unloaded map's inverse kinematics, warm along the grid, is in both)."""
+    from stiffpin.maps import stiffness_map
+
+    if name == "ur5":
+        robot = stiffpin.load(ROOT / "models" / "ur5.stiffpin.xml")
+        grid = {"shoulder_lift_joint": np.linspace(-1.2, -0.4, steps), "elbow_joint": np.linspace(0.6, 1.4, steps)}
+        kwargs = {"fixed": {"wrist_1_joint": -1.2}, "wrench": [0, -20, 50, 0, 0, 0]}
+        gravity = True
+    else:
+        robot = stiffpin.load(ROOT / "models" / "gough_b.urdf")
+        grid = {"x": np.linspace(-0.05, 0.05, steps), "y": np.linspace(-0.05, 0.05, steps)}
+        kwargs = {"fixed": {"z": 0.8}, "wrench": [0, 0, -1e4, 0, 0, 0]}
+        gravity = False
+    unloaded, loaded = (lambda: stiffness_map(robot, grid, **kwargs)), (lambda: stiffness_map(robot, grid, **kwargs, loaded=True, gravity=gravity))
+    loaded()  # compiled kernels and caches warm, whatever repeat
+    n = steps * steps
+    t_unloaded, t_loaded = (t / n for t in _times([unloaded, loaded], repeat))
+    ratio = t_loaded / t_unloaded
+    return {"case": f"{name} map", "n": n, "unloaded_us": 1e6 * t_unloaded, "loaded_us": 1e6 * t_loaded, "ratio": ratio,
+            "target": LOADED_RATIO_TARGET, "met": ratio <= LOADED_RATIO_TARGET, "map": True}
 
 
 def loaded_rows(quick: bool, repeat: int) -> list[dict]:
-    """The --loaded rows: the UR5 and Gough B (:func:`loaded_row`)."""
-    return [loaded_row("ur5", 10 if quick else 100, repeat), loaded_row("gough_b", 3 if quick else 20, repeat)]
+    """The --loaded rows: the UR5 and Gough B, batched equilibria (:func:`loaded_row`) and maps
+    (:func:`loaded_map_row`)."""
+    return [loaded_row("ur5", 10 if quick else 100, repeat), loaded_row("gough_b", 3 if quick else 20, repeat),
+            loaded_map_row("ur5", 3 if quick else 20, repeat), loaded_map_row("gough_b", 3 if quick else 20, repeat)]
 
 
 def loaded_only(args, runs: int, repeat: int) -> int:
