@@ -653,9 +653,12 @@ class Robot:
         from stiffpin.loaded.serial import equilibrium_batch
 
         Q = np.full((len(items), self.nq), np.nan)
-        for i, item in enumerate(items):
-            try:  # a configuration of the batch is checked already (_check_batch)
-                Q[i] = self._configuration_or_pose(None, item["pose"], frame, reference, None) if "pose" in item else item["q"]
+        given = [i for i, item in enumerate(items) if "pose" not in item]
+        if given:  # configurations of the batch, checked already (_check_batch): one assignment
+            Q[given] = [items[i]["q"] for i in given]
+        for i in (i for i, item in enumerate(items) if "pose" in item):
+            try:
+                Q[i] = self._configuration_or_pose(None, items[i]["pose"], frame, reference, None)
             except StiffpinError:
                 if on_failure == "raise":
                     raise

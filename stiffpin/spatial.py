@@ -110,14 +110,16 @@ def log3(R: np.ndarray) -> np.ndarray:
     """Rotation vector of rotation matrices, shape (..., 3, 3) -> (..., 3) [rad], batched."""
     if R.shape == (3, 3):
         return _log3_one(R)
-    vee = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], axis=-1)
-    cos = np.clip((np.einsum("...ii->...", R) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cos)
-    sin = np.sqrt(np.maximum(1.0 - cos * cos, 0.0))
+    vee = np.empty(R.shape[:-1])  # filled in place: np.stack and einsum's trace cost half the call on 100 rotations
+    vee[..., 0], vee[..., 1], vee[..., 2] = R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]
+    # sin and cos of the angle from the skew and the trace, the angle by atan2: accurate up to a
+    # half turn (an arccos of the trace loses half the digits there: 2.5e-9 rad at pi - 2e-4)
+    sin = 0.5 * np.sqrt(vee[..., 0] ** 2 + vee[..., 1] ** 2 + vee[..., 2] ** 2)
+    angle = np.arctan2(sin, 0.5 * (R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2] - 1.0))
     small = angle < 1e-6
-    factor = np.where(small, 0.5 + angle**2 / 12.0, angle / (2.0 * np.where(small, 1.0, sin)))
+    near_pi = angle > np.pi - 1e-4  # sin -> 0: Pinocchio's log3 below, and no division by it here
+    factor = np.where(small, 0.5 + angle**2 / 12.0, angle / (2.0 * np.where(small | near_pi, 1.0, sin)))
     out = factor[..., None] * vee
-    near_pi = angle > np.pi - 1e-4
     if np.any(near_pi):
         import pinocchio as pin
 
@@ -130,16 +132,15 @@ def _log3_one(R: np.ndarray) -> np.ndarray:
     """:func:`log3` of one matrix in scalar arithmetic, the same operations in the same order (a
     loop's Newton calls it per iteration: NumPy's per-call overhead was most of its cost).
     """
-    vee = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    cos = min(max((R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0, -1.0), 1.0)
-    angle = math.acos(cos)
+    a0, a1, a2 = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
+    sin = 0.5 * math.sqrt(a0**2 + a1**2 + a2**2)
+    angle = math.atan2(sin, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0))
     if angle > np.pi - 1e-4:
         import pinocchio as pin
 
         return np.asarray(pin.log3(R))
-    sin = math.sqrt(max(1.0 - cos * cos, 0.0))
-    factor = 0.5 + angle * angle / 12.0 if angle < 1e-6 else angle / (2.0 * sin)
-    return factor * vee
+    factor = 0.5 + angle**2 / 12.0 if angle < 1e-6 else angle / (2.0 * sin)
+    return np.array([factor * a0, factor * a1, factor * a2])
 
 
 # -- poses -------------------------------------------------------------------------------------
