@@ -199,10 +199,11 @@ def surely_spanning(A: np.ndarray, rtol: float = RIGID_RTOL) -> np.ndarray:
     twist with sigma_min / sigma_max > ``rtol`` (default :data:`RIGID_RTOL`; the bound holds for
     any columns, and ``rtol`` far above round-off keeps it sound): shape (N,) of bool.
 
-    With G = A A^T (eigenvalues sigma_i^2), det G <= lambda_min lambda_max^5 and lambda_max <=
-    tr G, so det G / (tr G)^6 <= (sigma_min / sigma_max)^2: where that bound already exceeds
-    rtol^2 the span is full, and only the other items need a singular value decomposition.
-    det G comes from a batched Cholesky factor (:func:`stiffpin.batched.cholesky_factor`).
+    With G = A A^T (eigenvalues lambda_i = sigma_i^2), det G <= lambda_min (tr G / 5)^5 (the
+    other five eigenvalues' product at most their mean's fifth power, their sum at most tr G) and
+    lambda_max <= tr G, so 5^5 det G / (tr G)^6 <= (sigma_min / sigma_max)^2: where that bound
+    already exceeds rtol^2 the span is full, and only the other items need a singular value
+    decomposition. det G comes from a batched Cholesky factor (:func:`stiffpin.batched.cholesky_factor`).
     """
     G = np.einsum("nik,njk->nij", A, A)
     L, relative = cholesky_factor(G)
@@ -210,7 +211,7 @@ def surely_spanning(A: np.ndarray, rtol: float = RIGID_RTOL) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         log_det = 2.0 * np.log(diagonal).sum(axis=0)
         log_trace = np.log(np.einsum("nii->n", G))
-    return (relative > 0) & np.isfinite(log_det) & (log_det - 6.0 * log_trace > 2.0 * np.log(rtol))
+    return (relative > 0) & np.isfinite(log_det) & (log_det + 5.0 * np.log(5.0) - 6.0 * log_trace > 2.0 * np.log(rtol))
 
 
 def condition(K: np.ndarray, U: np.ndarray, rank: np.ndarray, scale: np.ndarray) -> np.ndarray:

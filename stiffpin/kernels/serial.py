@@ -6,7 +6,7 @@ lane), batch last in memory so the compiler vectorises the innermost loop. Per l
 :mod:`stiffpin.tolerances`:
 
 1. the rigid-twist screen of :func:`stiffpin.metrics.surely_spanning` (springs and passive
-   joints, scaled unit columns: det G / (tr G)^6 > RIGID_RTOL^2 proves the span is full);
+   joints, scaled unit columns: 5^5 det G / (tr G)^6 > RIGID_RTOL^2 proves the span is full);
 2. C0 = (J_theta C_theta) J_theta^T over C_theta's blocks only, as
    :func:`stiffpin.stiffness.spring_compliance` forms it (eq. (2)'s spring compliance);
 3. its Cholesky factor and smallest relative pivot (:func:`stiffpin.kernels.dense.cholesky_lanes`),
@@ -133,10 +133,10 @@ def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, length
 def _screen_lanes(G, L, rel, v3, ok, nb, columns, total):
     """The determinant bound on the accumulated G (lower triangle, mirrored here), lane by lane.
 
-    G holds ``columns`` of the ``total`` columns. Over all columns det G / (tr G)^6 > RIGID_RTOL^2
+    G holds ``columns`` of the ``total`` columns. Over all columns 5^5 det G / (tr G)^6 > RIGID_RTOL^2
     (:func:`stiffpin.metrics.surely_spanning`); over the first columns only (``columns`` < ``total``:
-    partial) det G / (tr G)^5 > RIGID_RTOL^2 total, sufficient
-    too: lambda_min of the whole G is at least the part's, which is at least det / (tr)^5, and its
+    partial) 5^5 det G / (tr G)^5 > RIGID_RTOL^2 total, sufficient
+    too: lambda_min of the whole G is at least the part's, which is at least 5^5 det / (tr)^5, and its
     lambda_max is at most its trace, ``total`` unit columns at most. No logarithms: G is a sum of
     unit rank-one terms, tr G is in [1, total], neither side under- or overflows.
 
@@ -153,7 +153,7 @@ def _screen_lanes(G, L, rel, v3, ok, nb, columns, total):
     every = True
     for b in range(nb):
         trace = G[0, 0, b] + G[1, 1, b] + G[2, 2, b] + G[3, 3, b] + G[4, 4, b] + G[5, 5, b]
-        det = 1.0
+        det = 3125.0  # 5^5 (metrics.surely_spanning's bound)
         for i in range(6):
             det *= L[i, i, b] * L[i, i, b]
         t2 = trace * trace

@@ -371,7 +371,8 @@ def held_basis(state: State) -> tuple[np.ndarray, np.ndarray] | None:
 def rank_decisions(Jx: np.ndarray, length: float, held: np.ndarray) -> tuple[list, np.ndarray]:
     """The rank decision of each of a stack of columns Jx (k, 6, n): the held full-rank decision where
     it holds (``held[i]``, the motion since, within :data:`RANK_HOLD_DRIFT`; NaN: none held), else
-    :func:`reachable_basis`, held from here on (0.0) where the columns are full rank with margin.
+    :func:`reachable_basis`, held from here on (0.0) where the columns are full rank with margin
+    (decided by :func:`stiffpin.metrics.surely_spanning`'s bound first, the SVD for the others).
 
     Returns
     -------
@@ -381,6 +382,10 @@ def rank_decisions(Jx: np.ndarray, length: float, held: np.ndarray) -> tuple[lis
     held = np.array(held, float)
     bases: list = [None] * len(held)
     todo = np.flatnonzero(~(held <= RANK_HOLD_DRIFT))
+    if todo.size and Jx.shape[-1] >= 6:  # full rank with margin by the determinant bound, without the SVD
+        margin = metrics.surely_spanning(unit_columns(Jx[todo], length), FULL_RANK_MARGIN)
+        held[todo[margin]] = 0.0
+        todo = todo[~margin]
     if todo.size:
         decided, S = reachable_bases(Jx[todo], length)
         for i, (V, N), sv in zip(todo.tolist(), decided, S):
