@@ -365,13 +365,13 @@ def coupled_newtons(pots, rests, wrenches, gravity, states, length: float, tool=
         going = ~handed & ~done & ~refused
         if not going.any():
             break
+        rows = act[going]
         for i in range(L):
             sol, moved = steps[i]
             pot = pots[i]
             n = len(pot.x_cols)
-            dv = np.zeros((going.sum(), pot.model.nv))
+            dv = np.zeros((len(rows), pot.model.nv))
             dv[:, pot.x_cols] = sol[going, :n]
-            rows = act[going]
             qm[i][rows] = solve.integrated(pot, qm[i][rows], dv)
             w[i][rows] -= sol[going, n:] / sm.scaling(pot.chain.characteristic_length)
             held[i][rows] += moved[going]  # NaN (none held) stays NaN

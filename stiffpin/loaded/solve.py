@@ -632,17 +632,18 @@ def stacked_solves(M: np.ndarray, B: np.ndarray, compiled: bool = False) -> tupl
     :func:`numpy.linalg.solve`, where a singular item sends every item through it by itself.
     """
     if compiled:
-        return lu_solves(M, B)
-    try:
-        X = np.linalg.solve(M, B)
-    except np.linalg.LinAlgError:  # a singular item: every item by itself
-        X = np.full(B.shape, np.nan)
-        for i in range(len(M)):
-            try:
-                X[i] = np.linalg.solve(M[i], B[i])
-            except np.linalg.LinAlgError:
-                pass
-    ok = np.all(np.isfinite(X.reshape(len(X), -1)), axis=1)
+        X = lu_solves(M, B)[0]
+    else:
+        try:
+            X = np.linalg.solve(M, B)
+        except np.linalg.LinAlgError:  # a singular item: every item by itself
+            X = np.full(B.shape, np.nan)
+            for i in range(len(M)):
+                try:
+                    X[i] = np.linalg.solve(M[i], B[i])
+                except np.linalg.LinAlgError:
+                    pass
+    ok = np.all(np.isfinite(X.reshape(len(X), -1)), axis=1)  # (lu_solves' failures are NaN already)
     X[~ok] = np.nan
     return X, ok
 
@@ -653,9 +654,9 @@ def solve_many(M: np.ndarray, b: np.ndarray, compiled: bool = False) -> np.ndarr
     batched solve is :func:`lu_solves` (the numba backend), not :func:`numpy.linalg.solve`.
     """
     vector = b.ndim == M.ndim - 1
-    x = stacked_solves(M, b[..., None] if vector else b, compiled)[0]
+    x, ok = stacked_solves(M, b[..., None] if vector else b, compiled)
     x = x[..., 0] if vector else x
-    for i in np.flatnonzero(~np.all(np.isfinite(x.reshape(len(x), -1)), axis=1)):
+    for i in np.flatnonzero(~ok):
         if np.all(np.isfinite(M[i])) and np.all(np.isfinite(b[i])):  # a NaN system stays NaN: its item fails
             x[i] = solve_or_lstsq(M[i], b[i])
     return x
