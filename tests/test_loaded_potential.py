@@ -186,7 +186,7 @@ def _chains_with_their_kinds():
 def test_compiled_potential_is_the_reference():
     """ChainPotential.evaluate on the numba backend (kernels.loaded: the kinematic Hessian in closed
     form, the link springs compiled) against the NumPy reference (Pinocchio's frame Jacobian,
-    kinematic Hessian and log maps): G, A, J, the placement and the spring deflections to 1e-12 of
+    kinematic Hessian and log maps): G, A, J and the placement to 1e-12 of
     their scale with the link springs at rest (the log maps exact there; A to 1e-10: the reference's
     central differences of step 1e-4 leave ~1e-11 of a link spring's Hessian, the kernel's is K
     there), to 1e-7 deflected by ~1e-3 (Pinocchio's Jlog6 loses digits there,
@@ -211,7 +211,7 @@ def test_compiled_potential_is_the_reference():
             gravity = [0.0, 1.0, 0.5, 1.0][trial]
             ref = backends.get("numpy").chain_potential(pot, q, rest, wrench, gravity, True)
             got = backends.get("numba").chain_potential(pot, q, rest, wrench, gravity, True)
-            for what in ("G", "A", "J", "placement", "theta"):
+            for what in ("G", "A", "J", "placement"):
                 tol = (1e-10 if what == "A" else 1e-12) if trial % 2 == 0 else 1e-7
                 a, b = getattr(got, what), getattr(ref, what)
                 scale = max(np.abs(b).max(), 1.0)

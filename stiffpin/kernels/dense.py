@@ -205,20 +205,70 @@ def determinant(a, piv):
 # -- many small systems at once: the loaded parallel path's stacked solves ------------------------
 
 
+#: Systems factored side by side by :func:`lu_solve_lanes` (measured on 2400 18x18 systems with
+#: 7 right-hand sides: 8 lanes 6.5 ms, 16 5.7, 32 5.3, 64 7.8; one system at a time 7.8 ms).
+LU_LANES = 32
+
+
 @kernels.jit
 def lu_solve_lanes(M, X, ok):
-    """Each of a stack of systems M (k, n, n) solved for its right-hand sides X (k, n, c), in
-    place: M[i] becomes its LU factors (:func:`lu_factor`), X[i] becomes M[i]^-1 X[i]
-    (:func:`lu_apply_columns`); ok (k,) False where a pivot is zero or not finite (M[i] and X[i]
-    then hold no solution). What :func:`numpy.linalg.solve` computes on a stack, without its
-    per-matrix call (some 1.5-3 µs a small matrix): :func:`stiffpin.loaded.solve.solve_many`
-    on the numba backend.
+    """Each of a stack of systems M (k, n, n) solved for its right-hand sides X (k, n, c): X[i]
+    becomes M[i]^-1 X[i] in place (M is only read); ok (k,) False where a pivot is zero or not
+    finite (X[i] then holds no solution). LU with partial pivoting, the operations of
+    :func:`lu_factor` and :func:`lu_apply_columns` in their order, on :data:`LU_LANES` systems at
+    once (a matrix entry of every lane side by side, so the eliminations run in the processor's
+    vector units; each lane swaps its own rows). What :func:`numpy.linalg.solve` computes on a
+    stack, without its per-matrix call (some 1.5-3 µs a small matrix):
+    :func:`stiffpin.loaded.solve.solve_many` on the numba backend.
     """
-    piv = np.empty(M.shape[1], np.int64)
-    for i in range(M.shape[0]):
-        ok[i] = lu_factor(M[i], piv)
-        if ok[i]:
-            lu_apply_columns(M[i], piv, X[i])
+    k, n, c = M.shape[0], M.shape[1], X.shape[2]
+    a, x = np.empty((n, n, LU_LANES)), np.empty((n, c, LU_LANES))
+    f, good = np.empty(LU_LANES), np.empty(LU_LANES, np.bool_)
+    for start in range(0, k, LU_LANES):
+        lanes = min(LU_LANES, k - start)
+        for b in range(lanes):
+            good[b] = True
+            for i in range(n):
+                for j in range(n):
+                    a[i, j, b] = M[start + b, i, j]
+                for j in range(c):
+                    x[i, j, b] = X[start + b, i, j]
+        for kk in range(n):
+            for b in range(lanes):  # each lane's pivot, and its rows swapped
+                p, big = kk, abs(a[kk, kk, b])
+                for i in range(kk + 1, n):
+                    if abs(a[i, kk, b]) > big:
+                        p, big = i, abs(a[i, kk, b])
+                if big == 0.0 or not math.isfinite(big):
+                    good[b] = False
+                    a[kk, kk, b], p = 1.0, kk  # the lane goes on, its result not kept
+                if p != kk:
+                    for j in range(n):
+                        a[kk, j, b], a[p, j, b] = a[p, j, b], a[kk, j, b]
+                    for j in range(c):
+                        x[kk, j, b], x[p, j, b] = x[p, j, b], x[kk, j, b]
+            for i in range(kk + 1, n):  # the elimination, the right-hand sides with it
+                for b in range(lanes):
+                    f[b] = a[i, kk, b] / a[kk, kk, b]
+                for j in range(kk + 1, n):
+                    for b in range(lanes):
+                        a[i, j, b] -= f[b] * a[kk, j, b]
+                for j in range(c):
+                    for b in range(lanes):
+                        x[i, j, b] -= f[b] * x[kk, j, b]
+        for i in range(n - 1, -1, -1):  # the back substitution
+            for j in range(i + 1, n):
+                for r in range(c):
+                    for b in range(lanes):
+                        x[i, r, b] -= a[i, j, b] * x[j, r, b]
+            for r in range(c):
+                for b in range(lanes):
+                    x[i, r, b] /= a[i, i, b]
+        for b in range(lanes):
+            ok[start + b] = good[b]
+            for i in range(n):
+                for j in range(c):
+                    X[start + b, i, j] = x[i, j, b]
 
 
 def warm_up() -> None:

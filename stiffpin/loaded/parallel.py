@@ -154,7 +154,7 @@ def leg_tangents(pots, rests, states, gravity: float, solved: bool = False) -> l
         pot = pots[group[0]]
         stack = solve.evaluation_stack(pot, [states[i].qm for i in group], [rests[i] for i in group], [states[i].wrench for i in group], gravity)
         for f, i in enumerate(group):
-            evs[i] = solve.evaluation_of(pot, stack, f, states[i].qm, rests[i])
+            evs[i] = solve.evaluation_of(stack, f)
     pot = pots[0]
     x = pot.x_cols
     A = np.array([ev.A for ev in evs])[:, x[:, None], x]
@@ -165,7 +165,7 @@ def leg_tangents(pots, rests, states, gravity: float, solved: bool = False) -> l
     wrenches = np.array([s.wrench for s in states])
     for group in solve.by_chain(pots, range(len(states))):
         terms[group] = solve.load_terms(pots[group[0]], wrenches[group], gravity)
-    return [LegTangent(s, ev, K_t, parts, float(t)) for s, ev, (K_t, parts), t in zip(states, evs, tangents, terms)]
+    return [LegTangent(s, ev, K_t, parts, t) for s, ev, (K_t, parts), t in zip(states, evs, tangents, terms.tolist())]
 
 
 def legs_at(pots, rests, T, gravity, leg_states, analyses=None):
@@ -614,41 +614,47 @@ def legs_at_minimum_many(pots, loaded) -> list:
     (:func:`~stiffpin.loaded.solve.chain_shape`), over every pose, go through each factorization
     in one batched call.
     """
-    items = [(p, i) for p in range(len(loaded)) for i in range(len(pots))]
-    smallest, buckled = np.full(len(loaded), np.inf), np.zeros(len(loaded), bool)
-    shapes = [solve.chain_shape(p) for p in pots]
-    for members in _groups([shapes[i] for _, i in items]):
-        x = pots[items[members[0]][1]].x_cols
-        scale = np.array([pots[items[m][1]].free_scale for m in members])  # (g, n)
-        J = np.array([loaded[p][i].evaluation.J for p, i in (items[m] for m in members)])[:, :, x]
-        # the rank: J's singular values above 1e-12 of the largest; six where the screen of
-        # metrics.surely_spanning finds them above RIGID_RTOL of it, the others from the SVD
+    k = len(loaded)
+    smallest, buckled = np.full(k, np.inf), np.zeros(k, bool)
+    if not k:
+        return []
+    for legs in _groups([solve.chain_shape(p) for p in pots]):
+        x = pots[legs[0]].x_cols
+        lts = [loaded[p][i] for i in legs for p in range(k)]  # leg-major: leg legs[j] at rows j k ... (j + 1) k
+        poses = np.tile(np.arange(k), len(legs))
+        scale = pots[legs[0]].free_scale  # one shape: one scale
+        J = np.array([lt.evaluation.J for lt in lts])[:, :, x]
+        # the rank: J's singular values above 1e-12 of the largest; six where the leg's state holds
+        # its columns full rank with margin (solve.rank_decisions, made where it was solved) or
+        # the screen of metrics.surely_spanning finds them above RIGID_RTOL of it, the others from the SVD
         ranks = np.full(len(J), 6)
-        check = np.flatnonzero(~metrics.surely_spanning(J)) if len(J) >= ELEMENTWISE_MIN_BATCH and J.shape[-1] >= 6 else np.arange(len(J))
+        check = np.flatnonzero([lt.state.rank_held is None for lt in lts])
+        if check.size and len(check) >= ELEMENTWISE_MIN_BATCH and J.shape[-1] >= 6:
+            check = check[~metrics.surely_spanning(J[check])]
         if check.size:
             s = np.linalg.svd(J[check], compute_uv=False)
             ranks[check] = np.sum(s > 1e-12 * s.max(axis=1, keepdims=True), axis=1)
+        whole = bool((ranks == 6).all())
         for rank in np.unique(ranks).tolist():
             if rank == len(x):
                 continue  # no motion keeps the tip still
-            sub = np.flatnonzero(ranks == rank)
-            A = np.array([loaded[items[members[b]][0]][items[members[b]][1]].evaluation.A for b in sub.tolist()])[:, x[:, None], x]
+            sub = slice(None) if whole else np.flatnonzero(ranks == rank)
+            A = np.array([lt.evaluation.A for lt in (lts if whole else [lts[b] for b in sub.tolist()])])[:, x[:, None], x]
             # an orthonormal basis Zs of those motions in scaled coordinates u = dx / scale,
             # null(J diag(scale)): with J's six rows independent, the last columns of the complete
             # QR of its transpose (one factorization, where the SVD's vectors cost three times more)
             if rank == 6:
-                Zs = np.linalg.qr(np.swapaxes(J[sub] * scale[sub][:, None, :], 1, 2), mode="complete")[0][:, :, rank:]
+                Zs = np.linalg.qr(np.swapaxes(J[sub] * scale[None, None, :], 1, 2), mode="complete")[0][:, :, rank:]
             else:  # the right singular vectors past the rank, in scaled coordinates
-                Zs = np.linalg.qr(np.swapaxes(np.linalg.svd(J[sub])[2][:, rank:], 1, 2) / scale[sub][:, :, None])[0]
-            As = scale[sub][:, :, None] * (A + np.swapaxes(A, 1, 2)) * scale[sub][:, None, :]
+                Zs = np.linalg.qr(np.swapaxes(np.linalg.svd(J[sub])[2][:, rank:], 1, 2) / scale[None, :, None])[0]
+            As = scale[None, :, None] * (A + np.swapaxes(A, 1, 2)) * scale[None, None, :]
             values = np.linalg.eigvalsh(0.5 * (np.swapaxes(Zs, 1, 2) @ As @ Zs))
-            terms = np.array([loaded[items[members[b]][0]][items[members[b]][1]].load_terms for b in sub])
+            terms = np.array([lt.load_terms for lt in (lts if whole else [lts[b] for b in sub.tolist()])])
             # a self-motion of the leg (a spin about its own line) is neutral: its eigenvalue is
             # zero to round-off of the springs' terms, or of the load's
             tol = np.maximum(solve.NEUTRAL_RTOL * terms, 1e-12 * np.abs(values).max(axis=1))
-            poses = np.array([items[members[b]][0] for b in sub.tolist()], int)
-            np.minimum.at(smallest, poses, values[:, 0])
-            np.logical_or.at(buckled, poses, values[:, 0] < -tol)
+            np.minimum.at(smallest, poses[sub], values[:, 0])
+            np.logical_or.at(buckled, poses[sub], values[:, 0] < -tol)
     return [(float(a), bool(b)) for a, b in zip(smallest, buckled)]
 
 
@@ -993,24 +999,23 @@ def _wrench_bases(chains, loaded) -> list:
     free-motion columns zero where not free (zero columns join no basis: the legs without a free
     motion share the basis of zero columns, computed once).
     """
-    items = [(p, i) for p in range(len(loaded)) for i in range(len(chains))]
-    keys = [(chains[i].characteristic_length, loaded[p][i].parts["S"].shape[0]) for p, i in items]
+    k = len(loaded)
+    keys = [(c.characteristic_length, len(c.q_cols)) for c in chains]  # S is (p, p): p the leg's passive coordinates
     bases = [[None] * len(chains) for _ in loaded]
-    for members in _groups(keys):
-        free, null = solve.free_motion_columns([loaded[p][i].parts for p, i in (items[m] for m in members)],
-                                               [loaded[p][i].load_terms for p, i in (items[m] for m in members)])
-        scale = sm.scaling(keys[members[0]][0])
+    for legs in _groups(keys) if k else []:
+        lts = [loaded[p][i] for i in legs for p in range(k)]  # leg-major: leg legs[j] at rows j k ... (j + 1) k
+        free, null = solve.free_motion_columns([lt.parts for lt in lts], [lt.load_terms for lt in lts])
+        scale = sm.scaling(keys[legs[0]][0])
         some = null.any(axis=1)
-        W = np.empty((len(members), 6, 6))
+        W = np.empty((len(lts), 6, 6))
         if not some.all():  # no free motion: every such leg's columns are zero, one basis for them all
-            W[~some] = _zero_columns_basis(*keys[members[0]])
+            W[~some] = _zero_columns_basis(*keys[legs[0]])
         if some.any():
             W[some] = sm.wrench_basis(free[some], scale)
         keep = np.linalg.norm(W, axis=1) > 0
         whole = keep.all(axis=1).tolist()
-        for m, Wl, mask, every in zip(members, W, keep, whole):
-            p, i = items[m]
-            bases[p][i] = Wl if every else Wl[:, mask]
+        for m, (Wl, mask, every) in enumerate(zip(W, keep, whole)):
+            bases[m % k][legs[m // k]] = Wl if every else Wl[:, mask]
     return [np.hstack(b) if b else np.zeros((6, 0)) for b in bases]
 
 

@@ -77,15 +77,13 @@ class Evaluation:
 
     G: array, shape (nv,), the generalized force [N, N·m]; A: array, shape (nv, nv), the loaded
     Hessian (None when not asked); J: array, shape (6, nv), the endpoint Jacobian
-    (LOCAL_WORLD_ALIGNED); placement: array, shape (4, 4), the endpoint in the world;
-    theta: array, shape (m,), the spring deflections in the chain's column order.
+    (LOCAL_WORLD_ALIGNED); placement: array, shape (4, 4), the endpoint in the world.
     """
 
     G: np.ndarray
     A: np.ndarray | None
     J: np.ndarray
     placement: np.ndarray
-    theta: np.ndarray
 
 
 class ChainPotential:
@@ -182,7 +180,7 @@ class ChainPotential:
         if hessian and np.any(wrench):
             pin.computeJointKinematicHessians(model, data)
             A -= np.einsum("aik,a->ik", frame_jacobian_hessian(model, data, fid), wrench)
-        return Evaluation(G, A, J, placement, delta[self.chain.theta_cols])
+        return Evaluation(G, A, J, placement)
 
     @functools.cached_property
     def _compiled_layout(self) -> tuple | None:
@@ -275,7 +273,7 @@ class ChainPotential:
         w = np.array(wrench, float)  # writable C arrays: the kernel's compiled signature
         loaded.chain_potential(np.ascontiguousarray(S), np.ascontiguousarray(M.translation), w, np.asarray(delta, float).reshape(nv), diag, cols, iqs, Ks,
                                np.array(qm, float), joint_of, parents, frame_joint, in_support, hessian, G, A, J)
-        return Evaluation(G, A if hessian else None, J, M.homogeneous, delta[self.chain.theta_cols])
+        return Evaluation(G, A if hessian else None, J, M.homogeneous)
 
 
 def coordinate_scale(pot, x_cols: np.ndarray) -> np.ndarray:

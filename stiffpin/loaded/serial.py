@@ -139,7 +139,6 @@ def loaded_result(robot, pot, qv, loaded: ChainLoadedState, wrench, gravity, cri
                   frame=None, tcp=None) -> LoadedResult:
     """A :class:`LoadedResult` from a chain's loaded state (serial robots; parallel ones pass their own parts)."""
     chain = pot.chain
-    ev = loaded.evaluation
     qm0 = chain.space.from_user(qv[None])[0]
     arrays = LoadedArrays.of(pot, qm0, loaded)
     T, T0, deflection, compliance = arrays.placement, arrays.unloaded_placement, arrays.deflection, arrays.compliance
@@ -155,7 +154,7 @@ def loaded_result(robot, pot, qv, loaded: ChainLoadedState, wrench, gravity, cri
         frame=frame or chain.frame, wrench=readonly(wrench), gravity=float(gravity), commands=readonly(qv),
         configuration=readonly(configuration), placement=readonly(T),
         unloaded_placement=readonly(T0), deflection=readonly(deflection),
-        spring_deflections={c.label: float(t) for c, t in zip(chain.coordinates, ev.theta)},
+        spring_deflections={c.label: float(t) for c, t in zip(chain.coordinates, motion[chain.theta_cols])},
         passive_motions={name: float(motion[col]) for name, col in zip(chain.passive, chain.q_cols)},
         tangent_stiffness=readonly(loaded.K_t), tangent=tangent, unloaded=unloaded, stability=loaded.stability,
         smallest_eigenvalue=loaded.smallest_eigenvalue, critical_load_factor=None if critical is None else critical.factor,

@@ -435,10 +435,10 @@ def evaluation_stack(pot, QM, QM_rest, W, gravity, hessian: bool = True) -> tupl
     return G, (A if hessian else None), J, T
 
 
-def evaluation_of(pot, stack: tuple, i: int, qm, qm_rest) -> Evaluation:
-    """Item i of an :func:`evaluation_stack` at ``qm`` (rest ``qm_rest``) as an :class:`Evaluation`."""
+def evaluation_of(stack: tuple, i: int) -> Evaluation:
+    """Item i of an :func:`evaluation_stack` as an :class:`Evaluation`."""
     G, A, J, T = stack
-    return Evaluation(G[i], None if A is None else A[i], J[i], T[i], pin.difference(pot.model, qm_rest, qm)[pot.chain.theta_cols])
+    return Evaluation(G[i], None if A is None else A[i], J[i], T[i])
 
 
 def integrated(pot, QM: np.ndarray, DV: np.ndarray) -> np.ndarray:
@@ -619,9 +619,9 @@ def lu_solves(M: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     from stiffpin.kernels import dense
 
-    factors, X = np.array(M, float, order="C"), np.array(B, float, order="C")  # C copies (the one compiled signature), factored and solved in place
-    ok = np.empty(len(factors), np.bool_)
-    dense.lu_solve_lanes(factors, X, ok)
+    X = np.array(B, float, order="C")  # a C copy (the one compiled signature), solved in place
+    ok = np.empty(len(X), np.bool_)
+    dense.lu_solve_lanes(np.ascontiguousarray(M, float), X, ok)
     X[~ok] = np.nan
     return X, ok
 
@@ -682,7 +682,7 @@ def pinned_state(pot, stack: tuple, i: int, qm, w, iterations: int, rest, gravit
     [m, rad] left along N).
     """
     h = float(held)
-    state = State(qm, w, iterations, 1, evaluation=evaluation_of(pot, stack, i, qm, rest), load=(w.copy(), gravity, rest.copy()),
+    state = State(qm, w, iterations, 1, evaluation=evaluation_of(stack, i), load=(w.copy(), gravity, rest.copy()),
                   rank_held=None if h != h else h, target=target)  # h != h: NaN, no rank held
     if basis is not None and basis[1].shape[1]:
         state.rigid_basis, state.rigid_error = basis[1], basis[1].T @ (e / sm.scaling(pot.chain.characteristic_length))
@@ -774,9 +774,10 @@ def tangent_stiffnesses(A: np.ndarray, J: np.ndarray, m: int, characteristic_len
         Mb[:, r:, r:] = -S[rows]
         Z = bordered_inverse(Mb, compiled)[:, :r, :r]
         K = (Z if V is None else V @ Z @ Vt) / D[:, None] / D[None, :]
-        for g, i in enumerate(group):
+        blocks = (C, P, Q, S) if whole else (C[group], P[group], Q[group], S[group])
+        for i, Kg, Ci, Pi, Qi, Si in zip(group, K, *blocks):  # (iterating the stacks: one view per item each)
             N = bases[i][1]
-            out[i] = (K[g], {"C": C[i], "P": P[i], "Q": Q[i], "S": S[i], "rigid": unit_twists(N, D) if N.size else _NO_TWISTS})
+            out[i] = (Kg, {"C": Ci, "P": Pi, "Q": Qi, "S": Si, "rigid": unit_twists(N, D) if N.size else _NO_TWISTS})
     return out
 
 
