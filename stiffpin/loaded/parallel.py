@@ -102,10 +102,16 @@ def platform_analyses(pots, leg_states, loaded, length, Gs) -> list:
     """:func:`platform_analysis` at many poses (each with its legs' states, loaded states and load
     term), the legs' parts (:func:`_wrench_bases`, :func:`legs_at_minimum_many`) over the poses batched.
     """
+    if not loaded:
+        return []
     chains = [p.chain for p in pots]
     Ws = _wrench_bases(chains, loaded)
     legs = legs_at_minimum_many(pots, loaded)
-    tangents = [platform_tangent(states, lts, length, G) for states, lts, G in zip(leg_states, loaded, Gs)]
+    # the legs' sum, batched (as platform_tangent adds them) where no leg has rigid twists
+    K = sum(_stacked([lts[i] for lts in loaded], "K") for i in range(len(pots))) - np.array([np.zeros((6, 6)) if G is None else G for G in Gs])
+    none = np.zeros((6, 0))
+    tangents = [platform_tangent(states, lts, length, G) if any(s.rigid_basis is not None for s in states) else (Kp, None, none, None)
+                for states, lts, G, Kp in zip(leg_states, loaded, Gs, K)]
     plain = [p for p, t in enumerate(tangents) if t[3] is None]
     verdicts = dict(zip(plain, _platform_stabilities([legs[p] for p in plain], [tangents[p][0] for p in plain], [Ws[p] for p in plain], length)))
     for p, t in enumerate(tangents):
@@ -119,19 +125,37 @@ def platform_analyses(pots, leg_states, loaded, length, Gs) -> list:
     return out
 
 
-@dataclass(frozen=True)
 class LegTangent:
     """A pinned leg at its equilibrium: the state, its evaluation (with the Hessian), the tangent
-    stiffness dw/dT (:func:`stiffpin.loaded.solve.tangent_stiffness`, with its parts) and the size
-    of the load's Hessian terms [N·m]. A pinned leg's stability is the platform's to judge
-    (:func:`platform_stability`: on the motions that keep its tip still).
+    stiffness dw/dT ``K_t`` (:func:`stiffpin.loaded.solve.tangent_stiffness`, with its ``parts``)
+    and the size of the load's Hessian terms [N·m]: row ``index`` of the
+    :class:`~stiffpin.loaded.solve.Tangents` its batch computed (``tangents``; the batched
+    analyses read the stacks, :func:`_stacked`). A pinned leg's stability is the platform's to
+    judge (:func:`platform_stability`: on the motions that keep its tip still).
     """
 
-    state: solve.State
-    evaluation: object
-    K_t: np.ndarray
-    parts: dict
-    load_terms: float
+    __slots__ = ("state", "evaluation", "tangents", "index", "load_terms")
+
+    def __init__(self, state: solve.State, evaluation, tangents: solve.Tangents, index: int, load_terms: float):
+        self.state, self.evaluation, self.tangents, self.index, self.load_terms = state, evaluation, tangents, index, load_terms
+
+    @property
+    def K_t(self) -> np.ndarray:
+        return self.tangents.K[self.index]
+
+    @property
+    def parts(self) -> dict:
+        return self.tangents[self.index][1]
+
+
+def _stacked(lts: list, name: str) -> np.ndarray:
+    """The :class:`~stiffpin.loaded.solve.Tangents` stack ``name`` (A, J, K, P, S ...) at each leg
+    tangent's row, in order: one fancy index where one batch computed them all.
+    """
+    tangents = lts[0].tangents
+    if all(lt.tangents is tangents for lt in lts):
+        return getattr(tangents, name)[np.fromiter((lt.index for lt in lts), int, len(lts))]
+    return np.array([getattr(lt.tangents, name)[lt.index] for lt in lts])
 
 
 def leg_tangent(pot, rest, state: solve.State, gravity: float) -> LegTangent:
@@ -165,7 +189,7 @@ def leg_tangents(pots, rests, states, gravity: float, solved: bool = False) -> l
     wrenches = np.array([s.wrench for s in states])
     for group in solve.by_chain(pots, range(len(states))):
         terms[group] = solve.load_terms(pots[group[0]], wrenches[group], gravity)
-    return [LegTangent(s, ev, K_t, parts, t) for s, ev, (K_t, parts), t in zip(states, evs, tangents, terms.tolist())]
+    return [LegTangent(s, ev, tangents, i, t) for i, (s, ev, t) in enumerate(zip(states, evs, terms.tolist()))]
 
 
 def legs_at(pots, rests, T, gravity, leg_states, analyses=None):
@@ -351,12 +375,15 @@ def coupled_newtons(pots, rests, wrenches, gravity, states, length: float, tool=
             out[p] = HANDED_OVER
         if done.any():
             finished = np.flatnonzero(done)
-            leg_states = [[solve.pinned_state(pots[i], stacks[i], f, qm[i][act[f]].copy(), w[i][act[f]].copy(), it, rest[i][act[f]], gravity,
-                                              held[i][act[f]], T[act[f]].copy()) for i in range(L)] for f in finished.tolist()]
+            poses = act[finished]
+            Tf = list(T[poses])  # (fancy indexing copies: each leg's rows taken once, not item by item)
+            taken = [(list(qm[i][poses]), list(w[i][poses]), list(rest[i][poses]), held[i][poses].tolist()) for i in range(L)]
+            leg_states = [[solve.pinned_state(pots[i], stacks[i], f, taken[i][0][b], taken[i][1][b], it, taken[i][2][b], gravity, taken[i][3][b], Tf[b])
+                           for i in range(L)] for b, f in enumerate(finished.tolist())]
             tangents = [[None] * L for _ in finished]
             for legs in shapes:
                 items = [(b, i) for b in range(len(finished)) for i in legs]
-                for (b, i), lt in zip(items, leg_tangents([pots[i] for _, i in items], [rest[i][act[finished[b]]] for b, i in items],
+                for (b, i), lt in zip(items, leg_tangents([pots[i] for _, i in items], [taken[i][2][b] for b, i in items],
                                                           [leg_states[b][i] for b, i in items], gravity, solved=True)):
                     tangents[b][i] = lt
             for b, f in enumerate(finished.tolist()):
@@ -623,7 +650,7 @@ def legs_at_minimum_many(pots, loaded) -> list:
         lts = [loaded[p][i] for i in legs for p in range(k)]  # leg-major: leg legs[j] at rows j k ... (j + 1) k
         poses = np.tile(np.arange(k), len(legs))
         scale = pots[legs[0]].free_scale  # one shape: one scale
-        J = np.array([lt.evaluation.J for lt in lts])[:, :, x]
+        J = _stacked(lts, "J")  # (the free coordinates' columns)
         # the rank: J's singular values above 1e-12 of the largest; six where the leg's state holds
         # its columns full rank with margin (solve.rank_decisions, made where it was solved) or
         # the screen of metrics.surely_spanning finds them above RIGID_RTOL of it, the others from the SVD
@@ -639,7 +666,7 @@ def legs_at_minimum_many(pots, loaded) -> list:
             if rank == len(x):
                 continue  # no motion keeps the tip still
             sub = slice(None) if whole else np.flatnonzero(ranks == rank)
-            A = np.array([lt.evaluation.A for lt in (lts if whole else [lts[b] for b in sub.tolist()])])[:, x[:, None], x]
+            A = _stacked(lts if whole else [lts[b] for b in sub.tolist()], "A")
             # an orthonormal basis Zs of those motions in scaled coordinates u = dx / scale,
             # null(J diag(scale)): with J's six rows independent, the last columns of the complete
             # QR of its transpose (one factorization, where the SVD's vectors cost three times more)
@@ -1004,7 +1031,7 @@ def _wrench_bases(chains, loaded) -> list:
     bases = [[None] * len(chains) for _ in loaded]
     for legs in _groups(keys) if k else []:
         lts = [loaded[p][i] for i in legs for p in range(k)]  # leg-major: leg legs[j] at rows j k ... (j + 1) k
-        free, null = solve.free_motion_columns([lt.parts for lt in lts], [lt.load_terms for lt in lts])
+        free, null = solve.free_motion_columns(_stacked(lts, "S"), _stacked(lts, "P"), [lt.load_terms for lt in lts])
         scale = sm.scaling(keys[legs[0]][0])
         some = null.any(axis=1)
         W = np.empty((len(lts), 6, 6))

@@ -71,7 +71,7 @@ def frame_jacobian_hessian(model: pin.Model, data: pin.Data, frame_id: int) -> n
     return H.reshape(-1).reshape(H.shape, order="F")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Evaluation:
     """The chain at one configuration under one load (arrays over the chain model's nv).
 

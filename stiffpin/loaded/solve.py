@@ -733,11 +733,35 @@ def tangent_stiffness(A: np.ndarray, J: np.ndarray, m: int, characteristic_lengt
     return tangent_stiffnesses(A[None], J[None], m, characteristic_length, [basis])[0]
 
 
-def tangent_stiffnesses(A: np.ndarray, J: np.ndarray, m: int, characteristic_length: float, bases: list, compiled: bool = False) -> list:
+@dataclass(frozen=True)
+class Tangents:
+    """:func:`tangent_stiffnesses` of a stack of k equilibria: their inputs A (k, n, n) and J (k, 6, n)
+    (free coordinates, springs first), K (k, 6, 6) and the parts C, P, Q, S stacked, each item's
+    rigid unit twists (6, r_i). Item i, ``tangents[i]``, is :func:`tangent_stiffness`'s
+    (K_t, parts); the batched consumers read the stacks.
+    """
+
+    A: np.ndarray
+    J: np.ndarray
+    K: np.ndarray
+    C: np.ndarray
+    P: np.ndarray
+    Q: np.ndarray
+    S: np.ndarray
+    rigid: list
+
+    def __len__(self) -> int:
+        return len(self.K)
+
+    def __getitem__(self, i: int) -> tuple[np.ndarray, dict]:
+        return self.K[i], {"C": self.C[i], "P": self.P[i], "Q": self.Q[i], "S": self.S[i], "rigid": self.rigid[i]}
+
+
+def tangent_stiffnesses(A: np.ndarray, J: np.ndarray, m: int, characteristic_length: float, bases: list, compiled: bool = False) -> Tangents:
     """:func:`tangent_stiffness` of each of a stack of chains' equilibria of one size, A (k, n, n),
     J (k, 6, n), ``bases`` (k,) each a (V, N) or None; the linear algebra of the items of one rank
-    in batched calls (``compiled``: its solves by :func:`lu_solves`, the numba backend). A list
-    of (K_t, parts).
+    in batched calls (``compiled``: its solves by :func:`lu_solves`, the numba backend), the
+    results stacked (:class:`Tangents`).
     """
     k, n = A.shape[0], A.shape[-1]
     Att, Atq = A[:, :m, :m], A[:, :m, m:]
@@ -754,7 +778,8 @@ def tangent_stiffnesses(A: np.ndarray, J: np.ndarray, m: int, characteristic_len
     if todo:
         for i, b in zip(todo, reachable_bases(J[todo], characteristic_length)[0]):
             bases[i] = b
-    out: list = [None] * k
+    K = np.empty((k, 6, 6))
+    rigid: list = [None] * k
     Cs, Ps, Qs = C / D[:, None] / D[None, :], P / D[:, None], Q / D[None, :]
     ranks = [b[0].shape[1] for b in bases]
     for r in sorted(set(ranks)):
@@ -773,12 +798,11 @@ def tangent_stiffnesses(A: np.ndarray, J: np.ndarray, m: int, characteristic_len
             Mb[:, r:, :r] = Qs[rows] @ V
         Mb[:, r:, r:] = -S[rows]
         Z = bordered_inverse(Mb, compiled)[:, :r, :r]
-        K = (Z if V is None else V @ Z @ Vt) / D[:, None] / D[None, :]
-        blocks = (C, P, Q, S) if whole else (C[group], P[group], Q[group], S[group])
-        for i, Kg, Ci, Pi, Qi, Si in zip(group, K, *blocks):  # (iterating the stacks: one view per item each)
+        K[rows] = (Z if V is None else V @ Z @ Vt) / D[:, None] / D[None, :]
+        for i in group:
             N = bases[i][1]
-            out[i] = (Kg, {"C": Ci, "P": Pi, "Q": Qi, "S": Si, "rigid": unit_twists(N, D) if N.size else _NO_TWISTS})
-    return out
+            rigid[i] = unit_twists(N, D) if N.size else _NO_TWISTS
+    return Tangents(A, J, K, C, P, Q, S, rigid)
 
 
 def bordered_inverse(M: np.ndarray, compiled: bool = False) -> np.ndarray:
@@ -844,23 +868,22 @@ def free_motion_jacobians(parts: list, load_terms: list) -> list:
     sizes = [pp["S"].shape[0] for pp in parts]
     for size in dict.fromkeys(sizes):
         group = [i for i, z in enumerate(sizes) if z == size]
-        F, null = free_motion_columns([parts[i] for i in group], [load_terms[i] for i in group])
+        F, null = free_motion_columns(np.array([parts[i]["S"] for i in group]), np.array([parts[i]["P"] for i in group]), [load_terms[i] for i in group])
         for i, Fi, mask in zip(group, F, null):
             out[i] = Fi[:, mask]
     return out
 
 
-def free_motion_columns(parts: list, load_terms: list) -> tuple[np.ndarray, np.ndarray]:
-    """The free motions of chains whose S are of one size p: P z for every eigenvector z of S, zero
-    where its eigenvalue is not zero (:func:`free_motion_jacobian`'s rule), shape (k, 6, p), and
-    which columns are free, (k, p) bool.
+def free_motion_columns(S: np.ndarray, P: np.ndarray, load_terms) -> tuple[np.ndarray, np.ndarray]:
+    """The free motions of chains whose parts S (k, p, p) and P (k, 6, p) are of one size p: P z
+    for every eigenvector z of S, zero where its eigenvalue is not zero
+    (:func:`free_motion_jacobian`'s rule), shape (k, 6, p), and which columns are free, (k, p) bool.
     """
-    S = np.array([pp["S"] for pp in parts])
     if S.shape[1] == 0:
-        return np.zeros((len(parts), 6, 0)), np.zeros((len(parts), 0), bool)
+        return np.zeros((len(S), 6, 0)), np.zeros((len(S), 0), bool)
     values, vectors = np.linalg.eigh(0.5 * (S + np.swapaxes(S, 1, 2)))
     null = np.abs(values) <= NEUTRAL_RTOL * np.maximum(np.asarray(load_terms, float), 1e-300)[:, None]
-    return (np.array([pp["P"] for pp in parts]) @ vectors) * null[:, None, :], null
+    return (P @ vectors) * null[:, None, :], null
 
 
 def stability_of(A: np.ndarray, m: int, load_terms: float, scale: np.ndarray) -> tuple[str, float]:
