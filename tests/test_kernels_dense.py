@@ -72,6 +72,28 @@ def test_a_singular_or_nan_system_is_handed_back_the_others_solved():
     assert np.allclose(X[good], np.linalg.solve(M[good], B[good]), rtol=REL, atol=0)
 
 
+def test_every_lane_is_its_system_solved_alone():
+    """The stack is factored LU_LANES systems side by side: each system's solution is the one it
+    gets alone, bit for bit (the lanes share no arithmetic), across blocks and a partial last block,
+    with singular and NaN systems among the others.
+    """
+    from stiffpin.kernels import dense
+
+    rng = np.random.default_rng(70)
+    k = 2 * dense.LU_LANES + 7
+    M = rng.standard_normal((k, 9, 9)) + 2 * np.eye(9)
+    M[dense.LU_LANES + 3, :, 4] = 0.0  # singular, in the second block
+    M[5, 2, 2] = np.nan
+    M[k - 1, 0, :] = np.inf
+    B = rng.standard_normal((k, 9, 4))
+    X, ok = solve.lu_solves(M, B)
+    assert not ok[[dense.LU_LANES + 3, 5, k - 1]].any() and ok.sum() == k - 3
+    for i in range(k):
+        alone, good = solve.lu_solves(M[i : i + 1], B[i : i + 1])
+        assert good[0] == ok[i]
+        assert np.array_equal(alone[0], X[i], equal_nan=True)
+
+
 def test_solve_many_compiled_falls_back_as_the_reference_does():
     """The batched solve of the numba backend hands a singular item to least squares and keeps a
     NaN item NaN, as the NumPy reference (LAPACK, then lstsq) does."""
