@@ -195,20 +195,23 @@ def _link_spring(xyzquat, K, f, H, hessian):
     (:func:`_beta_ddot`). At the identity the Hessian is K.
     """
     x, y, z, qw = xyzquat[3], xyzquat[4], xyzquat[5], xyzquat[6]
-    R = np.empty((3, 3))
+    # one scratch block for every small array below (an allocation each cost about a tenth of the
+    # evaluation): R, xi, Kxi, A, C, w, then the Hessian's J, Kd, dxi, dC, dA, dB
+    scratch = np.empty(117)
+    R = scratch[0:9].reshape((3, 3))
     _quaternion_matrix(x, y, z, qw, R)
-    p = xyzquat[:3].copy()
+    p = xyzquat[:3]
     if hessian and qw == 1.0 and x == 0.0 and y == 0.0 and z == 0.0 and p[0] == 0.0 and p[1] == 0.0 and p[2] == 0.0:
         for i in range(6):
             f[i] = 0.0
             for k in range(6):
                 H[i, k] = K[i, k]
         return
-    xi, Kxi, A, C, w = np.empty(6), np.empty(6), np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
+    xi, Kxi, A, C, w = scratch[9:15], scratch[15:21], scratch[21:30].reshape((3, 3)), scratch[30:39].reshape((3, 3)), scratch[39:42]
     theta, alpha, beta, bdot = _force(R, p, K, f, xi, Kxi, A, C, w)
     if not hessian:
         return
-    J, Kd, dxi, dC = np.empty((6, 6)), np.empty(6), np.empty(6), np.empty((3, 3))
+    J, Kd, dxi, dC = scratch[42:78].reshape((6, 6)), scratch[78:84], scratch[84:90], scratch[90:99].reshape((3, 3))
     for i in range(3):  # Jlog6
         for j in range(3):
             J[i, j] = A[i, j]
@@ -250,7 +253,7 @@ def _link_spring(xyzquat, K, f, H, hessian):
     # upper-right block dB = dC A + C dA, and d f = dJ^T K xi + J^T K J e_(3+a) (dxi = J e_(3+a)).
     bddot = _beta_ddot(theta)
     wp = w[0] * p[0] + w[1] * p[1] + w[2] * p[2]
-    dA, dB = np.empty((3, 3)), np.empty((3, 3))
+    dA, dB = scratch[99:108].reshape((3, 3)), scratch[108:117].reshape((3, 3))
     for a in range(3):
         dw0, dw1, dw2 = A[0, a], A[1, a], A[2, a]
         dw = (dw0, dw1, dw2)
