@@ -1040,6 +1040,11 @@ def _wrench_bases(chains, loaded) -> list:
         if some.any():
             W[some] = sm.wrench_basis(free[some], scale)
         keep = np.linalg.norm(W, axis=1) > 0
+        if len(legs) == len(chains):  # every leg of one kind: each pose's legs side by side, one selection a pose
+            L = len(legs)
+            columns = W.reshape(L, k, 6, 6).transpose(1, 2, 0, 3).reshape(k, 6, 6 * L)
+            kept = keep.reshape(L, k, 6).transpose(1, 0, 2).reshape(k, 6 * L)
+            return [Wp[:, mask] for Wp, mask in zip(columns, kept)]
         whole = keep.all(axis=1).tolist()
         for m, (Wl, mask, every) in enumerate(zip(W, keep, whole)):
             bases[m % k][legs[m // k]] = Wl if every else Wl[:, mask]

@@ -556,8 +556,9 @@ def pinned_equilibria(pots, qm_rests, targets, gravity, starts) -> list:
             itself = (it == 1) & reused[roots] & identity & ~rigid_start[roots] & ((held[roots] == held0[roots]) | (np.isnan(held[roots]) & np.isnan(held0[roots])))
             for i in roots[itself].tolist():
                 out[i] = starts[i]
-            for a in group[at_root][~itself].tolist():
-                out[act[a]] = finish(act[a], it, bases[a], e[a] * D)
+            finished = group[at_root][~itself]
+            for a, i in zip(finished.tolist(), act[finished].tolist()):  # (the pose error kept where twists are rigid)
+                out[i] = finish(i, it, bases[a], None if bases[a] is None else e[a] * D)
             moving = group[~at_root]
             if not moving.size:
                 continue
