@@ -188,6 +188,34 @@ def test_the_held_full_rank_decision_is_the_decision_from_the_columns():
         assert (s.rank_held is None) == (N.shape[1] > 0)
 
 
+def test_the_legs_stability_check_reads_the_held_rank_as_the_columns_would_decide_it():
+    """legs_at_minimum_many takes a leg whose state holds full rank (solve.rank_decisions) as rank
+    six without its determinant screen or SVD: on 30 Gough B landings under 10 kN (180 legs,
+    enough for the batched screen), the smallest eigenvalues and verdicts are the same, to the
+    bit, when every held decision is dropped and the rank decided from the columns."""
+    import copy
+
+    robot = stiffpin.load(MODELS / "gough_b.urdf")
+    rng = np.random.default_rng(5)
+    poses = np.zeros((30, 6))
+    poses[:, :2] = rng.uniform(-0.04, 0.04, (30, 2))
+    poses[:, 2] = 0.8
+    Q, ok, _ = robot.inverse_kinematics_many(poses)
+    assert ok.all()
+    trials = parallel.first_trials(robot, list(Q), np.tile([0.0, 0, -1e4, 0, 0, 0], (30, 1)), 0.0, None)
+    assert all(t is not None for t in trials)
+    pots = trials[0].pots
+    loaded = [t.state.loaded for t in trials]
+    assert all(lt.state.rank_held is not None for legs in loaded for lt in legs)
+    held = parallel.legs_at_minimum_many(pots, loaded)
+    undecided = [[copy.copy(lt) for lt in legs] for legs in loaded]
+    for legs in undecided:
+        for lt in legs:
+            lt.state = copy.copy(lt.state)
+            lt.state.rank_held = None
+    assert parallel.legs_at_minimum_many(pots, undecided) == held
+
+
 # -- the batch's first trial: what it finishes in lock-step, what it hands back --------------------
 
 BACKENDS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(not kernels.available(), reason="numba not installed"))]
