@@ -107,11 +107,7 @@ def platform_analyses(pots, leg_states, loaded, length, Gs) -> list:
     chains = [p.chain for p in pots]
     Ws = _wrench_bases(chains, loaded)
     legs = legs_at_minimum_many(pots, loaded)
-    # the legs' sum, batched (as platform_tangent adds them) where no leg has rigid twists
-    K = sum(_stacked([lts[i] for lts in loaded], "K") for i in range(len(pots))) - np.array([np.zeros((6, 6)) if G is None else G for G in Gs])
-    none = np.zeros((6, 0))
-    tangents = [platform_tangent(states, lts, length, G) if any(s.rigid_basis is not None for s in states) else (Kp, None, none, None)
-                for states, lts, G, Kp in zip(leg_states, loaded, Gs, K)]
+    tangents = [_on_allowed_motions(K, states, length) for states, K in zip(leg_states, legs_stiffness(loaded, Gs))]
     plain = [p for p, t in enumerate(tangents) if t[3] is None]
     verdicts = dict(zip(plain, _platform_stabilities([legs[p] for p in plain], [tangents[p][0] for p in plain], [Ws[p] for p in plain], length)))
     for p, t in enumerate(tangents):
@@ -146,6 +142,15 @@ class LegTangent:
     @property
     def parts(self) -> dict:
         return self.tangents[self.index][1]
+
+
+def legs_stiffness(loaded: list, Gs: list) -> np.ndarray:
+    """sum_i K_t,i - G at many poses (each its legs' :class:`LegTangent` s and the load's own
+    stiffness term G, :func:`tool_load`; None: zero), shape (k, 6, 6): the legs added in their
+    order, each leg's tangents over the poses taken as one stack (:func:`_stacked`).
+    """
+    K = sum(_stacked([lts[i] for lts in loaded], "K") for i in range(len(loaded[0])))
+    return K - np.array([np.zeros((6, 6)) if G is None else G for G in Gs])
 
 
 def _stacked(lts: list, name: str) -> np.ndarray:
@@ -467,7 +472,7 @@ def _platform_steps(leg_states, loaded, Ts, wrenches, tool, D, length) -> list:
     if plain:
         loads = [tool_load(Ts[p], tool, wrenches[p]) for p in plain]
         residual = np.array([f for f, _ in loads]) - np.array([[s.wrench for s in leg_states[p]] for p in plain]).sum(axis=1)
-        K = np.array([[ls.K_t for ls in loaded[p]] for p in plain]).sum(axis=1) - np.array([G for _, G in loads])
+        K = legs_stiffness([loaded[p] for p in plain], [G for _, G in loads])
         steps = D * solve.lstsq_many(D[:, None] * K * D[None, :], D * residual, 1e-13)
         sizes = np.maximum(np.abs(steps[:, :3]).max(axis=1) / length, np.abs(steps[:, 3:]).max(axis=1))
         for p, step, size in zip(plain, steps, sizes.tolist()):
@@ -481,7 +486,7 @@ def _platform_step(leg_states, loaded, T, wrench, tool, D, length) -> tuple[np.n
     """
     load, G = tool_load(T, tool, wrench)
     residual = load - sum(s.wrench for s in leg_states)
-    K = sum(ls.K_t for ls in loaded) - G
+    K = legs_stiffness([loaded], [G])[0]
     rigid = [(s, s.rigid_basis) for s in leg_states if s.rigid_basis is not None]
     Ks = D[:, None] * K * D[None, :]
     if rigid:
@@ -666,7 +671,8 @@ def legs_at_minimum_many(pots, loaded) -> list:
             if rank == len(x):
                 continue  # no motion keeps the tip still
             sub = slice(None) if whole else np.flatnonzero(ranks == rank)
-            A = _stacked(lts if whole else [lts[b] for b in sub.tolist()], "A")
+            members = lts if whole else [lts[b] for b in sub.tolist()]
+            A = _stacked(members, "A")
             # an orthonormal basis Zs of those motions in scaled coordinates u = dx / scale,
             # null(J diag(scale)): with J's six rows independent, the last columns of the complete
             # QR of its transpose (one factorization, where the SVD's vectors cost three times more)
@@ -676,7 +682,7 @@ def legs_at_minimum_many(pots, loaded) -> list:
                 Zs = np.linalg.qr(np.swapaxes(np.linalg.svd(J[sub])[2][:, rank:], 1, 2) / scale[None, :, None])[0]
             As = scale[None, :, None] * (A + np.swapaxes(A, 1, 2)) * scale[None, None, :]
             values = np.linalg.eigvalsh(0.5 * (np.swapaxes(Zs, 1, 2) @ As @ Zs))
-            terms = np.array([lt.load_terms for lt in (lts if whole else [lts[b] for b in sub.tolist()])])
+            terms = np.array([lt.load_terms for lt in members])
             # a self-motion of the leg (a spin about its own line) is neutral: its eigenvalue is
             # zero to round-off of the springs' terms, or of the load's
             tol = np.maximum(solve.NEUTRAL_RTOL * terms, 1e-12 * np.abs(values).max(axis=1))
@@ -707,7 +713,11 @@ def platform_tangent(leg_states, loaded, length, G=None):
     -------
     (K_t, compliance or None, rigid unit twists (6, k) [m, rad], Z or None when nothing is rigid).
     """
-    K = sum(ls.K_t for ls in loaded) - (0.0 if G is None else G)
+    return _on_allowed_motions(legs_stiffness([loaded], [G])[0], leg_states, length)
+
+
+def _on_allowed_motions(K, leg_states, length):
+    """:func:`platform_tangent` from the legs' sum K (:func:`legs_stiffness`)."""
     rigid = [s.rigid_basis for s in leg_states if s.rigid_basis is not None]
     if not rigid:
         return K, None, np.zeros((6, 0)), None
