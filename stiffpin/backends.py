@@ -118,8 +118,9 @@ class NumbaBackend(Backend):
         K = np.empty((J.shape[0], 6, 6)) if out is None else out
         ok = np.empty(J.shape[0], bool)
         others = np.array([i for i in range(len(ik_v)) if i not in positions], np.int64)
-        legs.nullspace_complement(J, np.asarray(chain.theta_cols, np.int64), np.ascontiguousarray(chain.C_theta, float),
-                                np.asarray(ik_v, np.int64), others, K, ok)
+        # a Gough-like leg (one non-passive position of six) takes the one-column kernel
+        kernel = legs.nullspace_complement if others.size == 1 and len(ik_v) == 6 else legs.nullspace_complement_general
+        kernel(J, np.asarray(chain.theta_cols, np.int64), np.ascontiguousarray(chain.C_theta, float), np.asarray(ik_v, np.int64), others, K, ok)
         return K, ok
 
     def aggregate(self, K_legs):

@@ -7,6 +7,7 @@ independent computation (LAPACK through NumPy, Pinocchio's log3, the null-space 
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -24,6 +25,44 @@ from stiffpin.kernels import dense
 from stiffpin.kernels import legs as leg_kernels
 from stiffpin.spatial import pose_error_local, pose_matrices
 from stiffpin.tolerances import IK_TOLERANCE
+
+# The kernels' helpers are compiled for other kernels only (no Python entry of their own):
+# the tests call each through a compiled entry of their own.
+
+
+@numba.njit
+def lu_solve(A, b, x, a, piv):
+    return dense.lu_solve(A, b, x, a, piv)
+
+
+@numba.njit
+def determinant(a, piv):
+    return dense.determinant(a, piv)
+
+
+@numba.njit
+def damped_solve(A, e, damping, x):
+    kik.damped_solve(A, e, damping, x)
+
+
+@numba.njit
+def log3(R, out):
+    kik.log3(R, out)
+
+
+@numba.njit
+def tip_error(R, p, p_target, R_target, scale, e, M):
+    return kik.tip_error(R, p, p_target, R_target, scale, e, M)
+
+
+@numba.njit
+def integrate_kernel(q, dq, solve_q, continuous):
+    kik.integrate(q, dq, solve_q, continuous)
+
+
+@numba.njit
+def local_column(W, col, R, p, J, c):
+    kik.local_column(W, col, R, p, J, c)
 
 MODELS = ROOT / "models"
 
@@ -141,12 +180,12 @@ def test_lu_solve_and_determinant_match_lapack():
     for _ in range(50):
         A = rng.standard_normal((6, 6))
         b = rng.standard_normal(6)
-        assert dense.lu_solve(A, b, x, a, piv)
+        assert lu_solve(A, b, x, a, piv)
         np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-9 * np.linalg.cond(A), atol=0)
-        assert dense.determinant(A.copy(), piv) == pytest.approx(np.linalg.det(A), rel=1e-12 * np.linalg.cond(A))
+        assert determinant(A.copy(), piv) == pytest.approx(np.linalg.det(A), rel=1e-12 * np.linalg.cond(A))
     singular = np.ones((6, 6))
-    assert not dense.lu_solve(singular, np.ones(6), x, a, piv)
-    assert dense.determinant(np.zeros((6, 6)), piv) == 0.0
+    assert not lu_solve(singular, np.ones(6), x, a, piv)
+    assert determinant(np.zeros((6, 6)), piv) == 0.0
 
 
 def test_damped_and_gauss_newton_steps_match_their_normal_equations():
@@ -155,7 +194,7 @@ def test_damped_and_gauss_newton_steps_match_their_normal_equations():
     A = rng.standard_normal((6, 5))
     e = rng.standard_normal(6)
     x = np.empty(5)
-    kik.damped_solve(A, e, 1e-3, x)
+    damped_solve(A, e, 1e-3, x)
     np.testing.assert_allclose(x, np.linalg.solve(A.T @ A + 1e-6 * np.eye(5), A.T @ e), rtol=1e-12)
     assert not kik.gauss_newton_step(A, e, 1e-3, x, a[:5, :5], piv[:5])  # not square: damped
     S = well_conditioned(rng)
@@ -175,7 +214,7 @@ def test_log3_matches_pinocchio(angle):
         axis = rng.standard_normal(3)
         axis /= np.linalg.norm(axis)
         R = pin.exp3(angle * axis)
-        kik.log3(R, out)
+        log3(R, out)
         want = pin.log3(R)
         if angle == np.pi:  # ±axis π are the same rotation
             assert min(np.abs(out - want).max(), np.abs(out + want).max()) < 1e-7
@@ -190,7 +229,7 @@ def test_tip_error_matches_the_numpy_local_pose_error():
     for _ in range(20):
         current = pin.SE3(pin.exp3(rng.standard_normal(3)), rng.standard_normal(3)).homogeneous
         T = pin.SE3(pin.exp3(rng.standard_normal(3)), rng.standard_normal(3)).homogeneous
-        norm = kik.tip_error(current[:3, :3].copy(), current[:3, 3].copy(), T[:3, 3], T[:3, :3], scale, e, M)
+        norm = tip_error(current[:3, :3].copy(), current[:3, 3].copy(), T[:3, 3], T[:3, :3], scale, e, M)
         want = pose_error_local(T[None], current[None])[0] / scale
         np.testing.assert_allclose(e, want, rtol=1e-12, atol=1e-14)
         assert norm == pytest.approx(np.linalg.norm(want), rel=1e-14)
@@ -199,7 +238,7 @@ def test_tip_error_matches_the_numpy_local_pose_error():
 def test_integrate_turns_a_continuous_joints_cosine_and_sine():
     q = np.array([0.3, np.cos(1.2), np.sin(1.2), -0.4])
     start = q.copy()
-    kik.integrate(q, np.array([0.5, 0.7, 0.1]), np.array([0, 1, 3]), np.array([False, True, False]))
+    integrate_kernel(q, np.array([0.5, 0.7, 0.1]), np.array([0, 1, 3]), np.array([False, True, False]))
     np.testing.assert_allclose(q, [0.8, np.cos(1.9), np.sin(1.9), -0.3], rtol=0, atol=1e-15)
     rows = np.stack([start, start])  # the NumPy backend's, and its inverse
     integrate(rows, np.array([[0.5, 0.7, 0.1], [0.5, 0.7, 0.1]]), np.array([0, 1, 3]), np.array([False, True, False]))
@@ -228,11 +267,14 @@ def test_nullspace_complement_matches_the_nullspace_formula(passive):
     J[:, :, ik_v] = np.stack([leg[0][:, ik_v] for leg in legs])
     K, ok = np.empty((20, 6, 6)), np.empty(20, bool)
     others = np.array([i for i in range(6) if i not in positions], np.int64)
-    leg_kernels.nullspace_complement(J, theta, C, ik_v, others, K, ok)
-    assert ok.all()
     want = sm.nullspace(J[:, :, theta], C, J[:, :, ik_v[positions]])
-    assert relative_rows(K, want).max() < 1e-10
-    assert np.array_equal(K, np.swapaxes(K, 1, 2))
+    # the general kernel for any leg, the one-column kernel for a leg with one non-passive position
+    kernels = [leg_kernels.nullspace_complement_general] + ([leg_kernels.nullspace_complement] if others.size == 1 else [])
+    for kernel in kernels:
+        kernel(J, theta, C, ik_v, others, K, ok)
+        assert ok.all()
+        assert relative_rows(K, want).max() < 1e-10
+        assert np.array_equal(K, np.swapaxes(K, 1, 2))
 
 
 def test_nullspace_complement_hands_back_a_singular_leg():
@@ -359,7 +401,7 @@ def test_a_probe_tree_gives_each_legs_tip_and_local_jacobian(name):
                 worst_tip = max(worst_tip, np.abs(R - placement.rotation).max(), np.abs(p - placement.translation).max())
                 J = np.empty_like(want)
                 for c, col in enumerate(tree.v_map[g]):
-                    kik.local_column(W, col, R, p, J, c)
+                    local_column(W, col, R, p, J, c)
                 worst_jacobian = max(worst_jacobian, np.abs(J - want).max() / np.abs(want).max())
                 R_numpy, p_numpy, J_numpy = tips_and_local_jacobians(W[None], tree.probe_v[g], tree.v_map[g])
                 worst_tip = max(worst_tip, np.abs(R_numpy[0] - placement.rotation).max(), np.abs(p_numpy[0] - placement.translation).max())

@@ -54,14 +54,18 @@ _TWO_PI = 2.0 * math.pi
 # -- the steps ---------------------------------------------------------------------------------
 
 
-@inline
+@kernels.helper
 def damped_solve(A, e, damping, x):
     """Dq = (A^T A + damping^2 I)^-1 A^T e by Cholesky, into x (as :func:`stiffpin.ik.backends.damped_solve`)."""
     n = A.shape[1]
-    H = A.T @ A
+    H, b = np.empty((n, n)), np.empty(n)
+    transposed_product(A, A, H)  # loops, not A.T @ A: numba's BLAS call compiles per layout
     for i in range(n):
         H[i, i] += damping * damping
-    b = A.T @ e
+        t = 0.0
+        for k in range(A.shape[0]):
+            t += A[k, i] * e[k]
+        b[i] = t
     L = np.zeros((n, n))
     cholesky(H, L)
     for i in range(n):  # loops, not x[:] = b: numba's slice copy compiles a formatted error message
@@ -94,7 +98,7 @@ def acceptable(x):
 # -- rotations, integration ---------------------------------------------------------------------
 
 
-@inline
+@kernels.helper
 def log3(R, out):
     """Rotation vector [rad] of a rotation matrix R (3, 3) into out (3,) (as :func:`stiffpin.spatial.log3`;
     within 1e-4 rad of a half turn from the symmetric part, as Pinocchio's ``log3``).
@@ -130,7 +134,7 @@ def log3(R, out):
     out[2] = factor * vz
 
 
-@inline
+@kernels.helper
 def integrate(q, dq, solve_q, continuous):
     """Move the unknowns of one configuration q by dq, in place (as :func:`stiffpin.ik.backends.integrate`)."""
     for i in range(solve_q.size):
@@ -151,7 +155,7 @@ def _angle(q, k, continuous):
 # -- the Newton iterations ---------------------------------------------------------------------
 
 
-@inline
+@kernels.helper
 def tip_error(R, p, p_target, R_target, scale, e, M):
     """The scaled local pose error of a tip at (R, p) (as :func:`stiffpin.spatial.pose_error_local`
     divided by the scale: R^T (p_target - p), log3(R^T R_target)), into e; returns its norm.
@@ -191,7 +195,7 @@ def tip_from_probes(W, probe, R, p):
         p[k] = 0.5 * (s_ab - s_ba)
 
 
-@inline
+@kernels.helper
 def local_column(W, col, R, p, J, c):
     """Column c of a leg's LOCAL Jacobian J (6, nv) (its chain model's, in the tip's axes) from
     a tree's WORLD column W[:, col], the tip at (R, p): the twist moved from the world origin to

@@ -252,18 +252,22 @@ def _warm_up_modules(names) -> None:
 
 def warm_up(jobs: int = 1) -> None:
     """Compile (or load from the cache) every kernel now, on small inputs; with ``jobs`` > 1 the
-    groups of :data:`WARM_UP_GROUPS` compile in that many processes side by side (numba caches
-    each module's kernels apart, so they do not meet), then this process loads their cache.
+    groups of :data:`WARM_UP_GROUPS` compile side by side, the first in this process and the
+    others in ``jobs - 1`` more (numba caches each module's kernels apart, so they do not meet),
+    then this process loads the others' cache.
     """
     if not available():
         return
-    if jobs > 1:
+    if jobs > 1 and len(WARM_UP_GROUPS) > 1:
         import concurrent.futures
         import multiprocessing
 
         refresh_stale_cache()  # once, before the processes: they find the stamps current
         context = multiprocessing.get_context("spawn")
-        with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs, len(WARM_UP_GROUPS)), mp_context=context) as pool:
-            for done in [pool.submit(_warm_up_modules, group) for group in WARM_UP_GROUPS]:
+        others = WARM_UP_GROUPS[1:]
+        with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs - 1, len(others)), mp_context=context) as pool:
+            started = [pool.submit(_warm_up_modules, group) for group in others]
+            _warm_up_modules(WARM_UP_GROUPS[0])
+            for done in started:
                 done.result()
     _warm_up_modules(name for group in WARM_UP_GROUPS for name in group)

@@ -23,12 +23,20 @@ from stiffpin import kernels
 def inline(function):
     """:func:`stiffpin.kernels.jit` for the small helpers, inlined into their callers (a call
     between compiled functions passing arrays costs their reference counts: more than a 6x6
-    solve).
+    substitution).
     """
     return kernels.jit(function, inline="always")
 
 
-@inline
+def shared(function):
+    """:func:`stiffpin.kernels.helper` for the larger helpers called from several kernels (a
+    factorization): compiled once, not typed again at every call site (inlined, each copy cost
+    its callers' cold compile a second or more: issue 28).
+    """
+    return kernels.helper(function)
+
+
+@shared
 def lu_factor(a, piv):
     """LU with partial pivoting of the square a, in place (unit lower part below the diagonal),
     the row swaps into piv (n,); False where a pivot is zero or not finite.
@@ -90,7 +98,7 @@ def lu_apply(a, piv, b, x):
     back_substitute(a, x)
 
 
-@inline
+@shared
 def lu_apply_columns(a, piv, X):
     """X <- A^-1 X (every column at once) with the factors (a, piv) of
     :func:`stiffpin.kernels.dense.lu_factor`.
@@ -164,18 +172,20 @@ def cholesky_lanes(A, L, relative, d, nb):
                 L[i, j, b] = (A[i, j, b] - d[b]) / L[j, j, b]
 
 
-@inline
+@shared
 def cholesky(H, L):
     """The Cholesky factor of one symmetric H (n, n) into L (lower; both C-contiguous): one lane
     of :func:`cholesky_lanes`. Returns the smallest relative pivot.
     """
     n = H.shape[0]
     relative, d = np.empty(1), np.empty(1)
-    cholesky_lanes(H.reshape((n, n, 1)), L.reshape((n, n, 1)), relative, d, 1)
+    # the lane count as relative's length, not the literal 1: a literal argument would compile
+    # cholesky_lanes a second time, for it alone
+    cholesky_lanes(H.reshape((n, n, 1)), L.reshape((n, n, 1)), relative, d, relative.shape[0])
     return relative[0]
 
 
-@inline
+@shared
 def lu_solve(A, b, x, a, piv):
     """Solve A x = b (n x n) by LU with partial pivoting, into x; False where a pivot is zero or
     not finite. A and b are not changed; a (n, n) and piv (n,) hold the factors after.
@@ -189,7 +199,7 @@ def lu_solve(A, b, x, a, piv):
     return True
 
 
-@inline
+@shared
 def determinant(a, piv):
     """det(a) of a square matrix by LU with partial pivoting (0 on a zero pivot); a is
     overwritten by its factors, piv (n,) by the row swaps.

@@ -29,11 +29,10 @@ def nullspace_complement(J, theta_cols, C_theta, ik_v, others, K, ok):
     copies and, where C_theta is diagonal, sums x^T C0 x over its diagonal only: the numbers of
     :func:`nullspace_complement_general` to the last bit (the same factors and order of sums,
     the skipped terms exact zeros; a diagonal sum that is not finite is summed again in full) in
-    half its time. Other legs take :func:`nullspace_complement_general`.
+    half its time. Only for such legs (``others`` one position, ``ik_v`` six columns); the
+    backend gives other legs to :func:`nullspace_complement_general` (called from here, that
+    kernel would be compiled again into this one).
     """
-    if others.size != 1 or ik_v.size != 6:
-        nullspace_complement_general(J, theta_cols, C_theta, ik_v, others, K, ok)
-        return
     other = others[0]
     nt = theta_cols.size
     diagonal = True
@@ -177,4 +176,5 @@ def warm_up() -> None:
     J = np.broadcast_to(A, (2, 6, 6)).copy()
     K = np.empty((2, 6, 6))
     nullspace_complement(J, idx, np.eye(6), idx, np.array([5]), K, np.empty(2, np.bool_))
+    nullspace_complement_general(J, idx, np.eye(6), idx, np.array([4, 5]), K, np.empty(2, np.bool_))
     aggregate(K[None], np.empty((2, 6, 6)))

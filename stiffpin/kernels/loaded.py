@@ -455,7 +455,7 @@ def _compose(Ra, pa, Rb, pb, Rout, pout):
             Rout[i, j] = acc
 
 
-@kernels.helper
+@inline
 def _kinematics(q, parents, kinds, axes, jR, jp, idx_q, idx_v, oR, op, S, Rm, pm, Rt, pt):
     """Every joint's placement (oR, op: (njoints, 3, 3), (njoints, 3); 0 the universe) and WORLD
     columns S (6, nv): oMi = oMparent jointPlacement M(q).
@@ -502,7 +502,7 @@ def _kinematics(q, parents, kinds, axes, jR, jp, idx_q, idx_v, oR, op, S, Rm, pm
                 S[3, iv] = S[4, iv] = S[5, iv] = 0.0
 
 
-@inline
+@kernels.helper
 def _integrate(q, dv, kinds, axes, idx_q, idx_v, out):
     """Out = q + dv (Pinocchio's integrate: a free-flyer's placement times exp6 of its part)."""
     for i in range(q.shape[0]):
@@ -644,7 +644,7 @@ def equilibria(Q_rest, W, gravity, chain, x_cols, scale, lengths, rules, Q_out, 
                 ci, ck = x_cols[i] - link_cols[b], x_cols[k] - link_cols[b]
                 if 0 <= ci < 6 and 0 <= ck < 6:
                     Axx[i, k] += 0.5 * (link_K[b, ci, ck] + link_K[b, ck, ci])
-    if m == 0 or not _cholesky(Axx, L) > 0.0:
+    if m == 0 or not cholesky(Axx, L) > 0.0:
         status[:] = LANE_BACK
         return
     for lane in range(n):
@@ -659,19 +659,7 @@ def equilibria(Q_rest, W, gravity, chain, x_cols, scale, lengths, rules, Q_out, 
             status[lane] = LANE_DONE
 
 
-@kernels.helper
-def _cholesky(H, L):
-    """:func:`stiffpin.kernels.dense.cholesky`, one compiled copy for this module's callers."""
-    return cholesky(H, L)
-
-
-@kernels.helper
-def _lu_factor(a, piv):
-    """:func:`stiffpin.kernels.dense.lu_factor`, one compiled copy for this module's callers."""
-    return lu_factor(a, piv)
-
-
-@kernels.helper
+@inline
 def _newton(rest, wrench, gravity, chain, work, x_cols, scale, lengths, rules, scratch, q, T0):
     """The corrector of :func:`equilibria` at one lane, from ``rest`` into q; T0 (4, 4) the
     unloaded placement. False where it is refused or does not converge.
@@ -701,7 +689,7 @@ def _newton(rest, wrench, gravity, chain, work, x_cols, scale, lengths, rules, s
             for i in range(m):
                 for k in range(m):
                     LU[i, k] = A[x_cols[i], x_cols[k]]
-            if not _lu_factor(LU, piv):
+            if not lu_factor(LU, piv):
                 return False
         for i in range(m):
             rhs[i] = -G[x_cols[i]]
@@ -723,7 +711,7 @@ def _newton(rest, wrench, gravity, chain, work, x_cols, scale, lengths, rules, s
     return False
 
 
-@kernels.helper
+@inline
 def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv6, a6, L6, Z6, K, C):
     """At the final evaluation (work): stable (the loaded spring Hessian positive definite), the
     springs span every twist, the tangent system well conditioned: K = (J A^-1 J^T)^-1 and C its
@@ -734,7 +722,7 @@ def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv
     for i in range(m):
         for k in range(m):
             Axx[i, k] = 0.5 * (A[x_cols[i], x_cols[k]] + A[x_cols[k], x_cols[i]])
-    if not _cholesky(Axx, L) > 0.0 or m < 6:
+    if not cholesky(Axx, L) > 0.0 or m < 6:
         return False
     # the springs span every twist (metrics.span_rank on the scaled unit columns), by a sufficient
     # test: sigma_min^2 / sigma_max^2 >= 1 / (tr (X^T X)^-1 ||X^T X||_F); lanes near the rule go back
@@ -752,7 +740,7 @@ def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv
             for i in range(m):
                 acc += X[i, r] * X[i, c2]
             gram[r, c2] = acc
-    if not _cholesky(gram, L6) > 0.0:
+    if not cholesky(gram, L6) > 0.0:
         return False
     inverse_norm = 0.0
     gram_norm = 0.0
@@ -769,7 +757,7 @@ def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv
     for i in range(m):
         for k in range(m):
             LU[i, k] = A[x_cols[i], x_cols[k]]
-    if not _lu_factor(LU, piv):
+    if not lu_factor(LU, piv):
         return False
     for i in range(m):
         for a in range(6):
@@ -785,7 +773,7 @@ def _tangent(A, J, x_cols, D, rules, Axx, LU, L, piv, Jx, X, Cs, gram, rhs6, piv
     for a in range(6):
         for b in range(6):
             a6[a, b] = Cs[a, b]
-    if not _lu_factor(a6, piv6):
+    if not lu_factor(a6, piv6):
         return False
     for a in range(6):
         for b in range(6):

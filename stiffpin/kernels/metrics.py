@@ -33,6 +33,7 @@ import numpy as np
 
 from stiffpin import kernels
 from stiffpin import tolerances as tol
+from stiffpin.kernels.dense import inline
 from stiffpin.kernels.serial import LANES, column_basis_lanes
 from stiffpin.tolerances import DECISION_MARGIN, GEOMETRIC_RTOL, RANK_RTOL
 
@@ -165,7 +166,7 @@ def factor_from_stiffness(K: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray,
     return _factor_from_stiffness(np.ascontiguousarray(K, dtype=float), np.ascontiguousarray(scale, dtype=float), DECISION_MARGIN)
 
 
-@kernels.helper
+@inline
 def _block_values(H, C, first, cond_limit, A):  # pragma: no cover - compiled
     """Ascending 1 / sigma^2 over the singular values of H's rows first..first+2, from the 3 x 3
     block of C = H H^T where it is well conditioned, else from an SVD of those rows.

@@ -303,7 +303,7 @@ def _lanes(S, nb, chain, K, status, start):
                 K[start + b, i, j] = 0.5 * (K0[i, j, b] + K0[j, i, b])
 
 
-@jit
+@functools.partial(jit, inline="always")
 def probe_point(W, probe, p):
     """The origin p (3,) of a probe at the identity from its WORLD columns W[:, probe]: their
     angular parts are the frame's axes R e_c and their linear parts p x R e_c, i.e. [p]x R, so
