@@ -48,11 +48,6 @@ class ConfigurationSpaces:
         """Size of the user q."""
         return self.model.nq
 
-    @property
-    def compliant_nq(self) -> int:
-        """Size of the compliant q."""
-        return self.compliant_model.nq
-
     def compliant_from_user(self, Q: np.ndarray) -> np.ndarray:
         """Compliant configurations from user ones, springs at rest: (N, nq) -> (N, compliant nq)."""
         Qc = np.broadcast_to(self.compliant_rest, (Q.shape[0], self.compliant_rest.size)).copy()

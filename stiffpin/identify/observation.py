@@ -60,10 +60,6 @@ class Observation:
         self.scale = sm.scaling(self.chains[0].characteristic_length)
         self._last = None
 
-    @property
-    def n_rows(self) -> int:
-        return int(np.prod(self.transfer.shape[:3]))
-
     def compliance(self, values):
         """The experiments' compliances, shape (N, 6, 6), and each chain's G (N, 6, m) at ``values``.
 

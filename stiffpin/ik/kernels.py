@@ -134,7 +134,7 @@ def log3(R, out):
     out[2] = factor * vz
 
 
-@kernels.helper
+@inline
 def integrate(q, dq, solve_q, continuous):
     """Move the unknowns of one configuration q by dq, in place (as :func:`stiffpin.ik.backends.integrate`)."""
     for i in range(solve_q.size):
@@ -155,7 +155,7 @@ def _angle(q, k, continuous):
 # -- the Newton iterations ---------------------------------------------------------------------
 
 
-@kernels.helper
+@inline
 def tip_error(R, p, p_target, R_target, scale, e, M):
     """The scaled local pose error of a tip at (R, p) (as :func:`stiffpin.spatial.pose_error_local`
     divided by the scale: R^T (p_target - p), log3(R^T R_target)), into e; returns its norm.
@@ -195,7 +195,7 @@ def tip_from_probes(W, probe, R, p):
         p[k] = 0.5 * (s_ab - s_ba)
 
 
-@kernels.helper
+@inline
 def local_column(W, col, R, p, J, c):
     """Column c of a leg's LOCAL Jacobian J (6, nv) (its chain model's, in the tip's axes) from
     a tree's WORLD column W[:, col], the tip at (R, p): the twist moved from the world origin to

@@ -1,13 +1,15 @@
-"""Small dense linear algebra inlined into the compiled kernels: LU with partial pivoting and its
-solves, the determinant, Cholesky (in lanes, one matrix being one lane), a transposed product.
+"""Small dense linear algebra of the compiled kernels: LU with partial pivoting and its solves,
+the determinant, Cholesky (in lanes, one matrix being one lane), a transposed product. The
+factorizations are compiled once for all their callers (:func:`shared`), the small solves and
+products inlined into them (:func:`inline`); docs/architecture.md says why.
 
 Hand-written rather than numba's ``np.linalg``, which allocates and calls LAPACK per matrix: on
 the kernels' 6x6 systems ``python scripts/bench_ik_algebra.py`` measured np.linalg 5.9x slower
 for a solve, 3.0x for a determinant and 2.0x for a damped (Cholesky) solve (2026-12-24, the
 README's machine), and the Newton steps take one solve per leg, pose and iteration.
 
-numba's cache does not follow an inlined function into another file: after a change here, the
-kernels that inline it (:mod:`stiffpin.kernels.serial`, :mod:`stiffpin.kernels.legs`, :mod:`stiffpin.ik.kernels`) keep their
+numba's cache does not follow a called function into another file: after a change here, the
+kernels that call it (:mod:`stiffpin.kernels.serial`, :mod:`stiffpin.kernels.legs`, :mod:`stiffpin.ik.kernels`) keep their
 cached copy until their own file changes or the cache is removed (``__pycache__/*.nbi``).
 """
 
@@ -185,7 +187,7 @@ def cholesky(H, L):
     return relative[0]
 
 
-@shared
+@inline
 def lu_solve(A, b, x, a, piv):
     """Solve A x = b (n x n) by LU with partial pivoting, into x; False where a pivot is zero or
     not finite. A and b are not changed; a (n, n) and piv (n,) hold the factors after.

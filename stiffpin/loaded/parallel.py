@@ -112,7 +112,7 @@ def platform_analyses(pots, leg_states, loaded, length, Gs) -> list:
     verdicts = dict(zip(plain, _platform_stabilities([legs[p] for p in plain], [tangents[p][0] for p in plain], [Ws[p] for p in plain], length)))
     for p, t in enumerate(tangents):
         if p not in verdicts:
-            verdicts[p] = _platform_stability(*legs[p], t[0], Ws[p], length, t[3])
+            verdicts[p] = platform_stability(*legs[p], t[0], Ws[p], length, t[3])
     stable = [p for p in plain if tangents[p][1] is None and verdicts[p][0] == "stable"]
     inverses = dict(zip(stable, np.linalg.inv(np.array([tangents[p][0] for p in stable])) if stable else []))
     out = []
@@ -574,19 +574,13 @@ def platform_resolve(pots, rests, wrench, gravity, length, state: PlatformState)
     return solved, solved.loaded
 
 
-def platform_stability(pots, loaded, K_t, W, length, motions=None) -> tuple[str, float]:
-    """Stable when every pinned leg is at a minimum (its loaded Hessian positive definite on the
-    motions that keep the tip still) and the platform's symmetric tangent stiffness is positive
-    definite on the wrenches the robot resists, among the motions the legs allow (``motions``, scaled
-    units, shape (6, z), see :func:`platform_tangent`; None: every twist); ``"neutral"`` when it
-    has free motions.
-    """
-    return _platform_stability(*legs_at_minimum_many(pots, [loaded])[0], K_t, W, length, motions)
-
-
-def _platform_stability(legs_smallest: float, leg_buckled: bool, K_t, W, length, motions=None) -> tuple[str, float]:
-    """:func:`platform_stability` from the legs' verdict (:func:`legs_at_minimum_many`); without rigid
-    twists one pose of :func:`_platform_stabilities`.
+def platform_stability(legs_smallest: float, leg_buckled: bool, K_t, W, length, motions=None) -> tuple[str, float]:
+    """Stable when every pinned leg is at a minimum (the legs' verdict of
+    :func:`legs_at_minimum_many`: their smallest eigenvalue and whether one buckled, on the
+    motions that keep its tip still) and the platform's symmetric tangent stiffness is positive
+    definite on the wrenches the robot resists, among the motions the legs allow (``motions``,
+    scaled units, shape (6, z), see :func:`platform_tangent`; None: every twist); ``"neutral"``
+    when it has free motions. Without rigid twists one pose of :func:`_platform_stabilities`.
     """
     if motions is None or motions.shape[1] >= 6:
         return _platform_stabilities([(legs_smallest, leg_buckled)], [K_t], [W], length)[0]
@@ -613,7 +607,7 @@ def _verdict(values, r: int, full: int, legs_smallest: float, leg_buckled: bool)
 
 
 def _platform_stabilities(legs, K_ts, Ws, length) -> list:
-    """:func:`_platform_stability` at many poses without rigid twists (each the legs' verdict, its
+    """:func:`platform_stability` at many poses without rigid twists (each the legs' verdict, its
     K_t and resisted wrenches W): the wrenches' bases (W padded with zero columns, which add zero
     singular values only) and the reduced stiffnesses' eigenvalues in batched calls.
     """
