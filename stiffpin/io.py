@@ -139,6 +139,15 @@ def csv_rows(path: str | Path, what: str) -> list[list[str]]:
 ENDING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 
 
+def handled_ending_signals() -> dict:
+    """The ending signals (:data:`ENDING_SIGNALS`) this process does not ignore, each with its
+    handling now: the ones a block may take over and must give back. An ignored one stays
+    ignored (``nohup`` ignores SIGHUP: a closed terminal must not end the command).
+    """
+    current = {sig: signal.getsignal(sig) for sig in ENDING_SIGNALS}
+    return {sig: handling for sig, handling in current.items() if handling != signal.SIG_IGN}
+
+
 class Terminated(BaseException):
     """An ending signal (:data:`ENDING_SIGNALS`) arrived inside :func:`ending_signals_raise`.
 
@@ -154,7 +163,8 @@ class Terminated(BaseException):
 def ending_signals_raise():
     """In the main thread, turn SIGTERM and SIGHUP into :class:`Terminated` for the block's
     duration, so that it can clean up; then :func:`deliver` lets the signal do what it would have.
-    Elsewhere (another thread, an embedded interpreter) the block runs unchanged.
+    A signal the process ignores stays ignored (:func:`handled_ending_signals`). Elsewhere (another thread, an embedded interpreter) the block runs
+    unchanged.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -165,8 +175,8 @@ def ending_signals_raise():
         raise Terminated(signum, previous[signum])
 
     try:
-        for sig in ENDING_SIGNALS:
-            previous[sig] = signal.getsignal(sig)
+        for sig, handling in handled_ending_signals().items():
+            previous[sig] = handling
             signal.signal(sig, terminated)
     except (ValueError, OSError):  # not allowed here (e.g. an embedded interpreter)
         for sig, handler in previous.items():
@@ -182,12 +192,13 @@ def ending_signals_raise():
 
 def deliver(terminated: Terminated) -> None:
     """After cleaning up, let the signal do what it would have done: call the handler that was
-    installed, or end the process by the signal (its default); an ignored signal returns.
+    installed, or end the process by the signal (its default; an ignored signal never gets here,
+    see :func:`ending_signals_raise`).
     """
     previous = terminated.previous
     if callable(previous):
         previous(terminated.signum, None)
-    elif previous != signal.SIG_IGN:
+    else:
         signal.signal(terminated.signum, signal.SIG_DFL)
         os.kill(os.getpid(), terminated.signum)
         signal.pause()  # pragma: no cover - the signal ends the process

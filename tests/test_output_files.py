@@ -185,10 +185,13 @@ WRITER = """
 @pytest.mark.parametrize(
     "sig, prelude, status",
     [
-        (signal.SIGTERM, "", -signal.SIGTERM),  # default handling: dies by the signal, after cleaning up
+        # each signal's handling set in the child: a shell may have left it ignored (nohup, a
+        # background job's SIGINT), and an ignored signal stays ignored (the next test)
+        (signal.SIGTERM, "signal.signal(signal.SIGTERM, signal.SIG_DFL)", -signal.SIGTERM),  # default handling: dies by the signal, after cleaning up
         (signal.SIGTERM, "signal.signal(signal.SIGTERM, lambda *a: sys.exit(3))", 3),  # the caller's own handler still runs
-        (signal.SIGINT, "", -signal.SIGINT),  # KeyboardInterrupt propagates: Python ends by SIGINT (the CLI prints "interrupted")
-        (signal.SIGHUP, "", -signal.SIGHUP),  # a closed terminal (issue 27, item 4): cleaned up as SIGTERM is
+        # KeyboardInterrupt propagates: Python ends by SIGINT (the CLI prints "interrupted")
+        (signal.SIGINT, "signal.signal(signal.SIGINT, signal.default_int_handler)", -signal.SIGINT),
+        (signal.SIGHUP, "signal.signal(signal.SIGHUP, signal.SIG_DFL)", -signal.SIGHUP),  # a closed terminal (issue 27, item 4): cleaned up as SIGTERM is
     ],
     ids=["sigterm-default", "sigterm-handler", "sigint", "sighup"],
 )
@@ -211,6 +214,47 @@ def test_a_signal_during_a_write_leaves_no_temporary_file(tmp_path, sig, prelude
     assert child.returncode == status
     assert [p.name for p in tmp_path.iterdir()] == ["out.npz"]
     assert (tmp_path / "out.npz").read_bytes() == b"previous"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGHUP, signal.SIGTERM], ids=["sighup", "sigterm"])
+def test_an_ignored_signal_does_not_interrupt_a_write(tmp_path, sig):
+    """``nohup stiffpin map ... --out FILE`` ignores SIGHUP: the terminal closing must not end
+    the write (it ended it, and the command, by KeyboardInterrupt). The writer waits for a line
+    on its stdin after the signal was sent, so a signal taken over would end it first."""
+    (tmp_path / "out.npz").write_bytes(b"previous")
+    code = f"""
+        import signal, sys
+        from stiffpin.io import atomic_write
+
+        def slow(tmp):
+            with open(tmp, "wb") as fh:
+                fh.write(b"x" * 1_000_000)
+                fh.flush()
+                print("writing", flush=True)
+                sys.stdin.readline()
+
+        signal.signal({int(sig)}, signal.SIG_IGN)
+        atomic_write("out.npz", writer=slow)
+        print("written", flush=True)
+    """
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], cwd=tmp_path, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "writing"
+        child.send_signal(sig)
+        child.stdin.write("go\n")
+        child.stdin.flush()
+        out, err = child.communicate(timeout=30)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    assert child.returncode == 0, err
+    assert out.strip() == "written"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.npz"]
+    assert (tmp_path / "out.npz").stat().st_size == 1_000_000
 
 
 @pytest.mark.slow

@@ -15,6 +15,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import psutil
 import pytest
 
@@ -66,3 +67,35 @@ def test_no_map_worker_outlives_its_parent(tmp_path, sig):
             parent.wait()
         parent.stderr.close()
     assert [p.name for p in tmp_path.iterdir()] == []
+
+
+def test_a_map_run_under_nohup_survives_the_terminal_closing(tmp_path):
+    """``nohup stiffpin map ...`` ignores SIGHUP; the map's workers and its output file took the
+    signal over regardless, so a closed terminal ended the map. Now an ignored signal stays
+    ignored: the map finishes and writes its file."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    code = "import signal, sys; signal.signal(signal.SIGHUP, signal.SIG_IGN); from stiffpin.cli import main; sys.exit(main(sys.argv[1:]))"
+    argv = [sys.executable, "-c", code, "map", ARM, "--grid", "shoulder=-2:2:3000", "--grid", "elbow=-2:2:100", "--jobs", "2", "--oversubscribe",
+            "--quiet", "--out", str(tmp_path / "m.npz")]
+    parent = subprocess.Popen(argv, env=env, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 120
+        children = []
+        while time.monotonic() < deadline and parent.poll() is None:
+            children = psutil.Process(parent.pid).children(recursive=True)
+            if len(children) >= 3 and sum(c.cpu_times().user > 1.0 for c in children) >= 2:
+                break
+            time.sleep(0.2)
+        assert parent.poll() is None, "the map ended before the signal could be sent: give it more points"
+        parent.send_signal(signal.SIGHUP)
+        _, err = parent.communicate(timeout=300)
+    finally:
+        if parent.poll() is None:
+            for child in psutil.Process(parent.pid).children(recursive=True):
+                child.kill()
+            parent.kill()
+            parent.wait()
+    assert parent.returncode == 0, err
+    assert [p.name for p in tmp_path.iterdir()] == ["m.npz"]
+    with np.load(tmp_path / "m.npz") as data:
+        assert data["min_translational"].shape == (3000, 100)

@@ -274,13 +274,13 @@ def _kill_workers(pool) -> None:
 
 @contextlib.contextmanager
 def _workers_end_first(pool, received: list):
-    """In the main thread, SIGTERM and SIGHUP (:data:`stiffpin.io.ENDING_SIGNALS`) end the pool's
+    """In the main thread, SIGTERM and SIGHUP (:data:`stiffpin.io.ENDING_SIGNALS`, where not ignored) end the pool's
     workers first, then do what they did before: by default end this process by the signal; in
     :func:`stiffpin.io.atomic_file` raise, so that the file being written is removed, then end
     it. Each signal is appended to ``received``: the pool must then not be waited for (a worker
     ended while it sent a chunk's result leaves the pool's reader waiting for the rest forever).
     """
-    from stiffpin.io import ENDING_SIGNALS
+    from stiffpin.io import handled_ending_signals
 
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -293,12 +293,12 @@ def _workers_end_first(pool, received: list):
         signal.signal(signum, previous[signum])
         if callable(previous[signum]):
             previous[signum](signum, frame)
-        elif previous[signum] != signal.SIG_IGN:
+        else:
             os.kill(os.getpid(), signum)
 
     try:
-        for sig in ENDING_SIGNALS:
-            previous[sig] = signal.getsignal(sig)
+        for sig, handling in handled_ending_signals().items():  # an ignored one stays ignored (nohup)
+            previous[sig] = handling
             signal.signal(sig, ending)
         yield
     finally:
