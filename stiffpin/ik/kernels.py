@@ -36,6 +36,7 @@ from stiffpin.kernels.dense import (
     inline,
     lu_apply,
     lu_solve,
+    shared,
     transposed_product,
 )
 from stiffpin.tolerances import (
@@ -54,7 +55,7 @@ _TWO_PI = 2.0 * math.pi
 # -- the steps ---------------------------------------------------------------------------------
 
 
-@kernels.helper
+@shared
 def damped_solve(A, e, damping, x):
     """Dq = (A^T A + damping^2 I)^-1 A^T e by Cholesky, into x (as :func:`stiffpin.ik.backends.damped_solve`)."""
     n = A.shape[1]
@@ -98,7 +99,7 @@ def acceptable(x):
 # -- rotations, integration ---------------------------------------------------------------------
 
 
-@kernels.helper
+@shared
 def log3(R, out):
     """Rotation vector [rad] of a rotation matrix R (3, 3) into out (3,) (as :func:`stiffpin.spatial.log3`;
     within 1e-4 rad of a half turn from the symmetric part, as Pinocchio's ``log3``).

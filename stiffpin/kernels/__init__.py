@@ -258,7 +258,7 @@ def warm_up(jobs: int = 1) -> None:
     """
     if not available():
         return
-    if jobs > 1 and len(WARM_UP_GROUPS) > 1:
+    if jobs > 1:
         import concurrent.futures
         import multiprocessing
 

@@ -36,7 +36,7 @@ import math
 import numpy as np
 
 from stiffpin import kernels
-from stiffpin.kernels.dense import cholesky, forward_substitute, inline, lu_apply, lu_apply_columns, lu_factor
+from stiffpin.kernels.dense import cholesky, forward_substitute, inline, lu_apply, lu_apply_columns, lu_factor, shared
 
 #: Below this angle [rad] the ratios of sines and angles take their series (0/0 at 0).
 SERIES_ANGLE = float(np.finfo(float).eps) ** 0.25
@@ -502,7 +502,7 @@ def _kinematics(q, parents, kinds, axes, jR, jp, idx_q, idx_v, oR, op, S, Rm, pm
                 S[3, iv] = S[4, iv] = S[5, iv] = 0.0
 
 
-@kernels.helper
+@shared
 def _integrate(q, dv, kinds, axes, idx_q, idx_v, out):
     """Out = q + dv (Pinocchio's integrate: a free-flyer's placement times exp6 of its part)."""
     for i in range(q.shape[0]):
