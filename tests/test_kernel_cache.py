@@ -138,6 +138,23 @@ def test_the_stamp_covers_every_module_the_kernels_take_code_from():
                     assert path in listed, f"{name} imports {module}: add {path} to kernels.COMPILED_SOURCES"
 
 
+def test_a_failure_in_the_other_compile_process_is_raised_here(monkeypatch):
+    """warm_up(jobs=2) compiles the second group in a spawned process: what fails there is raised
+    in the caller, not lost (and the caller does not wait for a process that is gone)."""
+    monkeypatch.setattr(kernels, "WARM_UP_GROUPS", (("stiffpin.kernels.dense",), ("stiffpin.kernels.no_such_module",)))
+    with pytest.raises(ModuleNotFoundError, match="no_such_module"):
+        kernels.warm_up(jobs=2)
+
+
+def test_a_compile_process_that_dies_is_named(monkeypatch, tmp_path):
+    """A compile process that ends without a word (killed, out of memory) is named, with its exit status."""
+    (tmp_path / "dies_compiling.py").write_text("import os\n\ndef warm_up():\n    os._exit(3)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))  # the spawned process takes this process's path
+    monkeypatch.setattr(kernels, "WARM_UP_GROUPS", (("stiffpin.kernels.dense",), ("dies_compiling",)))
+    with pytest.raises(RuntimeError, match=r"the process compiling dies_compiling ended with exit status 3"):
+        kernels.warm_up(jobs=2)
+
+
 @pytest.mark.parametrize("value", ["0", "-1", "two"])
 def test_compile_jobs_must_be_a_whole_number_of_processes(value, capsys):
     from stiffpin.cli import main

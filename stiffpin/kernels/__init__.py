@@ -227,10 +227,10 @@ def is_cached() -> bool:
 
 
 #: The kernel modules in two groups of about equal compile time (the chain kernels, the map
-#: metrics that share their column basis and the IK's; the loaded kernels, the legs' and dense's
-#: stacked solve), each some 25-28 s of one core on the README's machine alone, Python's
-#: collector paused: :func:`warm_up` compiles them side by side.
-WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.metrics", "stiffpin.ik.kernels"), ("stiffpin.kernels.loaded", "stiffpin.kernels.legs", "stiffpin.kernels.dense"))
+#: metrics that share their column basis, the IK's and dense's stacked solve; the loaded kernels
+#: and the legs'), Python's collector paused: :func:`warm_up` compiles them side by side.
+WARM_UP_GROUPS = (("stiffpin.kernels.serial", "stiffpin.kernels.metrics", "stiffpin.ik.kernels", "stiffpin.kernels.dense"),
+                  ("stiffpin.kernels.loaded", "stiffpin.kernels.legs"))
 
 
 def _warm_up_modules(names) -> None:
@@ -250,24 +250,57 @@ def _warm_up_modules(names) -> None:
             gc.enable()
 
 
+def _warm_up_in_child(names, connection) -> None:
+    """In a spawned process: warm up the modules ``names``, send back None or the failure, and
+    leave without Python's teardown (freeing the compiler's millions of objects took most of a
+    second, on the warm-up's critical path).
+    """
+    import sys
+
+    try:
+        _warm_up_modules(names)
+        failure = None
+    except BaseException as exc:  # handed to the parent, which raises it
+        failure = exc
+    try:
+        connection.send(failure)
+    except Exception:  # a failure that does not pickle: its text
+        connection.send(RuntimeError(f"{type(failure).__name__}: {failure}"))
+    connection.close()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
+
+
 def warm_up(jobs: int = 1) -> None:
     """Compile (or load from the cache) every kernel now, on small inputs; with ``jobs`` > 1 the
-    groups of :data:`WARM_UP_GROUPS` compile side by side, the first in this process and the
-    others in ``jobs - 1`` more (numba caches each module's kernels apart, so they do not meet),
-    then this process loads the others' cache.
+    groups of :data:`WARM_UP_GROUPS` compile side by side, the first in this process and up to
+    ``jobs - 1`` others in a spawned process each (numba caches each module's kernels apart, so they do not
+    meet), then this process loads the others' cache. A failure in another process is raised here.
     """
     if not available():
         return
     if jobs > 1:
-        import concurrent.futures
         import multiprocessing
 
         refresh_stale_cache()  # once, before the processes: they find the stamps current
         context = multiprocessing.get_context("spawn")
-        others = WARM_UP_GROUPS[1:]
-        with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs - 1, len(others)), mp_context=context) as pool:
-            started = [pool.submit(_warm_up_modules, group) for group in others]
-            _warm_up_modules(WARM_UP_GROUPS[0])
-            for done in started:
-                done.result()
+        children = []
+        for group in WARM_UP_GROUPS[1:jobs]:
+            receiving, sending = context.Pipe(duplex=False)
+            child = context.Process(target=_warm_up_in_child, args=(group, sending), daemon=True)  # daemon: ends with this one
+            child.start()
+            sending.close()
+            children.append((group, child, receiving))
+        _warm_up_modules(WARM_UP_GROUPS[0])
+        for group, child, receiving in children:
+            try:
+                failure = receiving.recv()
+            except EOFError:  # it ended without a word (killed, out of memory)
+                child.join()
+                failure = RuntimeError(f"the process compiling {', '.join(group)} ended with exit status {child.exitcode}")
+            receiving.close()
+            child.join()
+            if failure is not None:
+                raise failure
     _warm_up_modules(name for group in WARM_UP_GROUPS for name in group)

@@ -57,14 +57,15 @@ def _full_rank(J_q, starts, inv_scale, rank_rtol, margin):  # pragma: no cover -
     ratio = np.empty((max(width, 1), lanes))
     decided = np.empty(lanes, dtype=np.bool_)
     M = np.empty((6, 6))
+    six = B.shape[1]  # read at run time: LLVM would unroll each lane loop 6 or 36 times (compile time)
     for start in range(0, n, lanes):
         nb = min(lanes, n - start)
         for c in range(width):
-            for a in range(6):
+            for a in range(six):
                 for b in range(nb):
                     S[c, a, b] = J_q[start + b, a, c]
-        for a in range(6):
-            for a2 in range(6):
+        for a in range(six):
+            for a2 in range(six):
                 for b in range(nb):
                     P[a, a2, b] = 1.0 * (starts.size - 1) if a == a2 else 0.0
         for b in range(nb):
@@ -78,9 +79,9 @@ def _full_rank(J_q, starts, inv_scale, rank_rtol, margin):  # pragma: no cover -
                         decided[b] = False  # too close to call: the reference decides
             # P -= B B^T: P is the sum of the chains' projectors I - B B^T on their resisted
             # wrenches (scaled units; the slots past a lane's count are zero).
-            for p in range(min(k, 6)):
-                for a in range(6):
-                    for a2 in range(6):
+            for p in range(min(k, six)):
+                for a in range(six):
+                    for a2 in range(six):
                         for b in range(nb):
                             P[a, a2, b] -= B[p, a, b] * B[p, a2, b]
         for b in range(nb):

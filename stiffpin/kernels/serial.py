@@ -24,10 +24,13 @@ gets status :data:`HANDED_BACK`: the NumPy reference decides it (the null-space 
 error naming the rigid twists), so the two backends never disagree on a decision.
 
 Every kernel has one signature (C-contiguous float64 arrays, int64 indices): the callers here
-make their arrays so, which keeps the cold compile to one variant of each. (The loops over a
-twist's six rows keep their constant bound: LLVM unrolls each nest that holds a loop over the
-lanes before it vectorises, 30,000 instructions in all, half this module's cold compile, but a
-bound read at run time made the batched formula 5-12 % slower.)
+make their arrays so, which keeps the cold compile to one variant of each. The loops over a
+twist's six rows read their bound at run time (``six``, an array's extent): with the constant 6,
+LLVM unrolls each nest that holds a loop over the lanes before it vectorises it (the screen's
+21-entry triangle, the basis's projections, each a vectorised loop with its checks), which made
+this module and the map's rank screen about 40 % more machine code to optimise and emit, for
+no measured speed (long chains of 5-50 passive joints within 3 %). The row loops inside one
+lane's scalar work, and the zeroing of the basis (a memset), keep the constant.
 """
 
 from __future__ import annotations
@@ -62,7 +65,7 @@ def _lengths(V, out, nb):
     """out[b] = |V[:, b]| for the first nb lanes of V (6, lanes)."""
     for b in range(nb):
         out[b] = 0.0
-    for r in range(6):
+    for r in range(V.shape[0]):
         for b in range(nb):
             out[b] += V[r, b] * V[r, b]
     for b in range(nb):
@@ -83,6 +86,7 @@ def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, length
     column, and for the columns past the point where every lane's basis is complete), the data
     the callers decide on. v, w (6, lanes) and lengths (3, lanes): work space.
     """
+    six = B.shape[1]
     for p in range(6):
         for r in range(6):
             for b in range(nb):
@@ -98,7 +102,7 @@ def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, length
                 for b in range(nb):
                     ratio[rest, b] = 0.0
             break
-        for r in range(6):
+        for r in range(six):
             for b in range(nb):
                 v[r, b] = S[first + c, r, b] * inv_scale[r]
         _lengths(v, lengths[0], nb)  # the column's length
@@ -109,10 +113,10 @@ def column_basis_lanes(S, first, k, inv_scale, nb, B, count, ratio, v, w, length
             for p in range(filled):
                 for b in range(nb):
                     w[0, b] = 0.0
-                for r in range(6):
+                for r in range(six):
                     for b in range(nb):
                         w[0, b] += B[p, r, b] * v[r, b]
-                for r in range(6):
+                for r in range(six):
                     for b in range(nb):
                         v[r, b] -= w[0, b] * B[p, r, b]
             _lengths(v, lengths[2], nb)
@@ -145,7 +149,7 @@ def _screen_lanes(G, L, rel, v3, ok, nb, columns, total):
     as two variants.)
     """
     partial = columns < total
-    for i in range(6):
+    for i in range(G.shape[0]):
         for j in range(i):
             for b in range(nb):
                 G[j, i, b] = G[i, j, b]
@@ -179,7 +183,7 @@ def _lanes(S, nb, chain, K, status, start):
     m = block_start.size
     n_q = S.shape[0] - m
     lanes = S.shape[2]
-    six = S.shape[1]  # 6, read at run time: the once-a-batch loops are not unrolled (compile time)
+    six = S.shape[1]  # 6, read at run time: the lane loops' nests are not unrolled (compile time)
     G, L, Linv, K0 = np.empty((6, 6, lanes)), np.empty((6, 6, lanes)), np.zeros((6, 6, lanes)), np.empty((6, 6, lanes))
     Bq = np.empty((6, 6, lanes))
     v1, v2, v3 = np.empty((6, lanes)), np.empty((6, lanes)), np.empty((3, lanes))
@@ -193,7 +197,7 @@ def _lanes(S, nb, chain, K, status, start):
     # screen_order (a link spring's six columns first: they span every twist by themselves);
     # after the first screen_first columns the partial bound is tried, and where it holds for
     # every lane the other columns are not needed.
-    for i in range(6):
+    for i in range(six):
         for j in range(i + 1):
             for b in range(nb):
                 G[i, j, b] = 0.0
@@ -205,14 +209,14 @@ def _lanes(S, nb, chain, K, status, start):
         c = screen_order[step]
         for b in range(nb):
             v3[0, b] = 0.0
-        for r in range(6):
+        for r in range(six):
             for b in range(nb):
                 x = S[c, r, b] * inv_scale[r]
                 v1[r, b] = x
                 v3[0, b] += x * x
         for b in range(nb):
             v3[1, b] = 1.0 / v3[0, b] if v3[0, b] > 0.0 else 0.0
-        for i in range(6):
+        for i in range(six):
             for j in range(i + 1):
                 for b in range(nb):
                     G[i, j, b] += v1[i, b] * v1[j, b] * v3[1, b]
