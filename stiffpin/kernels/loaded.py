@@ -136,14 +136,14 @@ def _beta_ddot(theta):
 
 
 @inline
-def _jlog3(theta, w, out):
-    """Pinocchio's Jlog3(theta, w) into out (3, 3): beta w w^T + (t/2) cot(t/2) I + [w]x / 2."""
-    alpha = _beta(theta)[0]
-    diag = _half_cot(theta)
+def _jlog3(beta, half_cot, w, out):
+    """Pinocchio's Jlog3(theta, w) into out (3, 3): beta w w^T + (t/2) cot(t/2) I + [w]x / 2, from
+    beta = :func:`_beta`'s first coefficient and half_cot = :func:`_half_cot` at theta.
+    """
     for i in range(3):
         for j in range(3):
-            out[i, j] = alpha * w[i] * w[j]
-        out[i, i] += diag
+            out[i, j] = beta * w[i] * w[j]
+        out[i, i] += half_cot
     _add_half_skew(out, w[0], w[1], w[2])
 
 
@@ -163,7 +163,7 @@ def _force(R, p, K, f, xi, Kxi, A, C, w):
         xi[i] = alpha * p[i] - 0.5 * cross[i] + beta * wp * w[i]
         xi[3 + i] = w[i]
     # Jlog6 = [[A, C A], [0, A]], A = Jlog3, C = v w^T + beta w p^T + beta (w.p) I + [p]x / 2
-    _jlog3(theta, w, A)
+    _jlog3(beta, alpha, w, A)
     coef = t2 * beta_dot_over_theta + 2.0 * beta
     for i in range(3):
         v = beta_dot_over_theta * wp * w[i] - coef * p[i]
