@@ -32,7 +32,7 @@ from pathlib import Path
 
 #: About how long [s] compiling every kernel takes on the 2-core machine of the README's figures
 #: (what the CLI announces on a cold cache).
-COMPILE_SECONDS = 40
+COMPILE_SECONDS = 35
 #: The environment variable that selects the NumPy reference (value ``numpy``).
 ENVIRONMENT = "STIFFPIN_KERNELS"
 _said_bad_cache = False  # the one line about an unreadable cache, said once a process
