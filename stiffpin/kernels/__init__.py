@@ -275,8 +275,9 @@ def _warm_up_in_child(names, connection) -> None:
 def warm_up(jobs: int = 1) -> None:
     """Compile (or load from the cache) every kernel now, on small inputs; with ``jobs`` > 1 the
     groups of :data:`WARM_UP_GROUPS` compile side by side, the first in this process and up to
-    ``jobs - 1`` others in a spawned process each (numba caches each module's kernels apart, so they do not
-    meet), then this process loads the others' cache. A failure in another process is raised here.
+    ``jobs - 1`` others in a spawned process each (numba caches each module's kernels apart, so
+    they do not meet), then this process loads the others' cache. A failure in another process
+    is raised here.
     """
     if not available():
         return
@@ -295,12 +296,13 @@ def warm_up(jobs: int = 1) -> None:
         _warm_up_modules(WARM_UP_GROUPS[0])
         for group, child, receiving in children:
             try:
-                failure = receiving.recv()
+                failure, died = receiving.recv(), False
             except EOFError:  # it ended without a word (killed, out of memory)
-                child.join()
-                failure = RuntimeError(f"the process compiling {', '.join(group)} ended with exit status {child.exitcode}")
+                failure, died = None, True
             receiving.close()
             child.join()
+            if died:
+                failure = RuntimeError(f"the process compiling {', '.join(group)} ended with exit status {child.exitcode}")
             if failure is not None:
                 raise failure
     _warm_up_modules(name for group in WARM_UP_GROUPS for name in group)
