@@ -59,15 +59,15 @@ def _quaternion_matrix(x, y, z, qw, R):
 @inline
 def _add_half_skew(M, v0, v1, v2):
     """M += [v]x / 2 (3, 3)."""
-    M[0, 1] -= 0.5 * v2
-    M[0, 2] += 0.5 * v1
-    M[1, 0] += 0.5 * v2
-    M[1, 2] -= 0.5 * v0
-    M[2, 0] -= 0.5 * v1
-    M[2, 1] += 0.5 * v0
+    v = (v0, v1, v2)
+    for i in range(3):  # one loop, not six lines: a fifth of the statements, at each of its sites
+        j, k = (i + 1) % 3, (i + 2) % 3
+        half = 0.5 * v[i]
+        M[j, k] -= half
+        M[k, j] += half
 
 
-@inline
+@shared
 def _log3(R, w):
     """The rotation vector log3(R) into w (3,); returns its angle theta in [0, pi]."""
     a0, a1, a2 = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
@@ -147,44 +147,6 @@ def _jlog3(beta, half_cot, w, out):
     _add_half_skew(out, w[0], w[1], w[2])
 
 
-@inline
-def _force(R, p, K, f, xi, Kxi, A, C, w):
-    """The spring force Jlog6(M)^T K log6(M) into f, M = (R, p), by the blocks of Jlog6 =
-    [[A, C A], [0, A]]: xi = log6(M), Kxi = K xi (6,), A = Jlog3, C (3, 3) and w = log3(R) (3,)
-    into the arrays given. Returns (theta, alpha, beta, beta'/theta).
-    """
-    theta = _log3(R, w)
-    t2 = theta * theta
-    alpha = _half_cot(theta)
-    beta, beta_dot_over_theta = _beta(theta)
-    wp = w[0] * p[0] + w[1] * p[1] + w[2] * p[2]
-    cross = (w[1] * p[2] - w[2] * p[1], w[2] * p[0] - w[0] * p[2], w[0] * p[1] - w[1] * p[0])
-    for i in range(3):
-        xi[i] = alpha * p[i] - 0.5 * cross[i] + beta * wp * w[i]
-        xi[3 + i] = w[i]
-    # Jlog6 = [[A, C A], [0, A]], A = Jlog3, C = v w^T + beta w p^T + beta (w.p) I + [p]x / 2
-    _jlog3(beta, alpha, w, A)
-    coef = t2 * beta_dot_over_theta + 2.0 * beta
-    for i in range(3):
-        v = beta_dot_over_theta * wp * w[i] - coef * p[i]
-        for j in range(3):
-            C[i, j] = v * w[j] + beta * w[i] * p[j]
-        C[i, i] += wp * beta
-    _add_half_skew(C, p[0], p[1], p[2])
-    for i in range(6):
-        acc = 0.0
-        for j in range(6):
-            acc += K[i, j] * xi[j]
-        Kxi[i] = acc
-    # f = J^T K xi = (A^T y_lin, A^T (C^T y_lin + y_ang)), y = K xi
-    u = (Kxi[3] + C[0, 0] * Kxi[0] + C[1, 0] * Kxi[1] + C[2, 0] * Kxi[2], Kxi[4] + C[0, 1] * Kxi[0] + C[1, 1] * Kxi[1] + C[2, 1] * Kxi[2],
-         Kxi[5] + C[0, 2] * Kxi[0] + C[1, 2] * Kxi[1] + C[2, 2] * Kxi[2])
-    for j in range(3):
-        f[j] = A[0, j] * Kxi[0] + A[1, j] * Kxi[1] + A[2, j] * Kxi[2]
-        f[3 + j] = A[0, j] * u[0] + A[1, j] * u[1] + A[2, j] * u[2]
-    return theta, alpha, beta, beta_dot_over_theta
-
-
 @kernels.helper
 def _link_spring(xyzquat, K, f, H, hessian):
     """A link spring's force f (6,) at the free-flyer placement ``xyzquat`` (x, y, z, qx, qy, qz,
@@ -208,7 +170,38 @@ def _link_spring(xyzquat, K, f, H, hessian):
                 H[i, k] = K[i, k]
         return
     xi, Kxi, A, C, w = scratch[9:15], scratch[15:21], scratch[21:30].reshape((3, 3)), scratch[30:39].reshape((3, 3)), scratch[39:42]
-    theta, alpha, beta, bdot = _force(R, p, K, f, xi, Kxi, A, C, w)
+    # The force Jlog6(M)^T K log6(M), M = (R, p), by the blocks of Jlog6 = [[A, C A], [0, A]]:
+    # xi = log6(M), w = log3(R), Kxi = K xi, A = Jlog3 and C = v w^T + beta w p^T + beta (w.p) I
+    # + [p]x / 2, v = bdot (w.p) w - coef p. Written here, not as a helper inlined into this one:
+    # numba copies an inlined function's IR block by block with all its variables, and that copy
+    # of the force's (its own inlined helpers in it) took 2.6 s of the loaded kernels' compile.
+    theta = _log3(R, w)
+    alpha = _half_cot(theta)
+    beta, bdot = _beta(theta)
+    wp = w[0] * p[0] + w[1] * p[1] + w[2] * p[2]
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        xi[i] = alpha * p[i] - 0.5 * (w[j] * p[k] - w[k] * p[j]) + beta * wp * w[i]
+        xi[3 + i] = w[i]
+    _jlog3(beta, alpha, w, A)
+    coef = theta * theta * bdot + 2.0 * beta
+    for i in range(3):
+        v = bdot * wp * w[i] - coef * p[i]
+        for j in range(3):
+            C[i, j] = v * w[j] + beta * w[i] * p[j]
+        C[i, i] += wp * beta
+    _add_half_skew(C, p[0], p[1], p[2])
+    for i in range(6):
+        acc = 0.0
+        for j in range(6):
+            acc += K[i, j] * xi[j]
+        Kxi[i] = acc
+    # f = J^T K xi = (A^T y_lin, A^T u), u = C^T y_lin + y_ang, y = K xi (u into xi, read no more)
+    for j in range(3):
+        f[j] = A[0, j] * Kxi[0] + A[1, j] * Kxi[1] + A[2, j] * Kxi[2]
+        xi[j] = Kxi[3 + j] + C[0, j] * Kxi[0] + C[1, j] * Kxi[1] + C[2, j] * Kxi[2]
+    for j in range(3):
+        f[3 + j] = A[0, j] * xi[0] + A[1, j] * xi[1] + A[2, j] * xi[2]
     if not hessian:
         return
     J, Kd, dxi, dC = scratch[42:78].reshape((6, 6)), scratch[78:84], scratch[84:90], scratch[90:99].reshape((3, 3))
@@ -218,15 +211,14 @@ def _link_spring(xyzquat, K, f, H, hessian):
             J[3 + i, 3 + j] = A[i, j]
             J[3 + i, j] = 0.0
             J[i, 3 + j] = C[i, 0] * A[0, j] + C[i, 1] * A[1, j] + C[i, 2] * A[2, j]
-    coef = theta * theta * bdot + 2.0 * beta
     for k in range(3):  # a translation dp = R e_k: d f = dJ^T K xi + J^T K dxi
         d0, d1, d2 = R[0, k], R[1, k], R[2, k]
         wd = w[0] * d0 + w[1] * d1 + w[2] * d2
-        dxi[0] = alpha * d0 - 0.5 * (w[1] * d2 - w[2] * d1) + beta * wd * w[0]
-        dxi[1] = alpha * d1 - 0.5 * (w[2] * d0 - w[0] * d2) + beta * wd * w[1]
-        dxi[2] = alpha * d2 - 0.5 * (w[0] * d1 - w[1] * d0) + beta * wd * w[2]
-        dxi[3] = dxi[4] = dxi[5] = 0.0
         dp = (d0, d1, d2)
+        for i in range(3):
+            j, k2 = (i + 1) % 3, (i + 2) % 3
+            dxi[i] = alpha * dp[i] - 0.5 * (w[j] * dp[k2] - w[k2] * dp[j]) + beta * wd * w[i]
+            dxi[3 + i] = 0.0
         for i in range(3):
             v = bdot * wd * w[i] - coef * dp[i]
             for j in range(3):
@@ -252,7 +244,6 @@ def _link_spring(xyzquat, K, f, H, hessian):
     # d bdot = bddot s, d coef = (4 bdot + t^2 bddot) s; dA and dC from their definitions, dJ's
     # upper-right block dB = dC A + C dA, and d f = dJ^T K xi + J^T K J e_(3+a) (dxi = J e_(3+a)).
     bddot = _beta_ddot(theta)
-    wp = w[0] * p[0] + w[1] * p[1] + w[2] * p[2]
     dA, dB = scratch[99:108].reshape((3, 3)), scratch[108:117].reshape((3, 3))
     for a in range(3):
         dw0, dw1, dw2 = A[0, a], A[1, a], A[2, a]
@@ -455,7 +446,7 @@ def _compose(Ra, pa, Rb, pb, Rout, pout):
             Rout[i, j] = acc
 
 
-@inline
+@shared
 def _kinematics(q, parents, kinds, axes, jR, jp, idx_q, idx_v, oR, op, S, Rm, pm, Rt, pt):
     """Every joint's placement (oR, op: (njoints, 3, 3), (njoints, 3); 0 the universe) and WORLD
     columns S (6, nv): oMi = oMparent jointPlacement M(q).

@@ -48,7 +48,7 @@ from stiffpin.kernels.dense import cholesky_lanes
 DONE = 0
 #: The NumPy reference must decide this configuration.
 HANDED_BACK = 1
-#: Configurations computed side by side in :func:`_lanes`: the innermost loop of every step runs
+#: Configurations computed side by side in :func:`_batch`: the innermost loop of every step runs
 #: over them, contiguous in memory, so the compiler vectorises it (4 doubles per instruction).
 LANES = 64
 
@@ -170,144 +170,6 @@ def _screen_lanes(G, L, rel, v3, ok, nb, columns, total):
 
 
 @functools.partial(jit, inline="always")
-def _lanes(S, nb, chain, K, status, start):
-    """Items start .. start + nb - 1 of a batch into K (N, 6, 6) and status (N,).
-
-    S (m + n_q, 6, lanes): their J_theta then J_q columns, gathered batch last. ``chain``:
-    (C_theta (m, m), block_start, block_stop (m,): column c's block is rows block_start[c] ..
-    block_stop[c] - 1, inverse scale (6,), screen_order (m + n_q,), screen_first), see
-    :class:`ChainKernel`. The passive basis fills its six slots in the order of the independent
-    columns, as :func:`stiffpin.stiffness.column_basis` does.
-    """
-    Ct, block_start, block_stop, inv_scale, screen_order, screen_first = chain
-    m = block_start.size
-    n_q = S.shape[0] - m
-    lanes = S.shape[2]
-    six = S.shape[1]  # 6, read at run time: the lane loops' nests are not unrolled (compile time)
-    G, L, Linv, K0 = np.empty((6, 6, lanes)), np.empty((6, 6, lanes)), np.zeros((6, 6, lanes)), np.empty((6, 6, lanes))
-    Bq = np.empty((6, 6, lanes))
-    v1, v2, v3 = np.empty((6, lanes)), np.empty((6, lanes)), np.empty((3, lanes))
-    rel = np.empty(lanes)
-    ok = np.empty(lanes, dtype=np.bool_)
-    count = np.empty(lanes, dtype=np.int64)
-    ratio = np.empty((n_q, lanes))
-    for b in range(nb):
-        ok[b] = m + n_q >= 6
-    # 1. The rigid-twist screen: G = sum of the scaled unit columns' outer products, in
-    # screen_order (a link spring's six columns first: they span every twist by themselves);
-    # after the first screen_first columns the partial bound is tried, and where it holds for
-    # every lane the other columns are not needed.
-    for i in range(six):
-        for j in range(i + 1):
-            for b in range(nb):
-                G[i, j, b] = 0.0
-    total = m + n_q
-    for step in range(total):
-        if step == screen_first and step < total:
-            if _screen_lanes(G, L, rel, v3, ok, nb, step, total):
-                break
-        c = screen_order[step]
-        for b in range(nb):
-            v3[0, b] = 0.0
-        for r in range(six):
-            for b in range(nb):
-                x = S[c, r, b] * inv_scale[r]
-                v1[r, b] = x
-                v3[0, b] += x * x
-        for b in range(nb):
-            v3[1, b] = 1.0 / v3[0, b] if v3[0, b] > 0.0 else 0.0
-        for i in range(six):
-            for j in range(i + 1):
-                for b in range(nb):
-                    G[i, j, b] += v1[i, b] * v1[j, b] * v3[1, b]
-        if step == total - 1:
-            _screen_lanes(G, L, rel, v3, ok, nb, total, total)
-    # 2. C0 = (J_theta C_theta) J_theta^T, as the reference forms it (C_theta's blocks only),
-    # its lower triangle (the upper one equal to it up to round-off, which the reference averages).
-    for i in range(six):
-        for j in range(i + 1):
-            for b in range(nb):
-                G[i, j, b] = 0.0
-    flat = 6 * lanes  # a column of S, rows and lanes in one loop (lanes past nb: unused)
-    v1_flat = v1.reshape(flat)
-    for c in range(m):
-        for x in range(flat):
-            v1_flat[x] = 0.0
-        for k in range(block_start[c], block_stop[c]):
-            f = Ct[k, c]
-            column = S[k].reshape(flat)
-            for x in range(flat):
-                v1_flat[x] += column[x] * f
-        for i in range(six):
-            for j in range(i + 1):
-                for b in range(nb):
-                    G[i, j, b] += v1[i, b] * S[c, j, b]
-    for i in range(six):
-        for j in range(i):
-            for b in range(nb):
-                G[j, i, b] = G[i, j, b]
-    # 3. Its factor, relative pivot, and K0 = L^-T L^-1.
-    cholesky_lanes(G, L, rel, v3[2], nb)
-    for b in range(nb):
-        if not rel[b] > _ACCURATE_BELOW_PIVOT:
-            ok[b] = False
-    acc = v3[0]
-    for j in range(six):
-        for b in range(nb):
-            Linv[j, j, b] = 1.0 / L[j, j, b]
-        for i in range(j + 1, six):
-            for b in range(nb):
-                acc[b] = 0.0
-            for k in range(j, i):
-                for b in range(nb):
-                    acc[b] += L[i, k, b] * Linv[k, j, b]
-            for b in range(nb):
-                Linv[i, j, b] = -acc[b] / L[i, i, b]
-    for i in range(six):
-        for j in range(i + 1):
-            for b in range(nb):
-                acc[b] = 0.0
-            for k in range(i, six):
-                for b in range(nb):
-                    acc[b] += Linv[k, i, b] * Linv[k, j, b]
-            for b in range(nb):
-                K0[i, j, b] = acc[b]
-                K0[j, i, b] = acc[b]
-    # 4. The column basis of the scaled passive columns; a nearly redundant one hands the lane back.
-    column_basis_lanes(S, m, n_q, inv_scale, nb, Bq, count, ratio, v1, v2, v3)
-    for c in range(n_q):
-        for b in range(nb):
-            if ratio[c, b] > _GEOMETRIC_RTOL and ratio[c, b] < _NEAR_DEPENDENT_RTOL:
-                ok[b] = False
-    # 5. Eq. (7) on each basis direction, unscaled back to a twist.
-    for c in range(min(n_q, six)):
-        for r in range(six):
-            for b in range(nb):
-                v1[r, b] = Bq[c, r, b] / inv_scale[r]
-        for b in range(nb):
-            v3[0, b] = 0.0
-        for i in range(six):
-            for b in range(nb):
-                v2[i, b] = 0.0
-            for j in range(six):
-                for b in range(nb):
-                    v2[i, b] += K0[i, j, b] * v1[j, b]
-            for b in range(nb):
-                v3[0, b] += v1[i, b] * v2[i, b]
-        for b in range(nb):
-            v3[1, b] = 1.0 / v3[0, b] if v3[0, b] > 0.0 else 0.0
-        for i in range(six):
-            for j in range(six):
-                for b in range(nb):
-                    K0[i, j, b] -= v2[i, b] * v3[1, b] * v2[j, b]
-    for b in range(nb):
-        status[start + b] = DONE if ok[b] else HANDED_BACK
-        for i in range(six):
-            for j in range(six):
-                K[start + b, i, j] = 0.5 * (K0[i, j, b] + K0[j, i, b])
-
-
-@functools.partial(jit, inline="always")
 def probe_point(W, probe, p):
     """The origin p (3,) of a probe at the identity from its WORLD columns W[:, probe]: their
     angular parts are the frame's axes R e_c and their linear parts p x R e_c, i.e. [p]x R, so
@@ -341,15 +203,31 @@ def _batch(J, Jq, columns, probe, Ct, block_start, block_stop, inv_scale, screen
     frame (:attr:`stiffpin.chain.Chain.probe`): each column is moved to the frame's origin p
     (v + w x p, world-aligned: what LOCAL_WORLD_ALIGNED gives), p read from the probe's columns
     (those whose axes are not a rotation are handed back: :func:`probe_point`). The chain's
-    layout (C_theta and the others) as :func:`_lanes` takes it, one argument each: numba types
-    plain arrays faster than a tuple of them at each call.
+    layout (:attr:`ChainKernel.chain`: C_theta (m, m); block_start, block_stop (m,), column c's
+    block being rows block_start[c] .. block_stop[c] - 1; the inverse scale (6,); screen_order
+    (m + n_q,), screen_first) one argument each: numba types plain arrays faster than a tuple.
+
+    The lanes' steps are written here, not in a helper inlined into this kernel: numba copies an
+    inlined function's IR block by block, each copy with all its variables, and that copy of the
+    lanes took 0.8 s of the chain kernels' compile.
     """
-    chain = (Ct, block_start, block_stop, inv_scale, screen_order, screen_first)
     n, nv, width = J.shape[0], J.shape[2], columns.size
     lanes = min(LANES, max(n, 1))
     S = np.zeros((width, 6, lanes))
     P = np.zeros((3, lanes))
     rotation = np.ones(lanes, dtype=np.bool_)
+    m = block_start.size
+    n_q = width - m
+    six = S.shape[1]  # 6, read at run time: the lane loops' nests are not unrolled (compile time)
+    G, L, Linv, K0 = np.empty((6, 6, lanes)), np.empty((6, 6, lanes)), np.zeros((6, 6, lanes)), np.empty((6, 6, lanes))
+    Bq = np.empty((6, 6, lanes))
+    v1, v2, v3 = np.empty((6, lanes)), np.empty((6, lanes)), np.empty((3, lanes))
+    rel = np.empty(lanes)
+    ok = np.empty(lanes, dtype=np.bool_)
+    count = np.empty(lanes, dtype=np.int64)
+    ratio = np.empty((n_q, lanes))
+    flat = 6 * lanes  # a column of S, rows and lanes in one loop (lanes past nb: unused)
+    v1_flat = v1.reshape(flat)
     for start in range(0, n, lanes):
         nb = min(lanes, n - start)
         if probe.size:
@@ -373,7 +251,121 @@ def _batch(J, Jq, columns, probe, Ct, block_start, block_stop, inv_scale, screen
                 for k in range(width):
                     for b in range(nb):
                         S[k, r, b] += S[k, 3 + r1, b] * P[r2, b] - S[k, 3 + r2, b] * P[r1, b]
-        _lanes(S, nb, chain, K, status, start)
+        # The lanes' items start .. start + nb - 1: S (m + n_q, 6, lanes) holds their J_theta then
+        # J_q columns, gathered batch last. The passive basis fills its six slots in the order of
+        # the independent columns, as stiffpin.stiffness.column_basis does.
+        for b in range(nb):
+            ok[b] = m + n_q >= 6
+        # 1. The rigid-twist screen: G = sum of the scaled unit columns' outer products, in
+        # screen_order (a link spring's six columns first: they span every twist by themselves);
+        # after the first screen_first columns the partial bound is tried, and where it holds for
+        # every lane the other columns are not needed.
+        for i in range(six):
+            for j in range(i + 1):
+                for b in range(nb):
+                    G[i, j, b] = 0.0
+        total = m + n_q
+        for step in range(total):
+            if step == screen_first and step < total:
+                if _screen_lanes(G, L, rel, v3, ok, nb, step, total):
+                    break
+            c = screen_order[step]
+            for b in range(nb):
+                v3[0, b] = 0.0
+            for r in range(six):
+                for b in range(nb):
+                    x = S[c, r, b] * inv_scale[r]
+                    v1[r, b] = x
+                    v3[0, b] += x * x
+            for b in range(nb):
+                v3[1, b] = 1.0 / v3[0, b] if v3[0, b] > 0.0 else 0.0
+            for i in range(six):
+                for j in range(i + 1):
+                    for b in range(nb):
+                        G[i, j, b] += v1[i, b] * v1[j, b] * v3[1, b]
+            if step == total - 1:
+                _screen_lanes(G, L, rel, v3, ok, nb, total, total)
+        # 2. C0 = (J_theta C_theta) J_theta^T, as the reference forms it (C_theta's blocks only),
+        # its lower triangle (the upper one equal to it up to round-off, which the reference averages).
+        for i in range(six):
+            for j in range(i + 1):
+                for b in range(nb):
+                    G[i, j, b] = 0.0
+        for c in range(m):
+            for x in range(flat):
+                v1_flat[x] = 0.0
+            for k in range(block_start[c], block_stop[c]):
+                f = Ct[k, c]
+                column = S[k].reshape(flat)
+                for x in range(flat):
+                    v1_flat[x] += column[x] * f
+            for i in range(six):
+                for j in range(i + 1):
+                    for b in range(nb):
+                        G[i, j, b] += v1[i, b] * S[c, j, b]
+        for i in range(six):
+            for j in range(i):
+                for b in range(nb):
+                    G[j, i, b] = G[i, j, b]
+        # 3. Its factor, relative pivot, and K0 = L^-T L^-1.
+        cholesky_lanes(G, L, rel, v3[2], nb)
+        for b in range(nb):
+            if not rel[b] > _ACCURATE_BELOW_PIVOT:
+                ok[b] = False
+        acc = v3[0]
+        for j in range(six):
+            for b in range(nb):
+                Linv[j, j, b] = 1.0 / L[j, j, b]
+            for i in range(j + 1, six):
+                for b in range(nb):
+                    acc[b] = 0.0
+                for k in range(j, i):
+                    for b in range(nb):
+                        acc[b] += L[i, k, b] * Linv[k, j, b]
+                for b in range(nb):
+                    Linv[i, j, b] = -acc[b] / L[i, i, b]
+        for i in range(six):
+            for j in range(i + 1):
+                for b in range(nb):
+                    acc[b] = 0.0
+                for k in range(i, six):
+                    for b in range(nb):
+                        acc[b] += Linv[k, i, b] * Linv[k, j, b]
+                for b in range(nb):
+                    K0[i, j, b] = acc[b]
+                    K0[j, i, b] = acc[b]
+        # 4. The column basis of the scaled passive columns; a nearly redundant one hands the lane back.
+        column_basis_lanes(S, m, n_q, inv_scale, nb, Bq, count, ratio, v1, v2, v3)
+        for c in range(n_q):
+            for b in range(nb):
+                if ratio[c, b] > _GEOMETRIC_RTOL and ratio[c, b] < _NEAR_DEPENDENT_RTOL:
+                    ok[b] = False
+        # 5. Eq. (7) on each basis direction, unscaled back to a twist.
+        for c in range(min(n_q, six)):
+            for r in range(six):
+                for b in range(nb):
+                    v1[r, b] = Bq[c, r, b] / inv_scale[r]
+            for b in range(nb):
+                v3[0, b] = 0.0
+            for i in range(six):
+                for b in range(nb):
+                    v2[i, b] = 0.0
+                for j in range(six):
+                    for b in range(nb):
+                        v2[i, b] += K0[i, j, b] * v1[j, b]
+                for b in range(nb):
+                    v3[0, b] += v1[i, b] * v2[i, b]
+            for b in range(nb):
+                v3[1, b] = 1.0 / v3[0, b] if v3[0, b] > 0.0 else 0.0
+            for i in range(six):
+                for j in range(six):
+                    for b in range(nb):
+                        K0[i, j, b] -= v2[i, b] * v3[1, b] * v2[j, b]
+        for b in range(nb):
+            status[start + b] = DONE if ok[b] else HANDED_BACK
+            for i in range(six):
+                for j in range(six):
+                    K[start + b, i, j] = 0.5 * (K0[i, j, b] + K0[j, i, b])
         if probe.size:
             for b in range(nb):
                 if not rotation[b]:
