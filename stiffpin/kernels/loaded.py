@@ -67,7 +67,7 @@ def _add_half_skew(M, v0, v1, v2):
         M[k, j] += half
 
 
-@shared
+@inline
 def _log3(R, w):
     """The rotation vector log3(R) into w (3,); returns its angle theta in [0, pi]."""
     a0, a1, a2 = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
@@ -446,7 +446,7 @@ def _compose(Ra, pa, Rb, pb, Rout, pout):
             Rout[i, j] = acc
 
 
-@shared
+@inline
 def _kinematics(q, parents, kinds, axes, jR, jp, idx_q, idx_v, oR, op, S, Rm, pm, Rt, pt):
     """Every joint's placement (oR, op: (njoints, 3, 3), (njoints, 3); 0 the universe) and WORLD
     columns S (6, nv): oMi = oMparent jointPlacement M(q).
