@@ -147,6 +147,19 @@ def _jlog3(beta, half_cot, w, out):
     _add_half_skew(out, w[0], w[1], w[2])
 
 
+@inline
+def _upper_block(C, w, p, wp, beta, bdot, coef):
+    """C (3, 3) = v w^T + beta w p^T + beta (w.p) I + [p]x / 2, v = bdot (w.p) w - coef p: with
+    Jlog3 A, Jlog6's upper-right block is C A (p a point, or along a translation its derivative).
+    """
+    for i in range(3):
+        v = bdot * wp * w[i] - coef * p[i]
+        for j in range(3):
+            C[i, j] = v * w[j] + beta * w[i] * p[j]
+        C[i, i] += wp * beta
+    _add_half_skew(C, p[0], p[1], p[2])
+
+
 @kernels.helper
 def _link_spring(xyzquat, K, f, H, hessian):
     """A link spring's force f (6,) at the free-flyer placement ``xyzquat`` (x, y, z, qx, qy, qz,
@@ -171,8 +184,8 @@ def _link_spring(xyzquat, K, f, H, hessian):
         return
     xi, Kxi, A, C, w = scratch[9:15], scratch[15:21], scratch[21:30].reshape((3, 3)), scratch[30:39].reshape((3, 3)), scratch[39:42]
     # The force Jlog6(M)^T K log6(M), M = (R, p), by the blocks of Jlog6 = [[A, C A], [0, A]]:
-    # xi = log6(M), w = log3(R), Kxi = K xi, A = Jlog3 and C = v w^T + beta w p^T + beta (w.p) I
-    # + [p]x / 2, v = bdot (w.p) w - coef p. Written here, not as a helper inlined into this one:
+    # xi = log6(M), w = log3(R), Kxi = K xi, A = Jlog3 and C (:func:`_upper_block`). Written
+    # here, not as a helper inlined into this one:
     # numba copies an inlined function's IR block by block with all its variables, and that copy
     # of the force's (its own inlined helpers in it) took 2.6 s of the loaded kernels' compile.
     theta = _log3(R, w)
@@ -185,12 +198,7 @@ def _link_spring(xyzquat, K, f, H, hessian):
         xi[3 + i] = w[i]
     _jlog3(beta, alpha, w, A)
     coef = theta * theta * bdot + 2.0 * beta
-    for i in range(3):
-        v = bdot * wp * w[i] - coef * p[i]
-        for j in range(3):
-            C[i, j] = v * w[j] + beta * w[i] * p[j]
-        C[i, i] += wp * beta
-    _add_half_skew(C, p[0], p[1], p[2])
+    _upper_block(C, w, p, wp, beta, bdot, coef)
     for i in range(6):
         acc = 0.0
         for j in range(6):
@@ -219,12 +227,7 @@ def _link_spring(xyzquat, K, f, H, hessian):
             j, k2 = (i + 1) % 3, (i + 2) % 3
             dxi[i] = alpha * dp[i] - 0.5 * (w[j] * dp[k2] - w[k2] * dp[j]) + beta * wd * w[i]
             dxi[3 + i] = 0.0
-        for i in range(3):
-            v = bdot * wd * w[i] - coef * dp[i]
-            for j in range(3):
-                dC[i, j] = v * w[j] + beta * w[i] * dp[j]
-            dC[i, i] += wd * beta
-        _add_half_skew(dC, d0, d1, d2)
+        _upper_block(dC, w, dp, wd, beta, bdot, coef)  # linear in p
         for i in range(6):
             acc = 0.0
             for j in range(6):
